@@ -1,0 +1,163 @@
+//! `tarantula fk`: joint table -> pose table, streaming.
+
+use crate::common::{name_list, usage};
+use anyhow::Result;
+use clap::{Parser, ValueEnum};
+use tarantula::fk::{self, Frame};
+use tarantula::io::{TableReader, TableWriter, pose_headers};
+use tarantula::joint_table::JointColumns;
+use tarantula::model::Model;
+
+/// Forward kinematics of the selected legs for every row of a joint table.
+///
+/// Input: CSV with columns `<leg>.<joint>_<unit>` (`leg1.theta1_deg`, `leg1.b2_m`, ...), an
+/// optional `t_s` or `frame` column passed through, other columns ignored. Output: per leg the
+/// wheel-contact position and orientation `<leg>.x_m,<leg>.y_m,<leg>.z_m,<leg>.qw,..,<leg>.qz`.
+#[derive(Parser)]
+pub struct Args {
+    /// Robot model (JSON; a leg document from `extract-dh` works too).
+    #[arg(long, short)]
+    model: String,
+    /// Joint table (CSV); `-` or nothing for stdin.
+    input: Option<String>,
+    /// Output pose table; stdout by default.
+    #[arg(long, short)]
+    output: Option<String>,
+    /// Legs to compute, comma-separated (default: all).
+    #[arg(long)]
+    legs: Option<String>,
+    /// Frame the poses are expressed in.
+    #[arg(long, value_enum, default_value_t = FrameArg::Trunk)]
+    frame: FrameArg,
+    /// `tool`: the wheel contact only; `all`: also every DH frame (`<leg>.f0.x_m`, ...).
+    #[arg(long, value_enum, default_value_t = Frames::Tool)]
+    frames: Frames,
+    /// Read only the independent joints; the model's constraints fill the coupled ones.
+    #[arg(long)]
+    constrained: bool,
+    /// Pavement inclination psi (deg) for the ground constraint (with --constrained).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    psi_deg: f64,
+    /// What to do with a row whose joint values are outside the limits.
+    #[arg(long, value_enum, default_value_t = Limits::Error)]
+    limits: Limits,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum FrameArg {
+    Trunk,
+    Leg,
+}
+
+#[derive(Clone, Copy, PartialEq, ValueEnum)]
+enum Frames {
+    Tool,
+    All,
+}
+
+/// Handling of joint values outside the model's limits.
+#[derive(Clone, Copy, PartialEq, ValueEnum)]
+pub enum Limits {
+    /// Stop with an error naming the row and joint.
+    Error,
+    /// Compute anyway; report the first few rows and a count on stderr.
+    Warn,
+    /// Compute anyway, silently.
+    Ignore,
+}
+
+pub fn run(args: Args) -> Result<()> {
+    let model = Model::load(&args.model)?;
+    let legs = select_legs(&model, args.legs.as_deref())?;
+    if !args.constrained && args.psi_deg != 0.0 {
+        return Err(usage(
+            "--psi-deg applies to the ground constraint: use it with --constrained",
+        ));
+    }
+    let psi = tarantula::units::deg(args.psi_deg);
+    let frame = match args.frame {
+        FrameArg::Trunk => Frame::Trunk,
+        FrameArg::Leg => Frame::Leg,
+    };
+    let mut table = TableReader::open(args.input.as_deref())?;
+    let columns = JointColumns::bind(&table, &model, &legs, args.constrained)?;
+    let key = ["t_s", "frame"]
+        .iter()
+        .find_map(|k| table.find(k).map(|i| (i, *k)));
+
+    let mut header: Vec<String> = key.iter().map(|(_, k)| k.to_string()).collect();
+    for &l in &legs {
+        let leg = &model.legs[l];
+        if args.frames == Frames::All {
+            for f in 0..=leg.joints.len() {
+                header.extend(pose_headers(&format!("{}.f{f}.", leg.name)));
+            }
+        }
+        header.extend(pose_headers(&format!("{}.", leg.name)));
+    }
+    let mut out = TableWriter::create(args.output.as_deref())?;
+    out.header(&header)?;
+
+    let mut q = vec![0.0; model.joint_count()];
+    let mut frames = Vec::new();
+    let mut out_of_limits = 0u64;
+    while table.next_record()? {
+        columns.read(&table, &model, psi, &mut q)?;
+        if args.limits != Limits::Ignore {
+            if let Some(j) = model.limit_violation(&q, columns.joints().iter().copied()) {
+                let e = columns.limit_error(&table, &model, j, q[j]);
+                if args.limits == Limits::Error {
+                    return Err(e.into());
+                }
+                out_of_limits += 1;
+                if out_of_limits <= 5 {
+                    eprintln!("tarantula: warning: {e}");
+                }
+            }
+        }
+        if let Some((i, _)) = key {
+            out.text(table.text(i)?)?;
+        }
+        for &l in &legs {
+            let leg = &model.legs[l];
+            let ql = &q[model.leg_offset(l)..];
+            if args.frames == Frames::All {
+                fk::frames(leg, ql, frame, &mut frames);
+                for f in &frames {
+                    out.pose(f)?;
+                }
+            } else {
+                out.pose(&fk::tool_pose(leg, ql, frame))?;
+            }
+        }
+        out.end_row()?;
+    }
+    out.finish()?;
+    if out_of_limits > 5 {
+        eprintln!("tarantula: warning: {out_of_limits} rows in all were outside the joint limits");
+    }
+    Ok(())
+}
+
+/// The leg indices named by `--legs` (all legs when `None`); unknown names are an error.
+pub fn select_legs(model: &Model, legs: Option<&str>) -> Result<Vec<usize>> {
+    let Some(list) = legs else {
+        return Ok((0..model.legs.len()).collect());
+    };
+    let names = name_list(list);
+    if names.is_empty() {
+        return Err(usage("--legs needs at least one leg name"));
+    }
+    names
+        .iter()
+        .map(|n| {
+            model.leg_index(n).ok_or_else(|| {
+                let all: Vec<&str> = model.legs.iter().map(|l| l.name.as_str()).collect();
+                anyhow::anyhow!(
+                    "unknown leg '{n}' (the model's legs are: {})",
+                    all.join(", ")
+                )
+            })
+        })
+        .collect()
+}

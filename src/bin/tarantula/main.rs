@@ -1,0 +1,75 @@
+//! `tarantula`: the command-line toolkit. Each subcommand lives in its own file as thin glue
+//! over the library: parse arguments, read input, call the library, write output.
+
+mod common;
+mod extract_dh;
+mod fit_joint;
+mod fk;
+mod maneuverability;
+mod plot;
+mod quintic;
+mod synth;
+#[cfg(feature = "vision")]
+mod track;
+mod workspace;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Kinematics, calibration and vision tracking of legged-wheeled robots.
+///
+/// Subcommands read and write CSV tables (units in column names, `-` for stdin/stdout) and
+/// JSON documents, so they chain in shell pipelines.
+#[derive(Parser)]
+#[command(name = "tarantula", version, propagate_version = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Forward kinematics: joint table in, wheel-contact (or every frame) pose table out.
+    Fk(fk::Args),
+    /// Sample the reachable wheel-contact points within the joint limits.
+    Workspace(workspace::Args),
+    /// Quintic (3-4-5) joint trajectories between joint values or via points.
+    Quintic(quintic::Args),
+    /// Fit a joint axis (circle or line) to measured points of a one-joint sweep.
+    FitJoint(fit_joint::Args),
+    /// DH parameters from fitted joint axes; trunk size from proximal joint centres.
+    ExtractDh(extract_dh::Args),
+    /// Simulate one-joint-at-a-time measurement sweeps of a model (with noise and outliers).
+    Synth(synth::Args),
+    /// Wheel kinematics of the four-wheel-steer base: constraints, ranks, commands, odometry.
+    Maneuverability(maneuverability::Args),
+    /// Camera calibration, ArUco marker maps and per-frame camera pose tracking.
+    #[cfg(feature = "vision")]
+    Track(track::Args),
+    /// Draw the files the other subcommands write (PNG or SVG).
+    Plot(plot::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    let result = match cli.command {
+        Command::Fk(a) => fk::run(a),
+        Command::Workspace(a) => workspace::run(a),
+        Command::Quintic(a) => quintic::run(a),
+        Command::FitJoint(a) => fit_joint::run(a),
+        Command::ExtractDh(a) => extract_dh::run(a),
+        Command::Synth(a) => synth::run(a),
+        Command::Maneuverability(a) => maneuverability::run(a),
+        #[cfg(feature = "vision")]
+        Command::Track(a) => track::run(a),
+        Command::Plot(a) => plot::run(a),
+    };
+    common::exit_code(result)
+}

@@ -1,0 +1,108 @@
+//! The library's error type: every failure names where it happened and what was expected.
+
+use std::fmt;
+
+/// Where in an input a problem was found: file, line (1-based, header = line 1), column or key.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Location {
+    /// File name as the user gave it (`-` or `<stdin>` for standard input).
+    pub file: Option<String>,
+    /// 1-based line number in the file.
+    pub line: Option<u64>,
+    /// Column name of a table, or JSON key path of a document.
+    pub field: Option<String>,
+}
+
+impl Location {
+    /// A location naming only a file.
+    pub fn file(file: impl Into<String>) -> Self {
+        Location {
+            file: Some(file.into()),
+            ..Default::default()
+        }
+    }
+
+    /// The same location with a line number.
+    pub fn at_line(mut self, line: u64) -> Self {
+        self.line = Some(line);
+        self
+    }
+
+    /// The same location with a column name or key path.
+    pub fn at_field(mut self, field: impl Into<String>) -> Self {
+        self.field = Some(field.into());
+        self
+    }
+}
+
+impl fmt::Display for Location {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let mut parts = Vec::new();
+        if let Some(file) = &self.file {
+            parts.push(file.clone());
+        }
+        if let Some(line) = self.line {
+            parts.push(format!("line {line}"));
+        }
+        if let Some(field) = &self.field {
+            parts.push(format!("'{field}'"));
+        }
+        write!(f, "{}", parts.join(", "))
+    }
+}
+
+/// Errors of the library. `Input` and `Geometry` are the user's data; `Io` is the system.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// Bad input data: a malformed table or document, a value out of range.
+    #[error("{location}: {message}")]
+    Input {
+        /// Where the problem is.
+        location: Location,
+        /// What was found and what was expected.
+        message: String,
+    },
+    /// Input that is well-formed but geometrically degenerate for the asked computation.
+    #[error("{0}")]
+    Geometry(String),
+    /// Reading or writing a file failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file being read or written.
+        path: String,
+        /// The operating-system error.
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+impl Error {
+    /// A bad-input error at `location`.
+    pub fn input(location: Location, message: impl Into<String>) -> Self {
+        Error::Input {
+            location,
+            message: message.into(),
+        }
+    }
+
+    /// A degenerate-geometry error.
+    pub fn geometry(message: impl Into<String>) -> Self {
+        Error::Geometry(message.into())
+    }
+
+    /// An I/O error on `path`.
+    pub fn io(path: impl Into<String>, source: std::io::Error) -> Self {
+        Error::Io {
+            path: path.into(),
+            source,
+        }
+    }
+
+    /// True when this is a closed pipe on output (`| head`), which ends a run quietly.
+    pub fn is_broken_pipe(&self) -> bool {
+        matches!(self, Error::Io { source, .. } if source.kind() == std::io::ErrorKind::BrokenPipe)
+    }
+}
+
+/// Result with the library's error.
+pub type Result<T> = std::result::Result<T, Error>;

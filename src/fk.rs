@@ -1,0 +1,87 @@
+//! Forward kinematics of a leg: trunk -> base -> DH chain -> tool (the paper's Eq. 1-3).
+
+use crate::model::Leg;
+use nalgebra::Isometry3;
+
+/// The frame poses are expressed in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Frame {
+    /// The trunk frame (the model's common frame).
+    Trunk,
+    /// The leg's own DH frame 0.
+    Leg,
+}
+
+/// Pose of the leg's tool point (wheel contact) for the leg's joint values `q`.
+#[inline]
+pub fn tool_pose(leg: &Leg, q: &[f64], frame: Frame) -> Isometry3<f64> {
+    let start = match frame {
+        Frame::Trunk => leg.base,
+        Frame::Leg => Isometry3::identity(),
+    };
+    let chain = leg
+        .joints
+        .iter()
+        .zip(q)
+        .fold(start, |t, (j, &qi)| t * j.transform(qi));
+    chain * leg.tool
+}
+
+/// Every frame of the leg: DH frame 0, frames 1..n, then the tool point, into `out`
+/// (cleared first; reuse it across calls to avoid allocating).
+pub fn frames(leg: &Leg, q: &[f64], frame: Frame, out: &mut Vec<Isometry3<f64>>) {
+    out.clear();
+    let mut t = match frame {
+        Frame::Trunk => leg.base,
+        Frame::Leg => Isometry3::identity(),
+    };
+    out.push(t);
+    for (j, &qi) in leg.joints.iter().zip(q) {
+        t *= j.transform(qi);
+        out.push(t);
+    }
+    out.push(t * leg.tool);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dh::Joint;
+    use approx::assert_relative_eq;
+    use nalgebra::Vector3;
+
+    /// Erratum 1 of the paper notes: the RPRR leg in its DH base frame.
+    #[test]
+    fn rprr_leg_matches_closed_form() {
+        use std::f64::consts::FRAC_PI_2 as H;
+        let (a1, b4) = (0.03, 0.11);
+        let leg = Leg {
+            name: "l".into(),
+            base: Isometry3::identity(),
+            tool: Isometry3::identity(),
+            joints: vec![
+                Joint::revolute("theta1", a1, H, 0.0, 0.0),
+                Joint::prismatic("b2", 0.0, -H, 0.0, 0.0),
+                Joint::revolute("theta3", 0.0, H, 0.0, 0.0),
+                Joint::revolute("theta4", 0.0, 0.0, b4, 0.0),
+            ],
+        };
+        for &(t1, b2, t3, t4) in &[
+            (0.3, 0.5, -0.2, 1.0),
+            (1.2, 0.9, 0.7, -2.0),
+            (0.0, 0.47, 0.0, 0.0),
+        ] {
+            let p = tool_pose(&leg, &[t1, b2, t3, t4], Frame::Leg)
+                .translation
+                .vector;
+            let (s1, c1) = f64::sin_cos(t1);
+            let (s13, c13) = f64::sin_cos(t1 + t3);
+            let expected = Vector3::new(
+                a1 * c1 + b2 * s1 + b4 * s13,
+                a1 * s1 - b2 * c1 - b4 * c13,
+                0.0,
+            );
+            assert_relative_eq!(p, expected, epsilon = 1e-15);
+        }
+    }
+}

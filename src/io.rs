@@ -1,0 +1,609 @@
+//! Input and output shared by every subcommand: CSV tables whose column names carry units,
+//! JSON documents, atomic output files, and progress bars.
+//!
+//! `-` (or no path) means standard input or output. Every error names the file, the line and
+//! the column or key.
+
+use crate::error::{Error, Location, Result};
+use crate::units::{self, Quantity, Unit};
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+use std::io::{BufWriter, Read, Write};
+use std::path::Path;
+
+/// The name used in messages for a path (`<stdin>`/`<stdout>` for `-`).
+pub fn display_name(path: Option<&str>, stdio: &str) -> String {
+    match path {
+        None | Some("-") => stdio.to_string(),
+        Some(p) => p.to_string(),
+    }
+}
+
+/// Opens `path` for reading, `-` or `None` being standard input.
+pub fn open_input(path: Option<&str>) -> Result<Box<dyn Read>> {
+    match path {
+        None | Some("-") => Ok(Box::new(std::io::stdin().lock())),
+        Some(p) => {
+            let f = std::fs::File::open(p).map_err(|e| Error::io(p, e))?;
+            Ok(Box::new(std::io::BufReader::with_capacity(1 << 16, f)))
+        }
+    }
+}
+
+/// A column of a table located by name, with the unit its header declares.
+#[derive(Debug, Clone)]
+pub struct Column {
+    /// 0-based index in the record.
+    pub index: usize,
+    /// The full header, e.g. `leg1.theta1_deg`.
+    pub header: String,
+    /// Unit of the values; `None` for unitless columns such as quaternion parts or ids.
+    pub unit: Option<Unit>,
+}
+
+/// A streaming CSV reader with a header row: one record in memory at a time.
+pub struct TableReader {
+    name: String,
+    reader: csv::Reader<Box<dyn Read>>,
+    headers: Vec<String>,
+    record: csv::ByteRecord,
+    line: u64,
+}
+
+impl TableReader {
+    /// Opens a table file (`-` or `None` = stdin) and reads its header row.
+    pub fn open(path: Option<&str>) -> Result<Self> {
+        let name = display_name(path, "<stdin>");
+        Self::from_reader(name, open_input(path)?)
+    }
+
+    /// Reads a table from any reader; `name` is used in messages.
+    pub fn from_reader(name: String, input: Box<dyn Read>) -> Result<Self> {
+        let mut reader = csv::ReaderBuilder::new()
+            .has_headers(true)
+            .trim(csv::Trim::All)
+            .comment(Some(b'#'))
+            .buffer_capacity(1 << 16)
+            .from_reader(input);
+        let loc = Location::file(&name);
+        let headers: Vec<String> = match reader.headers() {
+            Ok(h) => h.iter().map(str::to_string).collect(),
+            Err(e) => return Err(csv_error(&name, e)),
+        };
+        if headers.is_empty() || headers.iter().all(|h| h.is_empty()) {
+            return Err(Error::input(
+                loc.at_line(1),
+                "empty input: expected a CSV header row",
+            ));
+        }
+        for (i, h) in headers.iter().enumerate() {
+            if h.is_empty() {
+                return Err(Error::input(
+                    loc.at_line(1),
+                    format!("column {} has an empty name", i + 1),
+                ));
+            }
+            if headers[..i].contains(h) {
+                return Err(Error::input(
+                    loc.at_line(1).at_field(h.clone()),
+                    "duplicate column",
+                ));
+            }
+        }
+        Ok(TableReader {
+            name,
+            reader,
+            headers,
+            record: csv::ByteRecord::new(),
+            line: 1,
+        })
+    }
+
+    /// The file name used in messages.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The header row.
+    pub fn headers(&self) -> &[String] {
+        &self.headers
+    }
+
+    /// Index of the column with exactly this header.
+    pub fn find(&self, header: &str) -> Option<usize> {
+        self.headers.iter().position(|h| h == header)
+    }
+
+    /// A unitless column with exactly this header, or an error naming it.
+    pub fn require(&self, header: &str) -> Result<Column> {
+        self.find(header)
+            .map(|index| Column {
+                index,
+                header: header.to_string(),
+                unit: None,
+            })
+            .ok_or_else(|| {
+                Error::input(
+                    Location::file(&self.name).at_line(1).at_field(header),
+                    format!("missing column (columns are: {})", self.headers.join(",")),
+                )
+            })
+    }
+
+    /// The column `base_<unit>` whose unit measures `quantity`, if the table has one.
+    /// A column `base_<unit>` of another quantity or of an unknown unit is an error.
+    pub fn quantity(&self, base: &str, quantity: Quantity) -> Result<Option<Column>> {
+        let mut found = None;
+        for (index, h) in self.headers.iter().enumerate() {
+            let Some(rest) = h.strip_prefix(base).and_then(|r| r.strip_prefix('_')) else {
+                continue;
+            };
+            let loc = || Location::file(&self.name).at_line(1).at_field(h.clone());
+            match units::unit(rest) {
+                Some(u) if u.quantity == quantity => {
+                    if found.is_some() {
+                        return Err(Error::input(
+                            loc(),
+                            format!("'{base}' is given twice, in different units"),
+                        ));
+                    }
+                    found = Some(Column {
+                        index,
+                        header: h.clone(),
+                        unit: Some(u),
+                    });
+                }
+                Some(u) if Some(u.quantity) == quantity.rate() => {}
+                Some(u) if quantity.rate().and_then(Quantity::rate) == Some(u.quantity) => {}
+                Some(u) => {
+                    return Err(Error::input(
+                        loc(),
+                        format!(
+                            "unit '{}' measures {}, expected a {} unit ({})",
+                            u.suffix,
+                            u.quantity.name(),
+                            quantity.name(),
+                            unit_list(quantity)
+                        ),
+                    ));
+                }
+                None if units::split(h).is_none() => {
+                    return Err(Error::input(
+                        loc(),
+                        format!(
+                            "unknown unit '{rest}', expected a {} unit ({})",
+                            quantity.name(),
+                            unit_list(quantity)
+                        ),
+                    ));
+                }
+                None => {}
+            }
+        }
+        if found.is_none() && self.find(base).is_some() {
+            return Err(Error::input(
+                Location::file(&self.name).at_line(1).at_field(base),
+                format!(
+                    "column has no unit: name it {base}_<unit> with a {} unit ({})",
+                    quantity.name(),
+                    unit_list(quantity)
+                ),
+            ));
+        }
+        Ok(found)
+    }
+
+    /// Like [`TableReader::quantity`] but the column must exist.
+    pub fn require_quantity(&self, base: &str, quantity: Quantity) -> Result<Column> {
+        self.quantity(base, quantity)?.ok_or_else(|| {
+            Error::input(
+                Location::file(&self.name)
+                    .at_line(1)
+                    .at_field(format!("{base}_{}", units::default_unit(quantity).suffix)),
+                format!(
+                    "missing column '{base}' with a {} unit ({}); columns are: {}",
+                    quantity.name(),
+                    unit_list(quantity),
+                    self.headers.join(",")
+                ),
+            )
+        })
+    }
+
+    /// Reads the next record; `false` at the end of the table.
+    pub fn next_record(&mut self) -> Result<bool> {
+        match self.reader.read_byte_record(&mut self.record) {
+            Ok(more) => {
+                if more {
+                    self.line = self.record.position().map_or(self.line + 1, |p| p.line());
+                    if self.record.len() != self.headers.len() {
+                        return Err(Error::input(
+                            self.location(),
+                            format!(
+                                "row has {} fields, the header has {}",
+                                self.record.len(),
+                                self.headers.len()
+                            ),
+                        ));
+                    }
+                }
+                Ok(more)
+            }
+            Err(e) => Err(csv_error(&self.name, e)),
+        }
+    }
+
+    /// Line of the current record (1 = header).
+    pub fn line(&self) -> u64 {
+        self.line
+    }
+
+    /// Location of the current record, for messages.
+    pub fn location(&self) -> Location {
+        Location::file(&self.name).at_line(self.line)
+    }
+
+    /// The raw text of a field of the current record.
+    pub fn text(&self, index: usize) -> Result<&str> {
+        std::str::from_utf8(self.record.get(index).unwrap_or_default()).map_err(|_| {
+            Error::input(
+                self.location().at_field(self.headers[index].clone()),
+                "not valid UTF-8",
+            )
+        })
+    }
+
+    /// The value of a numeric column of the current record, converted to SI. Rejects empty
+    /// cells, text, NaN and infinities.
+    pub fn value(&self, column: &Column) -> Result<f64> {
+        let text = self.text(column.index)?;
+        let v = parse_number(text).ok_or_else(|| {
+            Error::input(
+                self.location().at_field(column.header.clone()),
+                format!("expected a finite number, found '{text}'"),
+            )
+        })?;
+        Ok(column.unit.map_or(v, |u| v * u.to_si))
+    }
+}
+
+/// The 7 column names of a pose written by [`TableWriter::pose`], each after `prefix`
+/// (e.g. `leg1.` gives `leg1.x_m, ..., leg1.qz`).
+pub fn pose_headers(prefix: &str) -> [String; 7] {
+    ["x_m", "y_m", "z_m", "qw", "qx", "qy", "qz"].map(|c| format!("{prefix}{c}"))
+}
+
+/// Parses a finite decimal number.
+pub fn parse_number(text: &str) -> Option<f64> {
+    text.parse::<f64>().ok().filter(|v| v.is_finite())
+}
+
+fn unit_list(quantity: Quantity) -> String {
+    units::UNITS
+        .iter()
+        .filter(|u| u.quantity == quantity)
+        .map(|u| u.suffix)
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn csv_error(name: &str, e: csv::Error) -> Error {
+    let line = e.position().map(|p| p.line());
+    match e.into_kind() {
+        csv::ErrorKind::Io(io) => Error::io(name, io),
+        kind => {
+            let mut loc = Location::file(name);
+            loc.line = line;
+            let message = match kind {
+                csv::ErrorKind::Utf8 { .. } => "not valid UTF-8".to_string(),
+                csv::ErrorKind::UnequalLengths {
+                    expected_len, len, ..
+                } => format!("row has {len} fields, the header has {expected_len}"),
+                other => format!("malformed CSV: {other:?}"),
+            };
+            Error::input(loc, message)
+        }
+    }
+}
+
+/// An output destination: standard output, or a file written atomically (a temporary file in
+/// the same folder, renamed over the target by [`Output::commit`]; dropped without commit, it
+/// leaves nothing behind).
+pub struct Output {
+    name: String,
+    target: Target,
+}
+
+enum Target {
+    Stdout(BufWriter<std::io::Stdout>),
+    File {
+        writer: BufWriter<tempfile::NamedTempFile>,
+        path: std::path::PathBuf,
+    },
+}
+
+impl Output {
+    /// Creates an output for `path`, `-` or `None` being standard output.
+    pub fn create(path: Option<&str>) -> Result<Self> {
+        let name = display_name(path, "<stdout>");
+        let target = match path {
+            None | Some("-") => {
+                Target::Stdout(BufWriter::with_capacity(1 << 16, std::io::stdout()))
+            }
+            Some(p) => {
+                let path = Path::new(p).to_path_buf();
+                let dir = match path.parent() {
+                    Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+                    _ => std::path::PathBuf::from("."),
+                };
+                let file_name = path
+                    .file_name()
+                    .ok_or_else(|| Error::input(Location::file(p), "not a file path"))?
+                    .to_string_lossy()
+                    .to_string();
+                let tmp = tempfile::Builder::new()
+                    .prefix(&format!(".{file_name}."))
+                    .suffix(".tmp")
+                    .tempfile_in(&dir)
+                    .map_err(|e| Error::io(p, e))?;
+                Target::File {
+                    writer: BufWriter::with_capacity(1 << 16, tmp),
+                    path,
+                }
+            }
+        };
+        Ok(Output { name, target })
+    }
+
+    /// The name used in messages.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Flushes and, for a file, moves it into place.
+    pub fn commit(self) -> Result<()> {
+        let name = self.name;
+        match self.target {
+            Target::Stdout(mut w) => w.flush().map_err(|e| Error::io(name, e)),
+            Target::File { writer, path } => {
+                let tmp = writer
+                    .into_inner()
+                    .map_err(|e| Error::io(name.clone(), e.into_error()))?;
+                tmp.as_file()
+                    .sync_all()
+                    .map_err(|e| Error::io(name.clone(), e))?;
+                tmp.persist(&path).map_err(|e| Error::io(name, e.error))?;
+                Ok(())
+            }
+        }
+    }
+}
+
+impl Write for Output {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        match &mut self.target {
+            Target::Stdout(w) => w.write(buf),
+            Target::File { writer, .. } => writer.write(buf),
+        }
+    }
+
+    fn write_all(&mut self, buf: &[u8]) -> std::io::Result<()> {
+        match &mut self.target {
+            Target::Stdout(w) => w.write_all(buf),
+            Target::File { writer, .. } => writer.write_all(buf),
+        }
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        match &mut self.target {
+            Target::Stdout(w) => w.flush(),
+            Target::File { writer, .. } => writer.flush(),
+        }
+    }
+}
+
+/// A CSV writer that formats numbers with the shortest representation that reads back to the
+/// same `f64`, without allocating per row.
+pub struct TableWriter {
+    writer: csv::Writer<Output>,
+    number: ryu::Buffer,
+    name: String,
+}
+
+impl TableWriter {
+    /// A table writer on `output`; write the header with [`TableWriter::header`] first.
+    pub fn new(output: Output) -> Self {
+        let name = output.name().to_string();
+        TableWriter {
+            writer: csv::WriterBuilder::new()
+                .buffer_capacity(1 << 16)
+                .from_writer(output),
+            number: ryu::Buffer::new(),
+            name,
+        }
+    }
+
+    /// Creates the output for `path` and a writer on it.
+    pub fn create(path: Option<&str>) -> Result<Self> {
+        Ok(Self::new(Output::create(path)?))
+    }
+
+    /// Writes the header row.
+    pub fn header<S: AsRef<str>>(&mut self, names: &[S]) -> Result<()> {
+        for n in names {
+            self.text(n.as_ref())?;
+        }
+        self.end_row()
+    }
+
+    /// Writes one number field (SI or whatever unit its header names).
+    pub fn number(&mut self, v: f64) -> Result<()> {
+        let s = if v == 0.0 {
+            "0"
+        } else if v.is_finite() {
+            self.number.format_finite(v)
+        } else if v.is_nan() {
+            "NaN"
+        } else if v > 0.0 {
+            "inf"
+        } else {
+            "-inf"
+        };
+        self.writer
+            .write_field(s)
+            .map_err(|e| write_error(&self.name, e))
+    }
+
+    /// Writes a pose as 7 fields: position (m) and unit quaternion `qw,qx,qy,qz` with `qw >= 0`.
+    pub fn pose(&mut self, t: &nalgebra::Isometry3<f64>) -> Result<()> {
+        let p = &t.translation.vector;
+        let q = t.rotation.quaternion();
+        let s = if q.w < 0.0 { -1.0 } else { 1.0 };
+        for v in [p.x, p.y, p.z, s * q.w, s * q.i, s * q.j, s * q.k] {
+            self.number(v)?;
+        }
+        Ok(())
+    }
+
+    /// Writes one integer field.
+    pub fn integer(&mut self, v: i64) -> Result<()> {
+        self.writer
+            .write_field(v.to_string())
+            .map_err(|e| write_error(&self.name, e))
+    }
+
+    /// Writes one text field.
+    pub fn text(&mut self, s: &str) -> Result<()> {
+        self.writer
+            .write_field(s)
+            .map_err(|e| write_error(&self.name, e))
+    }
+
+    /// Ends the current row.
+    pub fn end_row(&mut self) -> Result<()> {
+        self.writer
+            .write_record(None::<&[u8]>)
+            .map_err(|e| write_error(&self.name, e))
+    }
+
+    /// Flushes and commits the output.
+    pub fn finish(self) -> Result<()> {
+        let name = self.name;
+        let output = self
+            .writer
+            .into_inner()
+            .map_err(|e| Error::io(name, e.into_error()))?;
+        output.commit()
+    }
+}
+
+fn write_error(name: &str, e: csv::Error) -> Error {
+    match e.into_kind() {
+        csv::ErrorKind::Io(io) => Error::io(name, io),
+        other => Error::io(name, std::io::Error::other(format!("{other:?}"))),
+    }
+}
+
+/// Reads a JSON document into `T`; errors name the file, line and key path.
+pub fn read_json<T: DeserializeOwned>(path: Option<&str>) -> Result<T> {
+    let name = display_name(path, "<stdin>");
+    let mut text = String::new();
+    open_input(path)?
+        .read_to_string(&mut text)
+        .map_err(|e| Error::io(name.clone(), e))?;
+    parse_json(&name, &text)
+}
+
+/// Parses a JSON text into `T`; errors name `name`, the line and the key path.
+pub fn parse_json<T: DeserializeOwned>(name: &str, text: &str) -> Result<T> {
+    if text.trim().is_empty() {
+        return Err(Error::input(
+            Location::file(name),
+            "empty input: expected a JSON document",
+        ));
+    }
+    let de = &mut serde_json::Deserializer::from_str(text);
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        let mut loc = Location::file(name).at_line(inner.line() as u64);
+        if path != "." {
+            loc = loc.at_field(path);
+        }
+        let message = inner.to_string();
+        let message = match message.rfind(" at line ") {
+            Some(i) => message[..i].to_string(),
+            None => message,
+        };
+        Error::input(loc, message)
+    })
+}
+
+/// Writes `value` as pretty JSON with a final newline, atomically.
+pub fn write_json<T: Serialize>(path: Option<&str>, value: &T) -> Result<()> {
+    let mut out = Output::create(path)?;
+    let name = out.name().to_string();
+    serde_json::to_writer_pretty(&mut out, value)
+        .map_err(|e| Error::io(name.clone(), std::io::Error::other(e)))?;
+    out.write_all(b"\n").map_err(|e| Error::io(name, e))?;
+    out.commit()
+}
+
+/// A progress bar on stderr, shown only when stderr is a terminal and `quiet` is false.
+pub fn progress(len: u64, quiet: bool, message: &str) -> indicatif::ProgressBar {
+    use std::io::IsTerminal;
+    if quiet || !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(len);
+    if let Ok(style) = indicatif::ProgressStyle::with_template(
+        "{msg} [{bar:40}] {human_pos}/{human_len} ({per_sec}, eta {eta})",
+    ) {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar.set_message(message.to_string());
+    bar
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn table(text: &str) -> Result<TableReader> {
+        TableReader::from_reader(
+            "t.csv".into(),
+            Box::new(std::io::Cursor::new(text.to_string())),
+        )
+    }
+
+    #[test]
+    fn reads_values_in_si() {
+        let mut t = table("t_s,x_mm,a_deg\n0,1000,180\n").unwrap();
+        let x = t.require_quantity("x", Quantity::Length).unwrap();
+        let a = t.require_quantity("a", Quantity::Angle).unwrap();
+        assert!(t.next_record().unwrap());
+        assert_eq!(t.value(&x).unwrap(), 1.0);
+        assert!((t.value(&a).unwrap() - std::f64::consts::PI).abs() < 1e-15);
+        assert!(!t.next_record().unwrap());
+    }
+
+    #[test]
+    fn names_the_problem() {
+        let e = table("").err().unwrap().to_string();
+        assert!(e.contains("empty input"), "{e}");
+        let e = table("x_m,x_m\n1,2\n").err().unwrap().to_string();
+        assert!(e.contains("duplicate column") && e.contains("'x_m'"), "{e}");
+        let t = table("x_furlong\n1\n").unwrap();
+        let e = t.quantity("x", Quantity::Length).unwrap_err().to_string();
+        assert!(e.contains("unknown unit 'furlong'"), "{e}");
+        let t = table("x\n1\n").unwrap();
+        let e = t.quantity("x", Quantity::Length).unwrap_err().to_string();
+        assert!(e.contains("no unit"), "{e}");
+        let mut t = table("x_m\n1\nNaN\n").unwrap();
+        let x = t.require_quantity("x", Quantity::Length).unwrap();
+        t.next_record().unwrap();
+        t.next_record().unwrap();
+        let e = t.value(&x).unwrap_err().to_string();
+        assert!(e.contains("t.csv, line 3, 'x_m'"), "{e}");
+    }
+}

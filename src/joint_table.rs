@@ -1,0 +1,176 @@
+//! Joint tables: the columns `<leg>.<joint>_<unit>` of a CSV bound to a model's joints.
+//!
+//! A table gives every joint of the selected legs, or (constrained mode) only the independent
+//! joints, the model's coupling constraints filling in the rest for a pavement inclination psi.
+
+use crate::dh::JointKind;
+use crate::error::{Error, Result};
+use crate::io::{Column, TableReader};
+use crate::model::Model;
+use crate::units::{self, Quantity};
+
+/// The unit quantity of a joint's variable.
+pub fn joint_quantity(kind: JointKind) -> Quantity {
+    match kind {
+        JointKind::Revolute => Quantity::Angle,
+        JointKind::Prismatic => Quantity::Length,
+    }
+}
+
+/// The column header a joint is written under by default (`leg1.theta1_deg`, `leg1.b2_m`).
+pub fn joint_header(model: &Model, joint: usize) -> String {
+    let name = &model.joint_names()[joint];
+    let unit = units::default_unit(joint_quantity(model.joint(joint).kind));
+    format!("{name}_{}", unit.suffix)
+}
+
+/// Converts a joint value from SI to the unit [`joint_header`] names.
+pub fn joint_to_default_unit(model: &Model, joint: usize, q: f64) -> f64 {
+    q / units::default_unit(joint_quantity(model.joint(joint).kind)).to_si
+}
+
+/// How a table's columns map to the model's joints.
+#[derive(Debug, Clone)]
+pub struct JointColumns {
+    columns: Vec<(usize, Column)>,
+    constrained: bool,
+    checked: Vec<usize>,
+}
+
+impl JointColumns {
+    /// Binds the joints of `legs` (indices) to the table's columns. With `constrained`, only
+    /// the independent joints they depend on are read and a column for a dependent joint is an
+    /// error; without, every joint of the legs must have a column.
+    pub fn bind(
+        table: &TableReader,
+        model: &Model,
+        legs: &[usize],
+        constrained: bool,
+    ) -> Result<Self> {
+        let leg_joints: Vec<usize> = legs
+            .iter()
+            .flat_map(|&l| {
+                let o = model.leg_offset(l);
+                o..o + model.legs[l].joints.len()
+            })
+            .collect();
+        let names = model.joint_names();
+        let needed = if constrained {
+            model.independent_inputs(leg_joints.iter().copied())
+        } else {
+            leg_joints.clone()
+        };
+        let mut columns = Vec::with_capacity(needed.len());
+        for &j in &needed {
+            let q = joint_quantity(model.joint(j).kind);
+            let col = find(table, model, &names[j], j, q)?;
+            match col {
+                Some(c) => columns.push((j, c)),
+                None => {
+                    let hint = if !constrained && model.is_dependent(j) {
+                        " (it is set by a constraint of the model: use --constrained to fill it in)"
+                    } else {
+                        ""
+                    };
+                    return Err(Error::input(
+                        crate::error::Location::file(table.name())
+                            .at_line(1)
+                            .at_field(joint_header(model, j)),
+                        format!(
+                            "missing joint column{hint}; columns are: {}",
+                            table.headers().join(",")
+                        ),
+                    ));
+                }
+            }
+        }
+        if constrained {
+            for &j in &leg_joints {
+                if model.is_dependent(j) {
+                    if let Some(c) = find(
+                        table,
+                        model,
+                        &names[j],
+                        j,
+                        joint_quantity(model.joint(j).kind),
+                    )? {
+                        return Err(Error::input(
+                            crate::error::Location::file(table.name())
+                                .at_line(1)
+                                .at_field(c.header),
+                            "this joint is set by a constraint of the model: drop the column, or run without --constrained",
+                        ));
+                    }
+                }
+            }
+        }
+        Ok(JointColumns {
+            columns,
+            constrained,
+            checked: leg_joints,
+        })
+    }
+
+    /// Global indices of the joints whose limits apply (every joint of the bound legs).
+    pub fn joints(&self) -> &[usize] {
+        &self.checked
+    }
+
+    /// The column a joint was read from, if it was read.
+    pub fn column(&self, joint: usize) -> Option<&Column> {
+        self.columns
+            .iter()
+            .find(|(j, _)| *j == joint)
+            .map(|(_, c)| c)
+    }
+
+    /// Reads the current record into `q` (global order, SI) and, in constrained mode, applies
+    /// the model's constraints for pavement inclination `psi` (rad).
+    pub fn read(&self, table: &TableReader, model: &Model, psi: f64, q: &mut [f64]) -> Result<()> {
+        for (j, c) in &self.columns {
+            q[*j] = table.value(c)?;
+        }
+        if self.constrained {
+            model.apply_constraints(q, psi);
+        }
+        Ok(())
+    }
+
+    /// The error for joint `joint` of the current record being outside its limits.
+    pub fn limit_error(&self, table: &TableReader, model: &Model, joint: usize, q: f64) -> Error {
+        let j = model.joint(joint);
+        let (v, lo, hi, u) = match j.kind {
+            JointKind::Revolute => (
+                units::to_deg(q),
+                units::to_deg(j.min),
+                units::to_deg(j.max),
+                "deg",
+            ),
+            JointKind::Prismatic => (q, j.min, j.max, "m"),
+        };
+        let field = self.column(joint).map_or_else(
+            || format!("{} (from the constraints)", joint_header(model, joint)),
+            |c| c.header.clone(),
+        );
+        Error::input(
+            table.location().at_field(field),
+            format!("{v} {u} is outside the joint limits {lo}..{hi} {u}"),
+        )
+    }
+}
+
+fn find(
+    table: &TableReader,
+    model: &Model,
+    full: &str,
+    joint: usize,
+    q: Quantity,
+) -> Result<Option<Column>> {
+    if let Some(c) = table.quantity(full, q)? {
+        return Ok(Some(c));
+    }
+    if model.legs.len() == 1 {
+        return table.quantity(&model.joint(joint).name, q);
+    }
+    Ok(None)
+}

@@ -1,0 +1,16 @@
+//! tarantula: kinematics, calibration and vision tracking of legged-wheeled robots.
+//!
+//! The library holds every computation as functions over an immutable [`model::Model`];
+//! the `tarantula` binary is thin glue around it. SI units inside (m, rad, s); files carry
+//! their units in column names and keys (see [`units`]).
+
+pub mod dh;
+pub mod document;
+pub mod error;
+pub mod fk;
+pub mod io;
+pub mod joint_table;
+pub mod model;
+pub mod units;
+
+pub use error::{Error, Result};
