@@ -1,4 +1,4 @@
-//! `tarantula track` (being built).
+//! `tarantula track markers` (being built).
 
 use anyhow::Result;
 use clap::Parser;
@@ -8,5 +8,5 @@ use clap::Parser;
 pub struct Args {}
 
 pub fn run(_args: Args) -> Result<()> {
-    anyhow::bail!("'track' is not available in this build yet")
+    anyhow::bail!("'track markers' is not available in this build yet")
 }
