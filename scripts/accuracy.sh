@@ -1,0 +1,11 @@
+#!/usr/bin/env bash
+# Accuracy reports: every examples/accuracy_*.rs, run in release mode on simulated ground truth.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/setup.sh
+for f in examples/accuracy_*.rs; do
+  [ -e "$f" ] || continue
+  name=$(basename "$f" .rs)
+  echo "== $name"
+  cargo run --release --quiet --example "$name" -- "$@"
+done
