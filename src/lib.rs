@@ -12,5 +12,7 @@ pub mod io;
 pub mod joint_table;
 pub mod model;
 pub mod units;
+#[cfg(feature = "vision")]
+pub mod vision;
 
 pub use error::{Error, Result};

@@ -1,0 +1,341 @@
+//! The pinhole camera with OpenCV's distortion model (k1, k2, p1, p2 [, k3 [, k4, k5, k6]]),
+//! read from and written to OpenCV FileStorage YAML (`camera_matrix`,
+//! `distortion_coefficients`, `image_width`, `image_height`, as OpenCV and ROS write them).
+
+use super::cv;
+use crate::error::{Error, Location, Result};
+use nalgebra::{Point2, Point3, Vector2};
+use opencv::core::{FileStorage, Mat};
+use opencv::prelude::*;
+
+/// Intrinsics and distortion of a camera, in pixels (origin: centre of the top-left pixel).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Camera {
+    /// Image width and height in pixels, when known.
+    pub size: Option<(u32, u32)>,
+    /// Focal lengths in pixels.
+    pub fx: f64,
+    /// Focal length along y in pixels.
+    pub fy: f64,
+    /// Principal point x in pixels.
+    pub cx: f64,
+    /// Principal point y in pixels.
+    pub cy: f64,
+    /// Distortion coefficients k1, k2, p1, p2, k3, k4, k5, k6 (missing ones are zero).
+    pub dist: [f64; 8],
+    /// How many distortion coefficients the camera has (4, 5 or 8), as written back.
+    pub n_dist: usize,
+}
+
+impl Camera {
+    /// A camera without distortion.
+    pub fn pinhole(width: u32, height: u32, fx: f64, fy: f64, cx: f64, cy: f64) -> Camera {
+        Camera {
+            size: Some((width, height)),
+            fx,
+            fy,
+            cx,
+            cy,
+            dist: [0.0; 8],
+            n_dist: 5,
+        }
+    }
+
+    /// The same camera with distortion coefficients (4, 5 or 8 of them).
+    pub fn with_distortion(mut self, coeffs: &[f64]) -> Result<Camera> {
+        if ![4, 5, 8].contains(&coeffs.len()) || coeffs.iter().any(|c| !c.is_finite()) {
+            return Err(Error::input(
+                Location::default().at_field("distortion_coefficients"),
+                format!(
+                    "{} coefficients: expected 4, 5 or 8 finite numbers",
+                    coeffs.len()
+                ),
+            ));
+        }
+        self.dist = [0.0; 8];
+        self.dist[..coeffs.len()].copy_from_slice(coeffs);
+        self.n_dist = coeffs.len();
+        Ok(self)
+    }
+
+    /// Image size, or an error saying the camera file lacks it.
+    pub fn require_size(&self) -> Result<(u32, u32)> {
+        self.size.ok_or_else(|| {
+            Error::input(
+                Location::default().at_field("image_width"),
+                "the camera has no image size (image_width, image_height)",
+            )
+        })
+    }
+
+    /// Applies the distortion to a normalised image point (x/z, y/z).
+    pub fn distort(&self, p: Vector2<f64>) -> Vector2<f64> {
+        let [k1, k2, p1, p2, k3, k4, k5, k6] = self.dist;
+        let (x, y) = (p.x, p.y);
+        let r2 = x * x + y * y;
+        let radial =
+            (1.0 + r2 * (k1 + r2 * (k2 + r2 * k3))) / (1.0 + r2 * (k4 + r2 * (k5 + r2 * k6)));
+        Vector2::new(
+            x * radial + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x),
+            y * radial + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y,
+        )
+    }
+
+    /// Pixel of a normalised image point (distortion applied).
+    pub fn to_pixel(&self, normalised: Vector2<f64>) -> Point2<f64> {
+        let d = self.distort(normalised);
+        Point2::new(self.fx * d.x + self.cx, self.fy * d.y + self.cy)
+    }
+
+    /// Pixel of a point in camera coordinates; `None` behind or on the image plane.
+    pub fn project(&self, p: &Point3<f64>) -> Option<Point2<f64>> {
+        (p.z > 1e-9).then(|| self.to_pixel(Vector2::new(p.x / p.z, p.y / p.z)))
+    }
+
+    /// The normalised undistorted point (x/z, y/z) seen at a pixel (iterative inversion of
+    /// the distortion, to 1e-12 or 30 iterations).
+    pub fn normalise(&self, pixel: Point2<f64>) -> Vector2<f64> {
+        let target = Vector2::new((pixel.x - self.cx) / self.fx, (pixel.y - self.cy) / self.fy);
+        if self.dist.iter().all(|&c| c == 0.0) {
+            return target;
+        }
+        // Newton on distort(p) = target with a numeric Jacobian; starts from the target.
+        let mut p = target;
+        for _ in 0..30 {
+            let r = self.distort(p) - target;
+            if r.norm() < 1e-14 {
+                break;
+            }
+            let h = 1e-7;
+            let jx = (self.distort(p + Vector2::new(h, 0.0)) - self.distort(p)) / h;
+            let jy = (self.distort(p + Vector2::new(0.0, h)) - self.distort(p)) / h;
+            let j = nalgebra::Matrix2::from_columns(&[jx, jy]);
+            match j.try_inverse() {
+                Some(inv) => p -= inv * r,
+                None => break,
+            }
+        }
+        p
+    }
+
+    /// The undistorted ("ideal") pixel seen at a pixel: where a distortion-free camera with
+    /// the same matrix would see the same ray.
+    pub fn ideal(&self, pixel: Point2<f64>) -> Point2<f64> {
+        let n = self.normalise(pixel);
+        Point2::new(self.fx * n.x + self.cx, self.fy * n.y + self.cy)
+    }
+
+    /// The camera matrix as a 3x3 OpenCV matrix.
+    pub fn matrix_mat(&self) -> Result<Mat> {
+        Mat::from_slice_2d(&[
+            [self.fx, 0.0, self.cx],
+            [0.0, self.fy, self.cy],
+            [0.0, 0.0, 1.0],
+        ])
+        .map_err(cv("camera matrix"))
+    }
+
+    /// The distortion coefficients as an OpenCV row.
+    pub fn dist_mat(&self) -> Result<Mat> {
+        Mat::from_slice_2d(&[&self.dist[..self.n_dist]]).map_err(cv("distortion coefficients"))
+    }
+
+    /// Reads an OpenCV FileStorage camera file (YAML, XML or JSON).
+    pub fn load(path: &str) -> Result<Camera> {
+        let loc = || Location::file(path);
+        if !std::path::Path::new(path).is_file() {
+            return Err(Error::input(loc(), "no such camera file"));
+        }
+        let bad = |key: &str, msg: String| Error::input(loc().at_field(key), msg);
+        let fs = FileStorage::new(path, opencv::core::FileStorage_READ, "")
+            .ok()
+            .filter(|f| f.is_opened().unwrap_or(false))
+            .ok_or_else(|| {
+                Error::input(loc(), "not an OpenCV FileStorage file (YAML, XML or JSON)")
+            })?;
+        let matrix = |key: &str| -> Result<Mat> {
+            let node = fs.get(key).map_err(cv(key))?;
+            if node.is_none().unwrap_or(true) {
+                return Err(bad(key, "missing".into()));
+            }
+            let m = node
+                .mat()
+                .map_err(|_| bad(key, "expected an !!opencv-matrix".into()))?;
+            let mut d = Mat::default();
+            m.convert_to(&mut d, opencv::core::CV_64F, 1.0, 0.0)
+                .map_err(|_| bad(key, "expected a numeric matrix".into()))?;
+            Ok(d)
+        };
+        let k = matrix("camera_matrix")?;
+        if k.rows() != 3 || k.cols() != 3 {
+            return Err(bad(
+                "camera_matrix",
+                format!("{} x {} matrix: expected 3 x 3", k.rows(), k.cols()),
+            ));
+        }
+        let kv = |r, c| k.at_2d::<f64>(r, c).copied().unwrap_or(f64::NAN);
+        let (fx, fy, cx, cy) = (kv(0, 0), kv(1, 1), kv(0, 2), kv(1, 2));
+        let rest = [kv(0, 1), kv(1, 0), kv(2, 0), kv(2, 1), kv(2, 2)];
+        if !(fx > 0.0 && fy > 0.0 && cx.is_finite() && cy.is_finite())
+            || rest[1..] != [0.0, 0.0, 0.0, 1.0]
+            || !rest[0].is_finite()
+        {
+            return Err(bad(
+                "camera_matrix",
+                "expected [fx 0 cx; 0 fy cy; 0 0 1] with fx, fy > 0".into(),
+            ));
+        }
+        let d = matrix("distortion_coefficients")?;
+        if d.rows().min(d.cols()) != 1 {
+            return Err(bad(
+                "distortion_coefficients",
+                format!(
+                    "{} x {} matrix: expected one row or column",
+                    d.rows(),
+                    d.cols()
+                ),
+            ));
+        }
+        let coeffs: Vec<f64> = d
+            .data_typed::<f64>()
+            .map_err(cv("distortion_coefficients"))?
+            .to_vec();
+        let size_key = |key: &str| -> Result<Option<u32>> {
+            let node = fs.get(key).map_err(cv(key))?;
+            if node.is_none().unwrap_or(true) {
+                return Ok(None);
+            }
+            let v = node.real().unwrap_or(f64::NAN);
+            if v >= 1.0 && v.fract() == 0.0 && v < 1e6 {
+                Ok(Some(v as u32))
+            } else {
+                Err(bad(key, format!("expected a positive integer, found {v}")))
+            }
+        };
+        let size = match (size_key("image_width")?, size_key("image_height")?) {
+            (Some(w), Some(h)) => Some((w, h)),
+            (None, None) => None,
+            _ => {
+                return Err(bad(
+                    "image_height",
+                    "give both image_width and image_height or neither".into(),
+                ));
+            }
+        };
+        let mut cam = Camera::pinhole(0, 0, fx, fy, cx, cy)
+            .with_distortion(&coeffs)
+            .map_err(|e| match e {
+                Error::Input { message, .. } => bad("distortion_coefficients", message),
+                e => e,
+            })?;
+        cam.size = size;
+        Ok(cam)
+    }
+
+    /// The camera as OpenCV FileStorage YAML text, with `extra` lines (already formatted
+    /// `key: value`) appended, e.g. the calibration's RMS.
+    pub fn to_yaml(&self, extra: &[String]) -> String {
+        let mut s = String::from("%YAML:1.0\n---\n");
+        if let Some((w, h)) = self.size {
+            s += &format!("image_width: {w}\nimage_height: {h}\n");
+        }
+        s += &format!(
+            "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ {}, 0., {},\n       0., {}, {},\n       0., 0., 1. ]\n",
+            num(self.fx),
+            num(self.cx),
+            num(self.fy),
+            num(self.cy)
+        );
+        let d: Vec<String> = self.dist[..self.n_dist].iter().map(|&v| num(v)).collect();
+        s += &format!(
+            "distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: {}\n   dt: d\n   data: [ {} ]\n",
+            self.n_dist,
+            d.join(", ")
+        );
+        for line in extra {
+            s += line;
+            s.push('\n');
+        }
+        s
+    }
+
+    /// Writes the camera file atomically (see [`Camera::to_yaml`]).
+    pub fn save(&self, path: &str, extra: &[String]) -> Result<()> {
+        use std::io::Write;
+        let mut out = crate::io::Output::create(Some(path))?;
+        out.write_all(self.to_yaml(extra).as_bytes())
+            .map_err(|e| Error::io(path, e))?;
+        out.commit()
+    }
+}
+
+/// A number as FileStorage writes reals: always with a decimal point, round-trip precision.
+pub fn num(v: f64) -> String {
+    let s = ryu::Buffer::new().format(v).to_string();
+    if s.contains(['.', 'e', 'E']) {
+        s
+    } else {
+        format!("{s}.")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn paper() -> Camera {
+        Camera::pinhole(1280, 1024, 2083.0, 2083.0, 640.0, 512.0)
+            .with_distortion(&[-0.08, 0.05, 0.0005, -0.0003, 0.0])
+            .unwrap()
+    }
+
+    #[test]
+    fn normalise_inverts_to_pixel() {
+        let c = paper();
+        for &(u, v) in &[(0.0, 0.0), (1279.0, 1023.0), (640.0, 100.0), (3.5, 900.25)] {
+            let p = Point2::new(u, v);
+            let back = c.to_pixel(c.normalise(p));
+            assert!((back - p).norm() < 1e-9, "{p} -> {back}");
+        }
+    }
+
+    #[test]
+    fn matches_opencv_projection() {
+        let c = paper();
+        let pts = opencv::core::Vector::<opencv::core::Point3d>::from_iter([
+            opencv::core::Point3d::new(0.7, -0.4, 2.0),
+            opencv::core::Point3d::new(-1.1, 0.9, 4.5),
+        ]);
+        let zero = Mat::from_slice(&[0.0f64, 0.0, 0.0]).unwrap();
+        let mut out = opencv::core::Vector::<opencv::core::Point2d>::new();
+        opencv::calib3d::project_points_def(
+            &pts,
+            &zero,
+            &zero,
+            &c.matrix_mat().unwrap(),
+            &c.dist_mat().unwrap(),
+            &mut out,
+        )
+        .unwrap();
+        for (p, o) in pts.iter().zip(out.iter()) {
+            let ours = c.project(&Point3::new(p.x, p.y, p.z)).unwrap();
+            assert!((ours.x - o.x).abs() < 1e-9 && (ours.y - o.y).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn yaml_round_trips() {
+        let c = paper();
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("cam.yml");
+        let p = p.to_str().unwrap();
+        c.save(p, &["rms_px: 0.1".into()]).unwrap();
+        assert_eq!(Camera::load(p).unwrap(), c);
+        std::fs::write(p, "%YAML:1.0\ncamera_matrix: !!opencv-matrix\n   rows: 2\n   cols: 2\n   dt: d\n   data: [1., 0., 0., 1.]\n").unwrap();
+        let e = Camera::load(p).unwrap_err().to_string();
+        assert!(
+            e.contains("'camera_matrix': 2 x 2 matrix: expected 3 x 3"),
+            "{e}"
+        );
+    }
+}

@@ -1,0 +1,300 @@
+//! 8-bit grey images and frame sources: an image file, a folder or list of images, or a
+//! video in any container OpenCV's FFmpeg back end reads.
+
+use super::cv;
+use crate::error::{Error, Location, Result};
+use opencv::core::{Mat, Vector};
+use opencv::prelude::*;
+use opencv::{imgcodecs, videoio};
+
+/// An 8-bit grey image, row-major.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Gray {
+    /// Width in pixels.
+    pub width: usize,
+    /// Height in pixels.
+    pub height: usize,
+    /// `width * height` grey levels.
+    pub data: Vec<u8>,
+}
+
+impl Gray {
+    /// An image filled with one grey level.
+    pub fn filled(width: usize, height: usize, level: u8) -> Gray {
+        Gray {
+            width,
+            height,
+            data: vec![level; width * height],
+        }
+    }
+
+    /// Copies a single-channel 8-bit OpenCV matrix (other types are converted to grey).
+    pub fn from_mat(m: &Mat) -> Result<Gray> {
+        let what = "converting an image";
+        let grey;
+        let m = match m.channels() {
+            1 => m,
+            c => {
+                let code = if c == 4 {
+                    opencv::imgproc::COLOR_BGRA2GRAY
+                } else {
+                    opencv::imgproc::COLOR_BGR2GRAY
+                };
+                let mut g = Mat::default();
+                opencv::imgproc::cvt_color_def(m, &mut g, code).map_err(cv(what))?;
+                grey = g;
+                &grey
+            }
+        };
+        let mut m8 = Mat::default();
+        m.convert_to(&mut m8, opencv::core::CV_8U, 1.0, 0.0)
+            .map_err(cv(what))?;
+        let m8 = if m8.is_continuous() {
+            m8
+        } else {
+            m8.try_clone().map_err(cv(what))?
+        };
+        Ok(Gray {
+            width: m8.cols() as usize,
+            height: m8.rows() as usize,
+            data: m8.data_bytes().map_err(cv(what))?.to_vec(),
+        })
+    }
+
+    /// The image as an OpenCV matrix (copied).
+    pub fn to_mat(&self) -> Result<Mat> {
+        let m = Mat::new_rows_cols_with_data(self.height as i32, self.width as i32, &self.data)
+            .map_err(cv("image"))?;
+        m.try_clone().map_err(cv("image"))
+    }
+
+    /// Grey level at integer coordinates, clamped to the image.
+    #[inline]
+    pub fn at(&self, x: isize, y: isize) -> u8 {
+        let x = x.clamp(0, self.width as isize - 1) as usize;
+        let y = y.clamp(0, self.height as isize - 1) as usize;
+        self.data[y * self.width + x]
+    }
+
+    /// Bilinear grey level at a sub-pixel position (pixel centres at integers).
+    #[inline]
+    pub fn sample(&self, x: f64, y: f64) -> f64 {
+        let (x0, y0) = (x.floor(), y.floor());
+        let (fx, fy) = (x - x0, y - y0);
+        let (xi, yi) = (x0 as isize, y0 as isize);
+        let a = f64::from(self.at(xi, yi));
+        let b = f64::from(self.at(xi + 1, yi));
+        let c = f64::from(self.at(xi, yi + 1));
+        let d = f64::from(self.at(xi + 1, yi + 1));
+        (a * (1.0 - fx) + b * fx) * (1.0 - fy) + (c * (1.0 - fx) + d * fx) * fy
+    }
+
+    /// Reads an image file as grey; unreadable or missing files are input errors.
+    pub fn read(path: &str) -> Result<Gray> {
+        if !std::path::Path::new(path).is_file() {
+            return Err(Error::input(Location::file(path), "no such image file"));
+        }
+        let m = imgcodecs::imread(path, imgcodecs::IMREAD_GRAYSCALE).map_err(cv(path))?;
+        if m.empty() {
+            return Err(Error::input(
+                Location::file(path),
+                "cannot read the image (not an image format OpenCV decodes)",
+            ));
+        }
+        Gray::from_mat(&m)
+    }
+
+    /// Encodes the image as PNG (or whatever `ext`, e.g. `.png`, names).
+    pub fn encode(&self, ext: &str) -> Result<Vec<u8>> {
+        let mut buf = Vector::<u8>::new();
+        imgcodecs::imencode(ext, &self.to_mat()?, &mut buf, &Vector::new())
+            .map_err(cv("encoding an image"))?;
+        Ok(buf.to_vec())
+    }
+
+    /// Writes the image atomically; the format follows the extension (`.png`, `.jpg`, ...).
+    pub fn write(&self, path: &str) -> Result<()> {
+        write_encoded(path, &self.to_mat()?)
+    }
+}
+
+/// Encodes an OpenCV image by `path`'s extension and writes it atomically.
+pub fn write_encoded(path: &str, m: &Mat) -> Result<()> {
+    use std::io::Write;
+    let ext = std::path::Path::new(path)
+        .extension()
+        .map(|e| format!(".{}", e.to_string_lossy()))
+        .ok_or_else(|| {
+            Error::input(
+                Location::file(path),
+                "no file extension to pick the image format",
+            )
+        })?;
+    let mut buf = Vector::<u8>::new();
+    let ok = imgcodecs::imencode(&ext, m, &mut buf, &Vector::new()).unwrap_or(false);
+    if !ok {
+        return Err(Error::input(
+            Location::file(path),
+            format!("cannot encode an image as '{ext}'"),
+        ));
+    }
+    let mut out = crate::io::Output::create(Some(path))?;
+    out.write_all(buf.as_slice())
+        .map_err(|e| Error::io(path, e))?;
+    out.commit()
+}
+
+/// Image file extensions taken from a folder.
+const IMAGE_EXTENSIONS: [&str; 8] = ["png", "jpg", "jpeg", "bmp", "tif", "tiff", "pgm", "ppm"];
+
+/// Where frames come from.
+pub enum FrameSource {
+    /// Image files, in order.
+    Images(Vec<String>),
+    /// A video being decoded; `name` is its path.
+    Video {
+        /// The path, for messages.
+        name: String,
+        /// The open capture.
+        capture: videoio::VideoCapture,
+        /// Frame count the container announces (may be 0 or wrong).
+        announced: u64,
+        /// Frames per second the container announces (0 if unknown).
+        fps: f64,
+    },
+}
+
+/// One decoded frame.
+pub struct Frame {
+    /// 0-based frame index.
+    pub index: u64,
+    /// Time stamp from the video, in seconds, when it has one.
+    pub t_s: Option<f64>,
+    /// The image.
+    pub image: Gray,
+}
+
+impl FrameSource {
+    /// Opens a folder of images (sorted by name), a list of image files, or one video file.
+    pub fn open(inputs: &[String]) -> Result<FrameSource> {
+        let [single] = inputs else {
+            if inputs.is_empty() {
+                return Err(Error::input(
+                    Location::default(),
+                    "no input images or video",
+                ));
+            }
+            return Ok(FrameSource::Images(inputs.to_vec()));
+        };
+        let path = std::path::Path::new(single);
+        if path.is_dir() {
+            let mut files: Vec<String> = std::fs::read_dir(path)
+                .map_err(|e| Error::io(single, e))?
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| {
+                    p.extension().is_some_and(|e| {
+                        IMAGE_EXTENSIONS
+                            .contains(&e.to_string_lossy().to_ascii_lowercase().as_str())
+                    })
+                })
+                .map(|p| p.to_string_lossy().to_string())
+                .collect();
+            files.sort();
+            if files.is_empty() {
+                return Err(Error::input(
+                    Location::file(single),
+                    "folder holds no images",
+                ));
+            }
+            return Ok(FrameSource::Images(files));
+        }
+        if !path.is_file() {
+            return Err(Error::input(
+                Location::file(single),
+                "no such file or folder",
+            ));
+        }
+        let is_image = path.extension().is_some_and(|e| {
+            IMAGE_EXTENSIONS.contains(&e.to_string_lossy().to_ascii_lowercase().as_str())
+        });
+        if is_image {
+            return Ok(FrameSource::Images(vec![single.clone()]));
+        }
+        let capture = videoio::VideoCapture::from_file(single, videoio::CAP_ANY)
+            .ok()
+            .filter(|c| c.is_opened().unwrap_or(false))
+            .ok_or_else(|| Error::input(Location::file(single), "cannot open the video"))?;
+        let announced = capture
+            .get(videoio::CAP_PROP_FRAME_COUNT)
+            .unwrap_or(0.0)
+            .max(0.0) as u64;
+        let fps = capture.get(videoio::CAP_PROP_FPS).unwrap_or(0.0);
+        Ok(FrameSource::Video {
+            name: single.clone(),
+            capture,
+            announced,
+            fps: if fps.is_finite() && fps > 0.0 {
+                fps
+            } else {
+                0.0
+            },
+        })
+    }
+
+    /// Number of frames, exact for images, as announced for a video.
+    pub fn len_hint(&self) -> u64 {
+        match self {
+            FrameSource::Images(f) => f.len() as u64,
+            FrameSource::Video { announced, .. } => *announced,
+        }
+    }
+
+    /// Frames per second the video announces (`None` for images or unknown).
+    pub fn fps(&self) -> Option<f64> {
+        match self {
+            FrameSource::Video { fps, .. } if *fps > 0.0 => Some(*fps),
+            _ => None,
+        }
+    }
+
+    /// Whether frames are image files (which can be decoded in parallel).
+    pub fn image_files(&self) -> Option<&[String]> {
+        match self {
+            FrameSource::Images(f) => Some(f),
+            FrameSource::Video { .. } => None,
+        }
+    }
+
+    /// Decodes the next video frame into `batch` (up to `max` frames); the first index is
+    /// `next`. Returns how many were read. Only for videos.
+    pub fn read_video(&mut self, next: u64, max: usize, batch: &mut Vec<Frame>) -> Result<usize> {
+        let FrameSource::Video { name, capture, .. } = self else {
+            return Ok(0);
+        };
+        let mut m = Mat::default();
+        let mut n = 0;
+        while n < max {
+            let ok = capture.read(&mut m).map_err(cv(name))?;
+            if !ok || m.empty() {
+                break;
+            }
+            let ms = capture.get(videoio::CAP_PROP_POS_MSEC).unwrap_or(f64::NAN);
+            batch.push(Frame {
+                index: next + n as u64,
+                t_s: (ms.is_finite() && ms >= 0.0).then_some(ms / 1000.0),
+                image: Gray::from_mat(&m)?,
+            });
+            n += 1;
+        }
+        Ok(n)
+    }
+
+    /// The name of the source, for messages.
+    pub fn name(&self) -> String {
+        match self {
+            FrameSource::Images(f) if f.len() == 1 => f[0].clone(),
+            FrameSource::Images(f) => format!("{} images", f.len()),
+            FrameSource::Video { name, .. } => name.clone(),
+        }
+    }
+}

@@ -1,0 +1,1 @@
+//! Marker map building (pairwise marker poses, pose graph, bundle adjustment).

@@ -1,0 +1,25 @@
+//! Monocular vision: ArUco dictionaries, camera model, marker detection with edge-fitted
+//! corners, marker maps, per-frame camera pose, camera calibration, printable markers and
+//! synthetic scenes with known truth.
+//!
+//! Conventions: images are 8-bit grey ([`image::Gray`]); pixel coordinates have their origin
+//! at the centre of the top-left pixel (OpenCV's); a marker's corners are in OpenCV's order
+//! (top-left, top-right, bottom-right, bottom-left, seen from the front), its frame has x to
+//! the right, y up and z out of the printed face; a pose `world_from_camera` maps camera
+//! coordinates (x right, y down, z forward) into the map frame.
+
+pub mod camera;
+pub mod corners;
+pub mod detect;
+pub mod dictionary;
+pub mod image;
+pub mod map;
+pub mod map_format;
+pub mod render;
+
+use crate::error::Error;
+
+/// Turns an OpenCV error into the library's error, saying what was being done.
+pub(crate) fn cv(what: &str) -> impl FnOnce(opencv::Error) -> Error + '_ {
+    move |e| Error::geometry(format!("{what}: OpenCV: {}", e.message))
+}

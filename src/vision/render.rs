@@ -1,0 +1,407 @@
+//! Synthetic camera images with known truth: planar targets (ArUco markers on white cards,
+//! chessboards) seen by a [`Camera`] with distortion, area-sampled (anti-aliased), then
+//! blurred, exposed, and given sensor noise.
+
+use super::camera::Camera;
+use super::cv;
+use super::dictionary::Dictionary;
+use super::image::Gray;
+use super::map_format::MarkerMap;
+use crate::error::{Error, Result};
+use nalgebra::{Isometry3, Matrix3, Point2, Point3, Vector2, Vector3};
+use rand::Rng;
+use rand_distr::{Distribution, Normal};
+
+/// What is printed on a planar target, in its own frame (x right, y up, metres).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Pattern {
+    /// A marker of side `size` (the black square) centred on the origin, on a white card
+    /// extending `margin` beyond it on every side.
+    Marker {
+        /// Marker id in the dictionary.
+        id: u32,
+        /// Side of the black square, m.
+        size: f64,
+        /// White margin around it, m.
+        margin: f64,
+    },
+    /// A chessboard of `cols x rows` squares of side `square`, its top-left outer corner at
+    /// the origin (x right, y up, so the board lies at y < 0), the top-left square black, on a
+    /// white card `square` wider on every side.
+    Chessboard {
+        /// Squares across.
+        cols: u32,
+        /// Squares down.
+        rows: u32,
+        /// Square side, m.
+        square: f64,
+    },
+}
+
+/// A planar target placed in the world.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Target {
+    /// Target frame -> world frame.
+    pub pose: Isometry3<f64>,
+    /// What it shows.
+    pub pattern: Pattern,
+}
+
+/// Everything that can be seen, with the dictionary the markers come from.
+#[derive(Debug, Clone)]
+pub struct Scene {
+    /// The targets.
+    pub targets: Vec<Target>,
+    /// Dictionary of the marker targets.
+    pub dictionary: Dictionary,
+}
+
+impl Scene {
+    /// The markers of a map, each on a white card with a one-cell margin (`margin_cells`
+    /// cells of the marker grid).
+    pub fn from_map(map: &MarkerMap, dictionary: Dictionary, margin_cells: f64) -> Result<Scene> {
+        map.check_ids("map", &dictionary)?;
+        let cell = map.marker_size_m / (dictionary.bits() + 2) as f64;
+        let targets = map
+            .markers
+            .iter()
+            .map(|m| Target {
+                pose: m.pose(),
+                pattern: Pattern::Marker {
+                    id: m.id,
+                    size: map.marker_size_m,
+                    margin: margin_cells * cell,
+                },
+            })
+            .collect();
+        Ok(Scene {
+            targets,
+            dictionary,
+        })
+    }
+}
+
+/// Image formation settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RenderOptions {
+    /// Grey level of white paper at exposure 1.
+    pub white: f64,
+    /// Grey level of black ink at exposure 1.
+    pub black: f64,
+    /// Grey level of what lies behind the targets at exposure 1.
+    pub background: f64,
+    /// Exposure factor multiplying every level before clipping to 0..255.
+    pub exposure: f64,
+    /// Standard deviation of the Gaussian optical blur, px (0: none).
+    pub blur_px: f64,
+    /// Standard deviation of the sensor noise, grey levels (0: none).
+    pub noise: f64,
+    /// Samples per pixel side for anti-aliasing.
+    pub supersample: usize,
+}
+
+impl Default for RenderOptions {
+    fn default() -> Self {
+        RenderOptions {
+            white: 220.0,
+            black: 25.0,
+            background: 110.0,
+            exposure: 1.0,
+            blur_px: 0.8,
+            noise: 2.0,
+            supersample: 4,
+        }
+    }
+}
+
+/// Reflectance of a pattern at plane coordinates (u, v): `Some(0..1)` on the card, `None` off.
+fn reflectance(pattern: &Pattern, dict: &Dictionary, u: f64, v: f64) -> Option<f64> {
+    match *pattern {
+        Pattern::Marker { id, size, margin } => {
+            let h = size / 2.0;
+            if u.abs() > h + margin || v.abs() > h + margin {
+                return None;
+            }
+            if u.abs() >= h || v.abs() >= h {
+                return Some(1.0);
+            }
+            let n = dict.bits() + 2;
+            let cell = size / n as f64;
+            let col = (((u + h) / cell) as usize).min(n - 1);
+            let row = (((h - v) / cell) as usize).min(n - 1);
+            Some(if dict.white(id, row, col) { 1.0 } else { 0.0 })
+        }
+        Pattern::Chessboard { cols, rows, square } => {
+            let (x, y) = (u / square, -v / square);
+            let (w, h) = (f64::from(cols), f64::from(rows));
+            if x < -1.0 || y < -1.0 || x > w + 1.0 || y > h + 1.0 {
+                return None;
+            }
+            if x < 0.0 || y < 0.0 || x >= w || y >= h {
+                return Some(1.0);
+            }
+            Some(if (x as u32 + y as u32) % 2 == 0 {
+                0.0
+            } else {
+                1.0
+            })
+        }
+    }
+}
+
+/// The card outline of a pattern in its plane (for culling and bounding boxes).
+fn outline(pattern: &Pattern) -> [Point2<f64>; 4] {
+    let (x0, y0, x1, y1) = match *pattern {
+        Pattern::Marker { size, margin, .. } => {
+            let h = size / 2.0 + margin;
+            (-h, -h, h, h)
+        }
+        Pattern::Chessboard { cols, rows, square } => (
+            -square,
+            -(f64::from(rows) + 1.0) * square,
+            (f64::from(cols) + 1.0) * square,
+            square,
+        ),
+    };
+    [
+        Point2::new(x0, y0),
+        Point2::new(x1, y0),
+        Point2::new(x1, y1),
+        Point2::new(x0, y1),
+    ]
+}
+
+/// Precomputed normalised rays of a camera at the pixel grid corners, so that rendering
+/// undistorts each pixel once.
+pub struct RayGrid {
+    width: usize,
+    height: usize,
+    /// (width + 1) x (height + 1) normalised points at pixel corners (x - 0.5, y - 0.5).
+    rays: Vec<Vector2<f64>>,
+}
+
+impl RayGrid {
+    /// The ray grid of a camera of known size.
+    pub fn new(camera: &Camera) -> Result<RayGrid> {
+        let (w, h) = camera.require_size()?;
+        let (w, h) = (w as usize, h as usize);
+        let mut rays = Vec::with_capacity((w + 1) * (h + 1));
+        let mut prev = Vector2::zeros();
+        for y in 0..=h {
+            for x in 0..=w {
+                let p = Point2::new(x as f64 - 0.5, y as f64 - 0.5);
+                prev = camera.normalise(p);
+                rays.push(prev);
+            }
+        }
+        let _ = prev;
+        Ok(RayGrid {
+            width: w,
+            height: h,
+            rays,
+        })
+    }
+
+    #[inline]
+    fn at(&self, x: usize, y: usize) -> Vector2<f64> {
+        self.rays[y * (self.width + 1) + x]
+    }
+}
+
+/// Renders the scene seen from `world_from_camera` (camera x right, y down, z forward).
+pub fn render(
+    camera: &Camera,
+    rays: &RayGrid,
+    scene: &Scene,
+    world_from_camera: &Isometry3<f64>,
+    opts: &RenderOptions,
+    rng: &mut impl Rng,
+) -> Result<Gray> {
+    let (w, h) = (rays.width, rays.height);
+    let mut acc = vec![opts.background as f32; w * h];
+    let camera_from_world = world_from_camera.inverse();
+    // Far targets first so that nearer ones cover them.
+    let mut order: Vec<(f64, &Target)> = scene
+        .targets
+        .iter()
+        .map(|t| ((camera_from_world * t.pose).translation.vector.norm(), t))
+        .collect();
+    order.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let s = opts.supersample.max(1);
+    let inv = 1.0 / (s * s) as f64;
+    for (_, target) in order {
+        let cam_from_target = camera_from_world * target.pose;
+        let origin = Point3::from(cam_from_target.translation.vector);
+        let ex = cam_from_target.rotation * Vector3::x();
+        let ey = cam_from_target.rotation * Vector3::y();
+        let normal = ex.cross(&ey);
+        if normal.dot(&origin.coords) >= 0.0 {
+            continue; // seen from behind or edge-on
+        }
+        // Bounding box: project the card outline (densely along its edges, for distortion).
+        let corners = outline(&target.pattern);
+        let mut bbox = (
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NEG_INFINITY,
+        );
+        let mut visible = true;
+        for k in 0..4 {
+            let (a, b) = (corners[k], corners[(k + 1) % 4]);
+            for i in 0..16 {
+                let q = a + (b - a) * (i as f64 / 16.0);
+                let p = origin + ex * q.x + ey * q.y;
+                match camera.project(&p) {
+                    Some(px) if p.z > 0.01 => {
+                        bbox = (
+                            bbox.0.min(px.x),
+                            bbox.1.min(px.y),
+                            bbox.2.max(px.x),
+                            bbox.3.max(px.y),
+                        );
+                    }
+                    _ => visible = false,
+                }
+            }
+        }
+        if !visible {
+            continue;
+        }
+        let x0 = (bbox.0 - 2.0).floor().max(0.0) as usize;
+        let y0 = (bbox.1 - 2.0).floor().max(0.0) as usize;
+        let x1 = ((bbox.2 + 2.0).ceil().max(0.0) as usize).min(w);
+        let y1 = ((bbox.3 + 2.0).ceil().max(0.0) as usize).min(h);
+        // Plane coordinates of a ray (x, y, 1): M^-1 (x, y, 1) with M = [ex ey origin].
+        let m = Matrix3::from_columns(&[ex, ey, origin.coords]);
+        let Some(minv) = m.try_inverse() else {
+            continue;
+        };
+        for y in y0..y1 {
+            for x in x0..x1 {
+                let (r00, r10, r01, r11) = (
+                    rays.at(x, y),
+                    rays.at(x + 1, y),
+                    rays.at(x, y + 1),
+                    rays.at(x + 1, y + 1),
+                );
+                let mut covered = 0usize;
+                let mut sum = 0.0;
+                for j in 0..s {
+                    let fy = (j as f64 + 0.5) / s as f64;
+                    for i in 0..s {
+                        let fx = (i as f64 + 0.5) / s as f64;
+                        let r = (r00 * (1.0 - fx) + r10 * fx) * (1.0 - fy)
+                            + (r01 * (1.0 - fx) + r11 * fx) * fy;
+                        let q = minv * Vector3::new(r.x, r.y, 1.0);
+                        if q.z <= 0.0 {
+                            continue;
+                        }
+                        if let Some(refl) =
+                            reflectance(&target.pattern, &scene.dictionary, q.x / q.z, q.y / q.z)
+                        {
+                            covered += 1;
+                            sum += opts.black + (opts.white - opts.black) * refl;
+                        }
+                    }
+                }
+                if covered > 0 {
+                    let a = &mut acc[y * w + x];
+                    let c = covered as f64 * inv;
+                    *a = (f64::from(*a) * (1.0 - c) + sum * inv) as f32;
+                }
+            }
+        }
+    }
+    finish(acc, w, h, opts, rng)
+}
+
+/// Blur, exposure, noise and quantisation of a rendered irradiance image.
+fn finish(
+    mut acc: Vec<f32>,
+    w: usize,
+    h: usize,
+    opts: &RenderOptions,
+    rng: &mut impl Rng,
+) -> Result<Gray> {
+    if opts.blur_px > 0.0 {
+        use opencv::prelude::*;
+        let what = "blurring the image";
+        let src = opencv::core::Mat::new_rows_cols_with_data(h as i32, w as i32, &acc)
+            .map_err(cv(what))?;
+        let mut dst = opencv::core::Mat::default();
+        opencv::imgproc::gaussian_blur(
+            &src,
+            &mut dst,
+            opencv::core::Size::new(0, 0),
+            opts.blur_px,
+            opts.blur_px,
+            opencv::core::BORDER_REPLICATE,
+        )
+        .map_err(cv(what))?;
+        acc = dst.data_typed::<f32>().map_err(cv(what))?.to_vec();
+    }
+    let noise = if opts.noise > 0.0 {
+        Some(Normal::new(0.0, opts.noise).map_err(|e| Error::geometry(format!("noise: {e}")))?)
+    } else {
+        None
+    };
+    let data = acc
+        .iter()
+        .map(|&v| {
+            let mut g = f64::from(v) * opts.exposure;
+            if let Some(n) = &noise {
+                g += n.sample(rng);
+            }
+            g.round().clamp(0.0, 255.0) as u8
+        })
+        .collect();
+    Ok(Gray {
+        width: w,
+        height: h,
+        data,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vision::map_format::{MapMarker, MarkerMap};
+    use rand::SeedableRng;
+
+    #[test]
+    fn marker_lands_where_the_camera_projects_it() {
+        let cam = Camera::pinhole(320, 240, 300.0, 300.0, 160.0, 120.0);
+        let dict = Dictionary::load("ARUCO_MIP_36H12").unwrap();
+        let mut map = MarkerMap::new("ARUCO_MIP_36H12", 0.2);
+        // Marker facing the camera (its z towards -z of the camera) 1 m ahead.
+        let pose = Isometry3::new(
+            Vector3::new(0.0, 0.0, 1.0),
+            Vector3::new(std::f64::consts::PI, 0.0, 0.0),
+        );
+        map.markers.push(MapMarker::at_pose(5, 0.2, &pose));
+        let scene = Scene::from_map(&map, dict, 1.0).unwrap();
+        let opts = RenderOptions {
+            blur_px: 0.0,
+            noise: 0.0,
+            ..Default::default()
+        };
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+        let img = render(
+            &cam,
+            &RayGrid::new(&cam).unwrap(),
+            &scene,
+            &Isometry3::identity(),
+            &opts,
+            &mut rng,
+        )
+        .unwrap();
+        // The marker spans 60 px around the centre: black border just inside its edge,
+        // white card just outside, background far away.
+        assert_eq!(img.at(160 - 28, 120), 25);
+        assert_eq!(img.at(160 - 33, 120), 220);
+        assert_eq!(img.at(10, 10), 110);
+        // An edge pixel half covered is half grey.
+        assert_eq!(img.at(130, 120), ((25.0 + 220.0) / 2.0_f64).round() as u8);
+    }
+}
