@@ -23,7 +23,7 @@ pub struct Detection {
 pub enum Refinement {
     /// OpenCV's contour corners, no refinement.
     None,
-    /// OpenCV's `cornerSubPix` refinement (the plain loop).
+    /// OpenCV's `cornerSubPix` refinement with OpenCV's default window (the plain loop).
     Subpix,
 }
 
@@ -44,9 +44,6 @@ impl Detector {
             Refinement::None => opencv::aruco::CORNER_REFINE_NONE,
             Refinement::Subpix => opencv::aruco::CORNER_REFINE_SUBPIX,
         });
-        params.set_corner_refinement_win_size(3);
-        params.set_corner_refinement_min_accuracy(0.01);
-        params.set_corner_refinement_max_iterations(50);
         Ok(Detector {
             dictionary: dict.to_opencv()?,
             params,

@@ -16,6 +16,7 @@ pub mod image;
 pub mod map;
 pub mod map_format;
 pub mod render;
+pub mod track;
 
 use crate::error::Error;
 

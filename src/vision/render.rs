@@ -363,6 +363,40 @@ fn finish(
     })
 }
 
+/// The camera pose (camera -> world; camera x right, y down, z forward) at `eye` looking at
+/// `target`, with the image's up direction as close to `up` as it can be.
+pub fn look_at(eye: Point3<f64>, target: Point3<f64>, up: Vector3<f64>) -> Result<Isometry3<f64>> {
+    let z = target - eye;
+    let x = z.cross(&up);
+    if z.norm() < 1e-12 || x.norm() < 1e-9 * z.norm() * up.norm() {
+        return Err(Error::geometry(format!(
+            "look-at: the viewing direction {z:?} is zero or parallel to up {up:?}"
+        )));
+    }
+    let z = z.normalize();
+    let x = x.normalize();
+    let y = z.cross(&x);
+    let r = nalgebra::Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[x, y, z]));
+    Ok(Isometry3::from_parts(
+        nalgebra::Translation3::from(eye.coords),
+        nalgebra::UnitQuaternion::from_rotation_matrix(&r),
+    ))
+}
+
+/// The paper-like camera of the accuracy figures: 1280 x 1024 px, f = 2083 px, principal
+/// point at the centre, mild barrel distortion.
+pub fn paper_camera() -> Camera {
+    Camera {
+        size: Some((1280, 1024)),
+        fx: 2083.0,
+        fy: 2083.0,
+        cx: 639.5,
+        cy: 511.5,
+        dist: [-0.08, 0.12, 0.0004, -0.0003, 0.0, 0.0, 0.0, 0.0],
+        n_dist: 5,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,0 +1,324 @@
+//! Camera pose in the map frame from one image: detect markers, take every visible mapped
+//! marker's corners into one PnP (SQPnP start, or IPPE for a single marker; then
+//! Levenberg–Marquardt), drop markers whose reprojection error stands out, and solve again.
+//! [`track_frames`] runs it over a frame source in parallel, keeping the frame order.
+
+use super::camera::Camera;
+use super::corners::{self, EdgeOptions};
+use super::cv;
+use super::detect::{Detection, Detector, Refinement};
+use super::dictionary::Dictionary;
+use super::image::{Frame, FrameSource, Gray};
+use super::map_format::MarkerMap;
+use crate::error::{Error, Result};
+use nalgebra::{Isometry3, Point2, Translation3, UnitQuaternion, Vector3};
+use opencv::core::{Mat, Point2d, Point3d, Vector};
+use opencv::prelude::*;
+use rayon::prelude::*;
+use std::sync::Mutex;
+
+/// How corners are placed before the PnP.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CornerMethod {
+    /// The detector's `cornerSubPix` corners (the plain OpenCV loop).
+    Subpix,
+    /// Sides fitted as sub-pixel edges, corners at their intersections ([`corners`]).
+    Edges(EdgeOptions),
+}
+
+/// Tracking settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrackOptions {
+    /// Corner placement.
+    pub corners: CornerMethod,
+    /// A marker whose corner RMS exceeds this (px) and 3x the median marker's is dropped.
+    pub outlier_px: f64,
+    /// Fewest markers for a pose (after outlier rejection).
+    pub min_markers: usize,
+}
+
+impl Default for TrackOptions {
+    fn default() -> Self {
+        TrackOptions {
+            corners: CornerMethod::Edges(EdgeOptions::default()),
+            outlier_px: 1.0,
+            min_markers: 1,
+        }
+    }
+}
+
+/// Whether a frame has a pose.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Status {
+    /// Pose estimated.
+    Ok,
+    /// No usable mapped marker.
+    Lost,
+}
+
+impl Status {
+    /// The word written in pose tables.
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Ok => "ok",
+            Status::Lost => "lost",
+        }
+    }
+}
+
+/// The pose of one frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FramePose {
+    /// Camera frame -> map frame, when found.
+    pub world_from_camera: Option<Isometry3<f64>>,
+    /// Markers used in the final solution.
+    pub markers: usize,
+    /// RMS reprojection error of the used corners, px (NaN when lost).
+    pub rms_px: f64,
+    /// Ok or lost.
+    pub status: Status,
+}
+
+impl FramePose {
+    fn lost() -> FramePose {
+        FramePose {
+            world_from_camera: None,
+            markers: 0,
+            rms_px: f64::NAN,
+            status: Status::Lost,
+        }
+    }
+}
+
+/// Camera, map and settings: everything to locate a frame.
+pub struct Tracker<'a> {
+    camera: &'a Camera,
+    map: &'a MarkerMap,
+    index: Vec<Option<usize>>,
+    opts: TrackOptions,
+    k: Mat,
+}
+
+impl<'a> Tracker<'a> {
+    /// A tracker for a camera and a map.
+    pub fn new(camera: &'a Camera, map: &'a MarkerMap, opts: TrackOptions) -> Result<Tracker<'a>> {
+        Ok(Tracker {
+            camera,
+            map,
+            index: map.index(),
+            opts,
+            k: camera.matrix_mat()?,
+        })
+    }
+
+    /// The refinement the detector should apply for these settings.
+    pub fn refinement(&self) -> Refinement {
+        match self.opts.corners {
+            CornerMethod::Subpix => Refinement::Subpix,
+            CornerMethod::Edges(_) => Refinement::None,
+        }
+    }
+
+    /// Detects and locates one image.
+    pub fn locate(&self, detector: &Detector, image: &Gray) -> Result<FramePose> {
+        let detections = detector.detect(image)?;
+        self.solve(image, &detections)
+    }
+
+    /// Ideal (undistorted) corner pixels of the mapped detections, with their map index.
+    pub fn observations(&self, image: &Gray, detections: &[Detection]) -> Vec<(usize, [Point2<f64>; 4])> {
+        let mut obs = Vec::with_capacity(detections.len());
+        for d in detections {
+            let Some(&Some(m)) = self.index.get(d.id as usize) else { continue };
+            if detections.iter().filter(|o| o.id == d.id).count() > 1 {
+                continue; // an id seen twice: ambiguous
+            }
+            let ideal = match &self.opts.corners {
+                CornerMethod::Subpix => Some(d.corners.map(|c| self.camera.ideal(c))),
+                CornerMethod::Edges(e) => corners::refine(image, self.camera, &d.corners, e),
+            };
+            if let Some(c) = ideal {
+                obs.push((m, c));
+            }
+        }
+        obs
+    }
+
+    /// The pose from detections in `image`.
+    pub fn solve(&self, image: &Gray, detections: &[Detection]) -> Result<FramePose> {
+        let mut obs = self.observations(image, detections);
+        loop {
+            if obs.len() < self.opts.min_markers.max(1) {
+                return Ok(FramePose::lost());
+            }
+            let (pose, per_marker) = self.pnp(&obs)?;
+            let mut sorted = per_marker.clone();
+            sorted.sort_by(f64::total_cmp);
+            let median = sorted[sorted.len() / 2];
+            let (worst, &worst_rms) = per_marker
+                .iter()
+                .enumerate()
+                .max_by(|a, b| a.1.total_cmp(b.1))
+                .unwrap_or((0, &0.0));
+            if obs.len() > 1 && worst_rms > self.opts.outlier_px && worst_rms > 3.0 * median {
+                obs.remove(worst);
+                continue;
+            }
+            let rms = (per_marker.iter().map(|r| r * r).sum::<f64>() / per_marker.len() as f64).sqrt();
+            return Ok(FramePose {
+                world_from_camera: Some(pose.inverse()),
+                markers: obs.len(),
+                rms_px: rms,
+                status: Status::Ok,
+            });
+        }
+    }
+
+    /// camera_from_world and the RMS reprojection error of each marker's corners.
+    fn pnp(&self, obs: &[(usize, [Point2<f64>; 4])]) -> Result<(Isometry3<f64>, Vec<f64>)> {
+        let what = "solving the camera pose";
+        let mut object = Vector::<Point3d>::with_capacity(obs.len() * 4);
+        let mut image = Vector::<Point2d>::with_capacity(obs.len() * 4);
+        for (m, c) in obs {
+            for (p, q) in self.map.markers[*m].corners().iter().zip(c) {
+                object.push(Point3d::new(p.x, p.y, p.z));
+                image.push(Point2d::new(q.x, q.y));
+            }
+        }
+        let no_dist = Mat::default();
+        let mut rvec = Mat::default();
+        let mut tvec = Mat::default();
+        let method = if obs.len() == 1 { opencv::calib3d::SOLVEPNP_IPPE } else { opencv::calib3d::SOLVEPNP_SQPNP };
+        let ok = opencv::calib3d::solve_pnp(&object, &image, &self.k, &no_dist, &mut rvec, &mut tvec, false, method)
+            .map_err(cv(what))?;
+        if !ok {
+            return Err(Error::geometry("PnP found no solution"));
+        }
+        let criteria = opencv::core::TermCriteria::new(
+            opencv::core::TermCriteria_COUNT + opencv::core::TermCriteria_EPS,
+            30,
+            1e-12,
+        )
+        .map_err(cv(what))?;
+        opencv::calib3d::solve_pnp_refine_lm(&object, &image, &self.k, &no_dist, &mut rvec, &mut tvec, criteria)
+            .map_err(cv(what))?;
+        let r = vec3(&rvec)?;
+        let t = vec3(&tvec)?;
+        let pose = Isometry3::from_parts(Translation3::from(t), UnitQuaternion::from_scaled_axis(r));
+        let per_marker = obs
+            .iter()
+            .map(|(m, c)| {
+                let sq: f64 = self.map.markers[*m]
+                    .corners()
+                    .iter()
+                    .zip(c)
+                    .map(|(p, q)| {
+                        let pc = pose * p;
+                        let u = Point2::new(
+                            self.camera.fx * pc.x / pc.z + self.camera.cx,
+                            self.camera.fy * pc.y / pc.z + self.camera.cy,
+                        );
+                        (u - q).norm_squared()
+                    })
+                    .sum();
+                (sq / 4.0).sqrt()
+            })
+            .collect();
+        Ok((pose, per_marker))
+    }
+}
+
+fn vec3(m: &Mat) -> Result<Vector3<f64>> {
+    let v = m.data_typed::<f64>().map_err(cv("pose vector"))?;
+    match v {
+        [x, y, z] => Ok(Vector3::new(*x, *y, *z)),
+        _ => Err(Error::geometry("PnP returned a malformed pose vector")),
+    }
+}
+
+/// One row of a tracking run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrackedFrame {
+    /// 0-based frame index.
+    pub frame: u64,
+    /// Time of the frame, s.
+    pub t_s: f64,
+    /// Its pose.
+    pub pose: FramePose,
+}
+
+/// Frames decoded and located per parallel batch.
+const BATCH: usize = 32;
+
+/// Tracks every frame of `source` in parallel (frame order kept), calling `emit` for each
+/// in order. `fps` gives the times (required for images; for a video it overrides the
+/// container's timestamps). `tick` is called once per frame done (progress).
+pub fn track_frames(
+    source: &mut FrameSource,
+    dictionary: &Dictionary,
+    tracker: &Tracker,
+    fps: Option<f64>,
+    tick: &(dyn Fn() + Sync),
+    emit: &mut dyn FnMut(TrackedFrame) -> Result<()>,
+) -> Result<u64> {
+    let threads = rayon::current_num_threads();
+    let detectors = (0..threads + 1)
+        .map(|_| Detector::new(dictionary, tracker.refinement()).map(Mutex::new))
+        .collect::<Result<Vec<_>>>()?;
+    let locate = |frame: &Frame| -> Result<FramePose> {
+        let slot = rayon::current_thread_index().unwrap_or(threads).min(threads);
+        let detector = detectors[slot].lock().map_err(|_| Error::geometry("detector lock poisoned"))?;
+        tick();
+        tracker.locate(&detector, &frame.image)
+    };
+    let time = |index: u64, stamp: Option<f64>| match (fps, stamp) {
+        (Some(f), _) => index as f64 / f,
+        (None, Some(t)) => t,
+        (None, None) => f64::NAN,
+    };
+    let mut count = 0u64;
+    if let Some(files) = source.image_files() {
+        let files = files.to_vec();
+        for (b, chunk) in files.chunks(BATCH).enumerate() {
+            let results: Vec<Result<(u64, FramePose)>> = chunk
+                .par_iter()
+                .enumerate()
+                .map(|(i, path)| {
+                    let index = (b * BATCH + i) as u64;
+                    let frame = Frame { index, t_s: None, image: Gray::read(path)? };
+                    Ok((index, locate(&frame)?))
+                })
+                .collect();
+            for r in results {
+                let (frame, pose) = r?;
+                emit(TrackedFrame { frame, t_s: time(frame, None), pose })?;
+                count += 1;
+            }
+        }
+        return Ok(count);
+    }
+    let mut current = Vec::with_capacity(BATCH);
+    source.read_video(0, BATCH, &mut current)?;
+    if current.is_empty() {
+        return Err(Error::input(
+            crate::error::Location::file(source.name()),
+            "the video has no frames",
+        ));
+    }
+    while !current.is_empty() {
+        let mut next = Vec::with_capacity(BATCH);
+        let next_index = current.last().map_or(0, |f| f.index + 1);
+        let (read, results) = rayon::join(
+            || source.read_video(next_index, BATCH, &mut next),
+            || current.par_iter().map(|f| locate(f).map(|p| (f.index, f.t_s, p))).collect::<Vec<_>>(),
+        );
+        for r in results {
+            let (frame, stamp, pose) = r?;
+            emit(TrackedFrame { frame, t_s: time(frame, stamp), pose })?;
+            count += 1;
+        }
+        read?;
+        current = next;
+    }
+    Ok(count)
+}
