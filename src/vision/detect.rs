@@ -23,8 +23,9 @@ pub struct Detection {
 pub enum Refinement {
     /// OpenCV's contour corners, no refinement.
     None,
-    /// OpenCV's `cornerSubPix` refinement with OpenCV's default window (the plain loop).
-    Subpix,
+    /// OpenCV's `cornerSubPix` refinement with this half-window in pixels (OpenCV's
+    /// default: 5); the plain loop.
+    Subpix(i32),
 }
 
 /// An ArUco detector for one dictionary. Not shareable between threads (OpenCV objects):
@@ -42,8 +43,11 @@ impl Detector {
         let mut params = opencv::aruco::DetectorParameters::create().map_err(cv(what))?;
         params.set_corner_refinement_method(match refinement {
             Refinement::None => opencv::aruco::CORNER_REFINE_NONE,
-            Refinement::Subpix => opencv::aruco::CORNER_REFINE_SUBPIX,
+            Refinement::Subpix(_) => opencv::aruco::CORNER_REFINE_SUBPIX,
         });
+        if let Refinement::Subpix(w) = refinement {
+            params.set_corner_refinement_win_size(w.max(1));
+        }
         Ok(Detector {
             dictionary: dict.to_opencv()?,
             params,
@@ -99,7 +103,7 @@ mod tests {
         let img = Gray::read("data/real/singlemarkersoriginal.jpg").unwrap();
         let d = Detector::new(
             &Dictionary::load("DICT_6X6_250").unwrap(),
-            Refinement::Subpix,
+            Refinement::Subpix(5),
         )
         .unwrap();
         let ids: Vec<u32> = d.detect(&img).unwrap().iter().map(|d| d.id).collect();

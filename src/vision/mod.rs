@@ -8,6 +8,7 @@
 //! the right, y up and z out of the printed face; a pose `world_from_camera` maps camera
 //! coordinates (x right, y down, z forward) into the map frame.
 
+pub mod calibrate;
 pub mod camera;
 pub mod corners;
 pub mod detect;
@@ -15,6 +16,7 @@ pub mod dictionary;
 pub mod image;
 pub mod map;
 pub mod map_format;
+pub mod markers;
 pub mod render;
 pub mod track;
 
@@ -23,4 +25,29 @@ use crate::error::Error;
 /// Turns an OpenCV error into the library's error, saying what was being done.
 pub(crate) fn cv(what: &str) -> impl FnOnce(opencv::Error) -> Error + '_ {
     move |e| Error::geometry(format!("{what}: OpenCV: {}", e.message))
+}
+
+/// One value per rayon worker thread (plus one for other threads), for OpenCV objects that
+/// may move between threads but not be shared.
+pub struct PerThread<T>(Vec<std::sync::Mutex<T>>);
+
+impl<T: Send> PerThread<T> {
+    /// Builds one value per thread with `make`.
+    pub fn new(mut make: impl FnMut() -> crate::Result<T>) -> crate::Result<PerThread<T>> {
+        (0..rayon::current_num_threads() + 1)
+            .map(|_| make().map(std::sync::Mutex::new))
+            .collect::<crate::Result<Vec<_>>>()
+            .map(PerThread)
+    }
+
+    /// Runs `f` with this thread's value.
+    pub fn with<R>(&self, f: impl FnOnce(&mut T) -> R) -> R {
+        let last = self.0.len() - 1;
+        let slot = rayon::current_thread_index().map_or(last, |i| i.min(last));
+        let mut guard = match self.0[slot].lock() {
+            Ok(g) => g,
+            Err(poisoned) => poisoned.into_inner(),
+        };
+        f(&mut guard)
+    }
 }

@@ -5,23 +5,22 @@
 
 use super::camera::Camera;
 use super::corners::{self, EdgeOptions};
-use super::cv;
 use super::detect::{Detection, Detector, Refinement};
 use super::dictionary::Dictionary;
 use super::image::{Frame, FrameSource, Gray};
 use super::map_format::MarkerMap;
+use super::{PerThread, cv};
 use crate::error::{Error, Result};
 use nalgebra::{Isometry3, Point2, Translation3, UnitQuaternion, Vector3};
 use opencv::core::{Mat, Point2d, Point3d, Vector};
 use opencv::prelude::*;
 use rayon::prelude::*;
-use std::sync::Mutex;
 
 /// How corners are placed before the PnP.
 #[derive(Debug, Clone, PartialEq)]
 pub enum CornerMethod {
-    /// The detector's `cornerSubPix` corners (the plain OpenCV loop).
-    Subpix,
+    /// The detector's `cornerSubPix` corners with this half-window, px (the plain loop).
+    Subpix(i32),
     /// Sides fitted as sub-pixel edges, corners at their intersections ([`corners`]).
     Edges(EdgeOptions),
 }
@@ -114,7 +113,7 @@ impl<'a> Tracker<'a> {
     /// The refinement the detector should apply for these settings.
     pub fn refinement(&self) -> Refinement {
         match self.opts.corners {
-            CornerMethod::Subpix => Refinement::Subpix,
+            CornerMethod::Subpix(w) => Refinement::Subpix(w),
             CornerMethod::Edges(_) => Refinement::None,
         }
     }
@@ -126,15 +125,21 @@ impl<'a> Tracker<'a> {
     }
 
     /// Ideal (undistorted) corner pixels of the mapped detections, with their map index.
-    pub fn observations(&self, image: &Gray, detections: &[Detection]) -> Vec<(usize, [Point2<f64>; 4])> {
+    pub fn observations(
+        &self,
+        image: &Gray,
+        detections: &[Detection],
+    ) -> Vec<(usize, [Point2<f64>; 4])> {
         let mut obs = Vec::with_capacity(detections.len());
         for d in detections {
-            let Some(&Some(m)) = self.index.get(d.id as usize) else { continue };
+            let Some(&Some(m)) = self.index.get(d.id as usize) else {
+                continue;
+            };
             if detections.iter().filter(|o| o.id == d.id).count() > 1 {
                 continue; // an id seen twice: ambiguous
             }
             let ideal = match &self.opts.corners {
-                CornerMethod::Subpix => Some(d.corners.map(|c| self.camera.ideal(c))),
+                CornerMethod::Subpix(_) => Some(d.corners.map(|c| self.camera.ideal(c))),
                 CornerMethod::Edges(e) => corners::refine(image, self.camera, &d.corners, e),
             };
             if let Some(c) = ideal {
@@ -164,7 +169,8 @@ impl<'a> Tracker<'a> {
                 obs.remove(worst);
                 continue;
             }
-            let rms = (per_marker.iter().map(|r| r * r).sum::<f64>() / per_marker.len() as f64).sqrt();
+            let rms =
+                (per_marker.iter().map(|r| r * r).sum::<f64>() / per_marker.len() as f64).sqrt();
             return Ok(FramePose {
                 world_from_camera: Some(pose.inverse()),
                 markers: obs.len(),
@@ -188,9 +194,15 @@ impl<'a> Tracker<'a> {
         let no_dist = Mat::default();
         let mut rvec = Mat::default();
         let mut tvec = Mat::default();
-        let method = if obs.len() == 1 { opencv::calib3d::SOLVEPNP_IPPE } else { opencv::calib3d::SOLVEPNP_SQPNP };
-        let ok = opencv::calib3d::solve_pnp(&object, &image, &self.k, &no_dist, &mut rvec, &mut tvec, false, method)
-            .map_err(cv(what))?;
+        let method = if obs.len() == 1 {
+            opencv::calib3d::SOLVEPNP_IPPE
+        } else {
+            opencv::calib3d::SOLVEPNP_SQPNP
+        };
+        let ok = opencv::calib3d::solve_pnp(
+            &object, &image, &self.k, &no_dist, &mut rvec, &mut tvec, false, method,
+        )
+        .map_err(cv(what))?;
         if !ok {
             return Err(Error::geometry("PnP found no solution"));
         }
@@ -200,11 +212,14 @@ impl<'a> Tracker<'a> {
             1e-12,
         )
         .map_err(cv(what))?;
-        opencv::calib3d::solve_pnp_refine_lm(&object, &image, &self.k, &no_dist, &mut rvec, &mut tvec, criteria)
-            .map_err(cv(what))?;
+        opencv::calib3d::solve_pnp_refine_lm(
+            &object, &image, &self.k, &no_dist, &mut rvec, &mut tvec, criteria,
+        )
+        .map_err(cv(what))?;
         let r = vec3(&rvec)?;
         let t = vec3(&tvec)?;
-        let pose = Isometry3::from_parts(Translation3::from(t), UnitQuaternion::from_scaled_axis(r));
+        let pose =
+            Isometry3::from_parts(Translation3::from(t), UnitQuaternion::from_scaled_axis(r));
         let per_marker = obs
             .iter()
             .map(|(m, c)| {
@@ -261,15 +276,10 @@ pub fn track_frames(
     tick: &(dyn Fn() + Sync),
     emit: &mut dyn FnMut(TrackedFrame) -> Result<()>,
 ) -> Result<u64> {
-    let threads = rayon::current_num_threads();
-    let detectors = (0..threads + 1)
-        .map(|_| Detector::new(dictionary, tracker.refinement()).map(Mutex::new))
-        .collect::<Result<Vec<_>>>()?;
+    let detectors = PerThread::new(|| Detector::new(dictionary, tracker.refinement()))?;
     let locate = |frame: &Frame| -> Result<FramePose> {
-        let slot = rayon::current_thread_index().unwrap_or(threads).min(threads);
-        let detector = detectors[slot].lock().map_err(|_| Error::geometry("detector lock poisoned"))?;
         tick();
-        tracker.locate(&detector, &frame.image)
+        detectors.with(|d| tracker.locate(d, &frame.image))
     };
     let time = |index: u64, stamp: Option<f64>| match (fps, stamp) {
         (Some(f), _) => index as f64 / f,
@@ -285,13 +295,21 @@ pub fn track_frames(
                 .enumerate()
                 .map(|(i, path)| {
                     let index = (b * BATCH + i) as u64;
-                    let frame = Frame { index, t_s: None, image: Gray::read(path)? };
+                    let frame = Frame {
+                        index,
+                        t_s: None,
+                        image: Gray::read(path)?,
+                    };
                     Ok((index, locate(&frame)?))
                 })
                 .collect();
             for r in results {
                 let (frame, pose) = r?;
-                emit(TrackedFrame { frame, t_s: time(frame, None), pose })?;
+                emit(TrackedFrame {
+                    frame,
+                    t_s: time(frame, None),
+                    pose,
+                })?;
                 count += 1;
             }
         }
@@ -310,15 +328,90 @@ pub fn track_frames(
         let next_index = current.last().map_or(0, |f| f.index + 1);
         let (read, results) = rayon::join(
             || source.read_video(next_index, BATCH, &mut next),
-            || current.par_iter().map(|f| locate(f).map(|p| (f.index, f.t_s, p))).collect::<Vec<_>>(),
+            || {
+                current
+                    .par_iter()
+                    .map(|f| locate(f).map(|p| (f.index, f.t_s, p)))
+                    .collect::<Vec<_>>()
+            },
         );
         for r in results {
             let (frame, stamp, pose) = r?;
-            emit(TrackedFrame { frame, t_s: time(frame, stamp), pose })?;
+            emit(TrackedFrame {
+                frame,
+                t_s: time(frame, stamp),
+                pose,
+            })?;
             count += 1;
         }
         read?;
         current = next;
     }
     Ok(count)
+}
+
+/// One pose of a pose table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PoseRow {
+    /// The `frame` column, when the table has one.
+    pub frame: Option<u64>,
+    /// The `t_s` column (any time unit), when the table has one.
+    pub t_s: Option<f64>,
+    /// The pose (x_m.., qw..qz): camera frame -> map frame.
+    pub pose: Isometry3<f64>,
+}
+
+/// Reads a pose table (`x_<unit>, y_<unit>, z_<unit>, qw, qx, qy, qz`, optional `frame` and
+/// `t_<unit>`); rows whose `status` column is `lost` are skipped.
+pub fn read_poses(path: Option<&str>) -> Result<Vec<PoseRow>> {
+    use crate::io::TableReader;
+    use crate::units::Quantity;
+    let mut t = TableReader::open(path)?;
+    let pos = ["x", "y", "z"].map(|c| t.require_quantity(c, Quantity::Length));
+    let [x, y, z] = pos;
+    let (x, y, z) = (x?, y?, z?);
+    let q = ["qw", "qx", "qy", "qz"].map(|c| t.require(c));
+    let [qw, qx, qy, qz] = q;
+    let (qw, qx, qy, qz) = (qw?, qx?, qy?, qz?);
+    let time = t.quantity("t", Quantity::Time)?;
+    let frame = t.find("frame");
+    let status = t.find("status");
+    let mut rows = Vec::new();
+    while t.next_record()? {
+        if let Some(s) = status {
+            if t.text(s)? == "lost" {
+                continue;
+            }
+        }
+        let frame = match frame {
+            Some(i) => {
+                let text = t.text(i)?;
+                Some(text.parse::<u64>().map_err(|_| {
+                    Error::input(
+                        t.location().at_field("frame"),
+                        format!("expected a frame number, found '{text}'"),
+                    )
+                })?)
+            }
+            None => None,
+        };
+        let quat =
+            nalgebra::Quaternion::new(t.value(&qw)?, t.value(&qx)?, t.value(&qy)?, t.value(&qz)?);
+        let norm = quat.norm();
+        if (norm - 1.0).abs() > 1e-3 {
+            return Err(Error::input(
+                t.location().at_field("qw"),
+                format!("quaternion norm {norm}: expected a unit quaternion"),
+            ));
+        }
+        rows.push(PoseRow {
+            frame,
+            t_s: time.as_ref().map(|c| t.value(c)).transpose()?,
+            pose: Isometry3::from_parts(
+                Translation3::new(t.value(&x)?, t.value(&y)?, t.value(&z)?),
+                UnitQuaternion::from_quaternion(quat),
+            ),
+        });
+    }
+    Ok(rows)
 }

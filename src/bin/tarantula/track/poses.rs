@@ -1,12 +1,139 @@
-//! `tarantula track poses` (being built).
+//! `tarantula track poses`: camera (or robot) pose in the map frame for every frame.
 
+use crate::common::usage;
 use anyhow::Result;
-use clap::Parser;
+use clap::{Parser, ValueEnum};
+use tarantula::io::{TableWriter, pose_headers, progress, read_json};
+use tarantula::vision::camera::Camera;
+use tarantula::vision::dictionary::Dictionary;
+use tarantula::vision::image::FrameSource;
+use tarantula::vision::map_format::MarkerMap;
+use tarantula::vision::track::{self, CornerMethod, TrackOptions, Tracker};
 
-/// Not available yet.
+/// Camera pose in the map frame for every frame of a video or image sequence.
+///
+/// Every visible mapped marker's corners go into one PnP (SQPnP, IPPE for one marker, then
+/// Levenberg-Marquardt); markers whose reprojection error stands out are dropped. Output
+/// columns: frame, t_s, x_m, y_m, z_m, qw, qx, qy, qz (camera, or robot with --extrinsic, in
+/// the map frame), markers, rms_px, status (`ok`, or `lost` with empty pose and rms cells and markers 0).
 #[derive(Parser)]
-pub struct Args {}
+pub struct Args {
+    /// A video file, a folder of images (sorted by name), or image files.
+    #[arg(required = true)]
+    input: Vec<String>,
+    /// Camera file (OpenCV FileStorage YAML from `track calibrate`).
+    #[arg(long, short)]
+    camera: String,
+    /// Marker map (tarantula-marker-map/1 JSON); its dictionary is used.
+    #[arg(long, short)]
+    map: String,
+    /// Output pose table; stdout by default.
+    #[arg(long, short)]
+    output: Option<String>,
+    /// Frame rate for the t_s column (required for images; overrides a video's stamps).
+    #[arg(long)]
+    fps: Option<f64>,
+    /// Camera pose in the robot frame (JSON: translation_m, and rotation | rpy_deg |
+    /// quaternion): the table then gives the robot's pose.
+    #[arg(long)]
+    extrinsic: Option<String>,
+    /// Corner placement: edge-fitted lines, or OpenCV's cornerSubPix (the plain loop).
+    #[arg(long, value_enum, default_value_t = Corners::Edges)]
+    corners: Corners,
+    /// Drop a marker whose corner RMS exceeds this (px) and 3x the median marker's.
+    #[arg(long, default_value_t = 1.0)]
+    outlier_px: f64,
+    /// Fewest markers for a pose; frames with fewer are `lost`.
+    #[arg(long, default_value_t = 1)]
+    min_markers: usize,
+    /// No progress bar.
+    #[arg(long, short)]
+    quiet: bool,
+}
 
-pub fn run(_args: Args) -> Result<()> {
-    anyhow::bail!("'track poses' is not available in this build yet")
+#[derive(Clone, Copy, ValueEnum)]
+enum Corners {
+    Edges,
+    Subpix,
+}
+
+pub fn run(args: Args) -> Result<()> {
+    if args.fps.is_some_and(|f| !(f > 0.0 && f.is_finite())) {
+        return Err(usage("--fps must be a positive number"));
+    }
+    if !(args.outlier_px > 0.0) {
+        return Err(usage("--outlier-px must be positive"));
+    }
+    let camera = Camera::load(&args.camera)?;
+    let map = MarkerMap::load(&args.map)?;
+    let dictionary = Dictionary::load(&map.dictionary)?;
+    map.check_ids(&args.map, &dictionary)?;
+    let robot_from_camera = match &args.extrinsic {
+        Some(p) => Some(tarantula::model::parse_transform(
+            p,
+            "",
+            read_json(Some(p))?,
+        )?),
+        None => None,
+    };
+    let mut source = FrameSource::open(&args.input)?;
+    if source.image_files().is_some() && args.fps.is_none() {
+        return Err(usage("images carry no time stamps: give --fps"));
+    }
+    let opts = TrackOptions {
+        corners: match args.corners {
+            Corners::Edges => CornerMethod::Edges(Default::default()),
+            Corners::Subpix => CornerMethod::Subpix(5),
+        },
+        outlier_px: args.outlier_px,
+        min_markers: args.min_markers,
+    };
+    let tracker = Tracker::new(&camera, &map, opts)?;
+
+    let mut out = TableWriter::create(args.output.as_deref())?;
+    let mut header = vec!["frame".to_string(), "t_s".to_string()];
+    header.extend(pose_headers(""));
+    header.extend(["markers", "rms_px", "status"].map(String::from));
+    out.header(&header)?;
+    let bar = progress(source.len_hint(), args.quiet, "tracking");
+    let tick = || bar.inc(1);
+    let mut lost = 0u64;
+    let n = track::track_frames(
+        &mut source,
+        &dictionary,
+        &tracker,
+        args.fps,
+        &tick,
+        &mut |f| {
+            out.integer(f.frame as i64)?;
+            out.number(f.t_s)?;
+            match f.pose.world_from_camera {
+                Some(p) => {
+                    let pose = match &robot_from_camera {
+                        Some(rc) => p * rc.inverse(),
+                        None => p,
+                    };
+                    out.pose(&pose)?;
+                    out.integer(f.pose.markers as i64)?;
+                    out.number(f.pose.rms_px)?;
+                }
+                None => {
+                    lost += 1;
+                    for _ in 0..7 {
+                        out.text("")?;
+                    }
+                    out.integer(0)?;
+                    out.text("")?;
+                }
+            }
+            out.text(f.pose.status.name())?;
+            out.end_row()
+        },
+    )?;
+    bar.finish_and_clear();
+    out.finish()?;
+    if !args.quiet {
+        eprintln!("tarantula: {n} frames, {} located, {lost} lost", n - lost);
+    }
+    Ok(())
 }
