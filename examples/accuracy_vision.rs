@@ -6,7 +6,6 @@
 use nalgebra::{Isometry3, Point3, Vector3};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use tarantula::vision::detect::Detector;
 use tarantula::vision::dictionary::Dictionary;
 use tarantula::vision::map_format::{self, MarkerMap};
 use tarantula::vision::render::{self, RayGrid, RenderOptions, Scene};
@@ -65,7 +64,7 @@ fn main() -> tarantula::Result<()> {
                 ..Default::default()
             },
         )?;
-        let detector = Detector::new(&dict, tracker.refinement())?;
+        let detector = tracker.detector(&dict)?;
         let (mut sp, mut so, mut sr, mut n, mut lost, mut markers) = (0.0, 0.0, 0.0, 0, 0, 0);
         for (truth, img) in &views {
             let fp = tracker.locate(&detector, img)?;

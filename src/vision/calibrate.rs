@@ -106,19 +106,13 @@ fn chessboard(
     let what = "finding the chessboard";
     let size = Size::new(cols as i32, rows as i32);
     let mut corners = Vector::<Point2f>::new();
-    let flags = opencv::calib3d::CALIB_CB_NORMALIZE_IMAGE
-        | opencv::calib3d::CALIB_CB_EXHAUSTIVE
-        | opencv::calib3d::CALIB_CB_ACCURACY;
-    let found = opencv::calib3d::find_chessboard_corners_sb(m, size, &mut corners, flags)
-        .map_err(cv(what))?;
-    if !found {
-        let flags =
-            opencv::calib3d::CALIB_CB_ADAPTIVE_THRESH | opencv::calib3d::CALIB_CB_NORMALIZE_IMAGE;
-        let found = opencv::calib3d::find_chessboard_corners(m, size, &mut corners, flags)
-            .map_err(cv(what))?;
-        if !found {
-            return Ok(Err(format!("no {cols}x{rows} chessboard found")));
-        }
+    // The classic detector refined by cornerSubPix is the more accurate on sharp boards;
+    // the sector-based detector is the fallback for hard views.
+    let flags =
+        opencv::calib3d::CALIB_CB_ADAPTIVE_THRESH | opencv::calib3d::CALIB_CB_NORMALIZE_IMAGE;
+    let found =
+        opencv::calib3d::find_chessboard_corners(m, size, &mut corners, flags).map_err(cv(what))?;
+    if found {
         // Window: a third of the smallest corner spacing, 2..11 px.
         let spacing = corners
             .iter()
@@ -140,6 +134,15 @@ fn chessboard(
             criteria,
         )
         .map_err(cv(what))?;
+    } else {
+        let flags = opencv::calib3d::CALIB_CB_NORMALIZE_IMAGE
+            | opencv::calib3d::CALIB_CB_EXHAUSTIVE
+            | opencv::calib3d::CALIB_CB_ACCURACY;
+        let found = opencv::calib3d::find_chessboard_corners_sb(m, size, &mut corners, flags)
+            .map_err(cv(what))?;
+        if !found {
+            return Ok(Err(format!("no {cols}x{rows} chessboard found")));
+        }
     }
     let mut object = Vec::with_capacity(corners.len());
     for r in 0..rows {
@@ -353,7 +356,7 @@ fn solve<'a>(
         .with_distortion(&coeffs)?;
     camera.size = Some(size);
     let errors = per_view.data_typed::<f64>().map_err(cv(what))?.to_vec();
-    if !rms.is_finite() || !(camera.fx > 0.0 && camera.fy > 0.0) {
+    if !(rms.is_finite() && camera.fx > 0.0 && camera.fy > 0.0) {
         return Err(Error::geometry(format!(
             "calibration diverged (RMS {rms}, fx {}, fy {}): views too few or too similar",
             camera.fx, camera.fy

@@ -55,6 +55,17 @@ impl Detector {
         })
     }
 
+    /// Sets the adaptive-threshold window sizes OpenCV tries (px, odd): from `min` to `max`
+    /// in steps of `step`. OpenCV's default, 3 to 23 by 10, suits markers of any size; one
+    /// window near the marker's cell size is three times faster.
+    pub fn with_threshold_windows(mut self, min: i32, max: i32, step: i32) -> Detector {
+        self.params.set_adaptive_thresh_win_size_min(min.max(3));
+        self.params
+            .set_adaptive_thresh_win_size_max(max.max(min.max(3)));
+        self.params.set_adaptive_thresh_win_size_step(step.max(1));
+        self
+    }
+
     /// Detects markers in an image, sorted by id (an id seen twice is kept twice).
     pub fn detect(&self, image: &Gray) -> Result<Vec<Detection>> {
         let m = Mat::new_rows_cols_with_data(image.height as i32, image.width as i32, &image.data)

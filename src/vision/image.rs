@@ -382,7 +382,7 @@ impl FrameSink {
             };
             let fcc = videoio::VideoWriter::fourcc(a, b, c, d).map_err(cv("video codec"))?;
             let writer = videoio::VideoWriter::new(
-                &tmp.to_string_lossy().to_string(),
+                tmp.to_string_lossy().to_string(),
                 fcc,
                 fps,
                 opencv::core::Size::new(size.0 as i32, size.1 as i32),

@@ -31,7 +31,8 @@ impl Sheet {
         cols: usize,
         labels: bool,
     ) -> Result<Sheet> {
-        if ids.is_empty() || !(size_mm > 0.0) || !(gap_mm >= 0.0) || cols == 0 {
+        let sizes_ok = size_mm > 0.0 && gap_mm >= 0.0 && size_mm.is_finite() && gap_mm.is_finite();
+        if ids.is_empty() || !sizes_ok || cols == 0 {
             return Err(Error::geometry(format!(
                 "sheet of {} markers of {size_mm} mm, gap {gap_mm} mm, {cols} columns: nothing to lay out",
                 ids.len()
@@ -121,7 +122,7 @@ impl Sheet {
             (self.page_mm.0 * px).round() as usize,
             (self.page_mm.1 * px).round() as usize,
         );
-        if !(dpi > 0.0) || w * h > 400_000_000 || w == 0 || h == 0 {
+        if dpi.is_nan() || dpi <= 0.0 || w * h > 400_000_000 || w == 0 || h == 0 {
             return Err(Error::geometry(format!(
                 "a {w} x {h} px page at {dpi} dpi: too large or empty"
             )));

@@ -96,7 +96,7 @@ pub struct RenderOptions {
     pub blur_px: f64,
     /// Standard deviation of the sensor noise, grey levels (0: none).
     pub noise: f64,
-    /// Samples per pixel side for anti-aliasing.
+    /// Samples per pixel side in pixels an edge crosses (others are uniform).
     pub supersample: usize,
 }
 
@@ -109,7 +109,7 @@ impl Default for RenderOptions {
             exposure: 1.0,
             blur_px: 0.8,
             noise: 2.0,
-            supersample: 4,
+            supersample: 8,
         }
     }
 }
@@ -228,7 +228,6 @@ pub fn render(
         .collect();
     order.sort_by(|a, b| b.0.total_cmp(&a.0));
     let s = opts.supersample.max(1);
-    let inv = 1.0 / (s * s) as f64;
     for (_, target) in order {
         let cam_from_target = camera_from_world * target.pose;
         let origin = Point3::from(cam_from_target.translation.vector);
@@ -277,39 +276,64 @@ pub fn render(
         let Some(minv) = m.try_inverse() else {
             continue;
         };
+        let value = |r: Vector2<f64>| -> f64 {
+            let q = minv * Vector3::new(r.x, r.y, 1.0);
+            if q.z <= 0.0 {
+                return -1.0;
+            }
+            match reflectance(&target.pattern, &scene.dictionary, q.x / q.z, q.y / q.z) {
+                Some(refl) => opts.black + (opts.white - opts.black) * refl,
+                None => -1.0,
+            }
+        };
+        // Values at the pixel corners: a pixel whose four corners agree is uniform (the
+        // patterns' features are larger than a pixel); the others are area-sampled.
+        let cw = x1.saturating_sub(x0) + 1;
+        let corner: Vec<f64> = (y0..=y1.max(y0))
+            .flat_map(|y| (x0..=x1.max(x0)).map(move |x| (x, y)))
+            .map(|(x, y)| value(rays.at(x, y)))
+            .collect();
         for y in y0..y1 {
             for x in x0..x1 {
-                let (r00, r10, r01, r11) = (
-                    rays.at(x, y),
-                    rays.at(x + 1, y),
-                    rays.at(x, y + 1),
-                    rays.at(x + 1, y + 1),
-                );
-                let mut covered = 0usize;
-                let mut sum = 0.0;
-                for j in 0..s {
-                    let fy = (j as f64 + 0.5) / s as f64;
-                    for i in 0..s {
-                        let fx = (i as f64 + 0.5) / s as f64;
-                        let r = (r00 * (1.0 - fx) + r10 * fx) * (1.0 - fy)
-                            + (r01 * (1.0 - fx) + r11 * fx) * fy;
-                        let q = minv * Vector3::new(r.x, r.y, 1.0);
-                        if q.z <= 0.0 {
-                            continue;
-                        }
-                        if let Some(refl) =
-                            reflectance(&target.pattern, &scene.dictionary, q.x / q.z, q.y / q.z)
-                        {
-                            covered += 1;
-                            sum += opts.black + (opts.white - opts.black) * refl;
+                let k = (y - y0) * cw + (x - x0);
+                let c = [corner[k], corner[k + 1], corner[k + cw], corner[k + cw + 1]];
+                let (coverage, mean) = if c.iter().all(|&v| v == c[0]) {
+                    if c[0] < 0.0 {
+                        continue;
+                    }
+                    (1.0, c[0])
+                } else {
+                    let (r00, r10, r01, r11) = (
+                        rays.at(x, y),
+                        rays.at(x + 1, y),
+                        rays.at(x, y + 1),
+                        rays.at(x + 1, y + 1),
+                    );
+                    // n x n samples on a sheared grid: n^2 distinct positions along both
+                    // axes, so edges along the pixel grid are resolved to 1/n^2 px.
+                    let n = s;
+                    let nn = (n * n) as f64;
+                    let (mut covered, mut sum) = (0usize, 0.0);
+                    for j in 0..n {
+                        for i in 0..n {
+                            let fx = ((i * n + j) as f64 + 0.5) / nn;
+                            let fy = ((j * n + i) as f64 + 0.5) / nn;
+                            let r = (r00 * (1.0 - fx) + r10 * fx) * (1.0 - fy)
+                                + (r01 * (1.0 - fx) + r11 * fx) * fy;
+                            let v = value(r);
+                            if v >= 0.0 {
+                                covered += 1;
+                                sum += v;
+                            }
                         }
                     }
-                }
-                if covered > 0 {
-                    let a = &mut acc[y * w + x];
-                    let c = covered as f64 * inv;
-                    *a = (f64::from(*a) * (1.0 - c) + sum * inv) as f32;
-                }
+                    if covered == 0 {
+                        continue;
+                    }
+                    (covered as f64 / nn, sum / covered as f64)
+                };
+                let a = &mut acc[y * w + x];
+                *a = (f64::from(*a) * (1.0 - coverage) + mean * coverage) as f32;
             }
         }
     }

@@ -34,6 +34,9 @@ pub struct TrackOptions {
     pub outlier_px: f64,
     /// Fewest markers for a pose (after outlier rejection).
     pub min_markers: usize,
+    /// Adaptive-threshold windows of the detector (min, max, step px); see
+    /// [`Detector::with_threshold_windows`].
+    pub threshold_windows: (i32, i32, i32),
 }
 
 impl Default for TrackOptions {
@@ -42,6 +45,7 @@ impl Default for TrackOptions {
             corners: CornerMethod::Edges(EdgeOptions::default()),
             outlier_px: 1.0,
             min_markers: 1,
+            threshold_windows: (3, 23, 10),
         }
     }
 }
@@ -116,6 +120,12 @@ impl<'a> Tracker<'a> {
             CornerMethod::Subpix(w) => Refinement::Subpix(w),
             CornerMethod::Edges(_) => Refinement::None,
         }
+    }
+
+    /// A detector for these settings.
+    pub fn detector(&self, dictionary: &Dictionary) -> Result<Detector> {
+        let (min, max, step) = self.opts.threshold_windows;
+        Ok(Detector::new(dictionary, self.refinement())?.with_threshold_windows(min, max, step))
     }
 
     /// Detects and locates one image.
@@ -276,7 +286,7 @@ pub fn track_frames(
     tick: &(dyn Fn() + Sync),
     emit: &mut dyn FnMut(TrackedFrame) -> Result<()>,
 ) -> Result<u64> {
-    let detectors = PerThread::new(|| Detector::new(dictionary, tracker.refinement()))?;
+    let detectors = PerThread::new(|| tracker.detector(dictionary))?;
     let locate = |frame: &Frame| -> Result<FramePose> {
         tick();
         detectors.with(|d| tracker.locate(d, &frame.image))

@@ -54,6 +54,16 @@ pub struct Args {
     quiet: bool,
 }
 
+/// A finite number above zero.
+pub fn positive(x: f64) -> bool {
+    x > 0.0 && x.is_finite()
+}
+
+/// A finite number not below zero.
+pub fn non_negative(x: f64) -> bool {
+    x >= 0.0 && x.is_finite()
+}
+
 /// Parses `AxB` (two positive integers).
 pub fn parse_grid(spec: &str, flag: &str) -> Result<(u32, u32)> {
     let parsed = spec
@@ -68,7 +78,7 @@ pub fn parse_grid(spec: &str, flag: &str) -> Result<(u32, u32)> {
 }
 
 pub fn run(args: Args) -> Result<()> {
-    if !(args.square_mm > 0.0) || args.step == 0 || !(args.reject_px > 0.0) {
+    if !positive(args.square_mm) || args.step == 0 || !positive(args.reject_px) {
         return Err(usage(
             "--square-mm, --step and --reject-px must be positive",
         ));

@@ -1,5 +1,6 @@
 //! `tarantula track markers`: printable markers and marker sheets.
 
+use super::calibrate::{non_negative, positive};
 use crate::common::usage;
 use anyhow::Result;
 use clap::Parser;
@@ -79,7 +80,11 @@ fn parse_ids(spec: &str) -> Result<Vec<u32>> {
 
 pub fn run(args: Args) -> Result<()> {
     let ids = parse_ids(&args.ids)?;
-    if !(args.size_mm > 0.0) || !(args.gap_mm >= 0.0) || args.cols == 0 || !(args.dpi > 0.0) {
+    if !positive(args.size_mm)
+        || !non_negative(args.gap_mm)
+        || args.cols == 0
+        || !positive(args.dpi)
+    {
         return Err(usage(
             "--size-mm, --cols and --dpi must be positive, --gap-mm not negative",
         ));

@@ -46,6 +46,11 @@ pub struct Args {
     /// Fewest markers for a pose; frames with fewer are `lost`.
     #[arg(long, default_value_t = 1)]
     min_markers: usize,
+    /// Adaptive-threshold window sizes the detector tries, px: `MIN,MAX,STEP` (OpenCV's
+    /// default 3,23,10 finds markers of any size; one window near the markers' cell size,
+    /// e.g. 15,15,10 for 40-60 px markers, is about three times faster).
+    #[arg(long, default_value = "3,23,10")]
+    threshold_px: String,
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
@@ -58,12 +63,25 @@ enum Corners {
 }
 
 pub fn run(args: Args) -> Result<()> {
-    if args.fps.is_some_and(|f| !(f > 0.0 && f.is_finite())) {
+    if args.fps.is_some_and(|f| !super::calibrate::positive(f)) {
         return Err(usage("--fps must be a positive number"));
     }
-    if !(args.outlier_px > 0.0) {
+    if !super::calibrate::positive(args.outlier_px) {
         return Err(usage("--outlier-px must be positive"));
     }
+    let windows = match args
+        .threshold_px
+        .split(',')
+        .map(|v| v.trim().parse::<i32>())
+        .collect::<Vec<_>>()[..]
+    {
+        [Ok(a), Ok(b), Ok(c)] if a >= 3 && b >= a && c >= 1 => (a, b, c),
+        _ => {
+            return Err(usage(
+                "--threshold-px: expected MIN,MAX,STEP with 3 <= MIN <= MAX, STEP >= 1",
+            ));
+        }
+    };
     let camera = Camera::load(&args.camera)?;
     let map = MarkerMap::load(&args.map)?;
     let dictionary = Dictionary::load(&map.dictionary)?;
@@ -87,6 +105,7 @@ pub fn run(args: Args) -> Result<()> {
         },
         outlier_px: args.outlier_px,
         min_markers: args.min_markers,
+        threshold_windows: windows,
     };
     let tracker = Tracker::new(&camera, &map, opts)?;
 

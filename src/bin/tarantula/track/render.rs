@@ -1,5 +1,6 @@
 //! `tarantula track render`: synthetic camera frames of a marker map or a chessboard.
 
+use super::calibrate::{non_negative, positive};
 use crate::common::usage;
 use anyhow::Result;
 use clap::Parser;
@@ -76,7 +77,10 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<()> {
-    if !(args.fps > 0.0) || !(args.blur_px >= 0.0) || !(args.noise >= 0.0) || !(args.exposure > 0.0)
+    if !positive(args.fps)
+        || !non_negative(args.blur_px)
+        || !non_negative(args.noise)
+        || !positive(args.exposure)
     {
         return Err(usage(
             "--fps and --exposure must be positive, --blur-px and --noise not negative",
@@ -95,7 +99,7 @@ pub fn run(args: Args) -> Result<()> {
         }
         (None, Some(spec)) => {
             let (cols, rows) = crate::track::calibrate::parse_grid(spec, "--chessboard")?;
-            if !(args.square_mm > 0.0) {
+            if !positive(args.square_mm) {
                 return Err(usage("--square-mm must be positive"));
             }
             Scene {
