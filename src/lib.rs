@@ -7,10 +7,13 @@
 pub mod dh;
 pub mod document;
 pub mod error;
+pub mod fit;
 pub mod fk;
+pub mod identify;
 pub mod io;
 pub mod joint_table;
 pub mod model;
+pub mod synth;
 pub mod units;
 
 pub use error::{Error, Result};

@@ -1,12 +1,488 @@
-//! `tarantula extract-dh` (being built).
+//! `tarantula extract-dh`: fitted joint axes -> DH leg document; identified legs + trunk ->
+//! model; proximal joint centres -> trunk rectangle.
 
-use anyhow::Result;
+use crate::common::{name_list, usage};
+use anyhow::{Context, Result, anyhow};
 use clap::Parser;
+use nalgebra::Vector3;
+use serde_json::{Map, Value, json};
+use tarantula::dh::JointKind;
+use tarantula::error::{Error, Location};
+use tarantula::fk::{self, Frame};
+use tarantula::identify::{self, Axis, ToolPoint};
+use tarantula::io::{TableReader, TableWriter, read_json, write_json};
+use tarantula::joint_table::JointColumns;
+use tarantula::model::{self, Leg, Model};
+use tarantula::units::{self, Quantity};
 
-/// Not available yet.
+/// DH parameters from the fitted axes of one leg (files from `fit-joint`, in joint order),
+/// written as a `tarantula-leg/1` document that `fk --model` loads.
+///
+/// With --model, the inputs are instead the leg documents of the four legs (front left, front
+/// right, rear right, rear left): the trunk rectangle through their proximal joint centres
+/// defines the trunk frame and size, and the output is a `tarantula-model/1` file. With only
+/// --trunk, the rectangle through four points (axis files or a 4-row `x_m,y_m,z_m` table).
 #[derive(Parser)]
-pub struct Args {}
+pub struct Args {
+    /// Axis files (one per joint, in order), or leg documents with --model.
+    inputs: Vec<String>,
+    /// Output JSON; stdout by default.
+    #[arg(long, short)]
+    output: Option<String>,
+    /// Assemble identified legs and the trunk into a model.
+    #[arg(long)]
+    model: bool,
+    /// Proximal joint centres for the trunk: four axis files or one 4-row point table.
+    #[arg(long, num_args = 1..)]
+    trunk: Vec<String>,
+    /// Measured tool point table (`x_m,y_m,z_m`, one or more rows at the home configuration);
+    /// default: the fitted point of the last axis.
+    #[arg(long)]
+    tool: Option<String>,
+    /// One-row joint table of the home values the other joints were locked at during each
+    /// sweep (`theta1_deg,b2_m,...`); its column names name the joints. Default: all zero.
+    #[arg(long)]
+    home: Option<String>,
+    /// Joint names, comma-separated (default: from --home, else q1, q2, ...).
+    #[arg(long)]
+    names: Option<String>,
+    /// Leg name.
+    #[arg(long, default_value = "leg1")]
+    name: String,
+    /// The trunk (reference) frame in the measurement frame, as a transform JSON
+    /// (`translation_m` and `rotation`/`rpy_deg`/`quaternion`): the leg's base is expressed in it.
+    #[arg(long)]
+    base: Option<String>,
+    /// Nominal model to compare with (and to take joint limits, constraints and wheel radius from).
+    #[arg(long)]
+    nominal: Option<String>,
+    /// Leg of the nominal model to compare a single leg with (default: --name).
+    #[arg(long)]
+    nominal_leg: Option<String>,
+    /// Write the wheel-position difference identified - nominal along a trajectory (CSV).
+    #[arg(long)]
+    wheel_diff: Option<String>,
+    /// Joint trajectory for --wheel-diff (a joint table, e.g. from `quintic`); default: every
+    /// joint from its lower to its upper limit in 101 steps over 10 s.
+    #[arg(long)]
+    trajectory: Option<String>,
+    /// The trajectory gives only the independent joints; the nominal constraints fill the rest.
+    #[arg(long)]
+    constrained: bool,
+    /// Wheel radius of the output (m); default: the nominal model's, else 0.
+    #[arg(long)]
+    wheel_radius_m: Option<f64>,
+    /// With --model: write the trunk fit and the differences from nominal here (JSON).
+    #[arg(long)]
+    report: Option<String>,
+}
 
-pub fn run(_args: Args) -> Result<()> {
-    anyhow::bail!("'extract-dh' is not available in this build yet")
+pub fn run(args: Args) -> Result<()> {
+    let nominal = args.nominal.as_deref().map(Model::load).transpose()?;
+    if args.wheel_diff.is_some() && nominal.is_none() {
+        return Err(usage("--wheel-diff needs --nominal"));
+    }
+    if args.model {
+        return run_model(&args, nominal.as_ref());
+    }
+    if args.inputs.is_empty() {
+        if args.trunk.is_empty() {
+            return Err(usage(
+                "give the axis files of a leg, leg documents with --model, or --trunk",
+            ));
+        }
+        let r = fit_trunk(&args.trunk)?;
+        write_json(args.output.as_deref(), &r.to_json())?;
+        return Ok(());
+    }
+    run_leg(&args, nominal.as_ref())
+}
+
+fn run_leg(args: &Args, nominal: Option<&Model>) -> Result<()> {
+    if args.report.is_some() || !args.trunk.is_empty() {
+        return Err(usage("--report and --trunk apply with --model"));
+    }
+    let axes = args
+        .inputs
+        .iter()
+        .map(|f| read_axis(f))
+        .collect::<Result<Vec<_>>>()?;
+    let n = axes.len();
+    let (home_names, home) = match &args.home {
+        Some(path) => read_home(path, &axes)?,
+        None => (None, vec![0.0; n]),
+    };
+    let names = match (&args.names, home_names) {
+        (Some(s), _) => name_list(s),
+        (None, Some(h)) => h,
+        (None, None) => (1..=n).map(|i| format!("q{i}")).collect(),
+    };
+    if names.len() != n {
+        return Err(usage(format!(
+            "{} joint names for {n} axis files",
+            names.len()
+        )));
+    }
+    let tool = match &args.tool {
+        Some(path) => ToolPoint::from_samples(&read_points(path)?)
+            .map_err(|e| Error::input(Location::file(path), e.to_string()))?,
+        None => ToolPoint {
+            point: axes[n - 1].point,
+            sigma: axes[n - 1].position_sigma,
+        },
+    };
+    let mut id = identify::identify_leg(&args.name, &names, &axes, &tool, &home)?;
+    let mut frame = Frame::Leg;
+    if let Some(path) = &args.base {
+        let name = tarantula::io::display_name(Some(path), "<stdin>");
+        let t = model::parse_transform(&name, "", read_json(Some(path))?)?;
+        id.leg.base = t.inverse() * id.leg.base;
+        frame = Frame::Trunk;
+    }
+    let mut extra = Map::new();
+    extra.insert(
+        "base_frame".into(),
+        if args.base.is_some() {
+            "trunk frame given by --base".into()
+        } else {
+            "measurement frame".into()
+        },
+    );
+    let mut wheel_radius = args.wheel_radius_m.unwrap_or(0.0);
+    if let Some(nom) = nominal {
+        let nl = match &args.nominal_leg {
+            Some(l) => l.as_str(),
+            None if nom.legs.len() == 1 => nom.legs[0].name.as_str(),
+            None => args.name.as_str(),
+        };
+        let li = nom.leg_index(nl).ok_or_else(|| {
+            anyhow!(
+                "the nominal model has no leg '{nl}' (its legs: {}); choose one with --nominal-leg",
+                nom.legs
+                    .iter()
+                    .map(|l| l.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        })?;
+        let nleg = &nom.legs[li];
+        copy_limits(&mut id.leg, nleg)?;
+        wheel_radius = args.wheel_radius_m.unwrap_or(nom.wheel_radius);
+        extra.insert(
+            "nominal".into(),
+            identify::differences_json(&id.leg, nleg, Some(&id.sigmas))?,
+        );
+        if let Some(out) = &args.wheel_diff {
+            let nominal_one = Model::new(nleg.name.clone(), vec![nleg.clone()], vec![], 0.0, None)?;
+            let identified_one =
+                Model::new(nleg.name.clone(), vec![id.leg.clone()], vec![], 0.0, None)?;
+            let stats = wheel_diff(args, &nominal_one, &identified_one, frame, out)?;
+            extra.insert("wheel_difference".into(), stats);
+        }
+    }
+    let doc = identify::leg_document(&id, wheel_radius, &tool, extra);
+    write_json(args.output.as_deref(), &doc)?;
+    Ok(())
+}
+
+fn run_model(args: &Args, nominal: Option<&Model>) -> Result<()> {
+    if args.inputs.len() != 4 {
+        return Err(usage(format!(
+            "--model takes the four leg documents (front left, front right, rear right, rear left), found {}",
+            args.inputs.len()
+        )));
+    }
+    let mut legs = Vec::new();
+    let mut centres = Vec::new();
+    for path in &args.inputs {
+        let name = tarantula::io::display_name(Some(path), "<stdin>");
+        let value: Value = read_json(Some(path))?;
+        let centre = value
+            .pointer("/report/proximal_centre_m")
+            .and_then(Value::as_array)
+            .and_then(|a| a.iter().map(Value::as_f64).collect::<Option<Vec<f64>>>())
+            .filter(|a| a.len() == 3)
+            .map(|a| Vector3::new(a[0], a[1], a[2]));
+        let m = Model::from_json(&name, value)?;
+        if m.legs.len() != 1 {
+            return Err(Error::input(
+                Location::file(&name),
+                "expected a leg document (tarantula-leg/1) from extract-dh",
+            )
+            .into());
+        }
+        centres.push(centre.ok_or_else(|| {
+            Error::input(
+                Location::file(&name).at_field("report.proximal_centre_m"),
+                "missing: give the proximal joint centres with --trunk",
+            )
+        }));
+        legs.push(m.legs.into_iter().next().expect("one leg"));
+    }
+    let rect = if args.trunk.is_empty() {
+        let c = centres.into_iter().collect::<Result<Vec<_>, _>>()?;
+        identify::fit_rectangle(&[c[0], c[1], c[2], c[3]])?
+    } else {
+        fit_trunk(&args.trunk)?
+    };
+    let trunk_frame = rect.frame().inverse();
+    for leg in &mut legs {
+        leg.base = trunk_frame * leg.base;
+    }
+    let mut report = Map::new();
+    report.insert("trunk".into(), rect.to_json());
+    let mut constraints = Vec::new();
+    let mut wheel_radius = args.wheel_radius_m.unwrap_or(0.0);
+    if let Some(nom) = nominal {
+        let mut diffs = Vec::new();
+        for leg in &mut legs {
+            let li = nom
+                .leg_index(&leg.name)
+                .ok_or_else(|| anyhow!("the nominal model has no leg '{}'", leg.name))?;
+            copy_limits(leg, &nom.legs[li])?;
+            let mut d = identify::differences_json(leg, &nom.legs[li], None)?;
+            let (bi, bn) = (leg.base, nom.legs[li].base);
+            d["base_translation_difference_m"] =
+                json!((bi.translation.vector - bn.translation.vector).as_slice());
+            d["base_rotation_difference_deg"] =
+                json!(units::to_deg(bi.rotation.angle_to(&bn.rotation)));
+            diffs.push(d);
+        }
+        report.insert("nominal".into(), diffs.into());
+        if nom
+            .legs
+            .iter()
+            .map(|l| &l.name)
+            .eq(legs.iter().map(|l| &l.name))
+        {
+            constraints = nom.constraints.clone();
+        }
+        wheel_radius = args.wheel_radius_m.unwrap_or(nom.wheel_radius);
+    }
+    let trunk = model::Trunk {
+        length: rect.length,
+        breadth: rect.breadth,
+    };
+    let mut identified = Model::new("identified", legs, constraints, wheel_radius, Some(trunk))?;
+    identified.notes = format!(
+        "Identified from joint-axis fits; trunk frame = least-squares rectangle through the proximal joint centres (lt = {:.5} m, dt = {:.5} m); {}",
+        rect.length,
+        rect.breadth,
+        if nominal.is_some() {
+            "joint limits, coupling constraints and wheel radius from the nominal model"
+        } else {
+            "no joint limits or constraints (no nominal model given)"
+        }
+    );
+    if let (Some(nom), Some(out)) = (nominal, &args.wheel_diff) {
+        let stats = wheel_diff(args, nom, &identified, Frame::Trunk, out)?;
+        report.insert("wheel_difference".into(), stats);
+    }
+    write_json(args.output.as_deref(), &identified.to_json())?;
+    if let Some(r) = &args.report {
+        write_json(Some(r), &Value::Object(report))?;
+    }
+    Ok(())
+}
+
+/// Copies the joint limits of the nominal leg onto the identified one.
+fn copy_limits(leg: &mut Leg, nominal: &Leg) -> Result<()> {
+    if leg.joints.len() != nominal.joints.len() {
+        return Err(anyhow!(
+            "leg '{}' has {} joints, the nominal leg '{}' has {}",
+            leg.name,
+            leg.joints.len(),
+            nominal.name,
+            nominal.joints.len()
+        ));
+    }
+    for (j, n) in leg.joints.iter_mut().zip(&nominal.joints) {
+        if j.kind != n.kind {
+            return Err(anyhow!(
+                "joint '{}' is {}, the nominal '{}' is {}",
+                j.name,
+                j.kind.name(),
+                n.name,
+                n.kind.name()
+            ));
+        }
+        j.min = n.min;
+        j.max = n.max;
+    }
+    Ok(())
+}
+
+/// Writes the Fig. 15 table: per leg the nominal and identified wheel positions and their
+/// difference along a trajectory; returns the RMS and largest difference.
+fn wheel_diff(
+    args: &Args,
+    nominal: &Model,
+    identified: &Model,
+    frame: Frame,
+    out: &str,
+) -> Result<Value> {
+    let legs: Vec<usize> = (0..nominal.legs.len()).collect();
+    let mut rows: Vec<(f64, Vec<f64>)> = Vec::new();
+    match &args.trajectory {
+        None => {
+            for (k, q) in identify::limit_sweep(nominal, 100).into_iter().enumerate() {
+                rows.push((0.1 * k as f64, q));
+            }
+        }
+        Some(path) => {
+            let mut t = TableReader::open(Some(path))?;
+            let cols = JointColumns::bind(&t, nominal, &legs, args.constrained)?;
+            let time = t.quantity("t", Quantity::Time)?;
+            let mut k = 0.0;
+            while t.next_record()? {
+                let mut q = vec![0.0; nominal.joint_count()];
+                cols.read(&t, nominal, 0.0, &mut q)?;
+                let ts = match &time {
+                    Some(c) => t.value(c)?,
+                    None => k,
+                };
+                rows.push((ts, q));
+                k += 1.0;
+            }
+        }
+    }
+    let mut w = TableWriter::create(Some(out))?;
+    let mut header = vec!["t_s".to_string()];
+    for l in &nominal.legs {
+        for part in ["nominal.", "identified.", ""] {
+            let d = if part.is_empty() { "d" } else { "" };
+            for c in ["x_m", "y_m", "z_m"] {
+                header.push(format!("{}.{part}{d}{c}", l.name));
+            }
+        }
+        header.push(format!("{}.d_m", l.name));
+    }
+    w.header(&header)?;
+    let (mut sum2, mut max, mut count) = (0.0, 0.0f64, 0usize);
+    for (ts, q) in &rows {
+        w.number(*ts)?;
+        for &l in &legs {
+            let off = nominal.leg_offset(l);
+            let ql = &q[off..off + nominal.legs[l].joints.len()];
+            let a = fk::tool_pose(&nominal.legs[l], ql, frame)
+                .translation
+                .vector;
+            let b = fk::tool_pose(&identified.legs[l], ql, frame)
+                .translation
+                .vector;
+            let d = b - a;
+            for v in a.iter().chain(b.iter()).chain(d.iter()) {
+                w.number(*v)?;
+            }
+            w.number(d.norm())?;
+            sum2 += d.norm_squared();
+            max = max.max(d.norm());
+            count += 1;
+        }
+        w.end_row()?;
+    }
+    w.finish()?;
+    Ok(json!({
+        "file": out,
+        "frame": match frame { Frame::Trunk => "trunk", Frame::Leg => "leg DH frame 0" },
+        "rows": rows.len(),
+        "rms_m": (sum2 / count.max(1) as f64).sqrt(),
+        "max_m": max,
+    }))
+}
+
+fn read_axis(path: &str) -> Result<Axis> {
+    let name = tarantula::io::display_name(Some(path), "<stdin>");
+    Ok(Axis::from_json(&name, read_json(Some(path))?)?)
+}
+
+/// Reads a point table (`x_<unit>,y_<unit>,z_<unit>`).
+fn read_points(path: &str) -> Result<Vec<Vector3<f64>>> {
+    let mut t = TableReader::open(Some(path))?;
+    let x = t.require_quantity("x", Quantity::Length)?;
+    let y = t.require_quantity("y", Quantity::Length)?;
+    let z = t.require_quantity("z", Quantity::Length)?;
+    let mut out = Vec::new();
+    while t.next_record()? {
+        out.push(Vector3::new(t.value(&x)?, t.value(&y)?, t.value(&z)?));
+    }
+    Ok(out)
+}
+
+/// The trunk rectangle through four points: axis files (their fitted points) or one table.
+fn fit_trunk(files: &[String]) -> Result<identify::Rectangle> {
+    let points: Vec<Vector3<f64>> = if files.len() == 1 {
+        read_points(&files[0])?
+    } else {
+        files
+            .iter()
+            .map(|f| read_axis(f).map(|a| a.point))
+            .collect::<Result<_>>()?
+    };
+    if points.len() != 4 {
+        return Err(Error::input(
+            Location::file(files.join(", ")),
+            format!(
+                "the trunk needs the 4 proximal joint centres (legs 1..4), found {}",
+                points.len()
+            ),
+        )
+        .into());
+    }
+    identify::fit_rectangle(&[points[0], points[1], points[2], points[3]])
+        .context("trunk rectangle")
+}
+
+/// Reads the one-row home table: joint names from the headers, values in SI, checked against
+/// the axis kinds.
+fn read_home(path: &str, axes: &[Axis]) -> Result<(Option<Vec<String>>, Vec<f64>)> {
+    let mut t = TableReader::open(Some(path))?;
+    let headers = t.headers().to_vec();
+    if headers.len() != axes.len() {
+        return Err(Error::input(
+            Location::file(t.name()).at_line(1),
+            format!(
+                "{} columns for {} axis files: give one home value per joint",
+                headers.len(),
+                axes.len()
+            ),
+        )
+        .into());
+    }
+    let mut cols = Vec::new();
+    let mut names = Vec::new();
+    for (h, a) in headers.iter().zip(axes) {
+        let q = match a.kind {
+            JointKind::Revolute => Quantity::Angle,
+            JointKind::Prismatic => Quantity::Length,
+        };
+        let (base, unit) = units::split(h).ok_or_else(|| {
+            Error::input(
+                Location::file(t.name()).at_line(1).at_field(h.clone()),
+                format!("column has no unit: expected a {} unit", q.name()),
+            )
+        })?;
+        if unit.quantity != q {
+            return Err(Error::input(
+                Location::file(t.name()).at_line(1).at_field(h.clone()),
+                format!(
+                    "the joint is {} (from its axis file): expected a {} unit, found '{}'",
+                    a.kind.name(),
+                    q.name(),
+                    unit.suffix
+                ),
+            )
+            .into());
+        }
+        names.push(base.to_string());
+        cols.push(t.require_quantity(base, q)?);
+    }
+    if !t.next_record()? {
+        return Err(Error::input(Location::file(t.name()), "no row of home values").into());
+    }
+    let values = cols
+        .iter()
+        .map(|c| t.value(c))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok((Some(names), values))
 }

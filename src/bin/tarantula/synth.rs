@@ -1,12 +1,200 @@
-//! `tarantula synth` (being built).
+//! `tarantula synth`: simulated one-joint-at-a-time sweeps of a model's leg (Algorithm 1).
 
-use anyhow::Result;
+use crate::common::usage;
+use anyhow::{Context, Result};
 use clap::Parser;
+use nalgebra::Vector3;
+use tarantula::dh::JointKind;
+use tarantula::fk::Frame;
+use tarantula::io::TableWriter;
+use tarantula::model::Model;
+use tarantula::synth::{self, Noise, Plan};
+use tarantula::units;
 
-/// Not available yet.
+/// Simulate the identification sweeps of one leg: each joint moves alone over a span, the
+/// others locked at their home values, and a marker on the last link is measured with
+/// Gaussian noise (and optional outliers), seeded.
+///
+/// Writes into --out-dir: `<leg>.<joint>.csv` per joint (`q_deg` or `q_m`, `x_m,y_m,z_m`,
+/// `outlier` 0/1), `<leg>.tool.csv` (repeated measurements of the tool point at home,
+/// `x_m,y_m,z_m`) and `<leg>.home.csv` (the locked values as a one-row joint table).
 #[derive(Parser)]
-pub struct Args {}
+pub struct Args {
+    /// Robot model (JSON).
+    #[arg(long, short)]
+    model: String,
+    /// Leg to sweep (default: the first).
+    #[arg(long)]
+    leg: Option<String>,
+    /// Folder for the output files (created if missing).
+    #[arg(long)]
+    out_dir: String,
+    /// Span of each revolute joint's sweep (deg), centred on home and kept within limits.
+    #[arg(long, default_value_t = 90.0)]
+    span_deg: f64,
+    /// Span of each prismatic joint's sweep (m).
+    #[arg(long, default_value_t = 0.2)]
+    span_m: f64,
+    /// Points per sweep.
+    #[arg(long, default_value_t = 50)]
+    points: usize,
+    /// Home values, comma-separated in joint order: deg for revolute, m for prismatic joints
+    /// (default: 0 clamped into the limits).
+    #[arg(long, allow_hyphen_values = true)]
+    home: Option<String>,
+    /// Marker position in the tool frame (m), `x,y,z`; it must lie off the last joint's axis.
+    #[arg(long, default_value = "0.05,0,0", allow_hyphen_values = true)]
+    marker_m: String,
+    /// Gaussian noise per coordinate (m).
+    #[arg(long, default_value_t = 0.0)]
+    sigma_m: f64,
+    /// Fraction of points made outliers (0..1).
+    #[arg(long, default_value_t = 0.0)]
+    outliers: f64,
+    /// Outlier displacement sigma per coordinate (m).
+    #[arg(long, default_value_t = 0.05)]
+    outlier_sigma_m: f64,
+    /// Measurements of the tool point at home.
+    #[arg(long, default_value_t = 10)]
+    tool_samples: usize,
+    /// Express the points in the leg's DH frame 0 instead of the trunk frame.
+    #[arg(long)]
+    leg_frame: bool,
+    /// Random seed.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+}
 
-pub fn run(_args: Args) -> Result<()> {
-    anyhow::bail!("'synth' is not available in this build yet")
+pub fn run(args: Args) -> Result<()> {
+    let model = Model::load(&args.model)?;
+    let li = match &args.leg {
+        None => 0,
+        Some(n) => model
+            .leg_index(n)
+            .ok_or_else(|| usage(format!("unknown leg '{n}'")))?,
+    };
+    let leg = &model.legs[li];
+    if !(args.sigma_m >= 0.0 && args.outlier_sigma_m >= 0.0) {
+        return Err(usage(
+            "--sigma-m and --outlier-sigma-m must not be negative",
+        ));
+    }
+    if !(0.0..=1.0).contains(&args.outliers) {
+        return Err(usage("--outliers is a fraction between 0 and 1"));
+    }
+    if args.points < 4 || !(args.span_deg > 0.0 && args.span_m > 0.0) {
+        return Err(usage("--points must be at least 4 and the spans positive"));
+    }
+    let marker = parse_list(&args.marker_m, "--marker-m")?;
+    if marker.len() != 3 {
+        return Err(usage("--marker-m takes three numbers x,y,z"));
+    }
+    let home: Vec<f64> = match &args.home {
+        None => leg
+            .joints
+            .iter()
+            .map(|j| 0.0f64.clamp(j.min, j.max))
+            .collect(),
+        Some(s) => {
+            let v = parse_list(s, "--home")?;
+            if v.len() != leg.joints.len() {
+                return Err(usage(format!(
+                    "--home gives {} values, leg '{}' has {} joints",
+                    v.len(),
+                    leg.name,
+                    leg.joints.len()
+                )));
+            }
+            v.iter()
+                .zip(&leg.joints)
+                .map(|(&x, j)| match j.kind {
+                    JointKind::Revolute => units::deg(x),
+                    JointKind::Prismatic => x,
+                })
+                .collect()
+        }
+    };
+    let plan = Plan {
+        home,
+        spans: leg
+            .joints
+            .iter()
+            .map(|j| match j.kind {
+                JointKind::Revolute => units::deg(args.span_deg),
+                JointKind::Prismatic => args.span_m,
+            })
+            .collect(),
+        points: args.points,
+        marker: Vector3::new(marker[0], marker[1], marker[2]),
+        frame: if args.leg_frame {
+            Frame::Leg
+        } else {
+            Frame::Trunk
+        },
+        tool_samples: args.tool_samples,
+        seed: args.seed,
+    };
+    let noise = Noise {
+        sigma: args.sigma_m,
+        outlier_fraction: args.outliers,
+        outlier_sigma: args.outlier_sigma_m,
+    };
+    let m = synth::measure(leg, &plan, &noise)?;
+    std::fs::create_dir_all(&args.out_dir)
+        .with_context(|| format!("cannot create the folder '{}'", args.out_dir))?;
+    let path = |what: &str| format!("{}/{}.{what}.csv", args.out_dir, leg.name);
+    for (s, j) in m.sweeps.iter().zip(&leg.joints) {
+        let mut w = TableWriter::create(Some(&path(&j.name)))?;
+        let (q, scale) = match j.kind {
+            JointKind::Revolute => ("q_deg", units::to_deg(1.0)),
+            JointKind::Prismatic => ("q_m", 1.0),
+        };
+        w.header(&[q, "x_m", "y_m", "z_m", "outlier"])?;
+        for ((v, p), o) in s.values.iter().zip(&s.points).zip(&s.outlier) {
+            w.number(v * scale)?;
+            for c in p.iter() {
+                w.number(*c)?;
+            }
+            w.integer(i64::from(*o))?;
+            w.end_row()?;
+        }
+        w.finish()?;
+    }
+    let mut w = TableWriter::create(Some(&path("tool")))?;
+    w.header(&["x_m", "y_m", "z_m"])?;
+    for p in &m.tool {
+        for c in p.iter() {
+            w.number(*c)?;
+        }
+        w.end_row()?;
+    }
+    w.finish()?;
+    let mut w = TableWriter::create(Some(&path("home")))?;
+    let header: Vec<String> = leg
+        .joints
+        .iter()
+        .map(|j| match j.kind {
+            JointKind::Revolute => format!("{}_deg", j.name),
+            JointKind::Prismatic => format!("{}_m", j.name),
+        })
+        .collect();
+    w.header(&header)?;
+    for (h, j) in plan.home.iter().zip(&leg.joints) {
+        w.number(match j.kind {
+            JointKind::Revolute => units::to_deg(*h),
+            JointKind::Prismatic => *h,
+        })?;
+    }
+    w.end_row()?;
+    w.finish()?;
+    Ok(())
+}
+
+fn parse_list(s: &str, flag: &str) -> Result<Vec<f64>> {
+    s.split(',')
+        .map(|x| {
+            tarantula::io::parse_number(x.trim())
+                .ok_or_else(|| usage(format!("{flag}: '{x}' is not a finite number")))
+        })
+        .collect()
 }

@@ -1,0 +1,1129 @@
+//! Joint axes from measured points (the paper's Eq. 13-16): plane and line from the SVD of the
+//! centred points, an unbiased 3D circle fit (Taubin start, then Levenberg–Marquardt on the
+//! orthogonal distances), the axis sign by the right-hand rule, and the 1-sigma uncertainty of
+//! the axis propagated from the residuals.
+
+use crate::dh::JointKind;
+use crate::error::{Error, Result};
+use crate::units::to_deg;
+use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
+use nalgebra::storage::Owned;
+use nalgebra::{Dyn, Matrix3, Matrix6, OMatrix, OVector, U6, Vector3, Vector6};
+use rand::{RngExt, SeedableRng};
+use rayon::prelude::*;
+
+/// Above this direction uncertainty the axis is reported unidentifiable.
+pub const MAX_DIRECTION_SIGMA_DEG: f64 = 10.0;
+/// Points beyond this many noise sigmas are rejected by the robust fit (Rayleigh tail 0.2 %).
+const REJECT_SIGMAS: f64 = 3.5;
+/// Median of a 2-dof Rayleigh distance in units of the per-coordinate sigma.
+const RAYLEIGH_MEDIAN: f64 = 1.177_410_022_515_474_7;
+/// Singular-value ratio s2/s3 above which the points are taken to spread in a plane (auto kind).
+const PLANAR_RATIO: f64 = 3.0;
+
+/// The principal axes of a point set: centroid, unit axes by decreasing spread, singular values.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Spread {
+    /// Mean of the points.
+    pub centroid: Vector3<f64>,
+    /// Columns: principal directions, largest singular value first (u1, u2, u3 of Eq. 14).
+    pub axes: Matrix3<f64>,
+    /// Singular values of the centred N x 3 point matrix (m), decreasing.
+    pub singular_values: [f64; 3],
+}
+
+impl Spread {
+    /// Principal direction `i` (0 = largest spread).
+    pub fn axis(&self, i: usize) -> Vector3<f64> {
+        self.axes.column(i).into_owned()
+    }
+}
+
+/// Centroid and SVD of the centred points (two passes, parallel).
+pub fn spread(points: &[Vector3<f64>]) -> Spread {
+    let n = points.len().max(1) as f64;
+    let sum = points
+        .par_iter()
+        .fold(Vector3::zeros, |s, p| s + p)
+        .reduce(Vector3::zeros, |a, b| a + b);
+    let centroid = sum / n;
+    let scatter = points
+        .par_iter()
+        .fold(Matrix3::zeros, |s, p| {
+            let d = p - centroid;
+            s + d * d.transpose()
+        })
+        .reduce(Matrix3::zeros, |a, b| a + b);
+    let eig = scatter.symmetric_eigen();
+    let mut order = [0usize, 1, 2];
+    order.sort_by(|&a, &b| eig.eigenvalues[b].total_cmp(&eig.eigenvalues[a]));
+    let mut axes = Matrix3::zeros();
+    let mut singular_values = [0.0; 3];
+    for (k, &i) in order.iter().enumerate() {
+        axes.set_column(k, &eig.eigenvectors.column(i));
+        singular_values[k] = eig.eigenvalues[i].max(0.0).sqrt();
+    }
+    Spread {
+        centroid,
+        axes,
+        singular_values,
+    }
+}
+
+/// The least-squares plane of a point set.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Plane {
+    /// Unit normal (the least singular direction).
+    pub normal: Vector3<f64>,
+    /// A point of the plane (the centroid).
+    pub point: Vector3<f64>,
+    /// RMS distance of the points from the plane (m).
+    pub rms: f64,
+}
+
+/// A circle in space.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Circle {
+    /// Centre (m).
+    pub centre: Vector3<f64>,
+    /// Unit normal of its plane (sign arbitrary).
+    pub normal: Vector3<f64>,
+    /// Radius (m).
+    pub radius: f64,
+}
+
+impl Circle {
+    /// The in-plane (radial) and out-of-plane residuals of a point; their hypotenuse is its
+    /// orthogonal distance to the circle.
+    #[inline]
+    pub fn residuals(&self, p: &Vector3<f64>) -> (f64, f64) {
+        let d = p - self.centre;
+        let h = d.dot(&self.normal);
+        let rho = (d - h * self.normal).norm();
+        (rho - self.radius, h)
+    }
+
+    /// Orthogonal distance of a point to the circle.
+    #[inline]
+    pub fn distance(&self, p: &Vector3<f64>) -> f64 {
+        let (r, h) = self.residuals(p);
+        r.hypot(h)
+    }
+}
+
+/// Algebraic circle fits in the SVD plane of the points.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Algebraic {
+    /// Kasa: linear least squares on `x^2 + y^2 + Dx + Ey + F`; biased toward small circles
+    /// on partial arcs (for comparison only).
+    Kasa,
+    /// Taubin: gradient-weighted algebraic fit, nearly unbiased (the start of the geometric fit).
+    Taubin,
+}
+
+/// An algebraic circle fit in the plane of the points (needs 3 points off a line).
+pub fn algebraic_circle(points: &[Vector3<f64>], method: Algebraic) -> Result<Circle> {
+    let s = spread(points);
+    check_circle_points(points.len(), &s)?;
+    algebraic_in_plane(points, &s, method)
+}
+
+fn algebraic_in_plane(points: &[Vector3<f64>], s: &Spread, method: Algebraic) -> Result<Circle> {
+    let (e1, e2) = (s.axis(0), s.axis(1));
+    let m = Moments::of(points, &s.centroid, &e1, &e2);
+    let (u, v, r) = match method {
+        Algebraic::Kasa => m.kasa(),
+        Algebraic::Taubin => m.taubin(),
+    };
+    if !(u.is_finite() && v.is_finite() && r.is_finite()) {
+        return Err(Error::geometry(format!(
+            "the circle fit failed on {} points (singular values {})",
+            points.len(),
+            fmt_values(&s.singular_values)
+        )));
+    }
+    Ok(Circle {
+        centre: s.centroid + u * e1 + v * e2,
+        normal: s.axis(2),
+        radius: r,
+    })
+}
+
+/// Second and third moments of the points' in-plane coordinates about their mean.
+struct Moments {
+    xx: f64,
+    yy: f64,
+    xy: f64,
+    xz: f64,
+    yz: f64,
+    zz: f64,
+}
+
+impl Moments {
+    fn of(points: &[Vector3<f64>], c: &Vector3<f64>, e1: &Vector3<f64>, e2: &Vector3<f64>) -> Self {
+        let n = points.len() as f64;
+        let m = points
+            .par_iter()
+            .fold(
+                || [0.0; 6],
+                |mut m, p| {
+                    let d = p - c;
+                    let (x, y) = (d.dot(e1), d.dot(e2));
+                    let z = x * x + y * y;
+                    m[0] += x * x;
+                    m[1] += y * y;
+                    m[2] += x * y;
+                    m[3] += x * z;
+                    m[4] += y * z;
+                    m[5] += z * z;
+                    m
+                },
+            )
+            .reduce(|| [0.0; 6], |a, b| std::array::from_fn(|i| a[i] + b[i]));
+        Moments {
+            xx: m[0] / n,
+            yy: m[1] / n,
+            xy: m[2] / n,
+            xz: m[3] / n,
+            yz: m[4] / n,
+            zz: m[5] / n,
+        }
+    }
+
+    /// Kasa's fit: (u, v, r) in plane coordinates about the centroid.
+    fn kasa(&self) -> (f64, f64, f64) {
+        let det = self.xx * self.yy - self.xy * self.xy;
+        let u = (self.xz * self.yy - self.yz * self.xy) / (2.0 * det);
+        let v = (self.yz * self.xx - self.xz * self.xy) / (2.0 * det);
+        (u, v, (u * u + v * v + self.xx + self.yy).sqrt())
+    }
+
+    /// Taubin's fit by Newton's method on its characteristic polynomial (Chernov).
+    fn taubin(&self) -> (f64, f64, f64) {
+        let mz = self.xx + self.yy;
+        let cov_xy = self.xx * self.yy - self.xy * self.xy;
+        let var_z = self.zz - mz * mz;
+        let a3 = 4.0 * mz;
+        let a2 = -3.0 * mz * mz - self.zz;
+        let a1 = var_z * mz + 4.0 * cov_xy * mz - self.xz * self.xz - self.yz * self.yz;
+        let a0 = self.xz * (self.xz * self.yy - self.yz * self.xy)
+            + self.yz * (self.yz * self.xx - self.xz * self.xy)
+            - var_z * cov_xy;
+        let (mut x, mut y) = (0.0, a0);
+        for _ in 0..100 {
+            let dy = a1 + x * (2.0 * a2 + 3.0 * a3 * x);
+            let xn = x - y / dy;
+            if xn == x || !xn.is_finite() {
+                break;
+            }
+            let yn = a0 + xn * (a1 + xn * (a2 + xn * a3));
+            if yn.abs() >= y.abs() {
+                break;
+            }
+            (x, y) = (xn, yn);
+        }
+        let det = x * x - x * mz + cov_xy;
+        let u = (self.xz * (self.yy - x) - self.yz * self.xy) / (2.0 * det);
+        let v = (self.yz * (self.xx - x) - self.xz * self.xy) / (2.0 * det);
+        (u, v, (u * u + v * v + mz).sqrt())
+    }
+}
+
+/// The geometric circle fit: Levenberg–Marquardt on the radial and out-of-plane residuals of
+/// every point, parameters centre (3), normal tilt (2, about a reference normal) and radius.
+struct CircleProblem<'a> {
+    points: &'a [Vector3<f64>],
+    n0: Vector3<f64>,
+    t1: Vector3<f64>,
+    t2: Vector3<f64>,
+    x: Vector6<f64>,
+}
+
+impl<'a> CircleProblem<'a> {
+    fn new(points: &'a [Vector3<f64>], c: &Circle) -> Self {
+        let n0 = c.normal;
+        let t1 = any_perpendicular(&n0);
+        let t2 = n0.cross(&t1);
+        let x = Vector6::new(c.centre.x, c.centre.y, c.centre.z, 0.0, 0.0, c.radius);
+        CircleProblem {
+            points,
+            n0,
+            t1,
+            t2,
+            x,
+        }
+    }
+
+    fn circle(&self) -> Circle {
+        let m = self.n0 + self.x[3] * self.t1 + self.x[4] * self.t2;
+        Circle {
+            centre: Vector3::new(self.x[0], self.x[1], self.x[2]),
+            normal: m.normalize(),
+            radius: self.x[5],
+        }
+    }
+
+    /// The two residuals of a point and their gradients.
+    #[inline]
+    fn rows(&self, c: &Circle, dn: &[Vector3<f64>; 2], p: &Vector3<f64>) -> [(f64, [f64; 6]); 2] {
+        let d = p - c.centre;
+        let h = d.dot(&c.normal);
+        let w = d - h * c.normal;
+        let rho = w.norm();
+        let (ha, hb) = (d.dot(&dn[0]), d.dot(&dn[1]));
+        let u = if rho > 0.0 { w / rho } else { Vector3::zeros() };
+        let k = if rho > 0.0 { h / rho } else { 0.0 };
+        [
+            (rho - c.radius, [-u.x, -u.y, -u.z, -k * ha, -k * hb, -1.0]),
+            (h, [-c.normal.x, -c.normal.y, -c.normal.z, ha, hb, 0.0]),
+        ]
+    }
+
+    /// Derivatives of the unit normal with respect to the two tilt parameters.
+    fn normal_derivatives(&self, c: &Circle) -> [Vector3<f64>; 2] {
+        let m = self.n0 + self.x[3] * self.t1 + self.x[4] * self.t2;
+        let inv = 1.0 / m.norm();
+        let p = Matrix3::identity() - c.normal * c.normal.transpose();
+        [p * self.t1 * inv, p * self.t2 * inv]
+    }
+
+    /// Normal matrix J^T J and residual sum of squares at the current parameters.
+    fn normal_matrix(&self) -> (Matrix6<f64>, f64) {
+        let c = self.circle();
+        let dn = self.normal_derivatives(&c);
+        self.points
+            .par_iter()
+            .fold(
+                || (Matrix6::zeros(), 0.0),
+                |(mut jtj, mut rss), p| {
+                    for (r, g) in self.rows(&c, &dn, p) {
+                        let g = Vector6::from_row_slice(&g);
+                        jtj += g * g.transpose();
+                        rss += r * r;
+                    }
+                    (jtj, rss)
+                },
+            )
+            .reduce(|| (Matrix6::zeros(), 0.0), |a, b| (a.0 + b.0, a.1 + b.1))
+    }
+}
+
+impl LeastSquaresProblem<f64, Dyn, U6> for CircleProblem<'_> {
+    type ResidualStorage = Owned<f64, Dyn>;
+    type JacobianStorage = Owned<f64, Dyn, U6>;
+    type ParameterStorage = Owned<f64, U6>;
+
+    fn set_params(&mut self, x: &Vector6<f64>) {
+        self.x = *x;
+    }
+
+    fn params(&self) -> Vector6<f64> {
+        self.x
+    }
+
+    fn residuals(&self) -> Option<OVector<f64, Dyn>> {
+        let c = self.circle();
+        let mut r = OVector::<f64, Dyn>::zeros(2 * self.points.len());
+        r.as_mut_slice()
+            .par_chunks_mut(2)
+            .zip(self.points.par_iter())
+            .for_each(|(out, p)| {
+                let (a, b) = c.residuals(p);
+                out[0] = a;
+                out[1] = b;
+            });
+        Some(r)
+    }
+
+    fn jacobian(&self) -> Option<OMatrix<f64, Dyn, U6>> {
+        let c = self.circle();
+        let dn = self.normal_derivatives(&c);
+        let m = 2 * self.points.len();
+        let mut j = OMatrix::<f64, Dyn, U6>::zeros(m);
+        // Column-major: fill each column in parallel chunks of rows.
+        let cols: Vec<&mut [f64]> = j.as_mut_slice().chunks_mut(m).collect();
+        cols.into_par_iter().enumerate().for_each(|(k, col)| {
+            for (i, p) in self.points.iter().enumerate() {
+                let rows = self.rows(&c, &dn, p);
+                col[2 * i] = rows[0].1[k];
+                col[2 * i + 1] = rows[1].1[k];
+            }
+        });
+        Some(j)
+    }
+}
+
+/// A unit vector perpendicular to `v` (deterministic).
+pub fn any_perpendicular(v: &Vector3<f64>) -> Vector3<f64> {
+    let a = v.abs();
+    let e = if a.x <= a.y && a.x <= a.z {
+        Vector3::x()
+    } else if a.y <= a.z {
+        Vector3::y()
+    } else {
+        Vector3::z()
+    };
+    v.cross(&e).normalize()
+}
+
+/// A geometric (orthogonal-distance) circle fit with its covariance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CircleFit {
+    /// The fitted circle.
+    pub circle: Circle,
+    /// Per-coordinate noise sigma estimated from the residuals (m).
+    pub noise: f64,
+    /// Covariance of centre (3), normal tilt (2, rad, about the fitted normal) and radius.
+    pub covariance: Matrix6<f64>,
+}
+
+/// The geometric circle fit of at least 4 points, started from Taubin's fit.
+pub fn geometric_circle(points: &[Vector3<f64>]) -> Result<CircleFit> {
+    let s = spread(points);
+    check_circle_points(points.len(), &s)?;
+    let start = algebraic_in_plane(points, &s, Algebraic::Taubin)?;
+    refine_circle(points, &start)
+}
+
+fn refine_circle(points: &[Vector3<f64>], start: &Circle) -> Result<CircleFit> {
+    let problem = CircleProblem::new(points, start);
+    let (problem, report) = LevenbergMarquardt::new().minimize(problem);
+    let circle = problem.circle();
+    let finite = circle.centre.iter().all(|x| x.is_finite()) && circle.radius.is_finite();
+    if !finite || !(report.termination.was_successful() || report.objective_function.is_finite()) {
+        return Err(Error::geometry(format!(
+            "the geometric circle fit of {} points did not converge ({:?})",
+            points.len(),
+            report.termination
+        )));
+    }
+    // Covariance about the fitted normal, so the tilt parameters are angles about it.
+    let at = CircleProblem::new(points, &circle);
+    let (jtj, rss) = at.normal_matrix();
+    let dof = (2 * points.len()).saturating_sub(6).max(1) as f64;
+    let noise2 = rss / dof;
+    let covariance = jtj
+        .try_inverse()
+        .map(|inv| inv * noise2)
+        .unwrap_or_else(|| Matrix6::from_element(f64::INFINITY));
+    Ok(CircleFit {
+        circle: Circle {
+            radius: circle.radius.abs(),
+            ..circle
+        },
+        noise: noise2.sqrt(),
+        covariance,
+    })
+}
+
+fn check_circle_points(n: usize, s: &Spread) -> Result<()> {
+    if n < 4 {
+        return Err(Error::geometry(format!(
+            "a circle fit needs at least 4 points, found {n}"
+        )));
+    }
+    check_not_coincident(n, s)?;
+    let [s1, s2, _] = s.singular_values;
+    if s2 <= 1e-6 * s1 {
+        return Err(Error::geometry(format!(
+            "the {n} points are collinear (singular values {} m): a circle needs points off a line (a prismatic joint? use --kind prismatic)",
+            fmt_values(&s.singular_values)
+        )));
+    }
+    Ok(())
+}
+
+fn check_not_coincident(n: usize, s: &Spread) -> Result<()> {
+    let rms = s.singular_values[0] / (n as f64).sqrt();
+    if rms <= 1e-12 * (1.0 + s.centroid.norm()) {
+        return Err(Error::geometry(format!(
+            "all {n} points coincide (spread {rms:.3e} m around [{}] m): the joint did not move the point",
+            fmt_values(s.centroid.as_slice())
+        )));
+    }
+    Ok(())
+}
+
+/// Formats numbers for messages.
+pub fn fmt_values(v: &[f64]) -> String {
+    v.iter()
+        .map(|x| format!("{x:.6}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Which joint kind to fit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum KindChoice {
+    /// Fit a circle.
+    Revolute,
+    /// Fit a line.
+    Prismatic,
+    /// Decide from the singular values.
+    Auto,
+}
+
+/// Options of [`fit_axis`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FitOptions {
+    /// Circle, line or decide.
+    pub kind: KindChoice,
+    /// Reject outliers (least median of squares on minimal samples, then a 3.5-sigma cut).
+    pub robust: bool,
+}
+
+/// A fitted joint axis with its diagnostics.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AxisFit {
+    /// Revolute (circle) or prismatic (line).
+    pub kind: JointKind,
+    /// Why this kind (the singular-value test when chosen automatically).
+    pub kind_reason: String,
+    /// Unit direction, signed by the right-hand rule (revolute) or the motion (prismatic)
+    /// for increasing joint value.
+    pub direction: Vector3<f64>,
+    /// Circle centre (revolute) or mean point (prismatic) (m).
+    pub point: Vector3<f64>,
+    /// Circle radius (m), revolute only.
+    pub radius: Option<f64>,
+    /// 1-sigma uncertainty of the radius (m), revolute only.
+    pub radius_sigma: Option<f64>,
+    /// Arc swept (rad, revolute) or stroke (m, prismatic).
+    pub span: f64,
+    /// Points given.
+    pub n_points: usize,
+    /// Points used (given minus rejected).
+    pub n_used: usize,
+    /// RMS orthogonal residual of the used points (m).
+    pub rms: f64,
+    /// Largest orthogonal residual of the used points (m).
+    pub max: f64,
+    /// Singular values of the centred used points (m).
+    pub singular_values: [f64; 3],
+    /// Least-squares plane of the used points.
+    pub plane: Plane,
+    /// Per-coordinate noise sigma estimated from the residuals (m).
+    pub noise: f64,
+    /// 1-sigma angular uncertainty of the direction (rad; RMS angle, both tilt components).
+    pub direction_sigma: f64,
+    /// 1-sigma uncertainty of the axis position across the axis (m; both components).
+    pub position_sigma: f64,
+    /// 1-sigma uncertainty of the point along the axis (m; circle centre only, else 0).
+    pub along_sigma: f64,
+    /// Indices (0-based, input order) of the points rejected as outliers.
+    pub rejected: Vec<usize>,
+    /// What fixed the sign: the joint values or the order of the points.
+    pub sign_from: &'static str,
+}
+
+/// Fits a joint axis to the points of a one-joint sweep. `values` (same length, joint values in
+/// any consistent unit) order the points for the sign; without them the input order is used.
+pub fn fit_axis(
+    points: &[Vector3<f64>],
+    values: Option<&[f64]>,
+    options: FitOptions,
+) -> Result<AxisFit> {
+    if let Some(v) = values {
+        if v.len() != points.len() {
+            return Err(Error::geometry(format!(
+                "{} joint values for {} points",
+                v.len(),
+                points.len()
+            )));
+        }
+    }
+    let n = points.len();
+    let all = spread(points);
+    if n < 3 {
+        return Err(Error::geometry(format!(
+            "a joint axis needs at least 3 points for a line (4 for a circle), found {n}"
+        )));
+    }
+    check_not_coincident(n, &all)?;
+    // Outlier rejection first (with a circle model for auto: a line is a large circle too).
+    let model_kind = match options.kind {
+        KindChoice::Prismatic => JointKind::Prismatic,
+        _ => JointKind::Revolute,
+    };
+    let inliers: Vec<usize> = if options.robust {
+        robust_inliers(points, model_kind)?
+    } else {
+        (0..n).collect()
+    };
+    let used: Vec<Vector3<f64>> = if options.robust {
+        inliers.iter().map(|&i| points[i]).collect()
+    } else {
+        Vec::new()
+    };
+    let used: &[Vector3<f64>] = if options.robust { &used } else { points };
+    let s = if options.robust { spread(used) } else { all };
+    let [_, s2, s3] = s.singular_values;
+    let (kind, kind_reason) = match options.kind {
+        KindChoice::Revolute => (
+            JointKind::Revolute,
+            "asked for (--kind revolute)".to_string(),
+        ),
+        KindChoice::Prismatic => (
+            JointKind::Prismatic,
+            "asked for (--kind prismatic)".to_string(),
+        ),
+        KindChoice::Auto => {
+            let sv = fmt_values(&s.singular_values);
+            if s2 <= 1e-6 * s.singular_values[0] || s2 <= PLANAR_RATIO * s3 {
+                (
+                    JointKind::Prismatic,
+                    format!(
+                        "singular values {sv} m: the points spread along one direction only (s2/s3 = {:.2} <= {PLANAR_RATIO}), a line: prismatic",
+                        s2 / s3
+                    ),
+                )
+            } else {
+                (
+                    JointKind::Revolute,
+                    format!(
+                        "singular values {sv} m: the points spread in a plane (s2/s3 = {:.2} > {PLANAR_RATIO}), an arc: revolute",
+                        s2 / s3
+                    ),
+                )
+            }
+        }
+    };
+    let mut fit = match kind {
+        JointKind::Revolute => fit_circle_axis(used, &s)?,
+        JointKind::Prismatic => fit_line_axis(used, &s)?,
+    };
+    let used_values: Option<Vec<f64>> =
+        values.map(|v| inliers.iter().map(|&i| v[i]).collect::<Vec<_>>());
+    orient(&mut fit, used, used_values.as_deref());
+    if kind == JointKind::Revolute && to_deg(fit.direction_sigma) > MAX_DIRECTION_SIGMA_DEG {
+        let e1 = s.axis(0);
+        let (lo, hi) = used
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
+                let t = (p - s.centroid).dot(&e1);
+                (l.min(t), h.max(t))
+            });
+        return Err(Error::geometry(format!(
+            "the {} points do not determine the axis: they extend {:.4e} m, the fitted arc spans {:.3} deg of a {:.4e} m radius, direction uncertainty {:.2} deg, position uncertainty {:.4e} m (noise {:.3e} m); sweep the joint over a larger arc",
+            used.len(),
+            hi - lo,
+            to_deg(fit.span),
+            fit.radius.unwrap_or(0.0),
+            to_deg(fit.direction_sigma),
+            fit.position_sigma,
+            fit.noise
+        )));
+    }
+    let mut in_set = vec![false; n];
+    for &i in &inliers {
+        in_set[i] = true;
+    }
+    fit.kind_reason = kind_reason;
+    fit.n_points = n;
+    fit.rejected = (0..n).filter(|&i| !in_set[i]).collect();
+    fit.sign_from = if values.is_some() {
+        "joint values"
+    } else {
+        "point order"
+    };
+    Ok(fit)
+}
+
+/// Format tag of a fitted joint axis document.
+pub const AXIS_FORMAT: &str = "tarantula-joint-axis/1";
+
+impl AxisFit {
+    /// The fit as a `tarantula-joint-axis/1` document; `source` names the input, `sign_from`
+    /// says what fixed the sign, `rejected` lists the rejected points by input line.
+    pub fn to_json(&self, source: &str, sign_from: &str, rejected: &[u64]) -> serde_json::Value {
+        let v = |x: &Vector3<f64>| vec![x.x, x.y, x.z];
+        let mut doc = serde_json::json!({
+            "format": AXIS_FORMAT,
+            "source": source,
+            "kind": self.kind.name(),
+            "kind_reason": self.kind_reason,
+            "direction": v(&self.direction),
+            "point_m": v(&self.point),
+        });
+        let o = doc.as_object_mut().expect("an object");
+        let mut put = |k: &str, x: serde_json::Value| {
+            o.insert(k.to_string(), x);
+        };
+        match self.kind {
+            JointKind::Revolute => {
+                put("radius_m", self.radius.unwrap_or(0.0).into());
+                put("radius_sigma_m", self.radius_sigma.unwrap_or(0.0).into());
+                put("arc_span_deg", to_deg(self.span).into());
+            }
+            JointKind::Prismatic => put("stroke_m", self.span.into()),
+        }
+        put("n_points", self.n_points.into());
+        put("n_used", self.n_used.into());
+        put("rms_residual_m", self.rms.into());
+        put("max_residual_m", self.max.into());
+        put("noise_sigma_m", self.noise.into());
+        put("singular_values_m", self.singular_values.to_vec().into());
+        put(
+            "plane",
+            serde_json::json!({
+                "normal": v(&self.plane.normal),
+                "point_m": v(&self.plane.point),
+                "rms_m": self.plane.rms,
+            }),
+        );
+        put("direction_sigma_deg", to_deg(self.direction_sigma).into());
+        put("position_sigma_m", self.position_sigma.into());
+        put("along_sigma_m", self.along_sigma.into());
+        put("sign_from", sign_from.into());
+        put("rejected_lines", rejected.to_vec().into());
+        doc
+    }
+}
+
+fn plane_of(points: &[Vector3<f64>], s: &Spread) -> Plane {
+    Plane {
+        normal: s.axis(2),
+        point: s.centroid,
+        rms: s.singular_values[2] / (points.len() as f64).sqrt(),
+    }
+}
+
+fn fit_circle_axis(points: &[Vector3<f64>], s: &Spread) -> Result<AxisFit> {
+    check_circle_points(points.len(), s)?;
+    let start = algebraic_in_plane(points, s, Algebraic::Taubin)?;
+    let f = refine_circle(points, &start)?;
+    let c = f.circle;
+    let (rms, max) = residual_stats(points.iter().map(|p| c.distance(p)));
+    let cov = &f.covariance;
+    let t1 = any_perpendicular(&c.normal);
+    let t2 = c.normal.cross(&t1);
+    let cc = cov.fixed_view::<3, 3>(0, 0);
+    let perp = (t1.dot(&(cc * t1)) + t2.dot(&(cc * t2))).max(0.0).sqrt();
+    let along = c.normal.dot(&(cc * c.normal)).max(0.0).sqrt();
+    Ok(AxisFit {
+        kind: JointKind::Revolute,
+        kind_reason: String::new(),
+        direction: c.normal,
+        point: c.centre,
+        radius: Some(c.radius),
+        radius_sigma: Some(cov[(5, 5)].max(0.0).sqrt()),
+        span: 0.0,
+        n_points: points.len(),
+        n_used: points.len(),
+        rms,
+        max,
+        singular_values: s.singular_values,
+        plane: plane_of(points, s),
+        noise: f.noise,
+        direction_sigma: (cov[(3, 3)] + cov[(4, 4)]).max(0.0).sqrt(),
+        position_sigma: perp,
+        along_sigma: along,
+        rejected: Vec::new(),
+        sign_from: "point order",
+    })
+}
+
+fn fit_line_axis(points: &[Vector3<f64>], s: &Spread) -> Result<AxisFit> {
+    let n = points.len();
+    let dir = s.axis(0);
+    let c = s.centroid;
+    let (ss, rss) = points
+        .par_iter()
+        .fold(
+            || (0.0, 0.0),
+            |(ss, rss), p| {
+                let d = p - c;
+                let t = d.dot(&dir);
+                (ss + t * t, rss + (d - t * dir).norm_squared())
+            },
+        )
+        .reduce(|| (0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1));
+    let (rms, max) = residual_stats(points.iter().map(|p| line_distance(&c, &dir, p)));
+    let noise2 = rss / (2 * n).saturating_sub(4).max(1) as f64;
+    Ok(AxisFit {
+        kind: JointKind::Prismatic,
+        kind_reason: String::new(),
+        direction: dir,
+        point: c,
+        radius: None,
+        radius_sigma: None,
+        span: 0.0,
+        n_points: n,
+        n_used: n,
+        rms,
+        max,
+        singular_values: s.singular_values,
+        plane: plane_of(points, s),
+        noise: noise2.sqrt(),
+        direction_sigma: (2.0 * noise2 / ss).sqrt(),
+        position_sigma: (2.0 * noise2 / n as f64).sqrt(),
+        along_sigma: 0.0,
+        rejected: Vec::new(),
+        sign_from: "point order",
+    })
+}
+
+#[inline]
+fn line_distance(c: &Vector3<f64>, dir: &Vector3<f64>, p: &Vector3<f64>) -> f64 {
+    let d = p - c;
+    (d - d.dot(dir) * dir).norm()
+}
+
+fn residual_stats(d: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (mut n, mut s, mut m) = (0usize, 0.0, 0.0f64);
+    for x in d {
+        n += 1;
+        s += x * x;
+        m = m.max(x);
+    }
+    ((s / n.max(1) as f64).sqrt(), m)
+}
+
+/// Signs the direction so that the joint value increases with the motion (right-hand rule for
+/// a revolute joint), from the least-squares slope over all points; sets the span.
+fn orient(fit: &mut AxisFit, points: &[Vector3<f64>], values: Option<&[f64]>) {
+    let mut order: Vec<usize> = (0..points.len()).collect();
+    if let Some(v) = values {
+        order.sort_by(|&a, &b| v[a].total_cmp(&v[b]));
+    }
+    let key = |k: usize, i: usize| values.map_or(k as f64, |v| v[i]);
+    // Position of each point along the motion: unwrapped angle or distance along the line.
+    let mut pos = Vec::with_capacity(points.len());
+    match fit.kind {
+        JointKind::Revolute => {
+            let u = any_perpendicular(&fit.direction);
+            let w = fit.direction.cross(&u);
+            let mut prev: Option<f64> = None;
+            for &i in &order {
+                let d = points[i] - fit.point;
+                let a = d.dot(&w).atan2(d.dot(&u));
+                let a = match prev {
+                    None => a,
+                    Some(p) => p + crate::units::wrap_pi(a - p),
+                };
+                prev = Some(a);
+                pos.push(a);
+            }
+        }
+        JointKind::Prismatic => {
+            for &i in &order {
+                pos.push((points[i] - fit.point).dot(&fit.direction));
+            }
+        }
+    }
+    let n = pos.len() as f64;
+    let (mk, mp) = order
+        .iter()
+        .enumerate()
+        .fold((0.0, 0.0), |(a, b), (k, &i)| (a + key(k, i), b + pos[k]));
+    let (mk, mp) = (mk / n, mp / n);
+    let slope: f64 = order
+        .iter()
+        .enumerate()
+        .map(|(k, &i)| (key(k, i) - mk) * (pos[k] - mp))
+        .sum();
+    if slope < 0.0 {
+        fit.direction = -fit.direction;
+    }
+    let (lo, hi) = pos
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| {
+            (l.min(x), h.max(x))
+        });
+    fit.span = match fit.kind {
+        JointKind::Revolute => (hi - lo).min(std::f64::consts::TAU),
+        JointKind::Prismatic => hi - lo,
+    };
+}
+
+/// Inliers by least median of squares over minimal samples (3 points for a circle, 2 for a
+/// line), then a cut at 3.5 noise sigmas refined by a fit of the inliers.
+fn robust_inliers(points: &[Vector3<f64>], kind: JointKind) -> Result<Vec<usize>> {
+    let n = points.len();
+    let minimal = match kind {
+        JointKind::Revolute => 4,
+        JointKind::Prismatic => 3,
+    };
+    if n < minimal {
+        return Err(Error::geometry(format!(
+            "a {} fit needs at least {minimal} points, found {n}",
+            kind.name()
+        )));
+    }
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0x7a7a_2019);
+    // Rank candidates on at most 2000 evenly spread points.
+    let step = (n / 2000).max(1);
+    let probe: Vec<Vector3<f64>> = points.iter().step_by(step).copied().collect();
+    let scale = spread(points).singular_values[0] / (n as f64).sqrt();
+    let mut best: Option<(f64, Model)> = None;
+    let mut dist = vec![0.0; probe.len()];
+    for _ in 0..500 {
+        let i = rng.random_range(0..n);
+        let j = rng.random_range(0..n);
+        let k = rng.random_range(0..n);
+        let Some(m) = Model::through(kind, &points[i], &points[j], &points[k], scale) else {
+            continue;
+        };
+        for (d, p) in dist.iter_mut().zip(&probe) {
+            *d = m.distance(p);
+        }
+        let med = median(&mut dist);
+        if best.as_ref().is_none_or(|(b, _)| med < *b) {
+            best = Some((med, m));
+        }
+    }
+    let Some((med, model)) = best else {
+        return Err(Error::geometry(format!(
+            "no {} model could be formed from samples of the {n} points",
+            kind.name()
+        )));
+    };
+    let floor = 1e-12 * (1.0 + scale);
+    let mut threshold = (REJECT_SIGMAS * med / RAYLEIGH_MEDIAN).max(floor);
+    let mut model = model;
+    let mut inliers = Vec::new();
+    for _ in 0..3 {
+        inliers = (0..n)
+            .filter(|&i| model.distance(&points[i]) <= threshold)
+            .collect();
+        if inliers.len() < minimal {
+            return Err(Error::geometry(format!(
+                "only {} of {n} points agree with any {} model",
+                inliers.len(),
+                kind.name()
+            )));
+        }
+        let sub: Vec<Vector3<f64>> = inliers.iter().map(|&i| points[i]).collect();
+        let s = spread(&sub);
+        let (m, noise) = match kind {
+            JointKind::Revolute => {
+                check_circle_points(sub.len(), &s)?;
+                let f = refine_circle(&sub, &algebraic_in_plane(&sub, &s, Algebraic::Taubin)?)?;
+                (Model::Circle(f.circle), f.noise)
+            }
+            JointKind::Prismatic => {
+                let f = fit_line_axis(&sub, &s)?;
+                (Model::Line(f.point, f.direction), f.noise)
+            }
+        };
+        model = m;
+        threshold = (REJECT_SIGMAS * noise).max(floor);
+    }
+    Ok(inliers)
+}
+
+/// A candidate model of the robust search.
+enum Model {
+    Circle(Circle),
+    Line(Vector3<f64>, Vector3<f64>),
+}
+
+impl Model {
+    fn through(
+        kind: JointKind,
+        a: &Vector3<f64>,
+        b: &Vector3<f64>,
+        c: &Vector3<f64>,
+        scale: f64,
+    ) -> Option<Model> {
+        match kind {
+            JointKind::Prismatic => {
+                let d = b - a;
+                (d.norm() > 1e-9 * scale).then(|| Model::Line(*a, d.normalize()))
+            }
+            JointKind::Revolute => {
+                let (u, v) = (a - c, b - c);
+                let w = u.cross(&v);
+                let w2 = w.norm_squared();
+                if w2 <= 1e-18 * scale.powi(4) {
+                    return None;
+                }
+                let centre =
+                    c + (u.norm_squared() * v - v.norm_squared() * u).cross(&w) / (2.0 * w2);
+                Some(Model::Circle(Circle {
+                    centre,
+                    normal: w / w2.sqrt(),
+                    radius: (a - centre).norm(),
+                }))
+            }
+        }
+    }
+
+    fn distance(&self, p: &Vector3<f64>) -> f64 {
+        match self {
+            Model::Circle(c) => c.distance(p),
+            Model::Line(c, d) => line_distance(c, d, p),
+        }
+    }
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    let mid = v.len() / 2;
+    let (_, m, _) = v.select_nth_unstable_by(mid, f64::total_cmp);
+    *m
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn arc(
+        centre: Vector3<f64>,
+        axis: Vector3<f64>,
+        r: f64,
+        span: f64,
+        n: usize,
+        sigma: f64,
+        seed: u64,
+    ) -> Vec<Vector3<f64>> {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        crate::synth::arc(&centre, &axis, r, span, n, sigma, &mut rng)
+    }
+
+    const AUTO: FitOptions = FitOptions {
+        kind: KindChoice::Auto,
+        robust: false,
+    };
+
+    #[test]
+    fn exact_arc_gives_exact_axis_with_right_hand_sign() {
+        let axis = Vector3::new(0.2, -0.5, 0.8).normalize();
+        let c = Vector3::new(1.0, -2.0, 0.5);
+        let pts = arc(c, axis, 0.3, 1.0, 12, 0.0, 0);
+        let f = fit_axis(&pts, None, AUTO).unwrap();
+        assert_eq!(f.kind, JointKind::Revolute);
+        assert!((f.direction - axis).norm() < 1e-12, "{}", f.direction);
+        assert!((f.point - c).norm() < 1e-12);
+        assert!((f.radius.unwrap() - 0.3).abs() < 1e-12);
+        assert!((f.span - 1.0).abs() < 1e-9);
+        // Reversed order flips the sign; joint values decreasing along the rows restore it.
+        let rev: Vec<_> = pts.iter().rev().copied().collect();
+        assert!((fit_axis(&rev, None, AUTO).unwrap().direction + axis).norm() < 1e-12);
+        let q: Vec<f64> = (0..12).map(|i| -(i as f64)).collect();
+        let f = fit_axis(&rev, Some(&q), AUTO).unwrap();
+        assert!((f.direction - axis).norm() < 1e-12);
+    }
+
+    #[test]
+    fn line_and_degenerate_inputs() {
+        let d = Vector3::new(1.0, 2.0, -1.0).normalize();
+        let pts: Vec<_> = (0..5)
+            .map(|i| Vector3::new(0.1, 0.2, 0.3) + d * (i as f64 * 0.1))
+            .collect();
+        let f = fit_axis(&pts, None, AUTO).unwrap();
+        assert_eq!(f.kind, JointKind::Prismatic, "{}", f.kind_reason);
+        assert!((f.direction - d).norm() < 1e-12);
+        assert!((f.span - 0.4).abs() < 1e-12);
+        let revolute = FitOptions {
+            kind: KindChoice::Revolute,
+            robust: false,
+        };
+        let e = fit_axis(&pts, None, revolute).unwrap_err().to_string();
+        assert!(e.contains("collinear"), "{e}");
+        let e = fit_axis(&pts[..2], None, AUTO).unwrap_err().to_string();
+        assert!(
+            e.contains("at least 3 points") && e.contains("found 2"),
+            "{e}"
+        );
+        let e = fit_axis(&pts[..3], None, revolute).unwrap_err().to_string();
+        assert!(e.contains("at least 4 points, found 3"), "{e}");
+        let same = vec![Vector3::new(1.0, 1.0, 1.0); 6];
+        let e = fit_axis(&same, None, AUTO).unwrap_err().to_string();
+        assert!(e.contains("coincide"), "{e}");
+        // A 0.5 deg arc with 1 mm noise on a 0.1 m radius cannot give the axis.
+        let pts = arc(
+            Vector3::zeros(),
+            Vector3::z(),
+            0.1,
+            0.5f64.to_radians(),
+            10,
+            1e-3,
+            3,
+        );
+        let e = fit_axis(&pts, None, revolute).unwrap_err().to_string();
+        assert!(
+            e.contains("do not determine the axis") && e.contains("uncertainty"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn jacobian_matches_finite_differences() {
+        let pts = arc(
+            Vector3::new(0.1, 0.0, 0.2),
+            Vector3::y(),
+            0.2,
+            2.0,
+            8,
+            0.01,
+            5,
+        );
+        let mut p = CircleProblem::new(
+            &pts,
+            &Circle {
+                centre: Vector3::new(0.12, 0.01, 0.18),
+                normal: Vector3::new(0.1, 1.0, 0.05).normalize(),
+                radius: 0.19,
+            },
+        );
+        p.set_params(&Vector6::new(0.12, 0.01, 0.18, 0.03, -0.02, 0.19));
+        let j = p.jacobian().unwrap();
+        let x0 = p.params();
+        for k in 0..6 {
+            let h = 1e-7;
+            let mut x = x0;
+            x[k] += h;
+            p.set_params(&x);
+            let rp = p.residuals().unwrap();
+            x[k] -= 2.0 * h;
+            p.set_params(&x);
+            let rm = p.residuals().unwrap();
+            let fd = (rp - rm) / (2.0 * h);
+            assert!((fd - j.column(k)).amax() < 1e-6, "column {k}");
+        }
+    }
+
+    #[test]
+    fn robust_fit_rejects_outliers() {
+        let mut pts = arc(Vector3::zeros(), Vector3::x(), 0.1, 2.0, 60, 2e-4, 9);
+        let bad = [3usize, 17, 40, 41];
+        for &i in &bad {
+            pts[i] += Vector3::new(0.02, -0.03, 0.01);
+        }
+        let plain = fit_axis(&pts, None, AUTO).unwrap();
+        let robust = fit_axis(
+            &pts,
+            None,
+            FitOptions {
+                kind: KindChoice::Auto,
+                robust: true,
+            },
+        )
+        .unwrap();
+        assert_eq!(robust.rejected, bad);
+        let err = |f: &AxisFit| f.direction.angle(&Vector3::x());
+        assert!(err(&robust) < 3.0 * robust.direction_sigma + 1e-6);
+        assert!(err(&plain) > 5.0 * err(&robust));
+    }
+
+    #[test]
+    fn taubin_and_geometric_beat_kasa_on_a_partial_arc() {
+        let (mut kasa, mut geo) = (0.0, 0.0);
+        for seed in 0..40 {
+            let pts = arc(
+                Vector3::zeros(),
+                Vector3::z(),
+                0.1,
+                90f64.to_radians(),
+                50,
+                3e-3,
+                seed,
+            );
+            kasa += algebraic_circle(&pts, Algebraic::Kasa).unwrap().radius - 0.1;
+            geo += geometric_circle(&pts).unwrap().circle.radius - 0.1;
+        }
+        let (kasa, geo) = (kasa / 40.0, geo / 40.0);
+        assert!(kasa < -4e-3, "Kasa bias {kasa}");
+        assert!(geo.abs() < 1e-3, "geometric bias {geo}");
+    }
+}

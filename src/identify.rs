@@ -1,0 +1,1147 @@
+//! Kinematic identification (the paper's Algorithm 1 and Sec. 4.3): DH parameters of a leg from
+//! its fitted joint axes by common normals, the trunk rectangle through the proximal joint
+//! centres, and the comparison with a nominal model.
+//!
+//! Standard DH: joint i moves about or along z_{i-1}; frame i has z_i on the axis of joint
+//! i+1 and x_i along the common normal from z_{i-1} to z_i. Conventions where DH leaves a
+//! choice, all reported per link:
+//! - frame 0: origin on axis 1 at its common normal with axis 2 (or at the fitted point of
+//!   axis 1 when that normal is not unique), x_0 such that joint 1 has zero offsets;
+//! - parallel or antiparallel axes (angle within 3 sigma of their fits): the normal through
+//!   the previous origin (b = 0), the later axis made exactly parallel;
+//! - coincident axes (also within 3 sigma in position): a = 0, x kept;
+//! - intersecting axes (distance within 3 sigma): x along z_{i-1} x z_i, a the signed tiny gap;
+//! - a prismatic axis has a direction only: its line is placed through the previous origin;
+//! - the last frame: z_n parallel to z_{n-1}, x_n toward the tool point (a_n = its distance
+//!   from the last axis), so the tool transform is a pure translation of (almost) zero.
+
+use crate::dh::{Joint, JointKind};
+use crate::document::Fields;
+use crate::error::{Error, Result};
+use crate::fit::{self, AxisFit, FitOptions, KindChoice, any_perpendicular};
+use crate::fk::{self, Frame};
+use crate::model::Leg;
+use crate::synth::{self, Noise, Plan};
+use crate::units::{Quantity, to_deg, wrap_pi};
+use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use rand::{RngExt, SeedableRng};
+use serde_json::Value;
+
+/// How many fitted sigmas make two axes "the same" in direction or position.
+pub const SIGMAS: f64 = 3.0;
+/// Floor of the direction tolerance (rad) for noise-free fits.
+const ANGLE_FLOOR: f64 = 1e-10;
+/// Floor of the position tolerance (m) for noise-free fits.
+const POSITION_FLOOR: f64 = 1e-10;
+
+/// A joint axis as `extract-dh` uses it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Axis {
+    /// Revolute or prismatic (then only the direction is meaningful).
+    pub kind: JointKind,
+    /// Unit direction, signed by the right-hand rule for increasing joint value.
+    pub direction: Vector3<f64>,
+    /// A point on the axis (circle centre or mean point) (m).
+    pub point: Vector3<f64>,
+    /// 1-sigma direction uncertainty (rad).
+    pub direction_sigma: f64,
+    /// 1-sigma position uncertainty across the axis (m).
+    pub position_sigma: f64,
+    /// 1-sigma uncertainty of the point along the axis (m).
+    pub along_sigma: f64,
+}
+
+impl From<&AxisFit> for Axis {
+    fn from(f: &AxisFit) -> Self {
+        Axis {
+            kind: f.kind,
+            direction: f.direction,
+            point: f.point,
+            direction_sigma: f.direction_sigma,
+            position_sigma: f.position_sigma,
+            along_sigma: f.along_sigma,
+        }
+    }
+}
+
+/// Diagnostic keys of a joint-axis document that `extract-dh` does not need.
+const AXIS_DIAGNOSTICS: &[&str] = &[
+    "source",
+    "kind_reason",
+    "radius_m",
+    "radius_sigma_m",
+    "arc_span_deg",
+    "stroke_m",
+    "n_points",
+    "n_used",
+    "rms_residual_m",
+    "max_residual_m",
+    "noise_sigma_m",
+    "singular_values_m",
+    "plane",
+    "sign_from",
+    "rejected_lines",
+];
+
+impl Axis {
+    /// Reads a `tarantula-joint-axis/1` document (what `fit-joint` writes); `file` names it.
+    pub fn from_json(file: &str, value: Value) -> Result<Axis> {
+        let mut f = Fields::new(file, "", value)?;
+        let format = f.string("format")?;
+        if format != fit::AXIS_FORMAT {
+            return Err(f.error(
+                "format",
+                format!("expected \"{}\", found \"{format}\"", fit::AXIS_FORMAT),
+            ));
+        }
+        let kind = match f.string("kind")?.as_str() {
+            "revolute" => JointKind::Revolute,
+            "prismatic" => JointKind::Prismatic,
+            other => {
+                return Err(f.error(
+                    "kind",
+                    format!("expected \"revolute\" or \"prismatic\", found \"{other}\""),
+                ));
+            }
+        };
+        let direction = match f.take("direction") {
+            Some(v) => vector3(&f, "direction", &v)?,
+            None => return Err(f.error("direction", "missing key (a unit vector [x, y, z])")),
+        };
+        let norm = direction.norm();
+        if (norm - 1.0).abs() > 1e-6 {
+            return Err(f.error(
+                "direction",
+                format!("expected a unit vector, its length is {norm}"),
+            ));
+        }
+        let point = f
+            .opt_quantity_array("point", Quantity::Length)?
+            .ok_or_else(|| f.error("point_m", "missing key (a point [x, y, z] on the axis)"))?;
+        if point.len() != 3 {
+            return Err(f.error(
+                "point_m",
+                format!("expected 3 numbers, found {}", point.len()),
+            ));
+        }
+        let direction_sigma = f.quantity("direction_sigma", Quantity::Angle)?;
+        let position_sigma = f.quantity("position_sigma", Quantity::Length)?;
+        let along_sigma = f
+            .opt_quantity("along_sigma", Quantity::Length)?
+            .unwrap_or(0.0);
+        if direction_sigma < 0.0 || position_sigma < 0.0 || along_sigma < 0.0 {
+            return Err(f.error_here("uncertainties must not be negative"));
+        }
+        for k in AXIS_DIAGNOSTICS {
+            f.take(k);
+        }
+        f.finish()?;
+        Ok(Axis {
+            kind,
+            direction: direction / norm,
+            point: Vector3::new(point[0], point[1], point[2]),
+            direction_sigma,
+            position_sigma,
+            along_sigma,
+        })
+    }
+}
+
+fn vector3(f: &Fields<'_>, key: &str, v: &Value) -> Result<Vector3<f64>> {
+    let items = v
+        .as_array()
+        .filter(|a| a.len() == 3)
+        .ok_or_else(|| f.error(key, "expected an array of 3 numbers"))?;
+    let mut out = Vector3::zeros();
+    for (o, x) in out.iter_mut().zip(items) {
+        *o = x
+            .as_f64()
+            .filter(|x| x.is_finite())
+            .ok_or_else(|| f.error(key, "expected an array of 3 finite numbers"))?;
+    }
+    Ok(out)
+}
+
+/// The measured tool point (mean of its samples) with the 1-sigma uncertainty of the mean
+/// per coordinate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ToolPoint {
+    /// Position (m).
+    pub point: Vector3<f64>,
+    /// 1-sigma per coordinate (m).
+    pub sigma: f64,
+}
+
+impl ToolPoint {
+    /// The mean of repeated measurements and its standard error (0 for one sample).
+    pub fn from_samples(samples: &[Vector3<f64>]) -> Result<Self> {
+        let n = samples.len();
+        if n == 0 {
+            return Err(Error::geometry("the tool point table has no rows"));
+        }
+        let mean = samples.iter().sum::<Vector3<f64>>() / n as f64;
+        let var = if n > 1 {
+            samples
+                .iter()
+                .map(|p| (p - mean).norm_squared())
+                .sum::<f64>()
+                / (3 * (n - 1)) as f64
+        } else {
+            0.0
+        };
+        Ok(ToolPoint {
+            point: mean,
+            sigma: (var / n as f64).sqrt(),
+        })
+    }
+}
+
+/// How the common normal between two successive axes was found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NormalCase {
+    /// A unique common normal.
+    Skew,
+    /// The axes meet (distance within uncertainty): a = 0 up to the reported gap.
+    Intersecting,
+    /// Parallel (within uncertainty): normal through the previous origin.
+    Parallel,
+    /// Antiparallel (within uncertainty): normal through the previous origin.
+    Antiparallel,
+    /// The same line (within uncertainty): a = 0.
+    Coincident,
+    /// The last frame: normal toward the tool point.
+    Tool,
+}
+
+impl NormalCase {
+    /// Lower-case name for reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            NormalCase::Skew => "skew",
+            NormalCase::Intersecting => "intersecting",
+            NormalCase::Parallel => "parallel",
+            NormalCase::Antiparallel => "antiparallel",
+            NormalCase::Coincident => "coincident",
+            NormalCase::Tool => "tool",
+        }
+    }
+}
+
+/// What was decided for one link.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinkReport {
+    /// The case of the common normal between the joint's axis and the next one.
+    pub case: NormalCase,
+    /// Angle between the two axes (rad, 0..pi/2 folded for parallel detection).
+    pub angle: f64,
+    /// Distance between the two axes (m) along their common normal (or between parallels).
+    pub distance: f64,
+    /// Whether the next axis is prismatic and its line was placed by convention.
+    pub placed: bool,
+    /// Plain-text explanation of the choice.
+    pub note: String,
+}
+
+/// An identified leg: DH chain with base (DH frame 0 in the measurement frame) and tool.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Identified {
+    /// The leg.
+    pub leg: Leg,
+    /// One report per joint.
+    pub links: Vec<LinkReport>,
+    /// 1-sigma of (a m, alpha rad, b m, theta rad) per joint, propagated from the fits.
+    pub sigmas: Vec<[f64; 4]>,
+    /// The proximal joint centre: the fitted point of axis 1 (m).
+    pub proximal_centre: Vector3<f64>,
+}
+
+/// A located line in the construction.
+#[derive(Clone, Copy)]
+struct Line {
+    p: Vector3<f64>,
+    z: Vector3<f64>,
+}
+
+/// Per-link decisions, fixed while propagating uncertainty.
+#[derive(Clone, Copy)]
+struct Decision {
+    case: NormalCase,
+    /// x reversed (a negated) to keep the joint's theta offset within +-90 deg.
+    flip: bool,
+}
+
+/// Identifies a leg's DH table from its ordered axes, the tool point and the home joint values
+/// (the values every joint was locked at while the others were swept).
+pub fn identify_leg(
+    name: &str,
+    joint_names: &[String],
+    axes: &[Axis],
+    tool: &ToolPoint,
+    home: &[f64],
+) -> Result<Identified> {
+    let n = axes.len();
+    if n == 0 {
+        return Err(Error::geometry("no joint axes given"));
+    }
+    if joint_names.len() != n || home.len() != n {
+        return Err(Error::geometry(format!(
+            "{n} axes, {} joint names and {} home values: give one of each per joint",
+            joint_names.len(),
+            home.len()
+        )));
+    }
+    for (i, a) in axes.iter().enumerate() {
+        if (a.direction.norm() - 1.0).abs() > 1e-6 {
+            return Err(Error::geometry(format!(
+                "axis {} direction has length {}, expected a unit vector",
+                i + 1,
+                a.direction.norm()
+            )));
+        }
+    }
+    let (leg, links, decisions) = construct(name, joint_names, axes, &tool.point, home, None)?;
+    let sigmas = propagate(name, joint_names, axes, tool, home, &decisions)?;
+    Ok(Identified {
+        leg,
+        links,
+        sigmas,
+        proximal_centre: axes[0].point,
+    })
+}
+
+/// Linear propagation by central differences: each axis tilted, shifted across and along by
+/// its 1-sigma (split over two perpendicular components), the tool point by its sigma per axis.
+fn propagate(
+    name: &str,
+    joint_names: &[String],
+    axes: &[Axis],
+    tool: &ToolPoint,
+    home: &[f64],
+    decisions: &[Decision],
+) -> Result<Vec<[f64; 4]>> {
+    let n = axes.len();
+    let mut var = vec![[0.0; 4]; n];
+    let params = |l: &Leg| -> Vec<[f64; 4]> {
+        l.joints
+            .iter()
+            .map(|j| [j.a, j.alpha, j.b, j.theta])
+            .collect()
+    };
+    let mut add = |plus: &Leg, minus: &Leg| {
+        let (p, m) = (params(plus), params(minus));
+        for i in 0..n {
+            for k in 0..4 {
+                let mut d = p[i][k] - m[i][k];
+                if k % 2 == 1 {
+                    d = wrap_pi(d);
+                }
+                var[i][k] += (0.5 * d).powi(2);
+            }
+        }
+    };
+    let h = std::f64::consts::FRAC_1_SQRT_2;
+    for i in 0..n {
+        let a = axes[i];
+        let t1 = any_perpendicular(&a.direction);
+        let t2 = a.direction.cross(&t1);
+        let mut steps: Vec<Box<dyn Fn(&mut Axis, f64)>> = Vec::new();
+        for t in [t1, t2] {
+            let s = a.direction_sigma * h;
+            steps.push(Box::new(move |ax: &mut Axis, sign| {
+                ax.direction = (ax.direction + sign * s * t).normalize();
+            }));
+            if a.kind == JointKind::Revolute {
+                let s = a.position_sigma * h;
+                steps.push(Box::new(move |ax: &mut Axis, sign| {
+                    ax.point += sign * s * t;
+                }));
+            }
+        }
+        let s = a.along_sigma;
+        let d = a.direction;
+        steps.push(Box::new(move |ax: &mut Axis, sign| {
+            ax.point += sign * s * d
+        }));
+        for step in &steps {
+            let mut plus = axes.to_vec();
+            let mut minus = axes.to_vec();
+            step(&mut plus[i], 1.0);
+            step(&mut minus[i], -1.0);
+            let (lp, _, _) =
+                construct(name, joint_names, &plus, &tool.point, home, Some(decisions))?;
+            let (lm, _, _) = construct(
+                name,
+                joint_names,
+                &minus,
+                &tool.point,
+                home,
+                Some(decisions),
+            )?;
+            add(&lp, &lm);
+        }
+    }
+    for k in 0..3 {
+        let mut e = Vector3::zeros();
+        e[k] = tool.sigma;
+        let (lp, _, _) = construct(
+            name,
+            joint_names,
+            axes,
+            &(tool.point + e),
+            home,
+            Some(decisions),
+        )?;
+        let (lm, _, _) = construct(
+            name,
+            joint_names,
+            axes,
+            &(tool.point - e),
+            home,
+            Some(decisions),
+        )?;
+        add(&lp, &lm);
+    }
+    Ok(var.into_iter().map(|v| v.map(|x: f64| x.sqrt())).collect())
+}
+
+/// Feet of the common normal of two non-parallel lines: points on `a` and on `b`.
+fn common_normal(a: &Line, b: &Line) -> (Vector3<f64>, Vector3<f64>) {
+    let w = a.p - b.p;
+    let (aa, bb, ab) = (1.0, 1.0, a.z.dot(&b.z));
+    let (d, e) = (a.z.dot(&w), b.z.dot(&w));
+    let den = aa * bb - ab * ab;
+    let s = (ab * e - bb * d) / den;
+    let t = (aa * e - ab * d) / den;
+    (a.p + s * a.z, b.p + t * b.z)
+}
+
+/// Signed angle from `u` to `v` about `axis`.
+fn angle_about(u: &Vector3<f64>, v: &Vector3<f64>, axis: &Vector3<f64>) -> f64 {
+    u.cross(v).dot(axis).atan2(u.dot(v))
+}
+
+fn construct(
+    name: &str,
+    joint_names: &[String],
+    axes: &[Axis],
+    tool: &Vector3<f64>,
+    home: &[f64],
+    fixed: Option<&[Decision]>,
+) -> Result<(Leg, Vec<LinkReport>, Vec<Decision>)> {
+    let n = axes.len();
+    let mut lines: Vec<Line> = axes
+        .iter()
+        .map(|a| Line {
+            p: a.point,
+            z: a.direction,
+        })
+        .collect();
+    let tol_angle = |i: usize, j: usize| {
+        (SIGMAS * axes[i].direction_sigma.hypot(axes[j].direction_sigma)).max(ANGLE_FLOOR)
+    };
+    let tol_pos = |i: usize, j: usize| {
+        (SIGMAS * axes[i].position_sigma.hypot(axes[j].position_sigma)).max(POSITION_FLOOR)
+    };
+    // Whether x of the frame after joint k should be reversed to keep its theta offset small.
+    let flip_for = |k: usize, x_prev: &Vector3<f64>, x: &Vector3<f64>, z_prev: &Vector3<f64>| {
+        let q = match axes[k].kind {
+            JointKind::Revolute => home[k],
+            JointKind::Prismatic => 0.0,
+        };
+        wrap_pi(angle_about(x_prev, x, z_prev) - q).abs() > std::f64::consts::FRAC_PI_2
+    };
+    let mut decisions = Vec::with_capacity(n);
+
+    // Frame 0 origin on axis 1.
+    let mut origin = lines[0].p;
+    if n > 1 && axes[1].kind == JointKind::Revolute {
+        let (l0, l1) = (lines[0], lines[1]);
+        let parallel = match fixed {
+            Some(d) => matches!(
+                d[0].case,
+                NormalCase::Parallel | NormalCase::Antiparallel | NormalCase::Coincident
+            ),
+            None => l0.z.dot(&l1.z).abs().min(1.0).acos() <= tol_angle(0, 1),
+        };
+        if !parallel {
+            origin = common_normal(&l0, &l1).0;
+        }
+    }
+    lines[0].p = origin;
+
+    // Frames 1..n-1: origins o[i] and x axes x[i] (x[0] set at the end).
+    let mut o = vec![origin];
+    let mut x: Vec<Vector3<f64>> = vec![Vector3::zeros()];
+    let mut z: Vec<Vector3<f64>> = vec![lines[0].z];
+    let mut a = vec![0.0; n];
+    let mut alpha = vec![0.0; n];
+    let mut b_home = vec![0.0; n];
+    let mut links = Vec::with_capacity(n);
+    for i in 1..n {
+        let prev = lines[i - 1];
+        let placed = axes[i].kind == JointKind::Prismatic;
+        if placed {
+            lines[i].p = o[i - 1];
+        }
+        let mut next = lines[i];
+        let cos = prev.z.dot(&next.z);
+        let angle = cos.abs().min(1.0).acos();
+        let case = match fixed {
+            Some(d) => d[i - 1].case,
+            None => {
+                if angle <= tol_angle(i - 1, i) {
+                    let w = next.p - prev.p;
+                    let dist = (w - w.dot(&prev.z) * prev.z).norm();
+                    if dist <= tol_pos(i - 1, i) {
+                        NormalCase::Coincident
+                    } else if cos > 0.0 {
+                        NormalCase::Parallel
+                    } else {
+                        NormalCase::Antiparallel
+                    }
+                } else {
+                    let (f0, f1) = common_normal(&prev, &next);
+                    if (f1 - f0).norm() <= tol_pos(i - 1, i) {
+                        NormalCase::Intersecting
+                    } else {
+                        NormalCase::Skew
+                    }
+                }
+            }
+        };
+        let (foot, xi, oi, ai, note);
+        match case {
+            NormalCase::Parallel | NormalCase::Antiparallel | NormalCase::Coincident => {
+                // Normal through the previous origin; the next axis made exactly parallel.
+                next.z = if cos >= 0.0 { prev.z } else { -prev.z };
+                lines[i].z = next.z;
+                foot = o[i - 1];
+                let w = next.p - foot;
+                let radial = w - w.dot(&prev.z) * prev.z;
+                let dist = radial.norm();
+                if case == NormalCase::Coincident {
+                    xi = if i == 1 {
+                        any_perpendicular(&prev.z)
+                    } else {
+                        x[i - 1]
+                    };
+                    oi = foot;
+                    ai = 0.0;
+                    note = format!(
+                        "axes {i} and {} coincide (angle {:.3e} deg, distance {dist:.3e} m, within {SIGMAS} sigma): a = 0, x kept",
+                        i + 1,
+                        to_deg(angle)
+                    );
+                } else {
+                    xi = if dist > 0.0 {
+                        radial / dist
+                    } else {
+                        any_perpendicular(&prev.z)
+                    };
+                    oi = foot + radial;
+                    ai = dist;
+                    note = format!(
+                        "axes {i} and {} are {} (angle {:.3e} deg, within {SIGMAS} sigma): the common normal is not unique, taken through the previous origin (b = 0)",
+                        i + 1,
+                        case.name(),
+                        to_deg(angle)
+                    );
+                }
+            }
+            NormalCase::Intersecting | NormalCase::Skew | NormalCase::Tool => {
+                let (f0, f1) = common_normal(&prev, &next);
+                foot = f0;
+                let gap = f1 - f0;
+                if case == NormalCase::Skew {
+                    ai = gap.norm();
+                    xi = gap / ai;
+                    note = format!(
+                        "axes {i} and {} are skew: unique common normal, a = {ai:.6} m",
+                        i + 1
+                    );
+                } else {
+                    xi = prev.z.cross(&next.z).normalize();
+                    ai = gap.dot(&xi);
+                    note = format!(
+                        "axes {i} and {} intersect (gap {:.3e} m, within {SIGMAS} sigma): x along z{} x z{i}",
+                        i + 1,
+                        gap.norm(),
+                        i - 1
+                    );
+                }
+                oi = f1;
+            }
+        }
+        let flip = match fixed {
+            Some(d) => d[i - 1].flip,
+            None => {
+                case != NormalCase::Coincident && i >= 2 && flip_for(i - 1, &x[i - 1], &xi, &prev.z)
+            }
+        };
+        let (xi, ai) = if flip { (-xi, -ai) } else { (xi, ai) };
+        decisions.push(Decision { case, flip });
+        let note = if placed {
+            format!(
+                "{note}; axis {} is prismatic: its line is placed through the previous origin",
+                i + 1
+            )
+        } else {
+            note
+        };
+        let w = next.p - prev.p;
+        links.push(LinkReport {
+            case,
+            angle,
+            distance: match case {
+                NormalCase::Skew | NormalCase::Intersecting => ai.abs(),
+                _ => (w - w.dot(&prev.z) * prev.z).norm(),
+            },
+            placed,
+            note,
+        });
+        a[i - 1] = ai;
+        alpha[i - 1] = angle_about(&prev.z, &next.z, &xi);
+        b_home[i - 1] = (foot - o[i - 1]).dot(&prev.z);
+        o.push(oi);
+        x.push(xi);
+        z.push(next.z);
+    }
+
+    // Last frame: toward the tool point.
+    let last = lines[n - 1];
+    let foot = o[n - 1] + (tool - o[n - 1]).dot(&last.z) * last.z;
+    let radial = tool - foot;
+    let r = radial.norm();
+    let tol_tool = tol_pos(n - 1, n - 1);
+    let on_axis = r <= tol_tool;
+    let xn = if on_axis {
+        if n == 1 {
+            any_perpendicular(&last.z)
+        } else {
+            x[n - 1]
+        }
+    } else {
+        radial / r
+    };
+    let flip = match fixed {
+        Some(d) => d[n - 1].flip,
+        None => !on_axis && n >= 2 && flip_for(n - 1, &x[n - 1], &xn, &last.z),
+    };
+    decisions.push(Decision {
+        case: NormalCase::Tool,
+        flip,
+    });
+    let xn = if flip { -xn } else { xn };
+    a[n - 1] = match (on_axis, flip) {
+        (true, _) => 0.0,
+        (false, false) => r,
+        (false, true) => -r,
+    };
+    alpha[n - 1] = 0.0;
+    b_home[n - 1] = (foot - o[n - 1]).dot(&last.z);
+    let on = foot + a[n - 1] * xn;
+    links.push(LinkReport {
+        case: NormalCase::Tool,
+        angle: 0.0,
+        distance: r,
+        placed: false,
+        note: if on_axis {
+            format!(
+                "the tool point lies on axis {n} (distance {r:.3e} m): last frame origin at its foot, x kept"
+            )
+        } else {
+            format!("last frame: x toward the tool point, a = {r:.6} m from axis {n}")
+        },
+    });
+    x.push(xn);
+    z.push(last.z);
+
+    // Frame 0's x axis: joint 1 gets zero offsets.
+    let z0 = z[0];
+    let x1 = if n > 1 { x[1] } else { xn };
+    x[0] = match axes[0].kind {
+        JointKind::Revolute => {
+            UnitQuaternion::from_axis_angle(&nalgebra::Unit::new_unchecked(z0), -home[0]) * x1
+        }
+        JointKind::Prismatic => x1,
+    };
+    if axes[0].kind == JointKind::Prismatic {
+        o[0] -= home[0] * z0;
+        b_home[0] += home[0];
+    }
+
+    let mut joints = Vec::with_capacity(n);
+    for i in 0..n {
+        let theta_home = angle_about(&x[i], &x[i + 1], &z[i]);
+        let (theta, b) = match axes[i].kind {
+            JointKind::Revolute => (wrap_pi(theta_home - home[i]), b_home[i]),
+            JointKind::Prismatic => (theta_home, b_home[i] - home[i]),
+        };
+        joints.push(Joint::new(
+            joint_names[i].clone(),
+            axes[i].kind,
+            a[i],
+            alpha[i],
+            b,
+            theta,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+        ));
+    }
+    let frame = |o: &Vector3<f64>, x: &Vector3<f64>, z: &Vector3<f64>| {
+        let y = z.cross(x);
+        let r = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[*x, y, *z]));
+        Isometry3::from_parts(
+            Translation3::from(*o),
+            UnitQuaternion::from_rotation_matrix(&r),
+        )
+    };
+    let base = frame(&o[0], &x[0], &z[0]);
+    let last_frame = frame(&on, &x[n], &z[n]);
+    let tool_local = last_frame.inverse_transform_vector(&(tool - on));
+    Ok((
+        Leg {
+            name: name.to_string(),
+            base,
+            tool: Isometry3::translation(tool_local.x, tool_local.y, tool_local.z),
+            joints,
+        },
+        links,
+        decisions,
+    ))
+}
+
+/// The least-squares rectangle through four corner points.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rectangle {
+    /// Centre (the centroid) (m).
+    pub centre: Vector3<f64>,
+    /// Columns: x (from the left corners 1, 4 to the right ones 2, 3), y (from the rear corners
+    /// 3, 4 to the front ones 1, 2), z = x cross y.
+    pub rotation: Rotation3<f64>,
+    /// Side along y (m): the trunk length lt.
+    pub length: f64,
+    /// Side along x (m): the trunk breadth dt.
+    pub breadth: f64,
+    /// Distance of each corner from its fitted corner (m).
+    pub residuals: [f64; 4],
+    /// Signed distance of each corner from the rectangle's plane (m).
+    pub out_of_plane: [f64; 4],
+}
+
+impl Rectangle {
+    /// The rectangle's frame (centre, x right, y forward, z up) as a pose.
+    pub fn frame(&self) -> Isometry3<f64> {
+        Isometry3::from_parts(
+            Translation3::from(self.centre),
+            UnitQuaternion::from_rotation_matrix(&self.rotation),
+        )
+    }
+
+    /// RMS of the corner residuals (m).
+    pub fn rms(&self) -> f64 {
+        (self.residuals.iter().map(|r| r * r).sum::<f64>() / 4.0).sqrt()
+    }
+}
+
+/// Corner signs (x, y) of legs 1 (front left), 2 (front right), 3 (rear right), 4 (rear left).
+const CORNERS: [(f64, f64); 4] = [(-1.0, 1.0), (1.0, 1.0), (1.0, -1.0), (-1.0, -1.0)];
+
+/// Fits the rectangle (centre, rotation, sides) minimising the squared corner distances to the
+/// four points, given in the order front left, front right, rear right, rear left.
+pub fn fit_rectangle(p: &[Vector3<f64>; 4]) -> Result<Rectangle> {
+    let centre = p.iter().sum::<Vector3<f64>>() / 4.0;
+    let d: Vec<Vector3<f64>> = p.iter().map(|q| q - centre).collect();
+    // Start: sides from the midpoints of opposite sides.
+    let ys = 0.5 * ((d[0] + d[1]) - (d[2] + d[3]));
+    let xs = 0.5 * ((d[1] + d[2]) - (d[0] + d[3]));
+    let (mut length, mut breadth) = (ys.norm(), xs.norm());
+    let scale = d.iter().map(|v| v.norm()).fold(0.0, f64::max);
+    if length <= 1e-9 * (1.0 + scale) || breadth <= 1e-9 * (1.0 + scale) {
+        return Err(Error::geometry(format!(
+            "the four corners do not span a rectangle: sides {length:.3e} m and {breadth:.3e} m"
+        )));
+    }
+    let mut rotation = Rotation3::identity();
+    for _ in 0..100 {
+        let m: Matrix3<f64> = (0..4)
+            .map(|k| {
+                let c = Vector3::new(
+                    CORNERS[k].0 * 0.5 * breadth,
+                    CORNERS[k].1 * 0.5 * length,
+                    0.0,
+                );
+                d[k] * c.transpose()
+            })
+            .sum();
+        // Planar corners: complete the rank-2 correlation with x cross y.
+        let svd = m.svd(true, true);
+        let (Some(u), Some(vt)) = (svd.u, svd.v_t) else {
+            return Err(Error::geometry("the rectangle fit failed (SVD)"));
+        };
+        let mut r = u * vt;
+        if r.determinant() < 0.0 {
+            let mut u = u;
+            let k = (0..3)
+                .min_by(|&a, &b| svd.singular_values[a].total_cmp(&svd.singular_values[b]))
+                .unwrap_or(2);
+            u.column_mut(k).neg_mut();
+            r = u * vt;
+        }
+        rotation = Rotation3::from_matrix_unchecked(r);
+        let local: Vec<Vector3<f64>> = d.iter().map(|v| rotation.inverse() * v).collect();
+        let b = 0.5 * (0..4).map(|k| CORNERS[k].0 * local[k].x).sum::<f64>();
+        let l = 0.5 * (0..4).map(|k| CORNERS[k].1 * local[k].y).sum::<f64>();
+        let done = (b - breadth).abs() < 1e-15 * scale && (l - length).abs() < 1e-15 * scale;
+        (breadth, length) = (b, l);
+        if done {
+            break;
+        }
+    }
+    if length <= 0.0 || breadth <= 0.0 {
+        return Err(Error::geometry(
+            "the corners are not in the order front left, front right, rear right, rear left (legs 1, 2, 3, 4)",
+        ));
+    }
+    let mut residuals = [0.0; 4];
+    let mut out_of_plane = [0.0; 4];
+    for k in 0..4 {
+        let c = Vector3::new(
+            CORNERS[k].0 * 0.5 * breadth,
+            CORNERS[k].1 * 0.5 * length,
+            0.0,
+        );
+        residuals[k] = (d[k] - rotation * c).norm();
+        out_of_plane[k] = (rotation.inverse() * d[k]).z;
+    }
+    Ok(Rectangle {
+        centre,
+        rotation,
+        length,
+        breadth,
+        residuals,
+        out_of_plane,
+    })
+}
+
+/// The DH parameters of a leg with a pure-z tool translation folded into the last b, so that
+/// legs whose last frames differ only by where along the last axis they sit compare equal.
+pub fn effective_parameters(leg: &Leg) -> Vec<[f64; 4]> {
+    let mut p: Vec<[f64; 4]> = leg
+        .joints
+        .iter()
+        .map(|j| [j.a, j.alpha, j.b, j.theta])
+        .collect();
+    let t = leg.tool.translation.vector;
+    let pure_z = leg.tool.rotation.angle() < 1e-12 && t.x.hypot(t.y) < 1e-12;
+    if let (true, Some(last)) = (pure_z, p.last_mut()) {
+        last[2] += t.z;
+    }
+    p
+}
+
+/// Identified minus nominal (a m, alpha rad, b m, theta rad) per joint, angles wrapped, with
+/// tool offsets along the last axis folded into the last b (see [`effective_parameters`]).
+pub fn parameter_differences(identified: &Leg, nominal: &Leg) -> Result<Vec<[f64; 4]>> {
+    if identified.joints.len() != nominal.joints.len() {
+        return Err(Error::geometry(format!(
+            "the identified leg has {} joints, the nominal leg '{}' has {}",
+            identified.joints.len(),
+            nominal.name,
+            nominal.joints.len()
+        )));
+    }
+    let (pi, pn) = (
+        effective_parameters(identified),
+        effective_parameters(nominal),
+    );
+    Ok(pi
+        .iter()
+        .zip(&pn)
+        .map(|(a, b)| {
+            [
+                a[0] - b[0],
+                wrap_pi(a[1] - b[1]),
+                a[2] - b[2],
+                wrap_pi(a[3] - b[3]),
+            ]
+        })
+        .collect())
+}
+
+/// A `tarantula-leg/1` document of an identified leg (loadable by `fk --model`), with the
+/// per-link report, the propagated 1-sigma of every DH parameter and `extra` report entries.
+pub fn leg_document(
+    id: &Identified,
+    wheel_radius: f64,
+    tool: &ToolPoint,
+    extra: serde_json::Map<String, Value>,
+) -> Value {
+    let links: Vec<Value> = id
+        .leg
+        .joints
+        .iter()
+        .zip(&id.links)
+        .zip(&id.sigmas)
+        .map(|((j, l), s)| {
+            serde_json::json!({
+                "joint": j.name,
+                "kind": j.kind.name(),
+                "normal": l.case.name(),
+                "angle_deg": to_deg(l.angle),
+                "distance_m": l.distance,
+                "placed": l.placed,
+                "note": l.note,
+                "a_sigma_m": s[0],
+                "alpha_sigma_deg": to_deg(s[1]),
+                "b_sigma_m": s[2],
+                "theta_sigma_deg": to_deg(s[3]),
+            })
+        })
+        .collect();
+    let mut report = serde_json::Map::new();
+    report.insert("dh_convention".into(), "standard".into());
+    report.insert(
+        "proximal_centre_m".into(),
+        id.proximal_centre.as_slice().to_vec().into(),
+    );
+    report.insert("tool_point_m".into(), tool.point.as_slice().to_vec().into());
+    report.insert("tool_sigma_m".into(), tool.sigma.into());
+    report.insert("links".into(), links.into());
+    report.extend(extra);
+    let mut doc = serde_json::json!({
+        "format": crate::model::LEG_FORMAT,
+        "wheel_radius_m": wheel_radius,
+        "notes": "identified from joint-axis fits by common normals (standard DH); conventions per link in report.links",
+    });
+    if let (Some(d), Value::Object(l)) = (doc.as_object_mut(), crate::model::leg_json(&id.leg)) {
+        d.extend(l);
+        d.insert("report".into(), Value::Object(report));
+    }
+    doc
+}
+
+/// The differences from a nominal leg as JSON: per joint da_m, dalpha_deg, db_m, dtheta_deg
+/// (and, with `sigmas`, each difference in units of the identified 1-sigma).
+pub fn differences_json(
+    identified: &Leg,
+    nominal: &Leg,
+    sigmas: Option<&[[f64; 4]]>,
+) -> Result<Value> {
+    let d = parameter_differences(identified, nominal)?;
+    let rows: Vec<Value> = d
+        .iter()
+        .enumerate()
+        .map(|(i, r)| {
+            let mut v = serde_json::json!({
+                "joint": identified.joints[i].name,
+                "da_m": r[0],
+                "dalpha_deg": to_deg(r[1]),
+                "db_m": r[2],
+                "dtheta_deg": to_deg(r[3]),
+            });
+            if let Some(s) = sigmas {
+                let z: Vec<Value> = (0..4)
+                    .map(|k| {
+                        if s[i][k] > 0.0 {
+                            (r[k] / s[i][k]).into()
+                        } else {
+                            Value::Null
+                        }
+                    })
+                    .collect();
+                v["in_sigmas_a_alpha_b_theta"] = z.into();
+            }
+            v
+        })
+        .collect();
+    Ok(serde_json::json!({
+        "leg": nominal.name,
+        "note": "identified minus nominal; a tool offset along the last axis is folded into the last b",
+        "joints": rows,
+    }))
+}
+
+impl Rectangle {
+    /// The fit as a `tarantula-trunk/1` report.
+    pub fn to_json(&self) -> Value {
+        let m = self.rotation.matrix();
+        serde_json::json!({
+            "format": "tarantula-trunk/1",
+            "length_m": self.length,
+            "breadth_m": self.breadth,
+            "centre_m": self.centre.as_slice(),
+            "rotation": (0..3).map(|i| (0..3).map(|j| m[(i, j)]).collect::<Vec<_>>()).collect::<Vec<_>>(),
+            "residuals_m": self.residuals,
+            "rms_residual_m": self.rms(),
+            "out_of_plane_m": self.out_of_plane,
+            "corners": "legs 1, 2, 3, 4 = front left, front right, rear right, rear left; x right, y forward, z = x cross y",
+        })
+    }
+}
+
+/// A trajectory through a model's joint space: `steps + 1` rows (global joint order) moving
+/// every independent joint linearly from its lower to its upper limit (0 when unbounded),
+/// the constraints filling the coupled ones (psi = 0).
+pub fn limit_sweep(model: &crate::model::Model, steps: usize) -> Vec<Vec<f64>> {
+    let n = model.joint_count();
+    (0..=steps)
+        .map(|k| {
+            let s = k as f64 / steps.max(1) as f64;
+            let mut q: Vec<f64> = (0..n)
+                .map(|j| {
+                    let jt = model.joint(j);
+                    if jt.min.is_finite() && jt.max.is_finite() {
+                        jt.min + s * (jt.max - jt.min)
+                    } else {
+                        0.0
+                    }
+                })
+                .collect();
+            model.apply_constraints(&mut q, 0.0);
+            q
+        })
+        .collect()
+}
+
+/// The plan `extract-dh` round trips use: each joint swept over 90 deg or 0.2 m (within
+/// limits) from a home inside the limits, with a marker offset off every axis.
+pub fn test_plan(leg: &Leg, points: usize, seed: u64) -> Plan {
+    let home = leg
+        .joints
+        .iter()
+        .map(|j| 0.0f64.clamp(j.min, j.max))
+        .collect();
+    Plan {
+        home,
+        spans: leg
+            .joints
+            .iter()
+            .map(|j| synth::default_span(j.kind))
+            .collect(),
+        points,
+        marker: Vector3::new(0.05, 0.03, 0.02),
+        frame: Frame::Trunk,
+        tool_samples: 10,
+        seed,
+    }
+}
+
+/// Simulates the sweeps of `leg` with noise `sigma`, fits each axis, identifies the leg and
+/// returns the identification with the plan used.
+pub fn simulate_identification(
+    leg: &Leg,
+    sigma: f64,
+    points: usize,
+    seed: u64,
+) -> Result<(Identified, Plan)> {
+    let plan = test_plan(leg, points, seed);
+    let noise = Noise {
+        sigma,
+        ..Noise::NONE
+    };
+    let m = synth::measure(leg, &plan, &noise)?;
+    let options = FitOptions {
+        kind: KindChoice::Auto,
+        robust: false,
+    };
+    let axes = m
+        .sweeps
+        .iter()
+        .zip(&leg.joints)
+        .map(|(s, j)| {
+            let kind = match j.kind {
+                JointKind::Revolute => KindChoice::Revolute,
+                JointKind::Prismatic => KindChoice::Prismatic,
+            };
+            fit::fit_axis(&s.points, Some(&s.values), FitOptions { kind, ..options })
+                .map(|f| Axis::from(&f))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let names: Vec<String> = leg.joints.iter().map(|j| j.name.clone()).collect();
+    let tool = ToolPoint::from_samples(&m.tool)?;
+    Ok((
+        identify_leg(&leg.name, &names, &axes, &tool, &plan.home)?,
+        plan,
+    ))
+}
+
+/// Noise-free round trip: sweeps of `leg` -> fits -> DH -> forward kinematics; the largest
+/// tool-position difference (m) over `samples` random joint values within +-pi (or +-0.5 m),
+/// clamped to the limits.
+pub fn round_trip_error(leg: &Leg, sigma: f64, samples: usize, seed: u64) -> Result<f64> {
+    let (id, _) = simulate_identification(leg, sigma, 12, seed)?;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x5eed);
+    let mut worst: f64 = 0.0;
+    let mut q = vec![0.0; leg.joints.len()];
+    for _ in 0..samples {
+        for (qi, j) in q.iter_mut().zip(&leg.joints) {
+            let r = match j.kind {
+                JointKind::Revolute => std::f64::consts::PI,
+                JointKind::Prismatic => 0.5,
+            };
+            *qi = rng.random_range(-r..r).clamp(j.min, j.max);
+        }
+        let a = fk::tool_pose(leg, &q, Frame::Trunk).translation.vector;
+        let b = fk::tool_pose(&id.leg, &q, Frame::Trunk).translation.vector;
+        worst = worst.max((a - b).norm());
+    }
+    Ok(worst)
+}
+
+/// Over `trials` noisy identifications of `leg` (noise `sigma`, 50 points per sweep): the RMS
+/// of (identified - true) / reported sigma for (a, alpha, b, theta) of each joint, the truth
+/// being the noise-free identification in the same conventions. Near 1 when the reported
+/// uncertainties are right; parameters fixed by convention (sigma 0, error 0) give 0.
+pub fn noisy_leg_scores(leg: &Leg, sigma: f64, trials: u64) -> Result<Vec<[f64; 4]>> {
+    let (truth, _) = simulate_identification(leg, 0.0, 50, 0)?;
+    let n = leg.joints.len();
+    let mut z2 = vec![[0.0; 4]; n];
+    for seed in 0..trials {
+        let (id, _) = simulate_identification(leg, sigma, 50, seed + 1)?;
+        let d = parameter_differences(&id.leg, &truth.leg)?;
+        for i in 0..n {
+            for k in 0..4 {
+                let s = id.sigmas[i][k];
+                if s > 0.0 {
+                    z2[i][k] += (d[i][k] / s).powi(2);
+                }
+            }
+        }
+    }
+    Ok(z2
+        .into_iter()
+        .map(|r| r.map(|x| (x / trials as f64).sqrt()))
+        .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_trunk_rectangle() {
+        let j = [
+            Vector3::new(-0.7038, -1.8386, 0.1208),
+            Vector3::new(-0.8728, -1.8400, 0.1219),
+            Vector3::new(-0.8693, -2.1265, 0.1205),
+            Vector3::new(-0.6994, -2.1242, 0.1205),
+        ];
+        let r = fit_rectangle(&j).unwrap();
+        assert!((r.length - 0.28608).abs() < 5e-6, "{}", r.length);
+        assert!((r.breadth - 0.16946).abs() < 5e-6, "{}", r.breadth);
+        assert!(r.rms() < 3e-3);
+    }
+
+    #[test]
+    fn exact_rectangle_is_recovered() {
+        let rot = Rotation3::from_euler_angles(0.3, -0.2, 1.1);
+        let c = Vector3::new(1.0, 2.0, 3.0);
+        let p = CORNERS.map(|(sx, sy)| c + rot * Vector3::new(sx * 0.1, sy * 0.25, 0.0));
+        let r = fit_rectangle(&p).unwrap();
+        assert!((r.length - 0.5).abs() < 1e-12 && (r.breadth - 0.2).abs() < 1e-12);
+        assert!((r.rotation.matrix() - rot.matrix()).amax() < 1e-12);
+        let swapped = [p[0], p[2], p[1], p[3]];
+        assert!(fit_rectangle(&swapped).is_err());
+    }
+}

@@ -1,0 +1,242 @@
+//! Simulated measurements with known truth: the paper's Algorithm 1 (move one joint of a leg at
+//! a time, the others locked, and record a point on the last link), with seeded Gaussian noise
+//! and optional outliers.
+
+use crate::dh::JointKind;
+use crate::error::{Error, Result};
+use crate::fit::any_perpendicular;
+use crate::fk::{self, Frame};
+use crate::model::Leg;
+use nalgebra::{Point3, Vector3};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+
+/// Measurement noise: isotropic Gaussian per coordinate plus a fraction of gross outliers.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Noise {
+    /// Standard deviation per coordinate (m).
+    pub sigma: f64,
+    /// Fraction of points replaced by outliers (0..1).
+    pub outlier_fraction: f64,
+    /// Standard deviation of an outlier's displacement per coordinate (m).
+    pub outlier_sigma: f64,
+}
+
+impl Noise {
+    /// No noise.
+    pub const NONE: Noise = Noise {
+        sigma: 0.0,
+        outlier_fraction: 0.0,
+        outlier_sigma: 0.0,
+    };
+
+    /// Adds noise to a point; returns whether it was made an outlier.
+    pub fn apply(&self, p: &mut Vector3<f64>, rng: &mut ChaCha8Rng) -> bool {
+        if self.sigma > 0.0 {
+            *p += self.sigma * gaussian3(rng);
+        }
+        let outlier = self.outlier_fraction > 0.0 && rng.random::<f64>() < self.outlier_fraction;
+        if outlier {
+            *p += self.outlier_sigma * gaussian3(rng);
+        }
+        outlier
+    }
+}
+
+fn gaussian3(rng: &mut ChaCha8Rng) -> Vector3<f64> {
+    Vector3::from_fn(|_, _| StandardNormal.sample(rng))
+}
+
+/// `n` points evenly spaced over an arc of `span` (rad) of radius `r` about `axis` through
+/// `centre`, starting from an arbitrary perpendicular, with Gaussian noise `sigma` (m).
+pub fn arc(
+    centre: &Vector3<f64>,
+    axis: &Vector3<f64>,
+    r: f64,
+    span: f64,
+    n: usize,
+    sigma: f64,
+    rng: &mut ChaCha8Rng,
+) -> Vec<Vector3<f64>> {
+    let axis = axis.normalize();
+    let u = any_perpendicular(&axis);
+    let w = axis.cross(&u);
+    let sigma = sigma.max(0.0);
+    (0..n)
+        .map(|i| {
+            let a = span * i as f64 / (n.max(2) - 1) as f64;
+            let p = centre + r * (a.cos() * u + a.sin() * w);
+            p + sigma * gaussian3(rng)
+        })
+        .collect()
+}
+
+/// How to sweep a leg.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    /// Values every joint is locked at while another one moves (SI).
+    pub home: Vec<f64>,
+    /// Range swept by each joint (rad or m), centred on its home value and shifted into limits.
+    pub spans: Vec<f64>,
+    /// Points per sweep.
+    pub points: usize,
+    /// The measured point in the tool frame (m): a marker offset from the tool point.
+    pub marker: Vector3<f64>,
+    /// Frame the points are expressed in.
+    pub frame: Frame,
+    /// Measurements of the tool point itself at the home configuration.
+    pub tool_samples: usize,
+    /// Random seed.
+    pub seed: u64,
+}
+
+/// One simulated one-joint sweep.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sweep {
+    /// Index of the moving joint in the leg.
+    pub joint: usize,
+    /// Its values (rad or m).
+    pub values: Vec<f64>,
+    /// The measured points (m).
+    pub points: Vec<Vector3<f64>>,
+    /// Which points are outliers.
+    pub outlier: Vec<bool>,
+}
+
+/// Simulated measurements of one leg: a sweep per joint and samples of the tool point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Measurements {
+    /// The sweeps, in joint order.
+    pub sweeps: Vec<Sweep>,
+    /// Noisy measurements of the tool point at the home configuration (no outliers).
+    pub tool: Vec<Vector3<f64>>,
+}
+
+/// The default span of a joint: 90 deg or 0.2 m.
+pub fn default_span(kind: JointKind) -> f64 {
+    match kind {
+        JointKind::Revolute => std::f64::consts::FRAC_PI_2,
+        JointKind::Prismatic => 0.2,
+    }
+}
+
+/// The range a joint sweeps: `span` centred on `home`, shifted to lie within the limits (the
+/// whole range when the span exceeds it).
+pub fn sweep_range(min: f64, max: f64, home: f64, span: f64) -> (f64, f64) {
+    if span >= max - min {
+        return (min, max);
+    }
+    let lo = (home - 0.5 * span).max(min);
+    let lo = lo.min(max - span);
+    (lo, lo + span)
+}
+
+/// Simulates Algorithm 1 on `leg`: each joint alone over its span, the others at home.
+pub fn measure(leg: &Leg, plan: &Plan, noise: &Noise) -> Result<Measurements> {
+    let n = leg.joints.len();
+    if plan.home.len() != n || plan.spans.len() != n {
+        return Err(Error::geometry(format!(
+            "the plan gives {} home values and {} spans for {} joints",
+            plan.home.len(),
+            plan.spans.len(),
+            n
+        )));
+    }
+    if plan.points < 2 {
+        return Err(Error::geometry(format!(
+            "a sweep needs at least 2 points, asked for {}",
+            plan.points
+        )));
+    }
+    for (j, (joint, &h)) in leg.joints.iter().zip(&plan.home).enumerate() {
+        if !joint.within_limits(h) {
+            return Err(Error::geometry(format!(
+                "home value {h} of joint {} ('{}') is outside its limits {}..{} (SI units)",
+                j + 1,
+                joint.name,
+                joint.min,
+                joint.max
+            )));
+        }
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(plan.seed);
+    let marker = Point3::from(plan.marker);
+    let mut q = plan.home.clone();
+    let mut sweeps = Vec::with_capacity(n);
+    for (j, joint) in leg.joints.iter().enumerate() {
+        let (lo, hi) = sweep_range(joint.min, joint.max, plan.home[j], plan.spans[j]);
+        let mut values = Vec::with_capacity(plan.points);
+        let mut points = Vec::with_capacity(plan.points);
+        let mut outlier = Vec::with_capacity(plan.points);
+        for k in 0..plan.points {
+            q[j] = lo + (hi - lo) * k as f64 / (plan.points - 1) as f64;
+            let mut p = (fk::tool_pose(leg, &q, plan.frame) * marker).coords;
+            outlier.push(noise.apply(&mut p, &mut rng));
+            values.push(q[j]);
+            points.push(p);
+        }
+        q[j] = plan.home[j];
+        sweeps.push(Sweep {
+            joint: j,
+            values,
+            points,
+            outlier,
+        });
+    }
+    let exact = fk::tool_pose(leg, &q, plan.frame).translation.vector;
+    let tool = (0..plan.tool_samples)
+        .map(|_| {
+            let mut p = exact;
+            if noise.sigma > 0.0 {
+                p += noise.sigma * gaussian3(&mut rng);
+            }
+            p
+        })
+        .collect();
+    Ok(Measurements { sweeps, tool })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dh::Joint;
+    use nalgebra::Isometry3;
+
+    #[test]
+    fn ranges_stay_within_limits() {
+        assert_eq!(sweep_range(0.0, 3.0, 0.0, 1.0), (0.0, 1.0));
+        assert_eq!(sweep_range(0.0, 3.0, 3.0, 1.0), (2.0, 3.0));
+        assert_eq!(sweep_range(0.0, 3.0, 1.5, 1.0), (1.0, 2.0));
+        assert_eq!(sweep_range(0.0, 0.5, 0.2, 1.0), (0.0, 0.5));
+    }
+
+    #[test]
+    fn sweeps_trace_circles_about_the_joint_axes() {
+        let leg = Leg {
+            name: "l".into(),
+            base: Isometry3::identity(),
+            tool: Isometry3::translation(0.0, 0.0, 0.1),
+            joints: vec![
+                Joint::revolute("t1", 0.2, 0.0, 0.0, 0.0),
+                Joint::revolute("t2", 0.3, 0.0, 0.0, 0.0),
+            ],
+        };
+        let plan = Plan {
+            home: vec![0.0, 0.0],
+            spans: vec![1.0, 1.0],
+            points: 7,
+            marker: Vector3::zeros(),
+            frame: Frame::Trunk,
+            tool_samples: 1,
+            seed: 1,
+        };
+        let m = measure(&leg, &plan, &Noise::NONE).unwrap();
+        // Joint 1 turns about the base z axis: radius 0.5 in the plane z = 0.1.
+        for p in &m.sweeps[0].points {
+            assert!((p.xy().norm() - 0.5).abs() < 1e-12 && (p.z - 0.1).abs() < 1e-12);
+        }
+        assert!((m.tool[0] - Vector3::new(0.5, 0.0, 0.1)).norm() < 1e-12);
+        assert_eq!(m.sweeps[1].values.first(), Some(&-0.5));
+    }
+}
