@@ -344,29 +344,25 @@ fn propagate(
         let a = axes[i];
         let t1 = any_perpendicular(&a.direction);
         let t2 = a.direction.cross(&t1);
-        let mut steps: Vec<Box<dyn Fn(&mut Axis, f64)>> = Vec::new();
+        // (tilt or shift, unit vector, 1-sigma amount)
+        let mut steps = Vec::new();
         for t in [t1, t2] {
-            let s = a.direction_sigma * h;
-            steps.push(Box::new(move |ax: &mut Axis, sign| {
-                ax.direction = (ax.direction + sign * s * t).normalize();
-            }));
+            steps.push((true, t, a.direction_sigma * h));
             if a.kind == JointKind::Revolute {
-                let s = a.position_sigma * h;
-                steps.push(Box::new(move |ax: &mut Axis, sign| {
-                    ax.point += sign * s * t;
-                }));
+                steps.push((false, t, a.position_sigma * h));
             }
         }
-        let s = a.along_sigma;
-        let d = a.direction;
-        steps.push(Box::new(move |ax: &mut Axis, sign| {
-            ax.point += sign * s * d
-        }));
-        for step in &steps {
+        steps.push((false, a.direction, a.along_sigma));
+        for &(tilt, v, amount) in &steps {
             let mut plus = axes.to_vec();
             let mut minus = axes.to_vec();
-            step(&mut plus[i], 1.0);
-            step(&mut minus[i], -1.0);
+            for (ax, sign) in [(&mut plus[i], 1.0), (&mut minus[i], -1.0)] {
+                if tilt {
+                    ax.direction = (ax.direction + sign * amount * v).normalize();
+                } else {
+                    ax.point += sign * amount * v;
+                }
+            }
             let (lp, _, _) =
                 construct(name, joint_names, &plus, &tool.point, home, Some(decisions))?;
             let (lm, _, _) = construct(

@@ -1,0 +1,327 @@
+//! Command tests of `synth`, `fit-joint` and `extract-dh`.
+
+use assert_cmd::Command;
+use predicates::prelude::*;
+use std::path::{Path, PathBuf};
+
+const MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/tarantula.json");
+const JOINTS: [&str; 4] = ["theta1", "b2", "theta3", "theta4"];
+
+fn tarantula() -> Command {
+    Command::cargo_bin("tarantula").unwrap()
+}
+
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// Synthesizes the sweeps of a leg, fits every axis and identifies the leg; returns the leg file.
+fn identify_leg(dir: &Path, leg: &str, sigma: &str, seed: &str) -> PathBuf {
+    tarantula()
+        .args(["synth", "--model", MODEL, "--leg", leg, "--sigma-m", sigma, "--seed", seed])
+        .arg("--out-dir")
+        .arg(dir)
+        .assert()
+        .success();
+    let mut axes = Vec::new();
+    for j in JOINTS {
+        let out = dir.join(format!("{leg}.{j}.json"));
+        tarantula()
+            .arg("fit-joint")
+            .arg(dir.join(format!("{leg}.{j}.csv")))
+            .arg("-o")
+            .arg(&out)
+            .assert()
+            .success();
+        axes.push(out);
+    }
+    let out = dir.join(format!("{leg}.json"));
+    tarantula()
+        .arg("extract-dh")
+        .args(&axes)
+        .arg("--tool")
+        .arg(dir.join(format!("{leg}.tool.csv")))
+        .arg("--home")
+        .arg(dir.join(format!("{leg}.home.csv")))
+        .args(["--name", leg, "--nominal", MODEL, "-o"])
+        .arg(&out)
+        .assert()
+        .success();
+    out
+}
+
+#[test]
+fn noise_free_pipeline_recovers_the_nominal_leg_and_fk_runs_on_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let leg = identify_leg(dir.path(), "leg2", "0", "1");
+    let doc = json(&leg);
+    assert_eq!(doc["format"], "tarantula-leg/1");
+    for d in doc["report"]["nominal"]["joints"].as_array().unwrap() {
+        for k in ["da_m", "db_m"] {
+            assert!(d[k].as_f64().unwrap().abs() < 1e-9, "{d}");
+        }
+        for k in ["dalpha_deg", "dtheta_deg"] {
+            assert!(d[k].as_f64().unwrap().abs() < 1e-7, "{d}");
+        }
+    }
+    // fk on the identified leg equals fk on the nominal leg 2 in its leg frame.
+    let q = "theta1_deg,b2_m,theta3_deg,theta4_deg\n-40,0.3,40,25\n";
+    let out = tarantula()
+        .args(["fk", "--frame", "leg", "--model"])
+        .arg(&leg)
+        .write_stdin(q)
+        .assert()
+        .success();
+    let got = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    let q2 = "leg2.theta1_deg,leg2.b2_m,leg2.theta3_deg,leg2.theta4_deg\n-40,0.3,40,25\n";
+    let out = tarantula()
+        .args(["fk", "--frame", "leg", "--legs", "leg2", "--model", MODEL])
+        .write_stdin(q2)
+        .assert()
+        .success();
+    let want = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    let row = |s: &str| -> Vec<f64> {
+        s.lines().nth(1).unwrap().split(',').take(3).map(|x| x.parse().unwrap()).collect()
+    };
+    for (a, b) in row(&got).iter().zip(row(&want)) {
+        assert!((a - b).abs() < 1e-9, "{got} vs {want}");
+    }
+}
+
+#[test]
+fn model_mode_assembles_four_legs_and_writes_the_wheel_difference_table() {
+    let dir = tempfile::tempdir().unwrap();
+    let legs: Vec<PathBuf> = ["leg1", "leg2", "leg3", "leg4"]
+        .iter()
+        .enumerate()
+        .map(|(i, l)| identify_leg(dir.path(), l, "0.0005", &(i + 10).to_string()))
+        .collect();
+    let model = dir.path().join("model.json");
+    let diff = dir.path().join("diff.csv");
+    let report = dir.path().join("report.json");
+    tarantula()
+        .args(["extract-dh", "--model"])
+        .args(&legs)
+        .args(["--nominal", MODEL, "--wheel-diff"])
+        .arg(&diff)
+        .arg("--report")
+        .arg(&report)
+        .arg("-o")
+        .arg(&model)
+        .assert()
+        .success();
+    let m = json(&model);
+    assert_eq!(m["format"], "tarantula-model/1");
+    let lt = m["trunk"]["length_m"].as_f64().unwrap();
+    let dt = m["trunk"]["breadth_m"].as_f64().unwrap();
+    assert!((lt - 0.2855).abs() < 3e-3 && (dt - 0.1696).abs() < 3e-3, "{lt} {dt}");
+    assert_eq!(m["constraints"].as_array().unwrap().len(), 7);
+    let r = json(&report);
+    let rms = r["wheel_difference"]["rms_m"].as_f64().unwrap();
+    assert!(rms > 0.0 && rms < 0.02, "{rms}");
+    let text = std::fs::read_to_string(&diff).unwrap();
+    let header = text.lines().next().unwrap();
+    assert!(header.starts_with("t_s,leg1.nominal.x_m,leg1.nominal.y_m,leg1.nominal.z_m,leg1.identified.x_m"));
+    assert!(header.contains("leg4.dx_m,leg4.dy_m,leg4.dz_m,leg4.d_m"));
+    assert_eq!(text.lines().count(), 102);
+    // The identified model runs through fk with the constraints.
+    tarantula()
+        .args(["fk", "--constrained", "--model"])
+        .arg(&model)
+        .write_stdin("leg1.theta1_deg,leg1.b2_m,leg2.b2_m,leg3.b2_m,leg4.b2_m,leg1.theta4_deg,leg2.theta4_deg,leg3.theta4_deg,leg4.theta4_deg\n30,0.1,0.1,0.1,0.1,0,0,0,0\n")
+        .assert()
+        .success();
+}
+
+#[test]
+fn trunk_of_the_paper() {
+    let dir = tempfile::tempdir().unwrap();
+    let pts = dir.path().join("j.csv");
+    std::fs::write(
+        &pts,
+        "x_m,y_m,z_m\n-0.7038,-1.8386,0.1208\n-0.8728,-1.8400,0.1219\n-0.8693,-2.1265,0.1205\n-0.6994,-2.1242,0.1205\n",
+    )
+    .unwrap();
+    let out = tarantula()
+        .args(["extract-dh", "--trunk"])
+        .arg(&pts)
+        .assert()
+        .success();
+    let v: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+    assert_eq!(v["format"], "tarantula-trunk/1");
+    assert!((v["length_m"].as_f64().unwrap() - 0.28608).abs() < 5e-6);
+    assert!((v["breadth_m"].as_f64().unwrap() - 0.16946).abs() < 5e-6);
+    std::fs::write(&pts, "x_m,y_m,z_m\n0,0,0\n1,0,0\n").unwrap();
+    tarantula()
+        .args(["extract-dh", "--trunk"])
+        .arg(&pts)
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("4 proximal joint centres").and(predicate::str::contains("found 2")));
+}
+
+fn arc_csv(n: usize, span_deg: f64, unit_mm: bool) -> String {
+    let mut s = String::from(if unit_mm { "t_s,x_mm,y_mm,z_mm\n" } else { "x_m,y_m,z_m\n" });
+    for i in 0..n {
+        let a = (span_deg * i as f64 / (n - 1) as f64).to_radians();
+        let (x, y) = (0.2 * a.cos() + 0.1, 0.2 * a.sin() - 0.3);
+        if unit_mm {
+            s += &format!("{i},{},{},500\n", x * 1e3, y * 1e3);
+        } else {
+            s += &format!("{x},{y},0.5\n");
+        }
+    }
+    s
+}
+
+#[test]
+fn fit_joint_reads_mm_explains_the_kind_and_signs_by_the_right_hand_rule() {
+    let out = tarantula()
+        .arg("fit-joint")
+        .write_stdin(arc_csv(20, 120.0, true))
+        .assert()
+        .success();
+    let v: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+    assert_eq!(v["format"], "tarantula-joint-axis/1");
+    assert_eq!(v["kind"], "revolute");
+    assert!(v["kind_reason"].as_str().unwrap().contains("singular values"));
+    let d: Vec<f64> = serde_json::from_value(v["direction"].clone()).unwrap();
+    assert!((d[2] - 1.0).abs() < 1e-12, "{d:?}");
+    let p: Vec<f64> = serde_json::from_value(v["point_m"].clone()).unwrap();
+    assert!((p[0] - 0.1).abs() < 1e-9 && (p[1] + 0.3).abs() < 1e-9 && (p[2] - 0.5).abs() < 1e-9);
+    assert!((v["radius_m"].as_f64().unwrap() - 0.2).abs() < 1e-9);
+    assert!((v["arc_span_deg"].as_f64().unwrap() - 120.0).abs() < 1e-6);
+    assert!(v["sign_from"].as_str().unwrap().contains("t_s"));
+}
+
+#[test]
+fn fit_joint_robust_lists_rejected_lines() {
+    let mut text = arc_csv(30, 90.0, false);
+    text += "0.9,0.9,0.9\n";
+    let out = tarantula()
+        .args(["fit-joint", "--robust", "--kind", "revolute", "-q"])
+        .write_stdin(text)
+        .assert()
+        .success();
+    let v: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+    assert_eq!(v["rejected_lines"], serde_json::json!([32]));
+    assert_eq!(v["n_used"], 30);
+}
+
+#[test]
+fn fit_joint_bad_inputs() {
+    let cases: [(&str, &[&str], &str); 6] = [
+        ("x_m,y_m\n1,2\n", &[], "'z_m'"),
+        ("x_m,y_m,z_m\n1,2,3\n1,2,4\n", &[], "found 2"),
+        ("x_m,y_m,z_m\n0,0,0\n1,0,0\n2,0,0\n3,0,0\n", &["--kind", "revolute"], "collinear"),
+        ("x_m,y_m,z_m\n1,1,1\n1,1,1\n1,1,1\n", &[], "coincide"),
+        ("x_m,y_m,z_m\n1,2,3\n1,NaN,3\n", &[], "line 3, 'y_m'"),
+        ("x_furlong,y_m,z_m\n1,2,3\n", &[], "unknown unit 'furlong'"),
+    ];
+    for (input, flags, message) in cases {
+        tarantula()
+            .arg("fit-joint")
+            .args(flags)
+            .write_stdin(input)
+            .assert()
+            .code(1)
+            .stderr(predicate::str::starts_with("tarantula: ").and(predicate::str::contains(message)));
+    }
+    tarantula()
+        .args(["fit-joint", "--kind", "spiral"])
+        .write_stdin("x_m,y_m,z_m\n")
+        .assert()
+        .code(2);
+}
+
+#[test]
+fn extract_dh_bad_inputs_leave_no_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let axis = dir.path().join("a.json");
+    let out = dir.path().join("leg.json");
+    let good = serde_json::json!({
+        "format": "tarantula-joint-axis/1", "kind": "revolute", "direction": [0, 0, 1],
+        "point_m": [0, 0, 0], "direction_sigma_deg": 0.1, "position_sigma_m": 0.001
+    });
+    let cases = [
+        (serde_json::json!({"format": "something/1"}), "expected \"tarantula-joint-axis/1\""),
+        (
+            {
+                let mut v = good.clone();
+                v["colour"] = "red".into();
+                v
+            },
+            "'colour': unknown key",
+        ),
+        (
+            {
+                let mut v = good.clone();
+                v["direction"] = serde_json::json!([0, 0, 2]);
+                v
+            },
+            "unit vector",
+        ),
+        (
+            {
+                let mut v = good.clone();
+                v.as_object_mut().unwrap().remove("point_m");
+                v
+            },
+            "'point_m'",
+        ),
+    ];
+    for (doc, message) in cases {
+        std::fs::write(&axis, doc.to_string()).unwrap();
+        tarantula()
+            .arg("extract-dh")
+            .arg(&axis)
+            .arg("-o")
+            .arg(&out)
+            .assert()
+            .code(1)
+            .stderr(predicate::str::contains("a.json").and(predicate::str::contains(message)));
+        assert!(!out.exists());
+    }
+    // A home table whose unit does not match the joint kind.
+    std::fs::write(&axis, good.to_string()).unwrap();
+    let home = dir.path().join("home.csv");
+    std::fs::write(&home, "q1_m\n0\n").unwrap();
+    tarantula()
+        .arg("extract-dh")
+        .arg(&axis)
+        .arg("--home")
+        .arg(&home)
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("'q1_m'").and(predicate::str::contains("angle")));
+    tarantula().arg("extract-dh").assert().code(2);
+    tarantula()
+        .args(["extract-dh", "--model"])
+        .arg(&axis)
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("four leg documents"));
+}
+
+#[test]
+fn synth_bad_usage() {
+    let dir = tempfile::tempdir().unwrap();
+    tarantula()
+        .args(["synth", "--model", MODEL, "--leg", "leg9", "--out-dir"])
+        .arg(dir.path())
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("unknown leg 'leg9'"));
+    tarantula()
+        .args(["synth", "--model", MODEL, "--home", "0,0,0", "--out-dir"])
+        .arg(dir.path())
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("3 values"));
+    tarantula()
+        .args(["synth", "--model", MODEL, "--home", "-10,0,0,0", "--out-dir"])
+        .arg(dir.path())
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("outside its limits"));
+}
