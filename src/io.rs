@@ -402,42 +402,32 @@ impl Write for Output {
     }
 }
 
-/// A CSV writer that formats numbers with the shortest representation that reads back to the
-/// same `f64`, without allocating per row.
-pub struct TableWriter {
-    writer: csv::Writer<Output>,
+/// One or more CSV rows being formatted in memory: numbers with the shortest representation
+/// that reads back to the same `f64`, text quoted only when it must be. Reuse it across rows
+/// (and give one to each thread) so that formatting allocates nothing per row.
+#[derive(Default)]
+pub struct RowBuffer {
+    bytes: Vec<u8>,
     number: ryu::Buffer,
-    name: String,
+    fields: usize,
 }
 
-impl TableWriter {
-    /// A table writer on `output`; write the header with [`TableWriter::header`] first.
-    pub fn new(output: Output) -> Self {
-        let name = output.name().to_string();
-        TableWriter {
-            writer: csv::WriterBuilder::new()
-                .buffer_capacity(1 << 16)
-                .from_writer(output),
-            number: ryu::Buffer::new(),
-            name,
+impl RowBuffer {
+    /// An empty buffer.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    fn separator(&mut self) {
+        if self.fields > 0 {
+            self.bytes.push(b',');
         }
+        self.fields += 1;
     }
 
-    /// Creates the output for `path` and a writer on it.
-    pub fn create(path: Option<&str>) -> Result<Self> {
-        Ok(Self::new(Output::create(path)?))
-    }
-
-    /// Writes the header row.
-    pub fn header<S: AsRef<str>>(&mut self, names: &[S]) -> Result<()> {
-        for n in names {
-            self.text(n.as_ref())?;
-        }
-        self.end_row()
-    }
-
-    /// Writes one number field (SI or whatever unit its header names).
-    pub fn number(&mut self, v: f64) -> Result<()> {
+    /// Appends a number field.
+    pub fn number(&mut self, v: f64) {
+        self.separator();
         let s = if v == 0.0 {
             "0"
         } else if v.is_finite() {
@@ -449,58 +439,158 @@ impl TableWriter {
         } else {
             "-inf"
         };
-        self.writer
-            .write_field(s)
-            .map_err(|e| write_error(&self.name, e))
+        self.bytes.extend_from_slice(s.as_bytes());
     }
 
-    /// Writes a pose as 7 fields: position (m) and unit quaternion `qw,qx,qy,qz` with `qw >= 0`.
-    pub fn pose(&mut self, t: &nalgebra::Isometry3<f64>) -> Result<()> {
+    /// Appends an integer field.
+    pub fn integer(&mut self, v: i64) {
+        self.separator();
+        let mut b = itoa::Buffer::new();
+        self.bytes.extend_from_slice(b.format(v).as_bytes());
+    }
+
+    /// Appends a text field, quoted if it contains a comma, quote or line break.
+    pub fn text(&mut self, s: &str) {
+        self.separator();
+        if s.bytes().any(|b| matches!(b, b',' | b'"' | b'\n' | b'\r')) || s.starts_with('#') {
+            self.bytes.push(b'"');
+            for b in s.bytes() {
+                if b == b'"' {
+                    self.bytes.push(b'"');
+                }
+                self.bytes.push(b);
+            }
+            self.bytes.push(b'"');
+        } else {
+            self.bytes.extend_from_slice(s.as_bytes());
+        }
+    }
+
+    /// Appends a pose as 7 fields: position (m) and unit quaternion `qw,qx,qy,qz`, `qw >= 0`.
+    pub fn pose(&mut self, t: &nalgebra::Isometry3<f64>) {
         let p = &t.translation.vector;
         let q = t.rotation.quaternion();
         let s = if q.w < 0.0 { -1.0 } else { 1.0 };
         for v in [p.x, p.y, p.z, s * q.w, s * q.i, s * q.j, s * q.k] {
-            self.number(v)?;
+            self.number(v);
         }
+    }
+
+    /// Ends the current row.
+    pub fn end_row(&mut self) {
+        self.bytes.push(b'\n');
+        self.fields = 0;
+    }
+
+    /// The formatted bytes.
+    pub fn as_bytes(&self) -> &[u8] {
+        &self.bytes
+    }
+
+    /// Number of bytes formatted.
+    pub fn len(&self) -> usize {
+        self.bytes.len()
+    }
+
+    /// Whether nothing has been formatted.
+    pub fn is_empty(&self) -> bool {
+        self.bytes.is_empty()
+    }
+
+    /// Forgets the content, keeping the memory.
+    pub fn clear(&mut self) {
+        self.bytes.clear();
+        self.fields = 0;
+    }
+}
+
+/// A CSV table writer on an [`Output`]: write the header, then rows field by field (or whole
+/// pre-formatted [`RowBuffer`]s), then [`TableWriter::finish`].
+pub struct TableWriter {
+    output: Output,
+    row: RowBuffer,
+}
+
+impl TableWriter {
+    /// A table writer on `output`.
+    pub fn new(output: Output) -> Self {
+        TableWriter {
+            output,
+            row: RowBuffer::new(),
+        }
+    }
+
+    /// Creates the output for `path` (`-` or `None` = stdout) and a writer on it.
+    pub fn create(path: Option<&str>) -> Result<Self> {
+        Ok(Self::new(Output::create(path)?))
+    }
+
+    /// Writes the header row.
+    pub fn header<S: AsRef<str>>(&mut self, names: &[S]) -> Result<()> {
+        for n in names {
+            self.row.text(n.as_ref());
+        }
+        self.end_row()
+    }
+
+    /// Writes one number field.
+    pub fn number(&mut self, v: f64) -> Result<()> {
+        self.row.number(v);
+        Ok(())
+    }
+
+    /// Writes a pose as 7 fields (see [`RowBuffer::pose`]).
+    pub fn pose(&mut self, t: &nalgebra::Isometry3<f64>) -> Result<()> {
+        self.row.pose(t);
         Ok(())
     }
 
     /// Writes one integer field.
     pub fn integer(&mut self, v: i64) -> Result<()> {
-        self.writer
-            .write_field(v.to_string())
-            .map_err(|e| write_error(&self.name, e))
+        self.row.integer(v);
+        Ok(())
     }
 
     /// Writes one text field.
     pub fn text(&mut self, s: &str) -> Result<()> {
-        self.writer
-            .write_field(s)
-            .map_err(|e| write_error(&self.name, e))
+        self.row.text(s);
+        Ok(())
     }
 
-    /// Ends the current row.
+    /// Ends the current row (written out once enough rows are buffered).
     pub fn end_row(&mut self) -> Result<()> {
-        self.writer
-            .write_record(None::<&[u8]>)
-            .map_err(|e| write_error(&self.name, e))
+        self.row.end_row();
+        if self.row.len() >= 1 << 16 {
+            self.flush_row()?;
+        }
+        Ok(())
+    }
+
+    /// Writes rows formatted elsewhere (complete rows, each ending in a newline).
+    pub fn rows(&mut self, rows: &RowBuffer) -> Result<()> {
+        self.flush_row()?;
+        let name = self.output.name().to_string();
+        self.output
+            .write_all(rows.as_bytes())
+            .map_err(|e| Error::io(name, e))
+    }
+
+    fn flush_row(&mut self) -> Result<()> {
+        if self.row.is_empty() {
+            return Ok(());
+        }
+        let name = self.output.name().to_string();
+        self.output
+            .write_all(self.row.as_bytes())
+            .map_err(|e| Error::io(name, e))?;
+        self.row.clear();
+        Ok(())
     }
 
     /// Flushes and commits the output.
-    pub fn finish(self) -> Result<()> {
-        let name = self.name;
-        let output = self
-            .writer
-            .into_inner()
-            .map_err(|e| Error::io(name, e.into_error()))?;
-        output.commit()
-    }
-}
-
-fn write_error(name: &str, e: csv::Error) -> Error {
-    match e.into_kind() {
-        csv::ErrorKind::Io(io) => Error::io(name, io),
-        other => Error::io(name, std::io::Error::other(format!("{other:?}"))),
+    pub fn finish(mut self) -> Result<()> {
+        self.flush_row()?;
+        self.output.commit()
     }
 }
 
