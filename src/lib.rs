@@ -11,6 +11,8 @@ pub mod fk;
 pub mod io;
 pub mod joint_table;
 pub mod model;
+pub mod trajectory;
 pub mod units;
+pub mod workspace;
 
 pub use error::{Error, Result};

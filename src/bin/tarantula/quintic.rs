@@ -1,12 +1,287 @@
-//! `tarantula quintic` (being built).
+//! `tarantula quintic`: quintic (3-4-5) joint trajectories, sampled at a rate.
 
-use anyhow::Result;
+use crate::common::usage;
+use anyhow::{Context, Result};
 use clap::Parser;
+use tarantula::error::{Error, Location};
+use tarantula::io::{TableReader, TableWriter};
+use tarantula::trajectory::{Quintic, State, sample_count, via_velocities};
+use tarantula::units::{self, Quantity};
 
-/// Not available yet.
+/// Quintic joint trajectories (the paper's Eq. 17), exact for any duration.
+///
+/// Output: `t_s`, then per joint its position, velocity and acceleration in the unit it was
+/// given in: `leg1.theta1_deg, leg1.theta1_deg_s, leg1.theta1_deg_s2` (or `_m`, `_m_s`, `_m_s2`).
+/// `tarantula fk` reads the position columns and ignores the rate columns.
 #[derive(Parser)]
-pub struct Args {}
+#[command(group = clap::ArgGroup::new("source").required(true).args(["joint", "via"]))]
+pub struct Args {
+    /// A joint move `NAME_UNIT=Q0:QF[:V0:VF[:A0:AF]]` (rates per s and per s^2 in the same
+    /// unit), or `NAME_UNIT=Q` to hold it; repeat for several joints. Units: m, mm, deg, rad.
+    #[arg(long, short = 'j', value_name = "SPEC", requires = "duration_s")]
+    joint: Vec<String>,
+    /// Duration of the move (s), with --joint.
+    #[arg(long)]
+    duration_s: Option<f64>,
+    /// Via-point table: `t_s` (increasing) and one position column per joint, optionally
+    /// velocity columns `<joint column>_s` at the via points.
+    #[arg(long, conflicts_with = "joint")]
+    via: Option<String>,
+    /// Velocity at interior via points without a velocity column: `zero` (stop at each) or
+    /// `heuristic` (mean of adjacent slopes, zero where the motion reverses).
+    #[arg(long, value_enum, default_value_t = ViaVelocity::Heuristic)]
+    via_velocity: ViaVelocity,
+    /// Sampling rate (Hz); the end of the trajectory is always sampled.
+    #[arg(long, default_value_t = 100.0)]
+    rate_hz: f64,
+    /// Output table; stdout by default.
+    #[arg(long, short)]
+    output: Option<String>,
+}
 
-pub fn run(_args: Args) -> Result<()> {
-    anyhow::bail!("'quintic' is not available in this build yet")
+#[derive(Clone, Copy, PartialEq, clap::ValueEnum)]
+enum ViaVelocity {
+    Zero,
+    Heuristic,
+}
+
+/// A joint's trajectory: its column header and one segment per interval between knots.
+struct JointPath {
+    header: String,
+    segments: Vec<Quintic>,
+}
+
+pub fn run(args: Args) -> Result<()> {
+    if !(args.rate_hz > 0.0 && args.rate_hz.is_finite()) {
+        return Err(usage(format!(
+            "--rate-hz must be positive, found {}",
+            args.rate_hz
+        )));
+    }
+    let (knots, paths) = match &args.via {
+        Some(path) => from_via_table(path, args.via_velocity)?,
+        None => from_joint_specs(&args.joint, args.duration_s.unwrap_or(f64::NAN))?,
+    };
+    let mut header = vec!["t_s".to_string()];
+    for p in &paths {
+        header.extend([
+            p.header.clone(),
+            format!("{}_s", p.header),
+            format!("{}_s2", p.header),
+        ]);
+    }
+    let mut out = TableWriter::create(args.output.as_deref())?;
+    out.header(&header)?;
+    for s in 0..knots.len() - 1 {
+        let n = sample_count(knots[s + 1] - knots[s], args.rate_hz);
+        let last = s + 2 == knots.len();
+        for k in 0..n + u64::from(last) {
+            // Times on the segment's own grid; the final row is exactly the last knot.
+            let local = if k == n {
+                knots[s + 1] - knots[s]
+            } else {
+                k as f64 / args.rate_hz
+            };
+            out.number(knots[s] + local)?;
+            for p in &paths {
+                let st = p.segments[s].eval(local);
+                out.number(st.q)?;
+                out.number(st.v)?;
+                out.number(st.a)?;
+            }
+            out.end_row()?;
+        }
+    }
+    out.finish()?;
+    Ok(())
+}
+
+/// Splits `NAME_UNIT` checking the unit is a position unit with rate units.
+fn position_unit<'a>(
+    header: &'a str,
+    loc: impl Fn() -> Location,
+) -> Result<(&'a str, &'a str), Error> {
+    match units::split(header) {
+        Some((base, u)) if matches!(u.suffix, "m" | "mm" | "deg" | "rad") => Ok((base, u.suffix)),
+        Some((_, u)) if matches!(u.quantity, Quantity::Length | Quantity::Angle) => {
+            Err(Error::input(
+                loc(),
+                format!(
+                    "unit '{}' has no rate unit here: use m, mm, deg or rad",
+                    u.suffix
+                ),
+            ))
+        }
+        _ => Err(Error::input(
+            loc(),
+            "expected a joint column name with a position unit, e.g. leg1.theta1_deg or leg1.b2_m",
+        )),
+    }
+}
+
+fn from_joint_specs(specs: &[String], duration: f64) -> Result<(Vec<f64>, Vec<JointPath>)> {
+    if !(duration > 0.0 && duration.is_finite()) {
+        return Err(usage(format!(
+            "--duration-s must be positive, found {duration}"
+        )));
+    }
+    let mut paths: Vec<JointPath> = Vec::new();
+    for spec in specs {
+        let bad = |m: &str| usage(format!("--joint '{spec}': {m}"));
+        let (name, values) = spec
+            .split_once('=')
+            .ok_or_else(|| bad("expected NAME_UNIT=Q0:QF[:V0:VF[:A0:AF]]"))?;
+        position_unit(name, || {
+            Location::default().at_field(format!("--joint {name}"))
+        })?;
+        if paths.iter().any(|p| p.header == name) {
+            return Err(bad("joint given twice"));
+        }
+        let v: Vec<f64> = values
+            .split(':')
+            .map(|x| {
+                tarantula::io::parse_number(x.trim())
+                    .ok_or_else(|| bad(&format!("'{x}' is not a finite number")))
+            })
+            .collect::<Result<_>>()?;
+        let (a, b) = match v.as_slice() {
+            [q] => (State::rest(*q), State::rest(*q)),
+            [q0, qf] => (State::rest(*q0), State::rest(*qf)),
+            [q0, qf, v0, vf] => (
+                State {
+                    q: *q0,
+                    v: *v0,
+                    a: 0.0,
+                },
+                State {
+                    q: *qf,
+                    v: *vf,
+                    a: 0.0,
+                },
+            ),
+            [q0, qf, v0, vf, a0, af] => (
+                State {
+                    q: *q0,
+                    v: *v0,
+                    a: *a0,
+                },
+                State {
+                    q: *qf,
+                    v: *vf,
+                    a: *af,
+                },
+            ),
+            _ => return Err(bad("expected 1, 2, 4 or 6 numbers separated by ':'")),
+        };
+        paths.push(JointPath {
+            header: name.to_string(),
+            segments: vec![Quintic::new(a, b, duration)?],
+        });
+    }
+    Ok((vec![0.0, duration], paths))
+}
+
+fn from_via_table(path: &str, mode: ViaVelocity) -> Result<(Vec<f64>, Vec<JointPath>)> {
+    let mut table = TableReader::open(Some(path))?;
+    let time = table.require_quantity("t", Quantity::Time)?;
+    let headers = table.headers().to_vec();
+    let mut joints = Vec::new();
+    for (i, h) in headers.iter().enumerate() {
+        if i == time.index {
+            continue;
+        }
+        match units::split(h) {
+            Some((_, u)) if matches!(u.quantity, Quantity::Length | Quantity::Angle) => {
+                position_unit(h, || {
+                    Location::file(table.name()).at_line(1).at_field(h.clone())
+                })?;
+                let vel = table.find(&format!("{h}_s"));
+                joints.push((i, h.clone(), vel));
+            }
+            _ => {}
+        }
+    }
+    if joints.is_empty() {
+        return Err(Error::input(
+            Location::file(table.name()).at_line(1),
+            "no joint position columns (e.g. leg1.theta1_deg, leg1.b2_m)",
+        )
+        .into());
+    }
+    let mut times = Vec::new();
+    let mut q: Vec<Vec<f64>> = vec![Vec::new(); joints.len()];
+    let mut v: Vec<Vec<Option<f64>>> = vec![Vec::new(); joints.len()];
+    while table.next_record()? {
+        let t = table.value(&time)?;
+        if let Some(&prev) = times.last() {
+            if t <= prev {
+                return Err(Error::input(
+                    table.location().at_field(time.header.clone()),
+                    format!("times must increase: {t} s after {prev} s"),
+                )
+                .into());
+            }
+        }
+        times.push(t);
+        for (k, (i, h, vel)) in joints.iter().enumerate() {
+            let col = tarantula::io::Column {
+                index: *i,
+                header: h.clone(),
+                unit: None,
+            };
+            q[k].push(table.value(&col)?);
+            v[k].push(match vel {
+                Some(vi) => Some(table.value(&tarantula::io::Column {
+                    index: *vi,
+                    header: format!("{h}_s"),
+                    unit: None,
+                })?),
+                None => None,
+            });
+        }
+    }
+    if times.len() < 2 {
+        return Err(Error::input(
+            Location::file(table.name()),
+            format!("a via table needs at least 2 rows, found {}", times.len()),
+        )
+        .into());
+    }
+    let paths = joints
+        .iter()
+        .enumerate()
+        .map(|(k, (_, h, _))| {
+            let heuristic = via_velocities(&times, &q[k], 0.0, 0.0);
+            let vel: Vec<f64> = (0..times.len())
+                .map(|i| match v[k][i] {
+                    Some(x) => x,
+                    None if mode == ViaVelocity::Zero || i == 0 || i + 1 == times.len() => 0.0,
+                    None => heuristic[i],
+                })
+                .collect();
+            let segments = (0..times.len() - 1)
+                .map(|i| {
+                    Quintic::new(
+                        State {
+                            q: q[k][i],
+                            v: vel[i],
+                            a: 0.0,
+                        },
+                        State {
+                            q: q[k][i + 1],
+                            v: vel[i + 1],
+                            a: 0.0,
+                        },
+                        times[i + 1] - times[i],
+                    )
+                })
+                .collect::<Result<Vec<_>, _>>()
+                .with_context(|| format!("joint {h}"))?;
+            Ok(JointPath {
+                header: h.clone(),
+                segments,
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
+    Ok((times, paths))
 }

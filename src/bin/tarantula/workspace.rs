@@ -1,12 +1,282 @@
-//! `tarantula workspace` (being built).
+//! `tarantula workspace`: sample the joint space, write the reached contact points and a summary.
 
+use crate::common::usage;
+use crate::fk::select_legs;
 use anyhow::Result;
-use clap::Parser;
+use rayon::prelude::*;
+use serde_json::json;
+use tarantula::io::{RowBuffer, TableWriter, progress, write_json};
+use tarantula::joint_table::{joint_header, joint_to_default_unit};
+use tarantula::model::Model;
+use tarantula::units;
+use tarantula::workspace::{Drain, Plan, Range, Sampling, Summary, sweep};
 
-/// Not available yet.
-#[derive(Parser)]
-pub struct Args {}
+/// Sample joint values within the limits (grid or seeded random) and write the wheel-contact
+/// point cloud: one row per sample and leg, `leg,x_m,y_m,z_m` then that leg's joint values.
+#[derive(clap::Parser)]
+pub struct Args {
+    /// Robot model (JSON).
+    #[arg(long, short)]
+    model: String,
+    /// Legs to sample, comma-separated (default: all).
+    #[arg(long)]
+    legs: Option<String>,
+    /// Grid sampling: values per sampled joint, limits included.
+    #[arg(long, conflicts_with = "samples")]
+    steps: Option<u64>,
+    /// Random sampling: number of samples.
+    #[arg(long)]
+    samples: Option<u64>,
+    /// Seed of the random sampling.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Hold a joint at a value instead of sampling it, e.g. `leg1.theta4_deg=0` (repeatable).
+    #[arg(long, value_name = "JOINT_UNIT=VALUE")]
+    fix: Vec<String>,
+    /// Sample only the independent joints; the model's constraints (Eq. 4, 5) set the rest.
+    #[arg(long)]
+    constrained: bool,
+    /// Pavement inclination psi (deg) for the ground constraint.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    psi_deg: f64,
+    /// Drain cross-section `W,w,h` in m (walls, channel, depth): the summary says whether and
+    /// how the robot fits.
+    #[arg(long, value_name = "W,w,h")]
+    drain_m: Option<String>,
+    /// Output point table; stdout by default.
+    #[arg(long, short)]
+    output: Option<String>,
+    /// Write the summary JSON (extents, trunk heights, wheel track, drain fit) here.
+    #[arg(long)]
+    summary: Option<String>,
+    /// Write no point table, only the summary.
+    #[arg(long, requires = "summary")]
+    summary_only: bool,
+    /// No progress bar.
+    #[arg(long, short)]
+    quiet: bool,
+}
 
-pub fn run(_args: Args) -> Result<()> {
-    anyhow::bail!("'workspace' is not available in this build yet")
+/// Samples per parallel chunk.
+const CHUNK: u64 = 1 << 14;
+
+pub fn run(args: Args) -> Result<()> {
+    let model = Model::load(&args.model)?;
+    let legs = select_legs(&model, args.legs.as_deref())?;
+    if !args.constrained && args.psi_deg != 0.0 {
+        return Err(usage(
+            "--psi-deg applies to the ground constraint: use it with --constrained",
+        ));
+    }
+    let sampling = match (args.steps, args.samples) {
+        (Some(steps), None) => Sampling::Grid { steps },
+        (None, Some(samples)) => Sampling::Random {
+            samples,
+            seed: args.seed,
+        },
+        _ => return Err(usage("give --steps N (grid) or --samples N (random)")),
+    };
+    let fixed = args
+        .fix
+        .iter()
+        .map(|f| parse_fix(&model, f))
+        .collect::<Result<Vec<_>>>()?;
+    let drain = args.drain_m.as_deref().map(parse_drain).transpose()?;
+    let plan = Plan::new(
+        &model,
+        legs,
+        fixed,
+        args.constrained,
+        units::deg(args.psi_deg),
+        sampling,
+    )?;
+    let total = plan.count().filter(|&n| n <= 1 << 40).ok_or_else(|| {
+        usage(format!(
+            "a grid of {} joints x {:?} steps is too large: lower --steps, --fix joints or use --samples",
+            plan.sampled.len(),
+            args.steps
+        ))
+    })?;
+
+    let mut out = if args.summary_only {
+        None
+    } else {
+        Some(TableWriter::create(args.output.as_deref())?)
+    };
+    if let Some(out) = out.as_mut() {
+        let widest = plan
+            .legs
+            .iter()
+            .map(|&l| model.legs[l].joints.len())
+            .max()
+            .unwrap_or(0);
+        let leg = plan
+            .legs
+            .iter()
+            .map(|&l| &model.legs[l])
+            .find(|l| l.joints.len() == widest);
+        let mut header = vec!["leg".to_string(), "x_m".into(), "y_m".into(), "z_m".into()];
+        if let Some(leg) = leg {
+            let o = model.leg_offset(model.leg_index(&leg.name).unwrap_or(0));
+            header.extend((0..leg.joints.len()).map(|i| {
+                let h = joint_header(&model, o + i);
+                h.split_once('.').map_or(h.clone(), |(_, j)| j.to_string())
+            }));
+        }
+        out.header(&header)?;
+    }
+
+    let bar = progress(total, args.quiet, "workspace");
+    let chunks = total.div_ceil(CHUNK);
+    let batch = 4 * rayon::current_num_threads() as u64;
+    let mut summary = Summary::default();
+    let write_points = out.is_some();
+    for first in (0..chunks).step_by(batch as usize) {
+        let results: Vec<(RowBuffer, Summary)> = (first..(first + batch).min(chunks))
+            .into_par_iter()
+            .map(|c| {
+                let start = c * CHUNK;
+                let n = CHUNK.min(total - start);
+                let mut rows = RowBuffer::new();
+                let s = sweep(&model, &plan, drain.as_ref(), start, n, |l, p, q| {
+                    if write_points {
+                        rows.text(&model.legs[l].name);
+                        rows.number(p.x);
+                        rows.number(p.y);
+                        rows.number(p.z);
+                        let o = model.leg_offset(l);
+                        for (i, &v) in q.iter().enumerate() {
+                            rows.number(joint_to_default_unit(&model, o + i, v));
+                        }
+                        rows.end_row();
+                    }
+                });
+                (rows, s)
+            })
+            .collect();
+        for (rows, s) in &results {
+            if let Some(out) = out.as_mut() {
+                out.rows(rows)?;
+            }
+            summary.merge(s);
+            bar.inc(s.samples);
+        }
+    }
+    bar.finish_and_clear();
+    if let Some(out) = out {
+        out.finish()?;
+    }
+    if let Some(path) = &args.summary {
+        write_json(
+            Some(path),
+            &summary_json(&model, &plan, &summary, drain.as_ref(), args.psi_deg),
+        )?;
+    }
+    Ok(())
+}
+
+fn range_json(r: &Range) -> serde_json::Value {
+    if r.is_empty() {
+        serde_json::Value::Null
+    } else {
+        json!([r.min, r.max])
+    }
+}
+
+fn summary_json(
+    model: &Model,
+    plan: &Plan,
+    s: &Summary,
+    drain: Option<&Drain>,
+    psi_deg: f64,
+) -> serde_json::Value {
+    let names = model.joint_names();
+    let extent = |e: &tarantula::workspace::Extent| json!({"x_m": range_json(&e.x), "y_m": range_json(&e.y), "z_m": range_json(&e.z)});
+    let mut doc = json!({
+        "format": "tarantula-workspace-summary/1",
+        "model": model.name,
+        "samples": s.samples,
+        "constrained": plan.constrained,
+        "psi_deg": psi_deg,
+        "sampled_joints": plan.sampled.iter().map(|&(j, _, _)| names[j].clone()).collect::<Vec<_>>(),
+        "extent": extent(&s.all),
+        "legs": plan.legs.iter().zip(&s.per_leg).map(|(&l, e)| (model.legs[l].name.clone(), extent(e))).collect::<serde_json::Map<_, _>>(),
+        "trunk_height_m": range_json(&s.height),
+        "track_m": range_json(&s.track),
+        "wheelbase_m": range_json(&s.wheelbase),
+    });
+    if let Some(d) = drain {
+        let fits = s.fitting > 0;
+        let verdict = if s.height.is_empty() {
+            "no stance: sample legs on both sides and both ends of the trunk to judge a drain"
+                .to_string()
+        } else if fits {
+            format!(
+                "fits: {} of {} samples stand on the pavements (track {:.3}..{:.3} m) with the trunk {:.3}..{:.3} m above the ground, below the {:.3} m depth",
+                s.fitting,
+                s.samples,
+                s.fitting_track.min,
+                s.fitting_track.max,
+                s.fitting_height.min,
+                s.fitting_height.max,
+                d.depth
+            )
+        } else {
+            format!(
+                "does not fit: no sample puts every wheel between the channel ({:.3} m) and the walls ({:.3} m) with the trunk below {:.3} m (track reached {:.3}..{:.3} m, height {:.3}..{:.3} m)",
+                d.channel, d.width, d.depth, s.track.min, s.track.max, s.height.min, s.height.max
+            )
+        };
+        doc["drain"] = json!({
+            "width_m": d.width, "channel_m": d.channel, "depth_m": d.depth, "psi_deg": psi_deg,
+            "fits": fits, "fitting_samples": s.fitting,
+            "trunk_height_m": range_json(&s.fitting_height), "track_m": range_json(&s.fitting_track),
+            "verdict": verdict,
+        });
+    }
+    doc
+}
+
+fn parse_fix(model: &Model, spec: &str) -> Result<(usize, f64)> {
+    let (name, value) = spec
+        .split_once('=')
+        .ok_or_else(|| usage(format!("--fix '{spec}': expected JOINT_UNIT=VALUE")))?;
+    let (base, unit) = units::split(name).ok_or_else(|| {
+        usage(format!(
+            "--fix '{spec}': the joint name needs a unit, e.g. leg1.theta4_deg"
+        ))
+    })?;
+    let j = model.joint_index(base).ok_or_else(|| {
+        usage(format!(
+            "--fix '{spec}': unknown joint '{base}' (joints are: {})",
+            model.joint_names().join(", ")
+        ))
+    })?;
+    let expected = tarantula::joint_table::joint_quantity(model.joint(j).kind);
+    if unit.quantity != expected {
+        return Err(usage(format!(
+            "--fix '{spec}': '{base}' needs a {} unit",
+            expected.name()
+        )));
+    }
+    let v = tarantula::io::parse_number(value.trim())
+        .ok_or_else(|| usage(format!("--fix '{spec}': '{value}' is not a finite number")))?;
+    Ok((j, v * unit.to_si))
+}
+
+fn parse_drain(s: &str) -> Result<Drain> {
+    let v: Vec<f64> = s
+        .split(',')
+        .filter_map(|x| tarantula::io::parse_number(x.trim()))
+        .collect();
+    match v.as_slice() {
+        [w, c, h] if *w > 0.0 && *c >= 0.0 && *h > 0.0 && c < w => Ok(Drain {
+            width: *w,
+            channel: *c,
+            depth: *h,
+        }),
+        _ => Err(usage(format!(
+            "--drain-m '{s}': expected W,w,h in m with W > w >= 0 and h > 0"
+        ))),
+    }
 }

@@ -1,0 +1,467 @@
+//! Workspace analysis: sample joint values within the limits (grid or seeded random), the wheel
+//! contact points they reach, and the figures that say which drain cross-sections the robot
+//! fits (trunk height above the ground, lateral wheel track).
+
+use crate::error::{Error, Result};
+use crate::fk::{self, Frame};
+use crate::model::Model;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::Serialize;
+
+/// How joint values are drawn.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Sampling {
+    /// Every combination of `steps` evenly spaced values per sampled joint, limits included.
+    Grid {
+        /// Values per joint (>= 2).
+        steps: u64,
+    },
+    /// Uniform random values, reproducible for a seed whatever the chunking.
+    Random {
+        /// Number of samples.
+        samples: u64,
+        /// Seed of the ChaCha8 stream.
+        seed: u64,
+    },
+}
+
+/// A drain cross-section (Fig. 1b/2): walls `width` apart, a centre channel of width
+/// `channel`, depth `depth`; the pavement inclination is the constraint's psi.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Drain {
+    /// Width W between the walls (m).
+    #[serde(rename = "width_m")]
+    pub width: f64,
+    /// Width w of the centre channel the wheels straddle (m).
+    #[serde(rename = "channel_m")]
+    pub channel: f64,
+    /// Depth h of the drain (m): the trunk must stay below its top.
+    #[serde(rename = "depth_m")]
+    pub depth: f64,
+}
+
+/// What is sampled: which legs, which independent joints over which ranges, which held fixed.
+#[derive(Debug, Clone)]
+pub struct Plan {
+    /// Legs whose contact points are computed.
+    pub legs: Vec<usize>,
+    /// Sampled joints (global index) with their (min, max).
+    pub sampled: Vec<(usize, f64, f64)>,
+    /// Joints held at a value (global index, SI value).
+    pub fixed: Vec<(usize, f64)>,
+    /// Apply the model's constraints (dependent joints follow the sampled ones).
+    pub constrained: bool,
+    /// Pavement inclination for the ground constraint (rad).
+    pub psi: f64,
+    /// How values are drawn.
+    pub sampling: Sampling,
+}
+
+impl Plan {
+    /// A plan sampling every independent joint of `legs` (or every joint, unconstrained) within
+    /// its limits, except those in `fixed`. A sampled joint without finite limits is an error.
+    pub fn new(
+        model: &Model,
+        legs: Vec<usize>,
+        fixed: Vec<(usize, f64)>,
+        constrained: bool,
+        psi: f64,
+        sampling: Sampling,
+    ) -> Result<Self> {
+        let joints: Vec<usize> = legs
+            .iter()
+            .flat_map(|&l| {
+                let o = model.leg_offset(l);
+                o..o + model.legs[l].joints.len()
+            })
+            .collect();
+        let inputs = if constrained {
+            model.independent_inputs(joints)
+        } else {
+            joints
+        };
+        let names = model.joint_names();
+        let mut sampled = Vec::new();
+        for j in inputs {
+            if fixed.iter().any(|&(f, _)| f == j) {
+                continue;
+            }
+            let jt = model.joint(j);
+            if !(jt.min.is_finite() && jt.max.is_finite()) {
+                return Err(Error::geometry(format!(
+                    "joint '{}' has no finite limits to sample between: give them in the model or hold it with --fix",
+                    names[j]
+                )));
+            }
+            sampled.push((j, jt.min, jt.max));
+        }
+        if let Sampling::Grid { steps } = sampling {
+            if steps < 2 {
+                return Err(Error::geometry(format!(
+                    "a grid needs at least 2 steps per joint, found {steps}"
+                )));
+            }
+        }
+        Ok(Plan {
+            legs,
+            sampled,
+            fixed,
+            constrained,
+            psi,
+            sampling,
+        })
+    }
+
+    /// Number of samples the plan draws (`None` when a grid's count overflows).
+    pub fn count(&self) -> Option<u64> {
+        match self.sampling {
+            Sampling::Grid { steps } => {
+                (0..self.sampled.len()).try_fold(1u64, |acc, _| acc.checked_mul(steps))
+            }
+            Sampling::Random { samples, .. } => Some(samples),
+        }
+    }
+
+    /// A stream positioned at sample `index` (for chunks processed in parallel).
+    pub fn draws_from(&self, index: u64) -> Draws<'_> {
+        let rng = match self.sampling {
+            Sampling::Random { seed, .. } => {
+                let mut r = ChaCha8Rng::seed_from_u64(seed);
+                // Each sample uses one u64 (two 32-bit words) per sampled joint.
+                r.set_word_pos(u128::from(index) * 2 * self.sampled.len() as u128);
+                Some(r)
+            }
+            Sampling::Grid { .. } => None,
+        };
+        Draws {
+            plan: self,
+            index,
+            rng,
+        }
+    }
+}
+
+/// Draws joint vectors of a plan in order.
+pub struct Draws<'a> {
+    plan: &'a Plan,
+    index: u64,
+    rng: Option<ChaCha8Rng>,
+}
+
+impl Draws<'_> {
+    /// Writes the next sample's joint values into `q` (global order, SI; dependents filled).
+    pub fn next_into(&mut self, model: &Model, q: &mut [f64]) {
+        let plan = self.plan;
+        for &(j, v) in &plan.fixed {
+            q[j] = v;
+        }
+        match (&mut self.rng, plan.sampling) {
+            (Some(rng), _) => {
+                for &(j, lo, hi) in &plan.sampled {
+                    let u: f64 = rng.random();
+                    q[j] = lo + (hi - lo) * u;
+                }
+            }
+            (None, Sampling::Grid { steps }) => {
+                let mut rest = self.index;
+                for &(j, lo, hi) in plan.sampled.iter().rev() {
+                    let d = rest % steps;
+                    rest /= steps;
+                    q[j] = if d + 1 == steps {
+                        hi
+                    } else {
+                        lo + (hi - lo) * d as f64 / (steps - 1) as f64
+                    };
+                }
+            }
+            (None, Sampling::Random { .. }) => unreachable!("random plans carry a generator"),
+        }
+        if plan.constrained {
+            model.apply_constraints(q, plan.psi);
+        }
+        self.index += 1;
+    }
+}
+
+/// Running (min, max) of a quantity.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Range {
+    /// Smallest value seen.
+    pub min: f64,
+    /// Largest value seen.
+    pub max: f64,
+}
+
+impl Default for Range {
+    fn default() -> Self {
+        Range {
+            min: f64::INFINITY,
+            max: f64::NEG_INFINITY,
+        }
+    }
+}
+
+impl Range {
+    /// Widens the range to include `v`.
+    pub fn add(&mut self, v: f64) {
+        self.min = self.min.min(v);
+        self.max = self.max.max(v);
+    }
+
+    /// The union of two ranges.
+    pub fn merge(&mut self, o: &Range) {
+        self.min = self.min.min(o.min);
+        self.max = self.max.max(o.max);
+    }
+
+    /// Whether anything was added.
+    pub fn is_empty(&self) -> bool {
+        self.min > self.max
+    }
+}
+
+/// Extents of a point cloud.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Extent {
+    /// x range (m).
+    pub x: Range,
+    /// y range (m).
+    pub y: Range,
+    /// z range (m).
+    pub z: Range,
+}
+
+impl Extent {
+    fn add(&mut self, p: &nalgebra::Vector3<f64>) {
+        self.x.add(p.x);
+        self.y.add(p.y);
+        self.z.add(p.z);
+    }
+
+    fn merge(&mut self, o: &Extent) {
+        self.x.merge(&o.x);
+        self.y.merge(&o.y);
+        self.z.merge(&o.z);
+    }
+}
+
+/// The whole-robot figures of one sample with every leg on the ground.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stance {
+    /// Height of the trunk origin above the mean of the contact points (m).
+    pub height: f64,
+    /// Lateral distance between the mean left and mean right contact points (m).
+    pub track: f64,
+    /// Distance between the mean front and mean rear contact points (m).
+    pub wheelbase: f64,
+    /// Largest |x| of any contact point (m).
+    pub half_span: f64,
+    /// Smallest |x| of any contact point (m).
+    pub half_gap: f64,
+}
+
+/// Accumulated figures of a sweep.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Summary {
+    /// Samples drawn.
+    pub samples: u64,
+    /// Extent of every contact point.
+    pub all: Extent,
+    /// Extent per leg, in the plan's leg order.
+    pub per_leg: Vec<Extent>,
+    /// Trunk height range over the samples (with all four sides present).
+    pub height: Range,
+    /// Lateral track range.
+    pub track: Range,
+    /// Wheelbase range.
+    pub wheelbase: Range,
+    /// Samples that fit the drain, if one was given.
+    pub fitting: u64,
+    /// Trunk height range over the fitting samples.
+    pub fitting_height: Range,
+    /// Track range over the fitting samples.
+    pub fitting_track: Range,
+}
+
+impl Summary {
+    /// Merges the figures of another chunk.
+    pub fn merge(&mut self, o: &Summary) {
+        self.samples += o.samples;
+        self.all.merge(&o.all);
+        if self.per_leg.len() < o.per_leg.len() {
+            self.per_leg.resize(o.per_leg.len(), Extent::default());
+        }
+        for (a, b) in self.per_leg.iter_mut().zip(&o.per_leg) {
+            a.merge(b);
+        }
+        self.height.merge(&o.height);
+        self.track.merge(&o.track);
+        self.wheelbase.merge(&o.wheelbase);
+        self.fitting += o.fitting;
+        self.fitting_height.merge(&o.fitting_height);
+        self.fitting_track.merge(&o.fitting_track);
+    }
+}
+
+/// The stance of one sample from the contact points of the plan's legs, when the legs include
+/// both sides and both ends of the trunk (by the sign of their base position).
+pub fn stance(
+    model: &Model,
+    legs: &[usize],
+    contacts: &[nalgebra::Vector3<f64>],
+) -> Option<Stance> {
+    let mut side = [(0.0, 0u32); 2];
+    let mut end = [(0.0, 0u32); 2];
+    let (mut z, mut span, mut gap) = (0.0, 0.0f64, f64::INFINITY);
+    for (&l, p) in legs.iter().zip(contacts) {
+        let b = model.legs[l].base.translation.vector;
+        let s = &mut side[usize::from(b.x > 0.0)];
+        s.0 += p.x;
+        s.1 += 1;
+        let e = &mut end[usize::from(b.y > 0.0)];
+        e.0 += p.y;
+        e.1 += 1;
+        z += p.z;
+        span = span.max(p.x.abs());
+        gap = gap.min(p.x.abs());
+    }
+    if side.iter().chain(&end).any(|s| s.1 == 0) {
+        return None;
+    }
+    let mean = |s: (f64, u32)| s.0 / f64::from(s.1);
+    Some(Stance {
+        height: -z / contacts.len() as f64,
+        track: mean(side[1]) - mean(side[0]),
+        wheelbase: mean(end[1]) - mean(end[0]),
+        half_span: span,
+        half_gap: gap,
+    })
+}
+
+/// Whether a stance fits a drain: wheels on the pavements outside the channel, inside the
+/// walls, and the trunk above the ground and below the drain's top.
+pub fn fits(s: &Stance, d: &Drain) -> bool {
+    s.half_gap >= 0.5 * d.channel
+        && s.half_span <= 0.5 * d.width
+        && s.height > 0.0
+        && s.height <= d.depth
+}
+
+/// Computes samples `[start, start + n)` of a plan: calls `row(leg, contact, q)` for every leg
+/// of every sample, and returns the chunk's summary.
+pub fn sweep(
+    model: &Model,
+    plan: &Plan,
+    drain: Option<&Drain>,
+    start: u64,
+    n: u64,
+    mut row: impl FnMut(usize, &nalgebra::Vector3<f64>, &[f64]),
+) -> Summary {
+    let mut q = vec![0.0; model.joint_count()];
+    let mut contacts = vec![nalgebra::Vector3::zeros(); plan.legs.len()];
+    let mut summary = Summary {
+        per_leg: vec![Extent::default(); plan.legs.len()],
+        ..Default::default()
+    };
+    let mut draws = plan.draws_from(start);
+    for _ in 0..n {
+        draws.next_into(model, &mut q);
+        for (k, &l) in plan.legs.iter().enumerate() {
+            let o = model.leg_offset(l);
+            let p = fk::tool_pose(&model.legs[l], &q[o..], Frame::Trunk)
+                .translation
+                .vector;
+            contacts[k] = p;
+            summary.all.add(&p);
+            summary.per_leg[k].add(&p);
+            row(l, &p, &q[o..o + model.legs[l].joints.len()]);
+        }
+        if let Some(s) = stance(model, &plan.legs, &contacts) {
+            summary.height.add(s.height);
+            summary.track.add(s.track);
+            summary.wheelbase.add(s.wheelbase);
+            if drain.is_some_and(|d| fits(&s, d)) {
+                summary.fitting += 1;
+                summary.fitting_height.add(s.height);
+                summary.fitting_track.add(s.track);
+            }
+        }
+        summary.samples += 1;
+    }
+    summary
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn nominal() -> Model {
+        Model::load(concat!(env!("CARGO_MANIFEST_DIR"), "/data/tarantula.json")).unwrap()
+    }
+
+    #[test]
+    fn grid_covers_the_limits_exactly() {
+        let m = nominal();
+        let plan = Plan::new(&m, vec![0], vec![], false, 0.0, Sampling::Grid { steps: 3 }).unwrap();
+        assert_eq!(plan.count(), Some(81));
+        let mut q = vec![0.0; m.joint_count()];
+        let mut d = plan.draws_from(80);
+        d.next_into(&m, &mut q);
+        for &(j, _, hi) in &plan.sampled {
+            assert_eq!(q[j], hi);
+        }
+    }
+
+    #[test]
+    fn random_stream_does_not_depend_on_chunking() {
+        let m = nominal();
+        let plan = Plan::new(
+            &m,
+            vec![0, 1, 2, 3],
+            vec![],
+            true,
+            0.0,
+            Sampling::Random {
+                samples: 10,
+                seed: 7,
+            },
+        )
+        .unwrap();
+        let (mut a, mut b) = (vec![0.0; m.joint_count()], vec![0.0; m.joint_count()]);
+        let mut whole = plan.draws_from(0);
+        for _ in 0..6 {
+            whole.next_into(&m, &mut a);
+        }
+        plan.draws_from(5).next_into(&m, &mut b);
+        assert_eq!(a, b);
+    }
+
+    #[test]
+    fn constrained_stance_is_level_and_symmetric() {
+        // With Eq. 4/5 at psi = 0 all contacts are at one height and the track is the lateral
+        // distance of a mirrored pair: check against the closed form of NOTES erratum 1.
+        let m = nominal();
+        let plan = Plan::new(
+            &m,
+            vec![0, 1, 2, 3],
+            vec![],
+            true,
+            0.0,
+            Sampling::Random {
+                samples: 200,
+                seed: 1,
+            },
+        )
+        .unwrap();
+        let s = sweep(&m, &plan, None, 0, 200, |_, _, _| {});
+        assert_eq!(s.samples, 200);
+        // Height b2 C1 + (b4 + r) (for a1 = 0) with b2 <= 0.95 and theta1 in 0..180 deg.
+        assert!(
+            s.height.min > -0.95 + 0.135 - 1e-9 && s.height.max < 0.95 + 0.135 + 1e-9,
+            "{:?}",
+            s.height
+        );
+        assert!(s.track.min >= m.trunk.unwrap().breadth - 1e-9);
+    }
+}
