@@ -20,9 +20,12 @@ pub fn display_name(path: Option<&str>, stdio: &str) -> String {
 }
 
 /// Opens `path` for reading, `-` or `None` being standard input.
-pub fn open_input(path: Option<&str>) -> Result<Box<dyn Read>> {
+pub fn open_input(path: Option<&str>) -> Result<Box<dyn Read + Send>> {
     match path {
-        None | Some("-") => Ok(Box::new(std::io::stdin().lock())),
+        None | Some("-") => Ok(Box::new(std::io::BufReader::with_capacity(
+            1 << 16,
+            std::io::stdin(),
+        ))),
         Some(p) => {
             let f = std::fs::File::open(p).map_err(|e| Error::io(p, e))?;
             Ok(Box::new(std::io::BufReader::with_capacity(1 << 16, f)))
@@ -44,7 +47,7 @@ pub struct Column {
 /// A streaming CSV reader with a header row: one record in memory at a time.
 pub struct TableReader {
     name: String,
-    reader: csv::Reader<Box<dyn Read>>,
+    reader: csv::Reader<Box<dyn Read + Send>>,
     headers: Vec<String>,
     record: csv::ByteRecord,
     line: u64,
@@ -58,7 +61,7 @@ impl TableReader {
     }
 
     /// Reads a table from any reader; `name` is used in messages.
-    pub fn from_reader(name: String, input: Box<dyn Read>) -> Result<Self> {
+    pub fn from_reader(name: String, input: Box<dyn Read + Send>) -> Result<Self> {
         let mut reader = csv::ReaderBuilder::new()
             .has_headers(true)
             .trim(csv::Trim::All)
@@ -240,21 +243,125 @@ impl TableReader {
 
     /// Location of the current record, for messages.
     pub fn location(&self) -> Location {
-        Location::file(&self.name).at_line(self.line)
+        self.row().location()
+    }
+
+    /// The current record.
+    pub fn row(&self) -> Row<'_> {
+        Row {
+            name: &self.name,
+            headers: &self.headers,
+            record: &self.record,
+            line: self.line,
+        }
     }
 
     /// The raw text of a field of the current record.
     pub fn text(&self, index: usize) -> Result<&str> {
-        std::str::from_utf8(self.record.get(index).unwrap_or_default()).map_err(|_| {
-            Error::input(
-                self.location().at_field(self.headers[index].clone()),
-                "not valid UTF-8",
-            )
-        })
+        field_text(&self.name, &self.headers, &self.record, self.line, index)
     }
 
     /// The value of a numeric column of the current record, converted to SI. Rejects empty
     /// cells, text, NaN and infinities.
+    pub fn value(&self, column: &Column) -> Result<f64> {
+        self.row().value(column)
+    }
+
+    /// Reads up to `max` records into `chunk` (reusing its memory), for parallel processing;
+    /// returns how many were read (0 at the end of the table).
+    pub fn read_chunk(&mut self, chunk: &mut Chunk, max: usize) -> Result<usize> {
+        chunk.len = 0;
+        while chunk.len < max && self.next_record()? {
+            if chunk.records.len() == chunk.len {
+                chunk.records.push((csv::ByteRecord::new(), 0));
+            }
+            let slot = &mut chunk.records[chunk.len];
+            std::mem::swap(&mut slot.0, &mut self.record);
+            slot.1 = self.line;
+            chunk.len += 1;
+        }
+        Ok(chunk.len)
+    }
+
+    /// The table's name and header, to read the rows of chunks while the reader goes on.
+    pub fn meta(&self) -> TableMeta {
+        TableMeta {
+            name: self.name.clone(),
+            headers: self.headers.clone(),
+        }
+    }
+}
+
+/// A table's name and header row (see [`TableReader::meta`]).
+#[derive(Debug, Clone)]
+pub struct TableMeta {
+    name: String,
+    headers: Vec<String>,
+}
+
+/// A block of records read at once (see [`TableReader::read_chunk`]).
+#[derive(Default)]
+pub struct Chunk {
+    records: Vec<(csv::ByteRecord, u64)>,
+    len: usize,
+}
+
+impl Chunk {
+    /// An empty chunk.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Number of records read into it.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Whether it holds no record.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// The records of the chunk, as rows of the table `meta` describes.
+    pub fn rows<'a>(&'a self, meta: &'a TableMeta) -> Vec<Row<'a>> {
+        self.records[..self.len]
+            .iter()
+            .map(|(record, line)| Row {
+                name: &meta.name,
+                headers: &meta.headers,
+                record,
+                line: *line,
+            })
+            .collect()
+    }
+}
+
+/// One record of a table, with what is needed to name it in messages.
+#[derive(Clone, Copy)]
+pub struct Row<'a> {
+    name: &'a str,
+    headers: &'a [String],
+    record: &'a csv::ByteRecord,
+    line: u64,
+}
+
+impl<'a> Row<'a> {
+    /// Line of the record (1 = header).
+    pub fn line(&self) -> u64 {
+        self.line
+    }
+
+    /// Location of the record, for messages.
+    pub fn location(&self) -> Location {
+        Location::file(self.name).at_line(self.line)
+    }
+
+    /// The raw text of a field.
+    pub fn text(&self, index: usize) -> Result<&'a str> {
+        field_text(self.name, self.headers, self.record, self.line, index)
+    }
+
+    /// The value of a numeric column converted to SI; rejects empty cells, text, NaN and inf.
     pub fn value(&self, column: &Column) -> Result<f64> {
         let text = self.text(column.index)?;
         let v = parse_number(text).ok_or_else(|| {
@@ -265,6 +372,23 @@ impl TableReader {
         })?;
         Ok(column.unit.map_or(v, |u| v * u.to_si))
     }
+}
+
+fn field_text<'a>(
+    name: &str,
+    headers: &[String],
+    record: &'a csv::ByteRecord,
+    line: u64,
+    index: usize,
+) -> Result<&'a str> {
+    std::str::from_utf8(record.get(index).unwrap_or_default()).map_err(|_| {
+        Error::input(
+            Location::file(name)
+                .at_line(line)
+                .at_field(headers[index].clone()),
+            "not valid UTF-8",
+        )
+    })
 }
 
 /// The 7 column names of a pose written by [`TableWriter::pose`], each after `prefix`
@@ -341,11 +465,16 @@ impl Output {
                     .ok_or_else(|| Error::input(Location::file(p), "not a file path"))?
                     .to_string_lossy()
                     .to_string();
-                let tmp = tempfile::Builder::new()
-                    .prefix(&format!(".{file_name}."))
-                    .suffix(".tmp")
-                    .tempfile_in(&dir)
-                    .map_err(|e| Error::io(p, e))?;
+                let prefix = format!(".{file_name}.");
+                let mut builder = tempfile::Builder::new();
+                builder.prefix(&prefix).suffix(".tmp");
+                #[cfg(unix)]
+                {
+                    // Results are ordinary files, not the private 0600 of a temporary file.
+                    use std::os::unix::fs::PermissionsExt;
+                    builder.permissions(std::fs::Permissions::from_mode(0o644));
+                }
+                let tmp = builder.tempfile_in(&dir).map_err(|e| Error::io(p, e))?;
                 Target::File {
                     writer: BufWriter::with_capacity(1 << 16, tmp),
                     path,

@@ -5,7 +5,7 @@
 
 use crate::dh::JointKind;
 use crate::error::{Error, Result};
-use crate::io::{Column, TableReader};
+use crate::io::{Column, Row, TableReader};
 use crate::model::Model;
 use crate::units::{self, Quantity};
 
@@ -127,8 +127,13 @@ impl JointColumns {
     /// Reads the current record into `q` (global order, SI) and, in constrained mode, applies
     /// the model's constraints for pavement inclination `psi` (rad).
     pub fn read(&self, table: &TableReader, model: &Model, psi: f64, q: &mut [f64]) -> Result<()> {
+        self.read_row(&table.row(), model, psi, q)
+    }
+
+    /// Like [`JointColumns::read`] for any record (e.g. of a chunk read for parallel work).
+    pub fn read_row(&self, row: &Row<'_>, model: &Model, psi: f64, q: &mut [f64]) -> Result<()> {
         for (j, c) in &self.columns {
-            q[*j] = table.value(c)?;
+            q[*j] = row.value(c)?;
         }
         if self.constrained {
             model.apply_constraints(q, psi);
@@ -137,7 +142,7 @@ impl JointColumns {
     }
 
     /// The error for joint `joint` of the current record being outside its limits.
-    pub fn limit_error(&self, table: &TableReader, model: &Model, joint: usize, q: f64) -> Error {
+    pub fn limit_error(&self, row: &Row<'_>, model: &Model, joint: usize, q: f64) -> Error {
         let j = model.joint(joint);
         let (v, lo, hi, u) = match j.kind {
             JointKind::Revolute => (
@@ -153,7 +158,7 @@ impl JointColumns {
             |c| c.header.clone(),
         );
         Error::input(
-            table.location().at_field(field),
+            row.location().at_field(field),
             format!("{v} {u} is outside the joint limits {lo}..{hi} {u}"),
         )
     }

@@ -73,8 +73,16 @@ pub struct Model {
 /// The constraints solved for the independent joints: `q = M q_ind + psi p + c`, stored sparse.
 #[derive(Debug, Clone, PartialEq, Default)]
 struct Coupling {
-    /// Per global joint: `None` if independent, else (terms over independent joints, psi gain, offset).
-    dependent: Vec<Option<(Vec<(usize, f64)>, f64, f64)>>,
+    /// Per global joint: `None` if independent, else its expression in independent joints.
+    dependent: Vec<Option<Resolved>>,
+}
+
+/// A dependent joint as a linear expression in independent joints and psi.
+#[derive(Debug, Clone, PartialEq, Default)]
+struct Resolved {
+    terms: Vec<(usize, f64)>,
+    psi: f64,
+    offset: f64,
 }
 
 impl Model {
@@ -276,14 +284,14 @@ impl Model {
             }
             by_joint[c.joint] = Some(c);
         }
-        let mut dependent: Vec<Option<(Vec<(usize, f64)>, f64, f64)>> = vec![None; n];
+        let mut dependent: Vec<Option<Resolved>> = vec![None; n];
         // state: 0 = unvisited, 1 = in progress, 2 = done
         let mut state = vec![0u8; n];
         fn resolve(
             j: usize,
             by_joint: &[Option<&Constraint>],
             state: &mut [u8],
-            dependent: &mut [Option<(Vec<(usize, f64)>, f64, f64)>],
+            dependent: &mut [Option<Resolved>],
             names: &[String],
             file: &str,
         ) -> Result<()> {
@@ -305,16 +313,16 @@ impl Model {
                     resolve(k, by_joint, state, dependent, names, file)?;
                     match &dependent[k] {
                         None => add_term(&mut terms, k, gain),
-                        Some((sub, p, o)) => {
-                            for &(m, g) in sub {
+                        Some(sub) => {
+                            for &(m, g) in &sub.terms {
                                 add_term(&mut terms, m, gain * g);
                             }
-                            psi += gain * p;
-                            offset += gain * o;
+                            psi += gain * sub.psi;
+                            offset += gain * sub.offset;
                         }
                     }
                 }
-                dependent[j] = Some((terms, psi, offset));
+                dependent[j] = Some(Resolved { terms, psi, offset });
             }
             state[j] = 2;
             Ok(())
@@ -396,7 +404,7 @@ impl Model {
         for j in joints {
             match &self.coupling.dependent[j] {
                 None => out.push(j),
-                Some((terms, _, _)) => out.extend(terms.iter().map(|&(k, _)| k)),
+                Some(r) => out.extend(r.terms.iter().map(|&(k, _)| k)),
             }
         }
         out.sort_unstable();
@@ -408,8 +416,8 @@ impl Model {
     /// independent ones and the pavement inclination `psi` (rad).
     pub fn apply_constraints(&self, q: &mut [f64], psi: f64) {
         for (j, dep) in self.coupling.dependent.iter().enumerate() {
-            if let Some((terms, p, o)) = dep {
-                q[j] = terms.iter().map(|&(k, g)| g * q[k]).sum::<f64>() + p * psi + o;
+            if let Some(r) = dep {
+                q[j] = r.terms.iter().map(|&(k, g)| g * q[k]).sum::<f64>() + r.psi * psi + r.offset;
             }
         }
     }

@@ -3,8 +3,9 @@
 use crate::common::{name_list, usage};
 use anyhow::Result;
 use clap::{Parser, ValueEnum};
+use rayon::prelude::*;
 use tarantula::fk::{self, Frame};
-use tarantula::io::{TableReader, TableWriter, pose_headers};
+use tarantula::io::{Chunk, Row, RowBuffer, TableReader, TableWriter, pose_headers};
 use tarantula::joint_table::JointColumns;
 use tarantula::model::Model;
 
@@ -60,7 +61,7 @@ enum Frames {
 pub enum Limits {
     /// Stop with an error naming the row and joint.
     Error,
-    /// Compute anyway; report the first few rows and a count on stderr.
+    /// Compute anyway; report the first rows and a count on stderr.
     Warn,
     /// Compute anyway, silently.
     Ignore,
@@ -98,45 +99,113 @@ pub fn run(args: Args) -> Result<()> {
     let mut out = TableWriter::create(args.output.as_deref())?;
     out.header(&header)?;
 
-    let mut q = vec![0.0; model.joint_count()];
-    let mut frames = Vec::new();
+    let job = Job {
+        model: &model,
+        legs: &legs,
+        columns: &columns,
+        key: key.map(|k| k.0),
+        all: args.frames == Frames::All,
+        frame,
+        psi,
+        limits: args.limits,
+    };
+    // Reading the next chunk and writing the previous results overlap the parallel compute.
+    let meta = table.meta();
+    let (mut current, mut next) = (Chunk::new(), Chunk::new());
     let mut out_of_limits = 0u64;
-    while table.next_record()? {
-        columns.read(&table, &model, psi, &mut q)?;
-        if args.limits != Limits::Ignore {
-            if let Some(j) = model.limit_violation(&q, columns.joints().iter().copied()) {
-                let e = columns.limit_error(&table, &model, j, q[j]);
-                if args.limits == Limits::Error {
-                    return Err(e.into());
+    let mut pending: Vec<RowBuffer> = Vec::new();
+    table.read_chunk(&mut current, ROWS_PER_CHUNK)?;
+    while !current.is_empty() {
+        let (io, parts) = rayon::join(
+            || -> Result<usize, tarantula::Error> {
+                for b in pending.drain(..) {
+                    out.rows(&b)?;
                 }
-                out_of_limits += 1;
-                if out_of_limits <= 5 {
-                    eprintln!("tarantula: warning: {e}");
-                }
-            }
+                table.read_chunk(&mut next, ROWS_PER_CHUNK)
+            },
+            || {
+                let rows = current.rows(&meta);
+                rows.par_chunks(ROWS_PER_TASK)
+                    .map(|rows| job.compute(rows))
+                    .collect::<Vec<_>>()
+            },
+        );
+        io?;
+        for part in parts {
+            let (buffer, warned) = part?;
+            out_of_limits += warned;
+            pending.push(buffer);
         }
-        if let Some((i, _)) = key {
-            out.text(table.text(i)?)?;
-        }
-        for &l in &legs {
-            let leg = &model.legs[l];
-            let ql = &q[model.leg_offset(l)..];
-            if args.frames == Frames::All {
-                fk::frames(leg, ql, frame, &mut frames);
-                for f in &frames {
-                    out.pose(f)?;
-                }
-            } else {
-                out.pose(&fk::tool_pose(leg, ql, frame))?;
-            }
-        }
-        out.end_row()?;
+        std::mem::swap(&mut current, &mut next);
+    }
+    for b in pending.drain(..) {
+        out.rows(&b)?;
     }
     out.finish()?;
-    if out_of_limits > 5 {
+    if out_of_limits > 0 {
         eprintln!("tarantula: warning: {out_of_limits} rows in all were outside the joint limits");
     }
     Ok(())
+}
+
+/// Rows read at once, and rows per parallel task.
+const ROWS_PER_CHUNK: usize = 1 << 15;
+const ROWS_PER_TASK: usize = 1 << 11;
+
+/// What every row of the table goes through.
+struct Job<'a> {
+    model: &'a Model,
+    legs: &'a [usize],
+    columns: &'a JointColumns,
+    key: Option<usize>,
+    all: bool,
+    frame: Frame,
+    psi: f64,
+    limits: Limits,
+}
+
+impl Job<'_> {
+    /// Formats the output rows of `rows`; returns them with the number of rows outside the
+    /// limits (warned about on stderr, the first few of them).
+    fn compute(&self, rows: &[Row<'_>]) -> Result<(RowBuffer, u64), tarantula::Error> {
+        let model = self.model;
+        let mut q = vec![0.0; model.joint_count()];
+        let mut frames = Vec::new();
+        let mut buffer = RowBuffer::new();
+        let mut warned = 0;
+        for row in rows {
+            self.columns.read_row(row, model, self.psi, &mut q)?;
+            if self.limits != Limits::Ignore {
+                if let Some(j) = model.limit_violation(&q, self.columns.joints().iter().copied()) {
+                    let e = self.columns.limit_error(row, model, j, q[j]);
+                    if self.limits == Limits::Error {
+                        return Err(e);
+                    }
+                    if warned < 3 {
+                        eprintln!("tarantula: warning: {e}");
+                    }
+                    warned += 1;
+                }
+            }
+            if let Some(i) = self.key {
+                buffer.text(row.text(i)?);
+            }
+            for &l in self.legs {
+                let leg = &model.legs[l];
+                let ql = &q[model.leg_offset(l)..];
+                if self.all {
+                    fk::frames(leg, ql, self.frame, &mut frames);
+                    for f in &frames {
+                        buffer.pose(f);
+                    }
+                } else {
+                    buffer.pose(&fk::tool_pose(leg, ql, self.frame));
+                }
+            }
+            buffer.end_row();
+        }
+        Ok((buffer, warned))
+    }
 }
 
 /// The leg indices named by `--legs` (all legs when `None`); unknown names are an error.

@@ -97,12 +97,9 @@ pub fn run(args: Args) -> Result<()> {
 }
 
 /// Splits `NAME_UNIT` checking the unit is a position unit with rate units.
-fn position_unit<'a>(
-    header: &'a str,
-    loc: impl Fn() -> Location,
-) -> Result<(&'a str, &'a str), Error> {
+fn position_unit(header: &str, loc: impl Fn() -> Location) -> Result<(), Error> {
     match units::split(header) {
-        Some((base, u)) if matches!(u.suffix, "m" | "mm" | "deg" | "rad") => Ok((base, u.suffix)),
+        Some((_, u)) if matches!(u.suffix, "m" | "mm" | "deg" | "rad") => Ok(()),
         Some((_, u)) if matches!(u.quantity, Quantity::Length | Quantity::Angle) => {
             Err(Error::input(
                 loc(),
