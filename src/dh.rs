@@ -3,7 +3,7 @@
 //!
 //! The joint variable `q` adds to `theta` for a revolute joint and to `b` for a prismatic one.
 
-use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
+use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
 /// Revolute or prismatic.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -43,7 +43,34 @@ pub struct Joint {
     pub min: f64,
     /// Upper limit of the joint variable (rad or m).
     pub max: f64,
-    rot_x: UnitQuaternion<f64>,
+    trig: Trig,
+}
+
+/// Sines and cosines of the fixed angles, with the angles they were computed for (so a joint
+/// whose public fields were changed afterwards still computes right, only slower).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Trig {
+    alpha: f64,
+    sa: f64,
+    ca: f64,
+    theta: f64,
+    st: f64,
+    ct: f64,
+}
+
+impl Trig {
+    fn new(alpha: f64, theta: f64) -> Self {
+        let (sa, ca) = alpha.sin_cos();
+        let (st, ct) = theta.sin_cos();
+        Trig {
+            alpha,
+            sa,
+            ca,
+            theta,
+            st,
+            ct,
+        }
+    }
 }
 
 impl Joint {
@@ -68,7 +95,7 @@ impl Joint {
             theta,
             min,
             max,
-            rot_x: rot_x(alpha),
+            trig: Trig::new(alpha, theta),
         }
     }
 
@@ -108,13 +135,35 @@ impl Joint {
     }
 
     /// The link transform from frame i-1 to frame i for joint variable `q`.
-    #[inline]
     pub fn transform(&self, q: f64) -> Isometry3<f64> {
-        let (theta, b) = match self.kind {
-            JointKind::Revolute => (self.theta + q, self.b),
-            JointKind::Prismatic => (self.theta, self.b + q),
+        let mut f = Affine::identity();
+        f.then_link(self, q);
+        f.to_isometry()
+    }
+
+    /// (sin, cos) of the link's alpha and of its theta for joint variable `q`.
+    #[inline]
+    fn angles(&self, q: f64) -> (f64, f64, f64, f64, f64) {
+        let t = &self.trig;
+        let (sa, ca) = if self.alpha == t.alpha {
+            (t.sa, t.ca)
+        } else {
+            self.alpha.sin_cos()
         };
-        link(theta, b, self.a, &self.rot_x)
+        match self.kind {
+            JointKind::Revolute => {
+                let (st, ct) = (self.theta + q).sin_cos();
+                (sa, ca, st, ct, self.b)
+            }
+            JointKind::Prismatic => {
+                let (st, ct) = if self.theta == t.theta {
+                    (t.st, t.ct)
+                } else {
+                    self.theta.sin_cos()
+                };
+                (sa, ca, st, ct, self.b + q)
+            }
+        }
     }
 
     /// Whether `q` is within the limits, with a tolerance relative to the range.
@@ -124,32 +173,74 @@ impl Joint {
     }
 }
 
-/// `Rot_x(alpha)` as a unit quaternion.
-fn rot_x(alpha: f64) -> UnitQuaternion<f64> {
-    let (s, c) = (0.5 * alpha).sin_cos();
-    UnitQuaternion::new_unchecked(Quaternion::new(c, s, 0.0, 0.0))
+/// A rigid transform as rotation matrix and translation: what chains of DH links are composed
+/// in (exact for axis-aligned frames, cheap to compose), turned into an [`Isometry3`] at the end.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Affine {
+    /// Rotation.
+    pub r: Matrix3<f64>,
+    /// Translation.
+    pub p: Vector3<f64>,
 }
 
-/// `Trans_z(b) Rot_z(theta) Trans_x(a) Rot_x(alpha)` with `Rot_x(alpha)` given.
-#[inline]
-fn link(theta: f64, b: f64, a: f64, rx: &UnitQuaternion<f64>) -> Isometry3<f64> {
-    let (sh, ch) = (0.5 * theta).sin_cos();
-    let (s, c) = (2.0 * sh * ch, ch * ch - sh * sh);
-    // Rot_z(theta) * Rot_x(alpha): (ch, 0, 0, sh) * (cx, sx, 0, 0)
-    let (cx, sx) = (rx.w, rx.i);
-    let q = Quaternion::new(ch * cx, ch * sx, sh * sx, sh * cx);
-    Isometry3::from_parts(
-        Translation3::new(a * c, a * s, b),
-        UnitQuaternion::new_unchecked(q),
-    )
+impl Affine {
+    /// The identity.
+    pub fn identity() -> Self {
+        Affine {
+            r: Matrix3::identity(),
+            p: Vector3::zeros(),
+        }
+    }
+
+    /// From an isometry.
+    pub fn from_isometry(t: &Isometry3<f64>) -> Self {
+        Affine {
+            r: *t.rotation.to_rotation_matrix().matrix(),
+            p: t.translation.vector,
+        }
+    }
+
+    /// As an isometry.
+    pub fn to_isometry(&self) -> Isometry3<f64> {
+        Isometry3::from_parts(
+            Translation3::from(self.p),
+            UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(self.r)),
+        )
+    }
+
+    /// `self = self * other`.
+    #[inline]
+    pub fn then(&mut self, other: &Affine) {
+        self.p += self.r * other.p;
+        self.r *= other.r;
+    }
+
+    /// `self = self * T_link(q)`, with the DH link's structure used to save work.
+    #[inline]
+    pub fn then_link(&mut self, joint: &Joint, q: f64) {
+        let (sa, ca, st, ct, b) = joint.angles(q);
+        let (c0, c1, c2) = (
+            self.r.column(0).into_owned(),
+            self.r.column(1).into_owned(),
+            self.r.column(2).into_owned(),
+        );
+        // Rot_z(theta): x' = ct c0 + st c1, y' = -st c0 + ct c1; then Rot_x(alpha).
+        let x = c0 * ct + c1 * st;
+        let y = c1 * ct - c0 * st;
+        self.p += c2 * b + x * joint.a;
+        self.r.set_column(0, &x);
+        self.r.set_column(1, &(y * ca + c2 * sa));
+        self.r.set_column(2, &(c2 * ca - y * sa));
+    }
 }
 
 /// The pose of the last frame of a chain relative to its base frame, for joint values `q`.
 pub fn chain(joints: &[Joint], q: &[f64]) -> Isometry3<f64> {
-    joints
-        .iter()
-        .zip(q)
-        .fold(Isometry3::identity(), |t, (j, &qi)| t * j.transform(qi))
+    let mut f = Affine::identity();
+    for (j, &qi) in joints.iter().zip(q) {
+        f.then_link(j, qi);
+    }
+    f.to_isometry()
 }
 
 #[cfg(test)]

@@ -1,5 +1,6 @@
 //! Forward kinematics of a leg: trunk -> base -> DH chain -> tool (the paper's Eq. 1-3).
 
+use crate::dh::Affine;
 use crate::model::Leg;
 use nalgebra::Isometry3;
 
@@ -15,32 +16,33 @@ pub enum Frame {
 /// Pose of the leg's tool point (wheel contact) for the leg's joint values `q`.
 #[inline]
 pub fn tool_pose(leg: &Leg, q: &[f64], frame: Frame) -> Isometry3<f64> {
-    let start = match frame {
-        Frame::Trunk => leg.base,
-        Frame::Leg => Isometry3::identity(),
-    };
-    let chain = leg
-        .joints
-        .iter()
-        .zip(q)
-        .fold(start, |t, (j, &qi)| t * j.transform(qi));
-    chain * leg.tool
+    let mut t = start(leg, frame);
+    for (j, &qi) in leg.joints.iter().zip(q) {
+        t.then_link(j, qi);
+    }
+    t.then(&Affine::from_isometry(&leg.tool));
+    t.to_isometry()
 }
 
 /// Every frame of the leg: DH frame 0, frames 1..n, then the tool point, into `out`
 /// (cleared first; reuse it across calls to avoid allocating).
 pub fn frames(leg: &Leg, q: &[f64], frame: Frame, out: &mut Vec<Isometry3<f64>>) {
     out.clear();
-    let mut t = match frame {
-        Frame::Trunk => leg.base,
-        Frame::Leg => Isometry3::identity(),
-    };
-    out.push(t);
+    let mut t = start(leg, frame);
+    out.push(t.to_isometry());
     for (j, &qi) in leg.joints.iter().zip(q) {
-        t *= j.transform(qi);
-        out.push(t);
+        t.then_link(j, qi);
+        out.push(t.to_isometry());
     }
-    out.push(t * leg.tool);
+    t.then(&Affine::from_isometry(&leg.tool));
+    out.push(t.to_isometry());
+}
+
+fn start(leg: &Leg, frame: Frame) -> Affine {
+    match frame {
+        Frame::Trunk => Affine::from_isometry(&leg.base),
+        Frame::Leg => Affine::identity(),
+    }
 }
 
 #[cfg(test)]
