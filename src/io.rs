@@ -440,6 +440,8 @@ pub struct Output {
 
 enum Target {
     Stdout(BufWriter<std::io::Stdout>),
+    /// An existing path that is not a regular file (a pipe, a device): written in place.
+    Special(BufWriter<std::fs::File>),
     File {
         writer: BufWriter<tempfile::NamedTempFile>,
         path: std::path::PathBuf,
@@ -453,6 +455,19 @@ impl Output {
         let target = match path {
             None | Some("-") => {
                 Target::Stdout(BufWriter::with_capacity(1 << 16, std::io::stdout()))
+            }
+            Some(p) if std::fs::metadata(p).is_ok_and(|m| !m.is_file()) => {
+                if std::fs::metadata(p).is_ok_and(|m| m.is_dir()) {
+                    return Err(Error::input(
+                        Location::file(p),
+                        "is a folder, expected a file path",
+                    ));
+                }
+                let f = std::fs::OpenOptions::new()
+                    .write(true)
+                    .open(p)
+                    .map_err(|e| Error::io(p, e))?;
+                Target::Special(BufWriter::with_capacity(1 << 16, f))
             }
             Some(p) => {
                 let path = Path::new(p).to_path_buf();
@@ -494,6 +509,7 @@ impl Output {
         let name = self.name;
         match self.target {
             Target::Stdout(mut w) => w.flush().map_err(|e| Error::io(name, e)),
+            Target::Special(mut w) => w.flush().map_err(|e| Error::io(name, e)),
             Target::File { writer, path } => {
                 let tmp = writer
                     .into_inner()
@@ -512,6 +528,7 @@ impl Write for Output {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
         match &mut self.target {
             Target::Stdout(w) => w.write(buf),
+            Target::Special(w) => w.write(buf),
             Target::File { writer, .. } => writer.write(buf),
         }
     }
@@ -519,6 +536,7 @@ impl Write for Output {
     fn write_all(&mut self, buf: &[u8]) -> std::io::Result<()> {
         match &mut self.target {
             Target::Stdout(w) => w.write_all(buf),
+            Target::Special(w) => w.write_all(buf),
             Target::File { writer, .. } => writer.write_all(buf),
         }
     }
@@ -526,6 +544,7 @@ impl Write for Output {
     fn flush(&mut self) -> std::io::Result<()> {
         match &mut self.target {
             Target::Stdout(w) => w.flush(),
+            Target::Special(w) => w.flush(),
             Target::File { writer, .. } => writer.flush(),
         }
     }
