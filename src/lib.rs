@@ -12,5 +12,6 @@ pub mod io;
 pub mod joint_table;
 pub mod model;
 pub mod units;
+pub mod wheels;
 
 pub use error::{Error, Result};

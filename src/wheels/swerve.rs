@@ -1,0 +1,276 @@
+//! Body twist <-> wheel commands of an independently steered base, with the behaviour swerve
+//! drives rely on (after WPILib's SwerveDriveKinematics): zero speed keeps the previous heading,
+//! the shorter of heading and heading + 180 deg with reversed speed, desaturation.
+
+use super::base::{Base, Steering};
+use std::f64::consts::PI;
+
+/// A planar body twist: base-frame velocity of the base centre (m/s) and yaw rate (rad/s).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Twist {
+    /// Velocity along base x (m/s).
+    pub vx: f64,
+    /// Velocity along base y (m/s).
+    pub vy: f64,
+    /// Yaw rate, counter-clockwise (rad/s).
+    pub omega: f64,
+}
+
+/// One wheel's command: the heading it rolls along (rad, base frame) and its ground speed (m/s,
+/// negative when rolling backwards along the heading).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Command {
+    /// Heading (rad).
+    pub heading: f64,
+    /// Speed (m/s).
+    pub speed: f64,
+}
+
+/// Wheel commands for `twist` applied about the point `centre` of the base frame (m): the base
+/// turns at `twist.omega` about `centre` while `centre` moves at `(vx, vy)`. `out` holds the
+/// previous commands on entry; a wheel with no speed (all of them for a zero twist) keeps its
+/// previous heading. Speeds are non-negative, headings in (-pi, pi].
+#[inline]
+pub fn inverse(base: &Base, twist: Twist, centre: [f64; 2], out: &mut [Command]) {
+    let velocity = |x: f64, y: f64| {
+        (
+            twist.vx - twist.omega * (y - centre[1]),
+            twist.vy + twist.omega * (x - centre[0]),
+        )
+    };
+    let top = base.wheels.iter().fold(0.0f64, |m, w| {
+        let (vx, vy) = velocity(w.x, w.y);
+        m.max(vx * vx + vy * vy)
+    });
+    // a wheel at the centre of rotation gets rounding noise only: it keeps its heading
+    let floor = 1e-24 * top;
+    for (w, c) in base.wheels.iter().zip(out.iter_mut()) {
+        let (vx, vy) = velocity(w.x, w.y);
+        let s2 = vx * vx + vy * vy;
+        if s2 > floor {
+            c.heading = vy.atan2(vx);
+            c.speed = s2.sqrt();
+        } else {
+            c.speed = 0.0;
+        }
+    }
+}
+
+/// Scales every speed by the same factor so that none exceeds `max_speed` (m/s): the base keeps
+/// its direction of travel and its ICR. Returns the factor (1 when nothing exceeds).
+#[inline]
+pub fn desaturate(commands: &mut [Command], max_speed: f64) -> f64 {
+    let top = commands.iter().fold(0.0f64, |m, c| m.max(c.speed.abs()));
+    if top <= max_speed || top == 0.0 {
+        return 1.0;
+    }
+    let k = max_speed / top;
+    for c in commands {
+        c.speed *= k;
+    }
+    k
+}
+
+/// The steering joint value and signed speed that realise `command` with the least steering
+/// travel from `prev` (rad): the heading itself, or heading + 180 deg with reversed speed,
+/// within the joint limits. A zero-speed command keeps `prev`. `None` when the limits allow
+/// neither.
+#[inline]
+pub fn optimise(steering: &Steering, command: Command, prev: f64) -> Option<(f64, f64)> {
+    if command.speed == 0.0 {
+        return Some((prev, 0.0));
+    }
+    let ahead = steering.joint(command.heading, prev);
+    let back = steering.joint(command.heading + PI, prev);
+    match (ahead, back) {
+        (Some(a), Some(b)) if (b - prev).abs() < (a - prev).abs() => Some((b, -command.speed)),
+        (Some(a), _) => Some((a, command.speed)),
+        (None, Some(b)) => Some((b, -command.speed)),
+        (None, None) => None,
+    }
+}
+
+/// The least-squares body twist (about the base centre) from each wheel's heading and speed,
+/// and the root-mean-square disagreement of the wheels with it (m/s): 0 when they agree, more
+/// when the commands imply slip.
+pub fn forward(base: &Base, commands: &[Command]) -> (Twist, f64) {
+    let mut atb = nalgebra::Vector3::zeros();
+    for (w, c) in base.wheels.iter().zip(commands) {
+        let (s, co) = c.heading.sin_cos();
+        let (vx, vy) = (c.speed * co, c.speed * s);
+        atb += nalgebra::Vector3::new(vx, vy, w.x * vy - w.y * vx);
+    }
+    let xi = base.normal_inverse() * atb;
+    let twist = Twist {
+        vx: xi[0],
+        vy: xi[1],
+        omega: xi[2],
+    };
+    let mut sq = 0.0;
+    for (w, c) in base.wheels.iter().zip(commands) {
+        let (s, co) = c.heading.sin_cos();
+        let ex = c.speed * co - (twist.vx - twist.omega * w.y);
+        let ey = c.speed * s - (twist.vy + twist.omega * w.x);
+        sq += ex * ex + ey * ey;
+    }
+    (twist, (sq / base.len() as f64).sqrt())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::units::{deg, to_deg};
+
+    /// WPILib's test modules: front-left, front-right, back-left, back-right at (+-12, +-12).
+    fn wpilib() -> Base {
+        Base::planar(
+            &[(12.0, 12.0), (12.0, -12.0), (-12.0, 12.0), (-12.0, -12.0)],
+            1.0,
+        )
+        .unwrap()
+    }
+
+    fn check(states: &[Command], expected: &[(f64, f64)]) {
+        for (c, &(speed, angle)) in states.iter().zip(expected) {
+            assert!((c.speed - speed).abs() < 0.01, "{c:?} vs {speed}");
+            assert!((to_deg(c.heading) - angle).abs() < 0.01, "{c:?} vs {angle}");
+        }
+    }
+
+    #[test]
+    fn wpilib_turn_in_place() {
+        let b = wpilib();
+        let mut s = [Command::default(); 4];
+        let t = Twist {
+            vx: 0.0,
+            vy: 0.0,
+            omega: 2.0 * PI,
+        };
+        inverse(&b, t, [0.0, 0.0], &mut s);
+        check(
+            &s,
+            &[
+                (106.63, 135.0),
+                (106.63, 45.0),
+                (106.63, -135.0),
+                (106.63, -45.0),
+            ],
+        );
+    }
+
+    #[test]
+    fn wpilib_off_centre_rotation() {
+        let b = wpilib();
+        let mut s = [Command::default(); 4];
+        let t = Twist {
+            vx: 0.0,
+            vy: 0.0,
+            omega: 2.0 * PI,
+        };
+        inverse(&b, t, [12.0, 12.0], &mut s);
+        check(
+            &s,
+            &[
+                (0.0, 0.0),
+                (150.796, 0.0),
+                (150.796, -90.0),
+                (213.258, -45.0),
+            ],
+        );
+    }
+
+    #[test]
+    fn wpilib_translation_and_rotation_about_a_point_and_back() {
+        let b = wpilib();
+        let mut s = [Command::default(); 4];
+        let t = Twist {
+            vx: 0.0,
+            vy: 3.0,
+            omega: 1.5,
+        };
+        inverse(&b, t, [24.0, 0.0], &mut s);
+        check(
+            &s,
+            &[
+                (23.43, -140.19),
+                (23.43, -39.81),
+                (54.08, -109.44),
+                (54.08, -70.56),
+            ],
+        );
+        // WPILib's forward-kinematics vector: those four states give (0, -33, 1.5)
+        let published = [
+            (23.43, -140.19),
+            (23.43, -39.81),
+            (54.08, -109.44),
+            (54.08, -70.56),
+        ]
+        .map(|(speed, a)| Command {
+            heading: deg(a),
+            speed,
+        });
+        let (tw, _) = forward(&b, &published);
+        assert!(tw.vx.abs() < 0.01 && (tw.vy + 33.0).abs() < 0.01 && (tw.omega - 1.5).abs() < 0.01);
+        let (tw, residual) = forward(&b, &s);
+        assert!(tw.vx.abs() < 1e-12 && (tw.vy + 33.0).abs() < 1e-12);
+        assert!((tw.omega - 1.5).abs() < 1e-12 && residual < 1e-12);
+    }
+
+    #[test]
+    fn wpilib_desaturate() {
+        let mut s = [5.0, 6.0, 4.0, 7.0].map(|speed| Command {
+            heading: 0.0,
+            speed,
+        });
+        let k = desaturate(&mut s, 5.5);
+        let f = 5.5 / 7.0;
+        assert!((k - f).abs() < 1e-15);
+        for (c, v) in s.iter().zip([5.0, 6.0, 4.0, 7.0]) {
+            assert!((c.speed - v * f).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn zero_twist_keeps_previous_headings() {
+        let b = wpilib();
+        let mut s = [0.3, -1.0, 2.0, 3.0].map(|h| Command {
+            heading: h,
+            speed: 1.0,
+        });
+        inverse(&b, Twist::default(), [0.0, 0.0], &mut s);
+        for (c, h) in s.iter().zip([0.3, -1.0, 2.0, 3.0]) {
+            assert_eq!((c.heading, c.speed), (h, 0.0));
+        }
+    }
+
+    #[test]
+    fn optimise_takes_the_shorter_turn_within_limits() {
+        let s = Steering {
+            min: 0.0,
+            max: 2.0 * PI,
+            ..Steering::IDENTITY
+        };
+        // from 10 deg, heading 170 deg: 180 deg away from -10 = 350, which the limits forbid
+        // reaching by wrapping; 170 directly (160 deg travel) beats 350 (340 deg travel)
+        let c = Command {
+            heading: deg(170.0),
+            speed: 1.0,
+        };
+        let (q, v) = optimise(&s, c, deg(10.0)).unwrap();
+        assert!((to_deg(q) - 170.0).abs() < 1e-9 && v == 1.0);
+        // from 100 deg, heading -90 deg (= 270): 170 deg travel; reversed 90 deg: 10 deg travel
+        let c = Command {
+            heading: deg(-90.0),
+            speed: 2.0,
+        };
+        let (q, v) = optimise(&s, c, deg(100.0)).unwrap();
+        assert!((to_deg(q) - 90.0).abs() < 1e-9 && v == -2.0);
+        // from 350 deg, heading 10 deg: the joint cannot pass 360, so reversed at 190 deg
+        let c = Command {
+            heading: deg(10.0),
+            speed: 1.0,
+        };
+        let (q, v) = optimise(&s, c, deg(350.0)).unwrap();
+        assert!((to_deg(q) - 190.0).abs() < 1e-9 && v == -1.0);
+    }
+}
