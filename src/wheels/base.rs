@@ -211,13 +211,7 @@ impl Base {
             p.1 -= cx;
             p.2 -= cy;
         }
-        let mut base = Base::new(&points, model.wheel_radius).map_err(|e| match e {
-            Error::Input { message, .. } => Error::input(
-                Location::file(model.name.clone()).at_field("wheel_radius_m"),
-                message,
-            ),
-            other => other,
-        })?;
+        let mut base = Base::new(&points, model.wheel_radius)?;
         base.centre = [cx, cy];
         for (w, z) in base.wheels.iter_mut().zip(heights) {
             w.z = z;

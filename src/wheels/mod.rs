@@ -11,8 +11,10 @@
 //! frame, expressed in the base frame, omega counter-clockwise about z.
 
 pub mod base;
+pub mod config;
 pub mod constraints;
 pub mod odometry;
+pub mod report;
 pub mod swerve;
 
 pub use base::{Base, Steering, Wheel};

@@ -1,0 +1,188 @@
+//! A leg configuration from named settings: the shared theta1 and b2 of the legs, the pavement
+//! inclination psi, and any joint by name (`leg2.b2_mm=300`), completed by the model's
+//! constraints and checked against the joint limits.
+
+use crate::dh::JointKind;
+use crate::error::{Error, Location, Result};
+use crate::joint_table::joint_quantity;
+use crate::model::Model;
+use crate::units::{self, to_deg};
+
+/// What sets the configuration; every value in SI.
+#[derive(Debug, Clone, Default)]
+pub struct Settings {
+    /// Value of every independent joint named `theta1` (rad).
+    pub theta1: Option<f64>,
+    /// Value (stroke) of every independent joint named `b2` (m).
+    pub b2: Option<f64>,
+    /// Pavement inclination (rad).
+    pub psi: f64,
+    /// `leg.joint_unit=value` assignments, applied after `theta1` and `b2`.
+    pub joints: Vec<String>,
+    /// Fill the dependent joints from the model's constraints.
+    pub constrained: bool,
+}
+
+/// The full joint vector (global order) the settings describe, within the joint limits.
+pub fn resolve(model: &Model, s: &Settings) -> Result<Vec<f64>> {
+    let n = model.joint_count();
+    let mut q = vec![0.0; n];
+    let mut source: Vec<String> = vec!["its default 0".into(); n];
+    let mut shared = |name: &str, flag: &str, value: Option<f64>| -> Result<()> {
+        let Some(v) = value else { return Ok(()) };
+        let mut any = false;
+        for j in 0..n {
+            if model.joint(j).name == name && !(s.constrained && model.is_dependent(j)) {
+                q[j] = v;
+                source[j] = flag.into();
+                any = true;
+            }
+        }
+        if any {
+            Ok(())
+        } else {
+            Err(Error::input(
+                Location::default().at_field(flag),
+                format!("the model has no independent joint named '{name}'"),
+            ))
+        }
+    };
+    shared("theta1", "--theta1-deg", s.theta1)?;
+    shared("b2", "--b2-m", s.b2)?;
+    for a in &s.joints {
+        let (j, v) = assignment(model, a, s.constrained)?;
+        q[j] = v;
+        source[j] = format!("--joint {a}");
+    }
+    if s.constrained {
+        model.apply_constraints(&mut q, s.psi);
+        for (j, src) in source.iter_mut().enumerate() {
+            if model.is_dependent(j) {
+                *src = "the model's constraints".into();
+            }
+        }
+    }
+    if let Some(j) = model.limit_violation(&q, 0..n) {
+        let joint = model.joint(j);
+        let (v, lo, hi, u) = match joint.kind {
+            JointKind::Revolute => (to_deg(q[j]), to_deg(joint.min), to_deg(joint.max), "deg"),
+            JointKind::Prismatic => (q[j], joint.min, joint.max, "m"),
+        };
+        return Err(Error::input(
+            Location::default().at_field(model.joint_names()[j].clone()),
+            format!(
+                "{v} {u} (from {}) is outside the joint limits {lo}..{hi} {u}",
+                source[j]
+            ),
+        ));
+    }
+    Ok(q)
+}
+
+/// Parses `leg.joint_unit=value` into a global joint index and an SI value.
+fn assignment(model: &Model, text: &str, constrained: bool) -> Result<(usize, f64)> {
+    let here = || Location::default().at_field(format!("--joint {text}"));
+    let (name, value) = text
+        .split_once('=')
+        .ok_or_else(|| Error::input(here(), "expected leg.joint_unit=value"))?;
+    let (base, unit) = units::split(name.trim()).ok_or_else(|| {
+        Error::input(
+            here(),
+            format!("'{name}' carries no unit: write e.g. leg1.theta1_deg or leg1.b2_m"),
+        )
+    })?;
+    let j = model.joint_index(base).ok_or_else(|| {
+        Error::input(
+            here(),
+            format!(
+                "unknown joint '{base}' (joints are: {})",
+                model.joint_names().join(", ")
+            ),
+        )
+    })?;
+    let quantity = joint_quantity(model.joint(j).kind);
+    if unit.quantity != quantity {
+        return Err(Error::input(
+            here(),
+            format!(
+                "unit '{}' measures {}, '{base}' needs a {} unit",
+                unit.suffix,
+                unit.quantity.name(),
+                quantity.name()
+            ),
+        ));
+    }
+    if constrained && model.is_dependent(j) {
+        return Err(Error::input(
+            here(),
+            "this joint is set by a constraint of the model: set the joints it depends on, or use --unconstrained",
+        ));
+    }
+    let v = crate::io::parse_number(value.trim()).ok_or_else(|| {
+        Error::input(
+            here(),
+            format!("expected a finite number, found '{}'", value.trim()),
+        )
+    })?;
+    Ok((j, v * unit.to_si))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::units::deg;
+
+    fn nominal() -> Model {
+        Model::load(concat!(env!("CARGO_MANIFEST_DIR"), "/data/tarantula.json")).unwrap()
+    }
+
+    #[test]
+    fn flags_and_assignments_fill_the_coupled_legs() {
+        let m = nominal();
+        let s = Settings {
+            theta1: Some(deg(20.0)),
+            b2: Some(0.1),
+            psi: deg(5.0),
+            joints: vec!["leg3.b2_mm=300".into(), "leg2.theta4_deg=45".into()],
+            constrained: true,
+        };
+        let q = resolve(&m, &s).unwrap();
+        let at = |n: &str| q[m.joint_index(n).unwrap()];
+        assert!((at("leg2.theta1") + deg(20.0)).abs() < 1e-15);
+        assert!((at("leg1.theta3") - deg(-15.0)).abs() < 1e-12);
+        assert!((at("leg2.theta3") - deg(15.0)).abs() < 1e-12);
+        assert!((at("leg3.b2") - 0.3).abs() < 1e-15 && (at("leg4.b2") - 0.1).abs() < 1e-15);
+        assert!((at("leg2.theta4") - deg(45.0)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn rejects_what_the_model_forbids() {
+        let m = nominal();
+        let bad = |s: Settings| resolve(&m, &s).unwrap_err().to_string();
+        let e = bad(Settings {
+            b2: Some(0.6),
+            constrained: true,
+            ..Default::default()
+        });
+        assert!(
+            e.contains("outside the joint limits") && e.contains("--b2-m"),
+            "{e}"
+        );
+        let e = bad(Settings {
+            joints: vec!["leg2.theta1_deg=-10".into()],
+            constrained: true,
+            ..Default::default()
+        });
+        assert!(e.contains("set by a constraint"), "{e}");
+        let e = bad(Settings {
+            joints: vec!["leg1.b2_deg=1".into()],
+            ..Default::default()
+        });
+        assert!(e.contains("needs a length unit"), "{e}");
+        let e = bad(Settings {
+            joints: vec!["leg1.b2_m=NaN".into()],
+            ..Default::default()
+        });
+        assert!(e.contains("finite number"), "{e}");
+    }
+}
