@@ -11,7 +11,9 @@ pub mod fk;
 pub mod io;
 pub mod joint_table;
 pub mod model;
+pub mod trajectory;
 pub mod units;
 pub mod wheels;
+pub mod workspace;
 
 pub use error::{Error, Result};
