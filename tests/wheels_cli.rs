@@ -1,0 +1,304 @@
+//! Command tests of `tarantula maneuverability`.
+
+use assert_cmd::Command;
+use predicates::prelude::*;
+use serde_json::Value;
+use std::path::Path;
+
+const MODEL: &str = "data/tarantula.json";
+
+fn tarantula() -> Command {
+    let mut c = Command::cargo_bin("tarantula").unwrap();
+    c.current_dir(env!("CARGO_MANIFEST_DIR"));
+    c
+}
+
+fn man(args: &[&str]) -> Command {
+    let mut c = tarantula();
+    c.arg("maneuverability").args(args);
+    c
+}
+
+fn json(args: &[&str]) -> Value {
+    let out = man(args).assert().success().get_output().stdout.clone();
+    serde_json::from_slice(&out).unwrap()
+}
+
+fn rows(text: &[u8]) -> Vec<Vec<String>> {
+    String::from_utf8(text.to_vec())
+        .unwrap()
+        .lines()
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect()
+}
+
+fn num(s: &str) -> f64 {
+    s.parse().unwrap()
+}
+
+/// Fails with exit 1 and a one-line message containing every `needle`.
+fn fails(c: &mut Command, needles: &[&str]) {
+    let out = c.assert().code(1).get_output().clone();
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(err.lines().count(), 1, "{err}");
+    for n in needles {
+        assert!(err.contains(n), "'{n}' not in: {err}");
+    }
+}
+
+#[test]
+fn coordinated_steering_is_mobility_one_steerability_two() {
+    let r = json(&[
+        "analyze",
+        "-m",
+        MODEL,
+        "--theta1-deg",
+        "30",
+        "--b2-m",
+        "0.2",
+        "--icr-m",
+        "1.5,0.3",
+    ]);
+    assert_eq!(r["format"], "tarantula-maneuverability/1");
+    assert_eq!(r["rank_c_s"], 2);
+    assert_eq!(r["mobility"], 1);
+    assert_eq!(r["steerability"], 2);
+    assert_eq!(r["maneuverability"], 3);
+    assert!((r["icr"]["x_m"].as_f64().unwrap() - 1.5).abs() < 1e-9);
+    assert!((r["icr"]["y_m"].as_f64().unwrap() - 0.3).abs() < 1e-9);
+    assert!(
+        r["verdict"]
+            .as_str()
+            .unwrap()
+            .starts_with("coordinated steering")
+    );
+    // Eq. 6 with the closed-form contact point of the legs
+    let half_x = 0.0848 + 0.67 * 0.5;
+    let w = &r["wheels"][0];
+    assert!((w["x_m"].as_f64().unwrap() + half_x).abs() < 1e-12);
+    assert!((w["l_m"].as_f64().unwrap() - half_x.hypot(0.14275)).abs() < 1e-12);
+    let gamma = 0.14275f64.atan2(-half_x).to_degrees();
+    assert!((w["gamma_deg"].as_f64().unwrap() - gamma).abs() < 1e-9);
+    assert_eq!(r["design"]["maneuverability"], 3);
+    assert!(
+        r["design"]["explanation"]
+            .as_str()
+            .unwrap()
+            .contains("0 + 3")
+    );
+}
+
+#[test]
+fn inconsistent_steering_is_the_papers_zero_plus_three() {
+    let r = json(&["analyze", "-m", MODEL, "--heading-deg", "0,40,-30,100"]);
+    assert_eq!(r["rank_c_s"], 3);
+    assert_eq!(r["mobility"], 0);
+    assert_eq!(r["steerability"], 3);
+    assert!(r["icr"].is_null());
+    let v = r["verdict"].as_str().unwrap();
+    assert!(v.contains("inconsistent") && v.contains("0 + 3"), "{v}");
+}
+
+#[test]
+fn spin_in_place_on_a_square_base_keeps_rank_two() {
+    // spin about the centre of the nominal (rectangular) base: the square case is a unit test
+    let r = json(&["analyze", "-m", MODEL, "--icr-m", "0,0"]);
+    let sv: Vec<f64> = r["singular_values_c_s"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    assert!(sv[2] < 1e-14 * sv[0], "{sv:?}");
+    assert_eq!(r["rank_c_s"], 2);
+}
+
+#[test]
+fn paper_trajectory_through_ik_and_odometry() {
+    let twists = "t_s,vx_m_s,vy_m_s,omega_deg_s\n0,0,0.5,0\n8,0.5,0,0\n10,0,0,0\n";
+    let cmds = man(&["ik", "-m", MODEL])
+        .write_stdin(twists)
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    let c = rows(&cmds);
+    assert_eq!(c[0][1], "leg1.theta4_deg");
+    // forward: every wheel at theta4 90 deg; then steered 90 deg to roll right
+    assert_eq!(num(&c[1][1]), 90.0);
+    assert_eq!(num(&c[2][1]), 180.0);
+    // phi_dot = speed / radius
+    assert!((num(&c[1][2]) - (0.5f64 / 0.035).to_degrees()).abs() < 1e-9);
+    let poses = man(&["odometry", "-m", MODEL])
+        .write_stdin(cmds)
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    let p = rows(&poses);
+    assert_eq!(p[0], ["t_s", "x_m", "y_m", "heading_deg"]);
+    let last = &p[3];
+    assert!((num(&last[1]) - 1.0).abs() < 1e-12 && (num(&last[2]) - 4.0).abs() < 1e-12);
+    assert!(num(&last[3]).abs() < 1e-12);
+}
+
+#[test]
+fn fk_recovers_the_twist_and_measures_slip() {
+    let twists = "t_s,vx_m_s,vy_m_s,omega_rad_s\n0,0.1,0.2,0.3\n";
+    let cmds = man(&["ik", "-m", MODEL, "--theta1-deg", "10"])
+        .write_stdin(twists)
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    let out = man(&["fk", "-m", MODEL, "--theta1-deg", "10"])
+        .write_stdin(cmds.clone())
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    let r = rows(&out);
+    assert_eq!(
+        r[0],
+        ["t_s", "vx_m_s", "vy_m_s", "omega_deg_s", "residual_m_s"]
+    );
+    assert!((num(&r[1][1]) - 0.1).abs() < 1e-12 && (num(&r[1][2]) - 0.2).abs() < 1e-12);
+    assert!((num(&r[1][3]) - 0.3f64.to_degrees()).abs() < 1e-9);
+    assert!(num(&r[1][4]) < 1e-12);
+    // turn one wheel by 20 deg: the wheels disagree and the residual shows it
+    let mut c = rows(&cmds);
+    c[1][1] = (num(&c[1][1]) + 20.0).to_string();
+    let text: String = c.iter().map(|r| r.join(",") + "\n").collect();
+    let out = man(&["fk", "-m", MODEL, "--theta1-deg", "10"])
+        .write_stdin(text)
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    assert!(num(&rows(&out)[1][4]) > 1e-3);
+}
+
+#[test]
+fn sweep_rebuilds_the_base_per_configuration() {
+    let table = "t_s,leg1.theta1_deg,leg1.b2_m,leg2.b2_m,leg3.b2_m,leg4.b2_m,leg1.theta4_deg,leg2.theta4_deg,leg3.theta4_deg,leg4.theta4_deg\n\
+                 0,0,0,0,0,0,90,90,90,90\n1,30,0.2,0.2,0.2,0.2,90,90,90,90\n2,30,0.2,0.2,0.2,0.2,0,40,200,100\n";
+    let out = man(&["sweep", "-m", MODEL])
+        .write_stdin(table)
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    let r = rows(&out);
+    let col = |name: &str| r[0].iter().position(|h| h == name).unwrap();
+    let l = col("leg1.l_m");
+    assert!((num(&r[1][l]) - 0.0848f64.hypot(0.14275)).abs() < 1e-12);
+    assert!((num(&r[2][l]) - (0.0848 + 0.67 * 0.5f64).hypot(0.14275)).abs() < 1e-12);
+    let rank = col("rank_c_s");
+    assert_eq!(
+        (
+            r[1][rank].as_str(),
+            r[2][rank].as_str(),
+            r[3][rank].as_str()
+        ),
+        ("2", "2", "3")
+    );
+    assert_eq!(r[1][col("maneuverability")], "3");
+    assert_eq!(r[1][col("icr_x_m")], "");
+}
+
+#[test]
+fn bad_configurations_exit_1() {
+    fails(
+        &mut man(&["analyze", "-m", MODEL, "--b2-m", "0.6"]),
+        &["leg1.b2", "outside the joint limits", "--b2-m"],
+    );
+    fails(
+        &mut man(&["analyze", "-m", MODEL, "--theta1-deg", "-10"]),
+        &["leg1.theta1", "outside the joint limits"],
+    );
+    fails(
+        &mut man(&["analyze", "-m", MODEL, "--heading-deg", "1,2,3"]),
+        &["--heading-deg", "3 values for 4 wheels"],
+    );
+    fails(
+        &mut man(&["analyze", "-m", MODEL, "--beta-deg", "NaN"]),
+        &["--beta-deg", "finite number"],
+    );
+}
+
+#[test]
+fn zero_wheel_radius_exits_1() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join(MODEL)).unwrap();
+    let model = text.replace("\"wheel_radius_m\": 0.035", "\"wheel_radius_m\": 0");
+    let path = dir.path().join("flat.json");
+    std::fs::write(&path, model).unwrap();
+    fails(
+        &mut man(&["ik", "-m", path.to_str().unwrap()])
+            .write_stdin("vx_m_s,vy_m_s,omega_deg_s\n0,1,0\n"),
+        &["flat.json", "wheel_radius_m", "must be positive"],
+    );
+}
+
+#[test]
+fn bad_tables_exit_1_without_partial_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("cmd.csv");
+    let mut c = man(&["ik", "-m", MODEL, "-o", out.to_str().unwrap()]);
+    c.write_stdin("t_s,vx_m_s,vy_m_s,omega_deg_s\n0,0,1,0\n1,0,NaN,0\n");
+    fails(&mut c, &["<stdin>, line 3, 'vy_m_s'", "finite number"]);
+    assert!(!out.exists());
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+
+    // a steering table for three wheels
+    let three = "leg1.theta4_deg,leg1.speed_m_s,leg2.theta4_deg,leg2.speed_m_s,leg3.theta4_deg,leg3.speed_m_s\n90,1,90,1,90,1\n";
+    fails(
+        &mut man(&["fk", "-m", MODEL]).write_stdin(three),
+        &["leg4.theta4_deg", "missing column"],
+    );
+    // and for five
+    let five = "leg1.theta4_deg,leg1.speed_m_s,leg2.theta4_deg,leg2.speed_m_s,leg3.theta4_deg,leg3.speed_m_s,leg4.theta4_deg,leg4.speed_m_s,leg5.theta4_deg,leg5.speed_m_s\n90,1,90,1,90,1,90,1,90,1\n";
+    fails(
+        &mut man(&["fk", "-m", MODEL]).write_stdin(five),
+        &["'leg5.theta4_deg'", "not in the model, which has 4 wheels"],
+    );
+    fails(
+        &mut man(&["odometry", "-m", MODEL])
+            .write_stdin("t_s,vx_m_s,vy_m_s,omega_deg_s\n1,0,1,0\n0,0,1,0\n"),
+        &["line 3", "time goes backwards"],
+    );
+    fails(
+        &mut man(&["odometry", "-m", MODEL]).write_stdin("vx_m_s,vy_m_s,omega_deg_s\n0,1,0\n"),
+        &["'t_s'", "missing column"],
+    );
+    fails(
+        &mut man(&["ik", "-m", MODEL]).write_stdin("vx_m_s,vy_m_s,omega\n0,1,0\n"),
+        &["'omega'", "no unit"],
+    );
+}
+
+#[test]
+fn usage_errors_exit_2() {
+    man(&[
+        "analyze",
+        "-m",
+        MODEL,
+        "--heading-deg",
+        "0",
+        "--beta-deg",
+        "0",
+    ])
+    .assert()
+    .code(2);
+    man(&["ik", "-m", MODEL, "--max-speed-m-s", "0"])
+        .write_stdin("vx_m_s,vy_m_s,omega_deg_s\n0,1,0\n")
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("--max-speed-m-s"));
+}
