@@ -13,6 +13,7 @@ pub mod joint_table;
 pub mod model;
 pub mod trajectory;
 pub mod units;
+pub mod wheels;
 pub mod workspace;
 
 pub use error::{Error, Result};
