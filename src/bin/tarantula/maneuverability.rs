@@ -249,7 +249,7 @@ fn table_row(model: &Model, path: &str, row: u64, constrained: bool, psi: f64) -
     }
     columns.read(&table, model, psi, &mut q)?;
     if let Some(j) = model.limit_violation(&q, columns.joints().iter().copied()) {
-        return Err(columns.limit_error(&table, model, j, q[j]).into());
+        return Err(columns.limit_error(&table.row(), model, j, q[j]).into());
     }
     Ok(q)
 }
@@ -639,7 +639,7 @@ fn sweep(a: SweepArgs) -> Result<()> {
     while table.next_record()? {
         columns.read(&table, &model, psi, &mut q)?;
         if let Some(j) = model.limit_violation(&q, columns.joints().iter().copied()) {
-            return Err(columns.limit_error(&table, &model, j, q[j]).into());
+            return Err(columns.limit_error(&table.row(), &model, j, q[j]).into());
         }
         let b = Base::from_model(&model, &q).map_err(|e| name_model(e, &a.model))?;
         let headings: Vec<f64> = b
