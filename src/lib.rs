@@ -13,6 +13,8 @@ pub mod joint_table;
 pub mod model;
 pub mod trajectory;
 pub mod units;
+#[cfg(feature = "vision")]
+pub mod vision;
 pub mod wheels;
 pub mod workspace;
 
