@@ -1,0 +1,350 @@
+//! Chart set-up shared by every figure: title, axis labels with units, ticks, legend, equal
+//! aspect for geometry, and 3D views.
+
+use super::{Backend, DrawResult, FONT};
+use plotters::coord::Shift;
+use plotters::coord::ranged3d::Cartesian3d;
+use plotters::coord::types::RangedCoordf64;
+use plotters::prelude::*;
+
+/// A 2D chart with `f64` axes.
+pub type Chart2<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// A 3D chart with `f64` axes; coordinates are plotters' `(x, vertical, depth)`, see [`p3`].
+pub type Chart3<'a, DB> =
+    ChartContext<'a, DB, Cartesian3d<RangedCoordf64, RangedCoordf64, RangedCoordf64>>;
+
+/// The plotters 3D coordinate of a point `(x, y, z)` with z up.
+pub fn p3(x: f64, y: f64, z: f64) -> (f64, f64, f64) {
+    (x, z, y)
+}
+
+/// The running minimum and maximum of some values.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bounds {
+    /// Smallest value seen.
+    pub min: f64,
+    /// Largest value seen.
+    pub max: f64,
+}
+
+impl Default for Bounds {
+    fn default() -> Self {
+        Bounds {
+            min: f64::INFINITY,
+            max: f64::NEG_INFINITY,
+        }
+    }
+}
+
+impl Bounds {
+    /// Bounds of the finite values of `values`.
+    pub fn of(values: impl IntoIterator<Item = f64>) -> Bounds {
+        let mut b = Bounds::default();
+        for v in values {
+            b.add(v);
+        }
+        b
+    }
+
+    /// Widens the bounds to hold `v` (non-finite values are ignored).
+    pub fn add(&mut self, v: f64) {
+        if v.is_finite() {
+            self.min = self.min.min(v);
+            self.max = self.max.max(v);
+        }
+    }
+
+    /// Widens the bounds to hold `other`.
+    pub fn union(&mut self, other: Bounds) {
+        self.add(other.min);
+        self.add(other.max);
+    }
+
+    /// Width of the interval (0 when empty).
+    pub fn span(&self) -> f64 {
+        if self.max >= self.min {
+            self.max - self.min
+        } else {
+            0.0
+        }
+    }
+
+    /// Centre of the interval.
+    pub fn mid(&self) -> f64 {
+        0.5 * (self.min + self.max)
+    }
+
+    /// The interval widened by `fraction` of its width on each side; an empty or zero-width
+    /// interval becomes a unit-scale one around its value so that it can still be drawn.
+    pub fn padded(&self, fraction: f64) -> Bounds {
+        if !(self.max >= self.min) {
+            return Bounds {
+                min: -1.0,
+                max: 1.0,
+            };
+        }
+        let span = self.span();
+        let pad = if span > 0.0 {
+            span * fraction
+        } else {
+            0.5 * self.max.abs().max(1e-3)
+        };
+        Bounds {
+            min: self.min - pad,
+            max: self.max + pad,
+        }
+    }
+
+    /// An interval of width `span` with the same centre.
+    pub fn with_span(&self, span: f64) -> Bounds {
+        let m = self.mid();
+        Bounds {
+            min: m - 0.5 * span,
+            max: m + 0.5 * span,
+        }
+    }
+}
+
+/// One axis of a chart: its label (with the unit) and data bounds.
+#[derive(Debug, Clone)]
+pub struct Axis {
+    /// Label, e.g. `x (m)`.
+    pub label: String,
+    /// Data bounds (padded when the chart is built).
+    pub bounds: Bounds,
+}
+
+impl Axis {
+    /// An axis labelled `label` over `bounds`.
+    pub fn new(label: impl Into<String>, bounds: Bounds) -> Axis {
+        Axis {
+            label: label.into(),
+            bounds,
+        }
+    }
+}
+
+/// A column header as an axis label: `leg1.theta1_deg_s` -> `leg1.theta1 (deg/s)`.
+pub fn column_label(header: &str) -> String {
+    match crate::units::split(header) {
+        Some((base, unit)) => format!("{base} ({})", unit_text(unit.suffix)),
+        None => header.to_string(),
+    }
+}
+
+/// A unit suffix written for people: `m_s2` -> `m/s²`.
+pub fn unit_text(suffix: &str) -> String {
+    let mut parts = suffix.split('_');
+    let head = parts.next().unwrap_or_default().to_string();
+    parts.fold(head, |acc, p| match p {
+        "s2" => format!("{acc}/s²"),
+        p => format!("{acc}/{p}"),
+    })
+}
+
+/// The base text size (px) for a drawing area: readable at any image size.
+pub fn text_px(area: &DrawingArea<impl DrawingBackend, Shift>) -> f64 {
+    let (w, h) = area.dim_in_pixel();
+    (w.min(h) as f64 / 45.0).clamp(11.0, 26.0)
+}
+
+/// The embedded font at `px` pixels.
+pub fn font<'a>(px: f64) -> TextStyle<'a> {
+    (FONT, px).into_font().into()
+}
+
+/// Draws `title` at the top of `area` and returns the area below it.
+pub fn titled<DB: Backend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+) -> DrawResult<DrawingArea<DB, Shift>> {
+    let px = text_px(area) * 1.35;
+    Ok(area.titled(title, font(px))?)
+}
+
+/// A 2D chart on `area` with a title, labelled axes, ticks and a light grid. With `equal`, the
+/// ranges are widened so that one unit has the same length in x and y (for geometry).
+pub fn chart2<'a, DB: Backend>(
+    area: &'a DrawingArea<DB, Shift>,
+    title: &str,
+    x: &Axis,
+    y: &Axis,
+    equal: bool,
+) -> DrawResult<Chart2<'a, DB>> {
+    let px = text_px(area);
+    let margin = (px * 0.8) as u32;
+    let x_area = (px * 3.2) as u32;
+    let y_area = (px * 5.5) as u32;
+    let (w, h) = area.dim_in_pixel();
+    let title_px = px * 1.25;
+    let title_h = if title.is_empty() {
+        0
+    } else {
+        (title_px * 1.6) as u32
+    };
+    let plot_w = w.saturating_sub(2 * margin + y_area).max(1) as f64;
+    let plot_h = h.saturating_sub(2 * margin + x_area + title_h).max(1) as f64;
+    let mut xb = x.bounds.padded(0.05);
+    let mut yb = y.bounds.padded(0.05);
+    if equal {
+        let scale = (xb.span() / plot_w).max(yb.span() / plot_h);
+        xb = xb.with_span(scale * plot_w);
+        yb = yb.with_span(scale * plot_h);
+    }
+    let mut builder = ChartBuilder::on(area);
+    builder
+        .margin(margin)
+        .x_label_area_size(x_area)
+        .y_label_area_size(y_area);
+    if !title.is_empty() {
+        builder.caption(title, font(title_px));
+    }
+    let mut chart = builder.build_cartesian_2d(xb.min..xb.max, yb.min..yb.max)?;
+    chart
+        .configure_mesh()
+        .x_desc(x.label.as_str())
+        .y_desc(y.label.as_str())
+        .label_style(font(px * 0.85))
+        .axis_desc_style(font(px))
+        .x_labels(ticks(plot_w, px))
+        .y_labels(ticks(plot_h, px))
+        .x_label_formatter(&|v| tick_label(*v, xb.span()))
+        .y_label_formatter(&|v| tick_label(*v, yb.span()))
+        .light_line_style(RGBColor(235, 235, 235))
+        .bold_line_style(RGBColor(215, 215, 215))
+        .draw()?;
+    Ok(chart)
+}
+
+/// How many ticks fit along `pixels` with text of `px`.
+fn ticks(pixels: f64, px: f64) -> usize {
+    ((pixels / (px * 6.0)) as usize).clamp(3, 12)
+}
+
+/// A tick value with as many decimals as the axis span needs.
+pub fn tick_label(v: f64, span: f64) -> String {
+    let decimals = if span > 0.0 {
+        (2.0 - span.log10().floor()).clamp(0.0, 8.0) as usize
+    } else {
+        3
+    };
+    let s = format!("{v:.decimals$}");
+    if s.starts_with('-') && s.trim_start_matches(['-', '0', '.']).is_empty() {
+        s[1..].to_string()
+    } else {
+        s
+    }
+}
+
+/// Draws the legend of the labelled series of `chart`, when there is more than one series.
+pub fn legend<'a, DB: Backend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    series: usize,
+    px: f64,
+) -> DrawResult {
+    if series > 1 {
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.85))
+            .border_style(RGBColor(120, 120, 120))
+            .label_font(font(px * 0.85))
+            .draw()?;
+    }
+    Ok(())
+}
+
+/// A view direction for 3D charts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct View {
+    /// Rotation about the vertical axis (deg).
+    pub yaw_deg: f64,
+    /// Elevation of the eye above the horizontal plane (deg).
+    pub pitch_deg: f64,
+}
+
+impl Default for View {
+    fn default() -> Self {
+        View {
+            yaw_deg: 35.0,
+            pitch_deg: 20.0,
+        }
+    }
+}
+
+/// A 3D chart on `area` with a title, equal scale on the three axes (x right, y forward, z
+/// up), ticks, and the axis labels written at the axis ends.
+pub fn chart3<'a, DB: Backend>(
+    area: &'a DrawingArea<DB, Shift>,
+    title: &str,
+    axes: [&Axis; 3],
+    view: View,
+) -> DrawResult<Chart3<'a, DB>> {
+    let px = text_px(area);
+    let span = axes
+        .iter()
+        .map(|a| a.bounds.padded(0.05).span())
+        .fold(0.0, f64::max);
+    let [x, y, z] = axes.map(|a| a.bounds.padded(0.05).with_span(span));
+    let mut chart = ChartBuilder::on(area)
+        .margin((px * 1.5) as u32)
+        .caption(title, font(px * 1.25))
+        .build_cartesian_3d(x.min..x.max, z.min..z.max, y.min..y.max)?;
+    chart.with_projection(|mut p| {
+        p.yaw = view.yaw_deg.to_radians();
+        p.pitch = view.pitch_deg.to_radians();
+        p.scale = 0.75;
+        p.into_matrix()
+    });
+    chart
+        .configure_axes()
+        .label_style(font(px * 0.8))
+        .light_grid_style(RGBColor(235, 235, 235))
+        .bold_grid_style(RGBColor(215, 215, 215))
+        .max_light_lines(2)
+        .x_formatter(&|v| tick_label(*v, span))
+        .y_formatter(&|v| tick_label(*v, span))
+        .z_formatter(&|v| tick_label(*v, span))
+        .draw()?;
+    let label = font(px);
+    let ends = [
+        (p3(x.mid(), y.max + 0.2 * span, z.min), &axes[0].label),
+        (p3(x.max + 0.25 * span, y.mid(), z.min), &axes[1].label),
+        (p3(x.min, y.min, z.max + 0.08 * span), &axes[2].label),
+    ];
+    for (at, text) in ends {
+        chart.draw_series(std::iter::once(Text::new(text.clone(), at, label.clone())))?;
+    }
+    Ok(chart)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn padded_handles_degenerate() {
+        let b = Bounds::of([2.0, 2.0]).padded(0.1);
+        assert!(b.min < 2.0 && b.max > 2.0);
+        let e = Bounds::default().padded(0.1);
+        assert!(e.min < e.max);
+        let b = Bounds::of([0.0, 10.0]).padded(0.1);
+        assert_eq!((b.min, b.max), (-1.0, 11.0));
+    }
+
+    #[test]
+    fn labels_from_headers() {
+        assert_eq!(column_label("leg1.theta1_deg_s"), "leg1.theta1 (deg/s)");
+        assert_eq!(column_label("b2_m_s2"), "b2 (m/s²)");
+        assert_eq!(column_label("qw"), "qw");
+    }
+
+    #[test]
+    fn tick_labels_follow_span() {
+        assert_eq!(tick_label(0.12345, 1.0), "0.12");
+        assert_eq!(tick_label(0.12345, 0.01), "0.1235");
+        assert_eq!(tick_label(-0.0001, 1.0), "0.00");
+        assert_eq!(tick_label(1500.0, 2000.0), "1500");
+    }
+}
