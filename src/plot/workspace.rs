@@ -1,27 +1,14 @@
 //! Workspace clouds (Fig. 9): reachable wheel-contact points as a 2D projection or a 3D view,
 //! coloured by leg or by a column's value, with the drain cross-section drawn over them.
 
-use super::axes::{self, Axis, Bounds, View, p3};
+use super::axes::{self, Bounds};
 use super::data::{self, Loaded};
-use super::dense::draw_points;
+use super::scene::{Mark, Projection, Scene};
 use super::{Backend, DrawResult, Figure, Format, ramp, series_color};
 use crate::error::{Error, Location, Result};
 use crate::io::TableReader;
 use plotters::coord::Shift;
 use plotters::prelude::*;
-
-/// A projection plane or a 3D view.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Projection {
-    /// Top view: x right, y forward.
-    Xy,
-    /// Frontal plane: x right, z up (the drain cross-section's plane).
-    Xz,
-    /// Side view: y forward, z up.
-    Yz,
-    /// 3D view from the given direction.
-    Iso(View),
-}
 
 /// How points are coloured.
 #[derive(Debug, Clone, PartialEq)]
@@ -227,119 +214,61 @@ fn select(points: &mut Loaded, keep: &[String]) -> Result<()> {
 impl Figure for Workspace {
     fn draw<DB: Backend>(&self, root: &DrawingArea<DB, Shift>, format: Format) -> DrawResult {
         let px = axes::text_px(root);
-        let (main, bar) = match &self.coloring {
-            Coloring::Value { .. } => {
-                let (w, _) = root.dim_in_pixel();
-                let (a, b) = root.split_horizontally(w - (px * 7.5) as u32);
-                (a, Some(b))
-            }
-            Coloring::Category => (root.clone(), None),
-        };
-        let value = Bounds::of(self.points.values.get(3).into_iter().flatten().copied());
         let v = &self.points.values;
-        let n = self.points.rows;
-        let name = |i: usize| ["x (m)", "y (m)", "z (m)"][i];
-        let mut b = [0, 1, 2].map(|i| Bounds::of(v[i].iter().copied()));
-        let floor_z = self.floor_z();
-        let outline = self.drain.map(|d| d.outline(floor_z));
-        if let Some(o) = &outline {
-            for &(x, z) in o {
-                b[0].add(x);
-                b[2].add(z);
-            }
+        let value = Bounds::of(v.get(3).into_iter().flatten().copied());
+        let color = |i: usize| self.color_of(i, value);
+        let mut marks = vec![Mark::Cloud {
+            xyz: [&v[0], &v[1], &v[2]],
+            color: &color,
+        }];
+        if self.coloring == Coloring::Category {
+            marks.extend(
+                self.points
+                    .categories
+                    .iter()
+                    .enumerate()
+                    .map(|(k, c)| Mark::Key {
+                        label: c.clone(),
+                        color: series_color(k),
+                    }),
+            );
         }
-        let legend_entries =
-            |chart_draw: &mut dyn FnMut(String, RGBColor) -> DrawResult| -> DrawResult {
-                if self.coloring == Coloring::Category {
-                    for (k, c) in self.points.categories.iter().enumerate() {
-                        chart_draw(c.clone(), series_color(k))?;
-                    }
+        if let Some(d) = self.drain {
+            let outline = d.outline(self.floor_z());
+            let ys = match self.projection {
+                Projection::Iso(_) => {
+                    let b = Bounds::of(v[1].iter().copied());
+                    vec![b.min, b.max]
                 }
-                Ok(())
+                _ => vec![0.0],
             };
-        let series = match self.coloring {
-            Coloring::Category => self.points.categories.len(),
-            Coloring::Value { .. } => 0,
-        };
-        match self.projection {
-            Projection::Iso(view) => {
-                let [ax, ay, az] = [0, 1, 2].map(|i| Axis::new(name(i), b[i]));
-                let mut chart = axes::chart3(&main, &self.title, [&ax, &ay, &az], view)?;
-                let area = chart.plotting_area().clone();
-                let pts = (0..n).map(|i| (p3(v[0][i], v[1][i], v[2][i]), self.color_of(i, value)));
-                draw_points(&area, pts, n, 2, format)?;
-                if let (Some(o), Some(d)) = (&outline, self.drain) {
-                    for y in [b[1].min, b[1].max] {
-                        chart
-                            .draw_series(LineSeries::new(
-                                o.iter().map(|&(x, z)| p3(x, y, z)),
-                                BLACK.stroke_width(2),
-                            ))?
-                            .label(drain_label(&d))
-                            .legend(|(x, y)| {
-                                PathElement::new([(x, y), (x + 20, y)], BLACK.stroke_width(2))
-                            });
-                    }
-                }
-                let mut entry = |label: String, c: RGBColor| -> DrawResult {
-                    chart
-                        .draw_series(std::iter::empty::<Circle<(f64, f64, f64), u32>>())?
-                        .label(label)
-                        .legend(move |(x, y)| Circle::new((x + 10, y), 4, c.filled()));
-                    Ok(())
-                };
-                legend_entries(&mut entry)?;
-                axes::legend(&mut chart, series + usize::from(outline.is_some()), px)?;
-            }
-            plane => {
-                let (i, j) = match plane {
-                    Projection::Xy => (0, 1),
-                    Projection::Yz => (1, 2),
-                    _ => (0, 2),
-                };
-                let mut chart = axes::chart2(
-                    &main,
-                    &self.title,
-                    &Axis::new(name(i), b[i]),
-                    &Axis::new(name(j), b[j]),
-                    true,
-                )?;
-                let area = chart.plotting_area().clone();
-                let pts = (0..n).map(|r| ((v[i][r], v[j][r]), self.color_of(r, value)));
-                draw_points(&area, pts, n, 2, format)?;
-                let mut extra = 0;
-                if let (Some(o), Some(d), Projection::Xz) = (&outline, self.drain, plane) {
-                    chart
-                        .draw_series(LineSeries::new(o.iter().copied(), BLACK.stroke_width(2)))?
-                        .label(drain_label(&d))
-                        .legend(|(x, y)| {
-                            PathElement::new([(x, y), (x + 20, y)], BLACK.stroke_width(2))
-                        });
-                    extra = 1;
-                }
-                let mut entry = |label: String, c: RGBColor| -> DrawResult {
-                    chart
-                        .draw_series(std::iter::empty::<Circle<(f64, f64), u32>>())?
-                        .label(label)
-                        .legend(move |(x, y)| Circle::new((x + 10, y), 4, c.filled()));
-                    Ok(())
-                };
-                legend_entries(&mut entry)?;
-                axes::legend(&mut chart, series + extra, px)?;
+            for (k, y) in ys.into_iter().enumerate() {
+                marks.push(Mark::Line {
+                    points: outline.iter().map(|&(x, z)| [x, y, z]).collect(),
+                    color: BLACK,
+                    width: 2,
+                    dashed: false,
+                    label: (k == 0).then(|| drain_label(&d)),
+                });
             }
         }
-        if let (Some(bar), Coloring::Value { header, to_si }) = (bar, &self.coloring) {
-            color_bar(
-                &bar,
-                &axes::column_label(header),
-                px,
-                Bounds {
+        let scene = Scene {
+            title: self.title.clone(),
+            marks,
+        };
+        match &self.coloring {
+            Coloring::Value { header, to_si } => {
+                let (w, _) = root.dim_in_pixel();
+                let (main, bar) = root.split_horizontally(w - (px * 8.0) as u32);
+                scene.draw(&main, self.projection, format)?;
+                let shown = Bounds {
                     min: value.min / to_si,
                     max: value.max / to_si,
-                },
-            )?;
+                };
+                color_bar(&bar, &axes::column_label(header), px, shown)
+            }
+            Coloring::Category => scene.draw(root, self.projection, format),
         }
-        Ok(())
     }
 }
 
@@ -362,10 +291,10 @@ pub fn color_bar<DB: Backend>(
 ) -> DrawResult {
     let b = if b.span() > 0.0 { b } else { b.padded(0.0) };
     let (_, h) = area.dim_in_pixel();
-    let area = area.margin(h / 8, h / 8, 0, 0);
+    let area = area.margin(h / 8, h / 8, 0, (px * 1.5) as u32);
     let mut chart = ChartBuilder::on(&area)
         .margin(4)
-        .y_label_area_size((px * 5.0) as u32)
+        .y_label_area_size((px * 4.5) as u32)
         .build_cartesian_2d(0.0..1.0, b.min..b.max)?;
     chart
         .configure_mesh()

@@ -4,7 +4,9 @@ use crate::common::{name_list, usage};
 use anyhow::Result;
 use clap::{Parser, Subcommand};
 use tarantula::plot::axes::View;
-use tarantula::plot::workspace::{Drain, Projection, Workspace};
+use tarantula::plot::pose::{Pose, read_configurations};
+use tarantula::plot::scene::Projection;
+use tarantula::plot::workspace::{Drain, Workspace};
 use tarantula::plot::{self, Figure, Size};
 
 /// Draw a file as PNG or SVG (picked by the --out extension); needs no display.
@@ -64,15 +66,18 @@ impl ViewArgs {
 enum Kind {
     /// Workspace cloud (Fig. 9) from `workspace` or any table with x, y, z columns.
     Workspace(WorkspaceArgs),
+    /// Robot legs and trunk from `fk --frames all`, one or more configurations overlaid.
+    Pose(PoseArgs),
     #[command(external_subcommand)]
     Unknown(Vec<String>),
 }
 
-const KINDS: &str = "workspace";
+const KINDS: &str = "workspace, pose";
 
 pub fn run(args: Args) -> Result<()> {
     match args.kind {
         Kind::Workspace(a) => workspace(a),
+        Kind::Pose(a) => pose(a),
         Kind::Unknown(words) => {
             let kind = words.first().map_or("", String::as_str);
             anyhow::bail!("unknown plot kind '{kind}' (kinds are: {KINDS})")
@@ -88,6 +93,17 @@ enum Plane {
     Yz,
     #[value(name = "3d")]
     ThreeD,
+}
+
+impl Plane {
+    fn projection(self, view: &ViewArgs) -> Projection {
+        match self {
+            Plane::Xy => Projection::Xy,
+            Plane::Xz => Projection::Xz,
+            Plane::Yz => Projection::Yz,
+            Plane::ThreeD => Projection::Iso(view.view()),
+        }
+    }
 }
 
 #[derive(clap::Args)]
@@ -140,12 +156,7 @@ fn workspace(a: WorkspaceArgs) -> Result<()> {
             ));
         }
     };
-    let projection = match a.plane {
-        Plane::Xy => Projection::Xy,
-        Plane::Xz => Projection::Xz,
-        Plane::Yz => Projection::Yz,
-        Plane::ThreeD => Projection::Iso(a.view.view()),
-    };
+    let projection = a.plane.projection(&a.view);
     let legs = a.legs.as_deref().map(name_list);
     let mut figure = Workspace::read(
         &a.input,
@@ -156,4 +167,74 @@ fn workspace(a: WorkspaceArgs) -> Result<()> {
     )?;
     figure.title = a.common.title(format!("Workspace: {}", a.input));
     a.common.render(&figure)
+}
+
+#[derive(clap::Args)]
+struct PoseArgs {
+    /// Pose tables written by `fk --frames all` (one configuration set each, e.g. U-side and V-side).
+    #[arg(required = true)]
+    inputs: Vec<String>,
+    #[command(flatten)]
+    common: Common,
+    /// Legend label of each input, comma-separated (default: the file names).
+    #[arg(long)]
+    labels: Option<String>,
+    /// Data rows to draw from each input (0-based, comma-separated; default: up to 5 evenly spaced).
+    #[arg(long)]
+    rows: Option<String>,
+    /// View: xz front, yz side, xy top, or 3d.
+    #[arg(long, value_enum, default_value_t = Plane::Xz)]
+    plane: Plane,
+    #[command(flatten)]
+    view: ViewArgs,
+}
+
+fn pose(a: PoseArgs) -> Result<()> {
+    let labels = labels_for(&a.inputs, a.labels.as_deref())?;
+    let rows = a.rows.as_deref().map(parse_rows).transpose()?;
+    let mut configurations = Vec::new();
+    for (path, label) in a.inputs.iter().zip(&labels) {
+        configurations.extend(read_configurations(path, label, rows.as_deref())?);
+    }
+    let figure = Pose {
+        title: a.common.title("Robot pose".to_string()),
+        configurations,
+        projection: a.plane.projection(&a.view),
+    };
+    a.common.render(&figure)
+}
+
+/// One legend label per input: `--labels` (as many as inputs) or the file stems.
+fn labels_for(inputs: &[String], labels: Option<&str>) -> Result<Vec<String>> {
+    match labels {
+        Some(l) => {
+            let names = name_list(l);
+            if names.len() != inputs.len() {
+                return Err(usage(format!(
+                    "--labels has {} names for {} inputs",
+                    names.len(),
+                    inputs.len()
+                )));
+            }
+            Ok(names)
+        }
+        None => Ok(inputs
+            .iter()
+            .map(|p| {
+                std::path::Path::new(p)
+                    .file_stem()
+                    .map_or(p.clone(), |s| s.to_string_lossy().to_string())
+            })
+            .collect()),
+    }
+}
+
+fn parse_rows(text: &str) -> Result<Vec<usize>> {
+    name_list(text)
+        .iter()
+        .map(|r| {
+            r.parse::<usize>()
+                .map_err(|_| usage(format!("--rows: '{r}' is not a row number (0-based)")))
+        })
+        .collect()
 }

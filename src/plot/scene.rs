@@ -1,0 +1,329 @@
+//! Geometry pictures as a list of marks in 3D (trunk frame: x right, y forward, z up), drawn
+//! in a plane projection or a 3D view with one code path: marks are mapped to pixels through
+//! the chart's coordinates and painted on its plotting area, with a legend of the labelled
+//! marks.
+
+use super::axes::{self, Axis, Bounds, View, p3};
+use super::dense::draw_points;
+use super::{Backend, DrawResult, Format};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+/// A projection plane or a 3D view.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Projection {
+    /// Top view: x right, y forward.
+    Xy,
+    /// Frontal plane: x right, z up.
+    Xz,
+    /// Side view: y forward, z up.
+    Yz,
+    /// 3D view from the given direction.
+    Iso(View),
+}
+
+impl Projection {
+    /// The two coordinate indices shown by a plane projection.
+    fn plane(self) -> (usize, usize) {
+        match self {
+            Projection::Xy => (0, 1),
+            Projection::Yz => (1, 2),
+            _ => (0, 2),
+        }
+    }
+}
+
+/// A point in the scene (m).
+pub type P3 = [f64; 3];
+
+/// One thing drawn in a scene. Marks with a label get a legend entry.
+pub enum Mark<'a> {
+    /// A polyline.
+    Line {
+        /// Vertices.
+        points: Vec<P3>,
+        /// Colour.
+        color: RGBColor,
+        /// Stroke width (px).
+        width: u32,
+        /// Dashed when true.
+        dashed: bool,
+        /// Legend label.
+        label: Option<String>,
+    },
+    /// Round dots.
+    Dots {
+        /// Centres.
+        points: Vec<P3>,
+        /// Colour.
+        color: RGBColor,
+        /// Radius (px).
+        radius: u32,
+        /// Legend label.
+        label: Option<String>,
+    },
+    /// A large cloud held as columns, coloured per point (binned when large, see `dense`).
+    Cloud {
+        /// x, y, z columns (m).
+        xyz: [&'a [f64]; 3],
+        /// Colour of point `i`.
+        color: &'a dyn Fn(usize) -> RGBColor,
+    },
+    /// An arrow from `from` to `to`, its head drawn in pixels.
+    Arrow {
+        /// Tail.
+        from: P3,
+        /// Tip.
+        to: P3,
+        /// Colour.
+        color: RGBColor,
+        /// Legend label.
+        label: Option<String>,
+    },
+    /// A text at a point.
+    Text {
+        /// Anchor (the text's left end, vertically centred).
+        at: P3,
+        /// The text.
+        text: String,
+        /// Colour.
+        color: RGBColor,
+    },
+    /// A legend entry only (e.g. one per category of a cloud).
+    Key {
+        /// Label.
+        label: String,
+        /// Colour.
+        color: RGBColor,
+    },
+}
+
+/// A titled scene of marks.
+pub struct Scene<'a> {
+    /// Title.
+    pub title: String,
+    /// The marks, drawn in order.
+    pub marks: Vec<Mark<'a>>,
+}
+
+impl Scene<'_> {
+    /// Bounds of every mark's points on each axis.
+    pub fn bounds(&self) -> [Bounds; 3] {
+        let mut b = [Bounds::default(); 3];
+        let mut add = |p: &P3| b.iter_mut().zip(p).for_each(|(b, &v)| b.add(v));
+        let mut clouds = Vec::new();
+        for m in &self.marks {
+            match m {
+                Mark::Line { points, .. } | Mark::Dots { points, .. } => {
+                    points.iter().for_each(&mut add)
+                }
+                Mark::Arrow { from, to, .. } => {
+                    add(from);
+                    add(to);
+                }
+                Mark::Text { at, .. } => add(at),
+                Mark::Cloud { xyz, .. } => clouds.push(xyz),
+                Mark::Key { .. } => {}
+            }
+        }
+        for xyz in clouds {
+            for (b, c) in b.iter_mut().zip(xyz) {
+                b.union(Bounds::of(c.iter().copied()));
+            }
+        }
+        b
+    }
+
+    /// Draws the scene on `area` in `projection`, with equal scale on every axis.
+    pub fn draw<DB: Backend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        projection: Projection,
+        format: Format,
+    ) -> DrawResult {
+        let b = self.bounds();
+        let names = ["x (m)", "y (m)", "z (m)"];
+        let px = axes::text_px(area);
+        match projection {
+            Projection::Iso(view) => {
+                let [ax, ay, az] = [0, 1, 2].map(|k| Axis::new(names[k], b[k]));
+                let chart = axes::chart3(area, &self.title, [&ax, &ay, &az], view)?;
+                let pa = chart.plotting_area();
+                self.paint(pa, &|p: P3| p3(p[0], p[1], p[2]), px, format)
+            }
+            plane => {
+                let (i, j) = plane.plane();
+                let chart = axes::chart2(
+                    area,
+                    &self.title,
+                    &Axis::new(names[i], b[i]),
+                    &Axis::new(names[j], b[j]),
+                    true,
+                )?;
+                let pa = chart.plotting_area();
+                self.paint(pa, &|p: P3| (p[i], p[j]), px, format)
+            }
+        }
+    }
+
+    fn paint<DB: Backend, CT: CoordTranslate>(
+        &self,
+        area: &DrawingArea<DB, CT>,
+        to: &dyn Fn(P3) -> CT::From,
+        px: f64,
+        format: Format,
+    ) -> DrawResult {
+        let base = area.get_base_pixel();
+        let pixel = |p: P3| {
+            let (x, y) = area.map_coordinate(&to(p));
+            (x - base.0, y - base.1)
+        };
+        let plain = area.strip_coord_spec();
+        let mut keys: Vec<(String, RGBColor, bool)> = Vec::new();
+        for m in &self.marks {
+            match m {
+                Mark::Line {
+                    points,
+                    color,
+                    width,
+                    dashed,
+                    label,
+                } => {
+                    let style = color.stroke_width(*width);
+                    let pts: Vec<(i32, i32)> = points.iter().map(|&p| pixel(p)).collect();
+                    if *dashed {
+                        plain.draw(&plotters::element::DashedPathElement::new(pts, 8, 5, style))?;
+                    } else {
+                        plain.draw(&PathElement::new(pts, style))?;
+                    }
+                    if let Some(l) = label {
+                        keys.push((l.clone(), *color, true));
+                    }
+                }
+                Mark::Dots {
+                    points,
+                    color,
+                    radius,
+                    label,
+                } => {
+                    for &p in points {
+                        plain.draw(&Circle::new(pixel(p), *radius, color.filled()))?;
+                    }
+                    if let Some(l) = label {
+                        keys.push((l.clone(), *color, false));
+                    }
+                }
+                Mark::Cloud { xyz, color } => {
+                    let n = xyz[0].len();
+                    let pts = (0..n).map(|r| (to([xyz[0][r], xyz[1][r], xyz[2][r]]), color(r)));
+                    draw_points(area, pts, n, 2, format)?;
+                }
+                Mark::Arrow {
+                    from,
+                    to: tip,
+                    color,
+                    label,
+                } => {
+                    let (a, b) = (pixel(*from), pixel(*tip));
+                    let style = color.stroke_width(2);
+                    plain.draw(&PathElement::new(vec![a, b], style))?;
+                    let (dx, dy) = ((b.0 - a.0) as f64, (b.1 - a.1) as f64);
+                    let len = dx.hypot(dy);
+                    if len > 1.0 {
+                        let head = (px * 0.8).min(len * 0.5);
+                        let (ux, uy) = (dx / len, dy / len);
+                        let wing = |s: f64| {
+                            (
+                                b.0 - (head * (ux - s * 0.5 * uy)).round() as i32,
+                                b.1 - (head * (uy + s * 0.5 * ux)).round() as i32,
+                            )
+                        };
+                        plain.draw(&Polygon::new(
+                            vec![b, wing(1.0), wing(-1.0)],
+                            color.filled(),
+                        ))?;
+                    }
+                    if let Some(l) = label {
+                        keys.push((l.clone(), *color, true));
+                    }
+                }
+                Mark::Text { at, text, color } => {
+                    let (x, y) = pixel(*at);
+                    let style = axes::font(px * 0.8).color(color).pos(
+                        plotters::style::text_anchor::Pos::new(
+                            plotters::style::text_anchor::HPos::Left,
+                            plotters::style::text_anchor::VPos::Center,
+                        ),
+                    );
+                    plain.draw(&plotters::element::Text::new(
+                        text.clone(),
+                        (x + 4, y),
+                        style,
+                    ))?;
+                }
+                Mark::Key { label, color } => keys.push((label.clone(), *color, false)),
+            }
+        }
+        if keys.len() > 1 {
+            legend_box(&plain, &keys, px)?;
+        }
+        Ok(())
+    }
+}
+
+/// A legend in the upper-right corner of `area`: a line or a dot, then the label.
+pub fn legend_box<DB: Backend>(
+    area: &DrawingArea<DB, Shift>,
+    keys: &[(String, RGBColor, bool)],
+    px: f64,
+) -> DrawResult {
+    let font = axes::font(px * 0.85);
+    let mut text_w = 0;
+    for (label, ..) in keys {
+        text_w = text_w.max(area.estimate_text_size(label, &font)?.0 as i32);
+    }
+    let row = (px * 1.4) as i32;
+    let (w, _) = area.dim_in_pixel();
+    let box_w = text_w + (px * 3.5) as i32;
+    let (x0, y0) = (w as i32 - box_w - 6, 6);
+    area.draw(&Rectangle::new(
+        [
+            (x0, y0),
+            (x0 + box_w, y0 + row * keys.len() as i32 + row / 2),
+        ],
+        WHITE.mix(0.85).filled(),
+    ))?;
+    area.draw(&Rectangle::new(
+        [
+            (x0, y0),
+            (x0 + box_w, y0 + row * keys.len() as i32 + row / 2),
+        ],
+        RGBColor(120, 120, 120),
+    ))?;
+    for (k, (label, color, line)) in keys.iter().enumerate() {
+        let y = y0 + row * k as i32 + row * 3 / 4;
+        let x = x0 + (px * 0.6) as i32;
+        if *line {
+            area.draw(&PathElement::new(
+                vec![(x, y), (x + (px * 1.8) as i32, y)],
+                color.stroke_width(2),
+            ))?;
+        } else {
+            area.draw(&Circle::new(
+                (x + (px * 0.9) as i32, y),
+                (px * 0.3) as u32 + 1,
+                color.filled(),
+            ))?;
+        }
+        let style = font.clone().pos(plotters::style::text_anchor::Pos::new(
+            plotters::style::text_anchor::HPos::Left,
+            plotters::style::text_anchor::VPos::Center,
+        ));
+        area.draw(&plotters::element::Text::new(
+            label.clone(),
+            (x + (px * 2.4) as i32, y),
+            style,
+        ))?;
+    }
+    Ok(())
+}
