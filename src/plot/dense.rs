@@ -53,6 +53,8 @@ where
         grid[(cy * cols + cx) as usize] = 1 << 24 | (r as u32) << 16 | (g as u32) << 8 | b as u32;
     }
     let plain = area.strip_coord_spec();
+    // Raster cells overlap their neighbours by a pixel so that a filled region reads as solid.
+    let side = cell + i32::from(format == Format::Png) - 1;
     for (i, &v) in grid.iter().enumerate() {
         if v == 0 {
             continue;
@@ -60,7 +62,7 @@ where
         let (cx, cy) = (i as i32 % cols * cell, i as i32 / cols * cell);
         let color = RGBColor((v >> 16) as u8, (v >> 8) as u8, v as u8);
         plain.draw(&Rectangle::new(
-            [(cx, cy), (cx + cell - 1, cy + cell - 1)],
+            [(cx, cy), (cx + side, cy + side)],
             color.filled(),
         ))?;
     }

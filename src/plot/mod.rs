@@ -14,7 +14,7 @@ pub mod dense;
 // pub mod path;
 pub mod pose;
 pub mod scene;
-// pub mod trajectory;
+pub mod trajectory;
 // pub mod wheels;
 pub mod workspace;
 

@@ -24,55 +24,66 @@ pub enum Coloring {
     },
 }
 
-/// A drain cross-section in the frontal (x, z) plane, centred on x = 0: a V-shaped floor of
-/// width `bottom` inclined by `psi` on either side of the centre, and straight walls up to
-/// the top width `top` at height `height` above the lowest floor point `floor_z`.
+/// A drain cross-section in the frontal (x, z) plane, centred on x = 0, as `workspace
+/// --drain-m` describes it: vertical walls `width` (W) apart, a centre channel of width
+/// `channel` (w) between two pavements inclined by `psi` (rising toward the walls), and the
+/// walls' top `depth` (h) above the pavements' inner edges at `floor_z`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Drain {
-    /// Top width W (m).
-    pub top: f64,
-    /// Bottom width w (m).
-    pub bottom: f64,
-    /// Height h (m).
-    pub height: f64,
-    /// Floor inclination psi (rad).
+    /// Width W between the walls (m).
+    pub width: f64,
+    /// Width w of the centre channel (m).
+    pub channel: f64,
+    /// Depth h (m).
+    pub depth: f64,
+    /// Pavement inclination psi (rad).
     pub psi: f64,
-    /// z of the floor's centre line in the trunk frame (m); `None`: the cloud's lowest point.
+    /// z of the pavements' inner edges in the trunk frame (m); `None`: the cloud's lowest point.
     pub floor_z: Option<f64>,
 }
 
 impl Drain {
-    /// Checks the dimensions: positive widths and height, `w < W`, |psi| < 45 deg.
+    /// Checks the dimensions: positive, `w < W`, |psi| < 45 deg, pavements below the top.
     pub fn validate(&self) -> Result<()> {
-        let ok = self.top > 0.0
-            && self.bottom > 0.0
-            && self.height > 0.0
-            && self.bottom < self.top
+        let ok = self.width > 0.0
+            && self.channel > 0.0
+            && self.depth > 0.0
+            && self.channel < self.width
             && self.psi.abs() < std::f64::consts::FRAC_PI_4
-            && (0.5 * self.bottom * self.psi.tan()).abs() < self.height;
+            && self.rise() < self.depth;
         if ok {
             Ok(())
         } else {
             Err(Error::geometry(format!(
                 "drain cross-section W = {} m, w = {} m, h = {} m, psi = {} deg is not a drain: \
-                 need 0 < w < W, h > 0, |psi| < 45 deg and the floor below the top",
-                self.top,
-                self.bottom,
-                self.height,
+                 need 0 < w < W, h > 0, |psi| < 45 deg and the pavements below the top",
+                self.width,
+                self.channel,
+                self.depth,
                 self.psi.to_degrees()
             )))
         }
     }
 
-    /// The outline (x, z), from the top of the left wall to the top of the right wall.
-    pub fn outline(&self, floor_z: f64) -> [(f64, f64); 5] {
-        let rise = 0.5 * self.bottom * self.psi.tan();
-        let (hw, hb, top) = (0.5 * self.top, 0.5 * self.bottom, floor_z + self.height);
+    /// Height of the pavement at the walls above its inner edge (m).
+    fn rise(&self) -> f64 {
+        0.5 * (self.width - self.channel) * self.psi.tan()
+    }
+
+    /// The outline (x, z) from the top of the left wall to the top of the right wall, the
+    /// channel drawn as a notch of depth min(w/2, h/4).
+    pub fn outline(&self, floor_z: f64) -> [(f64, f64); 8] {
+        let (hw, hc, top) = (0.5 * self.width, 0.5 * self.channel, floor_z + self.depth);
+        let wall_foot = floor_z + self.rise();
+        let notch = floor_z - hc.min(0.25 * self.depth);
         [
             (-hw, top),
-            (-hb, floor_z + rise),
-            (0.0, floor_z),
-            (hb, floor_z + rise),
+            (-hw, wall_foot),
+            (-hc, floor_z),
+            (-hc, notch),
+            (hc, notch),
+            (hc, floor_z),
+            (hw, wall_foot),
             (hw, top),
         ]
     }
@@ -275,9 +286,9 @@ impl Figure for Workspace {
 fn drain_label(d: &Drain) -> String {
     format!(
         "drain W {:.2} m, w {:.2} m, h {:.2} m, psi {:.1} deg",
-        d.top,
-        d.bottom,
-        d.height,
+        d.width,
+        d.channel,
+        d.depth,
         d.psi.to_degrees()
     )
 }
@@ -323,22 +334,26 @@ mod tests {
     use super::*;
 
     #[test]
-    fn drain_outline_is_symmetric_with_floor_slope() {
+    fn drain_outline_has_walls_pavements_and_channel() {
         let d = Drain {
-            top: 1.4,
-            bottom: 0.6,
-            height: 0.8,
+            width: 1.4,
+            channel: 0.4,
+            depth: 0.8,
             psi: 10f64.to_radians(),
             floor_z: None,
         };
         d.validate().unwrap();
         let o = d.outline(-1.0);
-        assert_eq!(o[2], (0.0, -1.0));
-        assert!((o[0].1 - (-0.2)).abs() < 1e-12);
-        assert!((o[1].1 - o[3].1).abs() < 1e-12);
-        let slope = (o[3].1 - o[2].1) / o[3].0;
+        // Vertical walls W apart, their tops h above the pavements' inner edges.
+        assert_eq!(o[0], (-0.7, -0.2));
+        assert_eq!(o[0].0, o[1].0);
+        assert_eq!(o[7], (0.7, -0.2));
+        // Pavements inclined by psi, rising toward the walls.
+        let slope = (o[6].1 - o[5].1) / (o[6].0 - o[5].0);
         assert!((slope - d.psi.tan()).abs() < 1e-12);
-        assert!(Drain { bottom: 2.0, ..d }.validate().is_err());
-        assert!(Drain { height: 0.0, ..d }.validate().is_err());
+        // The channel is w wide.
+        assert!((o[4].0 - o[3].0 - 0.4).abs() < 1e-12);
+        assert!(Drain { channel: 2.0, ..d }.validate().is_err());
+        assert!(Drain { depth: 0.0, ..d }.validate().is_err());
     }
 }

@@ -6,6 +6,7 @@ use clap::{Parser, Subcommand};
 use tarantula::plot::axes::View;
 use tarantula::plot::pose::{Pose, read_configurations};
 use tarantula::plot::scene::Projection;
+use tarantula::plot::trajectory::TimePanels;
 use tarantula::plot::workspace::{Drain, Workspace};
 use tarantula::plot::{self, Figure, Size};
 
@@ -68,16 +69,19 @@ enum Kind {
     Workspace(WorkspaceArgs),
     /// Robot legs and trunk from `fk --frames all`, one or more configurations overlaid.
     Pose(PoseArgs),
+    /// Joint position/velocity/acceleration (`quintic`) or wheel positions (`fk`) against time.
+    Trajectory(TrajectoryArgs),
     #[command(external_subcommand)]
     Unknown(Vec<String>),
 }
 
-const KINDS: &str = "workspace, pose";
+const KINDS: &str = "workspace, pose, trajectory";
 
 pub fn run(args: Args) -> Result<()> {
     match args.kind {
         Kind::Workspace(a) => workspace(a),
         Kind::Pose(a) => pose(a),
+        Kind::Trajectory(a) => trajectory(a),
         Kind::Unknown(words) => {
             let kind = words.first().map_or("", String::as_str);
             anyhow::bail!("unknown plot kind '{kind}' (kinds are: {KINDS})")
@@ -123,16 +127,10 @@ struct WorkspaceArgs {
     /// Draw only these legs (comma-separated).
     #[arg(long)]
     legs: Option<String>,
-    /// Drain cross-section top width W (m); with --drain-bottom-m and --drain-height-m.
-    #[arg(long)]
-    drain_top_m: Option<f64>,
-    /// Drain bottom width w (m).
-    #[arg(long)]
-    drain_bottom_m: Option<f64>,
-    /// Drain height h (m) above the floor's lowest point.
-    #[arg(long)]
-    drain_height_m: Option<f64>,
-    /// Drain floor inclination psi (deg).
+    /// Drain cross-section `W,w,h` in m (walls, channel, depth), as for `workspace`.
+    #[arg(long, value_name = "W,w,h")]
+    drain_m: Option<String>,
+    /// Pavement inclination psi (deg) of the drain.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     psi_deg: f64,
     /// z of the drain floor's lowest point (m, trunk frame); default: the cloud's lowest z.
@@ -141,20 +139,15 @@ struct WorkspaceArgs {
 }
 
 fn workspace(a: WorkspaceArgs) -> Result<()> {
-    let drain = match (a.drain_top_m, a.drain_bottom_m, a.drain_height_m) {
-        (Some(top), Some(bottom), Some(height)) => Some(Drain {
-            top,
-            bottom,
-            height,
+    let drain = match a.drain_m.as_deref().map(numbers).transpose()? {
+        Some([width, channel, depth]) => Some(Drain {
+            width,
+            channel,
+            depth,
             psi: a.psi_deg.to_radians(),
             floor_z: a.drain_floor_z_m,
         }),
-        (None, None, None) => None,
-        _ => {
-            return Err(usage(
-                "a drain needs all of --drain-top-m, --drain-bottom-m and --drain-height-m",
-            ));
-        }
+        None => None,
     };
     let projection = a.plane.projection(&a.view);
     let legs = a.legs.as_deref().map(name_list);
@@ -237,4 +230,40 @@ fn parse_rows(text: &str) -> Result<Vec<usize>> {
                 .map_err(|_| usage(format!("--rows: '{r}' is not a row number (0-based)")))
         })
         .collect()
+}
+
+/// Parses `N` comma-separated numbers.
+fn numbers<const N: usize>(text: &str) -> Result<[f64; N]> {
+    let v: Vec<f64> = text
+        .split(',')
+        .map(|p| p.trim().parse::<f64>().ok().filter(|x| x.is_finite()))
+        .collect::<Option<_>>()
+        .ok_or_else(|| {
+            usage(format!(
+                "expected {N} comma-separated numbers, found '{text}'"
+            ))
+        })?;
+    v.try_into().map_err(|_| {
+        usage(format!(
+            "expected {N} comma-separated numbers, found '{text}'"
+        ))
+    })
+}
+
+#[derive(clap::Args)]
+struct TrajectoryArgs {
+    /// Time table: `quintic` output (t_s, joints and rates) or an `fk` pose table with t_s.
+    input: String,
+    #[command(flatten)]
+    common: Common,
+    /// Keep only columns starting with these prefixes (comma-separated, e.g. `leg1.`).
+    #[arg(long)]
+    only: Option<String>,
+}
+
+fn trajectory(a: TrajectoryArgs) -> Result<()> {
+    let only = a.only.as_deref().map(name_list);
+    let mut figure = TimePanels::read(&a.input, only.as_deref())?;
+    figure.title = a.common.title(format!("Trajectory: {}", a.input));
+    a.common.render(&figure)
 }
