@@ -1,0 +1,293 @@
+//! `tarantula plot`: every kind renders PNG and SVG of the requested size with its title and
+//! axis labels; bad input exits 1 with one message and leaves no file.
+
+use assert_cmd::Command;
+use std::path::{Path, PathBuf};
+
+const FIX: &str = "tests/fixtures";
+
+fn tarantula() -> Command {
+    Command::cargo_bin("tarantula").unwrap()
+}
+
+/// Runs `plot <args> --out <dir>/<name> --size WxH` and returns the output path.
+fn plot(dir: &Path, name: &str, size: (u32, u32), args: &[&str]) -> PathBuf {
+    let out = dir.join(name);
+    let mut cmd = tarantula();
+    cmd.arg("plot")
+        .args(args)
+        .arg("--out")
+        .arg(&out)
+        .arg("--size")
+        .arg(format!("{}x{}", size.0, size.1));
+    cmd.assert().success();
+    out
+}
+
+/// The PNG decodes, has `size`, and at least `fraction` of its pixels are not white.
+fn check_png(path: &Path, size: (u32, u32), fraction: f64) {
+    let img = image::open(path).expect("PNG decodes").to_rgb8();
+    assert_eq!(img.dimensions(), size, "{}", path.display());
+    let inked = img.pixels().filter(|p| p.0 != [255, 255, 255]).count();
+    let total = (size.0 * size.1) as f64;
+    assert!(
+        inked as f64 > fraction * total,
+        "{}: only {inked} of {total} pixels drawn",
+        path.display()
+    );
+}
+
+/// The SVG has `size` and contains every text of `texts`.
+fn check_svg(path: &Path, size: (u32, u32), texts: &[&str]) {
+    let svg = std::fs::read_to_string(path).unwrap();
+    assert!(svg.starts_with("<svg"), "{}", &svg[..svg.len().min(100)]);
+    assert!(svg.contains(&format!("width=\"{}\"", size.0)));
+    assert!(svg.contains(&format!("height=\"{}\"", size.1)));
+    for t in texts {
+        assert!(svg.contains(t), "{} lacks '{t}'", path.display());
+    }
+    assert!(svg.matches("<").count() > 50, "too few elements");
+}
+
+/// Both formats of one plot: PNG inked, SVG with the texts.
+fn both(args: &[&str], texts: &[&str]) {
+    let dir = tempfile::tempdir().unwrap();
+    let png = plot(dir.path(), "a.png", (640, 480), args);
+    check_png(&png, (640, 480), 0.03);
+    let svg = plot(dir.path(), "a.svg", (800, 500), args);
+    check_svg(&svg, (800, 500), texts);
+}
+
+fn fixture(name: &str) -> String {
+    format!("{FIX}/{name}")
+}
+
+#[test]
+fn workspace_planes_and_3d() {
+    let ws = fixture("plot_workspace.csv");
+    for plane in ["xz", "xy", "yz"] {
+        both(
+            &["workspace", &ws, "--plane", plane, "--title", "Leg reach"],
+            &["Leg reach", "(m)", "leg1", "leg4"],
+        );
+    }
+    both(
+        &[
+            "workspace",
+            &ws,
+            "--plane",
+            "3d",
+            "--yaw-deg",
+            "-40",
+            "--title",
+            "Reach 3D",
+        ],
+        &["Reach 3D", "x (m)", "y (m)", "z (m)"],
+    );
+}
+
+#[test]
+fn workspace_drain_and_value_colours() {
+    let ws = fixture("plot_workspace.csv");
+    both(
+        &[
+            "workspace",
+            &ws,
+            "--drain-m",
+            "1.4,0.4,0.8",
+            "--psi-deg",
+            "5",
+            "--title",
+            "Fit",
+        ],
+        &["Fit", "x (m)", "z (m)", "drain W 1.40 m"],
+    );
+    both(
+        &[
+            "workspace",
+            &ws,
+            "--color",
+            "b2_m",
+            "--legs",
+            "leg1",
+            "--title",
+            "Stroke",
+        ],
+        &["Stroke", "b2 (m)", "x (m)"],
+    );
+}
+
+#[test]
+fn workspace_million_points_are_binned() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("big.csv");
+    let mut text = String::from("leg,x_m,y_m,z_m\n");
+    for i in 0..30_000 {
+        let a = i as f64 * 0.001;
+        text.push_str(&format!(
+            "leg{},{},{},{}\n",
+            i % 4 + 1,
+            a.cos(),
+            0.1,
+            a.sin()
+        ));
+    }
+    std::fs::write(&csv, text).unwrap();
+    let csv = csv.to_str().unwrap();
+    let png = plot(dir.path(), "big.png", (600, 600), &["workspace", csv]);
+    check_png(&png, (600, 600), 0.02);
+    let svg = plot(dir.path(), "big.svg", (600, 600), &["workspace", csv]);
+    let body = std::fs::read_to_string(&svg).unwrap();
+    // One element per occupied 4 px cell at most, far fewer than the points.
+    let rects = body.matches("<rect").count();
+    assert!(rects > 100 && rects < 600 * 600 / 16, "{rects} rects");
+    assert!(body.matches("<circle").count() < 20);
+}
+
+#[test]
+fn pose_views_and_overlays() {
+    let p = fixture("plot_pose_frames.csv");
+    both(
+        &["pose", &p, "--title", "Stance"],
+        &["Stance", "x (m)", "z (m)", "leg1"],
+    );
+    both(
+        &[
+            "pose",
+            &p,
+            &p,
+            "--labels",
+            "U-side,V-side",
+            "--rows",
+            "1",
+            "--plane",
+            "3d",
+        ],
+        &["Robot pose", "U-side", "V-side", "y (m)"],
+    );
+}
+
+#[test]
+fn trajectory_joints_and_wheels() {
+    both(
+        &["trajectory", &fixture("plot_quintic.csv")],
+        &[
+            "angular velocity",
+            "linear position",
+            "t (s)",
+            "acceleration (deg/s²)",
+            "leg2.theta4 (deg)",
+        ],
+    );
+    both(
+        &["trajectory", &fixture("plot_fk.csv"), "--title", "Wheels"],
+        &["Wheels", "wheel x", "z (m)", "leg3"],
+    );
+}
+
+/// Runs a failing plot: exit 1, one `tarantula:` line containing `needle`, no output file.
+fn fails(args: &[&str], needle: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("x.png");
+    let assert = tarantula()
+        .arg("plot")
+        .args(args)
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .code(1);
+    let err = String::from_utf8_lossy(&assert.get_output().stderr).to_string();
+    assert!(err.starts_with("tarantula: "), "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert!(err.contains(needle), "'{needle}' not in: {err}");
+    assert!(!out.exists());
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        0,
+        "left files"
+    );
+}
+
+#[test]
+fn bad_inputs_exit_1_without_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let no_z = dir.path().join("noz.csv");
+    std::fs::write(&no_z, "leg,x_m,y_m\nleg1,1,2\n").unwrap();
+    let empty = dir.path().join("empty.csv");
+    std::fs::write(&empty, "leg,x_m,y_m,z_m\n").unwrap();
+    let nan = dir.path().join("nan.csv");
+    std::fs::write(&nan, "x_m,y_m,z_m\n1,2,nan\n").unwrap();
+    let s = |p: &PathBuf| p.to_str().unwrap().to_string();
+    fails(&["workspace", &s(&no_z)], "'z_m'");
+    fails(&["workspace", &s(&empty)], "no data rows");
+    fails(&["workspace", &s(&nan)], "line 2");
+    fails(&["workspace", "missing.csv"], "missing.csv");
+    fails(
+        &[
+            "workspace",
+            &fixture("plot_workspace.csv"),
+            "--color",
+            "nope_deg",
+        ],
+        "nope_deg",
+    );
+    fails(
+        &[
+            "workspace",
+            &fixture("plot_workspace.csv"),
+            "--legs",
+            "leg9",
+        ],
+        "leg9",
+    );
+    fails(
+        &[
+            "workspace",
+            &fixture("plot_workspace.csv"),
+            "--drain-m",
+            "0.2,0.4,0.8",
+        ],
+        "not a drain",
+    );
+    fails(&["pose", &fixture("plot_fk.csv")], "fk --frames all");
+    fails(
+        &["pose", &fixture("plot_pose_frames.csv"), "--rows", "7"],
+        "row 7",
+    );
+    fails(
+        &["trajectory", &fixture("plot_workspace.csv")],
+        "time column",
+    );
+    fails(&["trajectory", &s(&empty)], "time column");
+    fails(&["histogram", "a.csv"], "unknown plot kind 'histogram'");
+}
+
+#[test]
+fn bad_output_paths_exit_1() {
+    let ws = fixture("plot_workspace.csv");
+    for out in ["/nonexistent-dir/x.png", "out.jpg"] {
+        let assert = tarantula()
+            .args(["plot", "workspace", &ws, "--out", out])
+            .assert()
+            .code(1);
+        let err = String::from_utf8_lossy(&assert.get_output().stderr).to_string();
+        assert!(err.contains(out), "{err}");
+        assert!(!Path::new(out).exists());
+    }
+}
+
+#[test]
+fn bad_size_is_usage() {
+    tarantula()
+        .args([
+            "plot",
+            "workspace",
+            &fixture("plot_workspace.csv"),
+            "-o",
+            "a.png",
+            "--size",
+            "10x10",
+        ])
+        .assert()
+        .code(2);
+}
