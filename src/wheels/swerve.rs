@@ -90,6 +90,46 @@ pub fn optimise(steering: &Steering, command: Command, prev: f64) -> Option<(f64
     }
 }
 
+/// Wheel commands for a run of twists (about `centre`, desaturated to `max_speed` when given),
+/// each wheel's steering joint chosen by [`optimise`] from the previous row's; `joints` holds
+/// the joint values before the first row on entry and after the last on return. `out` gets
+/// `base.len()` commands per twist, with `heading` holding the steering *joint value* (rad) and
+/// `speed` the signed wheel speed. The twists are resolved in parallel, the steering in order.
+/// On failure, the row and wheel whose heading the steering limits cannot reach.
+pub fn commands(
+    base: &Base,
+    twists: &[Twist],
+    centre: [f64; 2],
+    max_speed: Option<f64>,
+    joints: &mut [f64],
+    out: &mut [Command],
+) -> std::result::Result<(), (usize, usize)> {
+    use rayon::prelude::*;
+    let n = base.len();
+    out[..twists.len() * n]
+        .par_chunks_mut(n)
+        .zip(twists.par_iter())
+        .with_min_len(1024)
+        .for_each(|(c, &t)| {
+            // no previous heading needed: a zero-speed wheel keeps its joint in `optimise`
+            inverse(base, t, centre, c);
+            if let Some(m) = max_speed {
+                desaturate(c, m);
+            }
+        });
+    for (row, c) in out[..twists.len() * n].chunks_mut(n).enumerate() {
+        for (k, (w, cmd)) in base.wheels.iter().zip(c.iter_mut()).enumerate() {
+            let (q, v) = optimise(&w.steering, *cmd, joints[k]).ok_or((row, k))?;
+            joints[k] = q;
+            *cmd = Command {
+                heading: q,
+                speed: v,
+            };
+        }
+    }
+    Ok(())
+}
+
 /// The least-squares body twist (about the base centre) from each wheel's heading and speed,
 /// and the root-mean-square disagreement of the wheels with it (m/s): 0 when they agree, more
 /// when the commands imply slip.

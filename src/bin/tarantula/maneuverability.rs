@@ -5,8 +5,9 @@
 use crate::common::usage;
 use anyhow::Result;
 use clap::{Parser, Subcommand};
+use rayon::prelude::*;
 use tarantula::error::{Error, Location};
-use tarantula::io::{Column, TableReader, TableWriter, parse_number, write_json};
+use tarantula::io::{Column, RowBuffer, TableReader, TableWriter, parse_number, write_json};
 use tarantula::joint_table::JointColumns;
 use tarantula::model::Model;
 use tarantula::units::{Quantity, deg, to_deg};
@@ -474,48 +475,73 @@ fn ik(a: IkArgs) -> Result<()> {
     }
     let mut out = TableWriter::create(a.output.as_deref())?;
     out.header(&header)?;
-    let mut joint = s.steer_joints();
-    let mut commands: Vec<Command> = s
-        .base
-        .wheels
-        .iter()
-        .zip(&joint)
-        .map(|(w, &q)| Command {
-            heading: w.steering.heading(q),
-            speed: 0.0,
-        })
-        .collect();
+    let n = s.base.len();
+    let mut joints = s.steer_joints();
     let rate = to_deg(1.0) / s.base.radius;
-    while table.next_record()? {
-        let twist = cols.read(&table)?;
-        if let Some(t) = &time {
-            out.number(table.value(t)?)?;
+    // rows in chunks: read in order, resolve in parallel, steer in order, format in parallel
+    let mut twists = Vec::with_capacity(CHUNK);
+    let mut times = Vec::with_capacity(CHUNK);
+    let mut lines = Vec::with_capacity(CHUNK);
+    let mut commands = vec![Command::default(); CHUNK * n];
+    let mut buffers: Vec<RowBuffer> = Vec::new();
+    loop {
+        twists.clear();
+        times.clear();
+        lines.clear();
+        while twists.len() < CHUNK && table.next_record()? {
+            twists.push(cols.read(&table)?);
+            if let Some(t) = &time {
+                times.push(table.value(t)?);
+            }
+            lines.push(table.line());
         }
-        swerve::inverse(&s.base, twist, centre, &mut commands);
-        if let Some(m) = a.max_speed_m_s {
-            swerve::desaturate(&mut commands, m);
+        if twists.is_empty() {
+            break;
         }
-        for ((w, c), q) in s.base.wheels.iter().zip(&commands).zip(joint.iter_mut()) {
-            let (nq, v) = swerve::optimise(&w.steering, *c, *q).ok_or_else(|| {
-                Error::input(
-                    table.location(),
-                    format!(
-                        "{}: the steering limits reach neither heading {:.3} deg nor its reverse",
-                        w.name,
-                        to_deg(c.heading)
-                    ),
-                )
-            })?;
-            *q = nq;
-            out.number(to_deg(nq))?;
-            out.number(v * rate)?;
-            out.number(v)?;
+        swerve::commands(
+            &s.base,
+            &twists,
+            centre,
+            a.max_speed_m_s,
+            &mut joints,
+            &mut commands,
+        )
+        .map_err(|(row, k)| {
+            Error::input(
+                Location::file(table.name()).at_line(lines[row]),
+                format!(
+                    "{}: the steering limits reach neither the wheel's heading nor its reverse",
+                    s.base.wheels[k].name
+                ),
+            )
+        })?;
+        let rows = twists.len();
+        let per = rows.div_ceil(rayon::current_num_threads().max(1));
+        buffers.resize_with(rows.div_ceil(per), RowBuffer::new);
+        buffers.par_iter_mut().enumerate().for_each(|(b, buf)| {
+            buf.clear();
+            for r in b * per..((b + 1) * per).min(rows) {
+                if let Some(t) = times.get(r) {
+                    buf.number(*t);
+                }
+                for c in &commands[r * n..(r + 1) * n] {
+                    buf.number(to_deg(c.heading));
+                    buf.number(c.speed * rate);
+                    buf.number(c.speed);
+                }
+                buf.end_row();
+            }
+        });
+        for buf in &buffers[..rows.div_ceil(per)] {
+            out.rows(buf)?;
         }
-        out.end_row()?;
     }
     out.finish()?;
     Ok(())
 }
+
+/// Rows per chunk of a streamed table.
+const CHUNK: usize = 1 << 15;
 
 fn fk(a: FkArgs) -> Result<()> {
     let s = Setup::load(&a.config)?;
