@@ -240,7 +240,7 @@ fn zero_wheel_radius_exits_1() {
     let path = dir.path().join("flat.json");
     std::fs::write(&path, model).unwrap();
     fails(
-        &mut man(&["ik", "-m", path.to_str().unwrap()])
+        man(&["ik", "-m", path.to_str().unwrap()])
             .write_stdin("vx_m_s,vy_m_s,omega_deg_s\n0,1,0\n"),
         &["flat.json", "wheel_radius_m", "must be positive"],
     );
@@ -259,26 +259,26 @@ fn bad_tables_exit_1_without_partial_output() {
     // a steering table for three wheels
     let three = "leg1.theta4_deg,leg1.speed_m_s,leg2.theta4_deg,leg2.speed_m_s,leg3.theta4_deg,leg3.speed_m_s\n90,1,90,1,90,1\n";
     fails(
-        &mut man(&["fk", "-m", MODEL]).write_stdin(three),
+        man(&["fk", "-m", MODEL]).write_stdin(three),
         &["leg4.theta4_deg", "missing column"],
     );
     // and for five
     let five = "leg1.theta4_deg,leg1.speed_m_s,leg2.theta4_deg,leg2.speed_m_s,leg3.theta4_deg,leg3.speed_m_s,leg4.theta4_deg,leg4.speed_m_s,leg5.theta4_deg,leg5.speed_m_s\n90,1,90,1,90,1,90,1,90,1\n";
     fails(
-        &mut man(&["fk", "-m", MODEL]).write_stdin(five),
+        man(&["fk", "-m", MODEL]).write_stdin(five),
         &["'leg5.theta4_deg'", "not in the model, which has 4 wheels"],
     );
     fails(
-        &mut man(&["odometry", "-m", MODEL])
+        man(&["odometry", "-m", MODEL])
             .write_stdin("t_s,vx_m_s,vy_m_s,omega_deg_s\n1,0,1,0\n0,0,1,0\n"),
         &["line 3", "time goes backwards"],
     );
     fails(
-        &mut man(&["odometry", "-m", MODEL]).write_stdin("vx_m_s,vy_m_s,omega_deg_s\n0,1,0\n"),
+        man(&["odometry", "-m", MODEL]).write_stdin("vx_m_s,vy_m_s,omega_deg_s\n0,1,0\n"),
         &["'t_s'", "missing column"],
     );
     fails(
-        &mut man(&["ik", "-m", MODEL]).write_stdin("vx_m_s,vy_m_s,omega\n0,1,0\n"),
+        man(&["ik", "-m", MODEL]).write_stdin("vx_m_s,vy_m_s,omega\n0,1,0\n"),
         &["'omega'", "no unit"],
     );
 }
