@@ -19,6 +19,17 @@ fn man(args: &[&str]) -> Command {
     c
 }
 
+/// Runs with `stdin`, expects success, returns stdout.
+fn piped(args: &[&str], stdin: impl Into<Vec<u8>>) -> Vec<u8> {
+    man(args)
+        .write_stdin(stdin)
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone()
+}
+
 fn json(args: &[&str]) -> Value {
     let out = man(args).assert().success().get_output().stdout.clone();
     serde_json::from_slice(&out).unwrap()
@@ -116,13 +127,7 @@ fn spin_in_place_on_a_square_base_keeps_rank_two() {
 #[test]
 fn paper_trajectory_through_ik_and_odometry() {
     let twists = "t_s,vx_m_s,vy_m_s,omega_deg_s\n0,0,0.5,0\n8,0.5,0,0\n10,0,0,0\n";
-    let cmds = man(&["ik", "-m", MODEL])
-        .write_stdin(twists)
-        .assert()
-        .success()
-        .get_output()
-        .stdout
-        .clone();
+    let cmds = piped(&["ik", "-m", MODEL], twists);
     let c = rows(&cmds);
     assert_eq!(c[0][1], "leg1.theta4_deg");
     // forward: every wheel at theta4 90 deg; then steered 90 deg to roll right
@@ -130,13 +135,7 @@ fn paper_trajectory_through_ik_and_odometry() {
     assert_eq!(num(&c[2][1]), 180.0);
     // phi_dot = speed / radius
     assert!((num(&c[1][2]) - (0.5f64 / 0.035).to_degrees()).abs() < 1e-9);
-    let poses = man(&["odometry", "-m", MODEL])
-        .write_stdin(cmds)
-        .assert()
-        .success()
-        .get_output()
-        .stdout
-        .clone();
+    let poses = piped(&["odometry", "-m", MODEL], cmds);
     let p = rows(&poses);
     assert_eq!(p[0], ["t_s", "x_m", "y_m", "heading_deg"]);
     let last = &p[3];
@@ -147,13 +146,7 @@ fn paper_trajectory_through_ik_and_odometry() {
 #[test]
 fn fk_recovers_the_twist_and_measures_slip() {
     let twists = "t_s,vx_m_s,vy_m_s,omega_rad_s\n0,0.1,0.2,0.3\n";
-    let cmds = man(&["ik", "-m", MODEL, "--theta1-deg", "10"])
-        .write_stdin(twists)
-        .assert()
-        .success()
-        .get_output()
-        .stdout
-        .clone();
+    let cmds = piped(&["ik", "-m", MODEL, "--theta1-deg", "10"], twists);
     let out = man(&["fk", "-m", MODEL, "--theta1-deg", "10"])
         .write_stdin(cmds.clone())
         .assert()
@@ -173,13 +166,7 @@ fn fk_recovers_the_twist_and_measures_slip() {
     let mut c = rows(&cmds);
     c[1][1] = (num(&c[1][1]) + 20.0).to_string();
     let text: String = c.iter().map(|r| r.join(",") + "\n").collect();
-    let out = man(&["fk", "-m", MODEL, "--theta1-deg", "10"])
-        .write_stdin(text)
-        .assert()
-        .success()
-        .get_output()
-        .stdout
-        .clone();
+    let out = piped(&["fk", "-m", MODEL, "--theta1-deg", "10"], text);
     assert!(num(&rows(&out)[1][4]) > 1e-3);
 }
 
@@ -187,13 +174,7 @@ fn fk_recovers_the_twist_and_measures_slip() {
 fn sweep_rebuilds_the_base_per_configuration() {
     let table = "t_s,leg1.theta1_deg,leg1.b2_m,leg2.b2_m,leg3.b2_m,leg4.b2_m,leg1.theta4_deg,leg2.theta4_deg,leg3.theta4_deg,leg4.theta4_deg\n\
                  0,0,0,0,0,0,90,90,90,90\n1,30,0.2,0.2,0.2,0.2,90,90,90,90\n2,30,0.2,0.2,0.2,0.2,0,40,200,100\n";
-    let out = man(&["sweep", "-m", MODEL])
-        .write_stdin(table)
-        .assert()
-        .success()
-        .get_output()
-        .stdout
-        .clone();
+    let out = piped(&["sweep", "-m", MODEL], table);
     let r = rows(&out);
     let col = |name: &str| r[0].iter().position(|h| h == name).unwrap();
     let l = col("leg1.l_m");

@@ -170,6 +170,21 @@ mod tests {
         .unwrap()
     }
 
+    /// A twist spinning at one turn per second.
+    const SPIN: Twist = Twist {
+        vx: 0.0,
+        vy: 0.0,
+        omega: 2.0 * PI,
+    };
+
+    /// WPILib's states for (0, 3, 1.5) about (24, 0): (speed, angle deg) per module.
+    const ABOUT_24_0: [(f64, f64); 4] = [
+        (23.43, -140.19),
+        (23.43, -39.81),
+        (54.08, -109.44),
+        (54.08, -70.56),
+    ];
+
     fn check(states: &[Command], expected: &[(f64, f64)]) {
         for (c, &(speed, angle)) in states.iter().zip(expected) {
             assert!((c.speed - speed).abs() < 0.01, "{c:?} vs {speed}");
@@ -181,12 +196,7 @@ mod tests {
     fn wpilib_turn_in_place() {
         let b = wpilib();
         let mut s = [Command::default(); 4];
-        let t = Twist {
-            vx: 0.0,
-            vy: 0.0,
-            omega: 2.0 * PI,
-        };
-        inverse(&b, t, [0.0, 0.0], &mut s);
+        inverse(&b, SPIN, [0.0, 0.0], &mut s);
         check(
             &s,
             &[
@@ -202,12 +212,7 @@ mod tests {
     fn wpilib_off_centre_rotation() {
         let b = wpilib();
         let mut s = [Command::default(); 4];
-        let t = Twist {
-            vx: 0.0,
-            vy: 0.0,
-            omega: 2.0 * PI,
-        };
-        inverse(&b, t, [12.0, 12.0], &mut s);
+        inverse(&b, SPIN, [12.0, 12.0], &mut s);
         check(
             &s,
             &[
@@ -229,23 +234,9 @@ mod tests {
             omega: 1.5,
         };
         inverse(&b, t, [24.0, 0.0], &mut s);
-        check(
-            &s,
-            &[
-                (23.43, -140.19),
-                (23.43, -39.81),
-                (54.08, -109.44),
-                (54.08, -70.56),
-            ],
-        );
+        check(&s, &ABOUT_24_0);
         // WPILib's forward-kinematics vector: those four states give (0, -33, 1.5)
-        let published = [
-            (23.43, -140.19),
-            (23.43, -39.81),
-            (54.08, -109.44),
-            (54.08, -70.56),
-        ]
-        .map(|(speed, a)| Command {
+        let published = ABOUT_24_0.map(|(speed, a)| Command {
             heading: deg(a),
             speed,
         });
