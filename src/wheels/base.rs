@@ -87,6 +87,8 @@ pub struct Base {
     pub radius: f64,
     /// Inverse of the normal matrix of the forward (least-squares) kinematics.
     normal_inverse: Matrix3<f64>,
+    /// Largest `l` of the wheels (m).
+    reach: f64,
 }
 
 impl Base {
@@ -138,6 +140,7 @@ impl Base {
             centre: [0.0, 0.0],
             radius,
             normal_inverse,
+            reach: scale,
         })
     }
 
@@ -237,6 +240,11 @@ impl Base {
                 .map(|w| w.steering.tilt)
                 .fold(0.0, f64::max),
         )
+    }
+
+    /// Largest distance of a wheel from the base centre (m).
+    pub fn reach(&self) -> f64 {
+        self.reach
     }
 
     pub(crate) fn normal_inverse(&self) -> &Matrix3<f64> {

@@ -38,22 +38,64 @@ pub fn inverse(base: &Base, twist: Twist, centre: [f64; 2], out: &mut [Command])
             twist.vy + twist.omega * (x - centre[0]),
         )
     };
-    let top = base.wheels.iter().fold(0.0f64, |m, w| {
-        let (vx, vy) = velocity(w.x, w.y);
-        m.max(vx * vx + vy * vy)
-    });
     // a wheel at the centre of rotation gets rounding noise only: it keeps its heading
-    let floor = 1e-24 * top;
+    let reach = base.reach() + centre[0].abs() + centre[1].abs();
+    let scale = twist.vx.abs() + twist.vy.abs() + twist.omega.abs() * reach;
+    let floor = 1e-24 * scale * scale;
     for (w, c) in base.wheels.iter().zip(out.iter_mut()) {
         let (vx, vy) = velocity(w.x, w.y);
         let s2 = vx * vx + vy * vy;
         if s2 > floor {
-            c.heading = vy.atan2(vx);
+            c.heading = atan2(vy, vx);
             c.speed = s2.sqrt();
         } else {
             c.speed = 0.0;
         }
     }
+}
+
+/// `atan(k / 8)` for k = 0..8.
+const ATAN_EIGHTHS: [f64; 9] = [
+    0.0,
+    0.12435499454676144,
+    0.24497866312686414,
+    0.35877067027057225,
+    0.4636476090008061,
+    0.5585993153435624,
+    0.6435011087932844,
+    0.7188299996216245,
+    0.7853981633974483,
+];
+
+/// `y.atan2(x)` to within a few ulps, inlined and about twice as fast as the C library's:
+/// reduce to t in [0, 1], then atan(t) = atan(c) + atan((t - c) / (1 + t c)) with c the nearest
+/// eighth, where |u| <= 1/16 lets eight terms of the series reach full precision.
+#[inline]
+fn atan2(y: f64, x: f64) -> f64 {
+    let (ax, ay) = (x.abs(), y.abs());
+    let (num, den) = if ay > ax { (ax, ay) } else { (ay, ax) };
+    if !(den > 0.0 && den.is_finite()) {
+        return y.atan2(x);
+    }
+    let t = num / den;
+    let k = (t * 8.0).round();
+    let c = k * 0.125;
+    let u = (t - c) / (1.0 + t * c);
+    let u2 = u * u;
+    let series = 1.0
+        - u2 * (1.0 / 3.0
+            - u2 * (1.0 / 5.0
+                - u2 * (1.0 / 7.0
+                    - u2 * (1.0 / 9.0
+                        - u2 * (1.0 / 11.0 - u2 * (1.0 / 13.0 - u2 * (1.0 / 15.0)))))));
+    let mut a = ATAN_EIGHTHS[k as usize] + u * series;
+    if ay > ax {
+        a = std::f64::consts::FRAC_PI_2 - a;
+    }
+    if x.is_sign_negative() {
+        a = PI - a;
+    }
+    if y.is_sign_negative() { -a } else { a }
 }
 
 /// Scales every speed by the same factor so that none exceeds `max_speed` (m/s): the base keeps
@@ -259,6 +301,30 @@ mod tests {
         for (c, v) in s.iter().zip([5.0, 6.0, 4.0, 7.0]) {
             assert!((c.speed - v * f).abs() < 1e-12);
         }
+    }
+
+    #[test]
+    fn atan2_matches_the_c_library() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let mut worst = 0.0f64;
+        for i in 0..1_000_000 {
+            let scale = 10f64.powi(rng.random_range(-6..6));
+            let (y, x) = if i < 16 {
+                // the axes, diagonals and signed zeros
+                let v = [0.0, -0.0, 1.0, -1.0];
+                (v[i / 4], v[i % 4])
+            } else {
+                (
+                    rng.random_range(-1.0..1.0) * scale,
+                    rng.random_range(-1.0..1.0) * scale,
+                )
+            };
+            let (got, want) = (atan2(y, x), y.atan2(x));
+            assert_eq!(got.is_sign_negative(), want.is_sign_negative(), "{y} {x}");
+            worst = worst.max((got - want).abs() / want.abs().max(1e-300));
+        }
+        assert!(worst < 5e-16, "{worst:e}");
     }
 
     #[test]

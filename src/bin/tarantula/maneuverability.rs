@@ -478,66 +478,84 @@ fn ik(a: IkArgs) -> Result<()> {
     let n = s.base.len();
     let mut joints = s.steer_joints();
     let rate = to_deg(1.0) / s.base.radius;
-    // rows in chunks: read in order, resolve in parallel, steer in order, format in parallel
-    let mut twists = Vec::with_capacity(CHUNK);
-    let mut times = Vec::with_capacity(CHUNK);
-    let mut lines = Vec::with_capacity(CHUNK);
-    let mut commands = vec![Command::default(); CHUNK * n];
-    let mut buffers: Vec<RowBuffer> = Vec::new();
-    loop {
-        twists.clear();
-        times.clear();
-        lines.clear();
-        while twists.len() < CHUNK && table.next_record()? {
-            twists.push(cols.read(&table)?);
-            if let Some(t) = &time {
-                times.push(table.value(t)?);
-            }
-            lines.push(table.line());
-        }
-        if twists.is_empty() {
-            break;
-        }
-        swerve::commands(
-            &s.base,
-            &twists,
-            centre,
-            a.max_speed_m_s,
-            &mut joints,
-            &mut commands,
-        )
-        .map_err(|(row, k)| {
-            Error::input(
-                Location::file(table.name()).at_line(lines[row]),
-                format!(
-                    "{}: the steering limits reach neither the wheel's heading nor its reverse",
-                    s.base.wheels[k].name
-                ),
-            )
-        })?;
-        let rows = twists.len();
-        let per = rows.div_ceil(rayon::current_num_threads().max(1));
-        buffers.resize_with(rows.div_ceil(per), RowBuffer::new);
-        buffers.par_iter_mut().enumerate().for_each(|(b, buf)| {
-            buf.clear();
-            for r in b * per..((b + 1) * per).min(rows) {
-                if let Some(t) = times.get(r) {
-                    buf.number(*t);
+    // rows in chunks: read and steer in order on this thread, resolve the twists in parallel,
+    // format and write on another thread while the next chunk is read
+    let (send, receive) = std::sync::mpsc::sync_channel::<(Vec<f64>, Vec<Command>)>(2);
+    let complete = std::sync::atomic::AtomicBool::new(false);
+    std::thread::scope(|scope| -> Result<()> {
+        let complete = &complete;
+        let writer = scope.spawn(move || -> Result<()> {
+            let mut buffers: Vec<RowBuffer> = Vec::new();
+            for (times, commands) in receive {
+                let rows = commands.len() / n;
+                let per = rows.div_ceil(rayon::current_num_threads().max(1)).max(1);
+                buffers.resize_with(rows.div_ceil(per), RowBuffer::new);
+                buffers.par_iter_mut().enumerate().for_each(|(b, buf)| {
+                    buf.clear();
+                    for r in b * per..((b + 1) * per).min(rows) {
+                        if let Some(t) = times.get(r) {
+                            buf.number(*t);
+                        }
+                        for c in &commands[r * n..(r + 1) * n] {
+                            buf.number(to_deg(c.heading));
+                            buf.number(c.speed * rate);
+                            buf.number(c.speed);
+                        }
+                        buf.end_row();
+                    }
+                });
+                for buf in &buffers[..rows.div_ceil(per)] {
+                    out.rows(buf)?;
                 }
-                for c in &commands[r * n..(r + 1) * n] {
-                    buf.number(to_deg(c.heading));
-                    buf.number(c.speed * rate);
-                    buf.number(c.speed);
-                }
-                buf.end_row();
             }
+            // commit only a complete table: after a read error the temporary file is dropped
+            if complete.load(std::sync::atomic::Ordering::Acquire) {
+                out.finish()?;
+            }
+            Ok(())
         });
-        for buf in &buffers[..rows.div_ceil(per)] {
-            out.rows(buf)?;
-        }
-    }
-    out.finish()?;
-    Ok(())
+        let read = (|| -> Result<()> {
+            let mut twists = Vec::with_capacity(CHUNK);
+            let mut lines = Vec::with_capacity(CHUNK);
+            loop {
+                let mut times = Vec::with_capacity(if time.is_some() { CHUNK } else { 0 });
+                twists.clear();
+                lines.clear();
+                while twists.len() < CHUNK && table.next_record()? {
+                    twists.push(cols.read(&table)?);
+                    if let Some(t) = &time {
+                        times.push(table.value(t)?);
+                    }
+                    lines.push(table.line());
+                }
+                if twists.is_empty() {
+                    complete.store(true, std::sync::atomic::Ordering::Release);
+                    return Ok(());
+                }
+                let mut commands = vec![Command::default(); twists.len() * n];
+                swerve::commands(&s.base, &twists, centre, a.max_speed_m_s, &mut joints, &mut commands)
+                    .map_err(|(row, k)| {
+                        Error::input(
+                            Location::file(table.name()).at_line(lines[row]),
+                            format!(
+                                "{}: the steering limits reach neither the wheel's heading nor its reverse",
+                                s.base.wheels[k].name
+                            ),
+                        )
+                    })?;
+                if send.send((times, commands)).is_err() {
+                    // the writer stopped: its error is the one to report
+                    return Ok(());
+                }
+            }
+        })();
+        drop(send);
+        let written = writer
+            .join()
+            .unwrap_or_else(|_| Err(anyhow::anyhow!("the output thread failed")));
+        // a read error leaves the output uncommitted: the writer saw the channel close early
+        read.and(written)
+    })
 }
 
 /// Rows per chunk of a streamed table.
