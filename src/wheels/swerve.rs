@@ -64,7 +64,7 @@ const ATAN_EIGHTHS: [f64; 9] = [
     0.5585993153435624,
     0.6435011087932844,
     0.7188299996216245,
-    0.7853981633974483,
+    std::f64::consts::FRAC_PI_4,
 ];
 
 /// `y.atan2(x)` to within a few ulps, inlined and about twice as fast as the C library's:
