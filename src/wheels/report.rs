@@ -54,13 +54,20 @@ pub fn report(
             json!({"at_infinity": true, "direction_deg": to_deg(direction)})
         }
     };
+    let tilt = base.max_tilt_deg();
+    let mut verdict = a.verdict();
+    if tilt > 1e-6 {
+        verdict.push_str(&format!(
+            " Note: steering axes tilt up to {tilt:.3} deg from the trunk's vertical; the planar model uses the projections on the trunk plane."
+        ));
+    }
     json!({
         "format": REPORT_FORMAT,
         "model": model.name,
         "configuration": configuration,
         "wheel_radius_m": base.radius,
         "base_centre_trunk_m": base.centre,
-        "max_steering_tilt_deg": base.max_tilt_deg(),
+        "max_steering_tilt_deg": tilt,
         "wheels": wheels,
         "j1": a.j1,
         "c_s": a.cs,
@@ -73,7 +80,7 @@ pub fn report(
         "steerability": a.steerability,
         "maneuverability": a.maneuverability,
         "icr": icr,
-        "verdict": a.verdict(),
+        "verdict": verdict,
         "design": {
             "mobility": 1,
             "steerability": 2,
