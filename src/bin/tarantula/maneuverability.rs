@@ -481,6 +481,8 @@ fn ik(a: IkArgs) -> Result<()> {
     // rows in chunks: read and steer in order on this thread, resolve the twists in parallel,
     // format and write on another thread while the next chunk is read
     let (send, receive) = std::sync::mpsc::sync_channel::<(Vec<f64>, Vec<Command>)>(2);
+    // the writer hands the chunk vectors back, so that chunks reuse their memory
+    let (recycle, reuse) = std::sync::mpsc::channel::<(Vec<f64>, Vec<Command>)>();
     let complete = std::sync::atomic::AtomicBool::new(false);
     std::thread::scope(|scope| -> Result<()> {
         let complete = &complete;
@@ -507,6 +509,7 @@ fn ik(a: IkArgs) -> Result<()> {
                 for buf in &buffers[..rows.div_ceil(per)] {
                     out.rows(buf)?;
                 }
+                let _ = recycle.send((times, commands));
             }
             // commit only a complete table: after a read error the temporary file is dropped
             if complete.load(std::sync::atomic::Ordering::Acquire) {
@@ -518,7 +521,8 @@ fn ik(a: IkArgs) -> Result<()> {
             let mut twists = Vec::with_capacity(CHUNK);
             let mut lines = Vec::with_capacity(CHUNK);
             loop {
-                let mut times = Vec::with_capacity(if time.is_some() { CHUNK } else { 0 });
+                let (mut times, mut commands) = reuse.try_recv().unwrap_or_default();
+                times.clear();
                 twists.clear();
                 lines.clear();
                 while twists.len() < CHUNK && table.next_record()? {
@@ -532,7 +536,7 @@ fn ik(a: IkArgs) -> Result<()> {
                     complete.store(true, std::sync::atomic::Ordering::Release);
                     return Ok(());
                 }
-                let mut commands = vec![Command::default(); twists.len() * n];
+                commands.resize(twists.len() * n, Command::default());
                 swerve::commands(&s.base, &twists, centre, a.max_speed_m_s, &mut joints, &mut commands)
                     .map_err(|(row, k)| {
                         Error::input(
