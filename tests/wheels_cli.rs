@@ -283,3 +283,123 @@ fn usage_errors_exit_2() {
         .code(2)
         .stderr(predicate::str::contains("--max-speed-m-s"));
 }
+
+#[test]
+fn ik_keeps_headings_at_rest_and_reverses_rather_than_turning_round() {
+    let twists = "t_s,vx_m_s,vy_m_s,omega_deg_s\n0,0.5,0,0\n1,0,0,0\n2,0,-0.5,0\n3,0,0.5,0\n";
+    // start with every wheel forward (theta4 90)
+    let mut args = vec!["ik", "-m", MODEL];
+    let start: Vec<String> = (1..=4)
+        .map(|k| format!("--joint=leg{k}.theta4_deg=90"))
+        .collect();
+    args.extend(start.iter().map(String::as_str));
+    let c = rows(&piped(&args, twists));
+    let steer = |r: usize| num(&c[r][1]);
+    let speed = |r: usize| num(&c[r][3]);
+    // crab right: theta4 180 (90 deg of travel; reversed, theta4 0 is a tie: the direct one)
+    assert_eq!((steer(1), speed(1)), (180.0, 0.5));
+    // at rest the heading stays, speed 0
+    assert_eq!((steer(2), speed(2)), (180.0, 0.0));
+    // backwards: theta4 270 or, reversed, 90 - both 90 deg away: the direct one
+    assert!((steer(3) - 270.0).abs() < 1e-9 && speed(3) == 0.5);
+    // forward again: theta4 90 is 180 deg away, rolling backwards at 270 needs no turn
+    assert!(
+        (steer(4) - 270.0).abs() < 1e-9 && speed(4) == -0.5,
+        "{:?}",
+        c[4]
+    );
+}
+
+#[test]
+fn desaturation_scales_every_wheel_alike() {
+    let twists = "vx_m_s,vy_m_s,omega_deg_s\n0,0.3,40\n";
+    let free = rows(&piped(&["ik", "-m", MODEL], twists));
+    let capped = rows(&piped(
+        &["ik", "-m", MODEL, "--max-speed-m-s", "0.2"],
+        twists,
+    ));
+    let speeds =
+        |r: &Vec<Vec<String>>| -> Vec<f64> { (0..4).map(|k| num(&r[1][2 + 3 * k])).collect() };
+    let (a, b) = (speeds(&free), speeds(&capped));
+    let top = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(top > 0.2);
+    for (x, y) in a.iter().zip(&b) {
+        assert!((y - x * 0.2 / top).abs() < 1e-12);
+    }
+    for k in 0..4 {
+        assert_eq!(free[1][3 * k], capped[1][3 * k], "steering unchanged");
+    }
+}
+
+#[test]
+fn configuration_from_a_joint_table_row_or_full_joint_values() {
+    let dir = tempfile::tempdir().unwrap();
+    let table = dir.path().join("q.csv");
+    std::fs::write(
+        &table,
+        "leg1.theta1_deg,leg1.b2_m,leg2.b2_m,leg3.b2_m,leg4.b2_m,leg1.theta4_deg,leg2.theta4_deg,leg3.theta4_deg,leg4.theta4_deg\n\
+         0,0,0,0,0,90,90,90,90\n30,0.2,0.2,0.2,0.2,90,90,90,90\n",
+    )
+    .unwrap();
+    let from_row = json(&[
+        "analyze",
+        "-m",
+        MODEL,
+        "--config",
+        table.to_str().unwrap(),
+        "--row",
+        "2",
+    ]);
+    let from_flags = json(&[
+        "analyze",
+        "-m",
+        MODEL,
+        "--theta1-deg",
+        "30",
+        "--b2-m",
+        "0.2",
+        "--steer-deg",
+        "90",
+    ]);
+    assert_eq!(from_row["wheels"], from_flags["wheels"]);
+    assert_eq!(from_row["rank_c_s"], 2);
+    // every joint by value, constraints off: the same legs
+    let mut args = vec!["analyze", "-m", MODEL, "--unconstrained"];
+    let joints: Vec<String> = [
+        ("leg1", 30.0),
+        ("leg2", -30.0),
+        ("leg3", -30.0),
+        ("leg4", 30.0),
+    ]
+    .iter()
+    .flat_map(|(l, t)| {
+        [
+            format!("--joint={l}.theta1_deg={t}"),
+            format!("--joint={l}.theta3_deg={}", -t),
+            format!("--joint={l}.b2_mm=200"),
+            format!("--joint={l}.theta4_deg=90"),
+        ]
+    })
+    .collect();
+    args.extend(joints.iter().map(String::as_str));
+    let full = json(&args);
+    for k in 0..4 {
+        for key in ["x_m", "y_m", "l_m"] {
+            let (a, b) = (
+                full["wheels"][k][key].as_f64().unwrap(),
+                from_row["wheels"][k][key].as_f64().unwrap(),
+            );
+            assert!((a - b).abs() < 1e-12, "{key}: {a} {b}");
+        }
+    }
+    let mut c = man(&[
+        "analyze",
+        "-m",
+        MODEL,
+        "--config",
+        table.to_str().unwrap(),
+        "--row",
+        "3",
+    ]);
+    fails(&mut c, &["fewer data rows"]);
+}
