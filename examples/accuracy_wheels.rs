@@ -10,6 +10,9 @@ use tarantula::wheels::constraints;
 use tarantula::wheels::swerve::{self, Command, Twist};
 use tarantula::wheels::{Base, Pose};
 
+/// A published case: twist, centre of rotation, (speed, angle deg) per module.
+type Vector = (Twist, [f64; 2], [(f64, f64); 4]);
+
 fn row(what: &str, error: f64, bound: &str) {
     println!("{what:<66} {error:>12.3e}  {bound}");
 }
@@ -22,7 +25,7 @@ fn main() {
     )
     .expect("a valid base");
     // WPILib vectors (speed, angle deg), printed to 2-3 decimals
-    let cases: [(Twist, [f64; 2], [(f64, f64); 4]); 3] = [
+    let cases: [Vector; 3] = [
         (
             Twist {
                 vx: 0.0,
