@@ -38,22 +38,64 @@ pub fn inverse(base: &Base, twist: Twist, centre: [f64; 2], out: &mut [Command])
             twist.vy + twist.omega * (x - centre[0]),
         )
     };
-    let top = base.wheels.iter().fold(0.0f64, |m, w| {
-        let (vx, vy) = velocity(w.x, w.y);
-        m.max(vx * vx + vy * vy)
-    });
     // a wheel at the centre of rotation gets rounding noise only: it keeps its heading
-    let floor = 1e-24 * top;
+    let reach = base.reach() + centre[0].abs() + centre[1].abs();
+    let scale = twist.vx.abs() + twist.vy.abs() + twist.omega.abs() * reach;
+    let floor = 1e-24 * scale * scale;
     for (w, c) in base.wheels.iter().zip(out.iter_mut()) {
         let (vx, vy) = velocity(w.x, w.y);
         let s2 = vx * vx + vy * vy;
         if s2 > floor {
-            c.heading = vy.atan2(vx);
+            c.heading = atan2(vy, vx);
             c.speed = s2.sqrt();
         } else {
             c.speed = 0.0;
         }
     }
+}
+
+/// `atan(k / 8)` for k = 0..8.
+const ATAN_EIGHTHS: [f64; 9] = [
+    0.0,
+    0.12435499454676144,
+    0.24497866312686414,
+    0.35877067027057225,
+    0.4636476090008061,
+    0.5585993153435624,
+    0.6435011087932844,
+    0.7188299996216245,
+    std::f64::consts::FRAC_PI_4,
+];
+
+/// `y.atan2(x)` to within a few ulps, inlined and about twice as fast as the C library's:
+/// reduce to t in [0, 1], then atan(t) = atan(c) + atan((t - c) / (1 + t c)) with c the nearest
+/// eighth, where |u| <= 1/16 lets eight terms of the series reach full precision.
+#[inline]
+fn atan2(y: f64, x: f64) -> f64 {
+    let (ax, ay) = (x.abs(), y.abs());
+    let (num, den) = if ay > ax { (ax, ay) } else { (ay, ax) };
+    if !(den > 0.0 && den.is_finite()) {
+        return y.atan2(x);
+    }
+    let t = num / den;
+    let k = (t * 8.0).round();
+    let c = k * 0.125;
+    let u = (t - c) / (1.0 + t * c);
+    let u2 = u * u;
+    let series = 1.0
+        - u2 * (1.0 / 3.0
+            - u2 * (1.0 / 5.0
+                - u2 * (1.0 / 7.0
+                    - u2 * (1.0 / 9.0
+                        - u2 * (1.0 / 11.0 - u2 * (1.0 / 13.0 - u2 * (1.0 / 15.0)))))));
+    let mut a = ATAN_EIGHTHS[k as usize] + u * series;
+    if ay > ax {
+        a = std::f64::consts::FRAC_PI_2 - a;
+    }
+    if x.is_sign_negative() {
+        a = PI - a;
+    }
+    if y.is_sign_negative() { -a } else { a }
 }
 
 /// Scales every speed by the same factor so that none exceeds `max_speed` (m/s): the base keeps
@@ -88,6 +130,46 @@ pub fn optimise(steering: &Steering, command: Command, prev: f64) -> Option<(f64
         (None, Some(b)) => Some((b, -command.speed)),
         (None, None) => None,
     }
+}
+
+/// Wheel commands for a run of twists (about `centre`, desaturated to `max_speed` when given),
+/// each wheel's steering joint chosen by [`optimise`] from the previous row's; `joints` holds
+/// the joint values before the first row on entry and after the last on return. `out` gets
+/// `base.len()` commands per twist, with `heading` holding the steering *joint value* (rad) and
+/// `speed` the signed wheel speed. The twists are resolved in parallel, the steering in order.
+/// On failure, the row and wheel whose heading the steering limits cannot reach.
+pub fn commands(
+    base: &Base,
+    twists: &[Twist],
+    centre: [f64; 2],
+    max_speed: Option<f64>,
+    joints: &mut [f64],
+    out: &mut [Command],
+) -> std::result::Result<(), (usize, usize)> {
+    use rayon::prelude::*;
+    let n = base.len();
+    out[..twists.len() * n]
+        .par_chunks_mut(n)
+        .zip(twists.par_iter())
+        .with_min_len(1024)
+        .for_each(|(c, &t)| {
+            // no previous heading needed: a zero-speed wheel keeps its joint in `optimise`
+            inverse(base, t, centre, c);
+            if let Some(m) = max_speed {
+                desaturate(c, m);
+            }
+        });
+    for (row, c) in out[..twists.len() * n].chunks_mut(n).enumerate() {
+        for (k, (w, cmd)) in base.wheels.iter().zip(c.iter_mut()).enumerate() {
+            let (q, v) = optimise(&w.steering, *cmd, joints[k]).ok_or((row, k))?;
+            joints[k] = q;
+            *cmd = Command {
+                heading: q,
+                speed: v,
+            };
+        }
+    }
+    Ok(())
 }
 
 /// The least-squares body twist (about the base centre) from each wheel's heading and speed,
@@ -130,6 +212,21 @@ mod tests {
         .unwrap()
     }
 
+    /// A twist spinning at one turn per second.
+    const SPIN: Twist = Twist {
+        vx: 0.0,
+        vy: 0.0,
+        omega: 2.0 * PI,
+    };
+
+    /// WPILib's states for (0, 3, 1.5) about (24, 0): (speed, angle deg) per module.
+    const ABOUT_24_0: [(f64, f64); 4] = [
+        (23.43, -140.19),
+        (23.43, -39.81),
+        (54.08, -109.44),
+        (54.08, -70.56),
+    ];
+
     fn check(states: &[Command], expected: &[(f64, f64)]) {
         for (c, &(speed, angle)) in states.iter().zip(expected) {
             assert!((c.speed - speed).abs() < 0.01, "{c:?} vs {speed}");
@@ -141,12 +238,7 @@ mod tests {
     fn wpilib_turn_in_place() {
         let b = wpilib();
         let mut s = [Command::default(); 4];
-        let t = Twist {
-            vx: 0.0,
-            vy: 0.0,
-            omega: 2.0 * PI,
-        };
-        inverse(&b, t, [0.0, 0.0], &mut s);
+        inverse(&b, SPIN, [0.0, 0.0], &mut s);
         check(
             &s,
             &[
@@ -162,12 +254,7 @@ mod tests {
     fn wpilib_off_centre_rotation() {
         let b = wpilib();
         let mut s = [Command::default(); 4];
-        let t = Twist {
-            vx: 0.0,
-            vy: 0.0,
-            omega: 2.0 * PI,
-        };
-        inverse(&b, t, [12.0, 12.0], &mut s);
+        inverse(&b, SPIN, [12.0, 12.0], &mut s);
         check(
             &s,
             &[
@@ -189,23 +276,9 @@ mod tests {
             omega: 1.5,
         };
         inverse(&b, t, [24.0, 0.0], &mut s);
-        check(
-            &s,
-            &[
-                (23.43, -140.19),
-                (23.43, -39.81),
-                (54.08, -109.44),
-                (54.08, -70.56),
-            ],
-        );
+        check(&s, &ABOUT_24_0);
         // WPILib's forward-kinematics vector: those four states give (0, -33, 1.5)
-        let published = [
-            (23.43, -140.19),
-            (23.43, -39.81),
-            (54.08, -109.44),
-            (54.08, -70.56),
-        ]
-        .map(|(speed, a)| Command {
+        let published = ABOUT_24_0.map(|(speed, a)| Command {
             heading: deg(a),
             speed,
         });
@@ -228,6 +301,30 @@ mod tests {
         for (c, v) in s.iter().zip([5.0, 6.0, 4.0, 7.0]) {
             assert!((c.speed - v * f).abs() < 1e-12);
         }
+    }
+
+    #[test]
+    fn atan2_matches_the_c_library() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let mut worst = 0.0f64;
+        for i in 0..1_000_000 {
+            let scale = 10f64.powi(rng.random_range(-6..6));
+            let (y, x) = if i < 16 {
+                // the axes, diagonals and signed zeros
+                let v = [0.0, -0.0, 1.0, -1.0];
+                (v[i / 4], v[i % 4])
+            } else {
+                (
+                    rng.random_range(-1.0..1.0) * scale,
+                    rng.random_range(-1.0..1.0) * scale,
+                )
+            };
+            let (got, want) = (atan2(y, x), y.atan2(x));
+            assert_eq!(got.is_sign_negative(), want.is_sign_negative(), "{y} {x}");
+            worst = worst.max((got - want).abs() / want.abs().max(1e-300));
+        }
+        assert!(worst < 5e-16, "{worst:e}");
     }
 
     #[test]

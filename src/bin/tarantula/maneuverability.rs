@@ -5,8 +5,9 @@
 use crate::common::usage;
 use anyhow::Result;
 use clap::{Parser, Subcommand};
+use rayon::prelude::*;
 use tarantula::error::{Error, Location};
-use tarantula::io::{Column, TableReader, TableWriter, parse_number, write_json};
+use tarantula::io::{Column, RowBuffer, TableReader, TableWriter, parse_number, write_json};
 use tarantula::joint_table::JointColumns;
 use tarantula::model::Model;
 use tarantula::units::{Quantity, deg, to_deg};
@@ -474,48 +475,95 @@ fn ik(a: IkArgs) -> Result<()> {
     }
     let mut out = TableWriter::create(a.output.as_deref())?;
     out.header(&header)?;
-    let mut joint = s.steer_joints();
-    let mut commands: Vec<Command> = s
-        .base
-        .wheels
-        .iter()
-        .zip(&joint)
-        .map(|(w, &q)| Command {
-            heading: w.steering.heading(q),
-            speed: 0.0,
-        })
-        .collect();
+    let n = s.base.len();
+    let mut joints = s.steer_joints();
     let rate = to_deg(1.0) / s.base.radius;
-    while table.next_record()? {
-        let twist = cols.read(&table)?;
-        if let Some(t) = &time {
-            out.number(table.value(t)?)?;
-        }
-        swerve::inverse(&s.base, twist, centre, &mut commands);
-        if let Some(m) = a.max_speed_m_s {
-            swerve::desaturate(&mut commands, m);
-        }
-        for ((w, c), q) in s.base.wheels.iter().zip(&commands).zip(joint.iter_mut()) {
-            let (nq, v) = swerve::optimise(&w.steering, *c, *q).ok_or_else(|| {
-                Error::input(
-                    table.location(),
-                    format!(
-                        "{}: the steering limits reach neither heading {:.3} deg nor its reverse",
-                        w.name,
-                        to_deg(c.heading)
-                    ),
-                )
-            })?;
-            *q = nq;
-            out.number(to_deg(nq))?;
-            out.number(v * rate)?;
-            out.number(v)?;
-        }
-        out.end_row()?;
-    }
-    out.finish()?;
-    Ok(())
+    // rows in chunks: read and steer in order on this thread, resolve the twists in parallel,
+    // format and write on another thread while the next chunk is read
+    let (send, receive) = std::sync::mpsc::sync_channel::<(Vec<f64>, Vec<Command>)>(2);
+    // the writer hands the chunk vectors back, so that chunks reuse their memory
+    let (recycle, reuse) = std::sync::mpsc::channel::<(Vec<f64>, Vec<Command>)>();
+    let complete = std::sync::atomic::AtomicBool::new(false);
+    std::thread::scope(|scope| -> Result<()> {
+        let complete = &complete;
+        let writer = scope.spawn(move || -> Result<()> {
+            let mut buffers: Vec<RowBuffer> = Vec::new();
+            for (times, commands) in receive {
+                let rows = commands.len() / n;
+                let per = rows.div_ceil(rayon::current_num_threads().max(1)).max(1);
+                buffers.resize_with(rows.div_ceil(per), RowBuffer::new);
+                buffers.par_iter_mut().enumerate().for_each(|(b, buf)| {
+                    buf.clear();
+                    for r in b * per..((b + 1) * per).min(rows) {
+                        if let Some(t) = times.get(r) {
+                            buf.number(*t);
+                        }
+                        for c in &commands[r * n..(r + 1) * n] {
+                            buf.number(to_deg(c.heading));
+                            buf.number(c.speed * rate);
+                            buf.number(c.speed);
+                        }
+                        buf.end_row();
+                    }
+                });
+                for buf in &buffers[..rows.div_ceil(per)] {
+                    out.rows(buf)?;
+                }
+                let _ = recycle.send((times, commands));
+            }
+            // commit only a complete table: after a read error the temporary file is dropped
+            if complete.load(std::sync::atomic::Ordering::Acquire) {
+                out.finish()?;
+            }
+            Ok(())
+        });
+        let read = (|| -> Result<()> {
+            let mut twists = Vec::with_capacity(CHUNK);
+            let mut lines = Vec::with_capacity(CHUNK);
+            loop {
+                let (mut times, mut commands) = reuse.try_recv().unwrap_or_default();
+                times.clear();
+                twists.clear();
+                lines.clear();
+                while twists.len() < CHUNK && table.next_record()? {
+                    twists.push(cols.read(&table)?);
+                    if let Some(t) = &time {
+                        times.push(table.value(t)?);
+                    }
+                    lines.push(table.line());
+                }
+                if twists.is_empty() {
+                    complete.store(true, std::sync::atomic::Ordering::Release);
+                    return Ok(());
+                }
+                commands.resize(twists.len() * n, Command::default());
+                swerve::commands(&s.base, &twists, centre, a.max_speed_m_s, &mut joints, &mut commands)
+                    .map_err(|(row, k)| {
+                        Error::input(
+                            Location::file(table.name()).at_line(lines[row]),
+                            format!(
+                                "{}: the steering limits reach neither the wheel's heading nor its reverse",
+                                s.base.wheels[k].name
+                            ),
+                        )
+                    })?;
+                if send.send((times, commands)).is_err() {
+                    // the writer stopped: its error is the one to report
+                    return Ok(());
+                }
+            }
+        })();
+        drop(send);
+        let written = writer
+            .join()
+            .unwrap_or_else(|_| Err(anyhow::anyhow!("the output thread failed")));
+        // a read error leaves the output uncommitted: the writer saw the channel close early
+        read.and(written)
+    })
 }
+
+/// Rows per chunk of a streamed table.
+const CHUNK: usize = 1 << 15;
 
 fn fk(a: FkArgs) -> Result<()> {
     let s = Setup::load(&a.config)?;
