@@ -13,7 +13,13 @@ pub mod identify;
 pub mod io;
 pub mod joint_table;
 pub mod model;
+pub mod plot;
 pub mod synth;
+pub mod trajectory;
 pub mod units;
+#[cfg(feature = "vision")]
+pub mod vision;
+pub mod wheels;
+pub mod workspace;
 
 pub use error::{Error, Result};
