@@ -411,6 +411,11 @@ fn common_normal(a: &Line, b: &Line) -> (Vector3<f64>, Vector3<f64>) {
     (a.p + s * a.z, b.p + t * b.z)
 }
 
+/// Angle between two lines (0..pi/2), accurate for nearly parallel ones.
+fn line_angle(u: &Vector3<f64>, v: &Vector3<f64>) -> f64 {
+    u.cross(v).norm().atan2(u.dot(v).abs())
+}
+
 /// Signed angle from `u` to `v` about `axis`.
 fn angle_about(u: &Vector3<f64>, v: &Vector3<f64>, axis: &Vector3<f64>) -> f64 {
     u.cross(v).dot(axis).atan2(u.dot(v))
@@ -457,7 +462,7 @@ fn construct(
                 d[0].case,
                 NormalCase::Parallel | NormalCase::Antiparallel | NormalCase::Coincident
             ),
-            None => l0.z.dot(&l1.z).abs().min(1.0).acos() <= tol_angle(0, 1),
+            None => line_angle(&l0.z, &l1.z) <= tol_angle(0, 1),
         };
         if !parallel {
             origin = common_normal(&l0, &l1).0;
@@ -481,7 +486,7 @@ fn construct(
         }
         let mut next = lines[i];
         let cos = prev.z.dot(&next.z);
-        let angle = cos.abs().min(1.0).acos();
+        let angle = line_angle(&prev.z, &next.z);
         let case = match fixed {
             Some(d) => d[i - 1].case,
             None => {
@@ -552,8 +557,9 @@ fn construct(
                     ai = gap.norm();
                     xi = gap / ai;
                     note = format!(
-                        "axes {i} and {} are skew: unique common normal, a = {ai:.6} m",
-                        i + 1
+                        "axes {i} and {} are skew (angle {:.6} deg): unique common normal, a = {ai:.6} m",
+                        i + 1,
+                        to_deg(angle)
                     );
                 } else {
                     xi = prev.z.cross(&next.z).normalize();

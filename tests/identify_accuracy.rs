@@ -22,7 +22,15 @@ fn arc_trials(sigma: f64, points: usize, span_deg: f64, trials: u64) -> [f64; 4]
     let mut acc = [0.0; 4];
     for seed in 0..trials {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let pts = synth::arc(&centre, &axis, 0.1, span_deg.to_radians(), points, sigma, &mut rng);
+        let pts = synth::arc(
+            &centre,
+            &axis,
+            0.1,
+            span_deg.to_radians(),
+            points,
+            sigma,
+            &mut rng,
+        );
         let f = fit::fit_axis(&pts, None, REVOLUTE).unwrap();
         let d = centre - f.point;
         acc[0] += f.direction.angle(&axis).powi(2);
@@ -35,7 +43,11 @@ fn arc_trials(sigma: f64, points: usize, span_deg: f64, trials: u64) -> [f64; 4]
 
 fn check(sigma: f64, span_deg: f64, max_dir_deg: f64, max_pos: f64) {
     let [e_dir, e_pos, s_dir, s_pos] = arc_trials(sigma, 10, span_deg, 300);
-    assert!(e_dir.to_degrees() <= max_dir_deg, "direction {} deg", e_dir.to_degrees());
+    assert!(
+        e_dir.to_degrees() <= max_dir_deg,
+        "direction {} deg",
+        e_dir.to_degrees()
+    );
     assert!(e_pos <= max_pos, "position {e_pos} m");
     // The reported 1-sigma agrees with the actual scatter within a factor 1.5.
     for (e, s) in [(e_dir, s_dir), (e_pos, s_pos)] {
@@ -65,7 +77,15 @@ fn radius_bias_below_1_mm_where_kasa_is_biased() {
     let trials = 200;
     for seed in 0..trials {
         let mut rng = ChaCha8Rng::seed_from_u64(500 + seed);
-        let pts = synth::arc(&Vector3::zeros(), &axis, 0.1, 90f64.to_radians(), 50, 3e-3, &mut rng);
+        let pts = synth::arc(
+            &Vector3::zeros(),
+            &axis,
+            0.1,
+            90f64.to_radians(),
+            50,
+            3e-3,
+            &mut rng,
+        );
         geo += fit::fit_axis(&pts, None, REVOLUTE).unwrap().radius.unwrap() - 0.1;
         kasa += fit::algebraic_circle(&pts, Algebraic::Kasa).unwrap().radius - 0.1;
     }

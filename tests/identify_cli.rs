@@ -18,7 +18,17 @@ fn json(path: &Path) -> serde_json::Value {
 /// Synthesizes the sweeps of a leg, fits every axis and identifies the leg; returns the leg file.
 fn identify_leg(dir: &Path, leg: &str, sigma: &str, seed: &str) -> PathBuf {
     tarantula()
-        .args(["synth", "--model", MODEL, "--leg", leg, "--sigma-m", sigma, "--seed", seed])
+        .args([
+            "synth",
+            "--model",
+            MODEL,
+            "--leg",
+            leg,
+            "--sigma-m",
+            sigma,
+            "--seed",
+            seed,
+        ])
         .arg("--out-dir")
         .arg(dir)
         .assert()
@@ -81,7 +91,13 @@ fn noise_free_pipeline_recovers_the_nominal_leg_and_fk_runs_on_it() {
         .success();
     let want = String::from_utf8(out.get_output().stdout.clone()).unwrap();
     let row = |s: &str| -> Vec<f64> {
-        s.lines().nth(1).unwrap().split(',').take(3).map(|x| x.parse().unwrap()).collect()
+        s.lines()
+            .nth(1)
+            .unwrap()
+            .split(',')
+            .take(3)
+            .map(|x| x.parse().unwrap())
+            .collect()
     };
     for (a, b) in row(&got).iter().zip(row(&want)) {
         assert!((a - b).abs() < 1e-9, "{got} vs {want}");
@@ -114,14 +130,21 @@ fn model_mode_assembles_four_legs_and_writes_the_wheel_difference_table() {
     assert_eq!(m["format"], "tarantula-model/1");
     let lt = m["trunk"]["length_m"].as_f64().unwrap();
     let dt = m["trunk"]["breadth_m"].as_f64().unwrap();
-    assert!((lt - 0.2855).abs() < 3e-3 && (dt - 0.1696).abs() < 3e-3, "{lt} {dt}");
+    assert!(
+        (lt - 0.2855).abs() < 3e-3 && (dt - 0.1696).abs() < 3e-3,
+        "{lt} {dt}"
+    );
     assert_eq!(m["constraints"].as_array().unwrap().len(), 7);
     let r = json(&report);
     let rms = r["wheel_difference"]["rms_m"].as_f64().unwrap();
     assert!(rms > 0.0 && rms < 0.02, "{rms}");
     let text = std::fs::read_to_string(&diff).unwrap();
     let header = text.lines().next().unwrap();
-    assert!(header.starts_with("t_s,leg1.nominal.x_m,leg1.nominal.y_m,leg1.nominal.z_m,leg1.identified.x_m"));
+    assert!(
+        header.starts_with(
+            "t_s,leg1.nominal.x_m,leg1.nominal.y_m,leg1.nominal.z_m,leg1.identified.x_m"
+        )
+    );
     assert!(header.contains("leg4.dx_m,leg4.dy_m,leg4.dz_m,leg4.d_m"));
     assert_eq!(text.lines().count(), 102);
     // The identified model runs through fk with the constraints.
@@ -157,11 +180,18 @@ fn trunk_of_the_paper() {
         .arg(&pts)
         .assert()
         .code(1)
-        .stderr(predicate::str::contains("4 proximal joint centres").and(predicate::str::contains("found 2")));
+        .stderr(
+            predicate::str::contains("4 proximal joint centres")
+                .and(predicate::str::contains("found 2")),
+        );
 }
 
 fn arc_csv(n: usize, span_deg: f64, unit_mm: bool) -> String {
-    let mut s = String::from(if unit_mm { "t_s,x_mm,y_mm,z_mm\n" } else { "x_m,y_m,z_m\n" });
+    let mut s = String::from(if unit_mm {
+        "t_s,x_mm,y_mm,z_mm\n"
+    } else {
+        "x_m,y_m,z_m\n"
+    });
     for i in 0..n {
         let a = (span_deg * i as f64 / (n - 1) as f64).to_radians();
         let (x, y) = (0.2 * a.cos() + 0.1, 0.2 * a.sin() - 0.3);
@@ -184,7 +214,12 @@ fn fit_joint_reads_mm_explains_the_kind_and_signs_by_the_right_hand_rule() {
     let v: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
     assert_eq!(v["format"], "tarantula-joint-axis/1");
     assert_eq!(v["kind"], "revolute");
-    assert!(v["kind_reason"].as_str().unwrap().contains("singular values"));
+    assert!(
+        v["kind_reason"]
+            .as_str()
+            .unwrap()
+            .contains("singular values")
+    );
     let d: Vec<f64> = serde_json::from_value(v["direction"].clone()).unwrap();
     assert!((d[2] - 1.0).abs() < 1e-12, "{d:?}");
     let p: Vec<f64> = serde_json::from_value(v["point_m"].clone()).unwrap();
@@ -213,7 +248,11 @@ fn fit_joint_bad_inputs() {
     let cases: [(&str, &[&str], &str); 6] = [
         ("x_m,y_m\n1,2\n", &[], "'z_m'"),
         ("x_m,y_m,z_m\n1,2,3\n1,2,4\n", &[], "found 2"),
-        ("x_m,y_m,z_m\n0,0,0\n1,0,0\n2,0,0\n3,0,0\n", &["--kind", "revolute"], "collinear"),
+        (
+            "x_m,y_m,z_m\n0,0,0\n1,0,0\n2,0,0\n3,0,0\n",
+            &["--kind", "revolute"],
+            "collinear",
+        ),
         ("x_m,y_m,z_m\n1,1,1\n1,1,1\n1,1,1\n", &[], "coincide"),
         ("x_m,y_m,z_m\n1,2,3\n1,NaN,3\n", &[], "line 3, 'y_m'"),
         ("x_furlong,y_m,z_m\n1,2,3\n", &[], "unknown unit 'furlong'"),
@@ -225,7 +264,9 @@ fn fit_joint_bad_inputs() {
             .write_stdin(input)
             .assert()
             .code(1)
-            .stderr(predicate::str::starts_with("tarantula: ").and(predicate::str::contains(message)));
+            .stderr(
+                predicate::str::starts_with("tarantula: ").and(predicate::str::contains(message)),
+            );
     }
     tarantula()
         .args(["fit-joint", "--kind", "spiral"])
@@ -244,7 +285,10 @@ fn extract_dh_bad_inputs_leave_no_output() {
         "point_m": [0, 0, 0], "direction_sigma_deg": 0.1, "position_sigma_m": 0.001
     });
     let cases = [
-        (serde_json::json!({"format": "something/1"}), "expected \"tarantula-joint-axis/1\""),
+        (
+            serde_json::json!({"format": "something/1"}),
+            "expected \"tarantula-joint-axis/1\"",
+        ),
         (
             {
                 let mut v = good.clone();
@@ -319,7 +363,14 @@ fn synth_bad_usage() {
         .code(2)
         .stderr(predicate::str::contains("3 values"));
     tarantula()
-        .args(["synth", "--model", MODEL, "--home", "-10,0,0,0", "--out-dir"])
+        .args([
+            "synth",
+            "--model",
+            MODEL,
+            "--home",
+            "-10,0,0,0",
+            "--out-dir",
+        ])
         .arg(dir.path())
         .assert()
         .code(1)

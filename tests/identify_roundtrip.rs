@@ -76,14 +76,14 @@ fn random_leg(rng: &mut ChaCha8Rng) -> Leg {
 fn random_dh_chains_round_trip_to_1e_9_m() {
     let mut rng = ChaCha8Rng::seed_from_u64(2019);
     let mut cases = std::collections::BTreeMap::new();
-    for k in 0..60 {
+    for k in 0..200 {
         let leg = random_leg(&mut rng);
         let (id, _) = identify::simulate_identification(&leg, 0.0, 12, k).unwrap();
         for l in &id.links {
             *cases.entry(l.case.name()).or_insert(0) += 1;
         }
         let err = identify::round_trip_error(&leg, 0.0, 50, k).unwrap();
-        assert!(err < 1e-9, "chain {k}: {err:e} m\n{leg:#?}");
+        assert!(err < 1e-9, "chain {k}: {err:e} m");
     }
     for case in [
         "skew",
