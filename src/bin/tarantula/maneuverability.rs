@@ -255,29 +255,46 @@ fn table_row(model: &Model, path: &str, row: u64, constrained: bool, psi: f64) -
     Ok(q)
 }
 
-/// A list of `n` numbers from one value or `n` comma-separated ones.
-fn list(text: &str, n: usize, flag: &str) -> Result<Vec<f64>> {
-    let here = || Location::default().at_field(flag);
-    let v: Vec<f64> = text
-        .split(',')
+/// Comma-separated finite numbers.
+fn numbers(text: &str, flag: &str) -> Result<Vec<f64>> {
+    text.split(',')
         .map(|s| {
             parse_number(s.trim()).ok_or_else(|| {
                 Error::input(
-                    here(),
+                    Location::default().at_field(flag),
                     format!("expected a finite number, found '{}'", s.trim()),
                 )
+                .into()
             })
         })
-        .collect::<std::result::Result<_, _>>()?;
+        .collect()
+}
+
+/// A value per wheel: one value for all `n` wheels, or `n` comma-separated ones.
+fn list(text: &str, n: usize, flag: &str) -> Result<Vec<f64>> {
+    let v = numbers(text, flag)?;
     match v.len() {
         1 => Ok(vec![v[0]; n]),
         k if k == n => Ok(v),
         k => Err(Error::input(
-            here(),
+            Location::default().at_field(flag),
             format!("{k} values for {n} wheels: give one value for all or one per wheel"),
         )
         .into()),
     }
+}
+
+/// Exactly `n` comma-separated numbers (a point, a pose).
+fn tuple(text: &str, n: usize, flag: &str, what: &str) -> Result<Vec<f64>> {
+    let v = numbers(text, flag)?;
+    if v.len() != n {
+        return Err(Error::input(
+            Location::default().at_field(flag),
+            format!("expected {what}, found {} numbers", v.len()),
+        )
+        .into());
+    }
+    Ok(v)
 }
 
 fn analyze(a: AnalyzeArgs) -> Result<()> {
@@ -298,7 +315,7 @@ fn analyze(a: AnalyzeArgs) -> Result<()> {
             .map(|(w, b)| base::heading(w.gamma, deg(b)))
             .collect()
     } else if let Some(t) = &a.icr_m {
-        let c = list(t, 2, "--icr-m")?;
+        let c = tuple(t, 2, "--icr-m", "x,y")?;
         s.base
             .wheels
             .iter()
@@ -454,7 +471,7 @@ fn ik(a: IkArgs) -> Result<()> {
     let s = Setup::load(&a.config)?;
     let centre = match &a.centre_m {
         Some(t) => {
-            let c = list(t, 2, "--centre-m")?;
+            let c = tuple(t, 2, "--centre-m", "x,y")?;
             [c[0], c[1]]
         }
         None => [0.0, 0.0],
@@ -598,7 +615,7 @@ enum Source {
 
 fn odometry(a: OdometryArgs) -> Result<()> {
     let s = Setup::load(&a.config)?;
-    let start = list(&a.start, 3, "--start")?;
+    let start = tuple(&a.start, 3, "--start", "x_m,y_m,heading_deg")?;
     let mut pose = Pose {
         x: start[0],
         y: start[1],
