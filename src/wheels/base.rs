@@ -44,7 +44,7 @@ impl Steering {
     #[inline]
     pub fn joint(&self, heading: f64, prev: f64) -> Option<f64> {
         let t = self.sign * (heading - self.h0);
-        let c = t + TAU * ((prev - t) / TAU).round();
+        let c = t + TAU * nearest((prev - t) / TAU);
         let tol = 1e-12 * (1.0 + c.abs());
         let ok = |v: f64| v >= self.min - tol && v <= self.max + tol;
         let mut best: Option<f64> = None;
@@ -54,6 +54,18 @@ impl Steering {
             }
         }
         best
+    }
+}
+
+/// The integer nearest to `x` (ties to even) for |x| < 2^51, without a call to the C library:
+/// adding and subtracting 1.5 x 2^52 leaves no fraction bits.
+#[inline]
+fn nearest(x: f64) -> f64 {
+    const SHIFT: f64 = 6_755_399_441_055_744.0;
+    if x.abs() < 2_251_799_813_685_248.0 {
+        (x + SHIFT) - SHIFT
+    } else {
+        x.round()
     }
 }
 
@@ -294,6 +306,20 @@ mod tests {
             ..Steering::IDENTITY
         };
         assert!(narrow.joint(2.0, 0.5).is_none());
+    }
+
+    #[test]
+    fn nearest_rounds_to_the_closest_integer() {
+        for &(x, r) in &[
+            (0.4, 0.0),
+            (0.6, 1.0),
+            (-0.6, -1.0),
+            (-2.4, -2.0),
+            (1e20, 1e20),
+            (7.0, 7.0),
+        ] {
+            assert_eq!(nearest(x), r);
+        }
     }
 
     #[test]

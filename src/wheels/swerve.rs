@@ -3,7 +3,7 @@
 //! the shorter of heading and heading + 180 deg with reversed speed, desaturation.
 
 use super::base::{Base, Steering};
-use std::f64::consts::PI;
+use std::f64::consts::{FRAC_PI_2, PI};
 
 /// A planar body twist: base-frame velocity of the base centre (m/s) and yaw rate (rad/s).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -73,13 +73,14 @@ const ATAN_EIGHTHS: [f64; 9] = [
 #[inline]
 fn atan2(y: f64, x: f64) -> f64 {
     let (ax, ay) = (x.abs(), y.abs());
-    let (num, den) = if ay > ax { (ax, ay) } else { (ay, ax) };
+    let (num, den) = (ax.min(ay), ax.max(ay));
     if !(den > 0.0 && den.is_finite()) {
         return y.atan2(x);
     }
     let t = num / den;
-    let k = (t * 8.0).round();
-    let c = k * 0.125;
+    // t >= 0: the cast rounds to the nearest eighth without a call to the C library's round
+    let k = (t * 8.0 + 0.5) as usize;
+    let c = k as f64 * 0.125;
     let u = (t - c) / (1.0 + t * c);
     let u2 = u * u;
     let series = 1.0
@@ -88,14 +89,10 @@ fn atan2(y: f64, x: f64) -> f64 {
                 - u2 * (1.0 / 7.0
                     - u2 * (1.0 / 9.0
                         - u2 * (1.0 / 11.0 - u2 * (1.0 / 13.0 - u2 * (1.0 / 15.0)))))));
-    let mut a = ATAN_EIGHTHS[k as usize] + u * series;
-    if ay > ax {
-        a = std::f64::consts::FRAC_PI_2 - a;
-    }
-    if x.is_sign_negative() {
-        a = PI - a;
-    }
-    if y.is_sign_negative() { -a } else { a }
+    let a = ATAN_EIGHTHS[k.min(8)] + u * series;
+    let a = if ay > ax { FRAC_PI_2 - a } else { a };
+    let a = if x.is_sign_negative() { PI - a } else { a };
+    a.copysign(y)
 }
 
 /// Scales every speed by the same factor so that none exceeds `max_speed` (m/s): the base keeps
