@@ -11,8 +11,11 @@ pub mod fk;
 pub mod io;
 pub mod joint_table;
 pub mod model;
+pub mod plot;
 pub mod trajectory;
 pub mod units;
+#[cfg(feature = "vision")]
+pub mod vision;
 pub mod wheels;
 pub mod workspace;
 
