@@ -8,7 +8,7 @@ use tarantula::plot::{Size, render};
 
 /// A workspace-like cloud of `n` points in four legs (a thick annulus per leg).
 fn cloud(n: usize) -> Workspace {
-    let mut v = vec![Vec::with_capacity(n); 3];
+    let mut v: Vec<Vec<f64>> = (0..3).map(|_| Vec::with_capacity(n)).collect();
     let mut category = Vec::with_capacity(n);
     for i in 0..n {
         let leg = i % 4;

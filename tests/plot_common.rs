@@ -291,3 +291,68 @@ fn bad_size_is_usage() {
         .assert()
         .code(2);
 }
+
+#[test]
+fn comparison_paths_and_differences() {
+    both(
+        &[
+            "comparison",
+            &fixture("plot_fk.csv"),
+            &fixture("plot_fk_identified.csv"),
+        ],
+        &[
+            "Identified vs nominal",
+            "leg2 identified",
+            "dz (mm)",
+            "t (s)",
+        ],
+    );
+    both(
+        &[
+            "comparison",
+            &fixture("plot_fk.csv"),
+            &fixture("plot_fk_identified.csv"),
+            "--plane",
+            "xz",
+        ],
+        &["x (m)", "z (m)", "dx (mm)"],
+    );
+}
+
+#[test]
+fn comparison_needs_matching_tables() {
+    fails(
+        &[
+            "comparison",
+            &fixture("plot_fk.csv"),
+            &fixture("plot_quintic.csv"),
+        ],
+        "fk",
+    );
+    fails(
+        &[
+            "comparison",
+            &fixture("plot_fk.csv"),
+            &fixture("plot_pose_frames.csv"),
+        ],
+        "times differ",
+    );
+}
+
+#[test]
+fn path_with_reference() {
+    both(
+        &[
+            "path",
+            &fixture("plot_track.csv"),
+            &fixture("plot_odometry.csv"),
+            "--labels",
+            "tracked,odometry",
+        ],
+        &["Path", "tracked (", "odometry (", "start", "x (m)", "y (m)"],
+    );
+    both(
+        &["path", &fixture("plot_track.csv"), "--plane", "3d"],
+        &["z (m)"],
+    );
+}

@@ -78,7 +78,7 @@ impl Bounds {
     /// The interval widened by `fraction` of its width on each side; an empty or zero-width
     /// interval becomes a unit-scale one around its value so that it can still be drawn.
     pub fn padded(&self, fraction: f64) -> Bounds {
-        if !(self.max >= self.min) {
+        if self.max < self.min || self.max.is_nan() || self.min.is_nan() {
             return Bounds {
                 min: -1.0,
                 max: 1.0,

@@ -6,12 +6,12 @@
 //! is needed. Output files are written atomically.
 
 pub mod axes;
-// pub mod comparison;
+pub mod comparison;
 pub mod data;
 pub mod dense;
 // pub mod joint_fit;
 // pub mod map;
-// pub mod path;
+pub mod path;
 pub mod pose;
 pub mod scene;
 pub mod trajectory;

@@ -345,9 +345,11 @@ mod tests {
         d.validate().unwrap();
         let o = d.outline(-1.0);
         // Vertical walls W apart, their tops h above the pavements' inner edges.
-        assert_eq!(o[0], (-0.7, -0.2));
+        let near =
+            |a: (f64, f64), b: (f64, f64)| (a.0 - b.0).abs() < 1e-12 && (a.1 - b.1).abs() < 1e-12;
+        assert!(near(o[0], (-0.7, -0.2)), "{:?}", o[0]);
         assert_eq!(o[0].0, o[1].0);
-        assert_eq!(o[7], (0.7, -0.2));
+        assert!(near(o[7], (0.7, -0.2)), "{:?}", o[7]);
         // Pavements inclined by psi, rising toward the walls.
         let slope = (o[6].1 - o[5].1) / (o[6].0 - o[5].0);
         assert!((slope - d.psi.tan()).abs() < 1e-12);

@@ -4,6 +4,8 @@ use crate::common::{name_list, usage};
 use anyhow::Result;
 use clap::{Parser, Subcommand};
 use tarantula::plot::axes::View;
+use tarantula::plot::comparison::Comparison;
+use tarantula::plot::path::{PathPlot, Track};
 use tarantula::plot::pose::{Pose, read_configurations};
 use tarantula::plot::scene::Projection;
 use tarantula::plot::trajectory::TimePanels;
@@ -71,17 +73,23 @@ enum Kind {
     Pose(PoseArgs),
     /// Joint position/velocity/acceleration (`quintic`) or wheel positions (`fk`) against time.
     Trajectory(TrajectoryArgs),
+    /// Identified vs nominal wheel positions (Fig. 15) from two `fk` tables of one trajectory.
+    Comparison(ComparisonArgs),
+    /// A driven path (Fig. 16) from a pose table (`track` output), optionally with references.
+    Path(PathArgs),
     #[command(external_subcommand)]
     Unknown(Vec<String>),
 }
 
-const KINDS: &str = "workspace, pose, trajectory";
+const KINDS: &str = "workspace, pose, trajectory, comparison, path";
 
 pub fn run(args: Args) -> Result<()> {
     match args.kind {
         Kind::Workspace(a) => workspace(a),
         Kind::Pose(a) => pose(a),
         Kind::Trajectory(a) => trajectory(a),
+        Kind::Comparison(a) => comparison(a),
+        Kind::Path(a) => path(a),
         Kind::Unknown(words) => {
             let kind = words.first().map_or("", String::as_str);
             anyhow::bail!("unknown plot kind '{kind}' (kinds are: {KINDS})")
@@ -265,5 +273,62 @@ fn trajectory(a: TrajectoryArgs) -> Result<()> {
     let only = a.only.as_deref().map(name_list);
     let mut figure = TimePanels::read(&a.input, only.as_deref())?;
     figure.title = a.common.title(format!("Trajectory: {}", a.input));
+    a.common.render(&figure)
+}
+
+#[derive(clap::Args)]
+struct ComparisonArgs {
+    /// `fk` pose table of the trajectory with the nominal model.
+    nominal: String,
+    /// `fk` pose table of the same trajectory with the identified model.
+    identified: String,
+    #[command(flatten)]
+    common: Common,
+    /// View of the paths: xz, yz, xy or 3d.
+    #[arg(long, value_enum, default_value_t = Plane::ThreeD)]
+    plane: Plane,
+    #[command(flatten)]
+    view: ViewArgs,
+}
+
+fn comparison(a: ComparisonArgs) -> Result<()> {
+    let mut figure = Comparison::read(&a.nominal, &a.identified, a.plane.projection(&a.view))?;
+    figure.title = a
+        .common
+        .title("Identified vs nominal wheel positions".to_string());
+    a.common.render(&figure)
+}
+
+#[derive(clap::Args)]
+struct PathArgs {
+    /// Pose table(s) with x_m, y_m, z_m (the first is the measured path, the others
+    /// references such as odometry or ground truth).
+    #[arg(required = true)]
+    inputs: Vec<String>,
+    #[command(flatten)]
+    common: Common,
+    /// Legend label of each input, comma-separated (default: the file names).
+    #[arg(long)]
+    labels: Option<String>,
+    /// View: xy (default, the floor), xz, yz or 3d.
+    #[arg(long, value_enum, default_value_t = Plane::Xy)]
+    plane: Plane,
+    #[command(flatten)]
+    view: ViewArgs,
+}
+
+fn path(a: PathArgs) -> Result<()> {
+    let labels = labels_for(&a.inputs, a.labels.as_deref())?;
+    let tracks = a
+        .inputs
+        .iter()
+        .zip(&labels)
+        .map(|(p, l)| Track::read(p, l))
+        .collect::<tarantula::Result<Vec<_>>>()?;
+    let figure = PathPlot {
+        title: a.common.title("Path".to_string()),
+        tracks,
+        projection: a.plane.projection(&a.view),
+    };
     a.common.render(&figure)
 }
