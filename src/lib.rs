@@ -14,6 +14,9 @@ pub mod model;
 pub mod plot;
 pub mod trajectory;
 pub mod units;
+#[cfg(feature = "vision")]
+pub mod vision;
+pub mod wheels;
 pub mod workspace;
 
 pub use error::{Error, Result};
