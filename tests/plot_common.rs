@@ -356,3 +356,61 @@ fn path_with_reference() {
         &["z (m)"],
     );
 }
+
+#[test]
+fn wheels_report_and_speeds() {
+    let report = fixture("plot_maneuverability.json");
+    both(
+        &["wheels", &report],
+        &[
+            "Wheel steering (mobility 1, steerability 2)",
+            "ICR (1.500, 0.000) m",
+            "x (m)",
+            "y (m)",
+            "leg3",
+        ],
+    );
+    both(
+        &[
+            "wheels",
+            &report,
+            "--commands",
+            &fixture("plot_commands.csv"),
+            "--row",
+            "1",
+        ],
+        &["m/s", "leg1"],
+    );
+    fails(
+        &["wheels", &fixture("plot_pose_frames.csv")],
+        "plot_pose_frames.csv",
+    );
+    fails(
+        &["wheels", &report, "--commands", &fixture("plot_fk.csv")],
+        "speed",
+    );
+    fails(
+        &[
+            "wheels",
+            &report,
+            "--commands",
+            &fixture("plot_commands.csv"),
+            "--row",
+            "9",
+        ],
+        "row 9",
+    );
+}
+
+#[test]
+fn odometry_path_without_z() {
+    both(
+        &[
+            "path",
+            &fixture("plot_odometry_xy.csv"),
+            "--title",
+            "Odometry",
+        ],
+        &["Odometry", "plot_odometry_xy (", "x (m)", "y (m)"],
+    );
+}

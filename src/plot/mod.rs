@@ -15,7 +15,7 @@ pub mod path;
 pub mod pose;
 pub mod scene;
 pub mod trajectory;
-// pub mod wheels;
+pub mod wheels;
 pub mod workspace;
 
 use crate::error::{Error, Location, Result};

@@ -7,6 +7,7 @@ use super::scene::{Mark, Projection, Scene};
 use super::{Backend, DrawResult, Figure, Format, series_color};
 use crate::error::Result;
 use crate::io::TableReader;
+use crate::units::Quantity;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -20,17 +21,23 @@ pub struct Track {
 }
 
 impl Track {
-    /// Reads `x,y,z` (any length unit) of every row of a pose table. Rows whose `status`
-    /// column (as `track` writes it) is not `ok` are skipped.
+    /// Reads `x,y[,z]` (any length unit; z = 0 without a z column, as in odometry tables)
+    /// of every row of a pose table. Rows whose `status` column (as `track` writes it) is not
+    /// `ok` are skipped.
     pub fn read(path: &str, label: &str) -> Result<Track> {
         let mut table = TableReader::open(Some(path))?;
-        let columns = data::xyz(&table, "")?;
+        let mut columns = vec![
+            table.require_quantity("x", Quantity::Length)?,
+            table.require_quantity("y", Quantity::Length)?,
+        ];
+        let flat = table.quantity("z", Quantity::Length)?.is_none();
+        columns.extend(table.quantity("z", Quantity::Length)?);
         let status = table.find("status");
         let t = data::load(&mut table, &columns, status)?;
         let ok = t.categories.iter().position(|c| c == "ok");
         let points = (0..t.rows)
             .filter(|&r| status.is_none() || Some(t.category[r] as usize) == ok)
-            .map(|r| [0, 1, 2].map(|k| t.values[k][r]))
+            .map(|r| [0, 1, 2].map(|k| if flat && k == 2 { 0.0 } else { t.values[k][r] }))
             .collect::<Vec<_>>();
         if points.is_empty() {
             return Err(crate::error::Error::input(

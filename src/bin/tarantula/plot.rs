@@ -9,6 +9,7 @@ use tarantula::plot::path::{PathPlot, Track};
 use tarantula::plot::pose::{Pose, read_configurations};
 use tarantula::plot::scene::Projection;
 use tarantula::plot::trajectory::TimePanels;
+use tarantula::plot::wheels::Wheels;
 use tarantula::plot::workspace::{Drain, Workspace};
 use tarantula::plot::{self, Figure, Size};
 
@@ -77,11 +78,13 @@ enum Kind {
     Comparison(ComparisonArgs),
     /// A driven path (Fig. 16) from a pose table (`track` output), optionally with references.
     Path(PathArgs),
+    /// Wheel steering, speeds and the ICR from a `maneuverability analyze` report.
+    Wheels(WheelsArgs),
     #[command(external_subcommand)]
     Unknown(Vec<String>),
 }
 
-const KINDS: &str = "workspace, pose, trajectory, comparison, path";
+const KINDS: &str = "workspace, pose, trajectory, comparison, path, wheels";
 
 pub fn run(args: Args) -> Result<()> {
     match args.kind {
@@ -90,6 +93,7 @@ pub fn run(args: Args) -> Result<()> {
         Kind::Trajectory(a) => trajectory(a),
         Kind::Comparison(a) => comparison(a),
         Kind::Path(a) => path(a),
+        Kind::Wheels(a) => wheels(a),
         Kind::Unknown(words) => {
             let kind = words.first().map_or("", String::as_str);
             anyhow::bail!("unknown plot kind '{kind}' (kinds are: {KINDS})")
@@ -330,5 +334,25 @@ fn path(a: PathArgs) -> Result<()> {
         tracks,
         projection: a.plane.projection(&a.view),
     };
+    a.common.render(&figure)
+}
+
+#[derive(clap::Args)]
+struct WheelsArgs {
+    /// Report of `maneuverability analyze` (JSON).
+    input: String,
+    #[command(flatten)]
+    common: Common,
+    /// Wheel-command table (`maneuverability ik` output) whose speeds scale the arrows.
+    #[arg(long)]
+    commands: Option<String>,
+    /// Data row of --commands (0-based).
+    #[arg(long, default_value_t = 0)]
+    row: usize,
+}
+
+fn wheels(a: WheelsArgs) -> Result<()> {
+    let mut figure = Wheels::read(&a.input, a.commands.as_deref().map(|c| (c, a.row)))?;
+    figure.title = a.common.title("Wheel steering".to_string());
     a.common.render(&figure)
 }
