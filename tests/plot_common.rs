@@ -414,3 +414,55 @@ fn odometry_path_without_z() {
         &["Odometry", "plot_odometry_xy (", "x (m)", "y (m)"],
     );
 }
+
+#[test]
+fn marker_map_with_cameras_and_path() {
+    let map = fixture("plot_marker_map.json");
+    both(
+        &["map", &map, "--poses", &fixture("plot_track.csv")],
+        &[
+            "Marker map",
+            "markers (99.2 mm)",
+            "cameras (5 views)",
+            "camera path",
+            "z (m)",
+            "\n17\n",
+        ],
+    );
+    both(
+        &["map", &map, "--plane", "xy"],
+        &["x (m)", "y (m)", "\n10\n"],
+    );
+    fails(&["map", &fixture("plot_maneuverability.json")], "format");
+    fails(
+        &["map", &fixture("plot_workspace.csv")],
+        "plot_workspace.csv",
+    );
+}
+
+#[test]
+fn path_segments_annotated() {
+    both(
+        &[
+            "path",
+            &fixture("plot_track.csv"),
+            "--segments",
+            &fixture("plot_segments.csv"),
+        ],
+        &[
+            "fitted segments",
+            "S1 3.990 m",
+            "S2 1.000 m",
+            "turn 87.8 deg",
+        ],
+    );
+    fails(
+        &[
+            "path",
+            &fixture("plot_track.csv"),
+            "--segments",
+            &fixture("plot_track.csv"),
+        ],
+        "start_x",
+    );
+}

@@ -102,6 +102,28 @@ pub fn pose_prefixes(table: &TableReader, frames: bool) -> Vec<String> {
         .collect()
 }
 
+/// Reads a JSON document whose `format` must be `format`; that is checked first, so a
+/// document of another kind is named as such rather than by its first missing key.
+pub fn read_document<T: serde::de::DeserializeOwned>(path: &str, format: &str) -> Result<T> {
+    #[derive(serde::Deserialize)]
+    struct Kind {
+        format: Option<String>,
+    }
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let kind: Kind = crate::io::parse_json(path, &text)?;
+    if kind.format.as_deref() != Some(format) {
+        return Err(Error::input(
+            Location::file(path).at_field("format"),
+            format!(
+                "expected \"{format}\", found {}",
+                kind.format
+                    .map_or("none".to_string(), |f| format!("\"{f}\""))
+            ),
+        ));
+    }
+    crate::io::parse_json(path, &text)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

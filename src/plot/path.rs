@@ -65,6 +65,64 @@ impl Track {
     }
 }
 
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn turn_angles() {
+        assert!((turn_deg([0.0, 1.0, 0.0], [1.0, 0.0, 0.0]) - 90.0).abs() < 1e-12);
+        assert!((turn_deg([0.0, 2.0, 0.0], [0.0, 1.0, 0.0])).abs() < 1e-6);
+        let a = 87.8f64.to_radians();
+        assert!((turn_deg([0.0, 1.0, 0.0], [a.sin(), a.cos(), 0.0]) - 87.8).abs() < 1e-9);
+    }
+}
+
+/// A fitted straight segment (`track path --segments` row).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Segment {
+    /// Start point (m).
+    pub start: [f64; 3],
+    /// End point (m).
+    pub end: [f64; 3],
+    /// Unit direction.
+    pub dir: [f64; 3],
+    /// Length (m).
+    pub length: f64,
+}
+
+/// Reads a segments table: `start_{x,y,z}_<len>`, `end_{x,y,z}_<len>`, `dir_{x,y,z}`,
+/// `length_<len>` per row.
+pub fn read_segments(path: &str) -> Result<Vec<Segment>> {
+    let mut table = TableReader::open(Some(path))?;
+    let mut columns = data::xyz(&table, "start_")?.to_vec();
+    columns.extend(data::xyz(&table, "end_")?);
+    for d in ["dir_x", "dir_y", "dir_z"] {
+        columns.push(table.require(d)?);
+    }
+    columns.push(table.require_quantity("length", Quantity::Length)?);
+    let t = data::load(&mut table, &columns, None)?;
+    Ok((0..t.rows)
+        .map(|r| {
+            let v = |k: usize| t.values[k][r];
+            Segment {
+                start: [v(0), v(1), v(2)],
+                end: [v(3), v(4), v(5)],
+                dir: [v(6), v(7), v(8)],
+                length: v(9),
+            }
+        })
+        .collect())
+}
+
+/// The angle between two directions (deg, 0..180).
+pub fn turn_deg(a: [f64; 3], b: [f64; 3]) -> f64 {
+    let dot: f64 = (0..3).map(|k| a[k] * b[k]).sum();
+    let na = a.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let nb = b.iter().map(|v| v * v).sum::<f64>().sqrt();
+    (dot / (na * nb)).clamp(-1.0, 1.0).acos().to_degrees()
+}
+
 /// The path picture: the first track is the measured one, the others references.
 #[derive(Debug, Clone)]
 pub struct PathPlot {
@@ -72,6 +130,8 @@ pub struct PathPlot {
     pub title: String,
     /// Tracks.
     pub tracks: Vec<Track>,
+    /// Fitted segments of the first track, annotated with lengths and turn angles.
+    pub segments: Vec<Segment>,
     /// View.
     pub projection: Projection,
 }
@@ -103,6 +163,29 @@ impl Figure for PathPlot {
                 radius: 6,
                 label: Some("end".into()),
             });
+        }
+        let ink = RGBColor(30, 30, 30);
+        for (k, seg) in self.segments.iter().enumerate() {
+            marks.push(Mark::Line {
+                points: vec![seg.start, seg.end],
+                color: ink,
+                width: 1,
+                dashed: false,
+                label: (k == 0).then(|| "fitted segments".to_string()),
+            });
+            let mid = [0, 1, 2].map(|i| 0.5 * (seg.start[i] + seg.end[i]));
+            marks.push(Mark::Text {
+                at: mid,
+                text: format!("S{} {:.3} m", k + 1, seg.length),
+                color: ink,
+            });
+            if let Some(next) = self.segments.get(k + 1) {
+                marks.push(Mark::Text {
+                    at: seg.end,
+                    text: format!("turn {:.1} deg", turn_deg(seg.dir, next.dir)),
+                    color: ink,
+                });
+            }
         }
         Scene {
             title: self.title.clone(),

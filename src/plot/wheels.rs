@@ -68,13 +68,7 @@ impl Wheels {
     /// Reads a report and, optionally, row `row` (0-based) of a wheel-command table
     /// (`<leg>.speed_m_s` per wheel, as `maneuverability ik` writes).
     pub fn read(path: &str, commands: Option<(&str, usize)>) -> Result<Wheels> {
-        let report: Report = crate::io::read_json(Some(path))?;
-        if report.format != FORMAT {
-            return Err(Error::input(
-                Location::file(path).at_field("format"),
-                format!("expected \"{FORMAT}\", found \"{}\"", report.format),
-            ));
-        }
+        let report: Report = super::data::read_document(path, FORMAT)?;
         if report.wheels.len() < 2 {
             return Err(Error::input(
                 Location::file(path).at_field("wheels"),

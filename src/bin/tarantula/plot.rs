@@ -5,7 +5,8 @@ use anyhow::Result;
 use clap::{Parser, Subcommand};
 use tarantula::plot::axes::View;
 use tarantula::plot::comparison::Comparison;
-use tarantula::plot::path::{PathPlot, Track};
+use tarantula::plot::map::MapPlot;
+use tarantula::plot::path::{PathPlot, Track, read_segments};
 use tarantula::plot::pose::{Pose, read_configurations};
 use tarantula::plot::scene::Projection;
 use tarantula::plot::trajectory::TimePanels;
@@ -80,11 +81,13 @@ enum Kind {
     Path(PathArgs),
     /// Wheel steering, speeds and the ICR from a `maneuverability analyze` report.
     Wheels(WheelsArgs),
+    /// A marker map (`track map`): markers with ids, camera poses, optionally a camera path.
+    Map(MapArgs),
     #[command(external_subcommand)]
     Unknown(Vec<String>),
 }
 
-const KINDS: &str = "workspace, pose, trajectory, comparison, path, wheels";
+const KINDS: &str = "workspace, pose, trajectory, comparison, path, wheels, map";
 
 pub fn run(args: Args) -> Result<()> {
     match args.kind {
@@ -94,6 +97,7 @@ pub fn run(args: Args) -> Result<()> {
         Kind::Comparison(a) => comparison(a),
         Kind::Path(a) => path(a),
         Kind::Wheels(a) => wheels(a),
+        Kind::Map(a) => map(a),
         Kind::Unknown(words) => {
             let kind = words.first().map_or("", String::as_str);
             anyhow::bail!("unknown plot kind '{kind}' (kinds are: {KINDS})")
@@ -314,6 +318,10 @@ struct PathArgs {
     /// Legend label of each input, comma-separated (default: the file names).
     #[arg(long)]
     labels: Option<String>,
+    /// Fitted segments of the first path (`track path --segments` CSV): drawn with their
+    /// lengths and the turn angles between them.
+    #[arg(long)]
+    segments: Option<String>,
     /// View: xy (default, the floor), xz, yz or 3d.
     #[arg(long, value_enum, default_value_t = Plane::Xy)]
     plane: Plane,
@@ -329,9 +337,14 @@ fn path(a: PathArgs) -> Result<()> {
         .zip(&labels)
         .map(|(p, l)| Track::read(p, l))
         .collect::<tarantula::Result<Vec<_>>>()?;
+    let segments = match &a.segments {
+        Some(s) => read_segments(s)?,
+        None => Vec::new(),
+    };
     let figure = PathPlot {
         title: a.common.title("Path".to_string()),
         tracks,
+        segments,
         projection: a.plane.projection(&a.view),
     };
     a.common.render(&figure)
@@ -354,5 +367,30 @@ struct WheelsArgs {
 fn wheels(a: WheelsArgs) -> Result<()> {
     let mut figure = Wheels::read(&a.input, a.commands.as_deref().map(|c| (c, a.row)))?;
     figure.title = a.common.title("Wheel steering".to_string());
+    a.common.render(&figure)
+}
+
+#[derive(clap::Args)]
+struct MapArgs {
+    /// Marker map (JSON, `tarantula-marker-map/1`).
+    input: String,
+    #[command(flatten)]
+    common: Common,
+    /// Camera pose table (`track` output) drawn as a path.
+    #[arg(long)]
+    poses: Option<String>,
+    /// View: 3d (default), xy, xz or yz.
+    #[arg(long, value_enum, default_value_t = Plane::ThreeD)]
+    plane: Plane,
+    #[command(flatten)]
+    view: ViewArgs,
+}
+
+fn map(a: MapArgs) -> Result<()> {
+    let mut figure = MapPlot::read(&a.input, a.plane.projection(&a.view))?;
+    if let Some(p) = &a.poses {
+        figure.path = Some(Track::read(p, "camera path")?.points);
+    }
+    figure.title = a.common.title(format!("Marker map: {}", a.input));
     a.common.render(&figure)
 }
