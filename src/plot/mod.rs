@@ -6,16 +6,16 @@
 //! is needed. Output files are written atomically.
 
 pub mod axes;
-// pub mod comparison;
+pub mod comparison;
 pub mod data;
 pub mod dense;
 // pub mod joint_fit;
-// pub mod map;
-// pub mod path;
+pub mod map;
+pub mod path;
 pub mod pose;
 pub mod scene;
 pub mod trajectory;
-// pub mod wheels;
+pub mod wheels;
 pub mod workspace;
 
 use crate::error::{Error, Location, Result};
