@@ -11,6 +11,7 @@ pub mod fk;
 pub mod io;
 pub mod joint_table;
 pub mod model;
+pub mod path;
 pub mod units;
 
 pub use error::{Error, Result};
