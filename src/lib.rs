@@ -12,6 +12,8 @@ pub mod io;
 pub mod joint_table;
 pub mod model;
 pub mod path;
+pub mod trajectory;
 pub mod units;
+pub mod workspace;
 
 pub use error::{Error, Result};
