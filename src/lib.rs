@@ -14,6 +14,8 @@ pub mod model;
 pub mod path;
 pub mod trajectory;
 pub mod units;
+#[cfg(feature = "vision")]
+pub mod vision;
 pub mod workspace;
 
 pub use error::{Error, Result};

@@ -1,0 +1,789 @@
+//! Marker maps from overlapping views: every marker's pose in the frame of an origin marker.
+//!
+//! 1. Each observed marker's pose in its view by IPPE (both solutions of the planar two-fold
+//!    ambiguity, with their reprojection errors).
+//! 2. For each pair of markers seen together, the relative pose that most views agree on
+//!    (over the 2 x 2 solution combinations); views that agree on none are reported.
+//! 3. A maximum spanning tree over those pairs (weight: agreeing views) from the origin marker
+//!    chains the relative poses into initial marker poses; markers with no path to the origin
+//!    are reported as unlinked.
+//! 4. Every view's pose from its mapped markers, then Levenberg–Marquardt over all marker and
+//!    view poses together, minimising the reprojection error of every corner; observations
+//!    whose error stays above a threshold are reported and left out, and the fit repeated.
+//!
+//! Observations are undistorted, normalised image coordinates (x/z, y/z); errors are reported
+//! in pixels by scaling with the focal length.
+
+use crate::error::{Error, Result};
+use nalgebra::{
+    DMatrix, DVector, Isometry3, Matrix2x3, Matrix2x6, Matrix3, Matrix6, Point3, Translation3,
+    UnitQuaternion, Vector2, Vector3, Vector6,
+};
+use opencv::core::{Mat, Point2d, Point3d, Vector};
+use opencv::prelude::*;
+use std::collections::{BTreeMap, BTreeSet};
+
+/// One marker seen in one view.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Observation {
+    /// View index (image or frame number in the input order).
+    pub view: usize,
+    /// Marker id.
+    pub id: u32,
+    /// The four corners in OpenCV order (top-left, top-right, bottom-right, bottom-left of the
+    /// marker image), undistorted and normalised: (x/z, y/z).
+    pub corners: [Vector2<f64>; 4],
+}
+
+/// Settings of a map build.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Settings {
+    /// Side of every marker (m).
+    pub marker_size: f64,
+    /// Marker whose frame is the map frame; `None`: the one seen in the most views (lowest id
+    /// on a tie).
+    pub origin: Option<u32>,
+    /// Focal length (px) that turns normalised errors into pixels.
+    pub focal_px: f64,
+    /// An observation whose corner RMS error (px) after refinement exceeds this is rejected.
+    pub max_rms_px: f64,
+}
+
+/// A marker's place in the map.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MappedMarker {
+    /// Marker id.
+    pub id: u32,
+    /// Marker frame -> map frame.
+    pub pose: Isometry3<f64>,
+    /// The four corners in the map frame (m), OpenCV order.
+    pub corners: [Point3<f64>; 4],
+    /// RMS corner reprojection error over its observations (px).
+    pub rms_px: f64,
+    /// Views it was used in.
+    pub views: usize,
+}
+
+/// A view's camera pose in the map.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MappedView {
+    /// View index.
+    pub view: usize,
+    /// Camera frame -> map frame.
+    pub pose: Isometry3<f64>,
+    /// RMS corner reprojection error over its markers (px).
+    pub rms_px: f64,
+    /// Markers used.
+    pub markers: usize,
+}
+
+/// Why something was left out of the map.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Issue {
+    /// A marker with no chain of shared views to the origin marker.
+    Unlinked {
+        /// Marker id.
+        id: u32,
+        /// Views it was seen in.
+        views: Vec<usize>,
+    },
+    /// A view whose relative pose of two markers disagrees with the other views'.
+    Disagrees {
+        /// View index.
+        view: usize,
+        /// The pair of markers.
+        ids: (u32, u32),
+    },
+    /// An observation rejected for its reprojection error after refinement.
+    Rejected {
+        /// View index.
+        view: usize,
+        /// Marker id.
+        id: u32,
+        /// Its corner RMS error (px) when rejected.
+        rms_px: f64,
+    },
+    /// The same id seen twice in one view: both observations left out.
+    Duplicate {
+        /// View index.
+        view: usize,
+        /// Marker id.
+        id: u32,
+    },
+    /// A view with no mapped marker left: no pose.
+    Unplaced {
+        /// View index.
+        view: usize,
+    },
+}
+
+/// The map and what was left out.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MarkerMap {
+    /// Side of every marker (m).
+    pub marker_size: f64,
+    /// Id of the origin marker.
+    pub origin: u32,
+    /// Mapped markers by increasing id.
+    pub markers: Vec<MappedMarker>,
+    /// Placed views by increasing index.
+    pub views: Vec<MappedView>,
+    /// What was left out, and why.
+    pub issues: Vec<Issue>,
+    /// RMS corner reprojection error over every used observation (px).
+    pub rms_px: f64,
+    /// Levenberg–Marquardt iterations of the last refinement.
+    pub iterations: usize,
+}
+
+/// The four corners of a marker of side `s` in its own frame (OpenCV / IPPE_SQUARE order).
+pub fn marker_corners(s: f64) -> [Point3<f64>; 4] {
+    let h = s / 2.0;
+    [
+        Point3::new(-h, h, 0.0),
+        Point3::new(h, h, 0.0),
+        Point3::new(h, -h, 0.0),
+        Point3::new(-h, -h, 0.0),
+    ]
+}
+
+/// Both IPPE poses (marker -> camera) of one observation, best first, with their RMS
+/// reprojection errors in normalised units.
+pub fn ippe(corners: &[Vector2<f64>; 4], marker_size: f64) -> Result<Vec<(Isometry3<f64>, f64)>> {
+    let cv = |e: opencv::Error| Error::geometry(format!("IPPE pose of a marker failed: {e}"));
+    let object: Vector<Point3d> = marker_corners(marker_size)
+        .iter()
+        .map(|p| Point3d::new(p.x, p.y, p.z))
+        .collect();
+    let image: Vector<Point2d> = corners.iter().map(|c| Point2d::new(c.x, c.y)).collect();
+    let k = Mat::eye(3, 3, opencv::core::CV_64F)
+        .and_then(|m| m.to_mat())
+        .map_err(cv)?;
+    let mut rvecs: Vector<Mat> = Vector::new();
+    let mut tvecs: Vector<Mat> = Vector::new();
+    let mut errors = Mat::default();
+    opencv::calib3d::solve_pnp_generic(
+        &object,
+        &image,
+        &k,
+        &Mat::default(),
+        &mut rvecs,
+        &mut tvecs,
+        false,
+        opencv::calib3d::SolvePnPMethod::SOLVEPNP_IPPE_SQUARE,
+        &Mat::default(),
+        &Mat::default(),
+        &mut errors,
+    )
+    .map_err(cv)?;
+    let mut out = Vec::new();
+    for i in 0..rvecs.len() {
+        let r = mat3(&rvecs.get(i).map_err(cv)?).map_err(cv)?;
+        let t = mat3(&tvecs.get(i).map_err(cv)?).map_err(cv)?;
+        let e = *errors.at::<f64>(i as i32).map_err(cv)?;
+        out.push((
+            Isometry3::from_parts(Translation3::from(t), UnitQuaternion::from_scaled_axis(r)),
+            e,
+        ));
+    }
+    out.sort_by(|a, b| a.1.total_cmp(&b.1));
+    if out.is_empty() || out.iter().any(|(p, _)| p.translation.vector.z <= 0.0) {
+        return Err(Error::geometry(
+            "IPPE found no marker pose in front of the camera",
+        ));
+    }
+    Ok(out)
+}
+
+fn mat3(m: &Mat) -> opencv::Result<Vector3<f64>> {
+    Ok(Vector3::new(
+        *m.at::<f64>(0)?,
+        *m.at::<f64>(1)?,
+        *m.at::<f64>(2)?,
+    ))
+}
+
+/// Rotation angle (rad) and translation distance (m) between two poses.
+fn difference(a: &Isometry3<f64>, b: &Isometry3<f64>) -> (f64, f64) {
+    (
+        a.rotation.angle_to(&b.rotation),
+        (a.translation.vector - b.translation.vector).norm(),
+    )
+}
+
+/// The relative pose two markers' candidates agree on, for one pair of markers.
+struct Edge {
+    a: u32,
+    b: u32,
+    /// Pose of b in a's frame.
+    relative: Isometry3<f64>,
+    /// Views that agree on it.
+    support: usize,
+    /// Mean IPPE error (normalised) of the agreeing combinations.
+    cost: f64,
+}
+
+/// Views of a marker pair whose candidate relative poses are tried for the consensus.
+const CONSENSUS_VIEWS: usize = 8;
+
+/// Poses within these of each other are the same relative pose.
+fn agree(a: &Isometry3<f64>, b: &Isometry3<f64>, marker_size: f64) -> bool {
+    let (r, t) = difference(a, b);
+    let scale = a.translation.vector.norm();
+    r < 10f64.to_radians() && t < 0.25 * marker_size + 0.05 * scale
+}
+
+/// Mean of poses (translations averaged, quaternions averaged on one hemisphere).
+fn mean_pose(poses: &[Isometry3<f64>]) -> Isometry3<f64> {
+    let n = poses.len() as f64;
+    let t = poses
+        .iter()
+        .map(|p| p.translation.vector)
+        .sum::<Vector3<f64>>()
+        / n;
+    let q0 = poses[0].rotation.into_inner();
+    let q = poses
+        .iter()
+        .map(|p| {
+            let q = p.rotation.into_inner();
+            if q.dot(&q0) < 0.0 { -q } else { q }
+        })
+        .fold(nalgebra::Quaternion::new(0.0, 0.0, 0.0, 0.0), |s, q| s + q);
+    Isometry3::from_parts(Translation3::from(t), UnitQuaternion::from_quaternion(q))
+}
+
+/// Builds the map from observations.
+pub fn build(observations: &[Observation], settings: &Settings) -> Result<MarkerMap> {
+    if !(settings.marker_size > 0.0 && settings.focal_px > 0.0 && settings.max_rms_px > 0.0) {
+        return Err(Error::geometry(format!(
+            "marker size, focal length and rejection threshold must be positive: {} m, {} px, {} px",
+            settings.marker_size, settings.focal_px, settings.max_rms_px
+        )));
+    }
+    let mut issues = Vec::new();
+    // Same id twice in one view: ambiguous, leave both out.
+    let mut count: BTreeMap<(usize, u32), usize> = BTreeMap::new();
+    for o in observations {
+        *count.entry((o.view, o.id)).or_default() += 1;
+    }
+    for (&(view, id), &n) in &count {
+        if n > 1 {
+            issues.push(Issue::Duplicate { view, id });
+        }
+    }
+    let mut used: Vec<Observation> = observations
+        .iter()
+        .filter(|o| count[&(o.view, o.id)] == 1)
+        .cloned()
+        .collect();
+    if used.is_empty() {
+        return Err(Error::geometry(
+            "no marker observations to build a map from",
+        ));
+    }
+    let origin = match settings.origin {
+        Some(id) => {
+            if !used.iter().any(|o| o.id == id) {
+                return Err(Error::geometry(format!(
+                    "the origin marker {id} is not seen in any view"
+                )));
+            }
+            id
+        }
+        None => {
+            let mut seen: BTreeMap<u32, usize> = BTreeMap::new();
+            for o in &used {
+                *seen.entry(o.id).or_default() += 1;
+            }
+            let best = seen.values().copied().max().unwrap_or(0);
+            seen.iter()
+                .find(|(_, n)| **n == best)
+                .map(|(id, _)| *id)
+                .unwrap_or(0)
+        }
+    };
+    let mut rejected: BTreeSet<(usize, u32)> = BTreeSet::new();
+    let mut iterations;
+    loop {
+        let (mut map, disagree) = build_once(&used, settings, origin)?;
+        iterations = map.iterations;
+        // Reject the observations that the refinement cannot fit.
+        let worst: Vec<(usize, u32, f64)> = residuals_of(&map, &used, settings)
+            .into_iter()
+            .filter(|r| r.2 > settings.max_rms_px)
+            .collect();
+        if worst.is_empty() {
+            issues.extend(disagree);
+            issues.append(&mut map.issues);
+            issues.sort_by_key(issue_order);
+            map.issues = issues;
+            map.iterations = iterations;
+            return Ok(map);
+        }
+        // Remove the worst observation of each offending view, then refine again.
+        let mut per_view: BTreeMap<usize, (u32, f64)> = BTreeMap::new();
+        for (view, id, rms) in worst {
+            let e = per_view.entry(view).or_insert((id, rms));
+            if rms > e.1 {
+                *e = (id, rms);
+            }
+        }
+        for (view, (id, rms_px)) in per_view {
+            rejected.insert((view, id));
+            issues.push(Issue::Rejected { view, id, rms_px });
+        }
+        used.retain(|o| !rejected.contains(&(o.view, o.id)));
+        if used.is_empty() {
+            return Err(Error::geometry(
+                "every observation was rejected for its reprojection error",
+            ));
+        }
+    }
+}
+
+fn issue_order(i: &Issue) -> (u8, usize, u32) {
+    match i {
+        Issue::Unlinked { id, .. } => (0, 0, *id),
+        Issue::Duplicate { view, id } => (1, *view, *id),
+        Issue::Disagrees { view, ids } => (2, *view, ids.0),
+        Issue::Rejected { view, id, .. } => (3, *view, *id),
+        Issue::Unplaced { view } => (4, *view, 0),
+    }
+}
+
+/// Per used observation: (view, id, corner RMS px) in the map.
+fn residuals_of(map: &MarkerMap, used: &[Observation], s: &Settings) -> Vec<(usize, u32, f64)> {
+    let markers: BTreeMap<u32, &MappedMarker> = map.markers.iter().map(|m| (m.id, m)).collect();
+    let views: BTreeMap<usize, &MappedView> = map.views.iter().map(|v| (v.view, v)).collect();
+    used.iter()
+        .filter_map(|o| {
+            let m = markers.get(&o.id)?;
+            let v = views.get(&o.view)?;
+            let cam = v.pose.inverse() * m.pose;
+            Some((
+                o.view,
+                o.id,
+                corner_rms(&cam, o, s.marker_size) * s.focal_px,
+            ))
+        })
+        .collect()
+}
+
+/// RMS distance (normalised units) between the observed and projected corners.
+fn corner_rms(marker_to_camera: &Isometry3<f64>, o: &Observation, size: f64) -> f64 {
+    let sum: f64 = marker_corners(size)
+        .iter()
+        .zip(&o.corners)
+        .map(|(p, c)| {
+            let x = marker_to_camera * p;
+            (Vector2::new(x.x / x.z, x.y / x.z) - c).norm_squared()
+        })
+        .sum();
+    (sum / 4.0).sqrt()
+}
+
+/// One pass: poses per observation, pair graph, tree, view poses, refinement.
+fn build_once(used: &[Observation], s: &Settings, origin: u32) -> Result<(MarkerMap, Vec<Issue>)> {
+    let single: Vec<Vec<(Isometry3<f64>, f64)>> = used
+        .iter()
+        .map(|o| ippe(&o.corners, s.marker_size))
+        .collect::<Result<_>>()?;
+    let mut by_view: BTreeMap<usize, Vec<usize>> = BTreeMap::new();
+    for (i, o) in used.iter().enumerate() {
+        by_view.entry(o.view).or_default().push(i);
+    }
+    // Candidates per marker pair: per view, the 2 x 2 relative poses with their costs.
+    type Candidates = Vec<(usize, Vec<(Isometry3<f64>, f64)>)>;
+    let mut pairs: BTreeMap<(u32, u32), Candidates> = BTreeMap::new();
+    for (&view, obs) in &by_view {
+        for (x, &i) in obs.iter().enumerate() {
+            for &j in &obs[x + 1..] {
+                let (i, j) = if used[i].id < used[j].id {
+                    (i, j)
+                } else {
+                    (j, i)
+                };
+                let mut c = Vec::new();
+                for (pa, ea) in &single[i] {
+                    for (pb, eb) in &single[j] {
+                        c.push((pa.inverse() * pb, ea + eb));
+                    }
+                }
+                pairs
+                    .entry((used[i].id, used[j].id))
+                    .or_default()
+                    .push((view, c));
+            }
+        }
+    }
+    let mut disagree = Vec::new();
+    let mut edges = Vec::new();
+    for (&(a, b), views) in &pairs {
+        // The candidate most views agree with (then the lowest cost), among every
+        // combination of the most confident views (lowest IPPE error).
+        let mut order: Vec<(f64, usize)> = views
+            .iter()
+            .enumerate()
+            .map(|(k, (_, c))| (c.iter().map(|x| x.1).fold(f64::INFINITY, f64::min), k))
+            .collect();
+        order.sort_by(|x, y| x.0.total_cmp(&y.0));
+        let mut best: Option<(usize, f64, Isometry3<f64>)> = None;
+        for &(_, k) in order.iter().take(CONSENSUS_VIEWS) {
+            for (cand, _) in &views[k].1 {
+                let (support, cost) = views.iter().fold((0, 0.0), |(n, c), (_, other)| match other
+                    .iter()
+                    .filter(|(p, _)| agree(cand, p, s.marker_size))
+                    .map(|(_, e)| *e)
+                    .min_by(f64::total_cmp)
+                {
+                    Some(e) => (n + 1, c + e),
+                    None => (n, c),
+                });
+                let better = match &best {
+                    None => true,
+                    Some((n, c, _)) => support > *n || (support == *n && cost < *c),
+                };
+                if better {
+                    best = Some((support, cost, *cand));
+                }
+            }
+        }
+        let Some((support, cost, cand)) = best else {
+            continue;
+        };
+        let mut members = Vec::new();
+        for (view, other) in views {
+            let closest = other
+                .iter()
+                .filter(|(p, _)| agree(&cand, p, s.marker_size))
+                .min_by(|x, y| x.1.total_cmp(&y.1));
+            match closest {
+                Some((p, _)) => members.push(*p),
+                None => disagree.push(Issue::Disagrees {
+                    view: *view,
+                    ids: (a, b),
+                }),
+            }
+        }
+        edges.push(Edge {
+            a,
+            b,
+            relative: mean_pose(&members),
+            support,
+            cost: cost / support as f64,
+        });
+    }
+    // Maximum spanning tree from the origin (Prim), chaining the relative poses.
+    let ids: BTreeSet<u32> = used.iter().map(|o| o.id).collect();
+    let mut poses: BTreeMap<u32, Isometry3<f64>> = BTreeMap::new();
+    poses.insert(origin, Isometry3::identity());
+    loop {
+        let next = edges
+            .iter()
+            .filter(|e| poses.contains_key(&e.a) != poses.contains_key(&e.b))
+            .max_by(|x, y| x.support.cmp(&y.support).then(y.cost.total_cmp(&x.cost)));
+        let Some(e) = next else { break };
+        if let Some(pa) = poses.get(&e.a).copied() {
+            poses.insert(e.b, pa * e.relative);
+        } else if let Some(pb) = poses.get(&e.b).copied() {
+            poses.insert(e.a, pb * e.relative.inverse());
+        }
+    }
+    let mut issues = Vec::new();
+    for id in ids.iter().filter(|id| !poses.contains_key(id)) {
+        let views: BTreeSet<usize> = used
+            .iter()
+            .filter(|o| o.id == *id)
+            .map(|o| o.view)
+            .collect();
+        issues.push(Issue::Unlinked {
+            id: *id,
+            views: views.into_iter().collect(),
+        });
+    }
+    // View poses: the best single-marker solution for the view's mapped markers.
+    let mut views: BTreeMap<usize, Isometry3<f64>> = BTreeMap::new();
+    for (&view, obs) in &by_view {
+        let mapped: Vec<usize> = obs
+            .iter()
+            .copied()
+            .filter(|&i| poses.contains_key(&used[i].id))
+            .collect();
+        if mapped.is_empty() {
+            issues.push(Issue::Unplaced { view });
+            continue;
+        }
+        let mut best: Option<(f64, Isometry3<f64>)> = None;
+        for &i in &mapped {
+            for (cam_marker, _) in &single[i] {
+                // camera -> map = (marker -> map) * (camera -> marker)
+                let cam = poses[&used[i].id] * cam_marker.inverse();
+                let cost: f64 = mapped
+                    .iter()
+                    .map(|&j| {
+                        let mc = cam.inverse() * poses[&used[j].id];
+                        corner_rms(&mc, &used[j], s.marker_size).powi(2)
+                    })
+                    .sum();
+                if best.as_ref().is_none_or(|(c, _)| cost < *c) {
+                    best = Some((cost, cam));
+                }
+            }
+        }
+        if let Some((_, cam)) = best {
+            views.insert(view, cam);
+        }
+    }
+    let obs: Vec<&Observation> = used
+        .iter()
+        .filter(|o| poses.contains_key(&o.id) && views.contains_key(&o.view))
+        .collect();
+    let iterations = refine(&obs, &mut poses, &mut views, origin, s)?;
+    let map = assemble(&obs, &poses, &views, origin, s, iterations, issues);
+    Ok((map, disagree))
+}
+
+/// The map from refined poses.
+fn assemble(
+    obs: &[&Observation],
+    poses: &BTreeMap<u32, Isometry3<f64>>,
+    views: &BTreeMap<usize, Isometry3<f64>>,
+    origin: u32,
+    s: &Settings,
+    iterations: usize,
+    issues: Vec<Issue>,
+) -> MarkerMap {
+    let mut per_marker: BTreeMap<u32, (f64, usize)> = BTreeMap::new();
+    let mut per_view: BTreeMap<usize, (f64, usize)> = BTreeMap::new();
+    let mut total = 0.0;
+    for o in obs {
+        let e2 = corner_rms(&(views[&o.view].inverse() * poses[&o.id]), o, s.marker_size).powi(2);
+        let m = per_marker.entry(o.id).or_default();
+        m.0 += e2;
+        m.1 += 1;
+        let v = per_view.entry(o.view).or_default();
+        v.0 += e2;
+        v.1 += 1;
+        total += e2;
+    }
+    let rms = |(sum, n): (f64, usize)| s.focal_px * (sum / n.max(1) as f64).sqrt();
+    let corners = marker_corners(s.marker_size);
+    MarkerMap {
+        marker_size: s.marker_size,
+        origin,
+        markers: poses
+            .iter()
+            .map(|(&id, pose)| {
+                let stats = per_marker.get(&id).copied().unwrap_or_default();
+                MappedMarker {
+                    id,
+                    pose: *pose,
+                    corners: corners.map(|c| pose * c),
+                    rms_px: rms(stats),
+                    views: stats.1,
+                }
+            })
+            .collect(),
+        views: views
+            .iter()
+            .map(|(&view, pose)| {
+                let stats = per_view.get(&view).copied().unwrap_or_default();
+                MappedView {
+                    view,
+                    pose: *pose,
+                    rms_px: rms(stats),
+                    markers: stats.1,
+                }
+            })
+            .collect(),
+        issues,
+        rms_px: rms((total, obs.len())),
+        iterations,
+    }
+}
+
+/// Levenberg–Marquardt over every marker pose (but the origin's) and every view pose.
+/// Parameters are left-multiplied increments (rotation vector, translation) of each pose;
+/// residuals are the corners' reprojection errors in pixels. The normal equations are solved
+/// by eliminating the view blocks (block-diagonal) and factorising the markers' Schur
+/// complement. Returns the iterations taken.
+fn refine(
+    obs: &[&Observation],
+    markers: &mut BTreeMap<u32, Isometry3<f64>>,
+    views: &mut BTreeMap<usize, Isometry3<f64>>,
+    origin: u32,
+    s: &Settings,
+) -> Result<usize> {
+    let marker_block: BTreeMap<u32, usize> = markers
+        .keys()
+        .filter(|id| **id != origin)
+        .enumerate()
+        .map(|(i, id)| (*id, i))
+        .collect();
+    let view_block: BTreeMap<usize, usize> =
+        views.keys().enumerate().map(|(i, v)| (*v, i)).collect();
+    let (nm, nv) = (6 * marker_block.len(), view_block.len());
+    let corners = marker_corners(s.marker_size);
+    let f = s.focal_px;
+    // Views as world -> camera while refining.
+    let mut cams: BTreeMap<usize, Isometry3<f64>> =
+        views.iter().map(|(k, v)| (*k, v.inverse())).collect();
+    let cost_of =
+        |markers: &BTreeMap<u32, Isometry3<f64>>, cams: &BTreeMap<usize, Isometry3<f64>>| -> f64 {
+            obs.iter()
+                .map(|o| {
+                    let e = corner_rms(&(cams[&o.view] * markers[&o.id]), o, s.marker_size);
+                    4.0 * (f * e).powi(2)
+                })
+                .sum()
+        };
+    let mut cost = cost_of(markers, &cams);
+    let mut lambda = 1e-3;
+    let mut iterations = 0;
+    for _ in 0..100 {
+        iterations += 1;
+        // Normal equations [A B; B' C] with gradients gm, gv.
+        let mut a = DMatrix::<f64>::zeros(nm, nm);
+        let mut b = DMatrix::<f64>::zeros(nm, 6 * nv);
+        let mut c = vec![Matrix6::<f64>::zeros(); nv];
+        let mut gm = DVector::<f64>::zeros(nm);
+        let mut gv = vec![Vector6::<f64>::zeros(); nv];
+        for o in obs {
+            let cam = &cams[&o.view];
+            let m = &markers[&o.id];
+            let bm = marker_block.get(&o.id).map(|b| 6 * b);
+            let bv = view_block[&o.view];
+            let rc = cam.rotation.to_rotation_matrix().into_inner();
+            for (p, q) in corners.iter().zip(&o.corners) {
+                let xw = m * p;
+                let xc = cam * xw;
+                let z = xc.z;
+                let r = Vector2::new(xc.x / z - q.x, xc.y / z - q.y) * f;
+                let dp =
+                    Matrix2x3::new(1.0 / z, 0.0, -xc.x / (z * z), 0.0, 1.0 / z, -xc.y / (z * z))
+                        * f;
+                // View increment: x_c' = exp(w) x_c + v.
+                let mut jv = Matrix2x6::zeros();
+                jv.fixed_view_mut::<2, 3>(0, 0)
+                    .copy_from(&(dp * -skew(&xc.coords)));
+                jv.fixed_view_mut::<2, 3>(0, 3).copy_from(&dp);
+                c[bv] += jv.transpose() * jv;
+                gv[bv] += jv.transpose() * r;
+                if let Some(bm) = bm {
+                    // Marker increment: x_w' = exp(w) x_w + v, seen through the camera.
+                    let d = dp * rc;
+                    let mut jm = Matrix2x6::zeros();
+                    jm.fixed_view_mut::<2, 3>(0, 0)
+                        .copy_from(&(d * -skew(&xw.coords)));
+                    jm.fixed_view_mut::<2, 3>(0, 3).copy_from(&d);
+                    let mut aa = a.fixed_view_mut::<6, 6>(bm, bm);
+                    aa += jm.transpose() * jm;
+                    let mut bb = b.fixed_view_mut::<6, 6>(bm, 6 * bv);
+                    bb += jm.transpose() * jv;
+                    let mut g = gm.fixed_rows_mut::<6>(bm);
+                    g += jm.transpose() * r;
+                }
+            }
+        }
+        // Try damped steps until one lowers the cost.
+        let mut improved = false;
+        while lambda < 1e12 {
+            let Some((dm, dv)) = solve_schur(&a, &b, &c, &gm, &gv, lambda) else {
+                lambda *= 10.0;
+                continue;
+            };
+            let step = |d: &[f64]| {
+                Isometry3::from_parts(
+                    Translation3::new(d[3], d[4], d[5]),
+                    UnitQuaternion::from_scaled_axis(Vector3::new(d[0], d[1], d[2])),
+                )
+            };
+            let mut new_markers = markers.clone();
+            for (id, &k) in &marker_block {
+                if let Some(p) = new_markers.get_mut(id) {
+                    *p = step(&dm.as_slice()[6 * k..6 * k + 6]) * *p;
+                }
+            }
+            let mut new_cams = cams.clone();
+            for (v, &k) in &view_block {
+                if let Some(p) = new_cams.get_mut(v) {
+                    *p = step(dv[k].as_slice()) * *p;
+                }
+            }
+            let new_cost = cost_of(&new_markers, &new_cams);
+            if new_cost < cost {
+                let gain = (cost - new_cost) / cost.max(f64::MIN_POSITIVE);
+                let size = dv.iter().map(|d| d.amax()).fold(dm.amax(), f64::max);
+                *markers = new_markers;
+                cams = new_cams;
+                cost = new_cost;
+                lambda = (lambda / 10.0).max(1e-12);
+                improved = gain > 1e-12 && size > 1e-12;
+                break;
+            }
+            lambda *= 10.0;
+        }
+        if !improved {
+            break;
+        }
+    }
+    if !cost.is_finite() {
+        return Err(Error::geometry("the map refinement diverged"));
+    }
+    for (k, v) in views.iter_mut() {
+        *v = cams[k].inverse();
+    }
+    Ok(iterations)
+}
+
+/// Solves the damped normal equations `(H + lambda diag H) d = -g` with
+/// `H = [A B; B' C]`, C block-diagonal (one 6 x 6 block per view), by the Schur complement
+/// on the marker blocks. `None` when a block is not positive definite.
+fn solve_schur(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    c: &[Matrix6<f64>],
+    gm: &DVector<f64>,
+    gv: &[Vector6<f64>],
+    lambda: f64,
+) -> Option<(DVector<f64>, Vec<Vector6<f64>>)> {
+    let damp = |d: f64| lambda * d.max(1e-9);
+    let mut s = a.clone();
+    for i in 0..s.nrows() {
+        s[(i, i)] += damp(a[(i, i)]);
+    }
+    let mut rhs = -gm;
+    let mut c_inv = Vec::with_capacity(c.len());
+    for (k, ck) in c.iter().enumerate() {
+        let mut cd = *ck;
+        for i in 0..6 {
+            cd[(i, i)] += damp(ck[(i, i)]);
+        }
+        let inv = cd.cholesky()?.inverse();
+        if s.nrows() > 0 {
+            let bk = b.fixed_columns::<6>(6 * k);
+            let w = bk * inv;
+            s -= &w * bk.transpose();
+            rhs += &w * gv[k];
+        }
+        c_inv.push(inv);
+    }
+    let dm = if s.nrows() > 0 {
+        s.cholesky()?.solve(&rhs)
+    } else {
+        DVector::zeros(0)
+    };
+    let dv = c_inv
+        .iter()
+        .enumerate()
+        .map(|(k, inv)| {
+            let bk = b.fixed_columns::<6>(6 * k);
+            inv * (-gv[k] - bk.transpose() * &dm)
+        })
+        .collect();
+    Some((dm, dv))
+}
+
+fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
+    Matrix3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0)
+}

@@ -1,0 +1,3 @@
+//! Monocular vision: ArUco marker maps.
+
+pub mod map;
