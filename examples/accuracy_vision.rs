@@ -31,19 +31,39 @@ fn main() -> tarantula::Result<()> {
     let mut views = Vec::new();
     for _ in 0..frames {
         let d = rng.random_range(4.0..5.0);
-        let eye = Point3::new(rng.random_range(-1.6..1.6), -d, 1.0 + rng.random_range(-0.3..0.3));
-        let target = Point3::new(rng.random_range(-0.15..0.15), 0.0, 1.0 + rng.random_range(-0.1..0.1));
+        let eye = Point3::new(
+            rng.random_range(-1.6..1.6),
+            -d,
+            1.0 + rng.random_range(-0.3..0.3),
+        );
+        let target = Point3::new(
+            rng.random_range(-0.15..0.15),
+            0.0,
+            1.0 + rng.random_range(-0.1..0.1),
+        );
         let up = Vector3::new(rng.random_range(-0.1..0.1), 0.0, 1.0);
         let pose = render::look_at(eye, target, up)?;
         let img = render::render(&camera, &rays, &scene, &pose, &opts, &mut rng)?;
         views.push((pose, img));
     }
-    println!("method               frames  lost  markers  position_rms_mm  orientation_rms_deg  reprojection_rms_px");
+    println!(
+        "method               frames  lost  markers  position_rms_mm  orientation_rms_deg  reprojection_rms_px"
+    );
     for (name, corners) in [
         ("plain (subpix+SQPnP)", CornerMethod::Subpix),
-        ("edge-fitted corners", CornerMethod::Edges(Default::default())),
+        (
+            "edge-fitted corners",
+            CornerMethod::Edges(Default::default()),
+        ),
     ] {
-        let tracker = Tracker::new(&camera, &map, TrackOptions { corners, ..Default::default() })?;
+        let tracker = Tracker::new(
+            &camera,
+            &map,
+            TrackOptions {
+                corners,
+                ..Default::default()
+            },
+        )?;
         let detector = Detector::new(&dict, tracker.refinement())?;
         let (mut sp, mut so, mut sr, mut n, mut lost, mut markers) = (0.0, 0.0, 0.0, 0, 0, 0);
         for (truth, img) in &views {

@@ -14,13 +14,15 @@
 //! Observations are undistorted, normalised image coordinates (x/z, y/z); errors are reported
 //! in pixels by scaling with the focal length.
 
-use crate::error::{Error, Result};
+use super::map_format::local_corners;
+use crate::error::{Error, Location, Result};
 use nalgebra::{
     DMatrix, DVector, Isometry3, Matrix2x3, Matrix2x6, Matrix3, Matrix6, Point3, Translation3,
     UnitQuaternion, Vector2, Vector3, Vector6,
 };
 use opencv::core::{Mat, Point2d, Point3d, Vector};
 use opencv::prelude::*;
+use rayon::prelude::*;
 use std::collections::{BTreeMap, BTreeSet};
 
 /// One marker seen in one view.
@@ -103,8 +105,8 @@ pub enum Issue {
         /// Its corner RMS error (px) when rejected.
         rms_px: f64,
     },
-    /// The same id seen twice in one view: both observations left out.
-    Duplicate {
+    /// A detected marker whose corners could not be refined (left out).
+    Unrefined {
         /// View index.
         view: usize,
         /// Marker id.
@@ -136,22 +138,11 @@ pub struct MarkerMap {
     pub iterations: usize,
 }
 
-/// The four corners of a marker of side `s` in its own frame (OpenCV / IPPE_SQUARE order).
-pub fn marker_corners(s: f64) -> [Point3<f64>; 4] {
-    let h = s / 2.0;
-    [
-        Point3::new(-h, h, 0.0),
-        Point3::new(h, h, 0.0),
-        Point3::new(h, -h, 0.0),
-        Point3::new(-h, -h, 0.0),
-    ]
-}
-
 /// Both IPPE poses (marker -> camera) of one observation, best first, with their RMS
 /// reprojection errors in normalised units.
 pub fn ippe(corners: &[Vector2<f64>; 4], marker_size: f64) -> Result<Vec<(Isometry3<f64>, f64)>> {
     let cv = |e: opencv::Error| Error::geometry(format!("IPPE pose of a marker failed: {e}"));
-    let object: Vector<Point3d> = marker_corners(marker_size)
+    let object: Vector<Point3d> = local_corners(marker_size)
         .iter()
         .map(|p| Point3d::new(p.x, p.y, p.z))
         .collect();
@@ -203,14 +194,6 @@ fn mat3(m: &Mat) -> opencv::Result<Vector3<f64>> {
     ))
 }
 
-/// Rotation angle (rad) and translation distance (m) between two poses.
-fn difference(a: &Isometry3<f64>, b: &Isometry3<f64>) -> (f64, f64) {
-    (
-        a.rotation.angle_to(&b.rotation),
-        (a.translation.vector - b.translation.vector).norm(),
-    )
-}
-
 /// The relative pose two markers' candidates agree on, for one pair of markers.
 struct Edge {
     a: u32,
@@ -226,12 +209,23 @@ struct Edge {
 /// Views of a marker pair whose candidate relative poses are tried for the consensus.
 const CONSENSUS_VIEWS: usize = 8;
 
-/// Poses within these of each other are the same relative pose.
+/// Poses within these of each other are the same relative pose: rotations closer than
+/// 10 deg (|q . q'| > cos 5 deg), translations closer than a quarter marker plus 5 % of the
+/// distance. Plain arithmetic: this runs for every pair of candidates.
 fn agree(a: &Isometry3<f64>, b: &Isometry3<f64>, marker_size: f64) -> bool {
-    let (r, t) = difference(a, b);
-    let scale = a.translation.vector.norm();
-    r < 10f64.to_radians() && t < 0.25 * marker_size + 0.05 * scale
+    let (qa, qb) = (a.rotation.coords, b.rotation.coords);
+    let dot = qa[0] * qb[0] + qa[1] * qb[1] + qa[2] * qb[2] + qa[3] * qb[3];
+    if dot.abs() < COS_5_DEG {
+        return false;
+    }
+    let (ta, tb) = (&a.translation.vector, &b.translation.vector);
+    let d2 = (ta[0] - tb[0]).powi(2) + (ta[1] - tb[1]).powi(2) + (ta[2] - tb[2]).powi(2);
+    let scale = (ta[0] * ta[0] + ta[1] * ta[1] + ta[2] * ta[2]).sqrt();
+    d2 < (0.25 * marker_size + 0.05 * scale).powi(2)
 }
+
+/// cos(5 deg).
+const COS_5_DEG: f64 = 0.996_194_698_091_745_5;
 
 /// Mean of poses (translations averaged, quaternions averaged on one hemisphere).
 fn mean_pose(poses: &[Isometry3<f64>]) -> Isometry3<f64> {
@@ -252,6 +246,68 @@ fn mean_pose(poses: &[Isometry3<f64>]) -> Isometry3<f64> {
     Isometry3::from_parts(Translation3::from(t), UnitQuaternion::from_quaternion(q))
 }
 
+/// Per view of a marker pair: the view and its 2 x 2 candidate relative poses with costs.
+type Candidates = Vec<(usize, Vec<(Isometry3<f64>, f64)>)>;
+
+/// The relative pose of marker b in a's frame that most views agree with (then the lowest
+/// cost), tried among every combination of the most confident views (lowest IPPE error);
+/// the views agreeing with none of it are returned as issues.
+fn consensus(a: u32, b: u32, views: &Candidates, size: f64) -> (Option<Edge>, Vec<Issue>) {
+    let mut order: Vec<(f64, usize)> = views
+        .iter()
+        .enumerate()
+        .map(|(k, (_, c))| (c.iter().map(|x| x.1).fold(f64::INFINITY, f64::min), k))
+        .collect();
+    order.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let closest = |cand: &Isometry3<f64>, other: &[(Isometry3<f64>, f64)]| {
+        other
+            .iter()
+            .filter(|(p, _)| agree(cand, p, size))
+            .min_by(|x, y| x.1.total_cmp(&y.1))
+            .copied()
+    };
+    let mut best: Option<(usize, f64, Isometry3<f64>)> = None;
+    for &(_, k) in order.iter().take(CONSENSUS_VIEWS) {
+        for (cand, _) in &views[k].1 {
+            let (support, cost) =
+                views
+                    .iter()
+                    .fold((0, 0.0), |(n, c), (_, other)| match closest(cand, other) {
+                        Some((_, e)) => (n + 1, c + e),
+                        None => (n, c),
+                    });
+            if best
+                .as_ref()
+                .is_none_or(|(n, c, _)| support > *n || (support == *n && cost < *c))
+            {
+                best = Some((support, cost, *cand));
+            }
+        }
+    }
+    let Some((support, cost, cand)) = best else {
+        return (None, Vec::new());
+    };
+    let mut members = Vec::new();
+    let mut issues = Vec::new();
+    for (view, other) in views {
+        match closest(&cand, other) {
+            Some((p, _)) => members.push(p),
+            None => issues.push(Issue::Disagrees {
+                view: *view,
+                ids: (a, b),
+            }),
+        }
+    }
+    let edge = Edge {
+        a,
+        b,
+        relative: mean_pose(&members),
+        support,
+        cost: cost / support as f64,
+    };
+    (Some(edge), issues)
+}
+
 /// Builds the map from observations.
 pub fn build(observations: &[Observation], settings: &Settings) -> Result<MarkerMap> {
     if !(settings.marker_size > 0.0 && settings.focal_px > 0.0 && settings.max_rms_px > 0.0) {
@@ -260,22 +316,14 @@ pub fn build(observations: &[Observation], settings: &Settings) -> Result<Marker
             settings.marker_size, settings.focal_px, settings.max_rms_px
         )));
     }
+    if let Some((view, id)) = repeated_id(observations) {
+        return Err(Error::input(
+            Location::default().at_field(format!("view {view}")),
+            format!("marker id {id} is seen twice: every marker of a map needs its own id"),
+        ));
+    }
     let mut issues = Vec::new();
-    // Same id twice in one view: ambiguous, leave both out.
-    let mut count: BTreeMap<(usize, u32), usize> = BTreeMap::new();
-    for o in observations {
-        *count.entry((o.view, o.id)).or_default() += 1;
-    }
-    for (&(view, id), &n) in &count {
-        if n > 1 {
-            issues.push(Issue::Duplicate { view, id });
-        }
-    }
-    let mut used: Vec<Observation> = observations
-        .iter()
-        .filter(|o| count[&(o.view, o.id)] == 1)
-        .cloned()
-        .collect();
+    let mut used = observations.to_vec();
     if used.is_empty() {
         return Err(Error::geometry(
             "no marker observations to build a map from",
@@ -341,10 +389,19 @@ pub fn build(observations: &[Observation], settings: &Settings) -> Result<Marker
     }
 }
 
+/// The first (view, id) seen more than once in one view: two markers share an id.
+pub fn repeated_id(observations: &[Observation]) -> Option<(usize, u32)> {
+    let mut seen = BTreeSet::new();
+    observations
+        .iter()
+        .find(|o| !seen.insert((o.view, o.id)))
+        .map(|o| (o.view, o.id))
+}
+
 fn issue_order(i: &Issue) -> (u8, usize, u32) {
     match i {
         Issue::Unlinked { id, .. } => (0, 0, *id),
-        Issue::Duplicate { view, id } => (1, *view, *id),
+        Issue::Unrefined { view, id } => (1, *view, *id),
         Issue::Disagrees { view, ids } => (2, *view, ids.0),
         Issue::Rejected { view, id, .. } => (3, *view, *id),
         Issue::Unplaced { view } => (4, *view, 0),
@@ -371,7 +428,7 @@ fn residuals_of(map: &MarkerMap, used: &[Observation], s: &Settings) -> Vec<(usi
 
 /// RMS distance (normalised units) between the observed and projected corners.
 fn corner_rms(marker_to_camera: &Isometry3<f64>, o: &Observation, size: f64) -> f64 {
-    let sum: f64 = marker_corners(size)
+    let sum: f64 = local_corners(size)
         .iter()
         .zip(&o.corners)
         .map(|(p, c)| {
@@ -393,7 +450,6 @@ fn build_once(used: &[Observation], s: &Settings, origin: u32) -> Result<(Marker
         by_view.entry(o.view).or_default().push(i);
     }
     // Candidates per marker pair: per view, the 2 x 2 relative poses with their costs.
-    type Candidates = Vec<(usize, Vec<(Isometry3<f64>, f64)>)>;
     let mut pairs: BTreeMap<(u32, u32), Candidates> = BTreeMap::new();
     for (&view, obs) in &by_view {
         for (x, &i) in obs.iter().enumerate() {
@@ -416,62 +472,16 @@ fn build_once(used: &[Observation], s: &Settings, origin: u32) -> Result<(Marker
             }
         }
     }
+    let pairs: Vec<((u32, u32), Candidates)> = pairs.into_iter().collect();
+    let found: Vec<(Option<Edge>, Vec<Issue>)> = pairs
+        .par_iter()
+        .map(|((a, b), views)| consensus(*a, *b, views, s.marker_size))
+        .collect();
     let mut disagree = Vec::new();
     let mut edges = Vec::new();
-    for (&(a, b), views) in &pairs {
-        // The candidate most views agree with (then the lowest cost), among every
-        // combination of the most confident views (lowest IPPE error).
-        let mut order: Vec<(f64, usize)> = views
-            .iter()
-            .enumerate()
-            .map(|(k, (_, c))| (c.iter().map(|x| x.1).fold(f64::INFINITY, f64::min), k))
-            .collect();
-        order.sort_by(|x, y| x.0.total_cmp(&y.0));
-        let mut best: Option<(usize, f64, Isometry3<f64>)> = None;
-        for &(_, k) in order.iter().take(CONSENSUS_VIEWS) {
-            for (cand, _) in &views[k].1 {
-                let (support, cost) = views.iter().fold((0, 0.0), |(n, c), (_, other)| match other
-                    .iter()
-                    .filter(|(p, _)| agree(cand, p, s.marker_size))
-                    .map(|(_, e)| *e)
-                    .min_by(f64::total_cmp)
-                {
-                    Some(e) => (n + 1, c + e),
-                    None => (n, c),
-                });
-                let better = match &best {
-                    None => true,
-                    Some((n, c, _)) => support > *n || (support == *n && cost < *c),
-                };
-                if better {
-                    best = Some((support, cost, *cand));
-                }
-            }
-        }
-        let Some((support, cost, cand)) = best else {
-            continue;
-        };
-        let mut members = Vec::new();
-        for (view, other) in views {
-            let closest = other
-                .iter()
-                .filter(|(p, _)| agree(&cand, p, s.marker_size))
-                .min_by(|x, y| x.1.total_cmp(&y.1));
-            match closest {
-                Some((p, _)) => members.push(*p),
-                None => disagree.push(Issue::Disagrees {
-                    view: *view,
-                    ids: (a, b),
-                }),
-            }
-        }
-        edges.push(Edge {
-            a,
-            b,
-            relative: mean_pose(&members),
-            support,
-            cost: cost / support as f64,
-        });
+    for (edge, mut issues) in found {
+        edges.extend(edge);
+        disagree.append(&mut issues);
     }
     // Maximum spanning tree from the origin (Prim), chaining the relative poses.
     let ids: BTreeSet<u32> = used.iter().map(|o| o.id).collect();
@@ -567,7 +577,7 @@ fn assemble(
         total += e2;
     }
     let rms = |(sum, n): (f64, usize)| s.focal_px * (sum / n.max(1) as f64).sqrt();
-    let corners = marker_corners(s.marker_size);
+    let corners = local_corners(s.marker_size);
     MarkerMap {
         marker_size: s.marker_size,
         origin,
@@ -623,7 +633,7 @@ fn refine(
     let view_block: BTreeMap<usize, usize> =
         views.keys().enumerate().map(|(i, v)| (*v, i)).collect();
     let (nm, nv) = (6 * marker_block.len(), view_block.len());
-    let corners = marker_corners(s.marker_size);
+    let corners = local_corners(s.marker_size);
     let f = s.focal_px;
     // Views as world -> camera while refining.
     let mut cams: BTreeMap<usize, Isometry3<f64>> =
@@ -644,7 +654,7 @@ fn refine(
         iterations += 1;
         // Normal equations [A B; B' C] with gradients gm, gv.
         let mut a = DMatrix::<f64>::zeros(nm, nm);
-        let mut b = DMatrix::<f64>::zeros(nm, 6 * nv);
+        let mut b: BTreeMap<(usize, usize), Matrix6<f64>> = BTreeMap::new();
         let mut c = vec![Matrix6::<f64>::zeros(); nv];
         let mut gm = DVector::<f64>::zeros(nm);
         let mut gv = vec![Vector6::<f64>::zeros(); nv];
@@ -678,8 +688,7 @@ fn refine(
                     jm.fixed_view_mut::<2, 3>(0, 3).copy_from(&d);
                     let mut aa = a.fixed_view_mut::<6, 6>(bm, bm);
                     aa += jm.transpose() * jm;
-                    let mut bb = b.fixed_view_mut::<6, 6>(bm, 6 * bv);
-                    bb += jm.transpose() * jv;
+                    *b.entry((bv, bm / 6)).or_insert_with(Matrix6::zeros) += jm.transpose() * jv;
                     let mut g = gm.fixed_rows_mut::<6>(bm);
                     g += jm.transpose() * r;
                 }
@@ -737,11 +746,12 @@ fn refine(
 }
 
 /// Solves the damped normal equations `(H + lambda diag H) d = -g` with
-/// `H = [A B; B' C]`, C block-diagonal (one 6 x 6 block per view), by the Schur complement
-/// on the marker blocks. `None` when a block is not positive definite.
+/// `H = [A B; B' C]`, C block-diagonal (one 6 x 6 block per view) and B in 6 x 6 blocks
+/// `(view, marker)`, by the Schur complement on the marker blocks. `None` when a block is
+/// not positive definite.
 fn solve_schur(
     a: &DMatrix<f64>,
-    b: &DMatrix<f64>,
+    b: &BTreeMap<(usize, usize), Matrix6<f64>>,
     c: &[Matrix6<f64>],
     gm: &DVector<f64>,
     gv: &[Vector6<f64>],
@@ -754,17 +764,24 @@ fn solve_schur(
     }
     let mut rhs = -gm;
     let mut c_inv = Vec::with_capacity(c.len());
-    for (k, ck) in c.iter().enumerate() {
-        let mut cd = *ck;
+    for (v, cv) in c.iter().enumerate() {
+        let mut cd = *cv;
         for i in 0..6 {
-            cd[(i, i)] += damp(ck[(i, i)]);
+            cd[(i, i)] += damp(cv[(i, i)]);
         }
         let inv = cd.cholesky()?.inverse();
-        if s.nrows() > 0 {
-            let bk = b.fixed_columns::<6>(6 * k);
-            let w = bk * inv;
-            s -= &w * bk.transpose();
-            rhs += &w * gv[k];
+        let blocks: Vec<(usize, &Matrix6<f64>)> = b
+            .range((v, 0)..(v + 1, 0))
+            .map(|((_, m), bl)| (*m, bl))
+            .collect();
+        for &(i, bi) in &blocks {
+            let w = bi * inv;
+            let mut r = rhs.fixed_rows_mut::<6>(6 * i);
+            r += w * gv[v];
+            for &(j, bj) in &blocks {
+                let mut sij = s.fixed_view_mut::<6, 6>(6 * i, 6 * j);
+                sij -= w * bj.transpose();
+            }
         }
         c_inv.push(inv);
     }
@@ -776,9 +793,12 @@ fn solve_schur(
     let dv = c_inv
         .iter()
         .enumerate()
-        .map(|(k, inv)| {
-            let bk = b.fixed_columns::<6>(6 * k);
-            inv * (-gv[k] - bk.transpose() * &dm)
+        .map(|(v, inv)| {
+            let mut r = -gv[v];
+            for ((_, m), bl) in b.range((v, 0)..(v + 1, 0)) {
+                r -= bl.transpose() * dm.fixed_rows::<6>(6 * m);
+            }
+            inv * r
         })
         .collect();
     Some((dm, dv))

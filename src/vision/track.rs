@@ -126,10 +126,16 @@ impl<'a> Tracker<'a> {
     }
 
     /// Ideal (undistorted) corner pixels of the mapped detections, with their map index.
-    pub fn observations(&self, image: &Gray, detections: &[Detection]) -> Vec<(usize, [Point2<f64>; 4])> {
+    pub fn observations(
+        &self,
+        image: &Gray,
+        detections: &[Detection],
+    ) -> Vec<(usize, [Point2<f64>; 4])> {
         let mut obs = Vec::with_capacity(detections.len());
         for d in detections {
-            let Some(&Some(m)) = self.index.get(d.id as usize) else { continue };
+            let Some(&Some(m)) = self.index.get(d.id as usize) else {
+                continue;
+            };
             if detections.iter().filter(|o| o.id == d.id).count() > 1 {
                 continue; // an id seen twice: ambiguous
             }
@@ -164,7 +170,8 @@ impl<'a> Tracker<'a> {
                 obs.remove(worst);
                 continue;
             }
-            let rms = (per_marker.iter().map(|r| r * r).sum::<f64>() / per_marker.len() as f64).sqrt();
+            let rms =
+                (per_marker.iter().map(|r| r * r).sum::<f64>() / per_marker.len() as f64).sqrt();
             return Ok(FramePose {
                 world_from_camera: Some(pose.inverse()),
                 markers: obs.len(),
@@ -188,9 +195,15 @@ impl<'a> Tracker<'a> {
         let no_dist = Mat::default();
         let mut rvec = Mat::default();
         let mut tvec = Mat::default();
-        let method = if obs.len() == 1 { opencv::calib3d::SOLVEPNP_IPPE } else { opencv::calib3d::SOLVEPNP_SQPNP };
-        let ok = opencv::calib3d::solve_pnp(&object, &image, &self.k, &no_dist, &mut rvec, &mut tvec, false, method)
-            .map_err(cv(what))?;
+        let method = if obs.len() == 1 {
+            opencv::calib3d::SOLVEPNP_IPPE
+        } else {
+            opencv::calib3d::SOLVEPNP_SQPNP
+        };
+        let ok = opencv::calib3d::solve_pnp(
+            &object, &image, &self.k, &no_dist, &mut rvec, &mut tvec, false, method,
+        )
+        .map_err(cv(what))?;
         if !ok {
             return Err(Error::geometry("PnP found no solution"));
         }
@@ -200,11 +213,14 @@ impl<'a> Tracker<'a> {
             1e-12,
         )
         .map_err(cv(what))?;
-        opencv::calib3d::solve_pnp_refine_lm(&object, &image, &self.k, &no_dist, &mut rvec, &mut tvec, criteria)
-            .map_err(cv(what))?;
+        opencv::calib3d::solve_pnp_refine_lm(
+            &object, &image, &self.k, &no_dist, &mut rvec, &mut tvec, criteria,
+        )
+        .map_err(cv(what))?;
         let r = vec3(&rvec)?;
         let t = vec3(&tvec)?;
-        let pose = Isometry3::from_parts(Translation3::from(t), UnitQuaternion::from_scaled_axis(r));
+        let pose =
+            Isometry3::from_parts(Translation3::from(t), UnitQuaternion::from_scaled_axis(r));
         let per_marker = obs
             .iter()
             .map(|(m, c)| {
@@ -266,8 +282,12 @@ pub fn track_frames(
         .map(|_| Detector::new(dictionary, tracker.refinement()).map(Mutex::new))
         .collect::<Result<Vec<_>>>()?;
     let locate = |frame: &Frame| -> Result<FramePose> {
-        let slot = rayon::current_thread_index().unwrap_or(threads).min(threads);
-        let detector = detectors[slot].lock().map_err(|_| Error::geometry("detector lock poisoned"))?;
+        let slot = rayon::current_thread_index()
+            .unwrap_or(threads)
+            .min(threads);
+        let detector = detectors[slot]
+            .lock()
+            .map_err(|_| Error::geometry("detector lock poisoned"))?;
         tick();
         tracker.locate(&detector, &frame.image)
     };
@@ -285,13 +305,21 @@ pub fn track_frames(
                 .enumerate()
                 .map(|(i, path)| {
                     let index = (b * BATCH + i) as u64;
-                    let frame = Frame { index, t_s: None, image: Gray::read(path)? };
+                    let frame = Frame {
+                        index,
+                        t_s: None,
+                        image: Gray::read(path)?,
+                    };
                     Ok((index, locate(&frame)?))
                 })
                 .collect();
             for r in results {
                 let (frame, pose) = r?;
-                emit(TrackedFrame { frame, t_s: time(frame, None), pose })?;
+                emit(TrackedFrame {
+                    frame,
+                    t_s: time(frame, None),
+                    pose,
+                })?;
                 count += 1;
             }
         }
@@ -310,11 +338,20 @@ pub fn track_frames(
         let next_index = current.last().map_or(0, |f| f.index + 1);
         let (read, results) = rayon::join(
             || source.read_video(next_index, BATCH, &mut next),
-            || current.par_iter().map(|f| locate(f).map(|p| (f.index, f.t_s, p))).collect::<Vec<_>>(),
+            || {
+                current
+                    .par_iter()
+                    .map(|f| locate(f).map(|p| (f.index, f.t_s, p)))
+                    .collect::<Vec<_>>()
+            },
         );
         for r in results {
             let (frame, stamp, pose) = r?;
-            emit(TrackedFrame { frame, t_s: time(frame, stamp), pose })?;
+            emit(TrackedFrame {
+                frame,
+                t_s: time(frame, stamp),
+                pose,
+            })?;
             count += 1;
         }
         read?;

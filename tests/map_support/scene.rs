@@ -6,7 +6,8 @@ use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector2, Vector3
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
-use tarantula::vision::map::{Observation, marker_corners};
+use tarantula::vision::map::Observation;
+use tarantula::vision::map_format::local_corners as marker_corners;
 
 /// Marker side (m), the paper's.
 pub const SIZE: f64 = 0.0992;
