@@ -14,15 +14,22 @@
 //! Observations are undistorted, normalised image coordinates (x/z, y/z); errors are reported
 //! in pixels by scaling with the focal length.
 
+use super::camera::Camera;
+use super::corners;
+use super::detect::Detection;
+use super::image::Gray;
 use super::map_format::local_corners;
+use super::track::CornerMethod;
 use crate::error::{Error, Location, Result};
+use crate::io::TableWriter;
 use nalgebra::{
-    DMatrix, DVector, Isometry3, Matrix2x3, Matrix2x6, Matrix3, Matrix6, Point3, Translation3,
-    UnitQuaternion, Vector2, Vector3, Vector6,
+    DMatrix, DVector, Isometry3, Matrix2x3, Matrix2x6, Matrix3, Matrix6, Point2, Point3,
+    Translation3, UnitQuaternion, Vector2, Vector3, Vector6,
 };
 use opencv::core::{Mat, Point2d, Point3d, Vector};
 use opencv::prelude::*;
 use rayon::prelude::*;
+use serde::Serialize;
 use std::collections::{BTreeMap, BTreeSet};
 
 /// One marker seen in one view.
@@ -210,22 +217,24 @@ struct Edge {
 const CONSENSUS_VIEWS: usize = 8;
 
 /// Poses within these of each other are the same relative pose: rotations closer than
-/// 10 deg (|q . q'| > cos 5 deg), translations closer than a quarter marker plus 5 % of the
-/// distance. Plain arithmetic: this runs for every pair of candidates.
+/// 25 deg (|q . q'| > cos 12.5 deg), translations closer than half a marker plus 10 % of
+/// the distance. Loose enough for single-marker poses of far markers, tight enough to tell
+/// the two IPPE branches of an oblique view apart. Plain arithmetic: this runs for every
+/// pair of candidates.
 fn agree(a: &Isometry3<f64>, b: &Isometry3<f64>, marker_size: f64) -> bool {
     let (qa, qb) = (a.rotation.coords, b.rotation.coords);
     let dot = qa[0] * qb[0] + qa[1] * qb[1] + qa[2] * qb[2] + qa[3] * qb[3];
-    if dot.abs() < COS_5_DEG {
+    if dot.abs() < COS_HALF_AGREEMENT {
         return false;
     }
     let (ta, tb) = (&a.translation.vector, &b.translation.vector);
     let d2 = (ta[0] - tb[0]).powi(2) + (ta[1] - tb[1]).powi(2) + (ta[2] - tb[2]).powi(2);
     let scale = (ta[0] * ta[0] + ta[1] * ta[1] + ta[2] * ta[2]).sqrt();
-    d2 < (0.25 * marker_size + 0.05 * scale).powi(2)
+    d2 < (0.5 * marker_size + 0.1 * scale).powi(2)
 }
 
-/// cos(5 deg).
-const COS_5_DEG: f64 = 0.996_194_698_091_745_5;
+/// cos(12.5 deg): half the 25 deg rotation agreement, as quaternions measure it.
+const COS_HALF_AGREEMENT: f64 = 0.976_296_007_119_933_4;
 
 /// Mean of poses (translations averaged, quaternions averaged on one hemisphere).
 fn mean_pose(poses: &[Isometry3<f64>]) -> Isometry3<f64> {
@@ -806,4 +815,329 @@ fn solve_schur(
 
 fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0)
+}
+
+/// The observations of one image: each detection's corners placed by `method`, undistorted
+/// and normalised. Detections whose corners cannot be refined are returned as issues.
+pub fn observe(
+    image: &Gray,
+    view: usize,
+    detections: &[Detection],
+    camera: &Camera,
+    method: &CornerMethod,
+) -> (Vec<Observation>, Vec<Issue>) {
+    let mut obs = Vec::with_capacity(detections.len());
+    let mut issues = Vec::new();
+    let normal =
+        |p: Point2<f64>| Vector2::new((p.x - camera.cx) / camera.fx, (p.y - camera.cy) / camera.fy);
+    for d in detections {
+        let corners = match method {
+            CornerMethod::Subpix => Some(d.corners.map(|c| camera.normalise(c))),
+            CornerMethod::Edges(e) => {
+                corners::refine(image, camera, &d.corners, e).map(|c| c.map(normal))
+            }
+        };
+        match corners {
+            Some(corners) => obs.push(Observation {
+                view,
+                id: d.id,
+                corners,
+            }),
+            None => issues.push(Issue::Unrefined { view, id: d.id }),
+        }
+    }
+    (obs, issues)
+}
+
+/// A pose as JSON keys: position (m) and unit quaternion with `qw >= 0`.
+#[derive(Debug, Clone, Serialize)]
+pub struct PoseDoc {
+    /// Position x.
+    pub x_m: f64,
+    /// Position y.
+    pub y_m: f64,
+    /// Position z.
+    pub z_m: f64,
+    /// Quaternion w.
+    pub qw: f64,
+    /// Quaternion x.
+    pub qx: f64,
+    /// Quaternion y.
+    pub qy: f64,
+    /// Quaternion z.
+    pub qz: f64,
+}
+
+impl PoseDoc {
+    /// The keys of a pose.
+    pub fn new(p: &Isometry3<f64>) -> PoseDoc {
+        let t = p.translation.vector;
+        let q = p.rotation.quaternion();
+        let s = if q.w < 0.0 { -1.0 } else { 1.0 };
+        PoseDoc {
+            x_m: t.x,
+            y_m: t.y,
+            z_m: t.z,
+            qw: s * q.w,
+            qx: s * q.i,
+            qy: s * q.j,
+            qz: s * q.k,
+        }
+    }
+}
+
+/// A marker of the map document: the shared keys (`id`, `corners_m`) and the builder's.
+#[derive(Debug, Clone, Serialize)]
+pub struct MarkerDoc {
+    /// Marker id.
+    pub id: u32,
+    /// Corners in the map frame, OpenCV order.
+    pub corners_m: [[f64; 3]; 4],
+    /// Marker frame -> map frame.
+    pub pose: PoseDoc,
+    /// RMS corner reprojection error over its observations.
+    pub rms_px: f64,
+    /// Views it was used in.
+    pub views: usize,
+}
+
+/// A placed view of the map document.
+#[derive(Debug, Clone, Serialize)]
+pub struct ViewDoc {
+    /// View index (input order).
+    pub view: usize,
+    /// Image file, or video frame.
+    pub source: String,
+    /// Camera frame -> map frame.
+    pub pose: PoseDoc,
+    /// RMS corner reprojection error over its markers.
+    pub rms_px: f64,
+    /// Markers used.
+    pub markers: usize,
+}
+
+/// An issue of the map document.
+#[derive(Debug, Clone, Serialize)]
+pub struct IssueDoc {
+    /// `unlinked`, `disagrees`, `rejected`, `unrefined` or `unplaced`.
+    pub kind: &'static str,
+    /// The marker concerned (for a disagreement, the first of the pair).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub id: Option<u32>,
+    /// The second marker of a disagreeing pair.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub other_id: Option<u32>,
+    /// The views concerned.
+    pub views: Vec<usize>,
+    /// The sources of those views.
+    pub sources: Vec<String>,
+    /// Reprojection error of a rejected observation.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rms_px: Option<f64>,
+    /// What happened, in words.
+    pub message: String,
+}
+
+/// The map document: `tarantula-marker-map/1` with the builder's extra keys.
+#[derive(Debug, Clone, Serialize)]
+pub struct MapDoc {
+    /// [`super::map_format::FORMAT`].
+    pub format: &'static str,
+    /// Dictionary name or file.
+    pub dictionary: String,
+    /// Marker side.
+    pub marker_size_m: f64,
+    /// Markers by id.
+    pub markers: Vec<MarkerDoc>,
+    /// The marker whose frame is the map frame.
+    pub origin_id: u32,
+    /// RMS corner reprojection error over all used observations.
+    pub rms_px: f64,
+    /// Levenberg–Marquardt iterations of the final refinement.
+    pub iterations: usize,
+    /// Placed views.
+    pub views: Vec<ViewDoc>,
+    /// What was left out, and why.
+    pub issues: Vec<IssueDoc>,
+}
+
+impl Issue {
+    /// The issue as a document entry, naming views by `sources`.
+    pub fn doc(&self, sources: &[String]) -> IssueDoc {
+        let name = |v: usize| {
+            sources
+                .get(v)
+                .cloned()
+                .unwrap_or_else(|| format!("view {v}"))
+        };
+        let (kind, id, other_id, views, rms_px, message) = match self {
+            Issue::Unlinked { id, views } => (
+                "unlinked",
+                Some(*id),
+                None,
+                views.clone(),
+                None,
+                format!(
+                    "marker {id} is seen only in views with no link to the origin marker: left out"
+                ),
+            ),
+            Issue::Disagrees { view, ids } => (
+                "disagrees",
+                Some(ids.0),
+                Some(ids.1),
+                vec![*view],
+                None,
+                format!(
+                    "{}: the relative pose of markers {} and {} disagrees with the other views'",
+                    name(*view),
+                    ids.0,
+                    ids.1
+                ),
+            ),
+            Issue::Rejected { view, id, rms_px } => (
+                "rejected",
+                Some(*id),
+                None,
+                vec![*view],
+                Some(*rms_px),
+                format!(
+                    "{}: marker {id} left out, its corners reproject {rms_px:.2} px off",
+                    name(*view)
+                ),
+            ),
+            Issue::Unrefined { view, id } => (
+                "unrefined",
+                Some(*id),
+                None,
+                vec![*view],
+                None,
+                format!(
+                    "{}: marker {id} left out, its corners could not be refined",
+                    name(*view)
+                ),
+            ),
+            Issue::Unplaced { view } => (
+                "unplaced",
+                None,
+                None,
+                vec![*view],
+                None,
+                format!("{}: no mapped marker, the view has no pose", name(*view)),
+            ),
+        };
+        IssueDoc {
+            kind,
+            id,
+            other_id,
+            sources: views.iter().map(|v| name(*v)).collect(),
+            views,
+            rms_px,
+            message,
+        }
+    }
+}
+
+impl MarkerMap {
+    /// The map document; `sources` names the views (image files or frames).
+    pub fn doc(&self, dictionary: &str, sources: &[String]) -> MapDoc {
+        let arr = |p: &Point3<f64>| [p.x, p.y, p.z];
+        MapDoc {
+            format: super::map_format::FORMAT,
+            dictionary: dictionary.to_string(),
+            marker_size_m: self.marker_size,
+            markers: self
+                .markers
+                .iter()
+                .map(|m| MarkerDoc {
+                    id: m.id,
+                    corners_m: m.corners.each_ref().map(arr),
+                    pose: PoseDoc::new(&m.pose),
+                    rms_px: m.rms_px,
+                    views: m.views,
+                })
+                .collect(),
+            origin_id: self.origin,
+            rms_px: self.rms_px,
+            iterations: self.iterations,
+            views: self
+                .views
+                .iter()
+                .map(|v| ViewDoc {
+                    view: v.view,
+                    source: sources.get(v.view).cloned().unwrap_or_default(),
+                    pose: PoseDoc::new(&v.pose),
+                    rms_px: v.rms_px,
+                    markers: v.markers,
+                })
+                .collect(),
+            issues: self.issues.iter().map(|i| i.doc(sources)).collect(),
+        }
+    }
+
+    /// The map in the marker_mapper / aruco `MarkerMap` YAML layout (OpenCV FileStorage):
+    /// `aruco_bc_dict`, `aruco_bc_nmarkers`, `aruco_bc_mInfoType: 1` (corners in metres),
+    /// `aruco_bc_markers` with each marker's `id` and four `corners`.
+    pub fn aruco_yaml(&self, dictionary: &str) -> String {
+        let mut s = String::from("%YAML:1.0\n---\n");
+        s += &format!("aruco_bc_dict: \"{}\"\n", aruco_dictionary_name(dictionary));
+        s += &format!("aruco_bc_nmarkers: {}\n", self.markers.len());
+        s += "aruco_bc_mInfoType: 1\naruco_bc_markers:\n";
+        for m in &self.markers {
+            let corners: Vec<String> = m
+                .corners
+                .iter()
+                .map(|c| {
+                    format!(
+                        "[ {}, {}, {} ]",
+                        yaml_num(c.x),
+                        yaml_num(c.y),
+                        yaml_num(c.z)
+                    )
+                })
+                .collect();
+            s += &format!(
+                "   - {{ id:{}, corners:[ {} ] }}\n",
+                m.id,
+                corners.join(", ")
+            );
+        }
+        s
+    }
+}
+
+/// aruco's spelling of the dictionaries it shares with this toolkit.
+fn aruco_dictionary_name(name: &str) -> &str {
+    match name {
+        "ARUCO_MIP_36H12" => "ARUCO_MIP_36h12",
+        other => other,
+    }
+}
+
+/// A float as OpenCV's YAML reader takes it (always with a decimal point or exponent).
+fn yaml_num(v: f64) -> String {
+    let s = format!("{v:?}");
+    if s.contains(['.', 'e', 'E']) {
+        s
+    } else {
+        format!("{s}.")
+    }
+}
+
+/// Column names of the corner point cloud written by [`write_points`].
+pub const POINT_COLUMNS: [&str; 5] = ["id", "corner", "x_m", "y_m", "z_m"];
+
+/// Writes the marker corners as a point cloud: one row per corner (`corner` 0-3, OpenCV order).
+pub fn write_points(out: &mut TableWriter, map: &MarkerMap) -> Result<()> {
+    out.header(&POINT_COLUMNS)?;
+    for m in &map.markers {
+        for (k, c) in m.corners.iter().enumerate() {
+            out.integer(i64::from(m.id))?;
+            out.integer(k as i64)?;
+            for v in [c.x, c.y, c.z] {
+                out.number(v)?;
+            }
+            out.end_row()?;
+        }
+    }
+    Ok(())
 }

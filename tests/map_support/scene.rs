@@ -171,3 +171,36 @@ pub fn corner_rms(
     }
     ((sum / n.max(1) as f64).sqrt(), missing)
 }
+
+/// RMS distance (m) of the mapped corners from the truth after the best rigid alignment of
+/// the whole map onto it (Kabsch): the map's shape error, free of the origin's own error.
+pub fn aligned_rms(
+    truth: &[(u32, Isometry3<f64>)],
+    map: &tarantula::vision::map::MarkerMap,
+) -> f64 {
+    let mut pairs = Vec::new();
+    for (id, pose) in truth {
+        if let Some(m) = map.markers.iter().find(|m| m.id == *id) {
+            for (c, got) in marker_corners(SIZE).iter().zip(&m.corners) {
+                pairs.push(((pose * c).coords, got.coords));
+            }
+        }
+    }
+    let n = pairs.len() as f64;
+    let ct = pairs.iter().map(|p| p.0).sum::<Vector3<f64>>() / n;
+    let cm = pairs.iter().map(|p| p.1).sum::<Vector3<f64>>() / n;
+    let h = pairs
+        .iter()
+        .map(|(t, m)| (m - cm) * (t - ct).transpose())
+        .sum::<nalgebra::Matrix3<f64>>();
+    let svd = h.svd(true, true);
+    let (u, vt) = (svd.u.unwrap(), svd.v_t.unwrap());
+    let mut d = nalgebra::Matrix3::identity();
+    d[(2, 2)] = (vt.transpose() * u.transpose()).determinant().signum();
+    let r = vt.transpose() * d * u.transpose();
+    let sum: f64 = pairs
+        .iter()
+        .map(|(t, m)| (r * (m - cm) + ct - t).norm_squared())
+        .sum();
+    (sum / n).sqrt()
+}

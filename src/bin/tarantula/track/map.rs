@@ -1,12 +1,230 @@
-//! `tarantula track map` (being built).
+//! `tarantula track map`: overlapping images or a video of markers -> marker map.
 
+use crate::common::usage;
 use anyhow::Result;
-use clap::Parser;
+use clap::{Parser, ValueEnum};
+use rayon::prelude::*;
+use std::io::Write;
+use tarantula::error::{Error, Location};
+use tarantula::io::{self, Output, TableWriter};
+use tarantula::vision::camera::Camera;
+use tarantula::vision::corners::EdgeOptions;
+use tarantula::vision::detect::{Detector, Refinement};
+use tarantula::vision::dictionary::{self, Dictionary};
+use tarantula::vision::image::{FrameSource, Gray};
+use tarantula::vision::map::{self, Issue, Observation, Settings};
+use tarantula::vision::track::CornerMethod;
 
-/// Not available yet.
+/// Build a map of markers (all of one size) from overlapping views.
+///
+/// Every image (or every `--step`-th video frame) is searched for markers; their poses are
+/// chained through the markers seen together and refined together by minimising the
+/// reprojection error of every corner. The map frame is the origin marker's. Output: the
+/// JSON map (`tarantula-marker-map/1` with poses, residuals, views and issues), optionally
+/// the aruco/marker_mapper YAML map and a CSV point cloud of the corners
+/// (`id,corner,x_m,y_m,z_m`). Markers and views left out are listed on stderr and in the map.
 #[derive(Parser)]
-pub struct Args {}
+pub struct Args {
+    /// A folder of images, image files, or one video.
+    #[arg(required = true)]
+    inputs: Vec<String>,
+    /// Camera intrinsics and distortion (OpenCV FileStorage YAML, as `track calibrate` writes).
+    #[arg(long, short)]
+    camera: String,
+    /// Marker dictionary: a predefined name or a dictionary file.
+    #[arg(long, default_value = dictionary::DEFAULT)]
+    dictionary: String,
+    /// Side of the markers' black square (m).
+    #[arg(long, default_value_t = 0.0992)]
+    marker_size_m: f64,
+    /// Marker whose frame is the map frame (default: the one seen in the most views).
+    #[arg(long)]
+    origin: Option<u32>,
+    /// JSON map; stdout by default.
+    #[arg(long, short)]
+    output: Option<String>,
+    /// Also write the map as aruco/marker_mapper YAML.
+    #[arg(long)]
+    yaml: Option<String>,
+    /// Also write the corners as a point cloud (CSV: id, corner, x_m, y_m, z_m).
+    #[arg(long)]
+    points: Option<String>,
+    /// Corner placement: edge-fitted sides (accurate) or OpenCV's cornerSubPix.
+    #[arg(long, value_enum, default_value_t = Corners::Edges)]
+    corners: Corners,
+    /// An observation whose corners reproject worse than this (px) after refinement is
+    /// left out (and reported).
+    #[arg(long, default_value_t = 3.0)]
+    max_rms_px: f64,
+    /// Use every n-th frame of a video (or image).
+    #[arg(long, default_value_t = 1)]
+    step: u64,
+    /// No progress bar.
+    #[arg(long, short)]
+    quiet: bool,
+}
 
-pub fn run(_args: Args) -> Result<()> {
-    anyhow::bail!("'track map' is not available in this build yet")
+#[derive(Clone, Copy, ValueEnum)]
+enum Corners {
+    Edges,
+    Subpix,
+}
+
+pub fn run(args: Args) -> Result<()> {
+    if !(args.marker_size_m > 0.0 && args.marker_size_m.is_finite()) {
+        return Err(usage("--marker-size-m must be a positive length"));
+    }
+    if !(args.max_rms_px > 0.0) || args.step == 0 {
+        return Err(usage("--max-rms-px and --step must be positive"));
+    }
+    let dict = Dictionary::load(&args.dictionary)?;
+    if let Some(id) = args.origin {
+        dict.check_id(id)?;
+    }
+    let camera = Camera::load(&args.camera)?;
+    let method = match args.corners {
+        Corners::Edges => CornerMethod::Edges(EdgeOptions::default()),
+        Corners::Subpix => CornerMethod::Subpix,
+    };
+    let refinement = match args.corners {
+        Corners::Edges => Refinement::None,
+        Corners::Subpix => Refinement::Subpix,
+    };
+    let mut source = FrameSource::open(&args.inputs)?;
+    let bar = io::progress(source.len_hint(), args.quiet, "detecting markers");
+    let see = |detector: &Detector, view: usize, image: &Gray, name: &str| {
+        check_size(&camera, image, name)?;
+        let detections = detector.detect(image)?;
+        bar.inc(1);
+        Ok::<_, Error>(map::observe(image, view, &detections, &camera, &method))
+    };
+    let mut sources = Vec::new();
+    let mut seen: Vec<(Vec<Observation>, Vec<Issue>)> = Vec::new();
+    if let Some(files) = source.image_files() {
+        let files: Vec<String> = files.iter().step_by(args.step as usize).cloned().collect();
+        seen = files
+            .par_iter()
+            .enumerate()
+            .map_init(
+                || Detector::new(&dict, refinement),
+                |detector, (view, file)| {
+                    let detector = detector
+                        .as_ref()
+                        .map_err(|e| Error::geometry(e.to_string()))?;
+                    see(detector, view, &Gray::read(file)?, file)
+                },
+            )
+            .collect::<tarantula::Result<_>>()?;
+        sources = files;
+    } else {
+        let detector = Detector::new(&dict, refinement)?;
+        let name = source.name();
+        let mut next = 0;
+        loop {
+            let mut batch = Vec::new();
+            let n = source.read_video(next, 32, &mut batch)?;
+            if n == 0 {
+                break;
+            }
+            next += n as u64;
+            for frame in batch.iter().filter(|f| f.index % args.step == 0) {
+                let label = format!("{name} frame {}", frame.index);
+                seen.push(see(&detector, sources.len(), &frame.image, &label)?);
+                sources.push(label);
+            }
+        }
+        if next == 0 {
+            return Err(Error::input(Location::file(name), "the video has no frames").into());
+        }
+    }
+    bar.finish_and_clear();
+    let mut observations = Vec::new();
+    let mut unrefined = Vec::new();
+    for (obs, issues) in seen {
+        observations.extend(obs);
+        unrefined.extend(issues);
+    }
+    if observations.is_empty() {
+        return Err(Error::input(
+            Location::file(source.name()),
+            format!(
+                "no {} markers found in {} views",
+                dict.name(),
+                sources.len()
+            ),
+        )
+        .into());
+    }
+    if let Some((view, id)) = map::repeated_id(&observations) {
+        return Err(Error::input(
+            Location::file(sources[view].clone()),
+            format!("marker id {id} is seen twice: every marker of a map needs its own id"),
+        )
+        .into());
+    }
+    let settings = Settings {
+        marker_size: args.marker_size_m,
+        origin: args.origin,
+        focal_px: 0.5 * (camera.fx + camera.fy),
+        max_rms_px: args.max_rms_px,
+    };
+    let mut built = map::build(&observations, &settings)?;
+    built.issues.extend(unrefined);
+    let doc = built.doc(&args.dictionary, &sources);
+    for issue in &doc.issues {
+        eprintln!("tarantula: warning: {}", issue.message);
+    }
+    // Every output is written to a temporary file first and moved into place at the end.
+    let mut pending = Vec::new();
+    if let Some(path) = &args.yaml {
+        let mut out = Output::create(Some(path))?;
+        out.write_all(built.aruco_yaml(&args.dictionary).as_bytes())
+            .map_err(|e| Error::io(path.clone(), e))?;
+        pending.push(out);
+    }
+    let mut points = match &args.points {
+        Some(path) => {
+            let mut out = TableWriter::create(Some(path))?;
+            map::write_points(&mut out, &built)?;
+            Some(out)
+        }
+        None => None,
+    };
+    let json = serde_json::to_string_pretty(&doc)? + "\n";
+    let mut out = Output::create(args.output.as_deref())?;
+    out.write_all(json.as_bytes())
+        .map_err(|e| Error::io(out.name().to_string(), e))?;
+    for p in pending {
+        p.commit()?;
+    }
+    if let Some(p) = points.take() {
+        p.finish()?;
+    }
+    out.commit()?;
+    if !args.quiet {
+        eprintln!(
+            "tarantula: {} markers from {} of {} views, {:.3} px RMS",
+            built.markers.len(),
+            built.views.len(),
+            sources.len(),
+            built.rms_px
+        );
+    }
+    Ok(())
+}
+
+/// The image must have the size the camera was calibrated for.
+fn check_size(camera: &Camera, image: &Gray, name: &str) -> tarantula::Result<()> {
+    match camera.size {
+        Some((w, h)) if (w as usize, h as usize) != (image.width, image.height) => {
+            Err(Error::input(
+                Location::file(name),
+                format!(
+                    "image is {} x {} px, the camera file is for {w} x {h}",
+                    image.width, image.height
+                ),
+            ))
+        }
+        _ => Ok(()),
+    }
 }
