@@ -50,7 +50,8 @@ fn main() -> tarantula::Result<()> {
         "method               frames  lost  markers  position_rms_mm  orientation_rms_deg  reprojection_rms_px"
     );
     for (name, corners) in [
-        ("plain (subpix+SQPnP)", CornerMethod::Subpix),
+        ("plain, subpix win 5", CornerMethod::Subpix(5)),
+        ("plain, subpix win 3", CornerMethod::Subpix(3)),
         (
             "edge-fitted corners",
             CornerMethod::Edges(Default::default()),
