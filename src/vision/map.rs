@@ -49,8 +49,9 @@ pub struct Observation {
 pub struct Settings {
     /// Side of every marker (m).
     pub marker_size: f64,
-    /// Marker whose frame is the map frame; `None`: the one seen in the most views (lowest id
-    /// on a tie).
+    /// Marker whose frame is the map frame; `None`: the best-observed marker, the one with
+    /// the lowest corner RMS per square root of its views after refinement (the map is built
+    /// from the most-seen marker, then re-expressed in that one's frame).
     pub origin: Option<u32>,
     /// Focal length (px) that turns normalised errors into pixels.
     pub focal_px: f64,
@@ -375,6 +376,20 @@ pub fn build(observations: &[Observation], settings: &Settings) -> Result<Marker
             issues.sort_by_key(issue_order);
             map.issues = issues;
             map.iterations = iterations;
+            if settings.origin.is_none() {
+                let best = map
+                    .markers
+                    .iter()
+                    .filter(|m| m.views > 0)
+                    .min_by(|a, b| {
+                        let q = |m: &MappedMarker| m.rms_px / (m.views as f64).sqrt();
+                        q(a).total_cmp(&q(b))
+                    })
+                    .map(|m| m.id);
+                if let Some(id) = best {
+                    reframe(&mut map, id);
+                }
+            }
             return Ok(map);
         }
         // Remove the worst observation of each offending view, then refine again.
@@ -405,6 +420,23 @@ pub fn repeated_id(observations: &[Observation]) -> Option<(usize, u32)> {
         .iter()
         .find(|o| !seen.insert((o.view, o.id)))
         .map(|o| (o.view, o.id))
+}
+
+/// Re-expresses the map in the frame of marker `origin` (a change of gauge: the refined
+/// solution is the same).
+fn reframe(map: &mut MarkerMap, origin: u32) {
+    let Some(o) = map.markers.iter().find(|m| m.id == origin) else {
+        return;
+    };
+    let to_new = o.pose.inverse();
+    for m in &mut map.markers {
+        m.pose = to_new * m.pose;
+        m.corners = m.corners.map(|c| to_new * c);
+    }
+    for v in &mut map.views {
+        v.pose = to_new * v.pose;
+    }
+    map.origin = origin;
 }
 
 fn issue_order(i: &Issue) -> (u8, usize, u32) {
@@ -832,7 +864,7 @@ pub fn observe(
         |p: Point2<f64>| Vector2::new((p.x - camera.cx) / camera.fx, (p.y - camera.cy) / camera.fy);
     for d in detections {
         let corners = match method {
-            CornerMethod::Subpix => Some(d.corners.map(|c| camera.normalise(c))),
+            CornerMethod::Subpix(_) => Some(d.corners.map(|c| camera.normalise(c))),
             CornerMethod::Edges(e) => {
                 corners::refine(image, camera, &d.corners, e).map(|c| c.map(normal))
             }
@@ -1038,6 +1070,13 @@ impl Issue {
 }
 
 impl MarkerMap {
+    /// Adds issues found outside the build (detection, corner refinement), keeping the list
+    /// in order (kind, view, id).
+    pub fn add_issues(&mut self, more: Vec<Issue>) {
+        self.issues.extend(more);
+        self.issues.sort_by_key(issue_order);
+    }
+
     /// The map document; `sources` names the views (image files or frames).
     pub fn doc(&self, dictionary: &str, sources: &[String]) -> MapDoc {
         let arr = |p: &Point3<f64>| [p.x, p.y, p.z];

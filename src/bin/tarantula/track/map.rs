@@ -84,11 +84,11 @@ pub fn run(args: Args) -> Result<()> {
     let camera = Camera::load(&args.camera)?;
     let method = match args.corners {
         Corners::Edges => CornerMethod::Edges(EdgeOptions::default()),
-        Corners::Subpix => CornerMethod::Subpix,
+        Corners::Subpix => CornerMethod::Subpix(5),
     };
     let refinement = match args.corners {
         Corners::Edges => Refinement::None,
-        Corners::Subpix => Refinement::Subpix,
+        Corners::Subpix => Refinement::Subpix(5),
     };
     let mut source = FrameSource::open(&args.inputs)?;
     let bar = io::progress(source.len_hint(), args.quiet, "detecting markers");
@@ -140,7 +140,10 @@ pub fn run(args: Args) -> Result<()> {
     bar.finish_and_clear();
     let mut observations = Vec::new();
     let mut unrefined = Vec::new();
-    for (obs, issues) in seen {
+    for (view, (obs, issues)) in seen.into_iter().enumerate() {
+        if obs.is_empty() {
+            unrefined.push(Issue::Unplaced { view });
+        }
         observations.extend(obs);
         unrefined.extend(issues);
     }
@@ -169,7 +172,7 @@ pub fn run(args: Args) -> Result<()> {
         max_rms_px: args.max_rms_px,
     };
     let mut built = map::build(&observations, &settings)?;
-    built.issues.extend(unrefined);
+    built.add_issues(unrefined);
     let doc = built.doc(&args.dictionary, &sources);
     for issue in &doc.issues {
         eprintln!("tarantula: warning: {}", issue.message);
