@@ -5,8 +5,61 @@
 #[path = "../tests/map_support/scene.rs"]
 mod scene;
 
+use rand::SeedableRng;
 use scene::*;
+use tarantula::vision::camera::Camera;
+use tarantula::vision::corners::EdgeOptions;
+use tarantula::vision::detect::{Detector, Refinement};
+use tarantula::vision::dictionary::Dictionary;
 use tarantula::vision::map::{self, Settings};
+use tarantula::vision::map_format::{MapMarker, MarkerMap};
+use tarantula::vision::render::{self, RayGrid, RenderOptions, Scene};
+use tarantula::vision::track::CornerMethod;
+
+/// Renders the scene from every view (blur 0.8 px, noise 2 grey levels, mild distortion),
+/// detects and places corners with `method`, and builds the map.
+fn rendered(
+    truth: &[(u32, nalgebra::Isometry3<f64>)],
+    cams: &[nalgebra::Isometry3<f64>],
+    method: &CornerMethod,
+    settings: &Settings,
+) -> (map::MarkerMap, usize) {
+    let camera = Camera::pinhole(1280, 1024, FOCAL, FOCAL, 639.5, 511.5)
+        .with_distortion(&[-0.05, 0.02, 0.0, 0.0, 0.0])
+        .expect("camera");
+    let dict = Dictionary::load("ARUCO_MIP_36H12").expect("dictionary");
+    let mut truth_map = MarkerMap::new("ARUCO_MIP_36H12", SIZE);
+    truth_map.markers = truth
+        .iter()
+        .map(|(id, p)| MapMarker::at_pose(*id, SIZE, p))
+        .collect();
+    let scene = Scene::from_map(&truth_map, dict.clone(), 1.0).expect("scene");
+    let rays = RayGrid::new(&camera).expect("rays");
+    let refinement = match method {
+        CornerMethod::Subpix(w) => Refinement::Subpix(*w),
+        CornerMethod::Edges(_) => Refinement::None,
+    };
+    let detector = Detector::new(&dict, refinement).expect("detector");
+    let mut obs = Vec::new();
+    let mut left_out = 0;
+    for (view, cam) in cams.iter().enumerate() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(view as u64);
+        let image = render::render(
+            &camera,
+            &rays,
+            &scene,
+            cam,
+            &RenderOptions::default(),
+            &mut rng,
+        )
+        .expect("render");
+        let detections = detector.detect(&image).expect("detect");
+        let (o, issues) = map::observe(&image, view, &detections, &camera, method);
+        obs.extend(o);
+        left_out += issues.len();
+    }
+    (map::build(&obs, settings).expect("map"), left_out)
+}
 
 fn main() {
     let settings = Settings {
@@ -41,6 +94,32 @@ fn main() {
                 aligned_rms(&truth, &m) * 1e3,
                 m.rms_px,
                 m.issues.len()
+            );
+        }
+    }
+    println!();
+    println!(
+        "rendered 1280 x 1024 images (f = {FOCAL} px, mild distortion, blur 0.8 px, noise 2 grey levels)"
+    );
+    println!(
+        "{:>8} {:>6} {:>14} {:>14} {:>14} {:>9}",
+        "corners", "seed", "origin_rms_mm", "aligned_rms_mm", "reproj_rms_px", "left_out"
+    );
+    for seed in 0..3 {
+        let truth = three_boards();
+        let cams = views(&truth, 60, 11 + seed);
+        for (name, method) in [
+            ("subpix", CornerMethod::Subpix(5)),
+            ("edges", CornerMethod::Edges(EdgeOptions::default())),
+        ] {
+            let (m, left_out) = rendered(&truth, &cams, &method, &settings);
+            let (rms, missing) = corner_rms(&truth, &m);
+            assert!(missing.is_empty());
+            println!(
+                "{name:>8} {seed:>6} {:>14.3} {:>14.3} {:>14.3} {left_out:>9}",
+                rms * 1e3,
+                aligned_rms(&truth, &m) * 1e3,
+                m.rms_px
             );
         }
     }

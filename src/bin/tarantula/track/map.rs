@@ -74,7 +74,7 @@ pub fn run(args: Args) -> Result<()> {
     if !(args.marker_size_m > 0.0 && args.marker_size_m.is_finite()) {
         return Err(usage("--marker-size-m must be a positive length"));
     }
-    if !(args.max_rms_px > 0.0) || args.step == 0 {
+    if !(args.max_rms_px > 0.0 && args.step > 0) {
         return Err(usage("--max-rms-px and --step must be positive"));
     }
     let dict = Dictionary::load(&args.dictionary)?;
