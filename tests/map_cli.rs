@@ -242,6 +242,8 @@ fn bad_input_is_refused_without_output() {
         &["blank", "--camera", "cam.yml", "--origin", "5000"],
         "5000",
     );
+    std::fs::write(d.join("junk.avi"), "not a video").unwrap();
+    fails(d, &["junk.avi", "--camera", "cam.yml"], "junk.avi");
     std::fs::create_dir(d.join("empty")).unwrap();
     fails(d, &["empty", "--camera", "cam.yml"], "no images");
     let small = Camera::pinhole(640, 480, 500.0, 500.0, 320.0, 240.0);
@@ -303,4 +305,73 @@ fn two_markers_with_one_id_are_refused() {
         &["frames", "--camera", "cam.yml"],
         "frames/twins.png: marker id 3 is seen twice",
     );
+}
+
+#[test]
+fn maps_from_a_video_taking_every_other_frame() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let truth = three_boards();
+    let mut map = MarkerMap::new("ARUCO_MIP_36H12", SIZE);
+    map.markers = truth
+        .iter()
+        .map(|(id, p)| MapMarker::at_pose(*id, SIZE, p))
+        .collect();
+    map.save(d.join("truth.json").to_str().unwrap()).unwrap();
+    camera()
+        .save(d.join("cam.yml").to_str().unwrap(), &[])
+        .unwrap();
+    let mut poses = TableWriter::create(Some(d.join("views.csv").to_str().unwrap())).unwrap();
+    poses
+        .header(&["x_m", "y_m", "z_m", "qw", "qx", "qy", "qz"])
+        .unwrap();
+    for cam in views(&truth, 24, 21) {
+        poses.pose(&cam).unwrap();
+        poses.end_row().unwrap();
+    }
+    poses.finish().unwrap();
+    tarantula()
+        .current_dir(d)
+        .args([
+            "track",
+            "render",
+            "--camera",
+            "cam.yml",
+            "--map",
+            "truth.json",
+        ])
+        .args(["--poses", "views.csv", "--output", "views.avi", "--quiet"])
+        .assert()
+        .success();
+    let out = tarantula()
+        .current_dir(d)
+        .args([
+            "track",
+            "map",
+            "views.avi",
+            "--camera",
+            "cam.yml",
+            "--step",
+            "2",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let placed = doc["views"].as_array().unwrap();
+    assert!(placed.len() <= 12 && placed.len() >= 10, "{}", placed.len());
+    assert!(
+        placed[0]["source"]
+            .as_str()
+            .unwrap()
+            .contains("views.avi frame 0")
+    );
+    let m = corners_of(&doc);
+    let (rms, _) = corner_rms(&truth, &m);
+    assert!(m.markers.len() >= 18, "{}", m.markers.len());
+    assert!(rms < 2e-3, "{rms}");
 }
