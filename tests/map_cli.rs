@@ -242,8 +242,20 @@ fn bad_input_is_refused_without_output() {
         &["blank", "--camera", "cam.yml", "--origin", "5000"],
         "5000",
     );
+    // GStreamer prints its own lines while probing a bad video: check the last line only.
     std::fs::write(d.join("junk.avi"), "not a video").unwrap();
-    fails(d, &["junk.avi", "--camera", "cam.yml"], "junk.avi");
+    let out = tarantula()
+        .current_dir(d)
+        .args([
+            "track", "map", "junk.avi", "--camera", "cam.yml", "-o", "out.json",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let last = stderr.lines().last().unwrap_or_default();
+    assert!(last.starts_with("tarantula: junk.avi"), "{stderr}");
+    assert!(!d.join("out.json").exists());
     std::fs::create_dir(d.join("empty")).unwrap();
     fails(d, &["empty", "--camera", "cam.yml"], "no images");
     let small = Camera::pinhole(640, 480, 500.0, 500.0, 320.0, 240.0);
