@@ -12,10 +12,12 @@ pub mod io;
 pub mod joint_table;
 pub mod model;
 pub mod path;
+pub mod plot;
 pub mod trajectory;
 pub mod units;
 #[cfg(feature = "vision")]
 pub mod vision;
+pub mod wheels;
 pub mod workspace;
 
 pub use error::{Error, Result};

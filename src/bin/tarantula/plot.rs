@@ -1,12 +1,269 @@
-//! `tarantula plot` (being built).
+//! `tarantula plot <kind>`: pictures of the files the other subcommands write.
 
+use crate::common::{name_list, usage};
 use anyhow::Result;
-use clap::Parser;
+use clap::{Parser, Subcommand};
+use tarantula::plot::axes::View;
+use tarantula::plot::pose::{Pose, read_configurations};
+use tarantula::plot::scene::Projection;
+use tarantula::plot::trajectory::TimePanels;
+use tarantula::plot::workspace::{Drain, Workspace};
+use tarantula::plot::{self, Figure, Size};
 
-/// Not available yet.
+/// Draw a file as PNG or SVG (picked by the --out extension); needs no display.
 #[derive(Parser)]
-pub struct Args {}
+pub struct Args {
+    #[command(subcommand)]
+    kind: Kind,
+}
 
-pub fn run(_args: Args) -> Result<()> {
-    anyhow::bail!("'plot' is not available in this build yet")
+/// Options every plot takes.
+#[derive(clap::Args)]
+struct Common {
+    /// Output image, `.png` or `.svg`.
+    #[arg(long, short)]
+    out: String,
+    /// Image size in pixels, WIDTHxHEIGHT.
+    #[arg(long, value_parser = Size::parse, default_value = "1200x900")]
+    size: Size,
+    /// Title (a default naming the input is used otherwise).
+    #[arg(long)]
+    title: Option<String>,
+}
+
+impl Common {
+    fn title(&self, default: String) -> String {
+        self.title.clone().unwrap_or(default)
+    }
+
+    fn render<F: Figure>(&self, figure: &F) -> Result<()> {
+        plot::render(figure, &self.out, self.size)?;
+        Ok(())
+    }
+}
+
+/// A 3D view direction.
+#[derive(clap::Args)]
+struct ViewArgs {
+    /// 3D view: rotation about the vertical axis (deg).
+    #[arg(long, default_value_t = 35.0, allow_negative_numbers = true)]
+    yaw_deg: f64,
+    /// 3D view: elevation of the eye (deg).
+    #[arg(long, default_value_t = 20.0, allow_negative_numbers = true)]
+    pitch_deg: f64,
+}
+
+impl ViewArgs {
+    fn view(&self) -> View {
+        View {
+            yaw_deg: self.yaw_deg,
+            pitch_deg: self.pitch_deg,
+        }
+    }
+}
+
+#[derive(Subcommand)]
+#[command(allow_external_subcommands = true)]
+enum Kind {
+    /// Workspace cloud (Fig. 9) from `workspace` or any table with x, y, z columns.
+    Workspace(WorkspaceArgs),
+    /// Robot legs and trunk from `fk --frames all`, one or more configurations overlaid.
+    Pose(PoseArgs),
+    /// Joint position/velocity/acceleration (`quintic`) or wheel positions (`fk`) against time.
+    Trajectory(TrajectoryArgs),
+    #[command(external_subcommand)]
+    Unknown(Vec<String>),
+}
+
+const KINDS: &str = "workspace, pose, trajectory";
+
+pub fn run(args: Args) -> Result<()> {
+    match args.kind {
+        Kind::Workspace(a) => workspace(a),
+        Kind::Pose(a) => pose(a),
+        Kind::Trajectory(a) => trajectory(a),
+        Kind::Unknown(words) => {
+            let kind = words.first().map_or("", String::as_str);
+            anyhow::bail!("unknown plot kind '{kind}' (kinds are: {KINDS})")
+        }
+    }
+}
+
+/// Projection plane or 3D.
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum Plane {
+    Xy,
+    Xz,
+    Yz,
+    #[value(name = "3d")]
+    ThreeD,
+}
+
+impl Plane {
+    fn projection(self, view: &ViewArgs) -> Projection {
+        match self {
+            Plane::Xy => Projection::Xy,
+            Plane::Xz => Projection::Xz,
+            Plane::Yz => Projection::Yz,
+            Plane::ThreeD => Projection::Iso(view.view()),
+        }
+    }
+}
+
+#[derive(clap::Args)]
+struct WorkspaceArgs {
+    /// Point table: `x_<unit>,y_<unit>,z_<unit>`, optional `leg` and other columns.
+    input: String,
+    #[command(flatten)]
+    common: Common,
+    /// Projection: xz is the frontal plane (the drain cross-section's), 3d a view.
+    #[arg(long, value_enum, default_value_t = Plane::Xz)]
+    plane: Plane,
+    #[command(flatten)]
+    view: ViewArgs,
+    /// Colour by `leg` (default when present) or by a numeric column (e.g. theta1_deg).
+    #[arg(long)]
+    color: Option<String>,
+    /// Draw only these legs (comma-separated).
+    #[arg(long)]
+    legs: Option<String>,
+    /// Drain cross-section `W,w,h` in m (walls, channel, depth), as for `workspace`.
+    #[arg(long, value_name = "W,w,h")]
+    drain_m: Option<String>,
+    /// Pavement inclination psi (deg) of the drain.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    psi_deg: f64,
+    /// z of the drain floor's lowest point (m, trunk frame); default: the cloud's lowest z.
+    #[arg(long, allow_negative_numbers = true)]
+    drain_floor_z_m: Option<f64>,
+}
+
+fn workspace(a: WorkspaceArgs) -> Result<()> {
+    let drain = match a.drain_m.as_deref().map(numbers).transpose()? {
+        Some([width, channel, depth]) => Some(Drain {
+            width,
+            channel,
+            depth,
+            psi: a.psi_deg.to_radians(),
+            floor_z: a.drain_floor_z_m,
+        }),
+        None => None,
+    };
+    let projection = a.plane.projection(&a.view);
+    let legs = a.legs.as_deref().map(name_list);
+    let mut figure = Workspace::read(
+        &a.input,
+        a.color.as_deref(),
+        legs.as_deref(),
+        projection,
+        drain,
+    )?;
+    figure.title = a.common.title(format!("Workspace: {}", a.input));
+    a.common.render(&figure)
+}
+
+#[derive(clap::Args)]
+struct PoseArgs {
+    /// Pose tables written by `fk --frames all` (one configuration set each, e.g. U-side and V-side).
+    #[arg(required = true)]
+    inputs: Vec<String>,
+    #[command(flatten)]
+    common: Common,
+    /// Legend label of each input, comma-separated (default: the file names).
+    #[arg(long)]
+    labels: Option<String>,
+    /// Data rows to draw from each input (0-based, comma-separated; default: up to 5 evenly spaced).
+    #[arg(long)]
+    rows: Option<String>,
+    /// View: xz front, yz side, xy top, or 3d.
+    #[arg(long, value_enum, default_value_t = Plane::Xz)]
+    plane: Plane,
+    #[command(flatten)]
+    view: ViewArgs,
+}
+
+fn pose(a: PoseArgs) -> Result<()> {
+    let labels = labels_for(&a.inputs, a.labels.as_deref())?;
+    let rows = a.rows.as_deref().map(parse_rows).transpose()?;
+    let mut configurations = Vec::new();
+    for (path, label) in a.inputs.iter().zip(&labels) {
+        configurations.extend(read_configurations(path, label, rows.as_deref())?);
+    }
+    let figure = Pose {
+        title: a.common.title("Robot pose".to_string()),
+        configurations,
+        projection: a.plane.projection(&a.view),
+    };
+    a.common.render(&figure)
+}
+
+/// One legend label per input: `--labels` (as many as inputs) or the file stems.
+fn labels_for(inputs: &[String], labels: Option<&str>) -> Result<Vec<String>> {
+    match labels {
+        Some(l) => {
+            let names = name_list(l);
+            if names.len() != inputs.len() {
+                return Err(usage(format!(
+                    "--labels has {} names for {} inputs",
+                    names.len(),
+                    inputs.len()
+                )));
+            }
+            Ok(names)
+        }
+        None => Ok(inputs
+            .iter()
+            .map(|p| {
+                std::path::Path::new(p)
+                    .file_stem()
+                    .map_or(p.clone(), |s| s.to_string_lossy().to_string())
+            })
+            .collect()),
+    }
+}
+
+fn parse_rows(text: &str) -> Result<Vec<usize>> {
+    name_list(text)
+        .iter()
+        .map(|r| {
+            r.parse::<usize>()
+                .map_err(|_| usage(format!("--rows: '{r}' is not a row number (0-based)")))
+        })
+        .collect()
+}
+
+/// Parses `N` comma-separated numbers.
+fn numbers<const N: usize>(text: &str) -> Result<[f64; N]> {
+    let v: Vec<f64> = text
+        .split(',')
+        .map(|p| p.trim().parse::<f64>().ok().filter(|x| x.is_finite()))
+        .collect::<Option<_>>()
+        .ok_or_else(|| {
+            usage(format!(
+                "expected {N} comma-separated numbers, found '{text}'"
+            ))
+        })?;
+    v.try_into().map_err(|_| {
+        usage(format!(
+            "expected {N} comma-separated numbers, found '{text}'"
+        ))
+    })
+}
+
+#[derive(clap::Args)]
+struct TrajectoryArgs {
+    /// Time table: `quintic` output (t_s, joints and rates) or an `fk` pose table with t_s.
+    input: String,
+    #[command(flatten)]
+    common: Common,
+    /// Keep only columns starting with these prefixes (comma-separated, e.g. `leg1.`).
+    #[arg(long)]
+    only: Option<String>,
+}
+
+fn trajectory(a: TrajectoryArgs) -> Result<()> {
+    let only = a.only.as_deref().map(name_list);
+    let mut figure = TimePanels::read(&a.input, only.as_deref())?;
+    figure.title = a.common.title(format!("Trajectory: {}", a.input));
+    a.common.render(&figure)
 }
