@@ -32,7 +32,8 @@ say "== Wheels: the trajectory test (4 m forward, steer 90 deg, 1 m) by odometry
 awk 'BEGIN { print "t_s,vx_m_s,vy_m_s,omega_deg_s";
              for (i = 0; i <= 100; i++) { t = i / 10; if (t < 8) print t ",0,0.5,0"; else print t ",0.5,0,0" } }' \
   > "$out/trajectory-test-twist.csv"
-tarantula maneuverability analyze -m "$model" --theta1-deg 30 --b2-m 0.2 --steer-deg 45,135,-135,-45 > "$out/maneuverability-spin.json"
+tarantula maneuverability analyze -m "$model" --theta1-deg 30 --b2-m 0.2 --icr-m 0,0 > "$out/maneuverability-spin.json"
+tarantula maneuverability analyze -m "$model" --theta1-deg 30 --b2-m 0.2 --heading-deg 90 > "$out/maneuverability-forward.json"
 tarantula maneuverability ik -m "$model" --theta1-deg 30 --b2-m 0.2 "$out/trajectory-test-twist.csv" -o "$out/trajectory-test-wheels.csv"
 tarantula maneuverability odometry -m "$model" --theta1-deg 30 --b2-m 0.2 "$out/trajectory-test-wheels.csv" -o "$out/trajectory-test-odometry.csv"
 
