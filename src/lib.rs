@@ -7,12 +7,20 @@
 pub mod dh;
 pub mod document;
 pub mod error;
+pub mod fit;
 pub mod fk;
+pub mod identify;
 pub mod io;
 pub mod joint_table;
 pub mod model;
+pub mod path;
+pub mod plot;
+pub mod synth;
+pub mod trajectory;
 pub mod units;
 #[cfg(feature = "vision")]
 pub mod vision;
+pub mod wheels;
+pub mod workspace;
 
 pub use error::{Error, Result};
