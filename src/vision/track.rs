@@ -30,7 +30,8 @@ pub enum CornerMethod {
 pub struct TrackOptions {
     /// Corner placement.
     pub corners: CornerMethod,
-    /// A marker whose corner RMS exceeds this (px) and 3x the median marker's is dropped.
+    /// A marker whose corner RMS exceeds this (px), and that does not fit the pose of the
+    /// others either, is dropped.
     pub outlier_px: f64,
     /// Fewest markers for a pose (after outlier rejection).
     pub min_markers: usize,
@@ -159,39 +160,50 @@ impl<'a> Tracker<'a> {
         obs
     }
 
-    /// The pose from detections in `image`.
+    /// The pose from detections in `image`. When a marker's corner RMS exceeds the outlier
+    /// threshold, the pose is solved without the worst marker; if that marker misfits the
+    /// others' pose by more than the threshold and 3x their RMS, it is dropped, and so on.
     pub fn solve(&self, image: &Gray, detections: &[Detection]) -> Result<FramePose> {
         let mut obs = self.observations(image, detections);
-        loop {
-            if obs.len() < self.opts.min_markers.max(1) {
-                return Ok(FramePose::lost());
-            }
-            let (pose, per_marker) = self.pnp(&obs)?;
-            let mut sorted = per_marker.clone();
-            sorted.sort_by(f64::total_cmp);
-            let median = sorted[sorted.len() / 2];
+        if obs.len() < self.opts.min_markers.max(1) {
+            return Ok(FramePose::lost());
+        }
+        let mut pose = self.pnp(&obs)?;
+        let mut per_marker = self.residuals(&pose, &obs);
+        while obs.len() > self.opts.min_markers.max(1) {
             let (worst, &worst_rms) = per_marker
                 .iter()
                 .enumerate()
                 .max_by(|a, b| a.1.total_cmp(b.1))
                 .unwrap_or((0, &0.0));
-            if obs.len() > 1 && worst_rms > self.opts.outlier_px && worst_rms > 3.0 * median {
-                obs.remove(worst);
-                continue;
+            if worst_rms <= self.opts.outlier_px {
+                break;
             }
-            let rms =
-                (per_marker.iter().map(|r| r * r).sum::<f64>() / per_marker.len() as f64).sqrt();
-            return Ok(FramePose {
-                world_from_camera: Some(pose.inverse()),
-                markers: obs.len(),
-                rms_px: rms,
-                status: Status::Ok,
-            });
+            let mut rest = obs.clone();
+            let removed = rest.remove(worst);
+            let rest_pose = self.pnp(&rest)?;
+            let rest_res = self.residuals(&rest_pose, &rest);
+            let rest_rms =
+                (rest_res.iter().map(|r| r * r).sum::<f64>() / rest_res.len() as f64).sqrt();
+            let misfit = self.residuals(&rest_pose, std::slice::from_ref(&removed))[0];
+            if misfit <= self.opts.outlier_px || misfit <= 3.0 * rest_rms {
+                break; // the error is shared, not one marker's
+            }
+            obs = rest;
+            pose = rest_pose;
+            per_marker = self.residuals(&pose, &obs);
         }
+        let rms = (per_marker.iter().map(|r| r * r).sum::<f64>() / per_marker.len() as f64).sqrt();
+        Ok(FramePose {
+            world_from_camera: Some(pose.inverse()),
+            markers: obs.len(),
+            rms_px: rms,
+            status: Status::Ok,
+        })
     }
 
-    /// camera_from_world and the RMS reprojection error of each marker's corners.
-    fn pnp(&self, obs: &[(usize, [Point2<f64>; 4])]) -> Result<(Isometry3<f64>, Vec<f64>)> {
+    /// camera_from_world from the observations.
+    fn pnp(&self, obs: &[(usize, [Point2<f64>; 4])]) -> Result<Isometry3<f64>> {
         let what = "solving the camera pose";
         let mut object = Vector::<Point3d>::with_capacity(obs.len() * 4);
         let mut image = Vector::<Point2d>::with_capacity(obs.len() * 4);
@@ -228,17 +240,26 @@ impl<'a> Tracker<'a> {
         .map_err(cv(what))?;
         let r = vec3(&rvec)?;
         let t = vec3(&tvec)?;
-        let pose =
-            Isometry3::from_parts(Translation3::from(t), UnitQuaternion::from_scaled_axis(r));
-        let per_marker = obs
-            .iter()
+        Ok(Isometry3::from_parts(
+            Translation3::from(t),
+            UnitQuaternion::from_scaled_axis(r),
+        ))
+    }
+
+    /// RMS reprojection error (ideal px) of each observed marker's corners at a pose.
+    fn residuals(
+        &self,
+        camera_from_world: &Isometry3<f64>,
+        obs: &[(usize, [Point2<f64>; 4])],
+    ) -> Vec<f64> {
+        obs.iter()
             .map(|(m, c)| {
                 let sq: f64 = self.map.markers[*m]
                     .corners()
                     .iter()
                     .zip(c)
                     .map(|(p, q)| {
-                        let pc = pose * p;
+                        let pc = camera_from_world * p;
                         let u = Point2::new(
                             self.camera.fx * pc.x / pc.z + self.camera.cx,
                             self.camera.fy * pc.y / pc.z + self.camera.cy,
@@ -248,8 +269,7 @@ impl<'a> Tracker<'a> {
                     .sum();
                 (sq / 4.0).sqrt()
             })
-            .collect();
-        Ok((pose, per_marker))
+            .collect()
     }
 }
 
@@ -424,4 +444,93 @@ pub fn read_poses(path: Option<&str>) -> Result<Vec<PoseRow>> {
         });
     }
     Ok(rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vision::map_format::{self, MarkerMap};
+    use crate::vision::render;
+    use nalgebra::Point3;
+
+    fn setup() -> (Camera, MarkerMap, Isometry3<f64>) {
+        let camera = render::paper_camera();
+        let wall = Isometry3::from_parts(
+            Translation3::new(0.0, 0.0, 1.0),
+            map_format::facing(-Vector3::y()),
+        );
+        let mut map = MarkerMap::new("ARUCO_MIP_36H12", 0.0992);
+        map.markers = map_format::grid(0, 3, 2, 0.0992, 0.5, &wall);
+        let pose = render::look_at(
+            Point3::new(0.4, -4.5, 1.2),
+            Point3::new(0.0, 0.0, 1.0),
+            Vector3::z(),
+        )
+        .unwrap();
+        (camera, map, pose)
+    }
+
+    /// Detections at the exact (distorted) projections of the map's corners.
+    fn detections(camera: &Camera, map: &MarkerMap, pose: &Isometry3<f64>) -> Vec<Detection> {
+        map.markers
+            .iter()
+            .map(|m| Detection {
+                id: m.id,
+                corners: m
+                    .corners()
+                    .map(|c| camera.project(&pose.inverse_transform_point(&c)).unwrap()),
+            })
+            .collect()
+    }
+
+    #[test]
+    fn exact_corners_give_the_exact_pose_and_an_outlier_is_dropped() {
+        let (camera, map, truth) = setup();
+        let opts = TrackOptions {
+            corners: CornerMethod::Subpix(5),
+            ..Default::default()
+        };
+        let tracker = Tracker::new(&camera, &map, opts).unwrap();
+        let image = Gray::filled(1, 1, 0);
+        let mut dets = detections(&camera, &map, &truth);
+        let fp = tracker.solve(&image, &dets).unwrap();
+        let est = fp.world_from_camera.unwrap();
+        assert_eq!((fp.markers, fp.status), (6, Status::Ok));
+        assert!((est.translation.vector - truth.translation.vector).norm() < 1e-6);
+        assert!(est.rotation.angle_to(&truth.rotation) < 1e-8);
+        // Shift one marker by 4 px: it is dropped and the pose stays exact.
+        for c in &mut dets[2].corners {
+            c.x += 4.0;
+        }
+        let fp = tracker.solve(&image, &dets).unwrap();
+        assert_eq!(fp.markers, 5);
+        assert!(fp.rms_px < 1e-6, "{}", fp.rms_px);
+        let est = fp.world_from_camera.unwrap();
+        assert!((est.translation.vector - truth.translation.vector).norm() < 1e-6);
+        // An unmapped id and an id seen twice are ignored; nothing usable is `lost`.
+        let mut odd = dets[..1].to_vec();
+        odd.push(odd[0].clone());
+        odd.push(Detection {
+            id: 77,
+            ..dets[1].clone()
+        });
+        let fp = tracker.solve(&image, &odd).unwrap();
+        assert_eq!((fp.status, fp.markers), (Status::Lost, 0));
+        assert!(fp.world_from_camera.is_none() && fp.rms_px.is_nan());
+    }
+
+    #[test]
+    fn one_marker_is_enough() {
+        let (camera, map, truth) = setup();
+        let opts = TrackOptions {
+            corners: CornerMethod::Subpix(5),
+            ..Default::default()
+        };
+        let tracker = Tracker::new(&camera, &map, opts).unwrap();
+        let dets = detections(&camera, &map, &truth);
+        let fp = tracker.solve(&Gray::filled(1, 1, 0), &dets[4..5]).unwrap();
+        let est = fp.world_from_camera.unwrap();
+        assert_eq!(fp.markers, 1);
+        assert!((est.translation.vector - truth.translation.vector).norm() < 1e-5);
+    }
 }

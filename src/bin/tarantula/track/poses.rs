@@ -13,7 +13,8 @@ use tarantula::vision::track::{self, CornerMethod, TrackOptions, Tracker};
 /// Camera pose in the map frame for every frame of a video or image sequence.
 ///
 /// Every visible mapped marker's corners go into one PnP (SQPnP, IPPE for one marker, then
-/// Levenberg-Marquardt); markers whose reprojection error stands out are dropped. Output
+/// Levenberg-Marquardt); a marker whose reprojection error stands out and that does not fit
+/// the other markers' pose is dropped. Output
 /// columns: frame, t_s, x_m, y_m, z_m, qw, qx, qy, qz (camera, or robot with --extrinsic, in
 /// the map frame), markers, rms_px, status (`ok`, or `lost` with empty pose and rms cells and markers 0).
 #[derive(Parser)]
@@ -40,7 +41,8 @@ pub struct Args {
     /// Corner placement: edge-fitted lines, or OpenCV's cornerSubPix (the plain loop).
     #[arg(long, value_enum, default_value_t = Corners::Edges)]
     corners: Corners,
-    /// Drop a marker whose corner RMS exceeds this (px) and 3x the median marker's.
+    /// Drop a marker whose corner RMS exceeds this (px) and that misfits the pose of the
+    /// other markers by more than this and 3x their RMS.
     #[arg(long, default_value_t = 1.0)]
     outlier_px: f64,
     /// Fewest markers for a pose; frames with fewer are `lost`.
