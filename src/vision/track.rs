@@ -483,14 +483,19 @@ mod tests {
             .collect()
     }
 
-    #[test]
-    fn exact_corners_give_the_exact_pose_and_an_outlier_is_dropped() {
-        let (camera, map, truth) = setup();
+    /// A tracker taking the detections' corners as they are.
+    fn subpix<'a>(camera: &'a Camera, map: &'a MarkerMap) -> Tracker<'a> {
         let opts = TrackOptions {
             corners: CornerMethod::Subpix(5),
             ..Default::default()
         };
-        let tracker = Tracker::new(&camera, &map, opts).unwrap();
+        Tracker::new(camera, map, opts).unwrap()
+    }
+
+    #[test]
+    fn exact_corners_give_the_exact_pose_and_an_outlier_is_dropped() {
+        let (camera, map, truth) = setup();
+        let tracker = subpix(&camera, &map);
         let image = Gray::filled(1, 1, 0);
         let mut dets = detections(&camera, &map, &truth);
         let fp = tracker.solve(&image, &dets).unwrap();
@@ -522,11 +527,7 @@ mod tests {
     #[test]
     fn one_marker_is_enough() {
         let (camera, map, truth) = setup();
-        let opts = TrackOptions {
-            corners: CornerMethod::Subpix(5),
-            ..Default::default()
-        };
-        let tracker = Tracker::new(&camera, &map, opts).unwrap();
+        let tracker = subpix(&camera, &map);
         let dets = detections(&camera, &map, &truth);
         let fp = tracker.solve(&Gray::filled(1, 1, 0), &dets[4..5]).unwrap();
         let est = fp.world_from_camera.unwrap();
