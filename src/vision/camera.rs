@@ -324,6 +324,18 @@ mod tests {
     }
 
     #[test]
+    fn reads_opencv_camera_files() {
+        let c = Camera::load("data/real/tutorial_camera_params.yml").unwrap();
+        assert_eq!((c.fx, c.cy, c.n_dist, c.size), (628.158, 260.908, 5, None));
+        assert_eq!(
+            c.dist[..5],
+            [0.0995485, -0.206384, 0.00754589, 0.00336531, 0.0]
+        );
+        let e = c.require_size().unwrap_err().to_string();
+        assert!(e.contains("no image size"), "{e}");
+    }
+
+    #[test]
     fn yaml_round_trips() {
         let c = paper();
         let dir = tempfile::tempdir().unwrap();

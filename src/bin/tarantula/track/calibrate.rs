@@ -43,7 +43,7 @@ pub struct Args {
     /// Per-view report CSV.
     #[arg(long)]
     report: Option<String>,
-    /// Use every n-th frame of a video.
+    /// Use every n-th frame of a video (images: all of them).
     #[arg(long, default_value_t = 1)]
     step: u64,
     /// Reject a view whose error exceeds this (px) and 3x the median view's.
@@ -109,7 +109,11 @@ pub fn run(args: Args) -> Result<()> {
     };
     let mut source = FrameSource::open(&args.input)?;
     let detectors = PerThread::new(|| BoardDetector::new(&board))?;
-    let bar = progress(source.len_hint(), args.quiet, "finding the board");
+    let total = match source.image_files() {
+        Some(files) => files.len() as u64,
+        None => source.len_hint().div_ceil(args.step),
+    };
+    let bar = progress(total, args.quiet, "finding the board");
     // (name, image size, points or reason)
     type Found = (
         String,
