@@ -37,8 +37,30 @@ tarantula maneuverability analyze -m "$model" --theta1-deg 30 --b2-m 0.2 --headi
 tarantula maneuverability ik -m "$model" --theta1-deg 30 --b2-m 0.2 "$out/trajectory-test-twist.csv" -o "$out/trajectory-test-wheels.csv"
 tarantula maneuverability odometry -m "$model" --theta1-deg 30 --b2-m 0.2 "$out/trajectory-test-wheels.csv" -o "$out/trajectory-test-odometry.csv"
 
+tarantula plot wheels "$out/maneuverability-spin.json" --out "$out/wheels-spin.png"
+
+say "== Trajectory test tracked by the camera (Fig. 16): render, track, measure"
+# The camera sits in the trunk 0.3 m above the ground looking forward at a wall of 24
+# ARUCO_MIP_36H12 markers 6 m ahead; its poses follow the odometry path.
+awk -F, 'NR == 1 { print "t_s,x_m,y_m,z_m,qw,qx,qy,qz"; next }
+  { h = $4 * 3.14159265358979 / 360; c = 0.7071067811865476;
+    printf "%s,%s,%s,0.3,%.17g,%.17g,%.17g,%.17g\n", $1, $2, $3, cos(h) * c, -cos(h) * c, -sin(h) * c, sin(h) * c }' \
+  "$out/trajectory-test-odometry.csv" > "$out/trajectory-test-camera-truth.csv"
+rm -rf "$out/trajectory-test-frames"
+tarantula track render --camera data/paper_camera.yml --map data/trajectory-test/wall.json \
+  --poses "$out/trajectory-test-camera-truth.csv" --output "$out/trajectory-test-frames" --margin-cells 2 --quiet
+tarantula track poses "$out/trajectory-test-frames" --camera data/paper_camera.yml --map data/trajectory-test/wall.json \
+  --fps 10 --extrinsic data/trajectory-test/camera-in-robot.json -o "$out/trajectory-test-tracked.csv" --quiet
+tarantula track path "$out/trajectory-test-tracked.csv" --reference-m 4,1 --reference-angles-deg 90 \
+  --segments "$out/trajectory-test-segments.csv" -o "$out/trajectory-test-path.json"
+tarantula plot path "$out/trajectory-test-tracked.csv" "$out/trajectory-test-odometry.csv" --labels tracked,odometry \
+  --segments "$out/trajectory-test-segments.csv" --title "Fig. 16: 4 m forward, steer 90 deg, 1 m (tracked vs odometry)" \
+  --out "$out/fig16-trajectory-test.png"
+
 say ""
 say "Summary"
 grep -o '"verdict": "[^"]*"' "$out/workspace-summary.json" | sed 's/"verdict": /  drain: /'
+awk -F'[:,]' '/"angle_deg"/ { printf "  trajectory test: measured turn %.2f deg (paper: 87.8)\n", $2 }' "$out/trajectory-test-path.json" | head -1
 say "Files in $out/:"
 find "$out" -maxdepth 1 -type f | sort | sed 's/^/  /'
+say "  $out/trajectory-test-frames/ (rendered camera frames)"
