@@ -466,3 +466,66 @@ fn path_segments_annotated() {
         "start_x",
     );
 }
+
+#[test]
+fn joint_fits_with_trunk() {
+    let f = |n: &str| fixture(n);
+    let rev = format!(
+        "{},{}",
+        f("plot_sweep_revolute.csv"),
+        f("plot_axis_revolute.json")
+    );
+    let pri = format!(
+        "{},{}",
+        f("plot_sweep_prismatic.csv"),
+        f("plot_axis_prismatic.json")
+    );
+    let trunk = ["j1", "j2", "j3", "j4"]
+        .map(|j| f(&format!("plot_axis_{j}.json")))
+        .join(",");
+    both(
+        &[
+            "joint-fit",
+            "--fit",
+            &rev,
+            "--fit",
+            &pri,
+            "--labels",
+            "theta1,b2",
+            "--trunk-axes",
+            &trunk,
+        ],
+        &[
+            "Joint axis fits",
+            "theta1 points",
+            "b2 rms",
+            "distance from fit (mm)",
+            "trunk",
+            "z (m)",
+        ],
+    );
+    both(
+        &["joint-fit", "--fit", &rev, "--plane", "xz"],
+        &["x (m)", "z (m)", "plot_axis_revolute rms"],
+    );
+    fails(
+        &[
+            "joint-fit",
+            "--fit",
+            &format!(
+                "{},{}",
+                f("plot_sweep_revolute.csv"),
+                f("plot_maneuverability.json")
+            ),
+        ],
+        "tarantula-joint-axis/1",
+    );
+    fails(
+        &[
+            "joint-fit",
+            "--fit",
+            &format!("{},{}", f("plot_quintic.csv"), f("plot_axis_revolute.json")),
+        ],
+        "'x_m'",
+    );
+}

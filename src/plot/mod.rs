@@ -9,7 +9,7 @@ pub mod axes;
 pub mod comparison;
 pub mod data;
 pub mod dense;
-// pub mod joint_fit;
+pub mod joint_fit;
 pub mod map;
 pub mod path;
 pub mod pose;

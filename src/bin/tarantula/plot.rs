@@ -5,6 +5,7 @@ use anyhow::Result;
 use clap::{Parser, Subcommand};
 use tarantula::plot::axes::View;
 use tarantula::plot::comparison::Comparison;
+use tarantula::plot::joint_fit::{AxisDoc, FORMAT as AXIS_FORMAT, JointFit, JointFits};
 use tarantula::plot::map::MapPlot;
 use tarantula::plot::path::{PathPlot, Track, read_segments};
 use tarantula::plot::pose::{Pose, read_configurations};
@@ -83,11 +84,13 @@ enum Kind {
     Wheels(WheelsArgs),
     /// A marker map (`track map`): markers with ids, camera poses, optionally a camera path.
     Map(MapArgs),
+    /// Joint-axis fits (Fig. 13/14) from `fit-joint`: points, circle or line, axis, residuals.
+    JointFit(JointFitArgs),
     #[command(external_subcommand)]
     Unknown(Vec<String>),
 }
 
-const KINDS: &str = "workspace, pose, trajectory, comparison, path, wheels, map";
+const KINDS: &str = "workspace, pose, trajectory, comparison, path, wheels, map, joint-fit";
 
 pub fn run(args: Args) -> Result<()> {
     match args.kind {
@@ -98,6 +101,7 @@ pub fn run(args: Args) -> Result<()> {
         Kind::Path(a) => path(a),
         Kind::Wheels(a) => wheels(a),
         Kind::Map(a) => map(a),
+        Kind::JointFit(a) => joint_fit(a),
         Kind::Unknown(words) => {
             let kind = words.first().map_or("", String::as_str);
             anyhow::bail!("unknown plot kind '{kind}' (kinds are: {KINDS})")
@@ -392,5 +396,60 @@ fn map(a: MapArgs) -> Result<()> {
         figure.path = Some(Track::read(p, "camera path")?.points);
     }
     figure.title = a.common.title(format!("Marker map: {}", a.input));
+    a.common.render(&figure)
+}
+
+#[derive(clap::Args)]
+struct JointFitArgs {
+    /// A fitted joint as `POINTS.csv,AXIS.json` (the sweep's point table and the `fit-joint`
+    /// output); repeat for several joints.
+    #[arg(long = "fit", required = true, value_name = "POINTS,AXIS")]
+    fits: Vec<String>,
+    #[command(flatten)]
+    common: Common,
+    /// Legend label of each --fit, comma-separated (default: the axis file names).
+    #[arg(long)]
+    labels: Option<String>,
+    /// Axis documents of the proximal joints J1..J4 whose centres draw the trunk rectangle.
+    #[arg(long, value_name = "AXIS,AXIS,...")]
+    trunk_axes: Option<String>,
+    /// View: 3d (default), xy, xz or yz.
+    #[arg(long, value_enum, default_value_t = Plane::ThreeD)]
+    plane: Plane,
+    #[command(flatten)]
+    view: ViewArgs,
+}
+
+fn joint_fit(a: JointFitArgs) -> Result<()> {
+    let pairs = a
+        .fits
+        .iter()
+        .map(|f| {
+            f.split_once(',')
+                .ok_or_else(|| usage(format!("--fit '{f}': expected POINTS.csv,AXIS.json")))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let axes: Vec<String> = pairs.iter().map(|p| p.1.to_string()).collect();
+    let labels = labels_for(&axes, a.labels.as_deref())?;
+    let fits = pairs
+        .iter()
+        .zip(&labels)
+        .map(|((points, axis), label)| JointFit::read(points, axis, label))
+        .collect::<tarantula::Result<Vec<_>>>()?;
+    let trunk = match a.trunk_axes.as_deref().map(name_list) {
+        Some(files) => files
+            .iter()
+            .map(|f| {
+                tarantula::plot::data::read_document::<AxisDoc>(f, AXIS_FORMAT).map(|d| d.point_m)
+            })
+            .collect::<tarantula::Result<Vec<_>>>()?,
+        None => Vec::new(),
+    };
+    let figure = JointFits {
+        title: a.common.title("Joint axis fits".to_string()),
+        fits,
+        trunk,
+        projection: a.plane.projection(&a.view),
+    };
     a.common.render(&figure)
 }
