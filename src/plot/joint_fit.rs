@@ -46,13 +46,12 @@ impl JointFit {
         let doc: AxisDoc = data::read_document(axis, FORMAT)?;
         let at = |k: &str| Location::file(axis).at_field(k);
         let d = Vector3::from(doc.direction);
-        if !(d.norm() > 1e-9)
-            || doc
-                .direction
-                .iter()
-                .chain(&doc.point_m)
-                .any(|v| !v.is_finite())
-        {
+        let finite = doc
+            .direction
+            .iter()
+            .chain(&doc.point_m)
+            .all(|v| v.is_finite());
+        if !finite || d.norm() <= 1e-9 {
             return Err(Error::input(
                 at("direction"),
                 "needs a finite, non-zero direction",
