@@ -529,3 +529,12 @@ fn joint_fits_with_trunk() {
         "'x_m'",
     );
 }
+
+#[test]
+fn comparison_from_wheel_difference_table() {
+    both(
+        &["comparison", &fixture("plot_wheel_diff.csv")],
+        &["leg4 nominal", "leg4 identified", "dy (mm)"],
+    );
+    fails(&["comparison", &fixture("plot_fk.csv")], "nominal.x_m");
+}

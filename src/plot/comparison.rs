@@ -93,6 +93,41 @@ impl Comparison {
                 ),
             ));
         }
+        Ok(Self::new(legs, t, nom, ide, projection))
+    }
+
+    /// Reads one wheel-difference table (`extract-dh --wheel-diff`): `t_s`, per leg
+    /// `<leg>.nominal.{x,y,z}_m` and `<leg>.identified.{x,y,z}_m` (other columns ignored).
+    pub fn read_difference(path: &str, projection: Projection) -> Result<Comparison> {
+        let (prefixes, t, paths) = read_paths(path)?;
+        let mut legs = Vec::new();
+        let (mut nom, mut ide) = (Vec::new(), Vec::new());
+        for (p, points) in prefixes.iter().zip(paths) {
+            if let Some(leg) = p.strip_suffix(".nominal") {
+                legs.push(leg.to_string());
+                nom.push(points);
+            } else if p.ends_with(".identified") {
+                ide.push(points);
+            }
+        }
+        if legs.is_empty() || nom.len() != ide.len() {
+            return Err(Error::input(
+                Location::file(path)
+                    .at_line(1)
+                    .at_field("<leg>.nominal.x_m"),
+                "expected '<leg>.nominal.x_m' and '<leg>.identified.x_m' columns for every leg",
+            ));
+        }
+        Ok(Self::new(legs, t, nom, ide, projection))
+    }
+
+    fn new(
+        legs: Vec<String>,
+        t: Vec<f64>,
+        nom: Vec<Vec<[f64; 3]>>,
+        ide: Vec<Vec<[f64; 3]>>,
+        projection: Projection,
+    ) -> Comparison {
         let panels = ["x", "y", "z"]
             .iter()
             .enumerate()
@@ -113,7 +148,7 @@ impl Comparison {
                     .collect(),
             })
             .collect();
-        Ok(Comparison {
+        Comparison {
             title: String::new(),
             paths: nom.into_iter().zip(ide).map(|(n, i)| [n, i]).collect(),
             legs,
@@ -125,7 +160,7 @@ impl Comparison {
                 columns: 1,
             },
             projection,
-        })
+        }
     }
 }
 

@@ -290,10 +290,11 @@ fn trajectory(a: TrajectoryArgs) -> Result<()> {
 
 #[derive(clap::Args)]
 struct ComparisonArgs {
-    /// `fk` pose table of the trajectory with the nominal model.
+    /// `fk` pose table of the trajectory with the nominal model, or one wheel-difference
+    /// table from `extract-dh --wheel-diff` (nominal and identified columns per leg).
     nominal: String,
     /// `fk` pose table of the same trajectory with the identified model.
-    identified: String,
+    identified: Option<String>,
     #[command(flatten)]
     common: Common,
     /// View of the paths: xz, yz, xy or 3d.
@@ -304,7 +305,11 @@ struct ComparisonArgs {
 }
 
 fn comparison(a: ComparisonArgs) -> Result<()> {
-    let mut figure = Comparison::read(&a.nominal, &a.identified, a.plane.projection(&a.view))?;
+    let projection = a.plane.projection(&a.view);
+    let mut figure = match &a.identified {
+        Some(identified) => Comparison::read(&a.nominal, identified, projection)?,
+        None => Comparison::read_difference(&a.nominal, projection)?,
+    };
     figure.title = a
         .common
         .title("Identified vs nominal wheel positions".to_string());
