@@ -307,14 +307,56 @@ pub fn chart3<'a, DB: Backend>(
         .y_formatter(&|v| tick_label(*v, span))
         .z_formatter(&|v| tick_label(*v, span))
         .draw()?;
-    let label = font(px);
-    let ends = [
-        (p3(x.mid(), y.max + 0.2 * span, z.min), &axes[0].label),
-        (p3(x.max + 0.25 * span, y.mid(), z.min), &axes[1].label),
-        (p3(x.min, y.min, z.max + 0.08 * span), &axes[2].label),
-    ];
-    for (at, text) in ends {
-        chart.draw_series(std::iter::once(Text::new(text.clone(), at, label.clone())))?;
+    // Axis labels beside the cube edge plotters puts each axis's ticks on (the same choice
+    // as its axis drawing: the nearest edge lying on the two back panels), pushed outward
+    // from the cube's centre. Indices here are plotters' axes: x, vertical (z), depth (y).
+    let coord = chart.as_coord_spec();
+    let depth = |p: [f64; 3]| i64::from(coord.projected_depth(&p[0], &p[1], &p[2]));
+    let pixel = |p: [f64; 3]| {
+        let (u, v) = coord.translate(&(p[0], p[1], p[2]));
+        (f64::from(u), f64::from(v))
+    };
+    let (lo, hi) = ([x.min, z.min, y.min], [x.max, z.max, y.max]);
+    let back: [f64; 3] = std::array::from_fn(|i| {
+        let mut c = lo;
+        c[i] = hi[i];
+        if depth(lo) >= depth(c) { lo[i] } else { hi[i] }
+    });
+    let centre = pixel(std::array::from_fn(|i| 0.5 * (lo[i] + hi[i])));
+    let base = area.get_base_pixel();
+    let labels = [&axes[0].label, &axes[2].label, &axes[1].label];
+    for (idx, label) in labels.into_iter().enumerate() {
+        let mut best: Option<((i64, f64), [f64; 3])> = None;
+        for i in (0..3).filter(|&i| i != idx) {
+            let j = 3 - i - idx;
+            for v in [lo[j], hi[j]] {
+                let mut start = lo;
+                start[i] = back[i];
+                start[j] = v;
+                let mut end = start;
+                end[idx] = hi[idx];
+                let key = (depth(start) + depth(end), pixel(start).1 + pixel(end).1);
+                if best.is_none_or(|(k, _)| key < k) {
+                    let mut mid = start;
+                    mid[idx] = 0.5 * (lo[idx] + hi[idx]);
+                    best = Some((key, mid));
+                }
+            }
+        }
+        let Some((_, mid)) = best else { continue };
+        let (u, v) = pixel(mid);
+        let (du, dv) = (u - centre.0, v - centre.1);
+        let len = du.hypot(dv).max(1.0);
+        let push = px * 3.5;
+        let at = (
+            (u + push * du / len) as i32 - base.0,
+            (v + push * dv / len) as i32 - base.1,
+        );
+        let style = font(px).pos(plotters::style::text_anchor::Pos::new(
+            plotters::style::text_anchor::HPos::Center,
+            plotters::style::text_anchor::VPos::Center,
+        ));
+        area.draw(&Text::new(label.clone(), at, style))?;
     }
     Ok(chart)
 }
