@@ -208,7 +208,7 @@ pub fn chart2<'a, DB: Backend>(
         .label_style(font(px * 0.85))
         .axis_desc_style(font(px))
         .x_labels(ticks(plot_w, px))
-        .y_labels(ticks(plot_h, px))
+        .y_labels(ticks(plot_h * 2.0, px).max(6))
         .x_label_formatter(&|v| tick_label(*v, xb.span()))
         .y_label_formatter(&|v| tick_label(*v, yb.span()))
         .light_line_style(RGBColor(235, 235, 235))

@@ -171,7 +171,8 @@ fn draw_on<DB: Backend, F: Figure>(backend: DB, figure: &F, format: Format) -> D
 
 fn write_png(out: &mut impl Write, rgb: &[u8], size: Size) -> std::io::Result<()> {
     use image::ImageEncoder;
-    image::codecs::png::PngEncoder::new(out)
+    use image::codecs::png::{CompressionType, FilterType, PngEncoder};
+    PngEncoder::new_with_quality(out, CompressionType::Best, FilterType::Adaptive)
         .write_image(rgb, size.width, size.height, image::ColorType::Rgb8)
         .map_err(std::io::Error::other)
 }

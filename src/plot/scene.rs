@@ -179,7 +179,7 @@ impl Scene<'_> {
             (x - base.0, y - base.1)
         };
         let plain = area.strip_coord_spec();
-        let mut keys: Vec<(String, RGBColor, bool)> = Vec::new();
+        let mut keys: Vec<(String, RGBColor, Key)> = Vec::new();
         for m in &self.marks {
             match m {
                 Mark::Line {
@@ -197,7 +197,8 @@ impl Scene<'_> {
                         plain.draw(&PathElement::new(pts, style))?;
                     }
                     if let Some(l) = label {
-                        keys.push((l.clone(), *color, true));
+                        let key = if *dashed { Key::Dashed } else { Key::Line };
+                        keys.push((l.clone(), *color, key));
                     }
                 }
                 Mark::Dots {
@@ -210,7 +211,7 @@ impl Scene<'_> {
                         plain.draw(&Circle::new(pixel(p), *radius, color.filled()))?;
                     }
                     if let Some(l) = label {
-                        keys.push((l.clone(), *color, false));
+                        keys.push((l.clone(), *color, Key::Dot));
                     }
                 }
                 Mark::Cloud { xyz, color } => {
@@ -244,7 +245,7 @@ impl Scene<'_> {
                         ))?;
                     }
                     if let Some(l) = label {
-                        keys.push((l.clone(), *color, true));
+                        keys.push((l.clone(), *color, Key::Line));
                     }
                 }
                 Mark::Text { at, text, color } => {
@@ -261,7 +262,7 @@ impl Scene<'_> {
                         style,
                     ))?;
                 }
-                Mark::Key { label, color } => keys.push((label.clone(), *color, false)),
+                Mark::Key { label, color } => keys.push((label.clone(), *color, Key::Dot)),
             }
         }
         if keys.len() > 1 {
@@ -271,10 +272,21 @@ impl Scene<'_> {
     }
 }
 
-/// A legend in the upper-right corner of `area`: a line or a dot, then the label.
+/// The symbol of a legend entry.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Key {
+    /// A solid line.
+    Line,
+    /// A dashed line.
+    Dashed,
+    /// A dot.
+    Dot,
+}
+
+/// A legend in the upper-right corner of `area`: the entry's symbol, then its label.
 pub fn legend_box<DB: Backend>(
     area: &DrawingArea<DB, Shift>,
-    keys: &[(String, RGBColor, bool)],
+    keys: &[(String, RGBColor, Key)],
     px: f64,
 ) -> DrawResult {
     let font = axes::font(px * 0.85);
@@ -300,20 +312,23 @@ pub fn legend_box<DB: Backend>(
         ],
         RGBColor(120, 120, 120),
     ))?;
-    for (k, (label, color, line)) in keys.iter().enumerate() {
+    for (k, (label, color, key)) in keys.iter().enumerate() {
         let y = y0 + row * k as i32 + row * 3 / 4;
         let x = x0 + (px * 0.6) as i32;
-        if *line {
-            area.draw(&PathElement::new(
-                vec![(x, y), (x + (px * 1.8) as i32, y)],
+        let stroke = vec![(x, y), (x + (px * 1.8) as i32, y)];
+        match key {
+            Key::Line => area.draw(&PathElement::new(stroke, color.stroke_width(2)))?,
+            Key::Dashed => area.draw(&plotters::element::DashedPathElement::new(
+                stroke,
+                (px * 0.4) as u32 + 1,
+                (px * 0.3) as u32 + 1,
                 color.stroke_width(2),
-            ))?;
-        } else {
-            area.draw(&Circle::new(
+            ))?,
+            Key::Dot => area.draw(&Circle::new(
                 (x + (px * 0.9) as i32, y),
                 (px * 0.3) as u32 + 1,
                 color.filled(),
-            ))?;
+            ))?,
         }
         let style = font.clone().pos(plotters::style::text_anchor::Pos::new(
             plotters::style::text_anchor::HPos::Left,
