@@ -293,39 +293,44 @@ fn drain_label(d: &Drain) -> String {
     )
 }
 
-/// A vertical colour bar for values in `b` labelled `label`.
+/// A vertical colour bar for values in `b`: the label above it, five values beside it.
 pub fn color_bar<DB: Backend>(
     area: &DrawingArea<DB, Shift>,
     label: &str,
     px: f64,
     b: Bounds,
 ) -> DrawResult {
+    use plotters::style::text_anchor::{HPos, Pos, VPos};
     let b = if b.span() > 0.0 { b } else { b.padded(0.0) };
-    let (_, h) = area.dim_in_pixel();
-    let area = area.margin(h / 8, h / 8, 0, (px * 1.5) as u32);
-    let mut chart = ChartBuilder::on(&area)
-        .margin(4)
-        .y_label_area_size((px * 4.5) as u32)
-        .build_cartesian_2d(0.0..1.0, b.min..b.max)?;
-    chart
-        .configure_mesh()
-        .disable_x_mesh()
-        .disable_x_axis()
-        .disable_y_mesh()
-        .y_desc(label)
-        .label_style(axes::font(px * 0.85))
-        .axis_desc_style(axes::font(px))
-        .y_label_formatter(&|v| axes::tick_label(*v, b.span()))
-        .draw()?;
+    let (w, h) = area.dim_in_pixel();
+    let (top, bottom) = ((h / 6) as i32, (h * 5 / 6) as i32);
+    let (x0, x1) = ((px * 0.8) as i32, (px * 2.2) as i32);
     let steps = 64;
-    chart.draw_series((0..steps).map(|k| {
+    for k in 0..steps {
         let t0 = k as f64 / steps as f64;
         let t1 = (k + 1) as f64 / steps as f64;
-        Rectangle::new(
-            [(0.0, b.min + t0 * b.span()), (1.0, b.min + t1 * b.span())],
+        let y = |t: f64| bottom - ((bottom - top) as f64 * t).round() as i32;
+        area.draw(&Rectangle::new(
+            [(x0, y(t1)), (x1, y(t0))],
             ramp(0.5 * (t0 + t1)).filled(),
-        )
-    }))?;
+        ))?;
+    }
+    area.draw(&Rectangle::new([(x0, top), (x1, bottom)], BLACK))?;
+    let style = axes::font(px * 0.85).pos(Pos::new(HPos::Left, VPos::Center));
+    for k in 0..=4 {
+        let t = k as f64 / 4.0;
+        let y = bottom - ((bottom - top) as f64 * t).round() as i32;
+        area.draw(&PathElement::new(vec![(x1, y), (x1 + 4, y)], BLACK))?;
+        let text = axes::tick_label(b.min + t * b.span(), b.span());
+        area.draw(&Text::new(text, (x1 + 7, y), style.clone()))?;
+    }
+    let title = axes::font(px).pos(Pos::new(HPos::Center, VPos::Bottom));
+    let centre = (w as i32 / 2).max(x1);
+    area.draw(&Text::new(
+        label.to_string(),
+        (centre, top - (px * 0.6) as i32),
+        title,
+    ))?;
     Ok(())
 }
 
