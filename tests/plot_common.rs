@@ -538,3 +538,33 @@ fn comparison_from_wheel_difference_table() {
     );
     fails(&["comparison", &fixture("plot_fk.csv")], "nominal.x_m");
 }
+
+#[test]
+fn geometry_has_equal_scale_on_both_axes() {
+    // The outline of a 2 m x 1 m rectangle drawn on a wide and on a tall image must keep its
+    // 2:1 shape (one series: no legend in the way).
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("rect.csv");
+    let mut text = String::from("x_m,y_m,z_m\n");
+    for k in 0..=200 {
+        let t = k as f64 / 200.0;
+        for (x, y) in [(2.0 * t, 0.0), (2.0 * t, 1.0), (0.0, t), (2.0, t)] {
+            text.push_str(&format!("{x},{y},0\n"));
+        }
+    }
+    std::fs::write(&csv, text).unwrap();
+    for size in [(900, 400), (400, 900)] {
+        let args = ["workspace", csv.to_str().unwrap(), "--plane", "xy"];
+        let png = plot(dir.path(), "rect.png", size, &args);
+        let img = image::open(&png).unwrap().to_rgb8();
+        let (mut x0, mut x1, mut y0, mut y1) = (u32::MAX, 0, u32::MAX, 0);
+        for (x, y, p) in img.enumerate_pixels() {
+            if p.0 == [31, 119, 180] {
+                (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
+            }
+        }
+        // Dots of radius 2 px widen both sides alike.
+        let (w, h) = ((x1 - x0) as f64 - 4.0, (y1 - y0) as f64 - 4.0);
+        assert!((w / h - 2.0).abs() < 0.04, "{size:?}: {w} x {h} px");
+    }
+}
