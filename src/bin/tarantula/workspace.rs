@@ -90,11 +90,11 @@ pub fn run(args: Args) -> Result<()> {
         units::deg(args.psi_deg),
         sampling,
     )?;
-    let total = plan.count().filter(|&n| n <= 1 << 40).ok_or_else(|| {
+    let total = plan.count().filter(|&n| n <= 1_000_000_000).ok_or_else(|| {
         usage(format!(
-            "a grid of {} joints x {:?} steps is too large: lower --steps, --fix joints or use --samples",
-            plan.sampled.len(),
-            args.steps
+            "a grid of {} steps over {} joints exceeds 1e9 samples: lower --steps, --fix joints or use --samples",
+            args.steps.unwrap_or(0),
+            plan.sampled.len()
         ))
     })?;
 
