@@ -349,5 +349,15 @@ mod tests {
             e.contains("'camera_matrix': 2 x 2 matrix: expected 3 x 3"),
             "{e}"
         );
+        let k = "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [9., 0., 5., 0., 9., 4., 0., 0., 1.]\n";
+        std::fs::write(p, format!("%YAML:1.0\n{k}distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 3\n   dt: d\n   data: [0., 0., 0.]\n")).unwrap();
+        let e = Camera::load(p).unwrap_err().to_string();
+        assert!(
+            e.contains("'distortion_coefficients': 3 coefficients: expected 4, 5 or 8"),
+            "{e}"
+        );
+        std::fs::write(p, format!("%YAML:1.0\n{k}")).unwrap();
+        let e = Camera::load(p).unwrap_err().to_string();
+        assert!(e.contains("'distortion_coefficients': missing"), "{e}");
     }
 }
