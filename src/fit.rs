@@ -629,6 +629,64 @@ pub fn fit_axis(
     Ok(fit)
 }
 
+/// The points of a sweep table with their joint values (or times) and input lines.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SweepTable {
+    /// Points (m).
+    pub points: Vec<Vector3<f64>>,
+    /// Joint values (SI) or times (s) ordering the points, when the table has them.
+    pub values: Option<Vec<f64>>,
+    /// The header of the column the values came from.
+    pub values_header: Option<String>,
+    /// Input line of each point.
+    pub lines: Vec<u64>,
+}
+
+/// Reads `x_<unit>,y_<unit>,z_<unit>` and, if present, the joint value column
+/// `<joint_base>_<angle or length unit>` or else `t_<time unit>`, streaming the rows.
+pub fn read_sweep(
+    table: &mut crate::io::TableReader,
+    joint_base: &str,
+    bar: &indicatif::ProgressBar,
+) -> Result<SweepTable> {
+    use crate::units::{self, Quantity};
+    let x = table.require_quantity("x", Quantity::Length)?;
+    let y = table.require_quantity("y", Quantity::Length)?;
+    let z = table.require_quantity("z", Quantity::Length)?;
+    let joint_quantity = table.headers().iter().find_map(|h| {
+        units::split(h)
+            .filter(|(b, u)| {
+                *b == joint_base && matches!(u.quantity, Quantity::Angle | Quantity::Length)
+            })
+            .map(|(_, u)| u.quantity)
+    });
+    let key = match joint_quantity {
+        Some(q) => table.quantity(joint_base, q)?,
+        None => table.quantity("t", Quantity::Time)?,
+    };
+    let mut out = SweepTable {
+        values_header: key.as_ref().map(|c| c.header.clone()),
+        ..Default::default()
+    };
+    let mut values = Vec::new();
+    while table.next_record()? {
+        out.points.push(Vector3::new(
+            table.value(&x)?,
+            table.value(&y)?,
+            table.value(&z)?,
+        ));
+        if let Some(k) = &key {
+            values.push(table.value(k)?);
+        }
+        out.lines.push(table.line());
+        if out.points.len() % 65536 == 0 {
+            bar.set_position(out.points.len() as u64);
+        }
+    }
+    out.values = key.map(|_| values);
+    Ok(out)
+}
+
 /// Format tag of a fitted joint axis document.
 pub const AXIS_FORMAT: &str = "tarantula-joint-axis/1";
 

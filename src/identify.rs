@@ -1038,15 +1038,26 @@ pub fn simulate_identification(
     seed: u64,
 ) -> Result<(Identified, Plan)> {
     let plan = test_plan(leg, points, seed);
+    let (axes, tool) = simulated_axes_and_tool(leg, &plan, sigma)?;
+    let names: Vec<String> = leg.joints.iter().map(|j| j.name.clone()).collect();
+    Ok((
+        identify_leg(&leg.name, &names, &axes, &tool, &plan.home)?,
+        plan,
+    ))
+}
+
+/// The fitted axes and the measured tool point of the simulated sweeps of `leg` under `plan`
+/// (noise `sigma`).
+pub fn simulated_axes_and_tool(
+    leg: &Leg,
+    plan: &Plan,
+    sigma: f64,
+) -> Result<(Vec<Axis>, ToolPoint)> {
     let noise = Noise {
         sigma,
         ..Noise::NONE
     };
-    let m = synth::measure(leg, &plan, &noise)?;
-    let options = FitOptions {
-        kind: KindChoice::Auto,
-        robust: false,
-    };
+    let m = synth::measure(leg, plan, &noise)?;
     let axes = m
         .sweeps
         .iter()
@@ -1056,16 +1067,14 @@ pub fn simulate_identification(
                 JointKind::Revolute => KindChoice::Revolute,
                 JointKind::Prismatic => KindChoice::Prismatic,
             };
-            fit::fit_axis(&s.points, Some(&s.values), FitOptions { kind, ..options })
-                .map(|f| Axis::from(&f))
+            let options = FitOptions {
+                kind,
+                robust: false,
+            };
+            fit::fit_axis(&s.points, Some(&s.values), options).map(|f| Axis::from(&f))
         })
         .collect::<Result<Vec<_>>>()?;
-    let names: Vec<String> = leg.joints.iter().map(|j| j.name.clone()).collect();
-    let tool = ToolPoint::from_samples(&m.tool)?;
-    Ok((
-        identify_leg(&leg.name, &names, &axes, &tool, &plan.home)?,
-        plan,
-    ))
+    Ok((axes, ToolPoint::from_samples(&m.tool)?))
 }
 
 /// Noise-free round trip: sweeps of `leg` -> fits -> DH -> forward kinematics; the largest

@@ -399,14 +399,8 @@ fn read_axis(path: &str) -> Result<Axis> {
 /// Reads a point table (`x_<unit>,y_<unit>,z_<unit>`).
 fn read_points(path: &str) -> Result<Vec<Vector3<f64>>> {
     let mut t = TableReader::open(Some(path))?;
-    let x = t.require_quantity("x", Quantity::Length)?;
-    let y = t.require_quantity("y", Quantity::Length)?;
-    let z = t.require_quantity("z", Quantity::Length)?;
-    let mut out = Vec::new();
-    while t.next_record()? {
-        out.push(Vector3::new(t.value(&x)?, t.value(&y)?, t.value(&z)?));
-    }
-    Ok(out)
+    let hidden = indicatif::ProgressBar::hidden();
+    Ok(tarantula::fit::read_sweep(&mut t, "q", &hidden)?.points)
 }
 
 /// The trunk rectangle through four points: axis files (their fitted points) or one table.
