@@ -8,7 +8,7 @@ use crate::error::{Error, Result};
 use crate::units::to_deg;
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
 use nalgebra::storage::Owned;
-use nalgebra::{Dyn, Matrix3, Matrix6, OMatrix, OVector, U6, Vector3, Vector6};
+use nalgebra::{Matrix3, Matrix6, OMatrix, SVector, U6, U7, Vector3, Vector6};
 use rand::{RngExt, SeedableRng};
 use rayon::prelude::*;
 
@@ -287,69 +287,118 @@ impl<'a> CircleProblem<'a> {
         [p * self.t1 * inv, p * self.t2 * inv]
     }
 
-    /// Normal matrix J^T J and residual sum of squares at the current parameters.
-    fn normal_matrix(&self) -> (Matrix6<f64>, f64) {
+    /// J^T J, J^T r and the residual sum of squares at the current parameters: the upper
+    /// triangle of [J r]^T [J r], accumulated per point without allocating.
+    fn normal_equations(&self) -> (Matrix6<f64>, Vector6<f64>, f64) {
         let c = self.circle();
         let dn = self.normal_derivatives(&c);
-        self.points
-            .par_iter()
-            .fold(
-                || (Matrix6::zeros(), 0.0),
-                |(mut jtj, mut rss), p| {
+        let m = self
+            .points
+            .par_chunks(4096)
+            .map(|chunk| {
+                let mut m = [0.0; 28];
+                for p in chunk {
                     for (r, g) in self.rows(&c, &dn, p) {
-                        let g = Vector6::from_row_slice(&g);
-                        jtj += g * g.transpose();
-                        rss += r * r;
+                        let w = [g[0], g[1], g[2], g[3], g[4], g[5], r];
+                        let mut k = 0;
+                        for a in 0..7 {
+                            for b in a..7 {
+                                m[k] += w[a] * w[b];
+                                k += 1;
+                            }
+                        }
                     }
-                    (jtj, rss)
-                },
-            )
-            .reduce(|| (Matrix6::zeros(), 0.0), |a, b| (a.0 + b.0, a.1 + b.1))
+                }
+                m
+            })
+            .reduce(|| [0.0; 28], |a, b| std::array::from_fn(|i| a[i] + b[i]));
+        let (mut jtj, mut jtr) = (Matrix6::zeros(), Vector6::zeros());
+        let mut k = 0;
+        for a in 0..7 {
+            for b in a..7 {
+                match (a, b) {
+                    (6, 6) => {}
+                    (_, 6) => jtr[a] = m[k],
+                    _ => {
+                        jtj[(a, b)] = m[k];
+                        jtj[(b, a)] = m[k];
+                    }
+                }
+                k += 1;
+            }
+        }
+        (jtj, jtr, m[27])
     }
 }
 
-impl LeastSquaresProblem<f64, Dyn, U6> for CircleProblem<'_> {
-    type ResidualStorage = Owned<f64, Dyn>;
-    type JacobianStorage = Owned<f64, Dyn, U6>;
+/// The Levenberg–Marquardt problem on all 2N residuals, handed to the solver compressed: the
+/// 7 x 7 Cholesky factor of [J r]^T [J r] gives a 7-vector with the same norm as the residuals
+/// and a 7 x 6 Jacobian with the same J^T J and J^T r, so every step is the one the full
+/// problem would take, at the cost of one pass over the points per evaluation.
+struct Compressed<'a> {
+    problem: CircleProblem<'a>,
+    r: Matrix6<f64>,
+    c: Vector6<f64>,
+    rho: f64,
+}
+
+impl<'a> Compressed<'a> {
+    fn new(problem: CircleProblem<'a>) -> Self {
+        let mut s = Compressed {
+            problem,
+            r: Matrix6::zeros(),
+            c: Vector6::zeros(),
+            rho: 0.0,
+        };
+        s.update();
+        s
+    }
+
+    fn update(&mut self) {
+        let (jtj, jtr, rss) = self.problem.normal_equations();
+        // Upper-triangular R with R^T R = J^T J; c = R^-T J^T r; rho^2 = rss - |c|^2.
+        match jtj.cholesky() {
+            Some(ch) => {
+                let r = ch.l().transpose();
+                let c = r
+                    .transpose()
+                    .solve_lower_triangular(&jtr)
+                    .unwrap_or_else(Vector6::zeros);
+                self.rho = (rss - c.norm_squared()).max(0.0).sqrt();
+                self.r = r;
+                self.c = c;
+            }
+            None => {
+                self.r = Matrix6::from_element(f64::NAN);
+                self.c = Vector6::from_element(f64::NAN);
+                self.rho = f64::NAN;
+            }
+        }
+    }
+}
+
+impl LeastSquaresProblem<f64, U7, U6> for Compressed<'_> {
+    type ResidualStorage = Owned<f64, U7>;
+    type JacobianStorage = Owned<f64, U7, U6>;
     type ParameterStorage = Owned<f64, U6>;
 
     fn set_params(&mut self, x: &Vector6<f64>) {
-        self.x = *x;
+        self.problem.x = *x;
+        self.update();
     }
 
     fn params(&self) -> Vector6<f64> {
-        self.x
+        self.problem.x
     }
 
-    fn residuals(&self) -> Option<OVector<f64, Dyn>> {
-        let c = self.circle();
-        let mut r = OVector::<f64, Dyn>::zeros(2 * self.points.len());
-        r.as_mut_slice()
-            .par_chunks_mut(2)
-            .zip(self.points.par_iter())
-            .for_each(|(out, p)| {
-                let (a, b) = c.residuals(p);
-                out[0] = a;
-                out[1] = b;
-            });
-        Some(r)
+    fn residuals(&self) -> Option<SVector<f64, 7>> {
+        let v = SVector::<f64, 7>::from_fn(|i, _| if i < 6 { self.c[i] } else { self.rho });
+        v.iter().all(|x| x.is_finite()).then_some(v)
     }
 
-    fn jacobian(&self) -> Option<OMatrix<f64, Dyn, U6>> {
-        let c = self.circle();
-        let dn = self.normal_derivatives(&c);
-        let m = 2 * self.points.len();
-        let mut j = OMatrix::<f64, Dyn, U6>::zeros(m);
-        // Column-major: fill each column in parallel chunks of rows.
-        let cols: Vec<&mut [f64]> = j.as_mut_slice().chunks_mut(m).collect();
-        cols.into_par_iter().enumerate().for_each(|(k, col)| {
-            for (i, p) in self.points.iter().enumerate() {
-                let rows = self.rows(&c, &dn, p);
-                col[2 * i] = rows[0].1[k];
-                col[2 * i + 1] = rows[1].1[k];
-            }
-        });
-        Some(j)
+    fn jacobian(&self) -> Option<OMatrix<f64, U7, U6>> {
+        let j = OMatrix::<f64, U7, U6>::from_fn(|i, k| if i < 6 { self.r[(i, k)] } else { 0.0 });
+        j.iter().all(|x| x.is_finite()).then_some(j)
     }
 }
 
@@ -387,7 +436,8 @@ pub fn geometric_circle(points: &[Vector3<f64>]) -> Result<CircleFit> {
 
 fn refine_circle(points: &[Vector3<f64>], start: &Circle) -> Result<CircleFit> {
     let problem = CircleProblem::new(points, start);
-    let (problem, report) = LevenbergMarquardt::new().minimize(problem);
+    let (problem, report) = LevenbergMarquardt::new().minimize(Compressed::new(problem));
+    let problem = problem.problem;
     let circle = problem.circle();
     let finite = circle.centre.iter().all(|x| x.is_finite()) && circle.radius.is_finite();
     if !finite || !(report.termination.was_successful() || report.objective_function.is_finite()) {
@@ -399,7 +449,7 @@ fn refine_circle(points: &[Vector3<f64>], start: &Circle) -> Result<CircleFit> {
     }
     // Covariance about the fitted normal, so the tilt parameters are angles about it.
     let at = CircleProblem::new(points, &circle);
-    let (jtj, rss) = at.normal_matrix();
+    let (jtj, _, rss) = at.normal_equations();
     let dof = (2 * points.len()).saturating_sub(6).max(1) as f64;
     let noise2 = rss / dof;
     let covariance = jtj
@@ -1106,7 +1156,7 @@ mod tests {
     }
 
     #[test]
-    fn jacobian_matches_finite_differences() {
+    fn gradient_matches_finite_differences() {
         let pts = arc(
             Vector3::new(0.1, 0.0, 0.2),
             Vector3::y(),
@@ -1116,28 +1166,33 @@ mod tests {
             0.01,
             5,
         );
-        let mut p = CircleProblem::new(
-            &pts,
-            &Circle {
-                centre: Vector3::new(0.12, 0.01, 0.18),
-                normal: Vector3::new(0.1, 1.0, 0.05).normalize(),
-                radius: 0.19,
-            },
-        );
+        let start = Circle {
+            centre: Vector3::new(0.12, 0.01, 0.18),
+            normal: Vector3::new(0.1, 1.0, 0.05).normalize(),
+            radius: 0.19,
+        };
+        let mut p = Compressed::new(CircleProblem::new(&pts, &start));
         p.set_params(&Vector6::new(0.12, 0.01, 0.18, 0.03, -0.02, 0.19));
-        let j = p.jacobian().unwrap();
+        // Gradient of |r|^2 is 2 J^T r, in compressed form as in full.
+        let grad = 2.0 * p.jacobian().unwrap().transpose() * p.residuals().unwrap();
         let x0 = p.params();
+        let f = |p: &mut Compressed, x: Vector6<f64>| {
+            p.set_params(&x);
+            p.residuals().unwrap().norm_squared()
+        };
         for k in 0..6 {
-            let h = 1e-7;
+            let h = 1e-6;
             let mut x = x0;
             x[k] += h;
-            p.set_params(&x);
-            let rp = p.residuals().unwrap();
+            let fp = f(&mut p, x);
             x[k] -= 2.0 * h;
-            p.set_params(&x);
-            let rm = p.residuals().unwrap();
-            let fd = (rp - rm) / (2.0 * h);
-            assert!((fd - j.column(k)).amax() < 1e-6, "column {k}");
+            let fm = f(&mut p, x);
+            let fd = (fp - fm) / (2.0 * h);
+            assert!(
+                (fd - grad[k]).abs() < 1e-7 * (1.0 + grad[k].abs()),
+                "{k}: {fd} vs {}",
+                grad[k]
+            );
         }
     }
 

@@ -1131,6 +1131,53 @@ mod tests {
     use super::*;
 
     #[test]
+    fn near_parallel_axes_within_their_uncertainty_are_parallel_without_absurd_offsets() {
+        let tilt = 0.01f64.to_radians();
+        let axis = |p: Vector3<f64>, d: Vector3<f64>| Axis {
+            kind: JointKind::Revolute,
+            direction: d.normalize(),
+            point: p,
+            direction_sigma: 0.05f64.to_radians(),
+            position_sigma: 1e-3,
+            along_sigma: 1e-3,
+        };
+        let axes = [
+            axis(Vector3::zeros(), Vector3::z()),
+            axis(Vector3::new(0.3, 0.0, 0.1), Vector3::new(tilt, 0.0, 1.0)),
+            axis(Vector3::new(0.3, 0.2, 0.1), Vector3::new(-tilt, 0.0, -1.0)),
+        ];
+        let tool = ToolPoint {
+            point: Vector3::new(0.5, 0.3, 0.2),
+            sigma: 1e-4,
+        };
+        let names: Vec<String> = ["q1", "q2", "q3"].map(String::from).to_vec();
+        let id = identify_leg("l", &names, &axes, &tool, &[0.0; 3]).unwrap();
+        assert_eq!(id.links[0].case, NormalCase::Parallel);
+        assert_eq!(id.links[1].case, NormalCase::Antiparallel);
+        for j in &id.leg.joints {
+            assert!(j.a.abs() < 1.0 && j.b.abs() < 1.0, "{j:?}");
+        }
+        assert!((id.leg.joints[0].a.abs() - 0.3).abs() < 1e-3);
+        // The tool point is reproduced at the home configuration.
+        let p = fk::tool_pose(&id.leg, &[0.0; 3], Frame::Trunk)
+            .translation
+            .vector;
+        assert!((p - tool.point).norm() < 1e-12);
+        // Taken as skew, the same axes would put the normal metres away.
+        let (f0, _) = common_normal(
+            &Line {
+                p: axes[0].point,
+                z: axes[0].direction,
+            },
+            &Line {
+                p: axes[1].point,
+                z: axes[1].direction,
+            },
+        );
+        assert!(f0.norm() > 100.0);
+    }
+
+    #[test]
     fn paper_trunk_rectangle() {
         let j = [
             Vector3::new(-0.7038, -1.8386, 0.1208),
