@@ -9,7 +9,6 @@ use std::hint::black_box;
 use std::io::Write;
 use tarantula::fit::{self, FitOptions, KindChoice};
 use tarantula::identify;
-use tarantula::io::TableReader;
 use tarantula::model::Model;
 
 const N: usize = 1_000_000;
@@ -44,10 +43,12 @@ fn bench(c: &mut Criterion) {
     g.sample_size(10);
     g.bench_function("fit-joint 1e6 points: read CSV + fit", |b| {
         b.iter(|| {
-            let mut t = TableReader::open(Some(&path)).unwrap();
-            let s = fit::read_sweep(&mut t, "q", &hidden).unwrap();
+            let s = fit::read_sweep(Some(&path), "q", &hidden).unwrap();
             black_box(fit::fit_axis(&s.points, s.values.as_deref(), options).unwrap())
         })
+    });
+    g.bench_function("read CSV of 1e6 points", |b| {
+        b.iter(|| black_box(fit::read_sweep(Some(&path), "q", &hidden).unwrap()))
     });
     g.bench_function("fit 1e6 points in memory", |b| {
         b.iter(|| black_box(fit::fit_axis(black_box(&pts), None, options).unwrap()))
@@ -66,5 +67,9 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+criterion_group! {
+    name = benches;
+    config = Criterion::default().without_plots();
+    targets = bench
+}
 criterion_main!(benches);

@@ -436,7 +436,9 @@ pub fn geometric_circle(points: &[Vector3<f64>]) -> Result<CircleFit> {
 
 fn refine_circle(points: &[Vector3<f64>], start: &Circle) -> Result<CircleFit> {
     let problem = CircleProblem::new(points, start);
-    let (problem, report) = LevenbergMarquardt::new().minimize(Compressed::new(problem));
+    // Relative tolerances of 1e-10 on the objective and the parameters: far below any noise.
+    let solver = LevenbergMarquardt::new().with_ftol(1e-10).with_xtol(1e-10);
+    let (problem, report) = solver.minimize(Compressed::new(problem));
     let problem = problem.problem;
     let circle = problem.circle();
     let finite = circle.centre.iter().all(|x| x.is_finite()) && circle.radius.is_finite();
@@ -692,40 +694,87 @@ pub struct SweepTable {
     pub lines: Vec<u64>,
 }
 
-/// Reads `x_<unit>,y_<unit>,z_<unit>` and, if present, the joint value column
-/// `<joint_base>_<angle or length unit>` or else `t_<time unit>`, streaming the rows.
+/// The columns a sweep table is read from.
+struct SweepColumns {
+    xyz: [crate::io::Column; 3],
+    key: Option<crate::io::Column>,
+    fields: usize,
+}
+
+impl SweepColumns {
+    fn bind(table: &crate::io::TableReader, joint_base: &str) -> Result<Self> {
+        use crate::units::{self, Quantity};
+        let xyz = [
+            table.require_quantity("x", Quantity::Length)?,
+            table.require_quantity("y", Quantity::Length)?,
+            table.require_quantity("z", Quantity::Length)?,
+        ];
+        let joint_quantity = table.headers().iter().find_map(|h| {
+            units::split(h)
+                .filter(|(b, u)| {
+                    *b == joint_base && matches!(u.quantity, Quantity::Angle | Quantity::Length)
+                })
+                .map(|(_, u)| u.quantity)
+        });
+        let key = match joint_quantity {
+            Some(q) => table.quantity(joint_base, q)?,
+            None => table.quantity("t", Quantity::Time)?,
+        };
+        Ok(SweepColumns {
+            xyz,
+            key,
+            fields: table.headers().len(),
+        })
+    }
+}
+
+/// Reads a sweep table (`-` or `None` = stdin): `x_<unit>,y_<unit>,z_<unit>` and, if present,
+/// the joint value column `<joint_base>_<angle or length unit>` or else `t_<time unit>`.
+/// Plain numeric files are parsed in parallel; anything else (quotes, comments, CR line ends,
+/// a bad cell) goes through the streaming reader, whose errors name the line and column.
 pub fn read_sweep(
-    table: &mut crate::io::TableReader,
+    path: Option<&str>,
     joint_base: &str,
     bar: &indicatif::ProgressBar,
 ) -> Result<SweepTable> {
-    use crate::units::{self, Quantity};
-    let x = table.require_quantity("x", Quantity::Length)?;
-    let y = table.require_quantity("y", Quantity::Length)?;
-    let z = table.require_quantity("z", Quantity::Length)?;
-    let joint_quantity = table.headers().iter().find_map(|h| {
-        units::split(h)
-            .filter(|(b, u)| {
-                *b == joint_base && matches!(u.quantity, Quantity::Angle | Quantity::Length)
-            })
-            .map(|(_, u)| u.quantity)
-    });
-    let key = match joint_quantity {
-        Some(q) => table.quantity(joint_base, q)?,
-        None => table.quantity("t", Quantity::Time)?,
-    };
+    use crate::io::{TableReader, display_name, open_input};
+    use std::io::Read;
+    let name = display_name(path, "<stdin>");
+    let mut bytes = Vec::new();
+    open_input(path)?
+        .read_to_end(&mut bytes)
+        .map_err(|e| Error::io(name.clone(), e))?;
+    let header_end = bytes
+        .iter()
+        .position(|&b| b == b'\n')
+        .unwrap_or(bytes.len());
+    let header = TableReader::from_reader(
+        name.clone(),
+        Box::new(std::io::Cursor::new(bytes[..header_end].to_vec())),
+    )?;
+    let cols = SweepColumns::bind(&header, joint_base)?;
+    let plain = !bytes.iter().any(|&b| matches!(b, b'"' | b'#' | b'\r'));
+    if plain {
+        if let Some(t) = parse_plain(&bytes[(header_end + 1).min(bytes.len())..], &cols) {
+            bar.set_position(t.points.len() as u64);
+            return Ok(t);
+        }
+    }
+    let mut table = TableReader::from_reader(name, Box::new(std::io::Cursor::new(bytes)))?;
+    let cols = SweepColumns::bind(&table, joint_base)?;
     let mut out = SweepTable {
-        values_header: key.as_ref().map(|c| c.header.clone()),
+        values_header: cols.key.as_ref().map(|c| c.header.clone()),
         ..Default::default()
     };
     let mut values = Vec::new();
     while table.next_record()? {
+        let [x, y, z] = &cols.xyz;
         out.points.push(Vector3::new(
-            table.value(&x)?,
-            table.value(&y)?,
-            table.value(&z)?,
+            table.value(x)?,
+            table.value(y)?,
+            table.value(z)?,
         ));
-        if let Some(k) = &key {
+        if let Some(k) = &cols.key {
             values.push(table.value(k)?);
         }
         out.lines.push(table.line());
@@ -733,8 +782,53 @@ pub fn read_sweep(
             bar.set_position(out.points.len() as u64);
         }
     }
-    out.values = key.map(|_| values);
+    out.values = cols.key.map(|_| values);
     Ok(out)
+}
+
+/// Parses the rows of a plain numeric CSV in parallel; `None` on anything unexpected (the
+/// streaming reader then reports it precisely).
+fn parse_plain(body: &[u8], cols: &SweepColumns) -> Option<SweepTable> {
+    let mut rows: Vec<&[u8]> = body.split(|&b| b == b'\n').collect();
+    if rows.last().is_some_and(|r| r.is_empty()) {
+        rows.pop();
+    }
+    let idx: Vec<(usize, f64)> = cols
+        .xyz
+        .iter()
+        .chain(cols.key.as_ref())
+        .map(|c| (c.index, c.unit.map_or(1.0, |u| u.to_si)))
+        .collect();
+    let parsed: Option<Vec<[f64; 4]>> = rows
+        .par_iter()
+        .map(|row| {
+            let mut v = [0.0; 4];
+            let mut n = 0;
+            for (f, field) in row.split(|&b| b == b',').enumerate() {
+                n += 1;
+                for (k, &(i, scale)) in idx.iter().enumerate() {
+                    if i == f {
+                        let x = crate::io::parse_number(std::str::from_utf8(field).ok()?.trim())?;
+                        v[k] = x * scale;
+                    }
+                }
+            }
+            (n == cols.fields).then_some(v)
+        })
+        .collect();
+    let parsed = parsed?;
+    Some(SweepTable {
+        points: parsed
+            .iter()
+            .map(|v| Vector3::new(v[0], v[1], v[2]))
+            .collect(),
+        values: cols
+            .key
+            .as_ref()
+            .map(|_| parsed.iter().map(|v| v[3]).collect()),
+        values_header: cols.key.as_ref().map(|c| c.header.clone()),
+        lines: (0..parsed.len() as u64).map(|k| k + 2).collect(),
+    })
 }
 
 /// Format tag of a fitted joint axis document.

@@ -398,9 +398,8 @@ fn read_axis(path: &str) -> Result<Axis> {
 
 /// Reads a point table (`x_<unit>,y_<unit>,z_<unit>`).
 fn read_points(path: &str) -> Result<Vec<Vector3<f64>>> {
-    let mut t = TableReader::open(Some(path))?;
     let hidden = indicatif::ProgressBar::hidden();
-    Ok(tarantula::fit::read_sweep(&mut t, "q", &hidden)?.points)
+    Ok(tarantula::fit::read_sweep(Some(path), "q", &hidden)?.points)
 }
 
 /// The trunk rectangle through four points: axis files (their fitted points) or one table.

@@ -4,7 +4,7 @@ use anyhow::Result;
 use clap::{Parser, ValueEnum};
 use tarantula::error::{Error, Location};
 use tarantula::fit::{self, FitOptions, KindChoice};
-use tarantula::io::{TableReader, progress, write_json};
+use tarantula::io::{progress, write_json};
 
 /// Fit the axis of one joint to the points a marker traced while only that joint moved.
 ///
@@ -40,9 +40,8 @@ enum Kind {
 }
 
 pub fn run(args: Args) -> Result<()> {
-    let mut table = TableReader::open(args.input.as_deref())?;
     let bar = progress(0, args.quiet, "reading points");
-    let sweep = fit::read_sweep(&mut table, &args.joint_column, &bar)?;
+    let sweep = fit::read_sweep(args.input.as_deref(), &args.joint_column, &bar)?;
     bar.finish_and_clear();
     let options = FitOptions {
         kind: match args.kind {
@@ -52,7 +51,7 @@ pub fn run(args: Args) -> Result<()> {
         },
         robust: args.robust,
     };
-    let name = table.name().to_string();
+    let name = tarantula::io::display_name(args.input.as_deref(), "<stdin>");
     let fit = fit::fit_axis(&sweep.points, sweep.values.as_deref(), options)
         .map_err(|e| Error::input(Location::file(&name), e.to_string()))?;
     let sign_from = match &sweep.values_header {
