@@ -753,7 +753,7 @@ pub fn read_sweep(
         Box::new(std::io::Cursor::new(bytes[..header_end].to_vec())),
     )?;
     let cols = SweepColumns::bind(&header, joint_base)?;
-    let plain = !bytes.iter().any(|&b| matches!(b, b'"' | b'#' | b'\r'));
+    let plain = !bytes[..header_end].contains(&b'"');
     if plain {
         if let Some(t) = parse_plain(&bytes[(header_end + 1).min(bytes.len())..], &cols) {
             bar.set_position(t.points.len() as u64);
@@ -786,49 +786,84 @@ pub fn read_sweep(
     Ok(out)
 }
 
-/// Parses the rows of a plain numeric CSV in parallel; `None` on anything unexpected (the
-/// streaming reader then reports it precisely).
+/// Parses the rows of a plain numeric CSV in parallel chunks; `None` on anything unexpected
+/// (quotes, comments, CR, a short row, a bad cell: the streaming reader then reports it).
 fn parse_plain(body: &[u8], cols: &SweepColumns) -> Option<SweepTable> {
-    let mut rows: Vec<&[u8]> = body.split(|&b| b == b'\n').collect();
-    if rows.last().is_some_and(|r| r.is_empty()) {
-        rows.pop();
+    let chunks = (body.len() / (1 << 18) + 1).min(256);
+    let mut bounds = vec![0usize];
+    for k in 1..chunks {
+        let mut p = (body.len() * k / chunks).max(*bounds.last().unwrap_or(&0));
+        while p < body.len() && body[p] != b'\n' {
+            p += 1;
+        }
+        bounds.push((p + 1).min(body.len()));
     }
-    let idx: Vec<(usize, f64)> = cols
+    bounds.push(body.len());
+    let wanted: Vec<(usize, usize, f64)> = cols
         .xyz
         .iter()
         .chain(cols.key.as_ref())
-        .map(|c| (c.index, c.unit.map_or(1.0, |u| u.to_si)))
+        .enumerate()
+        .map(|(k, c)| (c.index, k, c.unit.map_or(1.0, |u| u.to_si)))
         .collect();
-    let parsed: Option<Vec<[f64; 4]>> = rows
+    let parts: Option<Vec<Vec<[f64; 4]>>> = bounds
+        .windows(2)
+        .collect::<Vec<_>>()
         .par_iter()
-        .map(|row| {
-            let mut v = [0.0; 4];
-            let mut n = 0;
-            for (f, field) in row.split(|&b| b == b',').enumerate() {
-                n += 1;
-                for (k, &(i, scale)) in idx.iter().enumerate() {
-                    if i == f {
-                        let x = crate::io::parse_number(std::str::from_utf8(field).ok()?.trim())?;
-                        v[k] = x * scale;
-                    }
-                }
-            }
-            (n == cols.fields).then_some(v)
-        })
+        .map(|w| parse_chunk(&body[w[0]..w[1]], &wanted, cols.fields))
         .collect();
-    let parsed = parsed?;
+    let rows: Vec<[f64; 4]> = parts?.concat();
     Some(SweepTable {
-        points: parsed
+        points: rows
             .iter()
             .map(|v| Vector3::new(v[0], v[1], v[2]))
             .collect(),
         values: cols
             .key
             .as_ref()
-            .map(|_| parsed.iter().map(|v| v[3]).collect()),
+            .map(|_| rows.iter().map(|v| v[3]).collect()),
         values_header: cols.key.as_ref().map(|c| c.header.clone()),
-        lines: (0..parsed.len() as u64).map(|k| k + 2).collect(),
+        lines: (0..rows.len() as u64).map(|k| k + 2).collect(),
     })
+}
+
+/// One chunk of whole lines: the wanted fields (field index, slot, unit factor) of each row.
+fn parse_chunk(
+    chunk: &[u8],
+    wanted: &[(usize, usize, f64)],
+    fields: usize,
+) -> Option<Vec<[f64; 4]>> {
+    let mut out = Vec::with_capacity(chunk.len() / 32);
+    let (mut start, mut field) = (0usize, 0usize);
+    let mut row = [0.0; 4];
+    // A last line without its newline ends at the end of the chunk.
+    let end: &[u8] = if chunk.last().is_some_and(|&b| b != b'\n') {
+        b"\n"
+    } else {
+        b""
+    };
+    for (i, &b) in chunk.iter().chain(end).enumerate() {
+        match b {
+            b',' | b'\n' => {
+                if let Some(&(_, slot, scale)) = wanted.iter().find(|w| w.0 == field) {
+                    let text = std::str::from_utf8(&chunk[start..i]).ok()?;
+                    row[slot] = crate::io::parse_number(text.trim())? * scale;
+                }
+                start = i + 1;
+                field += 1;
+                if b == b'\n' {
+                    if field != fields {
+                        return None;
+                    }
+                    out.push(row);
+                    field = 0;
+                }
+            }
+            b'"' | b'#' | b'\r' => return None,
+            _ => {}
+        }
+    }
+    Some(out)
 }
 
 /// Format tag of a fitted joint axis document.
