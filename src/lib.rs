@@ -13,6 +13,7 @@ pub mod identify;
 pub mod io;
 pub mod joint_table;
 pub mod model;
+pub mod path;
 pub mod plot;
 pub mod synth;
 pub mod trajectory;
