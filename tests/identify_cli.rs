@@ -376,3 +376,49 @@ fn synth_bad_usage() {
         .code(1)
         .stderr(predicate::str::contains("outside its limits"));
 }
+
+#[test]
+fn robust_fit_rejects_the_simulated_outliers() {
+    let dir = tempfile::tempdir().unwrap();
+    tarantula()
+        .args([
+            "synth",
+            "--model",
+            MODEL,
+            "--leg",
+            "leg3",
+            "--sigma-m",
+            "0.001",
+        ])
+        .args([
+            "--outliers",
+            "0.1",
+            "--points",
+            "80",
+            "--seed",
+            "4",
+            "--out-dir",
+        ])
+        .arg(dir.path())
+        .assert()
+        .success();
+    for j in JOINTS {
+        let csv = dir.path().join(format!("leg3.{j}.csv"));
+        let text = std::fs::read_to_string(&csv).unwrap();
+        let outliers: Vec<u64> = text
+            .lines()
+            .enumerate()
+            .filter(|(_, l)| l.ends_with(",1"))
+            .map(|(i, _)| i as u64 + 1)
+            .collect();
+        assert!(!outliers.is_empty());
+        let out = tarantula()
+            .args(["fit-joint", "--robust", "-q"])
+            .arg(&csv)
+            .assert()
+            .success();
+        let v: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+        let rejected: Vec<u64> = serde_json::from_value(v["rejected_lines"].clone()).unwrap();
+        assert_eq!(rejected, outliers, "{j}");
+    }
+}
