@@ -422,3 +422,59 @@ fn robust_fit_rejects_the_simulated_outliers() {
         assert_eq!(rejected, outliers, "{j}");
     }
 }
+
+#[test]
+fn base_frame_and_trunk_from_axis_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let leg = identify_leg(dir.path(), "leg1", "0", "2");
+    let plain = json(&leg);
+    let base = dir.path().join("base.json");
+    std::fs::write(
+        &base,
+        r#"{"translation_m": [0, 0, 0.1], "rpy_deg": [0, 0, 90]}"#,
+    )
+    .unwrap();
+    let axes: Vec<PathBuf> = JOINTS
+        .iter()
+        .map(|j| dir.path().join(format!("leg1.{j}.json")))
+        .collect();
+    let out = tarantula()
+        .arg("extract-dh")
+        .args(&axes)
+        .arg("--tool")
+        .arg(dir.path().join("leg1.tool.csv"))
+        .arg("--home")
+        .arg(dir.path().join("leg1.home.csv"))
+        .args(["--name", "leg1", "--nominal", MODEL, "--base"])
+        .arg(&base)
+        .assert()
+        .success();
+    let v: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+    let p: Vec<f64> = serde_json::from_value(plain["base"]["translation_m"].clone()).unwrap();
+    let q: Vec<f64> = serde_json::from_value(v["base"]["translation_m"].clone()).unwrap();
+    // Rotated by -90 deg about z and lowered by 0.1 m into the given frame.
+    for (a, b) in [(q[0], p[1]), (q[1], -p[0]), (q[2], p[2] - 0.1)] {
+        assert!((a - b).abs() < 1e-12, "{q:?} from {p:?}");
+    }
+    assert_eq!(v["joints"], plain["joints"]);
+    // Trunk from the first-joint axis files of the four legs of the nominal model.
+    let mut firsts = vec![dir.path().join("leg1.theta1.json")];
+    for l in ["leg2", "leg3", "leg4"] {
+        identify_leg(dir.path(), l, "0", "2");
+        firsts.push(dir.path().join(format!("{l}.theta1.json")));
+    }
+    let out = tarantula()
+        .args(["extract-dh", "--trunk"])
+        .args(&firsts)
+        .assert()
+        .success();
+    let t: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+    assert!(
+        (t["length_m"].as_f64().unwrap() - 0.2855).abs() < 1e-9,
+        "{t}"
+    );
+    assert!(
+        (t["breadth_m"].as_f64().unwrap() - 0.1696).abs() < 1e-9,
+        "{t}"
+    );
+}
