@@ -120,6 +120,13 @@ pub enum Issue {
         /// Marker id.
         id: u32,
     },
+    /// An observation with no pose in front of the camera (degenerate corners).
+    NoPose {
+        /// View index.
+        view: usize,
+        /// Marker id.
+        id: u32,
+    },
     /// A view with no mapped marker left: no pose.
     Unplaced {
         /// View index.
@@ -185,8 +192,9 @@ pub fn ippe(corners: &[Vector2<f64>; 4], marker_size: f64) -> Result<Vec<(Isomet
             e,
         ));
     }
+    out.retain(|(p, e)| p.translation.vector.z > 0.0 && e.is_finite());
     out.sort_by(|a, b| a.1.total_cmp(&b.1));
-    if out.is_empty() || out.iter().any(|(p, _)| p.translation.vector.z <= 0.0) {
+    if out.is_empty() {
         return Err(Error::geometry(
             "IPPE found no marker pose in front of the camera",
         ));
@@ -333,7 +341,17 @@ pub fn build(observations: &[Observation], settings: &Settings) -> Result<Marker
         ));
     }
     let mut issues = Vec::new();
-    let mut used = observations.to_vec();
+    // Observations without a pose in front of the camera (degenerate corners) are left out.
+    let mut used = Vec::with_capacity(observations.len());
+    for o in observations {
+        match ippe(&o.corners, settings.marker_size) {
+            Ok(_) => used.push(o.clone()),
+            Err(_) => issues.push(Issue::NoPose {
+                view: o.view,
+                id: o.id,
+            }),
+        }
+    }
     if used.is_empty() {
         return Err(Error::geometry(
             "no marker observations to build a map from",
@@ -445,6 +463,7 @@ fn issue_order(i: &Issue) -> (u8, usize, u32) {
         Issue::Unrefined { view, id } => (1, *view, *id),
         Issue::Disagrees { view, ids } => (2, *view, ids.0),
         Issue::Rejected { view, id, .. } => (3, *view, *id),
+        Issue::NoPose { view, id } => (1, *view, *id),
         Issue::Unplaced { view } => (4, *view, 0),
     }
 }
@@ -951,7 +970,7 @@ pub struct ViewDoc {
 /// An issue of the map document.
 #[derive(Debug, Clone, Serialize)]
 pub struct IssueDoc {
-    /// `unlinked`, `disagrees`, `rejected`, `unrefined` or `unplaced`.
+    /// `unlinked`, `disagrees`, `rejected`, `unrefined`, `no_pose` or `unplaced`.
     pub kind: &'static str,
     /// The marker concerned (for a disagreement, the first of the pair).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -1045,6 +1064,17 @@ impl Issue {
                 None,
                 format!(
                     "{}: marker {id} left out, its corners could not be refined",
+                    name(*view)
+                ),
+            ),
+            Issue::NoPose { view, id } => (
+                "no_pose",
+                Some(*id),
+                None,
+                vec![*view],
+                None,
+                format!(
+                    "{}: marker {id} left out, its corners give no pose in front of the camera",
                     name(*view)
                 ),
             ),
