@@ -70,6 +70,9 @@ enum Corners {
     Subpix,
 }
 
+/// Frames decoded and searched per parallel batch (bounded memory).
+const BATCH: usize = 32;
+
 pub fn run(args: Args) -> Result<()> {
     if !(args.marker_size_m > 0.0 && args.marker_size_m.is_finite()) {
         return Err(usage("--marker-size-m must be a positive length"));
@@ -102,38 +105,49 @@ pub fn run(args: Args) -> Result<()> {
     };
     let mut sources = Vec::new();
     let mut seen: Vec<(Vec<Observation>, Vec<Issue>)> = Vec::new();
-    if let Some(files) = source.image_files() {
-        let files: Vec<String> = files.iter().step_by(args.step as usize).cloned().collect();
-        seen = files
-            .par_iter()
-            .enumerate()
+    // One detector per worker (OpenCV objects are not shared between threads).
+    let detect_all = |items: Vec<(usize, Gray, String)>| -> tarantula::Result<Vec<_>> {
+        items
+            .into_par_iter()
             .map_init(
                 || Detector::new(&dict, refinement),
-                |detector, (view, file)| {
+                |detector, (view, image, name)| {
                     let detector = detector
                         .as_ref()
                         .map_err(|e| Error::geometry(e.to_string()))?;
-                    see(detector, view, &Gray::read(file)?, file)
+                    see(detector, view, &image, &name)
                 },
             )
-            .collect::<tarantula::Result<_>>()?;
+            .collect()
+    };
+    if let Some(files) = source.image_files() {
+        let files: Vec<String> = files.iter().step_by(args.step as usize).cloned().collect();
+        for (b, chunk) in files.chunks(BATCH).enumerate() {
+            let images = chunk
+                .par_iter()
+                .enumerate()
+                .map(|(i, f)| Ok((b * BATCH + i, Gray::read(f)?, f.clone())))
+                .collect::<tarantula::Result<Vec<_>>>()?;
+            seen.extend(detect_all(images)?);
+        }
         sources = files;
     } else {
-        let detector = Detector::new(&dict, refinement)?;
         let name = source.name();
         let mut next = 0;
         loop {
             let mut batch = Vec::new();
-            let n = source.read_video(next, 32, &mut batch)?;
+            let n = source.read_video(next, BATCH, &mut batch)?;
             if n == 0 {
                 break;
             }
             next += n as u64;
-            for frame in batch.iter().filter(|f| f.index % args.step == 0) {
+            let mut items = Vec::new();
+            for frame in batch.into_iter().filter(|f| f.index % args.step == 0) {
                 let label = format!("{name} frame {}", frame.index);
-                seen.push(see(&detector, sources.len(), &frame.image, &label)?);
+                items.push((sources.len(), frame.image, label.clone()));
                 sources.push(label);
             }
+            seen.extend(detect_all(items)?);
         }
         if next == 0 {
             return Err(Error::input(Location::file(name), "the video has no frames").into());
