@@ -291,3 +291,178 @@ fn bad_size_is_usage() {
         .assert()
         .code(2);
 }
+
+#[test]
+fn comparison_paths_and_differences() {
+    both(
+        &[
+            "comparison",
+            &fixture("plot_fk.csv"),
+            &fixture("plot_fk_identified.csv"),
+        ],
+        &[
+            "Identified vs nominal",
+            "leg2 identified",
+            "dz (mm)",
+            "t (s)",
+        ],
+    );
+    both(
+        &[
+            "comparison",
+            &fixture("plot_fk.csv"),
+            &fixture("plot_fk_identified.csv"),
+            "--plane",
+            "xz",
+        ],
+        &["x (m)", "z (m)", "dx (mm)"],
+    );
+}
+
+#[test]
+fn comparison_needs_matching_tables() {
+    fails(
+        &[
+            "comparison",
+            &fixture("plot_fk.csv"),
+            &fixture("plot_quintic.csv"),
+        ],
+        "fk",
+    );
+    fails(
+        &[
+            "comparison",
+            &fixture("plot_fk.csv"),
+            &fixture("plot_pose_frames.csv"),
+        ],
+        "times differ",
+    );
+}
+
+#[test]
+fn path_with_reference() {
+    both(
+        &[
+            "path",
+            &fixture("plot_track.csv"),
+            &fixture("plot_odometry.csv"),
+            "--labels",
+            "tracked,odometry",
+        ],
+        &["Path", "tracked (", "odometry (", "start", "x (m)", "y (m)"],
+    );
+    both(
+        &["path", &fixture("plot_track.csv"), "--plane", "3d"],
+        &["z (m)"],
+    );
+}
+
+#[test]
+fn wheels_report_and_speeds() {
+    let report = fixture("plot_maneuverability.json");
+    both(
+        &["wheels", &report],
+        &[
+            "Wheel steering (mobility 1, steerability 2)",
+            "ICR (1.500, 0.000) m",
+            "x (m)",
+            "y (m)",
+            "leg3",
+        ],
+    );
+    both(
+        &[
+            "wheels",
+            &report,
+            "--commands",
+            &fixture("plot_commands.csv"),
+            "--row",
+            "1",
+        ],
+        &["m/s", "leg1"],
+    );
+    fails(
+        &["wheels", &fixture("plot_pose_frames.csv")],
+        "plot_pose_frames.csv",
+    );
+    fails(
+        &["wheels", &report, "--commands", &fixture("plot_fk.csv")],
+        "speed",
+    );
+    fails(
+        &[
+            "wheels",
+            &report,
+            "--commands",
+            &fixture("plot_commands.csv"),
+            "--row",
+            "9",
+        ],
+        "row 9",
+    );
+}
+
+#[test]
+fn odometry_path_without_z() {
+    both(
+        &[
+            "path",
+            &fixture("plot_odometry_xy.csv"),
+            "--title",
+            "Odometry",
+        ],
+        &["Odometry", "plot_odometry_xy (", "x (m)", "y (m)"],
+    );
+}
+
+#[test]
+fn marker_map_with_cameras_and_path() {
+    let map = fixture("plot_marker_map.json");
+    both(
+        &["map", &map, "--poses", &fixture("plot_track.csv")],
+        &[
+            "Marker map",
+            "markers (99.2 mm)",
+            "cameras (5 views)",
+            "camera path",
+            "z (m)",
+            "\n17\n",
+        ],
+    );
+    both(
+        &["map", &map, "--plane", "xy"],
+        &["x (m)", "y (m)", "\n10\n"],
+    );
+    fails(&["map", &fixture("plot_maneuverability.json")], "format");
+    fails(
+        &["map", &fixture("plot_workspace.csv")],
+        "plot_workspace.csv",
+    );
+}
+
+#[test]
+fn path_segments_annotated() {
+    both(
+        &[
+            "path",
+            &fixture("plot_track.csv"),
+            "--segments",
+            &fixture("plot_segments.csv"),
+        ],
+        &[
+            "fitted segments",
+            "S1 3.990 m",
+            "S2 1.000 m",
+            "turn 87.8 deg",
+        ],
+    );
+    fails(
+        &[
+            "path",
+            &fixture("plot_track.csv"),
+            "--segments",
+            &fixture("plot_track.csv"),
+        ],
+        "start_x",
+    );
+}
