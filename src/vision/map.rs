@@ -869,7 +869,8 @@ fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
 }
 
 /// The observations of one image: each detection's corners placed by `method`, undistorted
-/// and normalised. Detections whose corners cannot be refined are returned as issues.
+/// and normalised (a marker the detector reported twice counts once, see [`same_marker`]).
+/// Detections whose corners cannot be refined are returned as issues.
 pub fn observe(
     image: &Gray,
     view: usize,
@@ -881,7 +882,10 @@ pub fn observe(
     let mut issues = Vec::new();
     let normal =
         |p: Point2<f64>| Vector2::new((p.x - camera.cx) / camera.fx, (p.y - camera.cy) / camera.fy);
-    for d in detections {
+    for (i, d) in detections.iter().enumerate() {
+        if detections[..i].iter().any(|e| same_marker(d, e)) {
+            continue; // the detector reported this marker twice
+        }
         let corners = match method {
             CornerMethod::Subpix(_) => Some(d.corners.map(|c| camera.normalise(c))),
             CornerMethod::Edges(e) => {
@@ -898,6 +902,21 @@ pub fn observe(
         }
     }
     (obs, issues)
+}
+
+/// Two detections of one id whose corners lie within a fifth of the marker's side of each
+/// other are the same printed marker (OpenCV's detector sometimes reports a marker twice);
+/// farther apart they are two markers sharing an id.
+pub fn same_marker(a: &Detection, b: &Detection) -> bool {
+    let side = (0..4)
+        .map(|k| (a.corners[k] - a.corners[(k + 1) % 4]).norm())
+        .sum::<f64>()
+        / 4.0;
+    a.id == b.id
+        && a.corners
+            .iter()
+            .zip(&b.corners)
+            .all(|(p, q)| (p - q).norm() < 0.2 * side)
 }
 
 /// A pose as JSON keys: position (m) and unit quaternion with `qw >= 0`.
