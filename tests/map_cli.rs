@@ -132,8 +132,16 @@ fn sixty_rendered_views_map_every_corner_within_a_millimetre() {
         serde_json::from_slice(&std::fs::read(d.join("map.json")).unwrap()).unwrap();
     assert_eq!(doc["format"], "tarantula-marker-map/1");
     assert_eq!(doc["dictionary"], "ARUCO_MIP_36H12");
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    println!("{stderr}");
+    // Views where no marker could be used are listed as issues, not dropped silently.
+    let placed = doc["views"].as_array().unwrap().len();
+    let unplaced = doc["issues"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|i| i["kind"] == "unplaced")
+        .count();
+    assert_eq!(placed + unplaced, 60);
+    assert!(placed >= 55, "{placed}");
     let m = corners_of(&doc);
     let (rms, missing) = corner_rms(&truth, &m);
     println!(
@@ -174,12 +182,6 @@ fn sixty_rendered_views_map_every_corner_within_a_millimetre() {
     let csv = std::fs::read_to_string(d.join("corners.csv")).unwrap();
     assert!(csv.starts_with("id,corner,x_m,y_m,z_m\n"));
     assert_eq!(csv.lines().count(), 1 + 80);
-    println!(
-        "rendered map: corner RMS {:.3} mm, aligned {:.3} mm, reprojection {:.3} px",
-        rms * 1e3,
-        aligned_rms(&truth, &m) * 1e3,
-        m.rms_px
-    );
 }
 
 fn fails(dir: &Path, args: &[&str], message: &str) {
