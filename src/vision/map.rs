@@ -120,6 +120,13 @@ pub enum Issue {
         /// Marker id.
         id: u32,
     },
+    /// An observation with no pose in front of the camera (degenerate corners).
+    NoPose {
+        /// View index.
+        view: usize,
+        /// Marker id.
+        id: u32,
+    },
     /// A view with no mapped marker left: no pose.
     Unplaced {
         /// View index.
@@ -185,8 +192,9 @@ pub fn ippe(corners: &[Vector2<f64>; 4], marker_size: f64) -> Result<Vec<(Isomet
             e,
         ));
     }
+    out.retain(|(p, e)| p.translation.vector.z > 0.0 && e.is_finite());
     out.sort_by(|a, b| a.1.total_cmp(&b.1));
-    if out.is_empty() || out.iter().any(|(p, _)| p.translation.vector.z <= 0.0) {
+    if out.is_empty() {
         return Err(Error::geometry(
             "IPPE found no marker pose in front of the camera",
         ));
@@ -333,7 +341,17 @@ pub fn build(observations: &[Observation], settings: &Settings) -> Result<Marker
         ));
     }
     let mut issues = Vec::new();
-    let mut used = observations.to_vec();
+    // Observations without a pose in front of the camera (degenerate corners) are left out.
+    let mut used = Vec::with_capacity(observations.len());
+    for o in observations {
+        match ippe(&o.corners, settings.marker_size) {
+            Ok(_) => used.push(o.clone()),
+            Err(_) => issues.push(Issue::NoPose {
+                view: o.view,
+                id: o.id,
+            }),
+        }
+    }
     if used.is_empty() {
         return Err(Error::geometry(
             "no marker observations to build a map from",
@@ -445,6 +463,7 @@ fn issue_order(i: &Issue) -> (u8, usize, u32) {
         Issue::Unrefined { view, id } => (1, *view, *id),
         Issue::Disagrees { view, ids } => (2, *view, ids.0),
         Issue::Rejected { view, id, .. } => (3, *view, *id),
+        Issue::NoPose { view, id } => (1, *view, *id),
         Issue::Unplaced { view } => (4, *view, 0),
     }
 }
@@ -850,7 +869,8 @@ fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
 }
 
 /// The observations of one image: each detection's corners placed by `method`, undistorted
-/// and normalised. Detections whose corners cannot be refined are returned as issues.
+/// and normalised (a marker the detector reported twice counts once, see [`same_marker`]).
+/// Detections whose corners cannot be refined are returned as issues.
 pub fn observe(
     image: &Gray,
     view: usize,
@@ -862,7 +882,10 @@ pub fn observe(
     let mut issues = Vec::new();
     let normal =
         |p: Point2<f64>| Vector2::new((p.x - camera.cx) / camera.fx, (p.y - camera.cy) / camera.fy);
-    for d in detections {
+    for (i, d) in detections.iter().enumerate() {
+        if detections[..i].iter().any(|e| same_marker(d, e)) {
+            continue; // the detector reported this marker twice
+        }
         let corners = match method {
             CornerMethod::Subpix(_) => Some(d.corners.map(|c| camera.normalise(c))),
             CornerMethod::Edges(e) => {
@@ -879,6 +902,21 @@ pub fn observe(
         }
     }
     (obs, issues)
+}
+
+/// Two detections of one id whose corners lie within a fifth of the marker's side of each
+/// other are the same printed marker (OpenCV's detector sometimes reports a marker twice);
+/// farther apart they are two markers sharing an id.
+pub fn same_marker(a: &Detection, b: &Detection) -> bool {
+    let side = (0..4)
+        .map(|k| (a.corners[k] - a.corners[(k + 1) % 4]).norm())
+        .sum::<f64>()
+        / 4.0;
+    a.id == b.id
+        && a.corners
+            .iter()
+            .zip(&b.corners)
+            .all(|(p, q)| (p - q).norm() < 0.2 * side)
 }
 
 /// A pose as JSON keys: position (m) and unit quaternion with `qw >= 0`.
@@ -951,7 +989,7 @@ pub struct ViewDoc {
 /// An issue of the map document.
 #[derive(Debug, Clone, Serialize)]
 pub struct IssueDoc {
-    /// `unlinked`, `disagrees`, `rejected`, `unrefined` or `unplaced`.
+    /// `unlinked`, `disagrees`, `rejected`, `unrefined`, `no_pose` or `unplaced`.
     pub kind: &'static str,
     /// The marker concerned (for a disagreement, the first of the pair).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -1045,6 +1083,17 @@ impl Issue {
                 None,
                 format!(
                     "{}: marker {id} left out, its corners could not be refined",
+                    name(*view)
+                ),
+            ),
+            Issue::NoPose { view, id } => (
+                "no_pose",
+                Some(*id),
+                None,
+                vec![*view],
+                None,
+                format!(
+                    "{}: marker {id} left out, its corners give no pose in front of the camera",
                     name(*view)
                 ),
             ),
