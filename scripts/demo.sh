@@ -18,6 +18,40 @@ tarantula workspace -m "$model" --constrained --psi-deg 10 --samples 200000 --se
 tarantula plot workspace "$out/workspace-robot.csv" --drain-m 1.5,0.4,0.8 --psi-deg 10 \
   --title "Fig. 9b: four legs under Eq. 4/5, psi = 10 deg, drain W 1.5 w 0.4 h 0.8 m" --out "$out/fig9b-workspace-robot.png"
 
+say "== Kinematic identification (Sec. 4.3, Figs. 14-15): as-built robot = Table 4, 1 mm camera noise"
+# The simulated as-built robot is data/tarantula-identified.json (the paper's Table 4); the
+# identification uses only the measured points, then compares with the CAD model.
+ident="$out/ident"
+mkdir -p "$ident"
+for l in 1 2 3 4; do
+  tarantula synth --model data/tarantula-identified.json --leg leg$l --sigma-m 0.001 --seed $l --out-dir "$ident"
+  for j in theta1 b2 theta3 theta4; do
+    tarantula fit-joint "$ident/leg$l.$j.csv" -o "$ident/leg$l.$j.json" --quiet
+  done
+  tarantula extract-dh "$ident"/leg$l.{theta1,b2,theta3,theta4}.json --tool "$ident/leg$l.tool.csv" \
+    --home "$ident/leg$l.home.csv" --name leg$l --nominal "$model" -o "$ident/leg$l.json"
+done
+tarantula extract-dh --model "$ident"/leg{1,2,3,4}.json --nominal "$model" \
+  --wheel-diff "$out/fig15-wheel-diff.csv" --report "$out/identification-report.json" -o "$out/tarantula-identified-from-sweeps.json"
+printf 'x_m,y_m,z_m\n-0.7038,-1.8386,0.1208\n-0.8728,-1.8400,0.1219\n-0.8693,-2.1265,0.1205\n-0.6994,-2.1242,0.1205\n' > "$ident/paper-J1-J4.csv"
+tarantula extract-dh --trunk "$ident/paper-J1-J4.csv" -o "$out/trunk-paper-J1-J4.json"
+fits=()
+for l in 1 2 3 4; do for j in theta1 b2 theta3 theta4; do fits+=(--fit "$ident/leg$l.$j.csv,$ident/leg$l.$j.json"); done; done
+tarantula plot joint-fit "${fits[@]}" --trunk-axes "$ident/leg1.theta1.json,$ident/leg2.theta1.json,$ident/leg3.theta1.json,$ident/leg4.theta1.json" \
+  --plane 3d --title "Fig. 14: fitted joint axes of the four legs and the trunk rectangle" --out "$out/fig14-joint-fits.png"
+tarantula plot comparison "$out/fig15-wheel-diff.csv" --title "Fig. 15: identified vs CAD wheel positions" --out "$out/fig15-identified-vs-cad.png"
+# Identified DH next to the paper's Table 4, the truth of this simulation.
+python3 - "$ident" > "$out/identified-dh-vs-table4.csv" <<'PY'
+import json, sys
+table4 = {1: (90.17, -91.13, 89.86, 485.23, 69.21), 2: (90.01, -91.07, 89.06, 480.13, 70.12),
+          3: (89.71, -89.89, 90.32, 482.72, 72.35), 4: (89.96, -90.14, 89.78, 482.36, 78.16)}
+print("leg,alpha1_deg,alpha2_deg,alpha3_deg,b2_offset_mm,table4_alpha1_deg,table4_alpha2_deg,table4_alpha3_deg,table4_b2_mm")
+for l in range(1, 5):
+    j = json.load(open(f"{sys.argv[1]}/leg{l}.json"))["joints"]
+    a = [x["alpha_deg"] for x in j]
+    print(f"leg{l},{a[0]:.2f},{a[1]:.2f},{a[2]:.2f},{j[1]['b_m'] * 1e3:.2f}," + ",".join(str(v) for v in table4[l][:4]))
+PY
+
 say "== Reconfiguration: quintic joint trajectory, legs and wheels"
 tarantula quintic -j leg1.theta1_deg=0:90 -j leg1.b2_m=0:0.3 -j leg2.b2_m=0:0.3 -j leg3.b2_m=0:0.3 -j leg4.b2_m=0:0.3 \
   -j leg1.theta4_deg=0 -j leg2.theta4_deg=0 -j leg3.theta4_deg=0 -j leg4.theta4_deg=0 \
@@ -60,6 +94,9 @@ tarantula plot path "$out/trajectory-test-tracked.csv" "$out/trajectory-test-odo
 say ""
 say "Summary"
 grep -o '"verdict": "[^"]*"' "$out/workspace-summary.json" | sed 's/"verdict": /  drain: /'
+awk -F'[:,]' '/"length_m"/ { l = $2 } /"breadth_m"/ { b = $2 } END { printf "  trunk from the paper'"'"'s J1..J4: %.5f x %.5f m (paper prints 0.2855 x 0.1696)\n", l, b }' "$out/trunk-paper-J1-J4.json"
+say "  identified DH (from simulated sweeps of the Table 4 robot) vs Table 4:"
+column -s, -t < "$out/identified-dh-vs-table4.csv" | sed 's/^/    /'
 awk -F'[:,]' '/"angle_deg"/ { printf "  trajectory test: measured turn %.2f deg (paper: 87.8)\n", $2 }' "$out/trajectory-test-path.json" | head -1
 say "Files in $out/:"
 find "$out" -maxdepth 1 -type f | sort | sed 's/^/  /'
