@@ -324,6 +324,18 @@ mod tests {
     }
 
     #[test]
+    fn reads_opencv_camera_files() {
+        let c = Camera::load("data/real/tutorial_camera_params.yml").unwrap();
+        assert_eq!((c.fx, c.cy, c.n_dist, c.size), (628.158, 260.908, 5, None));
+        assert_eq!(
+            c.dist[..5],
+            [0.0995485, -0.206384, 0.00754589, 0.00336531, 0.0]
+        );
+        let e = c.require_size().unwrap_err().to_string();
+        assert!(e.contains("no image size"), "{e}");
+    }
+
+    #[test]
     fn yaml_round_trips() {
         let c = paper();
         let dir = tempfile::tempdir().unwrap();
@@ -337,5 +349,15 @@ mod tests {
             e.contains("'camera_matrix': 2 x 2 matrix: expected 3 x 3"),
             "{e}"
         );
+        let k = "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [9., 0., 5., 0., 9., 4., 0., 0., 1.]\n";
+        std::fs::write(p, format!("%YAML:1.0\n{k}distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 3\n   dt: d\n   data: [0., 0., 0.]\n")).unwrap();
+        let e = Camera::load(p).unwrap_err().to_string();
+        assert!(
+            e.contains("'distortion_coefficients': 3 coefficients: expected 4, 5 or 8"),
+            "{e}"
+        );
+        std::fs::write(p, format!("%YAML:1.0\n{k}")).unwrap();
+        let e = Camera::load(p).unwrap_err().to_string();
+        assert!(e.contains("'distortion_coefficients': missing"), "{e}");
     }
 }
