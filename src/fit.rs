@@ -8,7 +8,7 @@ use crate::error::{Error, Result};
 use crate::units::to_deg;
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
 use nalgebra::storage::Owned;
-use nalgebra::{Dyn, Matrix3, Matrix6, OMatrix, OVector, U6, Vector3, Vector6};
+use nalgebra::{Matrix3, Matrix6, OMatrix, SVector, U6, U7, Vector3, Vector6};
 use rand::{RngExt, SeedableRng};
 use rayon::prelude::*;
 
@@ -287,69 +287,118 @@ impl<'a> CircleProblem<'a> {
         [p * self.t1 * inv, p * self.t2 * inv]
     }
 
-    /// Normal matrix J^T J and residual sum of squares at the current parameters.
-    fn normal_matrix(&self) -> (Matrix6<f64>, f64) {
+    /// J^T J, J^T r and the residual sum of squares at the current parameters: the upper
+    /// triangle of [J r]^T [J r], accumulated per point without allocating.
+    fn normal_equations(&self) -> (Matrix6<f64>, Vector6<f64>, f64) {
         let c = self.circle();
         let dn = self.normal_derivatives(&c);
-        self.points
-            .par_iter()
-            .fold(
-                || (Matrix6::zeros(), 0.0),
-                |(mut jtj, mut rss), p| {
+        let m = self
+            .points
+            .par_chunks(4096)
+            .map(|chunk| {
+                let mut m = [0.0; 28];
+                for p in chunk {
                     for (r, g) in self.rows(&c, &dn, p) {
-                        let g = Vector6::from_row_slice(&g);
-                        jtj += g * g.transpose();
-                        rss += r * r;
+                        let w = [g[0], g[1], g[2], g[3], g[4], g[5], r];
+                        let mut k = 0;
+                        for a in 0..7 {
+                            for b in a..7 {
+                                m[k] += w[a] * w[b];
+                                k += 1;
+                            }
+                        }
                     }
-                    (jtj, rss)
-                },
-            )
-            .reduce(|| (Matrix6::zeros(), 0.0), |a, b| (a.0 + b.0, a.1 + b.1))
+                }
+                m
+            })
+            .reduce(|| [0.0; 28], |a, b| std::array::from_fn(|i| a[i] + b[i]));
+        let (mut jtj, mut jtr) = (Matrix6::zeros(), Vector6::zeros());
+        let mut k = 0;
+        for a in 0..7 {
+            for b in a..7 {
+                match (a, b) {
+                    (6, 6) => {}
+                    (_, 6) => jtr[a] = m[k],
+                    _ => {
+                        jtj[(a, b)] = m[k];
+                        jtj[(b, a)] = m[k];
+                    }
+                }
+                k += 1;
+            }
+        }
+        (jtj, jtr, m[27])
     }
 }
 
-impl LeastSquaresProblem<f64, Dyn, U6> for CircleProblem<'_> {
-    type ResidualStorage = Owned<f64, Dyn>;
-    type JacobianStorage = Owned<f64, Dyn, U6>;
+/// The Levenberg–Marquardt problem on all 2N residuals, handed to the solver compressed: the
+/// 7 x 7 Cholesky factor of [J r]^T [J r] gives a 7-vector with the same norm as the residuals
+/// and a 7 x 6 Jacobian with the same J^T J and J^T r, so every step is the one the full
+/// problem would take, at the cost of one pass over the points per evaluation.
+struct Compressed<'a> {
+    problem: CircleProblem<'a>,
+    r: Matrix6<f64>,
+    c: Vector6<f64>,
+    rho: f64,
+}
+
+impl<'a> Compressed<'a> {
+    fn new(problem: CircleProblem<'a>) -> Self {
+        let mut s = Compressed {
+            problem,
+            r: Matrix6::zeros(),
+            c: Vector6::zeros(),
+            rho: 0.0,
+        };
+        s.update();
+        s
+    }
+
+    fn update(&mut self) {
+        let (jtj, jtr, rss) = self.problem.normal_equations();
+        // Upper-triangular R with R^T R = J^T J; c = R^-T J^T r; rho^2 = rss - |c|^2.
+        match jtj.cholesky() {
+            Some(ch) => {
+                let r = ch.l().transpose();
+                let c = r
+                    .transpose()
+                    .solve_lower_triangular(&jtr)
+                    .unwrap_or_else(Vector6::zeros);
+                self.rho = (rss - c.norm_squared()).max(0.0).sqrt();
+                self.r = r;
+                self.c = c;
+            }
+            None => {
+                self.r = Matrix6::from_element(f64::NAN);
+                self.c = Vector6::from_element(f64::NAN);
+                self.rho = f64::NAN;
+            }
+        }
+    }
+}
+
+impl LeastSquaresProblem<f64, U7, U6> for Compressed<'_> {
+    type ResidualStorage = Owned<f64, U7>;
+    type JacobianStorage = Owned<f64, U7, U6>;
     type ParameterStorage = Owned<f64, U6>;
 
     fn set_params(&mut self, x: &Vector6<f64>) {
-        self.x = *x;
+        self.problem.x = *x;
+        self.update();
     }
 
     fn params(&self) -> Vector6<f64> {
-        self.x
+        self.problem.x
     }
 
-    fn residuals(&self) -> Option<OVector<f64, Dyn>> {
-        let c = self.circle();
-        let mut r = OVector::<f64, Dyn>::zeros(2 * self.points.len());
-        r.as_mut_slice()
-            .par_chunks_mut(2)
-            .zip(self.points.par_iter())
-            .for_each(|(out, p)| {
-                let (a, b) = c.residuals(p);
-                out[0] = a;
-                out[1] = b;
-            });
-        Some(r)
+    fn residuals(&self) -> Option<SVector<f64, 7>> {
+        let v = SVector::<f64, 7>::from_fn(|i, _| if i < 6 { self.c[i] } else { self.rho });
+        v.iter().all(|x| x.is_finite()).then_some(v)
     }
 
-    fn jacobian(&self) -> Option<OMatrix<f64, Dyn, U6>> {
-        let c = self.circle();
-        let dn = self.normal_derivatives(&c);
-        let m = 2 * self.points.len();
-        let mut j = OMatrix::<f64, Dyn, U6>::zeros(m);
-        // Column-major: fill each column in parallel chunks of rows.
-        let cols: Vec<&mut [f64]> = j.as_mut_slice().chunks_mut(m).collect();
-        cols.into_par_iter().enumerate().for_each(|(k, col)| {
-            for (i, p) in self.points.iter().enumerate() {
-                let rows = self.rows(&c, &dn, p);
-                col[2 * i] = rows[0].1[k];
-                col[2 * i + 1] = rows[1].1[k];
-            }
-        });
-        Some(j)
+    fn jacobian(&self) -> Option<OMatrix<f64, U7, U6>> {
+        let j = OMatrix::<f64, U7, U6>::from_fn(|i, k| if i < 6 { self.r[(i, k)] } else { 0.0 });
+        j.iter().all(|x| x.is_finite()).then_some(j)
     }
 }
 
@@ -387,7 +436,10 @@ pub fn geometric_circle(points: &[Vector3<f64>]) -> Result<CircleFit> {
 
 fn refine_circle(points: &[Vector3<f64>], start: &Circle) -> Result<CircleFit> {
     let problem = CircleProblem::new(points, start);
-    let (problem, report) = LevenbergMarquardt::new().minimize(problem);
+    // Relative tolerances of 1e-10 on the objective and the parameters: far below any noise.
+    let solver = LevenbergMarquardt::new().with_ftol(1e-10).with_xtol(1e-10);
+    let (problem, report) = solver.minimize(Compressed::new(problem));
+    let problem = problem.problem;
     let circle = problem.circle();
     let finite = circle.centre.iter().all(|x| x.is_finite()) && circle.radius.is_finite();
     if !finite || !(report.termination.was_successful() || report.objective_function.is_finite()) {
@@ -399,7 +451,7 @@ fn refine_circle(points: &[Vector3<f64>], start: &Circle) -> Result<CircleFit> {
     }
     // Covariance about the fitted normal, so the tilt parameters are angles about it.
     let at = CircleProblem::new(points, &circle);
-    let (jtj, rss) = at.normal_matrix();
+    let (jtj, _, rss) = at.normal_equations();
     let dof = (2 * points.len()).saturating_sub(6).max(1) as f64;
     let noise2 = rss / dof;
     let covariance = jtj
@@ -627,6 +679,191 @@ pub fn fit_axis(
         "point order"
     };
     Ok(fit)
+}
+
+/// The points of a sweep table with their joint values (or times) and input lines.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SweepTable {
+    /// Points (m).
+    pub points: Vec<Vector3<f64>>,
+    /// Joint values (SI) or times (s) ordering the points, when the table has them.
+    pub values: Option<Vec<f64>>,
+    /// The header of the column the values came from.
+    pub values_header: Option<String>,
+    /// Input line of each point.
+    pub lines: Vec<u64>,
+}
+
+/// The columns a sweep table is read from.
+struct SweepColumns {
+    xyz: [crate::io::Column; 3],
+    key: Option<crate::io::Column>,
+    fields: usize,
+}
+
+impl SweepColumns {
+    fn bind(table: &crate::io::TableReader, joint_base: &str) -> Result<Self> {
+        use crate::units::{self, Quantity};
+        let xyz = [
+            table.require_quantity("x", Quantity::Length)?,
+            table.require_quantity("y", Quantity::Length)?,
+            table.require_quantity("z", Quantity::Length)?,
+        ];
+        let joint_quantity = table.headers().iter().find_map(|h| {
+            units::split(h)
+                .filter(|(b, u)| {
+                    *b == joint_base && matches!(u.quantity, Quantity::Angle | Quantity::Length)
+                })
+                .map(|(_, u)| u.quantity)
+        });
+        let key = match joint_quantity {
+            Some(q) => table.quantity(joint_base, q)?,
+            None => table.quantity("t", Quantity::Time)?,
+        };
+        Ok(SweepColumns {
+            xyz,
+            key,
+            fields: table.headers().len(),
+        })
+    }
+}
+
+/// Reads a sweep table (`-` or `None` = stdin): `x_<unit>,y_<unit>,z_<unit>` and, if present,
+/// the joint value column `<joint_base>_<angle or length unit>` or else `t_<time unit>`.
+/// Plain numeric files are parsed in parallel; anything else (quotes, comments, CR line ends,
+/// a bad cell) goes through the streaming reader, whose errors name the line and column.
+pub fn read_sweep(
+    path: Option<&str>,
+    joint_base: &str,
+    bar: &indicatif::ProgressBar,
+) -> Result<SweepTable> {
+    use crate::io::{TableReader, display_name, open_input};
+    use std::io::Read;
+    let name = display_name(path, "<stdin>");
+    let mut bytes = Vec::new();
+    open_input(path)?
+        .read_to_end(&mut bytes)
+        .map_err(|e| Error::io(name.clone(), e))?;
+    let header_end = bytes
+        .iter()
+        .position(|&b| b == b'\n')
+        .unwrap_or(bytes.len());
+    let header = TableReader::from_reader(
+        name.clone(),
+        Box::new(std::io::Cursor::new(bytes[..header_end].to_vec())),
+    )?;
+    let cols = SweepColumns::bind(&header, joint_base)?;
+    let plain = !bytes[..header_end].contains(&b'"');
+    if plain {
+        if let Some(t) = parse_plain(&bytes[(header_end + 1).min(bytes.len())..], &cols) {
+            bar.set_position(t.points.len() as u64);
+            return Ok(t);
+        }
+    }
+    let mut table = TableReader::from_reader(name, Box::new(std::io::Cursor::new(bytes)))?;
+    let cols = SweepColumns::bind(&table, joint_base)?;
+    let mut out = SweepTable {
+        values_header: cols.key.as_ref().map(|c| c.header.clone()),
+        ..Default::default()
+    };
+    let mut values = Vec::new();
+    while table.next_record()? {
+        let [x, y, z] = &cols.xyz;
+        out.points.push(Vector3::new(
+            table.value(x)?,
+            table.value(y)?,
+            table.value(z)?,
+        ));
+        if let Some(k) = &cols.key {
+            values.push(table.value(k)?);
+        }
+        out.lines.push(table.line());
+        if out.points.len() % 65536 == 0 {
+            bar.set_position(out.points.len() as u64);
+        }
+    }
+    out.values = cols.key.map(|_| values);
+    Ok(out)
+}
+
+/// Parses the rows of a plain numeric CSV in parallel chunks; `None` on anything unexpected
+/// (quotes, comments, CR, a short row, a bad cell: the streaming reader then reports it).
+fn parse_plain(body: &[u8], cols: &SweepColumns) -> Option<SweepTable> {
+    let chunks = (body.len() / (1 << 18) + 1).min(256);
+    let mut bounds = vec![0usize];
+    for k in 1..chunks {
+        let mut p = (body.len() * k / chunks).max(*bounds.last().unwrap_or(&0));
+        while p < body.len() && body[p] != b'\n' {
+            p += 1;
+        }
+        bounds.push((p + 1).min(body.len()));
+    }
+    bounds.push(body.len());
+    let wanted: Vec<(usize, usize, f64)> = cols
+        .xyz
+        .iter()
+        .chain(cols.key.as_ref())
+        .enumerate()
+        .map(|(k, c)| (c.index, k, c.unit.map_or(1.0, |u| u.to_si)))
+        .collect();
+    let parts: Option<Vec<Vec<[f64; 4]>>> = bounds
+        .windows(2)
+        .collect::<Vec<_>>()
+        .par_iter()
+        .map(|w| parse_chunk(&body[w[0]..w[1]], &wanted, cols.fields))
+        .collect();
+    let rows: Vec<[f64; 4]> = parts?.concat();
+    Some(SweepTable {
+        points: rows
+            .iter()
+            .map(|v| Vector3::new(v[0], v[1], v[2]))
+            .collect(),
+        values: cols
+            .key
+            .as_ref()
+            .map(|_| rows.iter().map(|v| v[3]).collect()),
+        values_header: cols.key.as_ref().map(|c| c.header.clone()),
+        lines: (0..rows.len() as u64).map(|k| k + 2).collect(),
+    })
+}
+
+/// One chunk of whole lines: the wanted fields (field index, slot, unit factor) of each row.
+fn parse_chunk(
+    chunk: &[u8],
+    wanted: &[(usize, usize, f64)],
+    fields: usize,
+) -> Option<Vec<[f64; 4]>> {
+    let mut out = Vec::with_capacity(chunk.len() / 32);
+    let (mut start, mut field) = (0usize, 0usize);
+    let mut row = [0.0; 4];
+    // A last line without its newline ends at the end of the chunk.
+    let end: &[u8] = if chunk.last().is_some_and(|&b| b != b'\n') {
+        b"\n"
+    } else {
+        b""
+    };
+    for (i, &b) in chunk.iter().chain(end).enumerate() {
+        match b {
+            b',' | b'\n' => {
+                if let Some(&(_, slot, scale)) = wanted.iter().find(|w| w.0 == field) {
+                    let text = std::str::from_utf8(&chunk[start..i]).ok()?;
+                    row[slot] = crate::io::parse_number(text.trim())? * scale;
+                }
+                start = i + 1;
+                field += 1;
+                if b == b'\n' {
+                    if field != fields {
+                        return None;
+                    }
+                    out.push(row);
+                    field = 0;
+                }
+            }
+            b'"' | b'#' | b'\r' => return None,
+            _ => {}
+        }
+    }
+    Some(out)
 }
 
 /// Format tag of a fitted joint axis document.
@@ -1048,7 +1285,7 @@ mod tests {
     }
 
     #[test]
-    fn jacobian_matches_finite_differences() {
+    fn gradient_matches_finite_differences() {
         let pts = arc(
             Vector3::new(0.1, 0.0, 0.2),
             Vector3::y(),
@@ -1058,28 +1295,33 @@ mod tests {
             0.01,
             5,
         );
-        let mut p = CircleProblem::new(
-            &pts,
-            &Circle {
-                centre: Vector3::new(0.12, 0.01, 0.18),
-                normal: Vector3::new(0.1, 1.0, 0.05).normalize(),
-                radius: 0.19,
-            },
-        );
+        let start = Circle {
+            centre: Vector3::new(0.12, 0.01, 0.18),
+            normal: Vector3::new(0.1, 1.0, 0.05).normalize(),
+            radius: 0.19,
+        };
+        let mut p = Compressed::new(CircleProblem::new(&pts, &start));
         p.set_params(&Vector6::new(0.12, 0.01, 0.18, 0.03, -0.02, 0.19));
-        let j = p.jacobian().unwrap();
+        // Gradient of |r|^2 is 2 J^T r, in compressed form as in full.
+        let grad = 2.0 * p.jacobian().unwrap().transpose() * p.residuals().unwrap();
         let x0 = p.params();
+        let f = |p: &mut Compressed, x: Vector6<f64>| {
+            p.set_params(&x);
+            p.residuals().unwrap().norm_squared()
+        };
         for k in 0..6 {
-            let h = 1e-7;
+            let h = 1e-6;
             let mut x = x0;
             x[k] += h;
-            p.set_params(&x);
-            let rp = p.residuals().unwrap();
+            let fp = f(&mut p, x);
             x[k] -= 2.0 * h;
-            p.set_params(&x);
-            let rm = p.residuals().unwrap();
-            let fd = (rp - rm) / (2.0 * h);
-            assert!((fd - j.column(k)).amax() < 1e-6, "column {k}");
+            let fm = f(&mut p, x);
+            let fd = (fp - fm) / (2.0 * h);
+            assert!(
+                (fd - grad[k]).abs() < 1e-7 * (1.0 + grad[k].abs()),
+                "{k}: {fd} vs {}",
+                grad[k]
+            );
         }
     }
 

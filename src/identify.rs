@@ -1038,15 +1038,26 @@ pub fn simulate_identification(
     seed: u64,
 ) -> Result<(Identified, Plan)> {
     let plan = test_plan(leg, points, seed);
+    let (axes, tool) = simulated_axes_and_tool(leg, &plan, sigma)?;
+    let names: Vec<String> = leg.joints.iter().map(|j| j.name.clone()).collect();
+    Ok((
+        identify_leg(&leg.name, &names, &axes, &tool, &plan.home)?,
+        plan,
+    ))
+}
+
+/// The fitted axes and the measured tool point of the simulated sweeps of `leg` under `plan`
+/// (noise `sigma`).
+pub fn simulated_axes_and_tool(
+    leg: &Leg,
+    plan: &Plan,
+    sigma: f64,
+) -> Result<(Vec<Axis>, ToolPoint)> {
     let noise = Noise {
         sigma,
         ..Noise::NONE
     };
-    let m = synth::measure(leg, &plan, &noise)?;
-    let options = FitOptions {
-        kind: KindChoice::Auto,
-        robust: false,
-    };
+    let m = synth::measure(leg, plan, &noise)?;
     let axes = m
         .sweeps
         .iter()
@@ -1056,16 +1067,14 @@ pub fn simulate_identification(
                 JointKind::Revolute => KindChoice::Revolute,
                 JointKind::Prismatic => KindChoice::Prismatic,
             };
-            fit::fit_axis(&s.points, Some(&s.values), FitOptions { kind, ..options })
-                .map(|f| Axis::from(&f))
+            let options = FitOptions {
+                kind,
+                robust: false,
+            };
+            fit::fit_axis(&s.points, Some(&s.values), options).map(|f| Axis::from(&f))
         })
         .collect::<Result<Vec<_>>>()?;
-    let names: Vec<String> = leg.joints.iter().map(|j| j.name.clone()).collect();
-    let tool = ToolPoint::from_samples(&m.tool)?;
-    Ok((
-        identify_leg(&leg.name, &names, &axes, &tool, &plan.home)?,
-        plan,
-    ))
+    Ok((axes, ToolPoint::from_samples(&m.tool)?))
 }
 
 /// Noise-free round trip: sweeps of `leg` -> fits -> DH -> forward kinematics; the largest
@@ -1120,6 +1129,53 @@ pub fn noisy_leg_scores(leg: &Leg, sigma: f64, trials: u64) -> Result<Vec<[f64; 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn near_parallel_axes_within_their_uncertainty_are_parallel_without_absurd_offsets() {
+        let tilt = 0.01f64.to_radians();
+        let axis = |p: Vector3<f64>, d: Vector3<f64>| Axis {
+            kind: JointKind::Revolute,
+            direction: d.normalize(),
+            point: p,
+            direction_sigma: 0.05f64.to_radians(),
+            position_sigma: 1e-3,
+            along_sigma: 1e-3,
+        };
+        let axes = [
+            axis(Vector3::zeros(), Vector3::z()),
+            axis(Vector3::new(0.3, 0.0, 0.1), Vector3::new(tilt, 0.0, 1.0)),
+            axis(Vector3::new(0.3, 0.2, 0.1), Vector3::new(-tilt, 0.0, -1.0)),
+        ];
+        let tool = ToolPoint {
+            point: Vector3::new(0.5, 0.3, 0.2),
+            sigma: 1e-4,
+        };
+        let names: Vec<String> = ["q1", "q2", "q3"].map(String::from).to_vec();
+        let id = identify_leg("l", &names, &axes, &tool, &[0.0; 3]).unwrap();
+        assert_eq!(id.links[0].case, NormalCase::Parallel);
+        assert_eq!(id.links[1].case, NormalCase::Antiparallel);
+        for j in &id.leg.joints {
+            assert!(j.a.abs() < 1.0 && j.b.abs() < 1.0, "{j:?}");
+        }
+        assert!((id.leg.joints[0].a.abs() - 0.3).abs() < 1e-3);
+        // The tool point is reproduced at the home configuration.
+        let p = fk::tool_pose(&id.leg, &[0.0; 3], Frame::Trunk)
+            .translation
+            .vector;
+        assert!((p - tool.point).norm() < 1e-12);
+        // Taken as skew, the same axes would put the normal metres away.
+        let (f0, _) = common_normal(
+            &Line {
+                p: axes[0].point,
+                z: axes[0].direction,
+            },
+            &Line {
+                p: axes[1].point,
+                z: axes[1].direction,
+            },
+        );
+        assert!(f0.norm() > 100.0);
+    }
 
     #[test]
     fn paper_trunk_rectangle() {
