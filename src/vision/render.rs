@@ -271,6 +271,10 @@ pub fn render(
         let y0 = (bbox.1 - 2.0).floor().max(0.0) as usize;
         let x1 = ((bbox.2 + 2.0).ceil().max(0.0) as usize).min(w);
         let y1 = ((bbox.3 + 2.0).ceil().max(0.0) as usize).min(h);
+        if x0 >= x1 || y0 >= y1 {
+            // The card lies wholly outside the image.
+            continue;
+        }
         // Plane coordinates of a ray (x, y, 1): M^-1 (x, y, 1) with M = [ex ey origin].
         let m = Matrix3::from_columns(&[ex, ey, origin.coords]);
         let Some(minv) = m.try_inverse() else {
