@@ -55,3 +55,30 @@ pub fn name_list(s: &str) -> Vec<String> {
         .map(str::to_string)
         .collect()
 }
+
+/// Runs the program `name` installed beside this one with `args`, in place of this process
+/// (so its exit status, output and signals are the caller's).
+pub fn run_sibling(name: &str, args: &[std::ffi::OsString]) -> anyhow::Result<()> {
+    let exe = std::env::current_exe()?;
+    let path = exe.with_file_name(name);
+    if !path.is_file() {
+        anyhow::bail!(
+            "'{}' is not installed beside '{}': build with the `vision` feature (the default)",
+            name,
+            exe.display()
+        );
+    }
+    let mut cmd = std::process::Command::new(&path);
+    cmd.args(args);
+    #[cfg(unix)]
+    {
+        use std::os::unix::process::CommandExt;
+        let e = cmd.exec();
+        Err(anyhow::Error::new(e).context(format!("running {}", path.display())))
+    }
+    #[cfg(not(unix))]
+    {
+        let status = cmd.status()?;
+        std::process::exit(status.code().unwrap_or(1));
+    }
+}

@@ -9,8 +9,6 @@ mod maneuverability;
 mod plot;
 mod quintic;
 mod synth;
-#[cfg(feature = "vision")]
-mod track;
 mod workspace;
 
 use clap::{Parser, Subcommand};
@@ -44,8 +42,13 @@ enum Command {
     /// Wheel kinematics of the four-wheel-steer base: constraints, ranks, commands, odometry.
     Maneuverability(maneuverability::Args),
     /// Camera calibration, ArUco marker maps and per-frame camera pose tracking.
-    #[cfg(feature = "vision")]
-    Track(track::Args),
+    #[command(disable_help_flag = true)]
+    Track {
+        /// `markers`, `calibrate`, `map`, `poses`, `path`, `render` and their arguments
+        /// (`tarantula track --help` lists them).
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
+        args: Vec<std::ffi::OsString>,
+    },
     /// Draw the files the other subcommands write (PNG or SVG).
     Plot(plot::Args),
 }
@@ -67,8 +70,7 @@ fn main() -> ExitCode {
         Command::ExtractDh(a) => extract_dh::run(a),
         Command::Synth(a) => synth::run(a),
         Command::Maneuverability(a) => maneuverability::run(a),
-        #[cfg(feature = "vision")]
-        Command::Track(a) => track::run(a),
+        Command::Track { args } => common::run_sibling("tarantula-track", &args),
         Command::Plot(a) => plot::run(a),
     };
     common::exit_code(result)

@@ -98,7 +98,7 @@ pub fn run(args: Args) -> Result<()> {
             Scene::from_map(&map, dict, args.margin_cells)?
         }
         (None, Some(spec)) => {
-            let (cols, rows) = crate::track::calibrate::parse_grid(spec, "--chessboard")?;
+            let (cols, rows) = crate::calibrate::parse_grid(spec, "--chessboard")?;
             if !positive(args.square_mm) {
                 return Err(usage("--square-mm must be positive"));
             }

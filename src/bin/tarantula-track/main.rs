@@ -1,6 +1,13 @@
 //! `tarantula track`: the monocular camera + ArUco marker map measurement system.
+//!
+//! A program of its own, which `tarantula track ...` runs: only it links OpenCV, so the other
+//! subcommands start without loading OpenCV's few hundred shared libraries.
 
 mod calibrate;
+// Shared with the main program, which uses all of it.
+#[allow(dead_code)]
+#[path = "../tarantula/common.rs"]
+mod common;
 mod map;
 mod markers;
 mod path;
@@ -9,10 +16,12 @@ mod render;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
+use std::process::ExitCode;
 
 /// Camera calibration, ArUco marker maps and per-frame camera pose tracking.
 #[derive(Parser)]
-pub struct Args {
+#[command(name = "tarantula track", bin_name = "tarantula track", version)]
+struct Args {
     #[command(subcommand)]
     command: Command,
 }
@@ -33,7 +42,19 @@ enum Command {
     Render(render::Args),
 }
 
-pub fn run(args: Args) -> Result<()> {
+fn main() -> ExitCode {
+    let args = match Args::try_parse() {
+        Ok(a) => a,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    common::exit_code(run(args))
+}
+
+fn run(args: Args) -> Result<()> {
     match args.command {
         Command::Markers(a) => markers::run(a),
         Command::Calibrate(a) => calibrate::run(a),
