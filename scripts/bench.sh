@@ -14,7 +14,7 @@ if [ "${1:-}" != "--quick" ]; then
   for b in benches/*.rs; do
     name=$(basename "$b" .rs)
     echo "== criterion: $name"
-    cargo bench --quiet --bench "$name" -- --warm-up-time 1 --measurement-time 3 2>/dev/null \
+    cargo bench --quiet --bench "$name" -- --noplot --warm-up-time 1 --measurement-time 3 2>/dev/null \
       | grep -E '^[a-z].*time:|thrpt:' || true
   done
 fi
@@ -38,8 +38,28 @@ best "fk: 1,000,000-row joint CSV -> pose CSV (file)" "$bin" fk -m data/tarantul
 best "workspace: 10,000,000 constrained samples, summary" "$bin" workspace -m data/tarantula.json --constrained --samples 10000000 --summary "$work/s.json" --summary-only
 best "workspace: 1,000,000 samples x 4 legs -> point CSV (file)" "$bin" workspace -m data/tarantula.json --constrained --samples 1000000 -o "$work/ws.csv"
 best "quintic: 1,000,000 rows x 4 joints" "$bin" quintic -j a_deg=0:90 -j b_m=0:0.48 -j c_deg=0:-90 -j d_deg=0:360 --duration-s 10 --rate-hz 99999.99 -o "$work/q2.csv"
-for extra in scripts/bench.d/*.sh; do
-  [ -e "$extra" ] || continue
-  # shellcheck source=/dev/null
-  source "$extra"
+"$bin" synth -m data/tarantula.json --leg leg1 --points 1000000 --sigma-m 0.001 --out-dir "$work/sweep" >/dev/null
+best "fit-joint: 1,000,000-point sweep CSV -> axis JSON" "$bin" fit-joint "$work/sweep/leg1.theta1.csv" -o "$work/axis.json" --quiet
+awk 'BEGIN { print "t_s,vx_m_s,vy_m_s,omega_deg_s"; for (i = 0; i < 1000000; i++) printf "%.3f,%.4f,%.4f,%.3f\n", i / 1000, 0.3 * sin(i / 5e4), 0.5, 10 * cos(i / 3e4) }' > "$work/twist.csv"
+best "maneuverability ik: 1,000,000-row twist CSV -> wheel commands" "$bin" maneuverability ik -m data/tarantula.json --theta1-deg 30 --b2-m 0.2 "$work/twist.csv" -o "$work/wheels.csv"
+"$bin" workspace -m data/tarantula.json --constrained --samples 1000000 --quiet -o "$work/cloud.csv"
+best "plot workspace: 1,000,000-point cloud -> PNG" "$bin" plot workspace "$work/cloud.csv" --out "$work/cloud.png"
+
+echo "== tracking: 1280 x 1024 MJPG video, 6 markers in view, decoding included"
+"$bin" track markers --ids 0-5 --cols 3 --gap-mm 400 -o "$work/wall.svg" --map "$work/wall.json"
+"$bin" track render -c data/paper_camera.yml -m "$work/wall.json" -p data/synthetic/path.csv \
+  -o "$work/walk.avi" --fourcc MJPG -q
+frames=$(($(wc -l < data/synthetic/path.csv) - 1))
+for windows in 3,23,10 15,15,10; do
+  s=$(date +%s%N)
+  "$bin" track poses "$work/walk.avi" -c data/paper_camera.yml -m "$work/wall.json" -q \
+    --threshold-px "$windows" -o "$work/poses.csv"
+  t=$(( $(date +%s%N) - s ))
+  awk -v f="$frames" -v ns="$t" -v w="$windows" \
+    'BEGIN { printf "track poses (threshold windows %s): %d frames in %.2f s, %.1f frames/s\n", w, f, ns / 1e9, f / (ns / 1e9) }'
 done
+if /usr/bin/python3 -c "import cv2" 2>/dev/null; then
+  /usr/bin/python3 scripts/vision_opencv_loop.py "$work/walk.avi" "$work/wall.json" data/paper_camera.yml
+else
+  echo "python3 opencv not importable: no OpenCV-Python comparison"
+fi
