@@ -566,6 +566,14 @@ impl RowBuffer {
         Self::default()
     }
 
+    /// An empty buffer with room for `bytes` bytes.
+    pub fn with_capacity(bytes: usize) -> Self {
+        RowBuffer {
+            bytes: Vec::with_capacity(bytes),
+            ..Self::default()
+        }
+    }
+
     fn separator(&mut self) {
         if self.fields > 0 {
             self.bytes.push(b',');
