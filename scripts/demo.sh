@@ -73,6 +73,14 @@ tarantula maneuverability odometry -m "$model" --theta1-deg 30 --b2-m 0.2 "$out/
 
 tarantula plot wheels "$out/maneuverability-spin.json" --out "$out/wheels-spin.png"
 
+say "== Marker map (Fig. 11): 60 rendered views of 20 markers on three boards -> map"
+rm -rf "$out/map-views"
+tarantula track render --camera data/map/camera.yml --map data/map/three-boards.json \
+  --poses data/map/views.csv --output "$out/map-views" --quiet
+tarantula track map "$out/map-views" --camera data/map/camera.yml -o "$out/marker-map.json" \
+  --yaml "$out/marker-map.yml" --points "$out/marker-map-corners.csv" --quiet 2> "$out/marker-map.log" || { cat "$out/marker-map.log" >&2; exit 1; }
+tarantula plot map "$out/marker-map.json" --title "Marker map built from 60 views, with the camera poses" --out "$out/marker-map.png"
+
 say "== Trajectory test tracked by the camera (Fig. 16): render, track, measure"
 # The camera sits in the trunk 0.3 m above the ground looking forward at a wall of 24
 # ARUCO_MIP_36H12 markers 6 m ahead; its poses follow the odometry path.
@@ -98,6 +106,7 @@ awk -F'[:,]' '/"length_m"/ { l = $2 } /"breadth_m"/ { b = $2 } END { printf "  t
 say "  identified DH (from simulated sweeps of the Table 4 robot) vs Table 4:"
 column -s, -t < "$out/identified-dh-vs-table4.csv" | sed 's/^/    /'
 awk -F'[:,]' '/"angle_deg"/ { printf "  trajectory test: measured turn %.2f deg (paper: 87.8)\n", $2 }' "$out/trajectory-test-path.json" | head -1
+python3 -c "import json, sys; m = json.load(open(sys.argv[1])); print(f'  marker map: {len(m[\"markers\"])} markers, {m[\"rms_px\"]:.3f} px RMS reprojection, {len(m[\"issues\"])} issues reported (marker-map.log)')" "$out/marker-map.json"
 say "Files in $out/:"
 find "$out" -maxdepth 1 -type f | sort | sed 's/^/  /'
-say "  $out/trajectory-test-frames/ (rendered camera frames)"
+say "  $out/trajectory-test-frames/, $out/map-views/ (rendered camera frames)"
