@@ -397,6 +397,54 @@ pub fn pose_headers(prefix: &str) -> [String; 7] {
     ["x_m", "y_m", "z_m", "qw", "qx", "qy", "qz"].map(|c| format!("{prefix}{c}"))
 }
 
+/// A pose as JSON keys: position (m) and unit quaternion with `qw >= 0`, the same names as
+/// the columns of a pose table.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
+pub struct PoseDoc {
+    /// Position x.
+    pub x_m: f64,
+    /// Position y.
+    pub y_m: f64,
+    /// Position z.
+    pub z_m: f64,
+    /// Quaternion w.
+    pub qw: f64,
+    /// Quaternion x.
+    pub qx: f64,
+    /// Quaternion y.
+    pub qy: f64,
+    /// Quaternion z.
+    pub qz: f64,
+}
+
+impl PoseDoc {
+    /// The keys of a pose.
+    pub fn new(p: &nalgebra::Isometry3<f64>) -> PoseDoc {
+        let t = p.translation.vector;
+        let q = p.rotation.quaternion();
+        let s = if q.w < 0.0 { -1.0 } else { 1.0 };
+        PoseDoc {
+            x_m: t.x,
+            y_m: t.y,
+            z_m: t.z,
+            qw: s * q.w,
+            qx: s * q.i,
+            qy: s * q.j,
+            qz: s * q.k,
+        }
+    }
+
+    /// The pose, its quaternion normalised (`None` for a zero quaternion).
+    pub fn isometry(&self) -> Option<nalgebra::Isometry3<f64>> {
+        let q = nalgebra::Quaternion::new(self.qw, self.qx, self.qy, self.qz);
+        let r = nalgebra::UnitQuaternion::try_new(q, 1e-9)?;
+        Some(nalgebra::Isometry3::from_parts(
+            nalgebra::Translation3::new(self.x_m, self.y_m, self.z_m),
+            r,
+        ))
+    }
+}
+
 /// Parses a finite decimal number.
 pub fn parse_number(text: &str) -> Option<f64> {
     text.parse::<f64>().ok().filter(|v| v.is_finite())
@@ -564,14 +612,6 @@ impl RowBuffer {
     /// An empty buffer.
     pub fn new() -> Self {
         Self::default()
-    }
-
-    /// An empty buffer with room for `bytes` bytes.
-    pub fn with_capacity(bytes: usize) -> Self {
-        RowBuffer {
-            bytes: Vec::with_capacity(bytes),
-            ..Self::default()
-        }
     }
 
     fn separator(&mut self) {

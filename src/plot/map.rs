@@ -5,7 +5,8 @@
 use super::scene::{Mark, P3, Projection, Scene};
 use super::{Backend, DrawResult, Figure, Format, series_color};
 use crate::error::{Error, Location, Result};
-use nalgebra::{Quaternion, UnitQuaternion, Vector3};
+use crate::io::PoseDoc;
+use nalgebra::Vector3;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use serde::Deserialize;
@@ -20,25 +21,6 @@ pub struct Marker {
     pub id: u32,
     /// Corners, m.
     pub corners_m: [[f64; 3]; 4],
-}
-
-/// A pose as the map writes it (camera -> map for views).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-pub struct PoseDoc {
-    /// Position x (m).
-    pub x_m: f64,
-    /// Position y (m).
-    pub y_m: f64,
-    /// Position z (m).
-    pub z_m: f64,
-    /// Quaternion w.
-    pub qw: f64,
-    /// Quaternion x.
-    pub qx: f64,
-    /// Quaternion y.
-    pub qy: f64,
-    /// Quaternion z.
-    pub qz: f64,
 }
 
 /// A mapped view: its camera pose.
@@ -96,8 +78,7 @@ impl MapPlot {
 
 /// Camera position and a point `len` along its optical axis (camera z).
 fn camera_axis(p: &PoseDoc, len: f64) -> Option<(P3, P3)> {
-    let q = UnitQuaternion::try_new(Quaternion::new(p.qw, p.qx, p.qy, p.qz), 1e-9)?;
-    let z = q * Vector3::z() * len;
+    let z = p.isometry()?.rotation * Vector3::z() * len;
     let at = [p.x_m, p.y_m, p.z_m];
     Some((at, [at[0] + z.x, at[1] + z.y, at[2] + z.z]))
 }

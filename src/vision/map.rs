@@ -21,6 +21,7 @@ use super::image::Gray;
 use super::map_format::local_corners;
 use super::track::CornerMethod;
 use crate::error::{Error, Location, Result};
+use crate::io::PoseDoc;
 use crate::io::TableWriter;
 use nalgebra::{
     DMatrix, DVector, Isometry3, Matrix2x3, Matrix2x6, Matrix3, Matrix6, Point2, Point3,
@@ -917,43 +918,6 @@ pub fn same_marker(a: &Detection, b: &Detection) -> bool {
             .iter()
             .zip(&b.corners)
             .all(|(p, q)| (p - q).norm() < 0.2 * side)
-}
-
-/// A pose as JSON keys: position (m) and unit quaternion with `qw >= 0`.
-#[derive(Debug, Clone, Serialize)]
-pub struct PoseDoc {
-    /// Position x.
-    pub x_m: f64,
-    /// Position y.
-    pub y_m: f64,
-    /// Position z.
-    pub z_m: f64,
-    /// Quaternion w.
-    pub qw: f64,
-    /// Quaternion x.
-    pub qx: f64,
-    /// Quaternion y.
-    pub qy: f64,
-    /// Quaternion z.
-    pub qz: f64,
-}
-
-impl PoseDoc {
-    /// The keys of a pose.
-    pub fn new(p: &Isometry3<f64>) -> PoseDoc {
-        let t = p.translation.vector;
-        let q = p.rotation.quaternion();
-        let s = if q.w < 0.0 { -1.0 } else { 1.0 };
-        PoseDoc {
-            x_m: t.x,
-            y_m: t.y,
-            z_m: t.z,
-            qw: s * q.w,
-            qx: s * q.i,
-            qy: s * q.j,
-            qz: s * q.k,
-        }
-    }
 }
 
 /// A marker of the map document: the shared keys (`id`, `corners_m`) and the builder's.

@@ -171,9 +171,7 @@ impl Job<'_> {
         let model = self.model;
         let mut q = vec![0.0; model.joint_count()];
         let mut frames = Vec::new();
-        // About 20 bytes a number, 7 numbers a pose.
-        let poses = self.legs.len() * if self.all { 6 } else { 1 };
-        let mut buffer = RowBuffer::with_capacity(rows.len() * (24 + 140 * poses));
+        let mut buffer = RowBuffer::new();
         let mut warned = 0;
         for row in rows {
             self.columns.read_row(row, model, self.psi, &mut q)?;
