@@ -47,13 +47,7 @@ impl JointColumns {
         legs: &[usize],
         constrained: bool,
     ) -> Result<Self> {
-        let leg_joints: Vec<usize> = legs
-            .iter()
-            .flat_map(|&l| {
-                let o = model.leg_offset(l);
-                o..o + model.legs[l].joints.len()
-            })
-            .collect();
+        let leg_joints = model.leg_joints(legs);
         let names = model.joint_names();
         let needed = if constrained {
             model.independent_inputs(leg_joints.iter().copied())

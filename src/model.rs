@@ -339,6 +339,16 @@ impl Model {
         self.legs.iter().map(|l| l.joints.len()).sum()
     }
 
+    /// Global indices of every joint of the given legs, leg by leg.
+    pub fn leg_joints(&self, legs: &[usize]) -> Vec<usize> {
+        legs.iter()
+            .flat_map(|&l| {
+                let o = self.leg_offset(l);
+                o..o + self.legs[l].joints.len()
+            })
+            .collect()
+    }
+
     /// Global index of a leg's first joint.
     pub fn leg_offset(&self, leg: usize) -> usize {
         self.legs[..leg].iter().map(|l| l.joints.len()).sum()

@@ -69,13 +69,7 @@ impl Plan {
         psi: f64,
         sampling: Sampling,
     ) -> Result<Self> {
-        let joints: Vec<usize> = legs
-            .iter()
-            .flat_map(|&l| {
-                let o = model.leg_offset(l);
-                o..o + model.legs[l].joints.len()
-            })
-            .collect();
+        let joints = model.leg_joints(&legs);
         let inputs = if constrained {
             model.independent_inputs(joints)
         } else {

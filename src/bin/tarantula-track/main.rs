@@ -43,13 +43,9 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    let args = match Args::try_parse() {
-        Ok(a) => a,
-        Err(e) => {
-            let code = if e.use_stderr() { 2 } else { 0 };
-            let _ = e.print();
-            return ExitCode::from(code);
-        }
+    let args = match common::parse_args::<Args>() {
+        Ok(v) => v,
+        Err(code) => return code,
     };
     common::exit_code(run(args))
 }

@@ -19,6 +19,15 @@ pub fn usage(message: impl Into<String>) -> anyhow::Error {
     anyhow::Error::new(Usage(message.into()))
 }
 
+/// Parses the command line: help and version exit 0, bad usage exits 2 (clap's message).
+pub fn parse_args<T: clap::Parser>() -> Result<T, ExitCode> {
+    T::try_parse().map_err(|e| {
+        let code = if e.use_stderr() { 2 } else { 0 };
+        let _ = e.print();
+        ExitCode::from(code)
+    })
+}
+
 /// Maps a subcommand's result to the process exit status: 0 ok (or a closed output pipe),
 /// 1 bad input or failure, 2 bad usage. Prints the error on one line.
 pub fn exit_code(result: anyhow::Result<()>) -> ExitCode {

@@ -68,13 +68,12 @@ pub enum Limits {
 }
 
 pub fn run(args: Args) -> Result<()> {
-    let model = Model::load(&args.model)?;
-    let legs = select_legs(&model, args.legs.as_deref())?;
-    if !args.constrained && args.psi_deg != 0.0 {
-        return Err(usage(
-            "--psi-deg applies to the ground constraint: use it with --constrained",
-        ));
-    }
+    let (model, legs) = load_legs(
+        &args.model,
+        args.legs.as_deref(),
+        args.constrained,
+        args.psi_deg,
+    )?;
     let psi = tarantula::units::deg(args.psi_deg);
     let frame = match args.frame {
         FrameArg::Trunk => Frame::Trunk,
@@ -206,6 +205,24 @@ impl Job<'_> {
         }
         Ok((buffer, warned))
     }
+}
+
+/// The model, the legs named by `--legs`, and the check that `--psi-deg` comes with
+/// `--constrained` (the ground constraint is the only user of psi).
+pub fn load_legs(
+    model: &str,
+    legs: Option<&str>,
+    constrained: bool,
+    psi_deg: f64,
+) -> Result<(Model, Vec<usize>)> {
+    let model = Model::load(model)?;
+    let legs = select_legs(&model, legs)?;
+    if !constrained && psi_deg != 0.0 {
+        return Err(usage(
+            "--psi-deg applies to the ground constraint: use it with --constrained",
+        ));
+    }
+    Ok((model, legs))
 }
 
 /// The leg indices named by `--legs` (all legs when `None`); unknown names are an error.

@@ -54,13 +54,9 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    let cli = match Cli::try_parse() {
-        Ok(cli) => cli,
-        Err(e) => {
-            let code = if e.use_stderr() { 2 } else { 0 };
-            let _ = e.print();
-            return ExitCode::from(code);
-        }
+    let cli = match common::parse_args::<Cli>() {
+        Ok(v) => v,
+        Err(code) => return code,
     };
     let result = match cli.command {
         Command::Fk(a) => fk::run(a),

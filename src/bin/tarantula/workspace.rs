@@ -1,7 +1,7 @@
 //! `tarantula workspace`: sample the joint space, write the reached contact points and a summary.
 
 use crate::common::usage;
-use crate::fk::select_legs;
+use crate::fk::load_legs;
 use anyhow::Result;
 use rayon::prelude::*;
 use serde_json::json;
@@ -61,13 +61,12 @@ pub struct Args {
 const CHUNK: u64 = 1 << 14;
 
 pub fn run(args: Args) -> Result<()> {
-    let model = Model::load(&args.model)?;
-    let legs = select_legs(&model, args.legs.as_deref())?;
-    if !args.constrained && args.psi_deg != 0.0 {
-        return Err(usage(
-            "--psi-deg applies to the ground constraint: use it with --constrained",
-        ));
-    }
+    let (model, legs) = load_legs(
+        &args.model,
+        args.legs.as_deref(),
+        args.constrained,
+        args.psi_deg,
+    )?;
     let sampling = match (args.steps, args.samples) {
         (Some(steps), None) => Sampling::Grid { steps },
         (None, Some(samples)) => Sampling::Random {
