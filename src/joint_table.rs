@@ -4,7 +4,7 @@
 //! joints, the model's coupling constraints filling in the rest for a pavement inclination psi.
 
 use crate::dh::JointKind;
-use crate::error::{Error, Result};
+use crate::error::{Error, Location, Result};
 use crate::io::{Column, Row, TableReader};
 use crate::model::Model;
 use crate::units::{self, Quantity};
@@ -27,6 +27,49 @@ pub fn joint_header(model: &Model, joint: usize) -> String {
 /// Converts a joint value from SI to the unit [`joint_header`] names.
 pub fn joint_to_default_unit(model: &Model, joint: usize, q: f64) -> f64 {
     q / units::default_unit(joint_quantity(model.joint(joint).kind)).to_si
+}
+
+/// Parses a joint assignment `leg.joint_unit=value` given to the flag `flag` into the joint's
+/// global index and its value in SI.
+pub fn assignment(model: &Model, flag: &str, text: &str) -> Result<(usize, f64)> {
+    let here = || Location::default().at_field(format!("{flag} {text}"));
+    let (name, value) = text
+        .split_once('=')
+        .ok_or_else(|| Error::input(here(), "expected leg.joint_unit=value"))?;
+    let (base, unit) = units::split(name.trim()).ok_or_else(|| {
+        Error::input(
+            here(),
+            format!("'{name}' carries no unit: write e.g. leg1.theta1_deg or leg1.b2_m"),
+        )
+    })?;
+    let j = model.joint_index(base).ok_or_else(|| {
+        Error::input(
+            here(),
+            format!(
+                "unknown joint '{base}' (joints are: {})",
+                model.joint_names().join(", ")
+            ),
+        )
+    })?;
+    let quantity = joint_quantity(model.joint(j).kind);
+    if unit.quantity != quantity {
+        return Err(Error::input(
+            here(),
+            format!(
+                "unit '{}' measures {}, '{base}' needs a {} unit",
+                unit.suffix,
+                unit.quantity.name(),
+                quantity.name()
+            ),
+        ));
+    }
+    let v = crate::io::parse_number(value.trim()).ok_or_else(|| {
+        Error::input(
+            here(),
+            format!("expected a finite number, found '{}'", value.trim()),
+        )
+    })?;
+    Ok((j, v * unit.to_si))
 }
 
 /// How a table's columns map to the model's joints.

@@ -25,6 +25,17 @@ pub enum CornerMethod {
     Edges(EdgeOptions),
 }
 
+impl CornerMethod {
+    /// The refinement the detector applies for this corner placement: cornerSubPix for the
+    /// plain loop, none when the sides are fitted afterwards.
+    pub fn refinement(&self) -> Refinement {
+        match self {
+            CornerMethod::Subpix(w) => Refinement::Subpix(*w),
+            CornerMethod::Edges(_) => Refinement::None,
+        }
+    }
+}
+
 /// Tracking settings.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrackOptions {
@@ -117,10 +128,7 @@ impl<'a> Tracker<'a> {
 
     /// The refinement the detector should apply for these settings.
     pub fn refinement(&self) -> Refinement {
-        match self.opts.corners {
-            CornerMethod::Subpix(w) => Refinement::Subpix(w),
-            CornerMethod::Edges(_) => Refinement::None,
-        }
+        self.opts.corners.refinement()
     }
 
     /// A detector for these settings.

@@ -4,9 +4,8 @@
 
 use crate::dh::JointKind;
 use crate::error::{Error, Location, Result};
-use crate::joint_table::joint_quantity;
 use crate::model::Model;
-use crate::units::{self, to_deg};
+use crate::units::to_deg;
 
 /// What sets the configuration; every value in SI.
 #[derive(Debug, Clone, Default)]
@@ -79,52 +78,17 @@ pub fn resolve(model: &Model, s: &Settings) -> Result<Vec<f64>> {
     Ok(q)
 }
 
-/// Parses `leg.joint_unit=value` into a global joint index and an SI value.
+/// Parses `leg.joint_unit=value` ([`crate::joint_table::assignment`]); with `constrained`
+/// a joint the constraints set is refused.
 fn assignment(model: &Model, text: &str, constrained: bool) -> Result<(usize, f64)> {
-    let here = || Location::default().at_field(format!("--joint {text}"));
-    let (name, value) = text
-        .split_once('=')
-        .ok_or_else(|| Error::input(here(), "expected leg.joint_unit=value"))?;
-    let (base, unit) = units::split(name.trim()).ok_or_else(|| {
-        Error::input(
-            here(),
-            format!("'{name}' carries no unit: write e.g. leg1.theta1_deg or leg1.b2_m"),
-        )
-    })?;
-    let j = model.joint_index(base).ok_or_else(|| {
-        Error::input(
-            here(),
-            format!(
-                "unknown joint '{base}' (joints are: {})",
-                model.joint_names().join(", ")
-            ),
-        )
-    })?;
-    let quantity = joint_quantity(model.joint(j).kind);
-    if unit.quantity != quantity {
-        return Err(Error::input(
-            here(),
-            format!(
-                "unit '{}' measures {}, '{base}' needs a {} unit",
-                unit.suffix,
-                unit.quantity.name(),
-                quantity.name()
-            ),
-        ));
-    }
+    let (j, v) = crate::joint_table::assignment(model, "--joint", text)?;
     if constrained && model.is_dependent(j) {
         return Err(Error::input(
-            here(),
+            Location::default().at_field(format!("--joint {text}")),
             "this joint is set by a constraint of the model: set the joints it depends on, or use --unconstrained",
         ));
     }
-    let v = crate::io::parse_number(value.trim()).ok_or_else(|| {
-        Error::input(
-            here(),
-            format!("expected a finite number, found '{}'", value.trim()),
-        )
-    })?;
-    Ok((j, v * unit.to_si))
+    Ok((j, v))
 }
 
 #[cfg(test)]

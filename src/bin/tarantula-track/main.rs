@@ -15,8 +15,9 @@ mod poses;
 mod render;
 
 use anyhow::Result;
-use clap::{Parser, Subcommand};
+use clap::{Parser, Subcommand, ValueEnum};
 use std::process::ExitCode;
+use tarantula::vision::track::CornerMethod;
 
 /// Camera calibration, ArUco marker maps and per-frame camera pose tracking.
 #[derive(Parser)]
@@ -40,6 +41,25 @@ enum Command {
     Path(path::Args),
     /// Render synthetic camera images of a marker map from a pose table (with the truth).
     Render(render::Args),
+}
+
+/// `--corners`: how marker corners are placed (shared by `map` and `poses`).
+#[derive(Clone, Copy, ValueEnum)]
+enum Corners {
+    /// Sides fitted as sub-pixel edges, corners at their intersections.
+    Edges,
+    /// OpenCV's cornerSubPix (the plain loop).
+    Subpix,
+}
+
+impl Corners {
+    /// The library's corner method for this choice.
+    fn method(self) -> CornerMethod {
+        match self {
+            Corners::Edges => CornerMethod::Edges(Default::default()),
+            Corners::Subpix => CornerMethod::Subpix(5),
+        }
+    }
 }
 
 fn main() -> ExitCode {

@@ -1,19 +1,18 @@
 //! `tarantula track map`: overlapping images or a video of markers -> marker map.
 
+use crate::Corners;
 use crate::common::usage;
 use anyhow::Result;
-use clap::{Parser, ValueEnum};
+use clap::Parser;
 use rayon::prelude::*;
 use std::io::Write;
 use tarantula::error::{Error, Location};
 use tarantula::io::{self, Output, TableWriter};
 use tarantula::vision::camera::Camera;
-use tarantula::vision::corners::EdgeOptions;
-use tarantula::vision::detect::{Detector, Refinement};
+use tarantula::vision::detect::Detector;
 use tarantula::vision::dictionary::{self, Dictionary};
 use tarantula::vision::image::{FrameSource, Gray};
 use tarantula::vision::map::{self, Issue, Observation, Settings};
-use tarantula::vision::track::CornerMethod;
 
 /// Build a map of markers (all of one size) from overlapping views.
 ///
@@ -64,12 +63,6 @@ pub struct Args {
     quiet: bool,
 }
 
-#[derive(Clone, Copy, ValueEnum)]
-enum Corners {
-    Edges,
-    Subpix,
-}
-
 /// Frames decoded and searched per parallel batch (bounded memory).
 const BATCH: usize = 32;
 
@@ -87,14 +80,8 @@ pub fn run(args: Args) -> Result<()> {
         dict.check_id(id)?;
     }
     let camera = Camera::load(&args.camera)?;
-    let method = match args.corners {
-        Corners::Edges => CornerMethod::Edges(EdgeOptions::default()),
-        Corners::Subpix => CornerMethod::Subpix(5),
-    };
-    let refinement = match args.corners {
-        Corners::Edges => Refinement::None,
-        Corners::Subpix => Refinement::Subpix(5),
-    };
+    let method = args.corners.method();
+    let refinement = method.refinement();
     let mut source = FrameSource::open(&args.inputs)?;
     let bar = io::progress(source.len_hint(), args.quiet, "detecting markers");
     let see = |detector: &Detector, view: usize, image: &Gray, name: &str| {

@@ -1,14 +1,15 @@
 //! `tarantula track poses`: camera (or robot) pose in the map frame for every frame.
 
+use crate::Corners;
 use crate::common::usage;
 use anyhow::Result;
-use clap::{Parser, ValueEnum};
+use clap::Parser;
 use tarantula::io::{TableWriter, pose_headers, progress, read_json};
 use tarantula::vision::camera::Camera;
 use tarantula::vision::dictionary::Dictionary;
 use tarantula::vision::image::FrameSource;
 use tarantula::vision::map_format::MarkerMap;
-use tarantula::vision::track::{self, CornerMethod, TrackOptions, Tracker};
+use tarantula::vision::track::{self, TrackOptions, Tracker};
 
 /// Camera pose in the map frame for every frame of a video or image sequence.
 ///
@@ -58,12 +59,6 @@ pub struct Args {
     quiet: bool,
 }
 
-#[derive(Clone, Copy, ValueEnum)]
-enum Corners {
-    Edges,
-    Subpix,
-}
-
 pub fn run(args: Args) -> Result<()> {
     if args.fps.is_some_and(|f| !super::calibrate::positive(f)) {
         return Err(usage("--fps must be a positive number"));
@@ -101,10 +96,7 @@ pub fn run(args: Args) -> Result<()> {
         return Err(usage("images carry no time stamps: give --fps"));
     }
     let opts = TrackOptions {
-        corners: match args.corners {
-            Corners::Edges => CornerMethod::Edges(Default::default()),
-            Corners::Subpix => CornerMethod::Subpix(5),
-        },
+        corners: args.corners.method(),
         outlier_px: args.outlier_px,
         min_markers: args.min_markers,
         threshold_windows: windows,

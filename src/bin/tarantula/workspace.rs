@@ -6,7 +6,7 @@ use anyhow::Result;
 use rayon::prelude::*;
 use serde_json::json;
 use tarantula::io::{RowBuffer, TableWriter, progress, write_json};
-use tarantula::joint_table::{joint_header, joint_to_default_unit};
+use tarantula::joint_table::{assignment, joint_header, joint_to_default_unit};
 use tarantula::model::Model;
 use tarantula::units;
 use tarantula::workspace::{Drain, Plan, Range, Sampling, Summary, sweep};
@@ -236,31 +236,9 @@ fn summary_json(
     doc
 }
 
+/// A `--fix` joint assignment; a bad one is a usage error.
 fn parse_fix(model: &Model, spec: &str) -> Result<(usize, f64)> {
-    let (name, value) = spec
-        .split_once('=')
-        .ok_or_else(|| usage(format!("--fix '{spec}': expected JOINT_UNIT=VALUE")))?;
-    let (base, unit) = units::split(name).ok_or_else(|| {
-        usage(format!(
-            "--fix '{spec}': the joint name needs a unit, e.g. leg1.theta4_deg"
-        ))
-    })?;
-    let j = model.joint_index(base).ok_or_else(|| {
-        usage(format!(
-            "--fix '{spec}': unknown joint '{base}' (joints are: {})",
-            model.joint_names().join(", ")
-        ))
-    })?;
-    let expected = tarantula::joint_table::joint_quantity(model.joint(j).kind);
-    if unit.quantity != expected {
-        return Err(usage(format!(
-            "--fix '{spec}': '{base}' needs a {} unit",
-            expected.name()
-        )));
-    }
-    let v = tarantula::io::parse_number(value.trim())
-        .ok_or_else(|| usage(format!("--fix '{spec}': '{value}' is not a finite number")))?;
-    Ok((j, v * unit.to_si))
+    assignment(model, "--fix", spec).map_err(|e| usage(e.to_string()))
 }
 
 fn parse_drain(s: &str) -> Result<Drain> {
