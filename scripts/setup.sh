@@ -4,6 +4,17 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
+sudo=""
+[ "$(id -u)" -eq 0 ] || sudo="sudo"
+
+# A machine whose /dev/null is a regular file (seen on some sandboxes) breaks the build: whatever
+# is written to it is read back by cargo's compiler probes, which take their input from it.
+if [ ! -c /dev/null ]; then
+  echo "setup: /dev/null is not the null device; recreating it" >&2
+  $sudo mknod -m 666 /dev/null.new c 1 3
+  $sudo mv -f /dev/null.new /dev/null
+fi
+
 packages=(pkg-config clang libclang-dev libopencv-dev libopencv-contrib-dev)
 missing=()
 for p in "${packages[@]}"; do
@@ -11,8 +22,6 @@ for p in "${packages[@]}"; do
 done
 if [ ${#missing[@]} -gt 0 ]; then
   echo "setup: installing ${missing[*]}" >&2
-  sudo=""
-  [ "$(id -u)" -eq 0 ] || sudo="sudo"
   $sudo apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
 fi
