@@ -20,7 +20,7 @@ pub fn tool_pose(leg: &Leg, q: &[f64], frame: Frame) -> Isometry3<f64> {
     for (j, &qi) in leg.joints.iter().zip(q) {
         t.then_link(j, qi);
     }
-    t.then(&Affine::from_isometry(&leg.tool));
+    t.then(leg.tool_affine());
     t.to_isometry()
 }
 
@@ -34,13 +34,13 @@ pub fn frames(leg: &Leg, q: &[f64], frame: Frame, out: &mut Vec<Isometry3<f64>>)
         t.then_link(j, qi);
         out.push(t.to_isometry());
     }
-    t.then(&Affine::from_isometry(&leg.tool));
+    t.then(leg.tool_affine());
     out.push(t.to_isometry());
 }
 
 fn start(leg: &Leg, frame: Frame) -> Affine {
     match frame {
-        Frame::Trunk => Affine::from_isometry(&leg.base),
+        Frame::Trunk => *leg.base_affine(),
         Frame::Leg => Affine::identity(),
     }
 }
@@ -57,17 +57,17 @@ mod tests {
     fn rprr_leg_matches_closed_form() {
         use std::f64::consts::FRAC_PI_2 as H;
         let (a1, b4) = (0.03, 0.11);
-        let leg = Leg {
-            name: "l".into(),
-            base: Isometry3::identity(),
-            tool: Isometry3::identity(),
-            joints: vec![
+        let leg = Leg::new(
+            "l",
+            Isometry3::identity(),
+            Isometry3::identity(),
+            vec![
                 Joint::revolute("theta1", a1, H, 0.0, 0.0),
                 Joint::prismatic("b2", 0.0, -H, 0.0, 0.0),
                 Joint::revolute("theta3", 0.0, H, 0.0, 0.0),
                 Joint::revolute("theta4", 0.0, 0.0, b4, 0.0),
             ],
-        };
+        );
         for &(t1, b2, t3, t4) in &[
             (0.3, 0.5, -0.2, 1.0),
             (1.2, 0.9, 0.7, -2.0),

@@ -702,12 +702,12 @@ fn construct(
     let last_frame = frame(&on, &x[n], &z[n]);
     let tool_local = last_frame.inverse_transform_vector(&(tool - on));
     Ok((
-        Leg {
-            name: name.to_string(),
+        Leg::new(
+            name,
             base,
-            tool: Isometry3::translation(tool_local.x, tool_local.y, tool_local.z),
+            Isometry3::translation(tool_local.x, tool_local.y, tool_local.z),
             joints,
-        },
+        ),
         links,
         decisions,
     ))
@@ -834,8 +834,8 @@ pub fn effective_parameters(leg: &Leg) -> Vec<[f64; 4]> {
         .iter()
         .map(|j| [j.a, j.alpha, j.b, j.theta])
         .collect();
-    let t = leg.tool.translation.vector;
-    let pure_z = leg.tool.rotation.angle() < 1e-12 && t.x.hypot(t.y) < 1e-12;
+    let t = leg.tool().translation.vector;
+    let pure_z = leg.tool().rotation.angle() < 1e-12 && t.x.hypot(t.y) < 1e-12;
     if let (true, Some(last)) = (pure_z, p.last_mut()) {
         last[2] += t.z;
     }

@@ -64,13 +64,12 @@ impl TableReader {
     pub fn from_reader(name: String, input: Box<dyn Read + Send>) -> Result<Self> {
         let mut reader = csv::ReaderBuilder::new()
             .has_headers(true)
-            .trim(csv::Trim::All)
             .comment(Some(b'#'))
             .buffer_capacity(1 << 16)
             .from_reader(input);
         let loc = Location::file(&name);
         let headers: Vec<String> = match reader.headers() {
-            Ok(h) => h.iter().map(str::to_string).collect(),
+            Ok(h) => h.iter().map(|h| h.trim().to_string()).collect(),
             Err(e) => return Err(csv_error(&name, e)),
         };
         if headers.is_empty() || headers.iter().all(|h| h.is_empty()) {
@@ -381,7 +380,8 @@ fn field_text<'a>(
     line: u64,
     index: usize,
 ) -> Result<&'a str> {
-    std::str::from_utf8(record.get(index).unwrap_or_default()).map_err(|_| {
+    // Fields are trimmed here, not by the csv reader (whose trimming copies every record).
+    std::str::from_utf8(record.get(index).unwrap_or_default().trim_ascii()).map_err(|_| {
         Error::input(
             Location::file(name)
                 .at_line(line)
@@ -598,13 +598,16 @@ impl Write for Output {
     }
 }
 
+/// The longest shortest-round-trip form of an `f64` (`-2.2250738585072014e-308`).
+const NUMBER_BYTES: usize = 24;
+
 /// One or more CSV rows being formatted in memory: numbers with the shortest representation
 /// that reads back to the same `f64`, text quoted only when it must be. Reuse it across rows
 /// (and give one to each thread) so that formatting allocates nothing per row.
 #[derive(Default)]
 pub struct RowBuffer {
     bytes: Vec<u8>,
-    number: ryu::Buffer,
+    number: zmij::Buffer,
     fields: usize,
 }
 
@@ -612,6 +615,15 @@ impl RowBuffer {
     /// An empty buffer.
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// An empty buffer with room for `rows` rows of `fields` number fields, so that filling it
+    /// never reallocates.
+    pub fn for_numbers(rows: usize, fields: usize) -> Self {
+        RowBuffer {
+            bytes: Vec::with_capacity(rows * (fields * (NUMBER_BYTES + 1) + 1)),
+            ..Self::default()
+        }
     }
 
     fn separator(&mut self) {
@@ -871,6 +883,29 @@ mod tests {
         assert_eq!(t.value(&x).unwrap(), 1.0);
         assert!((t.value(&a).unwrap() - std::f64::consts::PI).abs() < 1e-15);
         assert!(!t.next_record().unwrap());
+    }
+
+    #[test]
+    fn trims_blanks_around_names_and_cells() {
+        let mut t = table(" t_s , x_mm\n 0.5 ,\t2000 \n").unwrap();
+        assert_eq!(t.headers(), ["t_s", "x_mm"]);
+        let x = t.require_quantity("x", Quantity::Length).unwrap();
+        assert!(t.next_record().unwrap());
+        assert_eq!(t.text(0).unwrap(), "0.5");
+        assert_eq!(t.value(&x).unwrap(), 2.0);
+    }
+
+    #[test]
+    fn row_buffer_sized_for_numbers_never_grows() {
+        let mut b = RowBuffer::for_numbers(2, 3);
+        let room = b.bytes.capacity();
+        for _ in 0..2 {
+            for v in [-2.2250738585072014e-308, -1.2345678901234567e-100, f64::MIN] {
+                b.number(v);
+            }
+            b.end_row();
+        }
+        assert_eq!(b.bytes.capacity(), room);
     }
 
     #[test]

@@ -5,7 +5,7 @@
 //! only read. A leg document (`"format": "tarantula-leg/1"`, what `extract-dh` writes) loads as
 //! a model of that one leg.
 
-use crate::dh::{Joint, JointKind};
+use crate::dh::{Affine, Joint, JointKind};
 use crate::document::Fields;
 use crate::error::{Error, Location, Result};
 use crate::units::{self, Quantity};
@@ -22,12 +22,58 @@ pub const LEG_FORMAT: &str = "tarantula-leg/1";
 pub struct Leg {
     /// Leg name, unique in the model (e.g. `leg1`).
     pub name: String,
-    /// Pose of the leg's DH frame 0 in the trunk frame.
-    pub base: Isometry3<f64>,
-    /// Pose of the tool point (wheel contact) in the last DH frame.
-    pub tool: Isometry3<f64>,
     /// The DH chain from the trunk outward.
     pub joints: Vec<Joint>,
+    base: Isometry3<f64>,
+    tool: Isometry3<f64>,
+    /// `base` and `tool` as matrices, the form forward kinematics composes.
+    base_affine: Affine,
+    tool_affine: Affine,
+}
+
+impl Leg {
+    /// A leg from its name, base and tool transforms and DH chain.
+    pub fn new(
+        name: impl Into<String>,
+        base: Isometry3<f64>,
+        tool: Isometry3<f64>,
+        joints: Vec<Joint>,
+    ) -> Self {
+        Leg {
+            name: name.into(),
+            joints,
+            base,
+            tool,
+            base_affine: Affine::from_isometry(&base),
+            tool_affine: Affine::from_isometry(&tool),
+        }
+    }
+
+    /// Pose of the leg's DH frame 0 in the trunk frame.
+    pub fn base(&self) -> &Isometry3<f64> {
+        &self.base
+    }
+
+    /// Pose of the tool point (wheel contact) in the last DH frame.
+    pub fn tool(&self) -> &Isometry3<f64> {
+        &self.tool
+    }
+
+    /// Replaces the base transform (e.g. to express the leg in another trunk frame).
+    pub fn set_base(&mut self, base: Isometry3<f64>) {
+        self.base = base;
+        self.base_affine = Affine::from_isometry(&base);
+    }
+
+    /// [`Leg::base`] as a matrix.
+    pub fn base_affine(&self) -> &Affine {
+        &self.base_affine
+    }
+
+    /// [`Leg::tool`] as a matrix.
+    pub fn tool_affine(&self) -> &Affine {
+        &self.tool_affine
+    }
 }
 
 /// Dependent joint = sum of gain x other joint + psi_gain x psi + offset (Eq. 4, Eq. 5).
@@ -554,12 +600,7 @@ fn parse_leg_fields(f: &mut Fields<'_>, name: String) -> Result<Leg> {
         jf.finish()?;
         joints.push(Joint::new(jname, kind, a, alpha, b, theta, min, max));
     }
-    Ok(Leg {
-        name,
-        base,
-        tool,
-        joints,
-    })
+    Ok(Leg::new(name, base, tool, joints))
 }
 
 /// Reads `{"translation_m": [x,y,z], "rotation": [[3x3]] | "rpy_deg": [r,p,y] | "quaternion": [w,x,y,z]}`.
@@ -681,8 +722,8 @@ pub fn leg_json(l: &Leg) -> Value {
         .collect();
     json!({
         "name": l.name,
-        "base": transform_json(&l.base),
-        "tool": transform_json(&l.tool),
+        "base": transform_json(l.base()),
+        "tool": transform_json(l.tool()),
         "joints": joints,
     })
 }

@@ -213,15 +213,15 @@ mod tests {
 
     #[test]
     fn sweeps_trace_circles_about_the_joint_axes() {
-        let leg = Leg {
-            name: "l".into(),
-            base: Isometry3::identity(),
-            tool: Isometry3::translation(0.0, 0.0, 0.1),
-            joints: vec![
+        let leg = Leg::new(
+            "l",
+            Isometry3::identity(),
+            Isometry3::translation(0.0, 0.0, 0.1),
+            vec![
                 Joint::revolute("t1", 0.2, 0.0, 0.0, 0.0),
                 Joint::revolute("t2", 0.3, 0.0, 0.0, 0.0),
             ],
-        };
+        );
         let plan = Plan {
             home: vec![0.0, 0.0],
             spans: vec![1.0, 1.0],

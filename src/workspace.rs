@@ -309,7 +309,7 @@ pub fn stance(
     let mut end = [(0.0, 0u32); 2];
     let (mut z, mut span, mut gap) = (0.0, 0.0f64, f64::INFINITY);
     for (&l, p) in legs.iter().zip(contacts) {
-        let b = model.legs[l].base.translation.vector;
+        let b = model.legs[l].base().translation.vector;
         let s = &mut side[usize::from(b.x > 0.0)];
         s.0 += p.x;
         s.1 += 1;

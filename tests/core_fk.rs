@@ -36,8 +36,8 @@ fn both_models_load_and_pass_their_self_check() {
         assert_eq!(m.joint_count(), 16);
         for leg in &m.legs {
             assert!(
-                tarantula::model::is_orthonormal(&leg.base)
-                    && tarantula::model::is_orthonormal(&leg.tool)
+                tarantula::model::is_orthonormal(leg.base())
+                    && tarantula::model::is_orthonormal(leg.tool())
             );
             assert!(leg.joints.iter().all(|j| j.min <= j.max));
         }
@@ -83,7 +83,7 @@ proptest! {
             let z = t.rotation * Vector3::z();
             prop_assert!((z - Vector3::new(0.0, 0.0, -1.0)).norm() < 1e-12, "leg {}: {:?}", l + 1, z);
             // The leg stays in its frontal plane: y is the base's y.
-            prop_assert!((t.translation.y - leg.base.translation.y).abs() < 1e-12);
+            prop_assert!((t.translation.y - leg.base().translation.y).abs() < 1e-12);
             // Contact height: b2 cos(theta1) + b4 + r below the trunk.
             let h = (leg.joints[1].b + b2[l]) * theta1.cos() + leg.joints[3].b + m.wheel_radius;
             prop_assert!((t.translation.z + h).abs() < 1e-12);
@@ -108,7 +108,7 @@ proptest! {
         let q = constrained(&m, theta1, [0.2; 4], [0.0; 4], psi);
         for (l, leg) in m.legs.iter().enumerate() {
             let t = fk::tool_pose(leg, leg_q(&m, &q, l), Frame::Trunk);
-            let left = leg.base.translation.x < 0.0;
+            let left = leg.base().translation.x < 0.0;
             let up = Vector3::new(if left { psi.sin() } else { -psi.sin() }, 0.0, psi.cos());
             let z = t.rotation * Vector3::z();
             prop_assert!((z + up).norm() < 1e-12, "leg {}: {:?} vs {:?}", l + 1, z, -up);

@@ -64,12 +64,7 @@ fn random_leg(rng: &mut ChaCha8Rng) -> Leg {
         rng.random_range(-0.2..0.2),
         rng.random_range(-0.2..0.2),
     );
-    Leg {
-        name: "chain".into(),
-        base,
-        tool,
-        joints,
-    }
+    Leg::new("chain", base, tool, joints)
 }
 
 #[test]

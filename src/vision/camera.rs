@@ -271,7 +271,7 @@ impl Camera {
 
 /// A number as FileStorage writes reals: always with a decimal point, round-trip precision.
 pub fn num(v: f64) -> String {
-    let s = ryu::Buffer::new().format(v).to_string();
+    let s = zmij::Buffer::new().format(v).to_string();
     if s.contains(['.', 'e', 'E']) {
         s
     } else {

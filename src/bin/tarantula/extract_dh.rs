@@ -136,7 +136,7 @@ fn run_leg(args: &Args, nominal: Option<&Model>) -> Result<()> {
     if let Some(path) = &args.base {
         let name = tarantula::io::display_name(Some(path), "<stdin>");
         let t = model::parse_transform(&name, "", read_json(Some(path))?)?;
-        id.leg.base = t.inverse() * id.leg.base;
+        id.leg.set_base(t.inverse() * id.leg.base());
         frame = Frame::Trunk;
     }
     let mut extra = Map::new();
@@ -227,7 +227,7 @@ fn run_model(args: &Args, nominal: Option<&Model>) -> Result<()> {
     };
     let trunk_frame = rect.frame().inverse();
     for leg in &mut legs {
-        leg.base = trunk_frame * leg.base;
+        leg.set_base(trunk_frame * leg.base());
     }
     let mut report = Map::new();
     report.insert("trunk".into(), rect.to_json());
@@ -241,7 +241,7 @@ fn run_model(args: &Args, nominal: Option<&Model>) -> Result<()> {
                 .ok_or_else(|| anyhow!("the nominal model has no leg '{}'", leg.name))?;
             copy_limits(leg, &nom.legs[li])?;
             let mut d = identify::differences_json(leg, &nom.legs[li], None)?;
-            let (bi, bn) = (leg.base, nom.legs[li].base);
+            let (bi, bn) = (leg.base(), nom.legs[li].base());
             d["base_translation_difference_m"] =
                 json!((bi.translation.vector - bn.translation.vector).as_slice());
             d["base_rotation_difference_deg"] =

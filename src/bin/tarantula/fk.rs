@@ -107,6 +107,7 @@ pub fn run(args: Args) -> Result<()> {
         frame,
         psi,
         limits: args.limits,
+        fields: header.len(),
     };
     // Reading the next chunk and writing the previous results overlap the parallel compute.
     let meta = table.meta();
@@ -161,6 +162,8 @@ struct Job<'a> {
     frame: Frame,
     psi: f64,
     limits: Limits,
+    /// Fields per output row.
+    fields: usize,
 }
 
 impl Job<'_> {
@@ -170,7 +173,7 @@ impl Job<'_> {
         let model = self.model;
         let mut q = vec![0.0; model.joint_count()];
         let mut frames = Vec::new();
-        let mut buffer = RowBuffer::new();
+        let mut buffer = RowBuffer::for_numbers(rows.len(), self.fields);
         let mut warned = 0;
         for row in rows {
             self.columns.read_row(row, model, self.psi, &mut q)?;
