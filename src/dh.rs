@@ -152,7 +152,7 @@ impl Joint {
         };
         match self.kind {
             JointKind::Revolute => {
-                let (st, ct) = (self.theta + q).sin_cos();
+                let (st, ct) = libm::sincos(self.theta + q);
                 (sa, ca, st, ct, self.b)
             }
             JointKind::Prismatic => {

@@ -265,6 +265,20 @@ fn bad_tables_exit_1_without_partial_output() {
 }
 
 #[test]
+fn ik_reports_the_first_bad_row_of_a_long_table() {
+    // rows are parsed in parallel blocks: the error must still be the first in file order
+    let mut text = String::from("t_s,vx_m_s,vy_m_s,omega_deg_s\n");
+    for i in 0..5000 {
+        let vy = if i == 100 || i == 4000 { "x" } else { "0.5" };
+        text.push_str(&format!("{i},0,{vy},0\n"));
+    }
+    fails(
+        man(&["ik", "-m", MODEL]).write_stdin(text),
+        &["<stdin>, line 102, 'vy_m_s'", "finite number, found 'x'"],
+    );
+}
+
+#[test]
 fn usage_errors_exit_2() {
     man(&[
         "analyze",

@@ -7,7 +7,9 @@ use anyhow::Result;
 use clap::{Parser, Subcommand};
 use rayon::prelude::*;
 use tarantula::error::{Error, Location};
-use tarantula::io::{Column, RowBuffer, TableReader, TableWriter, parse_number, write_json};
+use tarantula::io::{
+    Chunk, Column, Row, RowBuffer, TableReader, TableWriter, parse_number, write_json,
+};
 use tarantula::joint_table::JointColumns;
 use tarantula::model::Model;
 use tarantula::units::{Quantity, deg, to_deg};
@@ -372,11 +374,11 @@ impl TwistColumns {
         })
     }
 
-    fn read(&self, t: &TableReader) -> Result<Twist> {
+    fn read(&self, row: &Row) -> Result<Twist, Error> {
         Ok(Twist {
-            vx: t.value(&self.vx)?,
-            vy: t.value(&self.vy)?,
-            omega: t.value(&self.omega)?,
+            vx: row.value(&self.vx)?,
+            vy: row.value(&self.vy)?,
+            omega: row.value(&self.omega)?,
         })
     }
 }
@@ -493,91 +495,88 @@ fn ik(a: IkArgs) -> Result<()> {
     let mut out = TableWriter::create(a.output.as_deref())?;
     out.header(&header)?;
     let n = s.base.len();
+    let fields = header.len();
     let mut joints = s.steer_joints();
     let rate = to_deg(1.0) / s.base.radius;
-    // rows in chunks: read and steer in order on this thread, resolve the twists in parallel,
-    // format and write on another thread while the next chunk is read
-    let (send, receive) = std::sync::mpsc::sync_channel::<(Vec<f64>, Vec<Command>)>(2);
-    // the writer hands the chunk vectors back, so that chunks reuse their memory
-    let (recycle, reuse) = std::sync::mpsc::channel::<(Vec<f64>, Vec<Command>)>();
-    let complete = std::sync::atomic::AtomicBool::new(false);
-    std::thread::scope(|scope| -> Result<()> {
-        let complete = &complete;
-        let writer = scope.spawn(move || -> Result<()> {
-            let mut buffers: Vec<RowBuffer> = Vec::new();
-            for (times, commands) in receive {
-                let rows = commands.len() / n;
-                let per = rows.div_ceil(rayon::current_num_threads().max(1)).max(1);
-                buffers.resize_with(rows.div_ceil(per), RowBuffer::new);
-                buffers.par_iter_mut().enumerate().for_each(|(b, buf)| {
-                    buf.clear();
-                    for r in b * per..((b + 1) * per).min(rows) {
-                        if let Some(t) = times.get(r) {
-                            buf.number(*t);
+    // Per chunk: parse the twists and format the commands in parallel, steer in row order;
+    // meanwhile the previous chunk's rows are written and the next chunk's records read.
+    let meta = table.meta();
+    let (mut current, mut next) = (Chunk::new(), Chunk::new());
+    let (mut twists, mut times, mut commands) = (Vec::new(), Vec::new(), Vec::new());
+    let mut pending: Vec<RowBuffer> = Vec::new();
+    table.read_chunk(&mut current, CHUNK)?;
+    while !current.is_empty() {
+        let (io, formatted) = rayon::join(
+            || -> Result<usize, Error> {
+                for b in pending.drain(..) {
+                    out.rows(&b)?;
+                }
+                table.read_chunk(&mut next, CHUNK)
+            },
+            || -> Result<Vec<RowBuffer>> {
+                let rows = current.rows(&meta);
+                twists.resize(rows.len(), Twist::default());
+                times.resize(rows.len(), 0.0);
+                let parsed: Vec<Result<(), Error>> = rows
+                    .par_chunks(ROWS_PER_TASK)
+                    .zip(twists.par_chunks_mut(ROWS_PER_TASK))
+                    .zip(times.par_chunks_mut(ROWS_PER_TASK))
+                    .map(|((rows, twists), times)| {
+                        for ((row, tw), t) in rows.iter().zip(twists).zip(times) {
+                            *tw = cols.read(row)?;
+                            if let Some(c) = &time {
+                                *t = row.value(c)?;
+                            }
                         }
-                        for c in &commands[r * n..(r + 1) * n] {
-                            buf.number(to_deg(c.heading));
-                            buf.number(c.speed * rate);
-                            buf.number(c.speed);
-                        }
-                        buf.end_row();
-                    }
-                });
-                for buf in &buffers[..rows.div_ceil(per)] {
-                    out.rows(buf)?;
-                }
-                let _ = recycle.send((times, commands));
-            }
-            // commit only a complete table: after a read error the temporary file is dropped
-            if complete.load(std::sync::atomic::Ordering::Acquire) {
-                out.finish()?;
-            }
-            Ok(())
-        });
-        let read = (|| -> Result<()> {
-            let mut twists = Vec::with_capacity(CHUNK);
-            let mut lines = Vec::with_capacity(CHUNK);
-            loop {
-                let (mut times, mut commands) = reuse.try_recv().unwrap_or_default();
-                times.clear();
-                twists.clear();
-                lines.clear();
-                while twists.len() < CHUNK && table.next_record()? {
-                    twists.push(cols.read(&table)?);
-                    if let Some(t) = &time {
-                        times.push(table.value(t)?);
-                    }
-                    lines.push(table.line());
-                }
-                if twists.is_empty() {
-                    complete.store(true, std::sync::atomic::Ordering::Release);
-                    return Ok(());
-                }
-                commands.resize(twists.len() * n, Command::default());
+                        Ok(())
+                    })
+                    .collect();
+                parsed.into_iter().collect::<Result<(), Error>>()?;
+                commands.resize(rows.len() * n, Command::default());
                 swerve::commands(&s.base, &twists, centre, a.max_speed_m_s, &mut joints, &mut commands)
                     .map_err(|(row, k)| {
                         Error::input(
-                            Location::file(table.name()).at_line(lines[row]),
+                            rows[row].location(),
                             format!(
                                 "{}: the steering limits reach neither the wheel's heading nor its reverse",
                                 s.base.wheels[k].name
                             ),
                         )
                     })?;
-                if send.send((times, commands)).is_err() {
-                    // the writer stopped: its error is the one to report
-                    return Ok(());
-                }
-            }
-        })();
-        drop(send);
-        let written = writer
-            .join()
-            .unwrap_or_else(|_| Err(anyhow::anyhow!("the output thread failed")));
-        // a read error leaves the output uncommitted: the writer saw the channel close early
-        read.and(written)
-    })
+                Ok(commands
+                    .par_chunks(ROWS_PER_TASK * n)
+                    .zip(times.par_chunks(ROWS_PER_TASK))
+                    .map(|(commands, times)| {
+                        let mut buf = RowBuffer::for_numbers(times.len(), fields);
+                        for (row, t) in commands.chunks(n).zip(times) {
+                            if time.is_some() {
+                                buf.number(*t);
+                            }
+                            for c in row {
+                                buf.number(to_deg(c.heading));
+                                buf.number(c.speed * rate);
+                                buf.number(c.speed);
+                            }
+                            buf.end_row();
+                        }
+                        buf
+                    })
+                    .collect())
+            },
+        );
+        io?;
+        pending = formatted?;
+        std::mem::swap(&mut current, &mut next);
+    }
+    for b in pending.drain(..) {
+        out.rows(&b)?;
+    }
+    out.finish()?;
+    Ok(())
 }
+
+/// Rows per parallel task.
+const ROWS_PER_TASK: usize = 1 << 11;
 
 /// Rows per chunk of a streamed table.
 const CHUNK: usize = 1 << 15;
@@ -634,7 +633,7 @@ fn odometry(a: OdometryArgs) -> Result<()> {
     while table.next_record()? {
         let t = table.value(&time)?;
         let twist = match &source {
-            Source::Twists(c) => c.read(&table)?,
+            Source::Twists(c) => c.read(&table.row())?,
             Source::Commands(c) => {
                 c.read(&table, &s.base, &mut commands)?;
                 swerve::forward(&s.base, &commands).0
