@@ -14,8 +14,10 @@ if [ "${1:-}" != "--quick" ]; then
   for b in benches/*.rs; do
     name=$(basename "$b" .rs)
     echo "== criterion: $name"
+    # each benchmark's name, time and throughput; not the comparison with the previous run
     cargo bench --quiet --bench "$name" -- --noplot --warm-up-time 1 --measurement-time 3 2>/dev/null \
-      | grep -E '^[a-z].*time:|thrpt:' || true
+      | awk '/^[^ ]/ && !/^Found/ { skip = 0; sub(/ +time:.*/, ""); print; if ($0 ~ /time:/) next }
+             /change:/ { skip = 1 } !skip && /(time|thrpt):/ { print }' || true
   done
 fi
 

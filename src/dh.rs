@@ -46,13 +46,47 @@ pub struct Joint {
     trig: Trig,
 }
 
-/// Sines and cosines of the fixed angles, with the angles they were computed for (so a joint
-/// whose public fields were changed afterwards still computes right, only slower).
+/// The link twist alpha in the form [`Affine::then_link`] applies it: the axis-aligned twists
+/// (0, +-90, 180 deg, to within 1e-15 of sine or cosine, the rounding of the angle in radians)
+/// are exact column swaps, with no multiplication.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum LinkTwist {
+    Zero,
+    Quarter,
+    MinusQuarter,
+    Half,
+    General { sa: f64, ca: f64 },
+}
+
+impl LinkTwist {
+    fn new(alpha: f64) -> Self {
+        const ROUNDING: f64 = 1e-15;
+        let (sa, ca) = alpha.sin_cos();
+        if sa.abs() < ROUNDING {
+            if ca > 0.0 {
+                LinkTwist::Zero
+            } else {
+                LinkTwist::Half
+            }
+        } else if ca.abs() < ROUNDING {
+            if sa > 0.0 {
+                LinkTwist::Quarter
+            } else {
+                LinkTwist::MinusQuarter
+            }
+        } else {
+            LinkTwist::General { sa, ca }
+        }
+    }
+}
+
+/// The fixed angles in the form the link transform uses, with the angles they were computed
+/// for (so a joint whose public fields were changed afterwards still computes right, only
+/// slower).
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Trig {
     alpha: f64,
-    sa: f64,
-    ca: f64,
+    twist: LinkTwist,
     theta: f64,
     st: f64,
     ct: f64,
@@ -60,12 +94,10 @@ struct Trig {
 
 impl Trig {
     fn new(alpha: f64, theta: f64) -> Self {
-        let (sa, ca) = alpha.sin_cos();
         let (st, ct) = theta.sin_cos();
         Trig {
             alpha,
-            sa,
-            ca,
+            twist: LinkTwist::new(alpha),
             theta,
             st,
             ct,
@@ -141,19 +173,19 @@ impl Joint {
         f.to_isometry()
     }
 
-    /// (sin, cos) of the link's alpha and of its theta for joint variable `q`.
+    /// The link's twist, (sin, cos) of its theta and its offset b for joint variable `q`.
     #[inline]
-    fn angles(&self, q: f64) -> (f64, f64, f64, f64, f64) {
+    fn angles(&self, q: f64) -> (LinkTwist, f64, f64, f64) {
         let t = &self.trig;
-        let (sa, ca) = if self.alpha == t.alpha {
-            (t.sa, t.ca)
+        let twist = if self.alpha == t.alpha {
+            t.twist
         } else {
-            self.alpha.sin_cos()
+            LinkTwist::new(self.alpha)
         };
         match self.kind {
             JointKind::Revolute => {
                 let (st, ct) = libm::sincos(self.theta + q);
-                (sa, ca, st, ct, self.b)
+                (twist, st, ct, self.b)
             }
             JointKind::Prismatic => {
                 let (st, ct) = if self.theta == t.theta {
@@ -161,7 +193,7 @@ impl Joint {
                 } else {
                     self.theta.sin_cos()
                 };
-                (sa, ca, st, ct, self.b + q)
+                (twist, st, ct, self.b + q)
             }
         }
     }
@@ -218,19 +250,25 @@ impl Affine {
     /// `self = self * T_link(q)`, with the DH link's structure used to save work.
     #[inline]
     pub fn then_link(&mut self, joint: &Joint, q: f64) {
-        let (sa, ca, st, ct, b) = joint.angles(q);
+        let (twist, st, ct, b) = joint.angles(q);
         let (c0, c1, c2) = (
             self.r.column(0).into_owned(),
             self.r.column(1).into_owned(),
             self.r.column(2).into_owned(),
         );
-        // Rot_z(theta): x' = ct c0 + st c1, y' = -st c0 + ct c1; then Rot_x(alpha).
+        // Rot_z(theta): x' = ct c0 + st c1, y' = -st c0 + ct c1; then Rot_x(alpha):
+        // y'' = ca y' + sa c2, z'' = ca c2 - sa y'.
         let x = c0 * ct + c1 * st;
         let y = c1 * ct - c0 * st;
         self.p += c2 * b + x * joint.a;
-        self.r.set_column(0, &x);
-        self.r.set_column(1, &(y * ca + c2 * sa));
-        self.r.set_column(2, &(c2 * ca - y * sa));
+        let (y, z) = match twist {
+            LinkTwist::Zero => (y, c2),
+            LinkTwist::Quarter => (c2, -y),
+            LinkTwist::MinusQuarter => (-c2, y),
+            LinkTwist::Half => (-y, -c2),
+            LinkTwist::General { sa, ca } => (y * ca + c2 * sa, c2 * ca - y * sa),
+        };
+        self.r = Matrix3::from_columns(&[x, y, z]);
     }
 }
 
@@ -279,11 +317,25 @@ mod tests {
             (0.3, 0.1, 0.2, 1.1),
             (-2.0, -0.5, 0.0, -1.57),
             (3.1, 0.0, 1.0, 0.0),
+            // the axis-aligned twists, taken as exact column swaps
+            (0.7, 0.2, 0.3, std::f64::consts::FRAC_PI_2),
+            (-1.2, 0.1, 0.0, -std::f64::consts::FRAC_PI_2),
+            (2.2, -0.3, 0.4, std::f64::consts::PI),
+            (0.4, 0.0, 0.5, 90f64.to_radians()),
         ] {
             let j = Joint::revolute("j", a, alpha, b, 0.0);
             let m = j.transform(theta).to_homogeneous();
             assert_relative_eq!(m, dh_matrix(theta, b, a, alpha), epsilon = 1e-15);
         }
+    }
+
+    #[test]
+    fn a_joint_edited_after_construction_uses_its_new_angles() {
+        let mut j = Joint::prismatic("b", 0.1, 0.0, 0.0, 0.0);
+        j.alpha = std::f64::consts::FRAC_PI_2;
+        j.theta = 0.3;
+        let m = j.transform(0.25).to_homogeneous();
+        assert_relative_eq!(m, dh_matrix(0.3, 0.25, 0.1, j.alpha), epsilon = 1e-15);
     }
 
     #[test]
