@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# Accuracy reports: every examples/accuracy_*.rs, run in release mode on simulated ground truth.
+# Accuracy reports: every accuracy_*.rs example of both packages (examples/, vision/examples/),
+# run in release mode on simulated ground truth.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
-for f in examples/accuracy_*.rs; do
+for f in examples/accuracy_*.rs vision/examples/accuracy_*.rs; do
   [ -e "$f" ] || continue
   name=$(basename "$f" .rs)
   echo "== $name"

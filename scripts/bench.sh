@@ -11,7 +11,7 @@ trap 'rm -rf "$work"' EXIT
 echo "machine: $(nproc) cores, $(uname -m), $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
 
 if [ "${1:-}" != "--quick" ]; then
-  for b in benches/*.rs; do
+  for b in benches/*.rs vision/benches/*.rs; do
     name=$(basename "$b" .rs)
     echo "== criterion: $name"
     # each benchmark's name, time and throughput; not the comparison with the previous run

@@ -1,7 +1,8 @@
 //! tarantula: kinematics, calibration and vision tracking of legged-wheeled robots.
 //!
 //! The library holds every computation as functions over an immutable [`model::Model`];
-//! the `tarantula` binary is thin glue around it. SI units inside (m, rad, s); files carry
+//! the `tarantula` binary is thin glue around it. The OpenCV part (marker maps, camera
+//! calibration, tracking) is the `tarantula-vision` package beside it. SI units inside (m, rad, s); files carry
 //! their units in column names and keys (see [`units`]).
 
 pub mod dh;
@@ -18,8 +19,6 @@ pub mod plot;
 pub mod synth;
 pub mod trajectory;
 pub mod units;
-#[cfg(feature = "vision")]
-pub mod vision;
 pub mod wheels;
 pub mod workspace;
 

@@ -72,7 +72,7 @@ pub fn run_sibling(name: &str, args: &[std::ffi::OsString]) -> anyhow::Result<()
     let path = exe.with_file_name(name);
     if !path.is_file() {
         anyhow::bail!(
-            "'{}' is not installed beside '{}': build with the `vision` feature (the default)",
+            "'{}' is not installed beside '{}': it is built by the workspace's `vision` package (`cargo build --release` at the top)",
             name,
             exe.display()
         );

@@ -4,10 +4,10 @@
 use super::cv;
 use super::dictionary::Dictionary;
 use super::image::Gray;
-use crate::error::Result;
 use nalgebra::Point2;
 use opencv::core::{Mat, Point2f, Ptr, Vector};
 use opencv::prelude::*;
+use tarantula::error::Result;
 
 /// A detected marker: its id and its four corners in image pixels (OpenCV order).
 #[derive(Debug, Clone, PartialEq)]

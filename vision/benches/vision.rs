@@ -5,11 +5,11 @@
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use nalgebra::{Isometry3, Point3, Vector3};
 use rand::SeedableRng;
-use tarantula::vision::dictionary::Dictionary;
-use tarantula::vision::image::{FrameSink, FrameSource, Gray};
-use tarantula::vision::map_format::{self, MarkerMap};
-use tarantula::vision::render::{self, RayGrid, RenderOptions, Scene};
-use tarantula::vision::track::{TrackOptions, Tracker, track_frames};
+use tarantula_vision::dictionary::Dictionary;
+use tarantula_vision::image::{FrameSink, FrameSource, Gray};
+use tarantula_vision::map_format::{self, MarkerMap};
+use tarantula_vision::render::{self, RayGrid, RenderOptions, Scene};
+use tarantula_vision::track::{TrackOptions, Tracker, track_frames};
 
 const FRAMES: u64 = 40;
 

@@ -7,10 +7,10 @@ use super::cv;
 use super::dictionary::Dictionary;
 use super::image::Gray;
 use super::map_format::MarkerMap;
-use crate::error::{Error, Result};
 use nalgebra::{Isometry3, Matrix3, Point2, Point3, Vector2, Vector3};
 use rand::Rng;
 use rand_distr::{Distribution, Normal};
+use tarantula::error::{Error, Result};
 
 /// What is printed on a planar target, in its own frame (x right, y up, metres).
 #[derive(Debug, Clone, PartialEq)]
@@ -428,7 +428,7 @@ pub fn paper_camera() -> Camera {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::vision::map_format::{MapMarker, MarkerMap};
+    use crate::map_format::{MapMarker, MarkerMap};
     use rand::SeedableRng;
 
     #[test]

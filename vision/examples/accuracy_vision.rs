@@ -6,10 +6,10 @@
 use nalgebra::{Isometry3, Point3, Vector3};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use tarantula::vision::dictionary::Dictionary;
-use tarantula::vision::map_format::{self, MarkerMap};
-use tarantula::vision::render::{self, RayGrid, RenderOptions, Scene};
-use tarantula::vision::track::{CornerMethod, TrackOptions, Tracker};
+use tarantula_vision::dictionary::Dictionary;
+use tarantula_vision::map_format::{self, MarkerMap};
+use tarantula_vision::render::{self, RayGrid, RenderOptions, Scene};
+use tarantula_vision::track::{CornerMethod, TrackOptions, Tracker};
 
 fn main() -> tarantula::Result<()> {
     let camera = render::paper_camera();

@@ -20,7 +20,7 @@ pub mod markers;
 pub mod render;
 pub mod track;
 
-use crate::error::Error;
+use tarantula::error::Error;
 
 /// Turns an OpenCV error into the library's error, saying what was being done.
 pub(crate) fn cv(what: &str) -> impl FnOnce(opencv::Error) -> Error + '_ {
@@ -33,10 +33,10 @@ pub struct PerThread<T>(Vec<std::sync::Mutex<T>>);
 
 impl<T: Send> PerThread<T> {
     /// Builds one value per thread with `make`.
-    pub fn new(mut make: impl FnMut() -> crate::Result<T>) -> crate::Result<PerThread<T>> {
+    pub fn new(mut make: impl FnMut() -> tarantula::Result<T>) -> tarantula::Result<PerThread<T>> {
         (0..rayon::current_num_threads() + 1)
             .map(|_| make().map(std::sync::Mutex::new))
-            .collect::<crate::Result<Vec<_>>>()
+            .collect::<tarantula::Result<Vec<_>>>()
             .map(PerThread)
     }
 

@@ -1,11 +1,10 @@
 //! Map building on projected corners with noise: accuracy, ambiguity, unlinked markers and
 //! disagreeing views.
-#![cfg(feature = "vision")]
 
 #[path = "map_support/scene.rs"]
 mod scene;
 use scene::*;
-use tarantula::vision::map::{self, Issue, Settings};
+use tarantula_vision::map::{self, Issue, Settings};
 
 fn settings() -> Settings {
     Settings {

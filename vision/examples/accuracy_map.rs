@@ -7,14 +7,14 @@ mod scene;
 
 use rand::SeedableRng;
 use scene::*;
-use tarantula::vision::camera::Camera;
-use tarantula::vision::corners::EdgeOptions;
-use tarantula::vision::detect::{Detector, Refinement};
-use tarantula::vision::dictionary::Dictionary;
-use tarantula::vision::map::{self, Settings};
-use tarantula::vision::map_format::{MapMarker, MarkerMap};
-use tarantula::vision::render::{self, RayGrid, RenderOptions, Scene};
-use tarantula::vision::track::CornerMethod;
+use tarantula_vision::camera::Camera;
+use tarantula_vision::corners::EdgeOptions;
+use tarantula_vision::detect::{Detector, Refinement};
+use tarantula_vision::dictionary::Dictionary;
+use tarantula_vision::map::{self, Settings};
+use tarantula_vision::map_format::{MapMarker, MarkerMap};
+use tarantula_vision::render::{self, RayGrid, RenderOptions, Scene};
+use tarantula_vision::track::CornerMethod;
 
 /// Renders the scene from every view (blur 0.8 px, noise 2 grey levels, mild distortion),
 /// detects and places corners with `method`, and builds the map.

@@ -5,10 +5,10 @@ use assert_cmd::Command;
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
 use predicates::str::contains;
 use std::path::Path;
-use tarantula::vision::camera::Camera;
-use tarantula::vision::detect::{Detector, Refinement};
-use tarantula::vision::dictionary::Dictionary;
-use tarantula::vision::image::Gray;
+use tarantula_vision::camera::Camera;
+use tarantula_vision::detect::{Detector, Refinement};
+use tarantula_vision::dictionary::Dictionary;
+use tarantula_vision::image::Gray;
 
 const CAMERA: &str = "data/paper_camera.yml";
 
@@ -105,7 +105,7 @@ fn markers_sheet_prints_detectable_markers_and_its_map() {
     // The marker's side in pixels is 30 mm at 150 dpi.
     let side = (found[0].corners[1] - found[0].corners[0]).norm();
     assert!((side - 30.0 / 25.4 * 150.0).abs() < 1.5, "side {side} px");
-    let m = tarantula::vision::map_format::MarkerMap::load(s(&map)).unwrap();
+    let m = tarantula_vision::map_format::MarkerMap::load(s(&map)).unwrap();
     assert_eq!(m.markers.len(), 4);
     assert!((m.marker_size_m - 0.03).abs() < 1e-12);
 
@@ -453,7 +453,7 @@ fn bad_input_is_refused_with_one_message_and_no_output() {
     std::fs::write(&empty, "").unwrap();
     run(&["poses", s(&empty), "-c", CAMERA, "-m", &map], "empty.avi");
     let zero = d.join("zero.mkv");
-    tarantula::vision::image::FrameSink::create(s(&zero), (64, 48), 40.0, "FFV1")
+    tarantula_vision::image::FrameSink::create(s(&zero), (64, 48), 40.0, "FFV1")
         .unwrap()
         .commit()
         .unwrap();

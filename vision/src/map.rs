@@ -20,9 +20,6 @@ use super::detect::Detection;
 use super::image::Gray;
 use super::map_format::local_corners;
 use super::track::CornerMethod;
-use crate::error::{Error, Location, Result};
-use crate::io::PoseDoc;
-use crate::io::TableWriter;
 use nalgebra::{
     DMatrix, DVector, Isometry3, Matrix2x3, Matrix2x6, Matrix3, Matrix6, Point2, Point3,
     Translation3, UnitQuaternion, Vector2, Vector3, Vector6,
@@ -32,6 +29,9 @@ use opencv::prelude::*;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::collections::{BTreeMap, BTreeSet};
+use tarantula::error::{Error, Location, Result};
+use tarantula::io::PoseDoc;
+use tarantula::io::TableWriter;
 
 /// One marker seen in one view.
 #[derive(Debug, Clone, PartialEq)]

@@ -7,12 +7,12 @@ use clap::Parser;
 use rand::SeedableRng;
 use rayon::prelude::*;
 use tarantula::io::{TableWriter, pose_headers, progress};
-use tarantula::vision::camera::Camera;
-use tarantula::vision::dictionary::Dictionary;
-use tarantula::vision::image::FrameSink;
-use tarantula::vision::map_format::MarkerMap;
-use tarantula::vision::render::{self, Pattern, RayGrid, RenderOptions, Scene, Target};
-use tarantula::vision::track::read_poses;
+use tarantula_vision::camera::Camera;
+use tarantula_vision::dictionary::Dictionary;
+use tarantula_vision::image::FrameSink;
+use tarantula_vision::map_format::MarkerMap;
+use tarantula_vision::render::{self, Pattern, RayGrid, RenderOptions, Scene, Target};
+use tarantula_vision::track::read_poses;
 
 /// Render what a camera sees of a marker map (or a chessboard) from every pose of a table.
 ///
@@ -111,7 +111,7 @@ pub fn run(args: Args) -> Result<()> {
                         square: args.square_mm / 1000.0,
                     },
                 }],
-                dictionary: Dictionary::load(tarantula::vision::dictionary::DEFAULT)?,
+                dictionary: Dictionary::load(tarantula_vision::dictionary::DEFAULT)?,
             }
         }
         (None, None) => return Err(usage("give --map or --chessboard")),

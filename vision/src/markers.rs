@@ -5,8 +5,8 @@ use super::cv;
 use super::dictionary::Dictionary;
 use super::image::Gray;
 use super::map_format::{MapMarker, MarkerMap};
-use crate::error::{Error, Result};
 use nalgebra::Isometry3;
+use tarantula::error::{Error, Result};
 
 /// Markers placed on a page (mm, origin at the page's top-left corner, y down).
 #[derive(Debug, Clone, PartialEq)]
@@ -193,7 +193,7 @@ impl Sheet {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::vision::detect::{Detector, Refinement};
+    use crate::detect::{Detector, Refinement};
 
     #[test]
     fn printed_sheet_is_detected_with_its_ids_and_geometry() {

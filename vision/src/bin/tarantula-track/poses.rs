@@ -5,11 +5,11 @@ use crate::common::usage;
 use anyhow::Result;
 use clap::Parser;
 use tarantula::io::{TableWriter, pose_headers, progress, read_json};
-use tarantula::vision::camera::Camera;
-use tarantula::vision::dictionary::Dictionary;
-use tarantula::vision::image::FrameSource;
-use tarantula::vision::map_format::MarkerMap;
-use tarantula::vision::track::{self, TrackOptions, Tracker};
+use tarantula_vision::camera::Camera;
+use tarantula_vision::dictionary::Dictionary;
+use tarantula_vision::image::FrameSource;
+use tarantula_vision::map_format::MarkerMap;
+use tarantula_vision::track::{self, TrackOptions, Tracker};
 
 /// Camera pose in the map frame for every frame of a video or image sequence.
 ///

@@ -8,9 +8,9 @@
 //! ```
 //! Readers ignore other keys (map builders add poses and residuals).
 
-use crate::error::{Error, Location, Result};
 use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
+use tarantula::error::{Error, Location, Result};
 
 /// The `format` value of a marker map.
 pub const FORMAT: &str = "tarantula-marker-map/1";
@@ -96,7 +96,7 @@ impl MarkerMap {
 
     /// Reads and checks a map file: format, finite corners, positive size, unique ids.
     pub fn load(path: &str) -> Result<MarkerMap> {
-        let map: MarkerMap = crate::io::read_json(Some(path))?;
+        let map: MarkerMap = tarantula::io::read_json(Some(path))?;
         map.check(path)?;
         Ok(map)
     }
@@ -180,7 +180,7 @@ impl MarkerMap {
 
     /// Writes the map atomically as pretty JSON.
     pub fn save(&self, path: &str) -> Result<()> {
-        crate::io::write_json(Some(path), self)
+        tarantula::io::write_json(Some(path), self)
     }
 }
 

@@ -4,9 +4,9 @@
 //! `maxCorrectionBits`, `marker_<i>: "0101..."`, row-major bits, 1 = white).
 
 use super::cv;
-use crate::error::{Error, Location, Result};
 use opencv::core::{Mat, Ptr, Vector};
 use opencv::prelude::*;
+use tarantula::error::{Error, Location, Result};
 
 /// The paper's dictionary, the default everywhere.
 pub const DEFAULT: &str = "ARUCO_MIP_36H12";

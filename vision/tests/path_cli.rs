@@ -1,5 +1,4 @@
 //! `tarantula track path` on files: happy paths and bad input.
-#![cfg(feature = "vision")]
 
 use assert_cmd::Command;
 use predicates::prelude::*;

@@ -5,10 +5,10 @@ use anyhow::Result;
 use clap::Parser;
 use rayon::prelude::*;
 use tarantula::io::{TableWriter, progress};
-use tarantula::vision::PerThread;
-use tarantula::vision::calibrate::{self, Board, BoardDetector, CalibrateOptions, ViewStatus};
-use tarantula::vision::dictionary::Dictionary;
-use tarantula::vision::image::{FrameSource, Gray};
+use tarantula_vision::PerThread;
+use tarantula_vision::calibrate::{self, Board, BoardDetector, CalibrateOptions, ViewStatus};
+use tarantula_vision::dictionary::Dictionary;
+use tarantula_vision::image::{FrameSource, Gray};
 
 /// Calibrate a camera from images (a folder or files) or a video of a chessboard or a
 /// ChArUco board.
@@ -185,14 +185,14 @@ pub fn run(args: Args) -> Result<()> {
         })
         .collect();
     let extra = vec![
-        format!("rms_px: {}", tarantula::vision::camera::num(cal.rms_px)),
+        format!("rms_px: {}", tarantula_vision::camera::num(cal.rms_px)),
         format!("views_used: {}", errors.len()),
         format!(
             "per_view_errors_px: !!opencv-matrix\n   rows: {}\n   cols: 1\n   dt: d\n   data: [ {} ]",
             errors.len(),
             errors
                 .iter()
-                .map(|&e| tarantula::vision::camera::num(e))
+                .map(|&e| tarantula_vision::camera::num(e))
                 .collect::<Vec<_>>()
                 .join(", ")
         ),

@@ -10,11 +10,11 @@ use super::dictionary::Dictionary;
 use super::image::{Frame, FrameSource, Gray};
 use super::map_format::MarkerMap;
 use super::{PerThread, cv};
-use crate::error::{Error, Result};
 use nalgebra::{Isometry3, Point2, Translation3, UnitQuaternion, Vector3};
 use opencv::core::{Mat, Point2d, Point3d, Vector};
 use opencv::prelude::*;
 use rayon::prelude::*;
+use tarantula::error::{Error, Result};
 
 /// How corners are placed before the PnP.
 #[derive(Debug, Clone, PartialEq)]
@@ -357,7 +357,7 @@ pub fn track_frames(
     source.read_video(0, BATCH, &mut current)?;
     if current.is_empty() {
         return Err(Error::input(
-            crate::error::Location::file(source.name()),
+            tarantula::error::Location::file(source.name()),
             "the video has no frames",
         ));
     }
@@ -402,8 +402,8 @@ pub struct PoseRow {
 /// Reads a pose table (`x_<unit>, y_<unit>, z_<unit>, qw, qx, qy, qz`, optional `frame` and
 /// `t_<unit>`); rows whose `status` column is `lost` are skipped.
 pub fn read_poses(path: Option<&str>) -> Result<Vec<PoseRow>> {
-    use crate::io::TableReader;
-    use crate::units::Quantity;
+    use tarantula::io::TableReader;
+    use tarantula::units::Quantity;
     let mut t = TableReader::open(path)?;
     let pos = ["x", "y", "z"].map(|c| t.require_quantity(c, Quantity::Length));
     let [x, y, z] = pos;
@@ -457,8 +457,8 @@ pub fn read_poses(path: Option<&str>) -> Result<Vec<PoseRow>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::vision::map_format::{self, MarkerMap};
-    use crate::vision::render;
+    use crate::map_format::{self, MarkerMap};
+    use crate::render;
     use nalgebra::Point3;
 
     fn setup() -> (Camera, MarkerMap, Isometry3<f64>) {

@@ -3,10 +3,10 @@
 //! `distortion_coefficients`, `image_width`, `image_height`, as OpenCV and ROS write them).
 
 use super::cv;
-use crate::error::{Error, Location, Result};
 use nalgebra::{Point2, Point3, Vector2};
 use opencv::core::{FileStorage, Mat};
 use opencv::prelude::*;
+use tarantula::error::{Error, Location, Result};
 
 /// Intrinsics and distortion of a camera, in pixels (origin: centre of the top-left pixel).
 #[derive(Debug, Clone, PartialEq)]
@@ -262,7 +262,7 @@ impl Camera {
     /// Writes the camera file atomically (see [`Camera::to_yaml`]).
     pub fn save(&self, path: &str, extra: &[String]) -> Result<()> {
         use std::io::Write;
-        let mut out = crate::io::Output::create(Some(path))?;
+        let mut out = tarantula::io::Output::create(Some(path))?;
         out.write_all(self.to_yaml(extra).as_bytes())
             .map_err(|e| Error::io(path, e))?;
         out.commit()

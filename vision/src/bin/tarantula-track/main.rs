@@ -6,7 +6,7 @@
 mod calibrate;
 // Shared with the main program, which uses all of it.
 #[allow(dead_code)]
-#[path = "../tarantula/common.rs"]
+#[path = "../../../../src/bin/tarantula/common.rs"]
 mod common;
 mod map;
 mod markers;
@@ -17,7 +17,7 @@ mod render;
 use anyhow::Result;
 use clap::{Parser, Subcommand, ValueEnum};
 use std::process::ExitCode;
-use tarantula::vision::track::CornerMethod;
+use tarantula_vision::track::CornerMethod;
 
 /// Camera calibration, ArUco marker maps and per-frame camera pose tracking.
 #[derive(Parser)]

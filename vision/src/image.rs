@@ -2,10 +2,10 @@
 //! video in any container OpenCV's FFmpeg back end reads.
 
 use super::cv;
-use crate::error::{Error, Location, Result};
 use opencv::core::{Mat, Vector};
 use opencv::prelude::*;
 use opencv::{imgcodecs, videoio};
+use tarantula::error::{Error, Location, Result};
 
 /// An 8-bit grey image, row-major.
 #[derive(Debug, Clone, PartialEq)]
@@ -138,7 +138,7 @@ pub fn write_encoded(path: &str, m: &Mat) -> Result<()> {
             format!("cannot encode an image as '{ext}'"),
         ));
     }
-    let mut out = crate::io::Output::create(Some(path))?;
+    let mut out = tarantula::io::Output::create(Some(path))?;
     out.write_all(buf.as_slice())
         .map_err(|e| Error::io(path, e))?;
     out.commit()

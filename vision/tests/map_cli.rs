@@ -1,6 +1,5 @@
 //! `tarantula track map` on rendered images of the three-board scene (the vision renderer:
 //! blur, sensor noise, distortion), and its bad-input cases.
-#![cfg(feature = "vision")]
 
 #[path = "map_support/scene.rs"]
 mod scene;
@@ -10,8 +9,8 @@ use predicates::prelude::*;
 use scene::*;
 use std::path::{Path, PathBuf};
 use tarantula::io::TableWriter;
-use tarantula::vision::camera::Camera;
-use tarantula::vision::map_format::{MapMarker, MarkerMap};
+use tarantula_vision::camera::Camera;
+use tarantula_vision::map_format::{MapMarker, MarkerMap};
 
 fn tarantula() -> Command {
     Command::cargo_bin("tarantula").unwrap()
@@ -75,7 +74,7 @@ fn rendered_scene(dir: &Path, n: usize) -> Vec<(u32, nalgebra::Isometry3<f64>)> 
     truth
 }
 
-fn corners_of(doc: &serde_json::Value) -> tarantula::vision::map::MarkerMap {
+fn corners_of(doc: &serde_json::Value) -> tarantula_vision::map::MarkerMap {
     // Only what corner_rms reads: origin and corners.
     let markers = doc["markers"]
         .as_array()
@@ -90,7 +89,7 @@ fn corners_of(doc: &serde_json::Value) -> tarantula::vision::map::MarkerMap {
                     v[2].as_f64().unwrap(),
                 )
             };
-            tarantula::vision::map::MappedMarker {
+            tarantula_vision::map::MappedMarker {
                 id: m["id"].as_u64().unwrap() as u32,
                 pose: nalgebra::Isometry3::identity(),
                 corners: [c(0), c(1), c(2), c(3)],
@@ -99,7 +98,7 @@ fn corners_of(doc: &serde_json::Value) -> tarantula::vision::map::MarkerMap {
             }
         })
         .collect();
-    tarantula::vision::map::MarkerMap {
+    tarantula_vision::map::MarkerMap {
         marker_size: SIZE,
         origin: doc["origin_id"].as_u64().unwrap() as u32,
         markers,
@@ -202,7 +201,7 @@ fn fails(dir: &Path, args: &[&str], message: &str) {
 }
 
 fn blank_png(path: PathBuf) {
-    tarantula::vision::image::Gray::filled(WIDTH as usize, HEIGHT as usize, 200)
+    tarantula_vision::image::Gray::filled(WIDTH as usize, HEIGHT as usize, 200)
         .write(path.to_str().unwrap())
         .unwrap();
 }
@@ -273,14 +272,14 @@ fn bad_input_is_refused_without_output() {
 
 #[test]
 fn two_markers_with_one_id_are_refused() {
-    use tarantula::vision::render::{self, Pattern, RayGrid, RenderOptions, Scene, Target};
+    use tarantula_vision::render::{self, Pattern, RayGrid, RenderOptions, Scene, Target};
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     camera()
         .save(d.join("cam.yml").to_str().unwrap(), &[])
         .unwrap();
     // Two printed copies of marker 3 side by side, 1.2 m in front of the camera.
-    let dictionary = tarantula::vision::dictionary::Dictionary::load("ARUCO_MIP_36H12").unwrap();
+    let dictionary = tarantula_vision::dictionary::Dictionary::load("ARUCO_MIP_36H12").unwrap();
     let face = nalgebra::UnitQuaternion::from_axis_angle(
         &nalgebra::Vector3::x_axis(),
         std::f64::consts::PI,

@@ -8,11 +8,11 @@ use rayon::prelude::*;
 use std::io::Write;
 use tarantula::error::{Error, Location};
 use tarantula::io::{self, Output, TableWriter};
-use tarantula::vision::camera::Camera;
-use tarantula::vision::detect::Detector;
-use tarantula::vision::dictionary::{self, Dictionary};
-use tarantula::vision::image::{FrameSource, Gray};
-use tarantula::vision::map::{self, Issue, Observation, Settings};
+use tarantula_vision::camera::Camera;
+use tarantula_vision::detect::Detector;
+use tarantula_vision::dictionary::{self, Dictionary};
+use tarantula_vision::image::{FrameSource, Gray};
+use tarantula_vision::map::{self, Issue, Observation, Settings};
 
 /// Build a map of markers (all of one size) from overlapping views.
 ///

@@ -6,10 +6,10 @@ use super::camera::Camera;
 use super::cv;
 use super::dictionary::Dictionary;
 use super::image::Gray;
-use crate::error::{Error, Result};
 use nalgebra::{Point2, Point3};
 use opencv::core::{Mat, Point2f, Point3f, Size, TermCriteria, Vector};
 use opencv::prelude::*;
+use tarantula::error::{Error, Result};
 
 /// A calibration target.
 #[derive(Debug, Clone)]
