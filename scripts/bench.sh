@@ -16,8 +16,9 @@ if [ "${1:-}" != "--quick" ]; then
     echo "== criterion: $name"
     # each benchmark's name, time and throughput; not the comparison with the previous run
     cargo bench --quiet --bench "$name" -- --noplot --warm-up-time 1 --measurement-time 3 2>/dev/null \
-      | awk '/^[^ ]/ && !/^Found/ { skip = 0; sub(/ +time:.*/, ""); print; if ($0 ~ /time:/) next }
-             /change:/ { skip = 1 } !skip && /(time|thrpt):/ { print }' || true
+      | awk '/^[^ ]/ && !/^Found/ { skip = 0; name = $0; sub(/ +time:.*/, "", name); print name
+                                     if ($0 ~ /time:/) { sub(/^.* time:/, "  time:"); print }; next }
+             /change:/ { skip = 1 } !skip && /(time|thrpt):/ { sub(/^ +/, "  "); print }' || true
   done
 fi
 
