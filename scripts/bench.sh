@@ -61,6 +61,13 @@ for windows in 3,23,10 15,15,10; do
   awk -v f="$frames" -v ns="$t" -v w="$windows" \
     'BEGIN { printf "track poses (threshold windows %s): %d frames in %.2f s, %.1f frames/s\n", w, f, ns / 1e9, f / (ns / 1e9) }'
 done
+if ! /usr/bin/python3 -c "import cv2" 2>/dev/null; then
+  # the comparison's only need: Debian's OpenCV-Python (the same OpenCV 4.6 as the build's)
+  echo "bench: installing python3-opencv for the OpenCV-Python comparison" >&2
+  sudo=""
+  [ "$(id -u)" -eq 0 ] || sudo="sudo"
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends python3-opencv >&2 || true
+fi
 if /usr/bin/python3 -c "import cv2" 2>/dev/null; then
   /usr/bin/python3 scripts/vision_opencv_loop.py "$work/walk.avi" "$work/wall.json" data/paper_camera.yml
 else

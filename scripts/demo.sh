@@ -104,7 +104,7 @@ say "Summary"
 grep -o '"verdict": "[^"]*"' "$out/workspace-summary.json" | sed 's/"verdict": /  drain: /'
 awk -F'[:,]' '/"length_m"/ { l = $2 } /"breadth_m"/ { b = $2 } END { printf "  trunk from the paper'"'"'s J1..J4: %.5f x %.5f m (paper prints 0.2855 x 0.1696)\n", l, b }' "$out/trunk-paper-J1-J4.json"
 say "  identified DH (from simulated sweeps of the Table 4 robot) vs Table 4:"
-column -s, -t < "$out/identified-dh-vs-table4.csv" | sed 's/^/    /'
+python3 -c "import csv, sys; rows = list(csv.reader(open(sys.argv[1]))); w = [max(map(len, c)) for c in zip(*rows)]; [print('    ' + '  '.join(f.ljust(n) for f, n in zip(r, w)).rstrip()) for r in rows]" "$out/identified-dh-vs-table4.csv"
 awk -F'[:,]' '/"angle_deg"/ { printf "  trajectory test: measured turn %.2f deg (paper: 87.8)\n", $2 }' "$out/trajectory-test-path.json" | head -1
 python3 -c "import json, sys; m = json.load(open(sys.argv[1])); print(f'  marker map: {len(m[\"markers\"])} markers, {m[\"rms_px\"]:.3f} px RMS reprojection, {len(m[\"issues\"])} issues reported (marker-map.log)')" "$out/marker-map.json"
 say "Files in $out/:"
