@@ -335,6 +335,40 @@ impl Chunk {
     }
 }
 
+/// Streams the rows of `table` through `compute` block by block (`rows_per_block` rows at a
+/// time) into `out`, in order: while `compute` works on one block (in parallel, if it likes),
+/// the previous block's output is written and the next block read. `compute` returns the
+/// formatted rows of its block; its first error stops the stream, with nothing more written.
+pub fn stream_blocks<E: From<Error> + Send>(
+    table: &mut TableReader,
+    out: &mut TableWriter,
+    rows_per_block: usize,
+    mut compute: impl FnMut(&[Row<'_>]) -> std::result::Result<Vec<RowBuffer>, E> + Send,
+) -> std::result::Result<(), E> {
+    let meta = table.meta();
+    let (mut current, mut next) = (Chunk::new(), Chunk::new());
+    let mut pending: Vec<RowBuffer> = Vec::new();
+    table.read_chunk(&mut current, rows_per_block)?;
+    while !current.is_empty() {
+        let (io, computed) = rayon::join(
+            || -> Result<usize> {
+                for b in pending.drain(..) {
+                    out.rows(&b)?;
+                }
+                table.read_chunk(&mut next, rows_per_block)
+            },
+            || compute(&current.rows(&meta)),
+        );
+        io?;
+        pending = computed?;
+        std::mem::swap(&mut current, &mut next);
+    }
+    for b in &pending {
+        out.rows(b)?;
+    }
+    Ok(())
+}
+
 /// One record of a table, with what is needed to name it in messages.
 #[derive(Clone, Copy)]
 pub struct Row<'a> {

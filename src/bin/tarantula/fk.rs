@@ -5,7 +5,7 @@ use anyhow::Result;
 use clap::{Parser, ValueEnum};
 use rayon::prelude::*;
 use tarantula::fk::{self, Frame};
-use tarantula::io::{Chunk, Row, RowBuffer, TableReader, TableWriter, pose_headers};
+use tarantula::io::{Row, RowBuffer, TableReader, TableWriter, pose_headers, stream_blocks};
 use tarantula::joint_table::JointColumns;
 use tarantula::model::Model;
 
@@ -109,38 +109,20 @@ pub fn run(args: Args) -> Result<()> {
         limits: args.limits,
         fields: header.len(),
     };
-    // Reading the next chunk and writing the previous results overlap the parallel compute.
-    let meta = table.meta();
-    let (mut current, mut next) = (Chunk::new(), Chunk::new());
     let mut out_of_limits = 0u64;
-    let mut pending: Vec<RowBuffer> = Vec::new();
-    table.read_chunk(&mut current, ROWS_PER_CHUNK)?;
-    while !current.is_empty() {
-        let (io, parts) = rayon::join(
-            || -> Result<usize, tarantula::Error> {
-                for b in pending.drain(..) {
-                    out.rows(&b)?;
-                }
-                table.read_chunk(&mut next, ROWS_PER_CHUNK)
-            },
-            || {
-                let rows = current.rows(&meta);
-                rows.par_chunks(ROWS_PER_TASK)
-                    .map(|rows| job.compute(rows))
-                    .collect::<Vec<_>>()
-            },
-        );
-        io?;
+    stream_blocks(&mut table, &mut out, ROWS_PER_CHUNK, |rows| {
+        let parts: Vec<_> = rows
+            .par_chunks(ROWS_PER_TASK)
+            .map(|rows| job.compute(rows))
+            .collect();
+        let mut buffers = Vec::with_capacity(parts.len());
         for part in parts {
             let (buffer, warned) = part?;
             out_of_limits += warned;
-            pending.push(buffer);
+            buffers.push(buffer);
         }
-        std::mem::swap(&mut current, &mut next);
-    }
-    for b in pending.drain(..) {
-        out.rows(&b)?;
-    }
+        Ok::<_, tarantula::Error>(buffers)
+    })?;
     out.finish()?;
     if out_of_limits > 0 {
         eprintln!("tarantula: warning: {out_of_limits} rows in all were outside the joint limits");

@@ -8,7 +8,7 @@ use clap::{Parser, Subcommand};
 use rayon::prelude::*;
 use tarantula::error::{Error, Location};
 use tarantula::io::{
-    Chunk, Column, Row, RowBuffer, TableReader, TableWriter, parse_number, write_json,
+    Column, Row, RowBuffer, TableReader, TableWriter, parse_number, stream_blocks, write_json,
 };
 use tarantula::joint_table::JointColumns;
 use tarantula::model::Model;
@@ -498,79 +498,69 @@ fn ik(a: IkArgs) -> Result<()> {
     let fields = header.len();
     let mut joints = s.steer_joints();
     let rate = to_deg(1.0) / s.base.radius;
-    // Per chunk: parse the twists and format the commands in parallel, steer in row order;
-    // meanwhile the previous chunk's rows are written and the next chunk's records read.
-    let meta = table.meta();
-    let (mut current, mut next) = (Chunk::new(), Chunk::new());
+    // Per block: parse the twists and format the commands in parallel, steer in row order.
     let (mut twists, mut times, mut commands) = (Vec::new(), Vec::new(), Vec::new());
-    let mut pending: Vec<RowBuffer> = Vec::new();
-    table.read_chunk(&mut current, CHUNK)?;
-    while !current.is_empty() {
-        let (io, formatted) = rayon::join(
-            || -> Result<usize, Error> {
-                for b in pending.drain(..) {
-                    out.rows(&b)?;
-                }
-                table.read_chunk(&mut next, CHUNK)
-            },
-            || -> Result<Vec<RowBuffer>> {
-                let rows = current.rows(&meta);
-                twists.resize(rows.len(), Twist::default());
-                times.resize(rows.len(), 0.0);
-                let parsed: Vec<Result<(), Error>> = rows
-                    .par_chunks(ROWS_PER_TASK)
-                    .zip(twists.par_chunks_mut(ROWS_PER_TASK))
-                    .zip(times.par_chunks_mut(ROWS_PER_TASK))
-                    .map(|((rows, twists), times)| {
-                        for ((row, tw), t) in rows.iter().zip(twists).zip(times) {
-                            *tw = cols.read(row)?;
-                            if let Some(c) = &time {
-                                *t = row.value(c)?;
-                            }
+    stream_blocks(
+        &mut table,
+        &mut out,
+        CHUNK,
+        |rows| -> Result<Vec<RowBuffer>> {
+            twists.resize(rows.len(), Twist::default());
+            times.resize(rows.len(), 0.0);
+            let parsed: Vec<Result<(), Error>> = rows
+                .par_chunks(ROWS_PER_TASK)
+                .zip(twists.par_chunks_mut(ROWS_PER_TASK))
+                .zip(times.par_chunks_mut(ROWS_PER_TASK))
+                .map(|((rows, twists), times)| {
+                    for ((row, tw), t) in rows.iter().zip(twists).zip(times) {
+                        *tw = cols.read(row)?;
+                        if let Some(c) = &time {
+                            *t = row.value(c)?;
                         }
-                        Ok(())
-                    })
-                    .collect();
-                parsed.into_iter().collect::<Result<(), Error>>()?;
-                commands.resize(rows.len() * n, Command::default());
-                swerve::commands(&s.base, &twists, centre, a.max_speed_m_s, &mut joints, &mut commands)
-                    .map_err(|(row, k)| {
-                        Error::input(
-                            rows[row].location(),
-                            format!(
-                                "{}: the steering limits reach neither the wheel's heading nor its reverse",
-                                s.base.wheels[k].name
-                            ),
-                        )
-                    })?;
-                Ok(commands
-                    .par_chunks(ROWS_PER_TASK * n)
-                    .zip(times.par_chunks(ROWS_PER_TASK))
-                    .map(|(commands, times)| {
-                        let mut buf = RowBuffer::for_numbers(times.len(), fields);
-                        for (row, t) in commands.chunks(n).zip(times) {
-                            if time.is_some() {
-                                buf.number(*t);
-                            }
-                            for c in row {
-                                buf.number(to_deg(c.heading));
-                                buf.number(c.speed * rate);
-                                buf.number(c.speed);
-                            }
-                            buf.end_row();
+                    }
+                    Ok(())
+                })
+                .collect();
+            parsed.into_iter().collect::<Result<(), Error>>()?;
+            commands.resize(rows.len() * n, Command::default());
+            swerve::commands(
+                &s.base,
+                &twists,
+                centre,
+                a.max_speed_m_s,
+                &mut joints,
+                &mut commands,
+            )
+            .map_err(|(row, k)| {
+                Error::input(
+                    rows[row].location(),
+                    format!(
+                        "{}: the steering limits reach neither the wheel's heading nor its reverse",
+                        s.base.wheels[k].name
+                    ),
+                )
+            })?;
+            Ok(commands
+                .par_chunks(ROWS_PER_TASK * n)
+                .zip(times.par_chunks(ROWS_PER_TASK))
+                .map(|(commands, times)| {
+                    let mut buf = RowBuffer::for_numbers(times.len(), fields);
+                    for (row, t) in commands.chunks(n).zip(times) {
+                        if time.is_some() {
+                            buf.number(*t);
                         }
-                        buf
-                    })
-                    .collect())
-            },
-        );
-        io?;
-        pending = formatted?;
-        std::mem::swap(&mut current, &mut next);
-    }
-    for b in pending.drain(..) {
-        out.rows(&b)?;
-    }
+                        for c in row {
+                            buf.number(to_deg(c.heading));
+                            buf.number(c.speed * rate);
+                            buf.number(c.speed);
+                        }
+                        buf.end_row();
+                    }
+                    buf
+                })
+                .collect())
+        },
+    )?;
     out.finish()?;
     Ok(())
 }
