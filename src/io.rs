@@ -431,8 +431,24 @@ pub fn pose_headers(prefix: &str) -> [String; 7] {
     ["x_m", "y_m", "z_m", "qw", "qx", "qy", "qz"].map(|c| format!("{prefix}{c}"))
 }
 
-/// A pose as JSON keys: position (m) and unit quaternion with `qw >= 0`, the same names as
-/// the columns of a pose table.
+/// The quaternion of a rotation as `[w, x, y, z]` with the sign that makes `w` positive; for a
+/// half turn, where `w` is zero up to rounding (1e-12), the first of `x, y, z` that is not, so
+/// that the same rotation is always written the same way.
+pub fn canonical_quaternion(r: &nalgebra::UnitQuaternion<f64>) -> [f64; 4] {
+    const ROUNDING: f64 = 1e-12;
+    let q = r.quaternion();
+    let c = [q.w, q.i, q.j, q.k];
+    let lead = c
+        .iter()
+        .find(|v| v.abs() > ROUNDING)
+        .copied()
+        .unwrap_or(1.0);
+    let s = if lead < 0.0 { -1.0 } else { 1.0 };
+    c.map(|v| s * v)
+}
+
+/// A pose as JSON keys: position (m) and unit quaternion (see [`canonical_quaternion`]), the
+/// same names as the columns of a pose table.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
 pub struct PoseDoc {
     /// Position x.
@@ -455,16 +471,15 @@ impl PoseDoc {
     /// The keys of a pose.
     pub fn new(p: &nalgebra::Isometry3<f64>) -> PoseDoc {
         let t = p.translation.vector;
-        let q = p.rotation.quaternion();
-        let s = if q.w < 0.0 { -1.0 } else { 1.0 };
+        let [qw, qx, qy, qz] = canonical_quaternion(&p.rotation);
         PoseDoc {
             x_m: t.x,
             y_m: t.y,
             z_m: t.z,
-            qw: s * q.w,
-            qx: s * q.i,
-            qy: s * q.j,
-            qz: s * q.k,
+            qw,
+            qx,
+            qy,
+            qz,
         }
     }
 
@@ -708,12 +723,12 @@ impl RowBuffer {
         }
     }
 
-    /// Appends a pose as 7 fields: position (m) and unit quaternion `qw,qx,qy,qz`, `qw >= 0`.
+    /// Appends a pose as 7 fields: position (m) and unit quaternion `qw,qx,qy,qz` (see
+    /// [`canonical_quaternion`]).
     pub fn pose(&mut self, t: &nalgebra::Isometry3<f64>) {
         let p = &t.translation.vector;
-        let q = t.rotation.quaternion();
-        let s = if q.w < 0.0 { -1.0 } else { 1.0 };
-        for v in [p.x, p.y, p.z, s * q.w, s * q.i, s * q.j, s * q.k] {
+        let [qw, qx, qy, qz] = canonical_quaternion(&t.rotation);
+        for v in [p.x, p.y, p.z, qw, qx, qy, qz] {
             self.number(v);
         }
     }
@@ -940,6 +955,28 @@ mod tests {
             b.end_row();
         }
         assert_eq!(b.bytes.capacity(), room);
+    }
+
+    #[test]
+    fn a_half_turn_is_written_the_same_whatever_the_rounding() {
+        use nalgebra::{Quaternion, UnitQuaternion};
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        // leg 1's base rotation (180 deg about (0, 1, 1)/sqrt 2), as arithmetic leaves it
+        let forms = [
+            Quaternion::new(6.9e-17, 1e-17, h, h),
+            Quaternion::new(-6.9e-17, -1e-17, -h, -h),
+            Quaternion::new(0.0, 0.0, -h, -h),
+        ];
+        for q in forms {
+            let c = canonical_quaternion(&UnitQuaternion::new_unchecked(q));
+            assert!(c[2] > 0.0 && c[3] > 0.0, "{c:?}");
+        }
+        // away from a half turn: w >= 0
+        let q = UnitQuaternion::from_euler_angles(0.1, -2.0, 0.3);
+        let c = canonical_quaternion(&q);
+        let minus = canonical_quaternion(&UnitQuaternion::new_unchecked(-q.into_inner()));
+        assert!(c[0] > 0.0);
+        assert_eq!(c, minus);
     }
 
     #[test]
