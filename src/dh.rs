@@ -159,13 +159,6 @@ impl Joint {
         )
     }
 
-    /// The same joint with limits on its variable.
-    pub fn with_limits(mut self, min: f64, max: f64) -> Self {
-        self.min = min;
-        self.max = max;
-        self
-    }
-
     /// The link transform from frame i-1 to frame i for joint variable `q`.
     pub fn transform(&self, q: f64) -> Isometry3<f64> {
         let mut f = Affine::identity();

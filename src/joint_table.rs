@@ -17,16 +17,20 @@ pub fn joint_quantity(kind: JointKind) -> Quantity {
     }
 }
 
+/// The unit a joint's values are written in (deg or m).
+pub fn joint_default_unit(model: &Model, joint: usize) -> units::Unit {
+    units::default_unit(joint_quantity(model.joint(joint).kind))
+}
+
 /// The column header a joint is written under by default (`leg1.theta1_deg`, `leg1.b2_m`).
 pub fn joint_header(model: &Model, joint: usize) -> String {
     let name = &model.joint_names()[joint];
-    let unit = units::default_unit(joint_quantity(model.joint(joint).kind));
-    format!("{name}_{}", unit.suffix)
+    format!("{name}_{}", joint_default_unit(model, joint).suffix)
 }
 
 /// Converts a joint value from SI to the unit [`joint_header`] names.
 pub fn joint_to_default_unit(model: &Model, joint: usize, q: f64) -> f64 {
-    q / units::default_unit(joint_quantity(model.joint(joint).kind)).to_si
+    q / joint_default_unit(model, joint).to_si
 }
 
 /// Parses a joint assignment `leg.joint_unit=value` given to the flag `flag` into the joint's
@@ -178,8 +182,17 @@ impl JointColumns {
         Ok(())
     }
 
+    /// Checks the joints this table gives or fills (`q`: the row's joint values) against
+    /// their limits; the error names the row and the first joint outside them.
+    pub fn check_limits(&self, row: &Row<'_>, model: &Model, q: &[f64]) -> Result<()> {
+        match model.limit_violation(q, self.joints().iter().copied()) {
+            Some(j) => Err(self.limit_error(row, model, j, q[j])),
+            None => Ok(()),
+        }
+    }
+
     /// The error for joint `joint` of the current record being outside its limits.
-    pub fn limit_error(&self, row: &Row<'_>, model: &Model, joint: usize, q: f64) -> Error {
+    fn limit_error(&self, row: &Row<'_>, model: &Model, joint: usize, q: f64) -> Error {
         let j = model.joint(joint);
         let (v, lo, hi, u) = match j.kind {
             JointKind::Revolute => (

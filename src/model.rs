@@ -9,7 +9,7 @@ use crate::dh::{Affine, Joint, JointKind};
 use crate::document::Fields;
 use crate::error::{Error, Location, Result};
 use crate::units::{self, Quantity};
-use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion};
 use serde_json::{Value, json};
 
 /// Format tag of a model document.
@@ -734,9 +734,4 @@ pub fn is_orthonormal(t: &Isometry3<f64>) -> bool {
     let m = r.matrix();
     (m.transpose() * m - Matrix3::identity()).abs().max() < 1e-9
         && (m.determinant() - 1.0).abs() < 1e-9
-}
-
-/// Unit vector along z of a pose.
-pub fn z_axis(t: &Isometry3<f64>) -> Vector3<f64> {
-    t.rotation * Vector3::z()
 }

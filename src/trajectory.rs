@@ -59,11 +59,6 @@ impl Quintic {
         Self::new(State::rest(q0), State::rest(qf), duration)
     }
 
-    /// Duration (s).
-    pub fn duration(&self) -> f64 {
-        self.duration
-    }
-
     /// State at time `t` (s), clamped to the segment.
     pub fn eval(&self, t: f64) -> State {
         self.eval_normalised((t / self.duration).clamp(0.0, 1.0))

@@ -190,7 +190,7 @@ impl Base {
                     "the last joint of a wheeled leg must be its revolute steering joint",
                 ));
             }
-            let contact = fk::tool_pose(leg, ql, Frame::Trunk);
+            // every frame of the leg, the last being the wheel contact
             fk::frames(leg, ql, Frame::Trunk, &mut frames);
             let axis = frames[n - 1].rotation * Vector3::z();
             if axis.z.abs() < 1e-6 {
@@ -215,7 +215,7 @@ impl Base {
                 max: steer.max,
                 tilt: axis.xy().norm().atan2(axis.z.abs()),
             };
-            let p = contact.translation.vector;
+            let p = frames[n + 1].translation.vector;
             points.push((leg.name.clone(), p.x, p.y, steering));
             heights.push(p.z);
         }

@@ -93,7 +93,7 @@ pub fn analyze(base: &Base, beta: &[f64], tolerance: f64) -> Analysis {
     let rank_cs = rank(&sv_cs);
     let mobility = 3 - rank_cs;
     let (motion, icr) = if mobility == 1 {
-        let scale = base.wheels.iter().map(|w| w.l).fold(0.0, f64::max);
+        let scale = base.reach();
         let [vx, vy, w] = null;
         let icr = if w.abs() * scale * 1e9 <= vx.hypot(vy) {
             Icr::Infinity {

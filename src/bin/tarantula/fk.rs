@@ -160,8 +160,7 @@ impl Job<'_> {
         for row in rows {
             self.columns.read_row(row, model, self.psi, &mut q)?;
             if self.limits != Limits::Ignore {
-                if let Some(j) = model.limit_violation(&q, self.columns.joints().iter().copied()) {
-                    let e = self.columns.limit_error(row, model, j, q[j]);
+                if let Err(e) = self.columns.check_limits(row, model, &q) {
                     if self.limits == Limits::Error {
                         return Err(e);
                     }

@@ -207,18 +207,22 @@ impl Setup {
     /// Each wheel's steering joint value in the configuration (rad).
     fn steer_joints(&self) -> Vec<f64> {
         (0..self.model.legs.len())
-            .map(|l| self.q[self.model.leg_offset(l) + self.model.legs[l].joints.len() - 1])
+            .map(|l| self.q[steer_index(&self.model, l)])
             .collect()
     }
 
     /// Header prefix `<leg>.` and steering joint name of each wheel.
     fn steer_names(&self) -> Vec<String> {
-        self.model
-            .legs
-            .iter()
-            .map(|l| format!("{}.{}", l.name, l.joints[l.joints.len() - 1].name))
+        let names = self.model.joint_names();
+        (0..self.model.legs.len())
+            .map(|l| names[steer_index(&self.model, l)].clone())
             .collect()
     }
+}
+
+/// Global index of leg `l`'s steering joint: its last joint (as `Base::from_model` checks).
+fn steer_index(model: &Model, l: usize) -> usize {
+    model.leg_offset(l) + model.legs[l].joints.len() - 1
 }
 
 /// Puts the model file's name on an error about the model's data (the wheel radius).
@@ -251,9 +255,7 @@ fn table_row(model: &Model, path: &str, row: u64, constrained: bool, psi: f64) -
         }
     }
     columns.read(&table, model, psi, &mut q)?;
-    if let Some(j) = model.limit_violation(&q, columns.joints().iter().copied()) {
-        return Err(columns.limit_error(&table.row(), model, j, q[j]).into());
-    }
+    columns.check_limits(&table.row(), model, &q)?;
     Ok(q)
 }
 
@@ -692,18 +694,13 @@ fn sweep(a: SweepArgs) -> Result<()> {
     let mut q = vec![0.0; model.joint_count()];
     while table.next_record()? {
         columns.read(&table, &model, psi, &mut q)?;
-        if let Some(j) = model.limit_violation(&q, columns.joints().iter().copied()) {
-            return Err(columns.limit_error(&table.row(), &model, j, q[j]).into());
-        }
+        columns.check_limits(&table.row(), &model, &q)?;
         let b = Base::from_model(&model, &q).map_err(|e| name_model(e, &a.model))?;
         let headings: Vec<f64> = b
             .wheels
             .iter()
             .enumerate()
-            .map(|(l, w)| {
-                w.steering
-                    .heading(q[model.leg_offset(l) + model.legs[l].joints.len() - 1])
-            })
+            .map(|(l, w)| w.steering.heading(q[steer_index(&model, l)]))
             .collect();
         let beta = constraints::betas_from_headings(&b, &headings);
         let an = constraints::analyze(&b, &beta, a.rank_tol);

@@ -6,7 +6,7 @@ use anyhow::Result;
 use rayon::prelude::*;
 use serde_json::json;
 use tarantula::io::{RowBuffer, TableWriter, progress, write_json};
-use tarantula::joint_table::{assignment, joint_header, joint_to_default_unit};
+use tarantula::joint_table::{assignment, joint_default_unit, joint_header};
 use tarantula::model::Model;
 use tarantula::units;
 use tarantula::workspace::{Drain, Plan, Range, Sampling, Summary, sweep};
@@ -130,6 +130,10 @@ pub fn run(args: Args) -> Result<()> {
     let batch = 4 * rayon::current_num_threads() as u64;
     let mut summary = Summary::default();
     let write_points = out.is_some();
+    // per joint, what a value in SI is divided by to be written in its default unit
+    let to_si: Vec<f64> = (0..model.joint_count())
+        .map(|j| joint_default_unit(&model, j).to_si)
+        .collect();
     for first in (0..chunks).step_by(batch as usize) {
         let results: Vec<(RowBuffer, Summary)> = (first..(first + batch).min(chunks))
             .into_par_iter()
@@ -144,8 +148,8 @@ pub fn run(args: Args) -> Result<()> {
                         rows.number(p.y);
                         rows.number(p.z);
                         let o = model.leg_offset(l);
-                        for (i, &v) in q.iter().enumerate() {
-                            rows.number(joint_to_default_unit(&model, o + i, v));
+                        for (&v, &s) in q.iter().zip(&to_si[o..]) {
+                            rows.number(v / s);
                         }
                         rows.end_row();
                     }
