@@ -352,9 +352,8 @@ fn solve<'a>(
     .map_err(cv(what))?;
     let kv = |r, c| k.at_2d::<f64>(r, c).copied().unwrap_or(f64::NAN);
     let coeffs: Vec<f64> = d.data_typed::<f64>().map_err(cv(what))?.to_vec();
-    let mut camera = Camera::pinhole(size.0, size.1, kv(0, 0), kv(1, 1), kv(0, 2), kv(1, 2))
+    let camera = Camera::pinhole(size.0, size.1, kv(0, 0), kv(1, 1), kv(0, 2), kv(1, 2))
         .with_distortion(&coeffs)?;
-    camera.size = Some(size);
     let errors = per_view.data_typed::<f64>().map_err(cv(what))?.to_vec();
     if !(rms.is_finite() && camera.fx > 0.0 && camera.fy > 0.0) {
         return Err(Error::geometry(format!(

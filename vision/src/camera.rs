@@ -102,13 +102,14 @@ impl Camera {
         // Newton on distort(p) = target with a numeric Jacobian; starts from the target.
         let mut p = target;
         for _ in 0..30 {
-            let r = self.distort(p) - target;
+            let d = self.distort(p);
+            let r = d - target;
             if r.norm() < 1e-14 {
                 break;
             }
             let h = 1e-7;
-            let jx = (self.distort(p + Vector2::new(h, 0.0)) - self.distort(p)) / h;
-            let jy = (self.distort(p + Vector2::new(0.0, h)) - self.distort(p)) / h;
+            let jx = (self.distort(p + Vector2::new(h, 0.0)) - d) / h;
+            let jy = (self.distort(p + Vector2::new(0.0, h)) - d) / h;
             let j = nalgebra::Matrix2::from_columns(&[jx, jy]);
             match j.try_inverse() {
                 Some(inv) => p -= inv * r,

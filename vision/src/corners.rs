@@ -131,7 +131,7 @@ fn fit_side(
     }
     let mut line = fit_line(&points)?;
     // One pass of outlier rejection: drop points beyond 3 robust sigmas (at least 0.1 px).
-    let mut res: Vec<f64> = points
+    let res: Vec<f64> = points
         .iter()
         .map(|(p, _)| (line.n.dot(&p.coords) - line.d).abs())
         .collect();
@@ -145,7 +145,6 @@ fn fit_side(
             k += 1;
             keep
         });
-        res.clear();
         if points.len() < 4 {
             return None;
         }

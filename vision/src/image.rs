@@ -252,14 +252,6 @@ impl FrameSource {
         }
     }
 
-    /// Frames per second the video announces (`None` for images or unknown).
-    pub fn fps(&self) -> Option<f64> {
-        match self {
-            FrameSource::Video { fps, .. } if *fps > 0.0 => Some(*fps),
-            _ => None,
-        }
-    }
-
     /// Whether frames are image files (which can be decoded in parallel).
     pub fn image_files(&self) -> Option<&[String]> {
         match self {

@@ -186,15 +186,11 @@ impl RayGrid {
         let (w, h) = camera.require_size()?;
         let (w, h) = (w as usize, h as usize);
         let mut rays = Vec::with_capacity((w + 1) * (h + 1));
-        let mut prev = Vector2::zeros();
         for y in 0..=h {
             for x in 0..=w {
-                let p = Point2::new(x as f64 - 0.5, y as f64 - 0.5);
-                prev = camera.normalise(p);
-                rays.push(prev);
+                rays.push(camera.normalise(Point2::new(x as f64 - 0.5, y as f64 - 0.5)));
             }
         }
-        let _ = prev;
         Ok(RayGrid {
             width: w,
             height: h,

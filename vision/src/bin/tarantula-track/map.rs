@@ -8,6 +8,7 @@ use rayon::prelude::*;
 use std::io::Write;
 use tarantula::error::{Error, Location};
 use tarantula::io::{self, Output, TableWriter};
+use tarantula_vision::PerThread;
 use tarantula_vision::camera::Camera;
 use tarantula_vision::detect::Detector;
 use tarantula_vision::dictionary::{self, Dictionary};
@@ -92,19 +93,12 @@ pub fn run(args: Args) -> Result<()> {
     };
     let mut sources = Vec::new();
     let mut seen: Vec<(Vec<Observation>, Vec<Issue>)> = Vec::new();
-    // One detector per worker (OpenCV objects are not shared between threads).
+    // One detector per worker thread, built once (OpenCV objects are not shared).
+    let detectors = PerThread::new(|| Detector::new(&dict, refinement))?;
     let detect_all = |items: Vec<(usize, Gray, String)>| -> tarantula::Result<Vec<_>> {
         items
             .into_par_iter()
-            .map_init(
-                || Detector::new(&dict, refinement),
-                |detector, (view, image, name)| {
-                    let detector = detector
-                        .as_ref()
-                        .map_err(|e| Error::geometry(e.to_string()))?;
-                    see(detector, view, &image, &name)
-                },
-            )
+            .map(|(view, image, name)| detectors.with(|d| see(d, view, &image, &name)))
             .collect()
     };
     if let Some(files) = source.image_files() {

@@ -83,12 +83,9 @@ pub fn run(args: Args) -> Result<()> {
     let map = MarkerMap::load(&args.map)?;
     let dictionary = Dictionary::load(&map.dictionary)?;
     map.check_ids(&args.map, &dictionary)?;
-    let robot_from_camera = match &args.extrinsic {
-        Some(p) => Some(tarantula::model::parse_transform(
-            p,
-            "",
-            read_json(Some(p))?,
-        )?),
+    // the camera's pose on the robot, inverted once: world <- robot = world <- camera * camera <- robot
+    let camera_from_robot = match &args.extrinsic {
+        Some(p) => Some(tarantula::model::parse_transform(p, "", read_json(Some(p))?)?.inverse()),
         None => None,
     };
     let mut source = FrameSource::open(&args.input)?;
@@ -122,8 +119,8 @@ pub fn run(args: Args) -> Result<()> {
             out.number(f.t_s)?;
             match f.pose.world_from_camera {
                 Some(p) => {
-                    let pose = match &robot_from_camera {
-                        Some(rc) => p * rc.inverse(),
+                    let pose = match &camera_from_robot {
+                        Some(cr) => p * cr,
                         None => p,
                     };
                     out.pose(&pose)?;
