@@ -428,9 +428,13 @@ pub struct CircleFit {
 
 /// The geometric circle fit of at least 4 points, started from Taubin's fit.
 pub fn geometric_circle(points: &[Vector3<f64>]) -> Result<CircleFit> {
-    let s = spread(points);
-    check_circle_points(points.len(), &s)?;
-    let start = algebraic_in_plane(points, &s, Algebraic::Taubin)?;
+    circle_in(points, &spread(points))
+}
+
+/// [`geometric_circle`] of points whose spread `s` is known.
+fn circle_in(points: &[Vector3<f64>], s: &Spread) -> Result<CircleFit> {
+    check_circle_points(points.len(), s)?;
+    let start = algebraic_in_plane(points, s, Algebraic::Taubin)?;
     refine_circle(points, &start)
 }
 
@@ -812,18 +816,14 @@ fn parse_plain(body: &[u8], cols: &SweepColumns) -> Option<SweepTable> {
         .par_iter()
         .map(|w| parse_chunk(&body[w[0]..w[1]], &wanted, cols.fields))
         .collect();
-    let rows: Vec<[f64; 4]> = parts?.concat();
+    let parts = parts?;
+    let rows = || parts.iter().flatten();
+    let n = parts.iter().map(Vec::len).sum::<usize>() as u64;
     Some(SweepTable {
-        points: rows
-            .iter()
-            .map(|v| Vector3::new(v[0], v[1], v[2]))
-            .collect(),
-        values: cols
-            .key
-            .as_ref()
-            .map(|_| rows.iter().map(|v| v[3]).collect()),
+        points: rows().map(|v| Vector3::new(v[0], v[1], v[2])).collect(),
+        values: cols.key.as_ref().map(|_| rows().map(|v| v[3]).collect()),
         values_header: cols.key.as_ref().map(|c| c.header.clone()),
-        lines: (0..rows.len() as u64).map(|k| k + 2).collect(),
+        lines: (0..n).map(|k| k + 2).collect(),
     })
 }
 
@@ -926,9 +926,7 @@ fn plane_of(points: &[Vector3<f64>], s: &Spread) -> Plane {
 }
 
 fn fit_circle_axis(points: &[Vector3<f64>], s: &Spread) -> Result<AxisFit> {
-    check_circle_points(points.len(), s)?;
-    let start = algebraic_in_plane(points, s, Algebraic::Taubin)?;
-    let f = refine_circle(points, &start)?;
+    let f = circle_in(points, s)?;
     let c = f.circle;
     let (rms, max) = residual_stats(points.iter().map(|p| c.distance(p)));
     let cov = &f.covariance;
@@ -1134,8 +1132,7 @@ fn robust_inliers(points: &[Vector3<f64>], kind: JointKind) -> Result<Vec<usize>
         let s = spread(&sub);
         let (m, noise) = match kind {
             JointKind::Revolute => {
-                check_circle_points(sub.len(), &s)?;
-                let f = refine_circle(&sub, &algebraic_in_plane(&sub, &s, Algebraic::Taubin)?)?;
+                let f = circle_in(&sub, &s)?;
                 (Model::Circle(f.circle), f.noise)
             }
             JointKind::Prismatic => {

@@ -14,6 +14,14 @@ impl std::fmt::Display for Usage {
 
 impl std::error::Error for Usage {}
 
+/// Comma-separated finite numbers (blanks around them ignored); `Err` holds the first item
+/// that is not one, as written.
+pub fn number_list(text: &str) -> std::result::Result<Vec<f64>, &str> {
+    text.split(',')
+        .map(|x| tarantula::io::parse_number(x.trim()).ok_or(x))
+        .collect()
+}
+
 /// A usage error as an `anyhow::Error`.
 pub fn usage(message: impl Into<String>) -> anyhow::Error {
     anyhow::Error::new(Usage(message.into()))

@@ -6,12 +6,11 @@ use anyhow::{Context, Result, anyhow};
 use clap::Parser;
 use nalgebra::Vector3;
 use serde_json::{Map, Value, json};
-use tarantula::dh::JointKind;
 use tarantula::error::{Error, Location};
 use tarantula::fk::{self, Frame};
 use tarantula::identify::{self, Axis, ToolPoint};
 use tarantula::io::{TableReader, TableWriter, read_json, write_json};
-use tarantula::joint_table::JointColumns;
+use tarantula::joint_table::{JointColumns, joint_quantity};
 use tarantula::model::{self, Leg, Model};
 use tarantula::units::{self, Quantity};
 
@@ -445,10 +444,7 @@ fn read_home(path: &str, axes: &[Axis]) -> Result<(Option<Vec<String>>, Vec<f64>
     let mut cols = Vec::new();
     let mut names = Vec::new();
     for (h, a) in headers.iter().zip(axes) {
-        let q = match a.kind {
-            JointKind::Revolute => Quantity::Angle,
-            JointKind::Prismatic => Quantity::Length,
-        };
+        let q = joint_quantity(a.kind);
         let (base, unit) = units::split(h).ok_or_else(|| {
             Error::input(
                 Location::file(t.name()).at_line(1).at_field(h.clone()),

@@ -2,14 +2,12 @@
 //! ICR (`analyze`, `sweep`), body twist <-> wheel commands (`ik`, `fk`), dead reckoning
 //! (`odometry`).
 
-use crate::common::usage;
+use crate::common::{number_list, usage};
 use anyhow::Result;
 use clap::{Parser, Subcommand};
 use rayon::prelude::*;
 use tarantula::error::{Error, Location};
-use tarantula::io::{
-    Column, Row, RowBuffer, TableReader, TableWriter, parse_number, stream_blocks, write_json,
-};
+use tarantula::io::{Column, Row, RowBuffer, TableReader, TableWriter, stream_blocks, write_json};
 use tarantula::joint_table::JointColumns;
 use tarantula::model::Model;
 use tarantula::units::{Quantity, deg, to_deg};
@@ -261,17 +259,13 @@ fn table_row(model: &Model, path: &str, row: u64, constrained: bool, psi: f64) -
 
 /// Comma-separated finite numbers.
 fn numbers(text: &str, flag: &str) -> Result<Vec<f64>> {
-    text.split(',')
-        .map(|s| {
-            parse_number(s.trim()).ok_or_else(|| {
-                Error::input(
-                    Location::default().at_field(flag),
-                    format!("expected a finite number, found '{}'", s.trim()),
-                )
-                .into()
-            })
-        })
-        .collect()
+    number_list(text).map_err(|s| {
+        Error::input(
+            Location::default().at_field(flag),
+            format!("expected a finite number, found '{}'", s.trim()),
+        )
+        .into()
+    })
 }
 
 /// A value per wheel: one value for all `n` wheels, or `n` comma-separated ones.

@@ -1,6 +1,6 @@
 //! `tarantula plot <kind>`: pictures of the files the other subcommands write.
 
-use crate::common::{name_list, usage};
+use crate::common::{name_list, number_list, usage};
 use anyhow::Result;
 use clap::{Parser, Subcommand};
 use tarantula::plot::axes::View;
@@ -254,20 +254,14 @@ fn parse_rows(text: &str) -> Result<Vec<usize>> {
 
 /// Parses `N` comma-separated numbers.
 fn numbers<const N: usize>(text: &str) -> Result<[f64; N]> {
-    let v: Vec<f64> = text
-        .split(',')
-        .map(|p| p.trim().parse::<f64>().ok().filter(|x| x.is_finite()))
-        .collect::<Option<_>>()
+    number_list(text)
+        .ok()
+        .and_then(|v| v.try_into().ok())
         .ok_or_else(|| {
             usage(format!(
                 "expected {N} comma-separated numbers, found '{text}'"
             ))
-        })?;
-    v.try_into().map_err(|_| {
-        usage(format!(
-            "expected {N} comma-separated numbers, found '{text}'"
-        ))
-    })
+        })
 }
 
 #[derive(clap::Args)]

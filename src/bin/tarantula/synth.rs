@@ -1,6 +1,6 @@
 //! `tarantula synth`: simulated one-joint-at-a-time sweeps of a model's leg (Algorithm 1).
 
-use crate::common::usage;
+use crate::common::{number_list, usage};
 use anyhow::{Context, Result};
 use clap::Parser;
 use nalgebra::Vector3;
@@ -191,10 +191,5 @@ pub fn run(args: Args) -> Result<()> {
 }
 
 fn parse_list(s: &str, flag: &str) -> Result<Vec<f64>> {
-    s.split(',')
-        .map(|x| {
-            tarantula::io::parse_number(x.trim())
-                .ok_or_else(|| usage(format!("{flag}: '{x}' is not a finite number")))
-        })
-        .collect()
+    number_list(s).map_err(|x| usage(format!("{flag}: '{x}' is not a finite number")))
 }

@@ -1,6 +1,6 @@
 //! `tarantula workspace`: sample the joint space, write the reached contact points and a summary.
 
-use crate::common::usage;
+use crate::common::{number_list, usage};
 use crate::fk::load_legs;
 use anyhow::Result;
 use rayon::prelude::*;
@@ -246,11 +246,7 @@ fn parse_fix(model: &Model, spec: &str) -> Result<(usize, f64)> {
 }
 
 fn parse_drain(s: &str) -> Result<Drain> {
-    let v: Vec<f64> = s
-        .split(',')
-        .filter_map(|x| tarantula::io::parse_number(x.trim()))
-        .collect();
-    match v.as_slice() {
+    match number_list(s).unwrap_or_default().as_slice() {
         [w, c, h] if *w > 0.0 && *c >= 0.0 && *h > 0.0 && c < w => Ok(Drain {
             width: *w,
             channel: *c,
