@@ -192,8 +192,9 @@ fn from_via_table(path: &str, mode: ViaVelocity) -> Result<(Vec<f64>, Vec<JointP
                 position_unit(h, || {
                     Location::file(table.name()).at_line(1).at_field(h.clone())
                 })?;
-                let vel = table.find(&format!("{h}_s"));
-                joints.push((i, h.clone(), vel));
+                // values as written (the unit is converted later); the velocity column is optional
+                let vel = table.require(&format!("{h}_s")).ok();
+                joints.push((table.require(h)?, vel));
             }
             _ => {}
         }
@@ -220,21 +221,9 @@ fn from_via_table(path: &str, mode: ViaVelocity) -> Result<(Vec<f64>, Vec<JointP
             }
         }
         times.push(t);
-        for (k, (i, h, vel)) in joints.iter().enumerate() {
-            let col = tarantula::io::Column {
-                index: *i,
-                header: h.clone(),
-                unit: None,
-            };
-            q[k].push(table.value(&col)?);
-            v[k].push(match vel {
-                Some(vi) => Some(table.value(&tarantula::io::Column {
-                    index: *vi,
-                    header: format!("{h}_s"),
-                    unit: None,
-                })?),
-                None => None,
-            });
+        for (k, (col, vel)) in joints.iter().enumerate() {
+            q[k].push(table.value(col)?);
+            v[k].push(vel.as_ref().map(|c| table.value(c)).transpose()?);
         }
     }
     if times.len() < 2 {
@@ -247,7 +236,8 @@ fn from_via_table(path: &str, mode: ViaVelocity) -> Result<(Vec<f64>, Vec<JointP
     let paths = joints
         .iter()
         .enumerate()
-        .map(|(k, (_, h, _))| {
+        .map(|(k, (col, _))| {
+            let h = &col.header;
             let heuristic = via_velocities(&times, &q[k], 0.0, 0.0);
             let vel: Vec<f64> = (0..times.len())
                 .map(|i| match v[k][i] {
