@@ -43,12 +43,12 @@ fn bench(c: &mut Criterion) {
     g.sample_size(10);
     g.bench_function("fit-joint 1e6 points: read CSV + fit", |b| {
         b.iter(|| {
-            let s = fit::read_sweep(Some(&path), "q", &hidden).unwrap();
+            let s = fit::read_sweep(Some(&path), None, &hidden).unwrap();
             black_box(fit::fit_axis(&s.points, s.values.as_deref(), options).unwrap())
         })
     });
     g.bench_function("read CSV of 1e6 points", |b| {
-        b.iter(|| black_box(fit::read_sweep(Some(&path), "q", &hidden).unwrap()))
+        b.iter(|| black_box(fit::read_sweep(Some(&path), None, &hidden).unwrap()))
     });
     g.bench_function("fit 1e6 points in memory", |b| {
         b.iter(|| black_box(fit::fit_axis(black_box(&pts), None, options).unwrap()))

@@ -12,14 +12,21 @@ use nalgebra::{Matrix3, Matrix6, OMatrix, SVector, U6, U7, Vector3, Vector6};
 use rand::{RngExt, SeedableRng};
 use rayon::prelude::*;
 
+mod table;
+pub use table::{SweepTable, read_sweep};
+
 /// Above this direction uncertainty the axis is reported unidentifiable.
 pub const MAX_DIRECTION_SIGMA_DEG: f64 = 10.0;
 /// Points beyond this many noise sigmas are rejected by the robust fit (Rayleigh tail 0.2 %).
 const REJECT_SIGMAS: f64 = 3.5;
 /// Median of a 2-dof Rayleigh distance in units of the per-coordinate sigma.
 const RAYLEIGH_MEDIAN: f64 = 1.177_410_022_515_474_7;
-/// Singular-value ratio s2/s3 above which the points are taken to spread in a plane (auto kind).
-const PLANAR_RATIO: f64 = 3.0;
+/// Level of the circle-against-line F-test of the automatic kind decision: the probability
+/// that points on a line (with Gaussian noise) are taken for an arc.
+pub const KIND_TEST_LEVEL: f64 = 1e-3;
+/// An automatically chosen circle whose radius exceeds this many times the extent of the
+/// points is too flat to tell from a line: refused.
+const MAX_RADIUS_PER_EXTENT: f64 = 20.0;
 
 /// The principal axes of a point set: centroid, unit axes by decreasing spread, singular values.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -448,9 +455,9 @@ fn refine_circle(points: &[Vector3<f64>], start: &Circle) -> Result<CircleFit> {
     let finite = circle.centre.iter().all(|x| x.is_finite()) && circle.radius.is_finite();
     if !finite || !(report.termination.was_successful() || report.objective_function.is_finite()) {
         return Err(Error::geometry(format!(
-            "the geometric circle fit of {} points did not converge ({:?})",
+            "the geometric circle fit of {} points did not converge from the algebraic circle (radius {:.4e} m): the points do not lie near one circle",
             points.len(),
-            report.termination
+            start.radius
         )));
     }
     // Covariance about the fitted normal, so the tilt parameters are angles about it.
@@ -588,6 +595,7 @@ pub fn fit_axis(
             )));
         }
     }
+    let given_values = values.is_some();
     let n = points.len();
     let all = spread(points);
     if n < 3 {
@@ -613,56 +621,27 @@ pub fn fit_axis(
     };
     let used: &[Vector3<f64>] = if options.robust { &used } else { points };
     let s = if options.robust { spread(used) } else { all };
-    let [_, s2, s3] = s.singular_values;
-    let (kind, kind_reason) = match options.kind {
+    let (mut fit, kind_reason) = match options.kind {
         KindChoice::Revolute => (
-            JointKind::Revolute,
+            fit_circle_axis(used, &s)?,
             "asked for (--kind revolute)".to_string(),
         ),
         KindChoice::Prismatic => (
-            JointKind::Prismatic,
+            fit_line_axis(used, &s)?,
             "asked for (--kind prismatic)".to_string(),
         ),
-        KindChoice::Auto => {
-            let sv = fmt_values(&s.singular_values);
-            if s2 <= 1e-6 * s.singular_values[0] || s2 <= PLANAR_RATIO * s3 {
-                (
-                    JointKind::Prismatic,
-                    format!(
-                        "singular values {sv} m: the points spread along one direction only (s2/s3 = {:.2} <= {PLANAR_RATIO}), a line: prismatic",
-                        s2 / s3
-                    ),
-                )
-            } else {
-                (
-                    JointKind::Revolute,
-                    format!(
-                        "singular values {sv} m: the points spread in a plane (s2/s3 = {:.2} > {PLANAR_RATIO}), an arc: revolute",
-                        s2 / s3
-                    ),
-                )
-            }
-        }
+        KindChoice::Auto => decide_kind(used, &s)?,
     };
-    let mut fit = match kind {
-        JointKind::Revolute => fit_circle_axis(used, &s)?,
-        JointKind::Prismatic => fit_line_axis(used, &s)?,
-    };
+    // Joint values that do not vary cannot order the points.
+    let values = values.filter(|v| v.iter().any(|x| *x != v[0]));
     let used_values: Option<Vec<f64>> =
         values.map(|v| inliers.iter().map(|&i| v[i]).collect::<Vec<_>>());
     orient(&mut fit, used, used_values.as_deref());
-    if kind == JointKind::Revolute && to_deg(fit.direction_sigma) > MAX_DIRECTION_SIGMA_DEG {
-        let e1 = s.axis(0);
-        let (lo, hi) = used
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
-                let t = (p - s.centroid).dot(&e1);
-                (l.min(t), h.max(t))
-            });
+    if fit.kind == JointKind::Revolute && to_deg(fit.direction_sigma) > MAX_DIRECTION_SIGMA_DEG {
         return Err(Error::geometry(format!(
             "the {} points do not determine the axis: they extend {:.4e} m, the fitted arc spans {:.3} deg of a {:.4e} m radius, direction uncertainty {:.2} deg, position uncertainty {:.4e} m (noise {:.3e} m); sweep the joint over a larger arc",
             used.len(),
-            hi - lo,
+            extent(used, &s),
             to_deg(fit.span),
             fit.radius.unwrap_or(0.0),
             to_deg(fit.direction_sigma),
@@ -677,193 +656,60 @@ pub fn fit_axis(
     fit.kind_reason = kind_reason;
     fit.n_points = n;
     fit.rejected = (0..n).filter(|&i| !in_set[i]).collect();
-    fit.sign_from = if values.is_some() {
-        "joint values"
-    } else {
-        "point order"
+    fit.sign_from = match (values, given_values) {
+        (Some(_), _) => "joint values",
+        (None, true) => "point order (the joint values are all equal)",
+        (None, false) => "point order",
     };
     Ok(fit)
 }
 
-/// The points of a sweep table with their joint values (or times) and input lines.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct SweepTable {
-    /// Points (m).
-    pub points: Vec<Vector3<f64>>,
-    /// Joint values (SI) or times (s) ordering the points, when the table has them.
-    pub values: Option<Vec<f64>>,
-    /// The header of the column the values came from.
-    pub values_header: Option<String>,
-    /// Input line of each point.
-    pub lines: Vec<u64>,
-}
-
-/// The columns a sweep table is read from.
-struct SweepColumns {
-    xyz: [crate::io::Column; 3],
-    key: Option<crate::io::Column>,
-    fields: usize,
-}
-
-impl SweepColumns {
-    fn bind(table: &crate::io::TableReader, joint_base: &str) -> Result<Self> {
-        use crate::units::{self, Quantity};
-        let xyz = [
-            table.require_quantity("x", Quantity::Length)?,
-            table.require_quantity("y", Quantity::Length)?,
-            table.require_quantity("z", Quantity::Length)?,
-        ];
-        let joint_quantity = table.headers().iter().find_map(|h| {
-            units::split(h)
-                .filter(|(b, u)| {
-                    *b == joint_base && matches!(u.quantity, Quantity::Angle | Quantity::Length)
-                })
-                .map(|(_, u)| u.quantity)
-        });
-        let key = match joint_quantity {
-            Some(q) => table.quantity(joint_base, q)?,
-            None => table.quantity("t", Quantity::Time)?,
-        };
-        Ok(SweepColumns {
-            xyz,
-            key,
-            fields: table.headers().len(),
-        })
-    }
-}
-
-/// Reads a sweep table (`-` or `None` = stdin): `x_<unit>,y_<unit>,z_<unit>` and, if present,
-/// the joint value column `<joint_base>_<angle or length unit>` or else `t_<time unit>`.
-/// Plain numeric files are parsed in parallel; anything else (quotes, comments, CR line ends,
-/// a bad cell) goes through the streaming reader, whose errors name the line and column.
-pub fn read_sweep(
-    path: Option<&str>,
-    joint_base: &str,
-    bar: &indicatif::ProgressBar,
-) -> Result<SweepTable> {
-    use crate::io::{TableReader, display_name, open_input};
-    use std::io::Read;
-    let name = display_name(path, "<stdin>");
-    let mut bytes = Vec::new();
-    open_input(path)?
-        .read_to_end(&mut bytes)
-        .map_err(|e| Error::io(name.clone(), e))?;
-    let header_end = bytes
-        .iter()
-        .position(|&b| b == b'\n')
-        .unwrap_or(bytes.len());
-    let header = TableReader::from_reader(
-        name.clone(),
-        Box::new(std::io::Cursor::new(bytes[..header_end].to_vec())),
-    )?;
-    let cols = SweepColumns::bind(&header, joint_base)?;
-    let plain = !bytes[..header_end].contains(&b'"');
-    if plain {
-        if let Some(t) = parse_plain(&bytes[(header_end + 1).min(bytes.len())..], &cols) {
-            bar.set_position(t.points.len() as u64);
-            return Ok(t);
-        }
-    }
-    let mut table = TableReader::from_reader(name, Box::new(std::io::Cursor::new(bytes)))?;
-    let cols = SweepColumns::bind(&table, joint_base)?;
-    let mut out = SweepTable {
-        values_header: cols.key.as_ref().map(|c| c.header.clone()),
-        ..Default::default()
+/// The kind a sweep table's joint column decides: its unit (an angle: revolute, a length:
+/// prismatic) overrides `choice` when they agree or `choice` is `Auto`, and conflicts with it
+/// otherwise; with no joint column (times or nothing), `choice` stands. Returns the kind to fit
+/// and, when the column decided, the reason.
+pub fn kind_from_table(
+    table: &SweepTable,
+    choice: KindChoice,
+) -> Result<(KindChoice, Option<String>)> {
+    let (kind, word) = match table.values_quantity {
+        Some(crate::units::Quantity::Angle) => (KindChoice::Revolute, "an angle"),
+        Some(crate::units::Quantity::Length) => (KindChoice::Prismatic, "a length"),
+        _ => return Ok((choice, None)),
     };
-    let mut values = Vec::new();
-    while table.next_record()? {
-        let [x, y, z] = &cols.xyz;
-        out.points.push(Vector3::new(
-            table.value(x)?,
-            table.value(y)?,
-            table.value(z)?,
-        ));
-        if let Some(k) = &cols.key {
-            values.push(table.value(k)?);
-        }
-        out.lines.push(table.line());
-        if out.points.len() % 65536 == 0 {
-            bar.set_position(out.points.len() as u64);
-        }
-    }
-    out.values = cols.key.map(|_| values);
-    Ok(out)
-}
-
-/// Parses the rows of a plain numeric CSV in parallel chunks; `None` on anything unexpected
-/// (quotes, comments, CR, a short row, a bad cell: the streaming reader then reports it).
-fn parse_plain(body: &[u8], cols: &SweepColumns) -> Option<SweepTable> {
-    let chunks = (body.len() / (1 << 18) + 1).min(256);
-    let mut bounds = vec![0usize];
-    for k in 1..chunks {
-        let mut p = (body.len() * k / chunks).max(*bounds.last().unwrap_or(&0));
-        while p < body.len() && body[p] != b'\n' {
-            p += 1;
-        }
-        bounds.push((p + 1).min(body.len()));
-    }
-    bounds.push(body.len());
-    let wanted: Vec<(usize, usize, f64)> = cols
-        .xyz
-        .iter()
-        .chain(cols.key.as_ref())
-        .enumerate()
-        .map(|(k, c)| (c.index, k, c.unit.map_or(1.0, |u| u.to_si)))
-        .collect();
-    let parts: Option<Vec<Vec<[f64; 4]>>> = bounds
-        .windows(2)
-        .collect::<Vec<_>>()
-        .par_iter()
-        .map(|w| parse_chunk(&body[w[0]..w[1]], &wanted, cols.fields))
-        .collect();
-    let parts = parts?;
-    let rows = || parts.iter().flatten();
-    let n = parts.iter().map(Vec::len).sum::<usize>() as u64;
-    Some(SweepTable {
-        points: rows().map(|v| Vector3::new(v[0], v[1], v[2])).collect(),
-        values: cols.key.as_ref().map(|_| rows().map(|v| v[3]).collect()),
-        values_header: cols.key.as_ref().map(|c| c.header.clone()),
-        lines: (0..n).map(|k| k + 2).collect(),
-    })
-}
-
-/// One chunk of whole lines: the wanted fields (field index, slot, unit factor) of each row.
-fn parse_chunk(
-    chunk: &[u8],
-    wanted: &[(usize, usize, f64)],
-    fields: usize,
-) -> Option<Vec<[f64; 4]>> {
-    let mut out = Vec::with_capacity(chunk.len() / 32);
-    let (mut start, mut field) = (0usize, 0usize);
-    let mut row = [0.0; 4];
-    // A last line without its newline ends at the end of the chunk.
-    let end: &[u8] = if chunk.last().is_some_and(|&b| b != b'\n') {
-        b"\n"
-    } else {
-        b""
-    };
-    for (i, &b) in chunk.iter().chain(end).enumerate() {
-        match b {
-            b',' | b'\n' => {
-                if let Some(&(_, slot, scale)) = wanted.iter().find(|w| w.0 == field) {
-                    let text = std::str::from_utf8(&chunk[start..i]).ok()?;
-                    row[slot] = crate::io::parse_number(text.trim())? * scale;
-                }
-                start = i + 1;
-                field += 1;
-                if b == b'\n' {
-                    if field != fields {
-                        return None;
-                    }
-                    out.push(row);
-                    field = 0;
-                }
+    let header = table.values_header.as_deref().unwrap_or("?");
+    if choice != KindChoice::Auto && choice != kind {
+        return Err(Error::geometry(format!(
+            "--kind {} conflicts with the joint column '{header}', whose unit is {word}",
+            match choice {
+                KindChoice::Revolute => "revolute",
+                _ => "prismatic",
             }
-            b'"' | b'#' | b'\r' => return None,
-            _ => {}
-        }
+        )));
     }
-    Some(out)
+    let name = match kind {
+        KindChoice::Revolute => "revolute",
+        _ => "prismatic",
+    };
+    Ok((
+        kind,
+        Some(format!("the joint column '{header}' is {word}: {name}")),
+    ))
+}
+
+/// Fits the axis of a sweep table: the kind from its joint column's unit when it has one
+/// (see [`kind_from_table`]), else `options.kind`; the points ordered by its values.
+pub fn fit_sweep(table: &SweepTable, options: FitOptions) -> Result<AxisFit> {
+    let (kind, reason) = kind_from_table(table, options.kind)?;
+    let mut fit = fit_axis(
+        &table.points,
+        table.values.as_deref(),
+        FitOptions { kind, ..options },
+    )?;
+    if let Some(r) = reason {
+        fit.kind_reason = r;
+    }
+    Ok(fit)
 }
 
 /// Format tag of a fitted joint axis document.
@@ -956,6 +802,75 @@ fn fit_circle_axis(points: &[Vector3<f64>], s: &Spread) -> Result<AxisFit> {
         rejected: Vec::new(),
         sign_from: "point order",
     })
+}
+
+/// Length of the points along their principal direction (m).
+fn extent(points: &[Vector3<f64>], s: &Spread) -> f64 {
+    let e1 = s.axis(0);
+    let (lo, hi) = points
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
+            let t = (p - s.centroid).dot(&e1);
+            (l.min(t), h.max(t))
+        });
+    hi - lo
+}
+
+/// The probability that an F(2, m) variable exceeds `f` (closed form for 2 numerator degrees
+/// of freedom).
+fn f2_tail(f: f64, m: f64) -> f64 {
+    (1.0 + 2.0 * f.max(0.0) / m).powf(-0.5 * m)
+}
+
+/// Circle or line, decided by an F-test of the circle's two extra parameters (curvature and
+/// its direction) against the residuals of both orthogonal-distance fits, at
+/// [`KIND_TEST_LEVEL`]; the fit chosen, with the evidence.
+fn decide_kind(points: &[Vector3<f64>], s: &Spread) -> Result<(AxisFit, String)> {
+    let n = points.len();
+    let line = fit_line_axis(points, s)?;
+    let [s1, s2, s3] = s.singular_values;
+    let rss_line = s2 * s2 + s3 * s3;
+    let scale2 = s1 * s1;
+    let as_line = |why: String| {
+        let reason = format!("{why}: a line, prismatic");
+        Ok((line.clone(), reason))
+    };
+    if n < 4 || rss_line <= 1e-24 * scale2 {
+        return as_line(format!(
+            "the {n} points lie on a line (residual sum of squares {rss_line:.3e} m^2)"
+        ));
+    }
+    let circle = match fit_circle_axis(points, s) {
+        Ok(c) => c,
+        Err(e) => return as_line(format!("no circle fits the {n} points ({e})")),
+    };
+    let dof = (2 * n - 6) as f64;
+    let rss_circle = circle.noise * circle.noise * dof;
+    let f = if rss_circle > 0.0 {
+        0.5 * (rss_line - rss_circle) / (rss_circle / dof)
+    } else {
+        f64::INFINITY
+    };
+    let p = f2_tail(f, dof);
+    let evidence = format!(
+        "residual sums of squares: line {rss_line:.4e} m^2, circle {rss_circle:.4e} m^2; F(2, {dof}) = {f:.4e}, p = {p:.3e} against level {KIND_TEST_LEVEL}"
+    );
+    if p >= KIND_TEST_LEVEL {
+        return as_line(format!(
+            "the circle's curvature is not significant ({evidence})"
+        ));
+    }
+    let r = circle.radius.unwrap_or(0.0);
+    let ext = extent(points, s);
+    if r > MAX_RADIUS_PER_EXTENT * ext {
+        return Err(Error::geometry(format!(
+            "the {n} points lie on a line or on an arc too flat to tell: the best circle has radius {r:.4e} m for points extending {ext:.4e} m ({evidence}); name the joint column's unit (q_deg or q_m) or give --kind"
+        )));
+    }
+    Ok((
+        circle,
+        format!("the circle's curvature is significant ({evidence}): an arc, revolute"),
+    ))
 }
 
 fn fit_line_axis(points: &[Vector3<f64>], s: &Spread) -> Result<AxisFit> {

@@ -129,8 +129,14 @@ impl Axis {
         let along_sigma = f
             .opt_quantity("along_sigma", Quantity::Length)?
             .unwrap_or(0.0);
-        if direction_sigma < 0.0 || position_sigma < 0.0 || along_sigma < 0.0 {
-            return Err(f.error_here("uncertainties must not be negative"));
+        for (key, v) in [
+            ("direction_sigma", direction_sigma),
+            ("position_sigma", position_sigma),
+            ("along_sigma", along_sigma),
+        ] {
+            if v < 0.0 {
+                return Err(f.error(key, "an uncertainty must not be negative"));
+            }
         }
         for k in AXIS_DIAGNOSTICS {
             f.take(k);

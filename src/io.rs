@@ -586,7 +586,15 @@ impl Output {
                     use std::os::unix::fs::PermissionsExt;
                     builder.permissions(std::fs::Permissions::from_mode(0o644));
                 }
-                let tmp = builder.tempfile_in(&dir).map_err(|e| Error::io(p, e))?;
+                if !dir.is_dir() {
+                    return Err(Error::input(
+                        Location::file(p),
+                        format!("the folder '{}' does not exist", dir.display()),
+                    ));
+                }
+                let tmp = builder
+                    .tempfile_in(&dir)
+                    .map_err(|e| Error::io(p, std::io::Error::from(e.kind())))?;
                 Target::File {
                     writer: BufWriter::with_capacity(1 << 16, tmp),
                     path,

@@ -7,7 +7,7 @@ use crate::error::{Error, Result};
 use crate::fit::any_perpendicular;
 use crate::fk::{self, Frame};
 use crate::model::Leg;
-use nalgebra::{Point3, Vector3};
+use nalgebra::{Point3, UnitQuaternion, Vector3};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
@@ -21,6 +21,8 @@ pub struct Noise {
     pub outlier_fraction: f64,
     /// Standard deviation of an outlier's displacement per coordinate (m).
     pub outlier_sigma: f64,
+    /// Standard deviation of the orientation noise, a small rotation per axis (rad).
+    pub rotation_sigma: f64,
 }
 
 impl Noise {
@@ -29,6 +31,7 @@ impl Noise {
         sigma: 0.0,
         outlier_fraction: 0.0,
         outlier_sigma: 0.0,
+        rotation_sigma: 0.0,
     };
 
     /// Adds noise to a point; returns whether it was made an outlier.
@@ -42,7 +45,20 @@ impl Noise {
         }
         outlier
     }
+
+    /// A measured orientation: `r` turned by a Gaussian rotation vector of `rotation_sigma`
+    /// per axis.
+    pub fn rotate(&self, r: &UnitQuaternion<f64>, rng: &mut ChaCha8Rng) -> UnitQuaternion<f64> {
+        if self.rotation_sigma > 0.0 {
+            UnitQuaternion::from_scaled_axis(self.rotation_sigma * gaussian3(rng)) * r
+        } else {
+            *r
+        }
+    }
 }
+
+/// Seed offset of the orientation noise stream.
+const ROTATION_STREAM: u64 = 0x0123_4567_89ab_cdef;
 
 fn gaussian3(rng: &mut ChaCha8Rng) -> Vector3<f64> {
     Vector3::from_fn(|_, _| StandardNormal.sample(rng))
@@ -100,6 +116,8 @@ pub struct Sweep {
     pub values: Vec<f64>,
     /// The measured points (m).
     pub points: Vec<Vector3<f64>>,
+    /// The measured orientations of the marker (the tool frame's, with noise).
+    pub rotations: Vec<UnitQuaternion<f64>>,
     /// Which points are outliers.
     pub outlier: Vec<bool>,
 }
@@ -151,16 +169,23 @@ pub fn measure(leg: &Leg, plan: &Plan, noise: &Noise) -> Result<Measurements> {
     }
     for (j, (joint, &h)) in leg.joints.iter().zip(&plan.home).enumerate() {
         if !joint.within_limits(h) {
+            let (scale, unit) = match joint.kind {
+                JointKind::Revolute => (crate::units::to_deg(1.0), "deg"),
+                JointKind::Prismatic => (1.0, "m"),
+            };
             return Err(Error::geometry(format!(
-                "home value {h} of joint {} ('{}') is outside its limits {}..{} (SI units)",
+                "home value {} {unit} of joint {} ('{}') is outside its limits {}..{} {unit}",
+                h * scale,
                 j + 1,
                 joint.name,
-                joint.min,
-                joint.max
+                joint.min * scale,
+                joint.max * scale
             )));
         }
     }
     let mut rng = ChaCha8Rng::seed_from_u64(plan.seed);
+    // Orientation noise from its own stream: the points are the same with or without it.
+    let mut rotation_rng = ChaCha8Rng::seed_from_u64(plan.seed ^ ROTATION_STREAM);
     let marker = Point3::from(plan.marker);
     let mut q = plan.home.clone();
     let mut sweeps = Vec::with_capacity(n);
@@ -169,18 +194,33 @@ pub fn measure(leg: &Leg, plan: &Plan, noise: &Noise) -> Result<Measurements> {
         let mut values = Vec::with_capacity(plan.points);
         let mut points = Vec::with_capacity(plan.points);
         let mut outlier = Vec::with_capacity(plan.points);
+        let mut rotations = Vec::with_capacity(plan.points);
+        let (mut first, mut moved) = (None, 0.0f64);
         for k in 0..plan.points {
             q[j] = lo + (hi - lo) * k as f64 / (plan.points - 1) as f64;
-            let mut p = (fk::tool_pose(leg, &q, plan.frame) * marker).coords;
+            let pose = fk::tool_pose(leg, &q, plan.frame);
+            let mut p = (pose * marker).coords;
+            let f = *first.get_or_insert(p);
+            moved = moved.max((p - f).norm());
             outlier.push(noise.apply(&mut p, &mut rng));
+            rotations.push(noise.rotate(&pose.rotation, &mut rotation_rng));
             values.push(q[j]);
             points.push(p);
         }
         q[j] = plan.home[j];
+        if let Some(f) = first.filter(|f: &Vector3<f64>| moved <= 1e-9 * (1.0 + f.norm())) {
+            return Err(Error::geometry(format!(
+                "the marker [{}] m does not move while joint '{}' sweeps (it stays within {moved:.3e} m of [{}] m): it lies on the joint's axis; place it off the axis",
+                crate::fit::fmt_values(plan.marker.as_slice()),
+                joint.name,
+                crate::fit::fmt_values(f.as_slice())
+            )));
+        }
         sweeps.push(Sweep {
             joint: j,
             values,
             points,
+            rotations,
             outlier,
         });
     }

@@ -218,7 +218,7 @@ fn fit_joint_reads_mm_explains_the_kind_and_signs_by_the_right_hand_rule() {
         v["kind_reason"]
             .as_str()
             .unwrap()
-            .contains("singular values")
+            .contains("curvature is significant")
     );
     let d: Vec<f64> = serde_json::from_value(v["direction"].clone()).unwrap();
     assert!((d[2] - 1.0).abs() < 1e-12, "{d:?}");
@@ -477,4 +477,133 @@ fn base_frame_and_trunk_from_axis_files() {
         (t["breadth_m"].as_f64().unwrap() - 0.1696).abs() < 1e-9,
         "{t}"
     );
+}
+
+/// Runs `tarantula args` on `stdin`, expects exit `code` and a message containing every `parts`.
+fn fails(args: &[&str], stdin: &str, code: i32, parts: &[&str]) {
+    let out = tarantula()
+        .args(args)
+        .write_stdin(stdin)
+        .assert()
+        .code(code);
+    let err = String::from_utf8_lossy(&out.get_output().stderr).to_string();
+    for p in parts {
+        assert!(err.contains(p), "{args:?}: '{p}' not in {err}");
+    }
+    assert_eq!(err.lines().count(), 1, "{err}");
+}
+
+#[test]
+fn no_silent_fallbacks_in_fit_joint() {
+    let arc = arc_csv(20, 120.0, true);
+    fails(
+        &["fit-joint", "--joint-column", "nosuch"],
+        &arc,
+        1,
+        &["'nosuch'", "no joint column"],
+    );
+    let no_unit = arc.replacen("t_s", "q", 1);
+    fails(&["fit-joint"], &no_unit, 1, &["'q'", "no unit"]);
+    fails(
+        &["fit-joint", "--kind", "prismatic"],
+        &arc.replacen("t_s", "q_deg", 1),
+        1,
+        &["conflicts with the joint column 'q_deg'"],
+    );
+    // All-equal times cannot order the points: the sign says it came from the point order.
+    let mut flat = String::from("t_s,x_m,y_m,z_m\n");
+    for line in arc_csv(20, 120.0, false).lines().skip(1) {
+        flat += &format!("5,{line}\n");
+    }
+    let out = tarantula()
+        .arg("fit-joint")
+        .write_stdin(flat)
+        .assert()
+        .success();
+    let v: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+    let sign = v["sign_from"].as_str().unwrap();
+    assert!(
+        sign.starts_with("point order (the joint values are all equal)"),
+        "{sign}"
+    );
+    // An output into a missing folder names the folder, not a temporary file.
+    fails(
+        &["fit-joint", "-o", "no/such/folder/axis.json"],
+        &arc,
+        1,
+        &["the folder 'no/such/folder' does not exist"],
+    );
+}
+
+#[test]
+fn synth_and_extract_dh_refuse_what_they_cannot_honour() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().to_str().unwrap();
+    fn synth<'a>(d: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
+        let mut a = vec!["synth", "--model", MODEL, "--out-dir", d];
+        a.extend_from_slice(extra);
+        a
+    }
+    // A marker on the last (steering) axis does not move while that joint turns.
+    fails(
+        &synth(d, &["--marker-m", "0,0,0.3"]),
+        "",
+        1,
+        &["does not move while joint 'theta4'", "on the joint's axis"],
+    );
+    fails(
+        &synth(d, &["--points", "1000000000000"]),
+        "",
+        2,
+        &["--points"],
+    );
+    fails(
+        &synth(d, &["--tool-samples", "0"]),
+        "",
+        2,
+        &["--tool-samples"],
+    );
+    fails(
+        &synth(d, &["--sigma-m", "nan"]),
+        "",
+        2,
+        &["--sigma-m", "finite"],
+    );
+    fails(
+        &synth(d, &["--home", "-10,0,0,0"]),
+        "",
+        1,
+        &["home value -10 deg", "limits 0..180 deg"],
+    );
+    // extract-dh: a home table of two rows, a negative uncertainty named by its key.
+    let axis = dir.path().join("a.json");
+    let mut doc = serde_json::json!({
+        "format": "tarantula-joint-axis/1", "kind": "revolute", "direction": [0, 0, 1],
+        "point_m": [0, 0, 0], "direction_sigma_deg": 0.1, "position_sigma_m": 0.001
+    });
+    std::fs::write(&axis, doc.to_string()).unwrap();
+    let home = dir.path().join("home.csv");
+    std::fs::write(&home, "q1_deg\n0\n10\n").unwrap();
+    let (a, h) = (axis.to_str().unwrap(), home.to_str().unwrap());
+    fails(
+        &["extract-dh", a, "--home", h],
+        "",
+        1,
+        &["line 3", "one row"],
+    );
+    doc["position_sigma_m"] = (-0.001).into();
+    std::fs::write(&axis, doc.to_string()).unwrap();
+    fails(&["extract-dh", a], "", 1, &["'position_sigma'", "negative"]);
+}
+
+#[test]
+fn the_readme_pipeline_holds_at_camera_noise_with_default_options() {
+    // Noise 0.1 to 5 mm (the fixed singular-value ratio failed theta4 at 3 mm in every seed).
+    let dir = tempfile::tempdir().unwrap();
+    for sigma in ["0.0001", "0.001", "0.003", "0.005"] {
+        for seed in ["1", "2", "3"] {
+            let leg = identify_leg(dir.path(), "leg1", sigma, seed);
+            assert_eq!(json(&leg)["format"], "tarantula-leg/1");
+        }
+    }
 }

@@ -398,7 +398,7 @@ fn read_axis(path: &str) -> Result<Axis> {
 /// Reads a point table (`x_<unit>,y_<unit>,z_<unit>`).
 fn read_points(path: &str) -> Result<Vec<Vector3<f64>>> {
     let hidden = indicatif::ProgressBar::hidden();
-    Ok(tarantula::fit::read_sweep(Some(path), "q", &hidden)?.points)
+    Ok(tarantula::fit::read_sweep(Some(path), None, &hidden)?.points)
 }
 
 /// The trunk rectangle through four points: axis files (their fitted points) or one table.
@@ -473,5 +473,12 @@ fn read_home(path: &str, axes: &[Axis]) -> Result<(Option<Vec<String>>, Vec<f64>
         .iter()
         .map(|c| t.value(c))
         .collect::<Result<Vec<_>, _>>()?;
+    if t.next_record()? {
+        return Err(Error::input(
+            Location::file(t.name()).at_line(t.line()),
+            "a second row: the home table holds one row, the values every joint was locked at",
+        )
+        .into());
+    }
     Ok((Some(names), values))
 }

@@ -18,15 +18,17 @@ pub struct Args {
     /// Output JSON; stdout by default.
     #[arg(long, short)]
     output: Option<String>,
-    /// Joint kind: a circle (revolute), a line (prismatic), or decided from the singular values.
+    /// Joint kind: a circle (revolute), a line (prismatic), or auto: from the joint column's
+    /// unit when there is one, else a circle-against-line F-test (level 1e-3).
     #[arg(long, value_enum, default_value_t = Kind::Auto)]
     kind: Kind,
     /// Reject outliers (least median of squares, then a 3.5-sigma cut) and list them.
     #[arg(long)]
     robust: bool,
-    /// Base name of the joint value column (any angle or length unit); default `q`.
-    #[arg(long, default_value = "q")]
-    joint_column: String,
+    /// Base name of the joint value column (any angle or length unit), which must then exist;
+    /// by default `q_<unit>` if present, else `t_s`.
+    #[arg(long)]
+    joint_column: Option<String>,
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
@@ -41,7 +43,7 @@ enum Kind {
 
 pub fn run(args: Args) -> Result<()> {
     let bar = progress(0, args.quiet, "reading points");
-    let sweep = fit::read_sweep(args.input.as_deref(), &args.joint_column, &bar)?;
+    let sweep = fit::read_sweep(args.input.as_deref(), args.joint_column.as_deref(), &bar)?;
     bar.finish_and_clear();
     let options = FitOptions {
         kind: match args.kind {
@@ -52,10 +54,11 @@ pub fn run(args: Args) -> Result<()> {
         robust: args.robust,
     };
     let name = tarantula::io::display_name(args.input.as_deref(), "<stdin>");
-    let fit = fit::fit_axis(&sweep.points, sweep.values.as_deref(), options)
+    let fit = fit::fit_sweep(&sweep, options)
         .map_err(|e| Error::input(Location::file(&name), e.to_string()))?;
     let sign_from = match &sweep.values_header {
-        Some(h) => format!("{} column '{h}'", fit.sign_from),
+        Some(h) if fit.sign_from == "joint values" => format!("{} column '{h}'", fit.sign_from),
+        Some(h) => format!("{} (column '{h}')", fit.sign_from),
         None => fit.sign_from.to_string(),
     };
     let rejected: Vec<u64> = fit.rejected.iter().map(|&i| sweep.lines[i]).collect();

@@ -6,7 +6,7 @@ use clap::Parser;
 use nalgebra::Vector3;
 use tarantula::dh::JointKind;
 use tarantula::fk::Frame;
-use tarantula::io::TableWriter;
+use tarantula::io::{TableWriter, canonical_quaternion};
 use tarantula::model::Model;
 use tarantula::synth::{self, Noise, Plan};
 use tarantula::units;
@@ -16,7 +16,7 @@ use tarantula::units;
 /// Gaussian noise (and optional outliers), seeded.
 ///
 /// Writes into --out-dir: `<leg>.<joint>.csv` per joint (`q_deg` or `q_m`, `x_m,y_m,z_m`,
-/// `outlier` 0/1), `<leg>.tool.csv` (repeated measurements of the tool point at home,
+/// with --sigma-deg `qw,qx,qy,qz`, then `outlier` 0/1), `<leg>.tool.csv` (repeated measurements of the tool point at home,
 /// `x_m,y_m,z_m`) and `<leg>.home.csv` (the locked values as a one-row joint table).
 #[derive(Parser)]
 pub struct Args {
@@ -48,6 +48,10 @@ pub struct Args {
     /// Gaussian noise per coordinate (m).
     #[arg(long, default_value_t = 0.0)]
     sigma_m: f64,
+    /// Also write the marker's orientation (`qw,qx,qy,qz`, the tool frame's) with this
+    /// Gaussian rotation noise per axis (deg); without it the sweeps hold positions only.
+    #[arg(long)]
+    sigma_deg: Option<f64>,
     /// Fraction of points made outliers (0..1).
     #[arg(long, default_value_t = 0.0)]
     outliers: f64,
@@ -65,6 +69,10 @@ pub struct Args {
     seed: u64,
 }
 
+/// The most points a sweep (or the tool table) may have: 10 million rows of a 4-joint leg
+/// already take about 1.3 GB in memory.
+const MAX_POINTS: usize = 10_000_000;
+
 pub fn run(args: Args) -> Result<()> {
     let model = Model::load(&args.model)?;
     let li = match &args.leg {
@@ -74,16 +82,40 @@ pub fn run(args: Args) -> Result<()> {
             .ok_or_else(|| usage(format!("unknown leg '{n}'")))?,
     };
     let leg = &model.legs[li];
-    if !(args.sigma_m >= 0.0 && args.outlier_sigma_m >= 0.0) {
-        return Err(usage(
-            "--sigma-m and --outlier-sigma-m must not be negative",
-        ));
+    for (flag, v) in [
+        ("--sigma-m", args.sigma_m),
+        ("--outlier-sigma-m", args.outlier_sigma_m),
+        ("--sigma-deg", args.sigma_deg.unwrap_or(0.0)),
+    ] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(usage(format!(
+                "{flag} takes a finite number >= 0, found {v}"
+            )));
+        }
     }
     if !(0.0..=1.0).contains(&args.outliers) {
         return Err(usage("--outliers is a fraction between 0 and 1"));
     }
-    if args.points < 4 || !(args.span_deg > 0.0 && args.span_m > 0.0) {
-        return Err(usage("--points must be at least 4 and the spans positive"));
+    if !(4..=MAX_POINTS).contains(&args.points) {
+        return Err(usage(format!(
+            "--points takes 4 to {MAX_POINTS} points per sweep, found {}",
+            args.points
+        )));
+    }
+    if !(args.span_deg.is_finite()
+        && args.span_deg > 0.0
+        && args.span_m.is_finite()
+        && args.span_m > 0.0)
+    {
+        return Err(usage(
+            "--span-deg and --span-m take finite positive numbers",
+        ));
+    }
+    if !(1..=MAX_POINTS).contains(&args.tool_samples) {
+        return Err(usage(format!(
+            "--tool-samples takes 1 to {MAX_POINTS} measurements of the tool point, found {}",
+            args.tool_samples
+        )));
     }
     let marker = parse_list(&args.marker_m, "--marker-m")?;
     if marker.len() != 3 {
@@ -138,6 +170,7 @@ pub fn run(args: Args) -> Result<()> {
         sigma: args.sigma_m,
         outlier_fraction: args.outliers,
         outlier_sigma: args.outlier_sigma_m,
+        rotation_sigma: units::deg(args.sigma_deg.unwrap_or(0.0)),
     };
     let m = synth::measure(leg, &plan, &noise)?;
     std::fs::create_dir_all(&args.out_dir)
@@ -149,13 +182,24 @@ pub fn run(args: Args) -> Result<()> {
             JointKind::Revolute => ("q_deg", units::to_deg(1.0)),
             JointKind::Prismatic => ("q_m", 1.0),
         };
-        w.header(&[q, "x_m", "y_m", "z_m", "outlier"])?;
-        for ((v, p), o) in s.values.iter().zip(&s.points).zip(&s.outlier) {
+        let poses = args.sigma_deg.is_some();
+        let mut header = vec![q, "x_m", "y_m", "z_m"];
+        if poses {
+            header.extend(["qw", "qx", "qy", "qz"]);
+        }
+        header.push("outlier");
+        w.header(&header)?;
+        for (k, v) in s.values.iter().enumerate() {
             w.number(v * scale)?;
-            for c in p.iter() {
+            for c in s.points[k].iter() {
                 w.number(*c)?;
             }
-            w.integer(i64::from(*o))?;
+            if poses {
+                for c in canonical_quaternion(&s.rotations[k]) {
+                    w.number(c)?;
+                }
+            }
+            w.integer(i64::from(s.outlier[k]))?;
             w.end_row()?;
         }
         w.finish()?;
