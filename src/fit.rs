@@ -9,18 +9,14 @@ use crate::units::to_deg;
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
 use nalgebra::storage::Owned;
 use nalgebra::{Matrix3, Matrix6, OMatrix, SVector, U6, U7, Vector3, Vector6};
-use rand::{RngExt, SeedableRng};
 use rayon::prelude::*;
 
+mod robust;
 mod table;
 pub use table::{SweepTable, read_sweep};
 
 /// Above this direction uncertainty the axis is reported unidentifiable.
 pub const MAX_DIRECTION_SIGMA_DEG: f64 = 10.0;
-/// Points beyond this many noise sigmas are rejected by the robust fit (Rayleigh tail 0.2 %).
-const REJECT_SIGMAS: f64 = 3.5;
-/// Median of a 2-dof Rayleigh distance in units of the per-coordinate sigma.
-const RAYLEIGH_MEDIAN: f64 = 1.177_410_022_515_474_7;
 /// Level of the circle-against-line F-test of the automatic kind decision: the probability
 /// that points on a line (with Gaussian noise) are taken for an arc.
 pub const KIND_TEST_LEVEL: f64 = 1e-3;
@@ -610,7 +606,12 @@ pub fn fit_axis(
         _ => JointKind::Revolute,
     };
     let inliers: Vec<usize> = if options.robust {
-        robust_inliers(points, model_kind)?
+        match robust::inliers(points, model_kind) {
+            Err(_) if options.kind == KindChoice::Auto => {
+                robust::inliers(points, JointKind::Prismatic)?
+            }
+            r => r?,
+        }
     } else {
         (0..n).collect()
     };
@@ -986,135 +987,10 @@ fn orient(fit: &mut AxisFit, points: &[Vector3<f64>], values: Option<&[f64]>) {
     };
 }
 
-/// Inliers by least median of squares over minimal samples (3 points for a circle, 2 for a
-/// line), then a cut at 3.5 noise sigmas refined by a fit of the inliers.
-fn robust_inliers(points: &[Vector3<f64>], kind: JointKind) -> Result<Vec<usize>> {
-    let n = points.len();
-    let minimal = match kind {
-        JointKind::Revolute => 4,
-        JointKind::Prismatic => 3,
-    };
-    if n < minimal {
-        return Err(Error::geometry(format!(
-            "a {} fit needs at least {minimal} points, found {n}",
-            kind.name()
-        )));
-    }
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0x7a7a_2019);
-    // Rank candidates on at most 2000 evenly spread points.
-    let step = (n / 2000).max(1);
-    let probe: Vec<Vector3<f64>> = points.iter().step_by(step).copied().collect();
-    let scale = spread(points).singular_values[0] / (n as f64).sqrt();
-    let mut best: Option<(f64, Model)> = None;
-    let mut dist = vec![0.0; probe.len()];
-    for _ in 0..500 {
-        let i = rng.random_range(0..n);
-        let j = rng.random_range(0..n);
-        let k = rng.random_range(0..n);
-        let Some(m) = Model::through(kind, &points[i], &points[j], &points[k], scale) else {
-            continue;
-        };
-        for (d, p) in dist.iter_mut().zip(&probe) {
-            *d = m.distance(p);
-        }
-        let med = median(&mut dist);
-        if best.as_ref().is_none_or(|(b, _)| med < *b) {
-            best = Some((med, m));
-        }
-    }
-    let Some((med, model)) = best else {
-        return Err(Error::geometry(format!(
-            "no {} model could be formed from samples of the {n} points",
-            kind.name()
-        )));
-    };
-    let floor = 1e-12 * (1.0 + scale);
-    let mut threshold = (REJECT_SIGMAS * med / RAYLEIGH_MEDIAN).max(floor);
-    let mut model = model;
-    let mut inliers = Vec::new();
-    for _ in 0..3 {
-        inliers = (0..n)
-            .filter(|&i| model.distance(&points[i]) <= threshold)
-            .collect();
-        if inliers.len() < minimal {
-            return Err(Error::geometry(format!(
-                "only {} of {n} points agree with any {} model",
-                inliers.len(),
-                kind.name()
-            )));
-        }
-        let sub: Vec<Vector3<f64>> = inliers.iter().map(|&i| points[i]).collect();
-        let s = spread(&sub);
-        let (m, noise) = match kind {
-            JointKind::Revolute => {
-                let f = circle_in(&sub, &s)?;
-                (Model::Circle(f.circle), f.noise)
-            }
-            JointKind::Prismatic => {
-                let f = fit_line_axis(&sub, &s)?;
-                (Model::Line(f.point, f.direction), f.noise)
-            }
-        };
-        model = m;
-        threshold = (REJECT_SIGMAS * noise).max(floor);
-    }
-    Ok(inliers)
-}
-
-/// A candidate model of the robust search.
-enum Model {
-    Circle(Circle),
-    Line(Vector3<f64>, Vector3<f64>),
-}
-
-impl Model {
-    fn through(
-        kind: JointKind,
-        a: &Vector3<f64>,
-        b: &Vector3<f64>,
-        c: &Vector3<f64>,
-        scale: f64,
-    ) -> Option<Model> {
-        match kind {
-            JointKind::Prismatic => {
-                let d = b - a;
-                (d.norm() > 1e-9 * scale).then(|| Model::Line(*a, d.normalize()))
-            }
-            JointKind::Revolute => {
-                let (u, v) = (a - c, b - c);
-                let w = u.cross(&v);
-                let w2 = w.norm_squared();
-                if w2 <= 1e-18 * scale.powi(4) {
-                    return None;
-                }
-                let centre =
-                    c + (u.norm_squared() * v - v.norm_squared() * u).cross(&w) / (2.0 * w2);
-                Some(Model::Circle(Circle {
-                    centre,
-                    normal: w / w2.sqrt(),
-                    radius: (a - centre).norm(),
-                }))
-            }
-        }
-    }
-
-    fn distance(&self, p: &Vector3<f64>) -> f64 {
-        match self {
-            Model::Circle(c) => c.distance(p),
-            Model::Line(c, d) => line_distance(c, d, p),
-        }
-    }
-}
-
-fn median(v: &mut [f64]) -> f64 {
-    let mid = v.len() / 2;
-    let (_, m, _) = v.select_nth_unstable_by(mid, f64::total_cmp);
-    *m
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rand::SeedableRng;
 
     fn arc(
         centre: Vector3<f64>,
