@@ -6,11 +6,13 @@
 use crate::dh::JointKind;
 use crate::error::{Error, Result};
 use crate::units::to_deg;
-use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
-use nalgebra::storage::Owned;
-use nalgebra::{Matrix3, Matrix6, OMatrix, SVector, U6, U7, Vector3, Vector6};
+use compressed::{Compressed, NormalEquations, accumulate, unpack};
+use levenberg_marquardt::LevenbergMarquardt;
+use nalgebra::{Matrix3, Matrix6, UnitQuaternion, Vector3, Vector6};
 use rayon::prelude::*;
 
+mod compressed;
+mod pose;
 mod robust;
 mod table;
 pub use table::{SweepTable, read_sweep};
@@ -289,9 +291,18 @@ impl<'a> CircleProblem<'a> {
         let p = Matrix3::identity() - c.normal * c.normal.transpose();
         [p * self.t1 * inv, p * self.t2 * inv]
     }
+}
 
-    /// J^T J, J^T r and the residual sum of squares at the current parameters: the upper
-    /// triangle of [J r]^T [J r], accumulated per point without allocating.
+impl NormalEquations<6> for CircleProblem<'_> {
+    fn params(&self) -> Vector6<f64> {
+        self.x
+    }
+
+    fn set_params(&mut self, x: &Vector6<f64>) {
+        self.x = *x;
+    }
+
+    /// The upper triangle of [J r]^T [J r], accumulated per point without allocating.
     fn normal_equations(&self) -> (Matrix6<f64>, Vector6<f64>, f64) {
         let c = self.circle();
         let dn = self.normal_derivatives(&c);
@@ -302,106 +313,13 @@ impl<'a> CircleProblem<'a> {
                 let mut m = [0.0; 28];
                 for p in chunk {
                     for (r, g) in self.rows(&c, &dn, p) {
-                        let w = [g[0], g[1], g[2], g[3], g[4], g[5], r];
-                        let mut k = 0;
-                        for a in 0..7 {
-                            for b in a..7 {
-                                m[k] += w[a] * w[b];
-                                k += 1;
-                            }
-                        }
+                        accumulate(&mut m, &[g[0], g[1], g[2], g[3], g[4], g[5], r]);
                     }
                 }
                 m
             })
             .reduce(|| [0.0; 28], |a, b| std::array::from_fn(|i| a[i] + b[i]));
-        let (mut jtj, mut jtr) = (Matrix6::zeros(), Vector6::zeros());
-        let mut k = 0;
-        for a in 0..7 {
-            for b in a..7 {
-                match (a, b) {
-                    (6, 6) => {}
-                    (_, 6) => jtr[a] = m[k],
-                    _ => {
-                        jtj[(a, b)] = m[k];
-                        jtj[(b, a)] = m[k];
-                    }
-                }
-                k += 1;
-            }
-        }
-        (jtj, jtr, m[27])
-    }
-}
-
-/// The Levenberg–Marquardt problem on all 2N residuals, handed to the solver compressed: the
-/// 7 x 7 Cholesky factor of [J r]^T [J r] gives a 7-vector with the same norm as the residuals
-/// and a 7 x 6 Jacobian with the same J^T J and J^T r, so every step is the one the full
-/// problem would take, at the cost of one pass over the points per evaluation.
-struct Compressed<'a> {
-    problem: CircleProblem<'a>,
-    r: Matrix6<f64>,
-    c: Vector6<f64>,
-    rho: f64,
-}
-
-impl<'a> Compressed<'a> {
-    fn new(problem: CircleProblem<'a>) -> Self {
-        let mut s = Compressed {
-            problem,
-            r: Matrix6::zeros(),
-            c: Vector6::zeros(),
-            rho: 0.0,
-        };
-        s.update();
-        s
-    }
-
-    fn update(&mut self) {
-        let (jtj, jtr, rss) = self.problem.normal_equations();
-        // Upper-triangular R with R^T R = J^T J; c = R^-T J^T r; rho^2 = rss - |c|^2.
-        match jtj.cholesky() {
-            Some(ch) => {
-                let r = ch.l().transpose();
-                let c = r
-                    .transpose()
-                    .solve_lower_triangular(&jtr)
-                    .unwrap_or_else(Vector6::zeros);
-                self.rho = (rss - c.norm_squared()).max(0.0).sqrt();
-                self.r = r;
-                self.c = c;
-            }
-            None => {
-                self.r = Matrix6::from_element(f64::NAN);
-                self.c = Vector6::from_element(f64::NAN);
-                self.rho = f64::NAN;
-            }
-        }
-    }
-}
-
-impl LeastSquaresProblem<f64, U7, U6> for Compressed<'_> {
-    type ResidualStorage = Owned<f64, U7>;
-    type JacobianStorage = Owned<f64, U7, U6>;
-    type ParameterStorage = Owned<f64, U6>;
-
-    fn set_params(&mut self, x: &Vector6<f64>) {
-        self.problem.x = *x;
-        self.update();
-    }
-
-    fn params(&self) -> Vector6<f64> {
-        self.problem.x
-    }
-
-    fn residuals(&self) -> Option<SVector<f64, 7>> {
-        let v = SVector::<f64, 7>::from_fn(|i, _| if i < 6 { self.c[i] } else { self.rho });
-        v.iter().all(|x| x.is_finite()).then_some(v)
-    }
-
-    fn jacobian(&self) -> Option<OMatrix<f64, U7, U6>> {
-        let j = OMatrix::<f64, U7, U6>::from_fn(|i, k| if i < 6 { self.r[(i, k)] } else { 0.0 });
-        j.iter().all(|x| x.is_finite()).then_some(j)
+        unpack(&m)
     }
 }
 
@@ -569,6 +487,9 @@ pub struct AxisFit {
     pub position_sigma: f64,
     /// 1-sigma uncertainty of the point along the axis (m; circle centre only, else 0).
     pub along_sigma: f64,
+    /// Orientation noise per axis estimated from the residuals (rad), when the samples had
+    /// orientations and they were used.
+    pub orientation_noise: Option<f64>,
     /// Indices (0-based, input order) of the points rejected as outliers.
     pub rejected: Vec<usize>,
     /// What fixed the sign: the joint values or the order of the points.
@@ -582,6 +503,28 @@ pub fn fit_axis(
     values: Option<&[f64]>,
     options: FitOptions,
 ) -> Result<AxisFit> {
+    fit_poses(points, None, values, options)
+}
+
+/// [`fit_axis`] of samples that may also carry the marker's orientation: a revolute axis is
+/// then fitted to positions and orientations together (see the `pose` module), a prismatic
+/// one to the positions (its orientations do not change), and the orientation noise is
+/// reported either way. Outliers are found from the positions.
+pub fn fit_poses(
+    points: &[Vector3<f64>],
+    rotations: Option<&[UnitQuaternion<f64>]>,
+    values: Option<&[f64]>,
+    options: FitOptions,
+) -> Result<AxisFit> {
+    if let Some(r) = rotations {
+        if r.len() != points.len() {
+            return Err(Error::geometry(format!(
+                "{} orientations for {} points",
+                r.len(),
+                points.len()
+            )));
+        }
+    }
     if let Some(v) = values {
         if v.len() != points.len() {
             return Err(Error::geometry(format!(
@@ -633,6 +576,22 @@ pub fn fit_axis(
         ),
         KindChoice::Auto => decide_kind(used, &s)?,
     };
+    if let Some(r) = rotations {
+        let used_rotations: Vec<UnitQuaternion<f64>> = inliers.iter().map(|&i| r[i]).collect();
+        match fit.kind {
+            JointKind::Revolute => {
+                let start = circle_in(used, &s)?;
+                let f = pose::fit(used, &used_rotations, &start)?;
+                fit = AxisFit {
+                    orientation_noise: Some(f.rotation_noise),
+                    ..axis_of_circle(used, &s, &f.circle)
+                };
+            }
+            JointKind::Prismatic => {
+                fit.orientation_noise = Some(pose::constant_rotation_noise(&used_rotations));
+            }
+        }
+    }
     // Joint values that do not vary cannot order the points.
     let values = values.filter(|v| v.iter().any(|x| *x != v[0]));
     let used_values: Option<Vec<f64>> =
@@ -699,11 +658,13 @@ pub fn kind_from_table(
 }
 
 /// Fits the axis of a sweep table: the kind from its joint column's unit when it has one
-/// (see [`kind_from_table`]), else `options.kind`; the points ordered by its values.
+/// (see [`kind_from_table`]), else `options.kind`; the points ordered by its values; its
+/// orientations, when it has them, fitted with the positions (see [`fit_poses`]).
 pub fn fit_sweep(table: &SweepTable, options: FitOptions) -> Result<AxisFit> {
     let (kind, reason) = kind_from_table(table, options.kind)?;
-    let mut fit = fit_axis(
+    let mut fit = fit_poses(
         &table.points,
+        table.rotations.as_deref(),
         table.values.as_deref(),
         FitOptions { kind, ..options },
     )?;
@@ -758,6 +719,9 @@ impl AxisFit {
         put("direction_sigma_deg", to_deg(self.direction_sigma).into());
         put("position_sigma_m", self.position_sigma.into());
         put("along_sigma_m", self.along_sigma.into());
+        if let Some(r) = self.orientation_noise {
+            put("orientation_noise_sigma_deg", to_deg(r).into());
+        }
         put("sign_from", sign_from.into());
         put("rejected_lines", rejected.to_vec().into());
         doc
@@ -773,7 +737,11 @@ fn plane_of(points: &[Vector3<f64>], s: &Spread) -> Plane {
 }
 
 fn fit_circle_axis(points: &[Vector3<f64>], s: &Spread) -> Result<AxisFit> {
-    let f = circle_in(points, s)?;
+    Ok(axis_of_circle(points, s, &circle_in(points, s)?))
+}
+
+/// The axis of a fitted circle with its uncertainties.
+fn axis_of_circle(points: &[Vector3<f64>], s: &Spread, f: &CircleFit) -> AxisFit {
     let c = f.circle;
     let (rms, max) = residual_stats(points.iter().map(|p| c.distance(p)));
     let cov = &f.covariance;
@@ -782,7 +750,7 @@ fn fit_circle_axis(points: &[Vector3<f64>], s: &Spread) -> Result<AxisFit> {
     let cc = cov.fixed_view::<3, 3>(0, 0);
     let perp = (t1.dot(&(cc * t1)) + t2.dot(&(cc * t2))).max(0.0).sqrt();
     let along = c.normal.dot(&(cc * c.normal)).max(0.0).sqrt();
-    Ok(AxisFit {
+    AxisFit {
         kind: JointKind::Revolute,
         kind_reason: String::new(),
         direction: c.normal,
@@ -800,9 +768,10 @@ fn fit_circle_axis(points: &[Vector3<f64>], s: &Spread) -> Result<AxisFit> {
         direction_sigma: (cov[(3, 3)] + cov[(4, 4)]).max(0.0).sqrt(),
         position_sigma: perp,
         along_sigma: along,
+        orientation_noise: None,
         rejected: Vec::new(),
         sign_from: "point order",
-    })
+    }
 }
 
 /// Length of the points along their principal direction (m).
@@ -909,6 +878,7 @@ fn fit_line_axis(points: &[Vector3<f64>], s: &Spread) -> Result<AxisFit> {
         direction_sigma: (2.0 * noise2 / ss).sqrt(),
         position_sigma: (2.0 * noise2 / n as f64).sqrt(),
         along_sigma: 0.0,
+        orientation_noise: None,
         rejected: Vec::new(),
         sign_from: "point order",
     })
@@ -990,6 +960,7 @@ fn orient(fit: &mut AxisFit, points: &[Vector3<f64>], values: Option<&[f64]>) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use levenberg_marquardt::LeastSquaresProblem;
     use rand::SeedableRng;
 
     fn arc(
@@ -1093,7 +1064,7 @@ mod tests {
         // Gradient of |r|^2 is 2 J^T r, in compressed form as in full.
         let grad = 2.0 * p.jacobian().unwrap().transpose() * p.residuals().unwrap();
         let x0 = p.params();
-        let f = |p: &mut Compressed, x: Vector6<f64>| {
+        let f = |p: &mut Compressed<CircleProblem, 6>, x: Vector6<f64>| {
             p.set_params(&x);
             p.residuals().unwrap().norm_squared()
         };

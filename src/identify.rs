@@ -81,6 +81,8 @@ const AXIS_DIAGNOSTICS: &[&str] = &[
     "plane",
     "sign_from",
     "rejected_lines",
+    "orientation_noise_sigma_deg",
+    "lost_rows",
 ];
 
 impl Axis {

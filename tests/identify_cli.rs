@@ -17,6 +17,11 @@ fn json(path: &Path) -> serde_json::Value {
 
 /// Synthesizes the sweeps of a leg, fits every axis and identifies the leg; returns the leg file.
 fn identify_leg(dir: &Path, leg: &str, sigma: &str, seed: &str) -> PathBuf {
+    identify_leg_with(dir, leg, sigma, seed, &[])
+}
+
+/// [`identify_leg`] with more `synth` options.
+fn identify_leg_with(dir: &Path, leg: &str, sigma: &str, seed: &str, synth: &[&str]) -> PathBuf {
     tarantula()
         .args([
             "synth",
@@ -29,6 +34,7 @@ fn identify_leg(dir: &Path, leg: &str, sigma: &str, seed: &str) -> PathBuf {
             "--seed",
             seed,
         ])
+        .args(synth)
         .arg("--out-dir")
         .arg(dir)
         .assert()
@@ -604,6 +610,13 @@ fn the_readme_pipeline_holds_at_camera_noise_with_default_options() {
         for seed in ["1", "2", "3"] {
             let leg = identify_leg(dir.path(), "leg1", sigma, seed);
             assert_eq!(json(&leg)["format"], "tarantula-leg/1");
+            // The same from pose tables (orientations with 0.05 deg noise).
+            let leg = identify_leg_with(dir.path(), "leg1", sigma, seed, &["--sigma-deg", "0.05"]);
+            let doc = json(&leg);
+            assert_eq!(doc["format"], "tarantula-leg/1");
+            let axis = json(&dir.path().join("leg1.theta4.json"));
+            let r = axis["orientation_noise_sigma_deg"].as_f64().unwrap();
+            assert!((r - 0.05).abs() < 0.02, "{r}");
         }
     }
 }

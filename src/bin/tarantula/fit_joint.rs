@@ -10,7 +10,9 @@ use tarantula::io::{progress, write_json};
 ///
 /// Input: CSV with `x_<unit>,y_<unit>,z_<unit>` (m, mm, cm), optionally `t_s` and a joint value
 /// column (`q_deg`, `q_m`, ... or the one named by --joint-column) that orders the points for
-/// the axis sign. Output: a `tarantula-joint-axis/1` JSON document.
+/// the axis sign, and optionally the orientation `qw,qx,qy,qz` (a `track poses` table as it is:
+/// rows whose `status` is `lost` are skipped), fitted with the positions unless --points-only.
+/// Output: a `tarantula-joint-axis/1` JSON document.
 #[derive(Parser)]
 pub struct Args {
     /// Point table (CSV); `-` or nothing for stdin.
@@ -29,6 +31,9 @@ pub struct Args {
     /// by default `q_<unit>` if present, else `t_s`.
     #[arg(long)]
     joint_column: Option<String>,
+    /// Ignore the table's orientations (`qw,qx,qy,qz`) and fit the positions alone.
+    #[arg(long)]
+    points_only: bool,
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
@@ -43,7 +48,10 @@ enum Kind {
 
 pub fn run(args: Args) -> Result<()> {
     let bar = progress(0, args.quiet, "reading points");
-    let sweep = fit::read_sweep(args.input.as_deref(), args.joint_column.as_deref(), &bar)?;
+    let mut sweep = fit::read_sweep(args.input.as_deref(), args.joint_column.as_deref(), &bar)?;
+    if args.points_only {
+        sweep.rotations = None;
+    }
     bar.finish_and_clear();
     let options = FitOptions {
         kind: match args.kind {
@@ -69,7 +77,14 @@ pub fn run(args: Args) -> Result<()> {
             fit.n_points
         );
     }
-    let doc = fit.to_json(&name, &sign_from, &rejected);
+    if sweep.lost > 0 && !args.quiet {
+        eprintln!(
+            "tarantula: skipped {} rows whose status is 'lost'",
+            sweep.lost
+        );
+    }
+    let mut doc = fit.to_json(&name, &sign_from, &rejected);
+    doc["lost_rows"] = sweep.lost.into();
     write_json(args.output.as_deref(), &doc)?;
     Ok(())
 }
