@@ -1,16 +1,24 @@
-//! Denavit–Hartenberg links (standard convention, the paper's Eq. A1):
-//! `T = Trans_z(b) Rot_z(theta) Trans_x(a) Rot_x(alpha)`.
+//! One joint of a leg: a fixed link transform and a motion about or along the joint axis.
 //!
-//! The joint variable `q` adds to `theta` for a revolute joint and to `b` for a prismatic one.
+//! Three ways to write the link, named per leg in the model file:
+//!
+//! - standard DH (the paper's Eq. A1) with Hayati's beta for nearly parallel axes:
+//!   `T = Trans_z(b) Rot_z(theta) Trans_x(a) Rot_x(alpha) Rot_y(beta)`, beta 0 by default;
+//! - modified DH (Craig): `T = Rot_x(alpha_{i-1}) Trans_x(a_{i-1}) Rot_z(theta) Trans_z(d)`;
+//! - general (as in URDF): a fixed `origin` isometry, then the motion about / along a unit
+//!   `axis` of the frame it leads to.
+//!
+//! The joint variable `q` adds to `theta` (revolute) or to `b` / `d` (prismatic); in the general
+//! form it is the angle about / distance along `axis`.
 
-use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3};
 
 /// Revolute or prismatic.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum JointKind {
-    /// Rotates about its z axis: the variable is an angle (rad).
+    /// Rotates about its axis: the variable is an angle (rad).
     Revolute,
-    /// Slides along its z axis: the variable is a length (m).
+    /// Slides along its axis: the variable is a length (m).
     Prismatic,
 }
 
@@ -24,13 +32,9 @@ impl JointKind {
     }
 }
 
-/// One DH link with its joint: fixed parameters, offset and limits of the variable (SI).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Joint {
-    /// Joint name, unique within its leg (e.g. `theta1`, `b2`).
-    pub name: String,
-    /// Revolute or prismatic.
-    pub kind: JointKind,
+/// Standard DH parameters of one link (SI), with Hayati's beta about the new y axis.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Dh {
     /// Link length along x (m).
     pub a: f64,
     /// Link twist about x (rad).
@@ -39,16 +43,68 @@ pub struct Joint {
     pub b: f64,
     /// Angle about z (rad); for a revolute joint the variable adds to it.
     pub theta: f64,
-    /// Lower limit of the joint variable (rad or m).
-    pub min: f64,
-    /// Upper limit of the joint variable (rad or m).
-    pub max: f64,
-    trig: Trig,
+    /// Hayati's angle about the new y axis (rad), 0 for plain DH.
+    pub beta: f64,
+}
+
+/// Modified (Craig's) DH parameters of one joint (SI): the row of joint i holds
+/// `a_{i-1}`, `alpha_{i-1}`, `theta_i`, `d_i`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mdh {
+    /// Link length `a_{i-1}` along the previous x axis (m).
+    pub a: f64,
+    /// Link twist `alpha_{i-1}` about the previous x axis (rad).
+    pub alpha: f64,
+    /// Angle about z (rad); for a revolute joint the variable adds to it.
+    pub theta: f64,
+    /// Offset along z (m); for a prismatic joint the variable adds to it.
+    pub d: f64,
+}
+
+/// How a joint's link is written.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Link {
+    /// Standard DH with beta.
+    Standard(Dh),
+    /// Modified DH.
+    Modified(Mdh),
+    /// A fixed origin, then the motion about / along `axis` (a unit vector of the frame the
+    /// origin leads to).
+    General {
+        /// Previous frame -> joint frame at zero joint value.
+        origin: Isometry3<f64>,
+        /// The joint axis in the joint frame.
+        axis: Unit<Vector3<f64>>,
+    },
+}
+
+impl Link {
+    /// `"standard"`, `"modified"` or `"general"`: the `dh_convention` of the model file.
+    pub fn convention(&self) -> &'static str {
+        match self {
+            Link::Standard(_) => "standard",
+            Link::Modified(_) => "modified",
+            Link::General { .. } => "general",
+        }
+    }
+}
+
+/// sin and cos of an angle, with the axis-aligned values (within 1e-15, the rounding of the
+/// angle in radians) exact.
+pub fn exact_sin_cos(angle: f64) -> (f64, f64) {
+    const ROUNDING: f64 = 1e-15;
+    let (s, c) = angle.sin_cos();
+    if s.abs() < ROUNDING {
+        (0.0, c.signum())
+    } else if c.abs() < ROUNDING {
+        (s.signum(), 0.0)
+    } else {
+        (s, c)
+    }
 }
 
 /// The link twist alpha in the form [`Affine::then_link`] applies it: the axis-aligned twists
-/// (0, +-90, 180 deg, to within 1e-15 of sine or cosine, the rounding of the angle in radians)
-/// are exact column swaps, with no multiplication.
+/// (0, +-90, 180 deg) are exact column swaps, with no multiplication.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum LinkTwist {
     Zero,
@@ -60,53 +116,94 @@ enum LinkTwist {
 
 impl LinkTwist {
     fn new(alpha: f64) -> Self {
-        const ROUNDING: f64 = 1e-15;
-        let (sa, ca) = alpha.sin_cos();
-        if sa.abs() < ROUNDING {
-            if ca > 0.0 {
-                LinkTwist::Zero
-            } else {
-                LinkTwist::Half
-            }
-        } else if ca.abs() < ROUNDING {
-            if sa > 0.0 {
-                LinkTwist::Quarter
-            } else {
-                LinkTwist::MinusQuarter
-            }
-        } else {
-            LinkTwist::General { sa, ca }
+        match exact_sin_cos(alpha) {
+            (0.0, c) if c > 0.0 => LinkTwist::Zero,
+            (0.0, _) => LinkTwist::Half,
+            (s, 0.0) if s > 0.0 => LinkTwist::Quarter,
+            (_, 0.0) => LinkTwist::MinusQuarter,
+            (sa, ca) => LinkTwist::General { sa, ca },
         }
     }
 }
 
-/// The fixed angles in the form the link transform uses, with the angles they were computed
-/// for (so a joint whose public fields were changed afterwards still computes right, only
-/// slower).
+/// What the link transform is computed from, prepared once when the joint is built.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Trig {
-    alpha: f64,
-    twist: LinkTwist,
-    theta: f64,
-    st: f64,
-    ct: f64,
+enum Prepared {
+    /// Standard DH: the twist, (sin, cos) of theta, and (sin, cos) of beta unless it is 0.
+    Standard {
+        twist: LinkTwist,
+        a: f64,
+        b: f64,
+        theta: f64,
+        st: f64,
+        ct: f64,
+        beta: Option<(f64, f64)>,
+    },
+    /// Origin then motion: the origin as a matrix and the axis (`None` = z).
+    Origin {
+        origin: Affine,
+        axis: Option<Vector3<f64>>,
+    },
 }
 
-impl Trig {
-    fn new(alpha: f64, theta: f64) -> Self {
-        let (st, ct) = theta.sin_cos();
-        Trig {
-            alpha,
-            twist: LinkTwist::new(alpha),
-            theta,
-            st,
-            ct,
+impl Prepared {
+    fn new(link: &Link) -> Self {
+        match *link {
+            Link::Standard(d) => {
+                let (st, ct) = exact_sin_cos(d.theta);
+                let beta = (d.beta != 0.0).then(|| exact_sin_cos(d.beta));
+                Prepared::Standard {
+                    twist: LinkTwist::new(d.alpha),
+                    a: d.a,
+                    b: d.b,
+                    theta: d.theta,
+                    st,
+                    ct,
+                    beta,
+                }
+            }
+            Link::Modified(m) => {
+                let (sa, ca) = exact_sin_cos(m.alpha);
+                let (st, ct) = exact_sin_cos(m.theta);
+                // Rot_x(alpha) Trans_x(a) Rot_z(theta) Trans_z(d)
+                let rx = Matrix3::new(1.0, 0.0, 0.0, 0.0, ca, -sa, 0.0, sa, ca);
+                let rz = Matrix3::new(ct, -st, 0.0, st, ct, 0.0, 0.0, 0.0, 1.0);
+                Prepared::Origin {
+                    origin: Affine {
+                        r: rx * rz,
+                        p: Vector3::new(m.a, -sa * m.d, ca * m.d),
+                    },
+                    axis: None,
+                }
+            }
+            Link::General { origin, axis } => {
+                let z = Vector3::z();
+                Prepared::Origin {
+                    origin: Affine::from_isometry(&origin),
+                    axis: (axis.into_inner() != z).then_some(axis.into_inner()),
+                }
+            }
         }
     }
+}
+
+/// One joint of a leg: its link, kind and the limits of its variable (SI).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Joint {
+    /// Joint name, unique within its leg (e.g. `theta1`, `b2`).
+    pub name: String,
+    /// Revolute or prismatic.
+    pub kind: JointKind,
+    /// Lower limit of the joint variable (rad or m).
+    pub min: f64,
+    /// Upper limit of the joint variable (rad or m).
+    pub max: f64,
+    link: Link,
+    prepared: Prepared,
 }
 
 impl Joint {
-    /// A joint from its DH parameters (SI) and variable limits.
+    /// A standard-DH joint (beta 0) from its DH parameters (SI) and variable limits.
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         name: impl Into<String>,
@@ -118,20 +215,35 @@ impl Joint {
         min: f64,
         max: f64,
     ) -> Self {
-        Joint {
-            name: name.into(),
-            kind,
+        let dh = Dh {
             a,
             alpha,
             b,
             theta,
+            beta: 0.0,
+        };
+        Self::with_link(name, kind, Link::Standard(dh), min, max)
+    }
+
+    /// A joint from any form of link and its variable limits.
+    pub fn with_link(
+        name: impl Into<String>,
+        kind: JointKind,
+        link: Link,
+        min: f64,
+        max: f64,
+    ) -> Self {
+        Joint {
+            name: name.into(),
+            kind,
             min,
             max,
-            trig: Trig::new(alpha, theta),
+            prepared: Prepared::new(&link),
+            link,
         }
     }
 
-    /// A revolute joint with unbounded variable.
+    /// A revolute standard-DH joint with unbounded variable.
     pub fn revolute(name: impl Into<String>, a: f64, alpha: f64, b: f64, theta: f64) -> Self {
         Self::new(
             name,
@@ -145,7 +257,7 @@ impl Joint {
         )
     }
 
-    /// A prismatic joint with unbounded variable.
+    /// A prismatic standard-DH joint with unbounded variable.
     pub fn prismatic(name: impl Into<String>, a: f64, alpha: f64, b: f64, theta: f64) -> Self {
         Self::new(
             name,
@@ -159,36 +271,29 @@ impl Joint {
         )
     }
 
+    /// The link, in the form it was given.
+    pub fn link(&self) -> &Link {
+        &self.link
+    }
+
+    /// The standard-DH parameters, when the link is written in standard DH.
+    pub fn dh(&self) -> Option<&Dh> {
+        match &self.link {
+            Link::Standard(d) => Some(d),
+            _ => None,
+        }
+    }
+
+    /// The same joint with another link (name, kind and limits kept).
+    pub fn relinked(&self, link: Link) -> Self {
+        Self::with_link(self.name.clone(), self.kind, link, self.min, self.max)
+    }
+
     /// The link transform from frame i-1 to frame i for joint variable `q`.
     pub fn transform(&self, q: f64) -> Isometry3<f64> {
         let mut f = Affine::identity();
         f.then_link(self, q);
         f.to_isometry()
-    }
-
-    /// The link's twist, (sin, cos) of its theta and its offset b for joint variable `q`.
-    #[inline]
-    fn angles(&self, q: f64) -> (LinkTwist, f64, f64, f64) {
-        let t = &self.trig;
-        let twist = if self.alpha == t.alpha {
-            t.twist
-        } else {
-            LinkTwist::new(self.alpha)
-        };
-        match self.kind {
-            JointKind::Revolute => {
-                let (st, ct) = libm::sincos(self.theta + q);
-                (twist, st, ct, self.b)
-            }
-            JointKind::Prismatic => {
-                let (st, ct) = if self.theta == t.theta {
-                    (t.st, t.ct)
-                } else {
-                    self.theta.sin_cos()
-                };
-                (twist, st, ct, self.b + q)
-            }
-        }
     }
 
     /// Whether `q` is within the limits, with a tolerance relative to the range.
@@ -198,7 +303,7 @@ impl Joint {
     }
 }
 
-/// A rigid transform as rotation matrix and translation: what chains of DH links are composed
+/// A rigid transform as rotation matrix and translation: what chains of links are composed
 /// in (exact for axis-aligned frames, cheap to compose), turned into an [`Isometry3`] at the end.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Affine {
@@ -240,10 +345,44 @@ impl Affine {
         self.r *= other.r;
     }
 
-    /// `self = self * T_link(q)`, with the DH link's structure used to save work.
+    /// `self = self * T_link(q)`, with the link's structure used to save work.
     #[inline]
     pub fn then_link(&mut self, joint: &Joint, q: f64) {
-        let (twist, st, ct, b) = joint.angles(q);
+        match &joint.prepared {
+            Prepared::Standard {
+                twist,
+                a,
+                b,
+                theta,
+                st,
+                ct,
+                beta,
+            } => {
+                let (st, ct, b) = match joint.kind {
+                    JointKind::Revolute => {
+                        let (st, ct) = libm::sincos(theta + q);
+                        (st, ct, *b)
+                    }
+                    JointKind::Prismatic => (*st, *ct, b + q),
+                };
+                self.then_standard(*twist, st, ct, b, *a);
+                if let Some((sb, cb)) = beta {
+                    // Rot_y(beta): x' = cb x - sb z, z' = sb x + cb z.
+                    let (x, z) = (self.r.column(0).into_owned(), self.r.column(2).into_owned());
+                    self.r.set_column(0, &(x * *cb - z * *sb));
+                    self.r.set_column(2, &(x * *sb + z * *cb));
+                }
+            }
+            Prepared::Origin { origin, axis } => {
+                self.then(origin);
+                self.then_motion(joint.kind, axis.as_ref(), q);
+            }
+        }
+    }
+
+    /// `self = self * Trans_z(b) Rot_z(theta) Trans_x(a) Rot_x(alpha)`, theta as (sin, cos).
+    #[inline]
+    fn then_standard(&mut self, twist: LinkTwist, st: f64, ct: f64, b: f64, a: f64) {
         let (c0, c1, c2) = (
             self.r.column(0).into_owned(),
             self.r.column(1).into_owned(),
@@ -253,7 +392,7 @@ impl Affine {
         // y'' = ca y' + sa c2, z'' = ca c2 - sa y'.
         let x = c0 * ct + c1 * st;
         let y = c1 * ct - c0 * st;
-        self.p += c2 * b + x * joint.a;
+        self.p += c2 * b + x * a;
         let (y, z) = match twist {
             LinkTwist::Zero => (y, c2),
             LinkTwist::Quarter => (c2, -y),
@@ -262,6 +401,25 @@ impl Affine {
             LinkTwist::General { sa, ca } => (y * ca + c2 * sa, c2 * ca - y * sa),
         };
         self.r = Matrix3::from_columns(&[x, y, z]);
+    }
+
+    /// `self = self * motion(q)`: rotation about / translation along `axis` (`None` = z).
+    #[inline]
+    fn then_motion(&mut self, kind: JointKind, axis: Option<&Vector3<f64>>, q: f64) {
+        match (kind, axis) {
+            (JointKind::Prismatic, None) => self.p += self.r.column(2) * q,
+            (JointKind::Prismatic, Some(u)) => self.p += self.r * u * q,
+            (JointKind::Revolute, None) => {
+                let (s, c) = libm::sincos(q);
+                let (x, y) = (self.r.column(0).into_owned(), self.r.column(1).into_owned());
+                self.r.set_column(0, &(x * c + y * s));
+                self.r.set_column(1, &(y * c - x * s));
+            }
+            (JointKind::Revolute, Some(u)) => {
+                let rot = Rotation3::from_axis_angle(&Unit::new_unchecked(*u), q);
+                self.r *= rot.matrix();
+            }
+        }
     }
 }
 
@@ -322,13 +480,122 @@ mod tests {
         }
     }
 
+    /// Elementary transforms as 4x4 matrices, multiplied out: an evaluation independent of
+    /// the link code's column arithmetic.
+    fn rot(axis: Vector3<f64>, angle: f64) -> Matrix4<f64> {
+        Rotation3::from_axis_angle(&Unit::new_normalize(axis), angle).to_homogeneous()
+    }
+    fn trans(v: Vector3<f64>) -> Matrix4<f64> {
+        Matrix4::new_translation(&v)
+    }
+
     #[test]
-    fn a_joint_edited_after_construction_uses_its_new_angles() {
-        let mut j = Joint::prismatic("b", 0.1, 0.0, 0.0, 0.0);
-        j.alpha = std::f64::consts::FRAC_PI_2;
-        j.theta = 0.3;
-        let m = j.transform(0.25).to_homogeneous();
-        assert_relative_eq!(m, dh_matrix(0.3, 0.25, 0.1, j.alpha), epsilon = 1e-15);
+    fn hayati_beta_is_a_rotation_about_the_new_y_axis() {
+        let (x, y, z) = (Vector3::x(), Vector3::y(), Vector3::z());
+        for &(kind, a, alpha, b, theta, beta, q) in &[
+            (JointKind::Revolute, 0.3, 0.02, 0.1, 0.4, 0.015, 0.7),
+            (
+                JointKind::Revolute,
+                0.0,
+                std::f64::consts::FRAC_PI_2,
+                -0.2,
+                0.0,
+                -0.3,
+                -1.1,
+            ),
+            (JointKind::Prismatic, 0.2, -0.5, 0.05, 1.3, 2.0, 0.35),
+            (
+                JointKind::Revolute,
+                1.0,
+                0.0,
+                0.0,
+                0.0,
+                std::f64::consts::FRAC_PI_2,
+                0.2,
+            ),
+        ] {
+            let link = Link::Standard(Dh {
+                a,
+                alpha,
+                b,
+                theta,
+                beta,
+            });
+            let j = Joint::with_link("j", kind, link, f64::NEG_INFINITY, f64::INFINITY);
+            let (tq, bq) = match kind {
+                JointKind::Revolute => (theta + q, b),
+                JointKind::Prismatic => (theta, b + q),
+            };
+            let expected = trans(z * bq) * rot(z, tq) * trans(x * a) * rot(x, alpha) * rot(y, beta);
+            assert_relative_eq!(j.transform(q).to_homogeneous(), expected, epsilon = 1e-15);
+        }
+        // beta 0 is plain DH
+        let plain = Joint::revolute("j", 0.3, 0.2, 0.1, 0.4);
+        let zero = plain.relinked(Link::Standard(Dh {
+            beta: 0.0,
+            ..*plain.dh().unwrap()
+        }));
+        assert_eq!(plain.transform(0.9), zero.transform(0.9));
+    }
+
+    #[test]
+    fn modified_and_general_links_match_their_matrix_products() {
+        let (x, z) = (Vector3::x(), Vector3::z());
+        for &(kind, a, alpha, theta, d, q) in &[
+            (JointKind::Revolute, 0.3, 0.4, 0.1, 0.2, 0.9),
+            (
+                JointKind::Prismatic,
+                -0.1,
+                -std::f64::consts::FRAC_PI_2,
+                0.7,
+                0.05,
+                0.3,
+            ),
+            (
+                JointKind::Revolute,
+                0.0,
+                std::f64::consts::PI,
+                -2.0,
+                0.0,
+                -0.4,
+            ),
+        ] {
+            let j = Joint::with_link(
+                "j",
+                kind,
+                Link::Modified(Mdh { a, alpha, theta, d }),
+                f64::NEG_INFINITY,
+                f64::INFINITY,
+            );
+            let (tq, dq) = match kind {
+                JointKind::Revolute => (theta + q, d),
+                JointKind::Prismatic => (theta, d + q),
+            };
+            let expected = rot(x, alpha) * trans(x * a) * rot(z, tq) * trans(z * dq);
+            assert_relative_eq!(j.transform(q).to_homogeneous(), expected, epsilon = 1e-15);
+        }
+        let origin = Isometry3::from_parts(
+            Translation3::new(0.1, -0.2, 0.3),
+            UnitQuaternion::from_euler_angles(0.3, -0.2, 1.1),
+        );
+        for axis in [Vector3::new(0.2, -0.5, 0.8), Vector3::z(), Vector3::y()] {
+            let u = Unit::new_normalize(axis);
+            let link = Link::General { origin, axis: u };
+            let inf = f64::INFINITY;
+            let r = Joint::with_link("r", JointKind::Revolute, link, -inf, inf);
+            let p = Joint::with_link("p", JointKind::Prismatic, link, -inf, inf);
+            let o = origin.to_homogeneous();
+            assert_relative_eq!(
+                r.transform(0.6).to_homogeneous(),
+                o * rot(axis, 0.6),
+                epsilon = 1e-15
+            );
+            assert_relative_eq!(
+                p.transform(0.6).to_homogeneous(),
+                o * trans(u.into_inner() * 0.6),
+                epsilon = 1e-15
+            );
+        }
     }
 
     #[test]

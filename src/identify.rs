@@ -324,7 +324,8 @@ fn propagate(
     let params = |l: &Leg| -> Vec<[f64; 4]> {
         l.joints
             .iter()
-            .map(|j| [j.a, j.alpha, j.b, j.theta])
+            .filter_map(Joint::dh)
+            .map(|d| [d.a, d.alpha, d.b, d.theta])
             .collect()
     };
     let mut add = |plus: &Leg, minus: &Leg| {
@@ -826,13 +827,15 @@ pub fn fit_rectangle(p: &[Vector3<f64>; 4]) -> Result<Rectangle> {
     })
 }
 
-/// The DH parameters of a leg with a pure-z tool translation folded into the last b, so that
-/// legs whose last frames differ only by where along the last axis they sit compare equal.
+/// The DH parameters of a leg's standard-DH joints with a pure-z tool translation folded into
+/// the last b, so that legs whose last frames differ only by where along the last axis they sit
+/// compare equal.
 pub fn effective_parameters(leg: &Leg) -> Vec<[f64; 4]> {
     let mut p: Vec<[f64; 4]> = leg
         .joints
         .iter()
-        .map(|j| [j.a, j.alpha, j.b, j.theta])
+        .filter_map(Joint::dh)
+        .map(|d| [d.a, d.alpha, d.b, d.theta])
         .collect();
     let t = leg.tool().translation.vector;
     let pure_z = leg.tool().rotation.angle() < 1e-12 && t.x.hypot(t.y) < 1e-12;
@@ -851,6 +854,14 @@ pub fn parameter_differences(identified: &Leg, nominal: &Leg) -> Result<Vec<[f64
             identified.joints.len(),
             nominal.name,
             nominal.joints.len()
+        )));
+    }
+    if let Some(j) = nominal.joints.iter().find(|j| j.dh().is_none()) {
+        return Err(Error::geometry(format!(
+            "joint '{}' of the nominal leg '{}' is written in {} form, not standard DH",
+            j.name,
+            nominal.name,
+            j.link().convention()
         )));
     }
     let (pi, pn) = (
@@ -1155,9 +1166,10 @@ mod tests {
         assert_eq!(id.links[0].case, NormalCase::Parallel);
         assert_eq!(id.links[1].case, NormalCase::Antiparallel);
         for j in &id.leg.joints {
-            assert!(j.a.abs() < 1.0 && j.b.abs() < 1.0, "{j:?}");
+            let d = j.dh().unwrap();
+            assert!(d.a.abs() < 1.0 && d.b.abs() < 1.0, "{j:?}");
         }
-        assert!((id.leg.joints[0].a.abs() - 0.3).abs() < 1e-3);
+        assert!((id.leg.joints[0].dh().unwrap().a.abs() - 0.3).abs() < 1e-3);
         // The tool point is reproduced at the home configuration.
         let p = fk::tool_pose(&id.leg, &[0.0; 3], Frame::Trunk)
             .translation

@@ -5,11 +5,11 @@
 //! only read. A leg document (`"format": "tarantula-leg/1"`, what `extract-dh` writes) loads as
 //! a model of that one leg.
 
-use crate::dh::{Affine, Joint, JointKind};
+use crate::dh::{Affine, Dh, Joint, JointKind, Link, Mdh};
 use crate::document::Fields;
 use crate::error::{Error, Location, Result};
 use crate::units::{self, Quantity};
-use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion};
+use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3};
 use serde_json::{Value, json};
 
 /// Format tag of a model document.
@@ -172,7 +172,7 @@ impl Model {
             // A leg document may carry its own diagnostics under "report"; they are not model data.
             f.take("report");
             f.take("notes");
-            let leg = parse_leg_fields(&mut f, name.clone())?;
+            let leg = parse_leg_fields(&mut f, name.clone(), "standard")?;
             f.finish()?;
             let mut model = Model::new(name, vec![leg], vec![], wheel_radius, None)?;
             check_wheel_radius(file, wheel_radius)?;
@@ -187,14 +187,7 @@ impl Model {
         }
         let name = f.opt_string("name")?.unwrap_or_else(|| "robot".into());
         let notes = f.opt_string("notes")?.unwrap_or_default();
-        if let Some(conv) = f.opt_string("dh_convention")? {
-            if conv != "standard" {
-                return Err(f.error(
-                    "dh_convention",
-                    format!("only \"standard\" DH is supported, found \"{conv}\""),
-                ));
-            }
-        }
+        let convention = parse_convention(&mut f, "standard")?;
         let wheel_radius = f
             .opt_quantity("wheel_radius", Quantity::Length)?
             .unwrap_or(0.0);
@@ -225,7 +218,7 @@ impl Model {
             if legs.iter().any(|l: &Leg| l.name == name) {
                 return Err(lf.error("name", format!("duplicate leg name '{name}'")));
             }
-            let leg = parse_leg_fields(&mut lf, name)?;
+            let leg = parse_leg_fields(&mut lf, name, convention)?;
             lf.finish()?;
             legs.push(leg);
         }
@@ -542,23 +535,40 @@ fn add_term(terms: &mut Vec<(usize, f64)>, k: usize, g: f64) {
     }
 }
 
-fn parse_leg_fields(f: &mut Fields<'_>, name: String) -> Result<Leg> {
+/// The link forms of the model file's `dh_convention`.
+const CONVENTIONS: [&str; 3] = ["standard", "modified", "general"];
+
+/// Reads a `dh_convention` member (`default` when absent).
+fn parse_convention(f: &mut Fields<'_>, default: &'static str) -> Result<&'static str> {
+    match f.opt_string("dh_convention")? {
+        None => Ok(default),
+        Some(c) => CONVENTIONS.into_iter().find(|&k| k == c).ok_or_else(|| {
+            f.error(
+                "dh_convention",
+                format!("expected \"standard\", \"modified\" or \"general\", found \"{c}\""),
+            )
+        }),
+    }
+}
+
+fn parse_leg_fields(f: &mut Fields<'_>, name: String, convention: &'static str) -> Result<Leg> {
     let file = f.file();
+    let convention = parse_convention(f, convention)?;
     let base = match f.take("base") {
         None => Isometry3::identity(),
         Some(v) => parse_transform(file, &f.child("base"), v)?,
     };
-    let tool = match f.take("tool") {
+    let mut tool = match f.take("tool") {
         None => Isometry3::identity(),
         Some(v) => parse_transform(file, &f.child("tool"), v)?,
     };
     let jv = f
         .opt_array("joints")?
         .ok_or_else(|| f.error("joints", "missing key (an array of joints)"))?;
-    if jv.is_empty() {
-        return Err(f.error("joints", "a leg needs at least one joint"));
-    }
     let mut joints: Vec<Joint> = Vec::new();
+    let mut names: Vec<String> = Vec::new();
+    // Fixed joints of a general chain, folded into the next joint's origin (or the tool).
+    let mut fixed = Isometry3::identity();
     for (i, v) in jv.into_iter().enumerate() {
         let mut jf = Fields::new(file, f.child(&format!("joints[{i}]")), v)?;
         let jname = jf.string("name")?;
@@ -568,23 +578,58 @@ fn parse_leg_fields(f: &mut Fields<'_>, name: String) -> Result<Leg> {
                 format!("joint name '{jname}' must be non-empty and contain no '.'"),
             ));
         }
-        if joints.iter().any(|j| j.name == jname) {
+        if names.contains(&jname) {
             return Err(jf.error("name", format!("duplicate joint name '{jname}'")));
         }
-        let kind = match jf.string("kind")?.as_str() {
-            "revolute" => JointKind::Revolute,
-            "prismatic" => JointKind::Prismatic,
-            other => {
+        names.push(jname.clone());
+        let kind = match (jf.string("kind")?.as_str(), convention) {
+            ("revolute", _) => JointKind::Revolute,
+            ("prismatic", _) => JointKind::Prismatic,
+            ("fixed", "general") => {
+                let origin = parse_origin(&mut jf)?;
+                jf.finish()?;
+                fixed *= origin;
+                continue;
+            }
+            (other, "general") => {
                 return Err(jf.error(
                     "kind",
-                    format!("expected \"revolute\" or \"prismatic\", found \"{other}\""),
+                    format!("expected \"revolute\", \"prismatic\" or \"fixed\", found \"{other}\""),
+                ));
+            }
+            (other, _) => {
+                return Err(jf.error(
+                    "kind",
+                    format!(
+                        "expected \"revolute\" or \"prismatic\" (\"fixed\" only in a general chain), found \"{other}\""
+                    ),
                 ));
             }
         };
-        let a = jf.quantity("a", Quantity::Length)?;
-        let alpha = jf.quantity("alpha", Quantity::Angle)?;
-        let b = jf.quantity("b", Quantity::Length)?;
-        let theta = jf.quantity("theta", Quantity::Angle)?;
+        let link = match convention {
+            "standard" => Link::Standard(Dh {
+                a: jf.quantity("a", Quantity::Length)?,
+                alpha: jf.quantity("alpha", Quantity::Angle)?,
+                b: jf.quantity("b", Quantity::Length)?,
+                theta: jf.quantity("theta", Quantity::Angle)?,
+                beta: jf.opt_quantity("beta", Quantity::Angle)?.unwrap_or(0.0),
+            }),
+            "modified" => Link::Modified(Mdh {
+                a: jf.quantity("a", Quantity::Length)?,
+                alpha: jf.quantity("alpha", Quantity::Angle)?,
+                theta: jf.quantity("theta", Quantity::Angle)?,
+                d: jf.quantity("d", Quantity::Length)?,
+            }),
+            _ => {
+                let origin = fixed * parse_origin(&mut jf)?;
+                fixed = Isometry3::identity();
+                let axis = match jf.take("axis") {
+                    None => Vector3::z_axis(),
+                    Some(v) => parse_axis(&jf, v)?,
+                };
+                Link::General { origin, axis }
+            }
+        };
         let q = match kind {
             JointKind::Revolute => Quantity::Angle,
             JointKind::Prismatic => Quantity::Length,
@@ -598,9 +643,36 @@ fn parse_leg_fields(f: &mut Fields<'_>, name: String) -> Result<Leg> {
             ));
         }
         jf.finish()?;
-        joints.push(Joint::new(jname, kind, a, alpha, b, theta, min, max));
+        joints.push(Joint::with_link(jname, kind, link, min, max));
     }
+    if joints.is_empty() {
+        return Err(f.error("joints", "a leg needs at least one moving joint"));
+    }
+    tool = fixed * tool;
     Ok(Leg::new(name, base, tool, joints))
+}
+
+/// A general joint's `origin` (identity when absent).
+fn parse_origin(jf: &mut Fields<'_>) -> Result<Isometry3<f64>> {
+    match jf.take("origin") {
+        None => Ok(Isometry3::identity()),
+        Some(v) => parse_transform(jf.file(), &jf.child("origin"), v),
+    }
+}
+
+/// A general joint's `axis`: three numbers, not all zero, normalised.
+fn parse_axis(jf: &Fields<'_>, v: Value) -> Result<Unit<Vector3<f64>>> {
+    let xyz = v
+        .as_array()
+        .filter(|a| a.len() == 3)
+        .and_then(|a| a.iter().map(|x| x.as_f64()).collect::<Option<Vec<_>>>())
+        .ok_or_else(|| jf.error("axis", "expected [x, y, z]"))?;
+    let axis = Vector3::new(xyz[0], xyz[1], xyz[2]);
+    let n = axis.norm();
+    if !(n.is_finite() && n > 1e-9) {
+        return Err(jf.error("axis", format!("not a direction: norm {n}")));
+    }
+    Ok(Unit::new_normalize(axis))
 }
 
 /// Reads `{"translation_m": [x,y,z], "rotation": [[3x3]] | "rpy_deg": [r,p,y] | "quaternion": [w,x,y,z]}`.
@@ -693,39 +765,55 @@ pub fn transform_json(t: &Isometry3<f64>) -> Value {
     })
 }
 
-/// A leg as JSON: the element of a model's `legs` array.
+/// A leg as JSON: the element of a model's `legs` array, its joints in the form they were
+/// given (`dh_convention` written when not standard; beta only when not zero).
 pub fn leg_json(l: &Leg) -> Value {
-    let joints: Vec<Value> = l
-        .joints
-        .iter()
-        .map(|j| {
-            let mut v = json!({
-                "name": j.name,
-                "kind": j.kind.name(),
-                "a_m": j.a,
-                "alpha_deg": units::to_deg(j.alpha),
-                "b_m": j.b,
-                "theta_deg": units::to_deg(j.theta),
-            });
-            let (min, max, suffix) = match j.kind {
-                JointKind::Revolute => (units::to_deg(j.min), units::to_deg(j.max), "deg"),
-                JointKind::Prismatic => (j.min, j.max, "m"),
-            };
-            if min.is_finite() {
-                v[format!("min_{suffix}")] = json!(min);
+    let convention = l.joints[0].link().convention();
+    let joints: Vec<Value> = l.joints.iter().map(joint_json).collect();
+    let mut v = json!({"name": l.name});
+    if convention != "standard" {
+        v["dh_convention"] = json!(convention);
+    }
+    v["base"] = transform_json(l.base());
+    v["tool"] = transform_json(l.tool());
+    v["joints"] = Value::Array(joints);
+    v
+}
+
+fn joint_json(j: &Joint) -> Value {
+    let mut v = json!({"name": j.name, "kind": j.kind.name()});
+    match j.link() {
+        Link::Standard(d) => {
+            v["a_m"] = json!(d.a);
+            v["alpha_deg"] = json!(units::to_deg(d.alpha));
+            v["b_m"] = json!(d.b);
+            v["theta_deg"] = json!(units::to_deg(d.theta));
+            if d.beta != 0.0 {
+                v["beta_deg"] = json!(units::to_deg(d.beta));
             }
-            if max.is_finite() {
-                v[format!("max_{suffix}")] = json!(max);
-            }
-            v
-        })
-        .collect();
-    json!({
-        "name": l.name,
-        "base": transform_json(l.base()),
-        "tool": transform_json(l.tool()),
-        "joints": joints,
-    })
+        }
+        Link::Modified(m) => {
+            v["a_m"] = json!(m.a);
+            v["alpha_deg"] = json!(units::to_deg(m.alpha));
+            v["theta_deg"] = json!(units::to_deg(m.theta));
+            v["d_m"] = json!(m.d);
+        }
+        Link::General { origin, axis } => {
+            v["origin"] = transform_json(origin);
+            v["axis"] = json!([axis.x, axis.y, axis.z]);
+        }
+    }
+    let (min, max, suffix) = match j.kind {
+        JointKind::Revolute => (units::to_deg(j.min), units::to_deg(j.max), "deg"),
+        JointKind::Prismatic => (j.min, j.max, "m"),
+    };
+    if min.is_finite() {
+        v[format!("min_{suffix}")] = json!(min);
+    }
+    if max.is_finite() {
+        v[format!("max_{suffix}")] = json!(max);
+    }
+    v
 }
 
 /// A unit vector direction check used by the self-check: rotation of every frame orthonormal.

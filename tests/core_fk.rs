@@ -52,9 +52,9 @@ fn leg_frame_pose_matches_the_closed_form_of_erratum_1() {
     // In DH frame 0: p = (a1 C1 + b2 S1 + b4' S13, a1 S1 - b2 C1 - b4' C13, 0), b4' = b4 + r.
     let m = nominal();
     let leg = &m.legs[0];
-    let b4 = leg.joints[3].b + m.wheel_radius;
+    let b4 = leg.joints[3].dh().unwrap().b + m.wheel_radius;
     for &(t1, stroke, t3) in &[(0.4, 0.1, -0.9), (1.5, 0.48, -0.2), (0.0, 0.0, 0.0)] {
-        let b2 = leg.joints[1].b + stroke;
+        let b2 = leg.joints[1].dh().unwrap().b + stroke;
         let p = fk::tool_pose(leg, &[t1, stroke, t3, 0.7], Frame::Leg)
             .translation
             .vector;
@@ -85,7 +85,7 @@ proptest! {
             // The leg stays in its frontal plane: y is the base's y.
             prop_assert!((t.translation.y - leg.base().translation.y).abs() < 1e-12);
             // Contact height: b2 cos(theta1) + b4 + r below the trunk.
-            let h = (leg.joints[1].b + b2[l]) * theta1.cos() + leg.joints[3].b + m.wheel_radius;
+            let h = (leg.joints[1].dh().unwrap().b + b2[l]) * theta1.cos() + leg.joints[3].dh().unwrap().b + m.wheel_radius;
             prop_assert!((t.translation.z + h).abs() < 1e-12);
             contacts.push(t.translation.vector);
         }
