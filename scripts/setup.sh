@@ -15,7 +15,7 @@ if [ ! -c /dev/null ]; then
   $sudo mv -f /dev/null.new /dev/null
 fi
 
-packages=(pkg-config clang libclang-dev libopencv-dev libopencv-contrib-dev)
+packages=(pkg-config clang libclang-dev libopencv-dev libopencv-contrib-dev liburdfdom-tools)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -61,6 +61,30 @@ pub struct Mdh {
     pub d: f64,
 }
 
+impl Dh {
+    /// The part of the link before the motion: `Trans_z(b) Rot_z(theta)` (which commutes with it).
+    pub fn head(&self) -> Affine {
+        Affine::translation(Vector3::new(0.0, 0.0, self.b)).compose(&Affine::rot_z(self.theta))
+    }
+
+    /// The part of the link after the motion: `Trans_x(a) Rot_x(alpha) Rot_y(beta)`.
+    pub fn tail(&self) -> Affine {
+        Affine::translation(Vector3::new(self.a, 0.0, 0.0))
+            .compose(&Affine::rot_x(self.alpha))
+            .compose(&Affine::rot_y(self.beta))
+    }
+}
+
+impl Mdh {
+    /// The fixed transform before the motion: `Rot_x(alpha) Trans_x(a) Rot_z(theta) Trans_z(d)`.
+    pub fn origin(&self) -> Affine {
+        Affine::rot_x(self.alpha)
+            .compose(&Affine::translation(Vector3::new(self.a, 0.0, 0.0)))
+            .compose(&Affine::rot_z(self.theta))
+            .compose(&Affine::translation(Vector3::new(0.0, 0.0, self.d)))
+    }
+}
+
 /// How a joint's link is written.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Link {
@@ -79,13 +103,53 @@ pub enum Link {
 }
 
 impl Link {
-    /// `"standard"`, `"modified"` or `"general"`: the `dh_convention` of the model file.
-    pub fn convention(&self) -> &'static str {
+    /// The form the link is written in.
+    pub fn convention(&self) -> Convention {
         match self {
-            Link::Standard(_) => "standard",
-            Link::Modified(_) => "modified",
-            Link::General { .. } => "general",
+            Link::Standard(_) => Convention::Standard,
+            Link::Modified(_) => Convention::Modified,
+            Link::General { .. } => Convention::General,
         }
+    }
+}
+
+/// A link form, as the model file's `dh_convention` names it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Convention {
+    /// Standard DH (with Hayati's beta).
+    Standard,
+    /// Modified (Craig's) DH.
+    Modified,
+    /// Origin and axis per joint.
+    General,
+}
+
+impl Convention {
+    /// Every form, in the order the model file names them.
+    pub const ALL: [Convention; 3] = [
+        Convention::Standard,
+        Convention::Modified,
+        Convention::General,
+    ];
+
+    /// `"standard"`, `"modified"` or `"general"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Convention::Standard => "standard",
+            Convention::Modified => "modified",
+            Convention::General => "general",
+        }
+    }
+
+    /// The form named `name`.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|c| c.name() == name)
+    }
+}
+
+impl std::fmt::Display for Convention {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
     }
 }
 
@@ -162,20 +226,10 @@ impl Prepared {
                     beta,
                 }
             }
-            Link::Modified(m) => {
-                let (sa, ca) = exact_sin_cos(m.alpha);
-                let (st, ct) = exact_sin_cos(m.theta);
-                // Rot_x(alpha) Trans_x(a) Rot_z(theta) Trans_z(d)
-                let rx = Matrix3::new(1.0, 0.0, 0.0, 0.0, ca, -sa, 0.0, sa, ca);
-                let rz = Matrix3::new(ct, -st, 0.0, st, ct, 0.0, 0.0, 0.0, 1.0);
-                Prepared::Origin {
-                    origin: Affine {
-                        r: rx * rz,
-                        p: Vector3::new(m.a, -sa * m.d, ca * m.d),
-                    },
-                    axis: None,
-                }
-            }
+            Link::Modified(m) => Prepared::Origin {
+                origin: m.origin(),
+                axis: None,
+            },
             Link::General { origin, axis } => {
                 let z = Vector3::z();
                 Prepared::Origin {
@@ -336,6 +390,55 @@ impl Affine {
             Translation3::from(self.p),
             UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(self.r)),
         )
+    }
+
+    /// A translation.
+    pub fn translation(p: Vector3<f64>) -> Self {
+        Affine {
+            r: Matrix3::identity(),
+            p,
+        }
+    }
+
+    /// A rotation about x (axis-aligned angles exact, see [`exact_sin_cos`]).
+    pub fn rot_x(angle: f64) -> Self {
+        let (s, c) = exact_sin_cos(angle);
+        Self::rotation(Matrix3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c))
+    }
+
+    /// A rotation about y (axis-aligned angles exact).
+    pub fn rot_y(angle: f64) -> Self {
+        let (s, c) = exact_sin_cos(angle);
+        Self::rotation(Matrix3::new(c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c))
+    }
+
+    /// A rotation about z (axis-aligned angles exact).
+    pub fn rot_z(angle: f64) -> Self {
+        let (s, c) = exact_sin_cos(angle);
+        Self::rotation(Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0))
+    }
+
+    fn rotation(r: Matrix3<f64>) -> Self {
+        Affine {
+            r,
+            p: Vector3::zeros(),
+        }
+    }
+
+    /// `self * other`.
+    pub fn compose(&self, other: &Affine) -> Affine {
+        let mut t = *self;
+        t.then(other);
+        t
+    }
+
+    /// The inverse transform.
+    pub fn inverse(&self) -> Affine {
+        let r = self.r.transpose();
+        Affine {
+            r,
+            p: -(r * self.p),
+        }
     }
 
     /// `self = self * other`.

@@ -856,14 +856,7 @@ pub fn parameter_differences(identified: &Leg, nominal: &Leg) -> Result<Vec<[f64
             nominal.joints.len()
         )));
     }
-    if let Some(j) = nominal.joints.iter().find(|j| j.dh().is_none()) {
-        return Err(Error::geometry(format!(
-            "joint '{}' of the nominal leg '{}' is written in {} form, not standard DH",
-            j.name,
-            nominal.name,
-            j.link().convention()
-        )));
-    }
+    let nominal = &nominal.to_standard(crate::model::EXACT)?;
     let (pi, pn) = (
         effective_parameters(identified),
         effective_parameters(nominal),

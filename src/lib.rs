@@ -19,6 +19,7 @@ pub mod plot;
 pub mod synth;
 pub mod trajectory;
 pub mod units;
+pub mod urdf;
 pub mod wheels;
 pub mod workspace;
 

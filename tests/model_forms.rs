@@ -93,3 +93,331 @@ fn beta_in_other_units_and_without_a_unit() {
         "{e}"
     );
 }
+
+use nalgebra::{Translation3, UnitQuaternion};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use tarantula::dh::{Convention, Dh, Joint, JointKind, Link};
+use tarantula::model::{EXACT, Leg};
+
+/// The standard-DH chain as a product of elementary 4x4 matrices (Eq. A1 with beta), straight
+/// from its parameters: the truth the other forms are compared with.
+fn standard_product(
+    base: &Isometry3<f64>,
+    rows: &[(JointKind, Dh)],
+    tool: &Isometry3<f64>,
+    q: &[f64],
+) -> Matrix4<f64> {
+    let (x, y, z) = (Vector3::x(), Vector3::y(), Vector3::z());
+    let mut t = pose(base);
+    for (&(kind, d), &qi) in rows.iter().zip(q) {
+        let (theta, b) = match kind {
+            JointKind::Revolute => (d.theta + qi, d.b),
+            JointKind::Prismatic => (d.theta, d.b + qi),
+        };
+        t *= trans(z * b) * rot(z, theta) * trans(x * d.a) * rot(x, d.alpha) * rot(y, d.beta);
+    }
+    t * pose(tool)
+}
+
+fn random_pose(rng: &mut ChaCha8Rng) -> Isometry3<f64> {
+    let mut v = || rng.random_range(-1.0..1.0);
+    Isometry3::from_parts(
+        Translation3::new(v(), v(), v()),
+        UnitQuaternion::from_euler_angles(3.0 * v(), 1.5 * v(), 3.0 * v()),
+    )
+}
+
+/// A random angle, one time in three an axis-aligned one (0, +-90, 180 deg) as DH tables have.
+fn random_angle(rng: &mut ChaCha8Rng) -> f64 {
+    if rng.random_range(0..3) == 0 {
+        f64::from(rng.random_range(-1..3)) * std::f64::consts::FRAC_PI_2
+    } else {
+        rng.random_range(-3.1..3.1)
+    }
+}
+
+/// A random standard-DH chain of 1 to 7 mixed joints (beta only on the last, where it has a
+/// modified-DH form), with a random base and tool.
+fn random_chain(rng: &mut ChaCha8Rng) -> (Isometry3<f64>, Vec<(JointKind, Dh)>, Isometry3<f64>) {
+    let n = rng.random_range(1..8);
+    let rows = (0..n)
+        .map(|i| {
+            let kind = if rng.random_range(0..3) == 0 {
+                JointKind::Prismatic
+            } else {
+                JointKind::Revolute
+            };
+            let d = Dh {
+                a: rng.random_range(-0.5..0.5),
+                alpha: random_angle(rng),
+                b: rng.random_range(-0.5..0.5),
+                theta: random_angle(rng),
+                beta: if i == n - 1 {
+                    rng.random_range(-0.1..0.1)
+                } else {
+                    0.0
+                },
+            };
+            (kind, d)
+        })
+        .collect();
+    (random_pose(rng), rows, random_pose(rng))
+}
+
+fn leg_of(base: &Isometry3<f64>, rows: &[(JointKind, Dh)], tool: &Isometry3<f64>) -> Leg {
+    let joints = rows
+        .iter()
+        .enumerate()
+        .map(|(i, &(kind, d))| {
+            let inf = f64::INFINITY;
+            let (min, max) = match kind {
+                JointKind::Revolute => (-inf, inf),
+                JointKind::Prismatic => (-1.0, 1.0),
+            };
+            Joint::with_link(format!("q{i}"), kind, Link::Standard(d), min, max)
+        })
+        .collect();
+    Leg::new("leg", *base, *tool, joints)
+}
+
+fn assert_same_pose(got: &Isometry3<f64>, expected: &Matrix4<f64>, what: &str) {
+    let g = pose(got);
+    let dp = (g.fixed_view::<3, 1>(0, 3) - expected.fixed_view::<3, 1>(0, 3)).norm();
+    let dr = (g.fixed_view::<3, 3>(0, 0) - expected.fixed_view::<3, 3>(0, 0))
+        .abs()
+        .max();
+    assert!(
+        dp < 1e-12 && dr < 1e-12,
+        "{what}: position off by {dp:.3e} m, rotation by {dr:.3e}"
+    );
+}
+
+#[test]
+fn random_chains_give_the_same_poses_in_every_form_and_through_urdf() {
+    let mut rng = ChaCha8Rng::seed_from_u64(12);
+    let mut refused_beta = 0;
+    for chain in 0..200 {
+        let (base, rows, tool) = random_chain(&mut rng);
+        let standard = leg_of(&base, &rows, &tool);
+        let modified = standard.to_modified(EXACT).unwrap();
+        let general = standard.to_general();
+        // back from the general form, which checks the exactness test of each origin
+        let modified_again = general.to_modified(EXACT).unwrap();
+        let standard_again = modified.to_standard(EXACT).unwrap();
+        assert_eq!(modified.convention(), Some(Convention::Modified));
+        assert_eq!(standard_again.convention(), Some(Convention::Standard));
+        let model = Model::new("r", vec![general.clone()], vec![], 0.0, None).unwrap();
+        let text = tarantula::urdf::write(&model, 0.0).unwrap();
+        let urdf = tarantula::urdf::read("r.urdf", &text, &[]).unwrap().model;
+        assert_eq!(urdf.legs.len(), 1);
+        // beta on a joint before the last has no modified-DH form
+        if rows.len() > 1 {
+            let mut with_beta = rows.clone();
+            with_beta[0].1.beta = 0.01;
+            let e = leg_of(&base, &with_beta, &tool)
+                .to_modified(EXACT)
+                .unwrap_err();
+            assert!(
+                e.to_string().contains("'q0'") && e.to_string().contains("beta"),
+                "{e}"
+            );
+            refused_beta += 1;
+        }
+        for _ in 0..5 {
+            let q: Vec<f64> = rows
+                .iter()
+                .map(|(k, _)| match k {
+                    JointKind::Revolute => rng.random_range(-3.1..3.1),
+                    JointKind::Prismatic => rng.random_range(-1.0..1.0),
+                })
+                .collect();
+            let expected = standard_product(&base, &rows, &tool, &q);
+            for (what, leg) in [
+                ("standard", &standard),
+                ("modified", &modified),
+                ("general", &general),
+                ("general -> modified", &modified_again),
+                ("modified -> standard", &standard_again),
+                ("URDF round trip", &urdf.legs[0]),
+            ] {
+                let got = fk::tool_pose(leg, &q, Frame::Trunk);
+                assert_same_pose(&got, &expected, &format!("chain {chain}, {what}"));
+            }
+        }
+    }
+    assert!(refused_beta > 100);
+}
+
+#[test]
+fn random_general_chains_agree_with_their_matrix_product_and_urdf() {
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    for chain in 0..200 {
+        let n = rng.random_range(1..8);
+        let joints: Vec<Joint> = (0..n)
+            .map(|i| {
+                let kind = if rng.random_range(0..3) == 0 {
+                    JointKind::Prismatic
+                } else {
+                    JointKind::Revolute
+                };
+                let axis = Unit::new_normalize(Vector3::new(
+                    rng.random_range(-1.0..1.0),
+                    rng.random_range(-1.0..1.0),
+                    rng.random_range(0.1..1.0),
+                ));
+                let link = Link::General {
+                    origin: random_pose(&mut rng),
+                    axis,
+                };
+                Joint::with_link(format!("j{i}"), kind, link, -2.0, 2.0)
+            })
+            .collect();
+        let (base, tool) = (random_pose(&mut rng), random_pose(&mut rng));
+        let leg = Leg::new("leg", base, tool, joints.clone());
+        let model = Model::new("g", vec![leg.clone()], vec![], 0.0, None).unwrap();
+        let text = tarantula::urdf::write(&model, 0.0).unwrap();
+        let back = tarantula::urdf::read("g.urdf", &text, &[]).unwrap().model;
+        let json = Model::from_json("g.json", model.to_json()).unwrap();
+        let q: Vec<f64> = (0..n).map(|_| rng.random_range(-2.0..2.0)).collect();
+        let mut expected = pose(&base);
+        for (j, &qi) in joints.iter().zip(&q) {
+            let Link::General { origin, axis } = j.link() else {
+                unreachable!()
+            };
+            expected *= pose(origin)
+                * match j.kind {
+                    JointKind::Revolute => rot(axis.into_inner(), qi),
+                    JointKind::Prismatic => trans(axis.into_inner() * qi),
+                };
+        }
+        expected *= pose(&tool);
+        for (what, l) in [
+            ("general", &leg),
+            ("URDF", &back.legs[0]),
+            ("JSON", &json.legs[0]),
+        ] {
+            let got = fk::tool_pose(l, &q, Frame::Trunk);
+            assert_same_pose(&got, &expected, &format!("chain {chain}, {what}"));
+        }
+    }
+}
+
+/// Craig's Puma 560 (Introduction to Robotics, 3rd ed., Fig. 3.21 and Eq. 3.14), modified DH:
+/// a2 = 431.8 mm, a3 = 20.32 mm, d3 = 124.46 mm, d4 = 431.8 mm.
+const PUMA: (f64, f64, f64, f64) = (0.4318, 0.02032, 0.12446, 0.4318);
+
+fn puma_modified() -> serde_json::Value {
+    let (a2, a3, d3, d4) = PUMA;
+    let row = |n: usize, alpha: f64, a: f64, d: f64| {
+        json!({"name": format!("q{n}"), "kind": "revolute", "alpha_deg": alpha, "a_m": a,
+               "d_m": d, "theta_deg": 0.0})
+    };
+    json!({
+        "format": "tarantula-model/1",
+        "dh_convention": "modified",
+        "legs": [{"name": "puma", "joints": [
+            row(1, 0.0, 0.0, 0.0), row(2, -90.0, 0.0, 0.0), row(3, 0.0, a2, d3),
+            row(4, -90.0, a3, d4), row(5, 90.0, 0.0, 0.0), row(6, -90.0, 0.0, 0.0)
+        ]}]
+    })
+}
+
+/// The same arm in standard DH, converted by hand: row i takes theta_i, d_i of modified row i
+/// and a, alpha of modified row i + 1.
+fn puma_standard() -> serde_json::Value {
+    let (a2, a3, d3, d4) = PUMA;
+    let row = |n: usize, a: f64, alpha: f64, b: f64| {
+        json!({"name": format!("q{n}"), "kind": "revolute", "a_m": a, "alpha_deg": alpha,
+               "b_m": b, "theta_deg": 0.0})
+    };
+    json!({
+        "format": "tarantula-model/1",
+        "legs": [{"name": "puma", "dh_convention": "standard", "joints": [
+            row(1, 0.0, -90.0, 0.0), row(2, a2, 0.0, 0.0), row(3, a3, -90.0, d3),
+            row(4, 0.0, 90.0, d4), row(5, 0.0, -90.0, 0.0), row(6, 0.0, 0.0, 0.0)
+        ]}]
+    })
+}
+
+/// Craig's closed form of the Puma's 0T6 (Eq. 3.14).
+fn puma_closed_form(q: &[f64]) -> Matrix4<f64> {
+    let (a2, a3, d3, d4) = PUMA;
+    let (s1, c1) = q[0].sin_cos();
+    let (s2, c2) = q[1].sin_cos();
+    let (s4, c4) = q[3].sin_cos();
+    let (s5, c5) = q[4].sin_cos();
+    let (s6, c6) = q[5].sin_cos();
+    let (s23, c23) = (q[1] + q[2]).sin_cos();
+    let r11 = c1 * (c23 * (c4 * c5 * c6 - s4 * s6) - s23 * s5 * c6) + s1 * (s4 * c5 * c6 + c4 * s6);
+    let r21 = s1 * (c23 * (c4 * c5 * c6 - s4 * s6) - s23 * s5 * c6) - c1 * (s4 * c5 * c6 + c4 * s6);
+    let r31 = -s23 * (c4 * c5 * c6 - s4 * s6) - c23 * s5 * c6;
+    let r12 =
+        c1 * (c23 * (-c4 * c5 * s6 - s4 * c6) + s23 * s5 * s6) + s1 * (c4 * c6 - s4 * c5 * s6);
+    let r22 =
+        s1 * (c23 * (-c4 * c5 * s6 - s4 * c6) + s23 * s5 * s6) - c1 * (c4 * c6 - s4 * c5 * s6);
+    let r32 = -s23 * (-c4 * c5 * s6 - s4 * c6) + c23 * s5 * s6;
+    let r13 = -c1 * (c23 * c4 * s5 + s23 * c5) - s1 * s4 * s5;
+    let r23 = -s1 * (c23 * c4 * s5 + s23 * c5) + c1 * s4 * s5;
+    let r33 = s23 * c4 * s5 - c23 * c5;
+    let px = c1 * (a2 * c2 + a3 * c23 - d4 * s23) - d3 * s1;
+    let py = s1 * (a2 * c2 + a3 * c23 - d4 * s23) + d3 * c1;
+    let pz = -a3 * s23 - a2 * s2 - d4 * c23;
+    Matrix4::new(
+        r11, r12, r13, px, //
+        r21, r22, r23, py, //
+        r31, r32, r33, pz, //
+        0.0, 0.0, 0.0, 1.0,
+    )
+}
+
+#[test]
+fn craigs_puma_560_in_modified_dh_matches_its_closed_form_and_standard_dh() {
+    let modified = Model::from_json("puma-mdh.json", puma_modified()).unwrap();
+    let standard = Model::from_json("puma-dh.json", puma_standard()).unwrap();
+    let converted = modified.legs[0].to_standard(EXACT).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(560);
+    for _ in 0..200 {
+        let q: Vec<f64> = (0..6).map(|_| rng.random_range(-3.1..3.1)).collect();
+        let truth = puma_closed_form(&q);
+        for (what, leg) in [
+            ("modified", &modified.legs[0]),
+            ("standard", &standard.legs[0]),
+            ("modified -> standard", &converted),
+        ] {
+            assert_same_pose(&fk::tool_pose(leg, &q, Frame::Trunk), &truth, what);
+        }
+    }
+    // The conversion gives the hand-converted table.
+    for (c, h) in converted.joints.iter().zip(&standard.legs[0].joints) {
+        let (c, h) = (c.dh().unwrap(), h.dh().unwrap());
+        for (x, y) in [
+            (c.a, h.a),
+            (c.alpha, h.alpha),
+            (c.b, h.b),
+            (c.theta, h.theta),
+        ] {
+            assert!((x - y).abs() < 1e-15, "{c:?} vs {h:?}");
+        }
+    }
+}
+
+#[test]
+fn each_leg_is_written_back_in_its_form() {
+    let mut v = puma_modified();
+    let std_leg = puma_standard()["legs"][0].clone();
+    let mut other = std_leg.clone();
+    other["name"] = json!("arm2");
+    v["legs"].as_array_mut().unwrap().push(other);
+    let m = Model::from_json("two.json", v).unwrap();
+    let doc = m.to_json();
+    assert_eq!(doc["legs"][0]["dh_convention"], "modified");
+    assert!(doc["legs"][0]["joints"][2].get("d_m").is_some());
+    assert!(
+        doc["legs"][1].get("dh_convention").is_none(),
+        "standard is the default"
+    );
+    assert!(doc["legs"][1]["joints"][2].get("b_m").is_some());
+    let again = Model::from_json("again.json", doc).unwrap();
+    assert_eq!(again, m);
+}

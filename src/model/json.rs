@@ -2,7 +2,7 @@
 //! errors that name the key, and writing each leg back in the form it was given.
 
 use super::{Constraint, Coupling, LEG_FORMAT, Leg, MODEL_FORMAT, Model, Trunk};
-use crate::dh::{Dh, Joint, JointKind, Link, Mdh};
+use crate::dh::{Convention, Dh, Joint, JointKind, Link, Mdh};
 use crate::document::Fields;
 use crate::error::{Error, Location, Result};
 use crate::units::{self, Quantity};
@@ -10,10 +10,30 @@ use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, Unit, UnitQuaternion
 use serde_json::{Value, json};
 
 impl Model {
-    /// Loads and validates a model (or leg) document from a file (`-` = stdin).
+    /// Loads and validates a model (or leg) document, or a URDF robot, from a file (`-` =
+    /// stdin).
     pub fn load(path: &str) -> Result<Self> {
+        Self::load_with_tools(path, &[])
+    }
+
+    /// [`Model::load`], the legs of a URDF robot ending at `tool_links` (every leaf link when
+    /// empty; a JSON model takes none). A file is URDF when its name ends in `.urdf` or its
+    /// text starts with `<`.
+    pub fn load_with_tools(path: &str, tool_links: &[String]) -> Result<Self> {
         let name = crate::io::display_name(Some(path), "<stdin>");
-        let value: Value = crate::io::read_json(Some(path))?;
+        let mut text = String::new();
+        std::io::Read::read_to_string(&mut crate::io::open_input(Some(path))?, &mut text)
+            .map_err(|e| Error::io(name.clone(), e))?;
+        if path.to_ascii_lowercase().ends_with(".urdf") || text.trim_start().starts_with('<') {
+            return Ok(crate::urdf::read(&name, &text, tool_links)?.model);
+        }
+        if !tool_links.is_empty() {
+            return Err(Error::input(
+                Location::file(name),
+                "tool links end the legs of a URDF robot: this model is JSON",
+            ));
+        }
+        let value: Value = crate::io::parse_json(&name, &text)?;
         Self::from_json(&name, value)
     }
 
@@ -29,7 +49,7 @@ impl Model {
             // A leg document may carry its own diagnostics under "report"; they are not model data.
             f.take("report");
             f.take("notes");
-            let leg = parse_leg_fields(&mut f, name.clone(), "standard")?;
+            let leg = parse_leg_fields(&mut f, name.clone(), Convention::Standard)?;
             f.finish()?;
             let mut model = Model::new(name, vec![leg], vec![], wheel_radius, None)?;
             check_wheel_radius(file, wheel_radius)?;
@@ -44,7 +64,7 @@ impl Model {
         }
         let name = f.opt_string("name")?.unwrap_or_else(|| "robot".into());
         let notes = f.opt_string("notes")?.unwrap_or_default();
-        let convention = parse_convention(&mut f, "standard")?;
+        let convention = parse_convention(&mut f, Convention::Standard)?;
         let wheel_radius = f
             .opt_quantity("wheel_radius", Quantity::Length)?
             .unwrap_or(0.0);
@@ -213,14 +233,11 @@ fn check_wheel_radius(file: &str, r: f64) -> Result<()> {
     Ok(())
 }
 
-/// The link forms of the model file's `dh_convention`.
-const CONVENTIONS: [&str; 3] = ["standard", "modified", "general"];
-
 /// Reads a `dh_convention` member (`default` when absent).
-fn parse_convention(f: &mut Fields<'_>, default: &'static str) -> Result<&'static str> {
+fn parse_convention(f: &mut Fields<'_>, default: Convention) -> Result<Convention> {
     match f.opt_string("dh_convention")? {
         None => Ok(default),
-        Some(c) => CONVENTIONS.into_iter().find(|&k| k == c).ok_or_else(|| {
+        Some(c) => Convention::from_name(&c).ok_or_else(|| {
             f.error(
                 "dh_convention",
                 format!("expected \"standard\", \"modified\" or \"general\", found \"{c}\""),
@@ -229,7 +246,7 @@ fn parse_convention(f: &mut Fields<'_>, default: &'static str) -> Result<&'stati
     }
 }
 
-fn parse_leg_fields(f: &mut Fields<'_>, name: String, convention: &'static str) -> Result<Leg> {
+fn parse_leg_fields(f: &mut Fields<'_>, name: String, convention: Convention) -> Result<Leg> {
     let file = f.file();
     let convention = parse_convention(f, convention)?;
     let base = match f.take("base") {
@@ -263,13 +280,13 @@ fn parse_leg_fields(f: &mut Fields<'_>, name: String, convention: &'static str) 
         let kind = match (jf.string("kind")?.as_str(), convention) {
             ("revolute", _) => JointKind::Revolute,
             ("prismatic", _) => JointKind::Prismatic,
-            ("fixed", "general") => {
+            ("fixed", Convention::General) => {
                 let origin = parse_origin(&mut jf)?;
                 jf.finish()?;
                 fixed *= origin;
                 continue;
             }
-            (other, "general") => {
+            (other, Convention::General) => {
                 return Err(jf.error(
                     "kind",
                     format!("expected \"revolute\", \"prismatic\" or \"fixed\", found \"{other}\""),
@@ -285,20 +302,20 @@ fn parse_leg_fields(f: &mut Fields<'_>, name: String, convention: &'static str) 
             }
         };
         let link = match convention {
-            "standard" => Link::Standard(Dh {
+            Convention::Standard => Link::Standard(Dh {
                 a: jf.quantity("a", Quantity::Length)?,
                 alpha: jf.quantity("alpha", Quantity::Angle)?,
                 b: jf.quantity("b", Quantity::Length)?,
                 theta: jf.quantity("theta", Quantity::Angle)?,
                 beta: jf.opt_quantity("beta", Quantity::Angle)?.unwrap_or(0.0),
             }),
-            "modified" => Link::Modified(Mdh {
+            Convention::Modified => Link::Modified(Mdh {
                 a: jf.quantity("a", Quantity::Length)?,
                 alpha: jf.quantity("alpha", Quantity::Angle)?,
                 theta: jf.quantity("theta", Quantity::Angle)?,
                 d: jf.quantity("d", Quantity::Length)?,
             }),
-            _ => {
+            Convention::General => {
                 let origin = fixed * parse_origin(&mut jf)?;
                 fixed = Isometry3::identity();
                 let axis = match jf.take("axis") {
@@ -446,11 +463,13 @@ pub fn transform_json(t: &Isometry3<f64>) -> Value {
 /// A leg as JSON: the element of a model's `legs` array, its joints in the form they were
 /// given (`dh_convention` written when not standard; beta only when not zero).
 pub fn leg_json(l: &Leg) -> Value {
-    let convention = l.joints[0].link().convention();
+    let Some(convention) = l.convention() else {
+        return leg_json(&l.to_general());
+    };
     let joints: Vec<Value> = l.joints.iter().map(joint_json).collect();
     let mut v = json!({"name": l.name});
-    if convention != "standard" {
-        v["dh_convention"] = json!(convention);
+    if convention != Convention::Standard {
+        v["dh_convention"] = json!(convention.name());
     }
     v["base"] = transform_json(l.base());
     v["tool"] = transform_json(l.tool());

@@ -6,9 +6,11 @@
 //! only read. A leg document (`"format": "tarantula-leg/1"`, what `extract-dh` writes) loads as
 //! a model of that one leg.
 
+mod forms;
 mod json;
 mod leg;
 
+pub use forms::EXACT;
 pub use json::{leg_json, parse_transform, transform_json};
 pub use leg::{Leg, is_orthonormal};
 
@@ -69,10 +71,13 @@ struct Coupling {
 
 /// A dependent joint as a linear expression in independent joints and psi.
 #[derive(Debug, Clone, PartialEq, Default)]
-struct Resolved {
-    terms: Vec<(usize, f64)>,
-    psi: f64,
-    offset: f64,
+pub struct Resolved {
+    /// (independent joint's global index, gain) terms.
+    pub terms: Vec<(usize, f64)>,
+    /// Gain on the pavement inclination psi.
+    pub psi: f64,
+    /// Constant offset (rad or m, as the joint).
+    pub offset: f64,
 }
 
 impl Model {
@@ -232,6 +237,11 @@ impl Model {
     /// Whether a joint is set by a constraint rather than given.
     pub fn is_dependent(&self, joint: usize) -> bool {
         self.coupling.dependent[joint].is_some()
+    }
+
+    /// A dependent joint as solved from the constraints, `None` for an independent joint.
+    pub fn dependence(&self, joint: usize) -> Option<&Resolved> {
+        self.coupling.dependent[joint].as_ref()
     }
 
     /// The independent joints that the given joints depend on (themselves if independent).

@@ -1,0 +1,237 @@
+//! One leg written in another link form, with the same poses of the tool for every joint value.
+//!
+//! Any leg has an exact general form. A general joint has an exact modified-DH form when its
+//! axis, once the frame is turned so that it is z, is perpendicular to the previous frame's x
+//! axis and its origin lies in the plane of that x axis and its own axis; a modified-DH chain
+//! always has a standard-DH form (its first `a`, `alpha` go into the base). Hayati's beta has
+//! no modified-DH form except on the last joint (where it goes into the tool).
+
+use super::{Leg, Model};
+use crate::dh::{Affine, Convention, Dh, Link, Mdh};
+use crate::error::{Error, Result};
+use crate::units::to_deg;
+use nalgebra::{Rotation3, Unit, Vector3};
+
+/// A joint axis.
+type Axis = Unit<Vector3<f64>>;
+
+/// The default tolerance of an exact form: 1e-9 rad for angles, 1e-9 of the leg's size in m.
+pub const EXACT: f64 = 1e-9;
+
+impl Leg {
+    /// The form of the leg's joints, `None` when they mix forms.
+    pub fn convention(&self) -> Option<Convention> {
+        let first = self.joints[0].link().convention();
+        self.joints
+            .iter()
+            .all(|j| j.link().convention() == first)
+            .then_some(first)
+    }
+
+    /// The leg in `convention`, or an error naming the first joint that has no exact form in
+    /// it (`tolerance` as [`EXACT`]).
+    pub fn to_convention(&self, convention: Convention, tolerance: f64) -> Result<Leg> {
+        match convention {
+            Convention::General => Ok(self.to_general()),
+            Convention::Modified => self.to_modified(tolerance),
+            Convention::Standard => self.to_standard(tolerance),
+        }
+    }
+
+    /// The leg with every joint written as origin and axis (always exact). Frame i is then the
+    /// frame of joint i (after its motion), as in modified DH.
+    pub fn to_general(&self) -> Leg {
+        let (links, tool) = self.general_links();
+        let joints = self
+            .joints
+            .iter()
+            .zip(links)
+            .map(|(j, (origin, axis))| {
+                j.relinked(Link::General {
+                    origin: origin.to_isometry(),
+                    axis,
+                })
+            })
+            .collect();
+        Leg::new(self.name.clone(), *self.base(), tool.to_isometry(), joints)
+    }
+
+    /// The leg in modified DH, or an error naming the first joint with no exact form.
+    pub fn to_modified(&self, tolerance: f64) -> Result<Leg> {
+        if self.convention() == Some(Convention::Modified) {
+            return Ok(self.clone());
+        }
+        let (rows, tool) = self.modified_rows(tolerance)?;
+        let joints = self
+            .joints
+            .iter()
+            .zip(rows)
+            .map(|(j, r)| j.relinked(Link::Modified(r)))
+            .collect();
+        Ok(Leg::new(
+            self.name.clone(),
+            *self.base(),
+            tool.to_isometry(),
+            joints,
+        ))
+    }
+
+    /// The leg in standard DH, or an error naming the first joint with no exact form.
+    pub fn to_standard(&self, tolerance: f64) -> Result<Leg> {
+        if self.convention() == Some(Convention::Standard) {
+            return Ok(self.clone());
+        }
+        let (rows, tool) = self.modified_rows(tolerance)?;
+        // Frame 0 of standard DH is the modified frame 0 moved along the first a and alpha.
+        let first = Affine::rot_x(rows[0].alpha)
+            .compose(&Affine::translation(Vector3::new(rows[0].a, 0.0, 0.0)));
+        let base = self.base_affine().compose(&first).to_isometry();
+        let joints = self
+            .joints
+            .iter()
+            .enumerate()
+            .map(|(i, j)| {
+                let next = rows.get(i + 1);
+                j.relinked(Link::Standard(Dh {
+                    a: next.map_or(0.0, |n| n.a),
+                    alpha: next.map_or(0.0, |n| n.alpha),
+                    b: rows[i].d,
+                    theta: rows[i].theta,
+                    beta: 0.0,
+                }))
+            })
+            .collect();
+        Ok(Leg::new(
+            self.name.clone(),
+            base,
+            tool.to_isometry(),
+            joints,
+        ))
+    }
+
+    /// Each joint's origin and axis, and the tool transform after the last joint's frame.
+    fn general_links(&self) -> (Vec<(Affine, Axis)>, Affine) {
+        let mut pending = Affine::identity();
+        let links = self
+            .joints
+            .iter()
+            .map(|j| {
+                let z = Vector3::z_axis();
+                let (origin, axis, next) = match j.link() {
+                    Link::Standard(d) => (pending.compose(&d.head()), z, d.tail()),
+                    Link::Modified(m) => (pending.compose(&m.origin()), z, Affine::identity()),
+                    Link::General { origin, axis } => (
+                        pending.compose(&Affine::from_isometry(origin)),
+                        *axis,
+                        Affine::identity(),
+                    ),
+                };
+                pending = next;
+                (origin, axis)
+            })
+            .collect();
+        (links, pending.compose(self.tool_affine()))
+    }
+
+    /// Each joint's modified-DH row and the tool transform after the last joint's frame.
+    fn modified_rows(&self, tolerance: f64) -> Result<(Vec<Mdh>, Affine)> {
+        if self.convention() == Some(Convention::Modified) {
+            let rows = self.joints.iter().filter_map(|j| match j.link() {
+                Link::Modified(r) => Some(*r),
+                _ => None,
+            });
+            return Ok((rows.collect(), *self.tool_affine()));
+        }
+        let last = self.joints.len() - 1;
+        if let Some((j, d)) = self.joints[..last]
+            .iter()
+            .find_map(|j| j.dh().filter(|d| d.beta != 0.0).map(|d| (j, d)))
+        {
+            return Err(Error::geometry(format!(
+                "leg '{}', joint '{}': Hayati's beta ({} deg) has no modified-DH form",
+                self.name,
+                j.name,
+                to_deg(d.beta)
+            )));
+        }
+        let (links, tool) = self.general_links();
+        let scale = 1.0
+            + links
+                .iter()
+                .map(|(o, _)| o.p.norm())
+                .fold(tool.p.norm(), f64::max);
+        // The turn that brought the previous joint's axis onto z, undone in this origin.
+        let mut pending = Affine::identity();
+        let mut rows = Vec::with_capacity(links.len());
+        for (j, (origin, axis)) in self.joints.iter().zip(&links) {
+            let turn = onto_z(axis);
+            let origin = pending.compose(origin).compose(&turn);
+            pending = turn.inverse();
+            rows.push(modified_form(&origin, tolerance, scale).map_err(|why| {
+                Error::geometry(format!(
+                    "leg '{}', joint '{}' has no exact modified-DH form: {why}",
+                    self.name, j.name
+                ))
+            })?);
+        }
+        Ok((rows, pending.compose(&tool)))
+    }
+}
+
+impl Model {
+    /// The same model with every leg in `convention` (joints, limits and constraints kept),
+    /// or an error naming the first joint with no exact form.
+    pub fn to_convention(&self, convention: Convention, tolerance: f64) -> Result<Model> {
+        let mut m = self.clone();
+        m.legs = self
+            .legs
+            .iter()
+            .map(|l| l.to_convention(convention, tolerance))
+            .collect::<Result<_>>()?;
+        Ok(m)
+    }
+}
+
+/// A rotation that takes z onto `axis` (the identity when it is z, a half turn about x when
+/// it is -z, else the shortest turn).
+fn onto_z(axis: &Unit<Vector3<f64>>) -> Affine {
+    let z = Vector3::z();
+    if axis.into_inner() == z {
+        return Affine::identity();
+    }
+    if (axis.into_inner() + z).norm() < 1e-12 {
+        return Affine::rot_x(std::f64::consts::PI);
+    }
+    let r = Rotation3::rotation_between(&z, &axis.into_inner()).unwrap_or_else(Rotation3::identity);
+    Affine {
+        r: *r.matrix(),
+        p: Vector3::zeros(),
+    }
+}
+
+/// `Rot_x(alpha) Trans_x(a) Rot_z(theta) Trans_z(d)` equal to `origin` within the tolerance
+/// (angles in rad, lengths relative to `scale` m), or why there is none.
+fn modified_form(origin: &Affine, tolerance: f64, scale: f64) -> std::result::Result<Mdh, String> {
+    let (r, p) = (&origin.r, &origin.p);
+    // The joint axis must be perpendicular to the previous x axis.
+    if r[(0, 2)].abs() > tolerance {
+        return Err(format!(
+            "its axis has a component {:.3e} along the previous frame's x axis (a DH axis is \
+             perpendicular to it)",
+            r[(0, 2)]
+        ));
+    }
+    let alpha = f64::atan2(-r[(1, 2)], r[(2, 2)]);
+    let about_z = Affine::rot_x(-alpha).r * r;
+    let theta = f64::atan2(about_z[(1, 0)], about_z[(0, 0)]);
+    let z = r.column(2).into_owned();
+    let (a, d) = (p.x, p.dot(&z));
+    let off = (p - Vector3::new(a, 0.0, 0.0) - z * d).norm();
+    if off > tolerance * scale {
+        return Err(format!(
+            "its origin lies {off:.3e} m off the plane of the previous frame's x axis and its \
+             own axis"
+        ));
+    }
+    Ok(Mdh { a, alpha, theta, d })
+}
