@@ -20,12 +20,18 @@ impl Model {
     /// empty; a JSON model takes none). A file is URDF when its name ends in `.urdf` or its
     /// text starts with `<`.
     pub fn load_with_tools(path: &str, tool_links: &[String]) -> Result<Self> {
+        Ok(Self::load_with_notes(path, tool_links)?.0)
+    }
+
+    /// [`Model::load_with_tools`], with what the URDF reader left out (nothing for JSON).
+    pub fn load_with_notes(path: &str, tool_links: &[String]) -> Result<(Self, Vec<String>)> {
         let name = crate::io::display_name(Some(path), "<stdin>");
         let mut text = String::new();
         std::io::Read::read_to_string(&mut crate::io::open_input(Some(path))?, &mut text)
             .map_err(|e| Error::io(name.clone(), e))?;
         if path.to_ascii_lowercase().ends_with(".urdf") || text.trim_start().starts_with('<') {
-            return Ok(crate::urdf::read(&name, &text, tool_links)?.model);
+            let urdf = crate::urdf::read(&name, &text, tool_links)?;
+            return Ok((urdf.model, urdf.notes));
         }
         if !tool_links.is_empty() {
             return Err(Error::input(
@@ -34,7 +40,7 @@ impl Model {
             ));
         }
         let value: Value = crate::io::parse_json(&name, &text)?;
-        Self::from_json(&name, value)
+        Ok((Self::from_json(&name, value)?, vec![]))
     }
 
     /// Reads a model from a parsed JSON document; `file` names it in messages.

@@ -9,10 +9,12 @@
 mod forms;
 mod json;
 mod leg;
+mod tables;
 
 pub use forms::EXACT;
 pub use json::{leg_json, parse_transform, transform_json};
 pub use leg::{Leg, is_orthonormal};
+pub use tables::{check_table, dependence_text, write_dh_table};
 
 use crate::dh::Joint;
 use crate::error::{Error, Location, Result};

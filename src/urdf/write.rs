@@ -5,7 +5,7 @@
 use super::rpy;
 use crate::dh::{JointKind, Link};
 use crate::error::{Error, Result};
-use crate::model::Model;
+use crate::model::{Model, dependence_text};
 use crate::units::to_deg;
 use nalgebra::Isometry3;
 use std::fmt::Write;
@@ -75,21 +75,14 @@ pub fn write(model: &Model, psi: f64) -> Result<String> {
             if let Some(r) = model.dependence(g) {
                 let (terms, constant) = (r.terms.as_slice(), r.offset);
                 let value = constant + r.psi * psi;
-                let c = model.constraints.iter().find(|c| c.joint == g);
-                let note = match c {
-                    Some(c) if c.psi_gain != 0.0 => format!(
-                        "{} = {} + {} x psi, with psi = {} deg",
-                        global[g],
-                        describe(&global, &c.terms, c.offset, j.kind),
-                        num(c.psi_gain),
-                        num(to_deg(psi))
-                    ),
-                    _ => format!(
-                        "{} = {}",
-                        global[g],
-                        describe(&global, terms, constant, j.kind)
-                    ),
-                };
+                let mut note = format!(
+                    "{} = {}",
+                    global[g],
+                    dependence_text(model, g).unwrap_or_default()
+                );
+                if r.psi != 0.0 {
+                    note += &format!(", written for psi = {} deg", num(to_deg(psi)));
+                }
                 match terms {
                     [] => {
                         // A constant joint: its value folded into a fixed origin.
@@ -182,21 +175,6 @@ pub fn write(model: &Model, psi: f64) -> Result<String> {
         )));
     }
     Ok(out)
-}
-
-/// `gain x joint + ... + offset`, the offset in deg or m.
-fn describe(names: &[String], terms: &[(usize, f64)], offset: f64, kind: JointKind) -> String {
-    let mut s: Vec<String> = terms
-        .iter()
-        .map(|&(k, g)| format!("{} x {}", num(g), names[k]))
-        .collect();
-    if offset != 0.0 || s.is_empty() {
-        s.push(match kind {
-            JointKind::Revolute => format!("{} deg", num(to_deg(offset))),
-            JointKind::Prismatic => format!("{} m", num(offset)),
-        });
-    }
-    s.join(" + ")
 }
 
 fn origin_xml(t: &Isometry3<f64>) -> String {

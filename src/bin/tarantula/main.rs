@@ -6,6 +6,7 @@ mod extract_dh;
 mod fit_joint;
 mod fk;
 mod maneuverability;
+mod model;
 mod plot;
 mod quintic;
 mod synth;
@@ -51,6 +52,8 @@ enum Command {
     },
     /// Draw the files the other subcommands write (PNG or SVG).
     Plot(plot::Args),
+    /// Robot models: check one, export it to URDF, write its DH table.
+    Model(model::Args),
 }
 
 fn main() -> ExitCode {
@@ -68,6 +71,7 @@ fn main() -> ExitCode {
         Command::Maneuverability(a) => maneuverability::run(a),
         Command::Track { args } => common::run_sibling("tarantula-track", &args),
         Command::Plot(a) => plot::run(a),
+        Command::Model(a) => model::run(a),
     };
     common::exit_code(result)
 }
