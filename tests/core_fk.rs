@@ -3,6 +3,7 @@
 use approx::assert_relative_eq;
 use nalgebra::Vector3;
 use proptest::prelude::*;
+use proptest::test_runner::RngSeed;
 use tarantula::fk::{self, Frame};
 use tarantula::model::Model;
 use tarantula::units::deg;
@@ -29,17 +30,53 @@ fn leg_q<'a>(m: &Model, q: &'a [f64], leg: usize) -> &'a [f64] {
 }
 
 #[test]
-fn both_models_load_and_pass_their_self_check() {
+fn both_models_put_the_legs_where_the_frame_conventions_say() {
     for file in ["tarantula.json", "tarantula-identified.json"] {
         let m = Model::load(&format!("{}/data/{file}", env!("CARGO_MANIFEST_DIR"))).unwrap();
         assert_eq!(m.legs.len(), 4);
         assert_eq!(m.joint_count(), 16);
-        for leg in &m.legs {
-            assert!(
-                tarantula::model::is_orthonormal(leg.base())
-                    && tarantula::model::is_orthonormal(leg.tool())
+        let trunk = m.trunk.as_ref().unwrap();
+        for (l, leg) in m.legs.iter().enumerate() {
+            // Frame 0 at the trunk corner: legs 1 and 4 left (x < 0), 1 and 2 front (y > 0).
+            let o = leg.base().translation.vector;
+            let left = l == 0 || l == 3;
+            let front = l < 2;
+            let corner = Vector3::new(
+                if left { -0.5 } else { 0.5 } * trunk.breadth,
+                if front { 0.5 } else { -0.5 } * trunk.length,
+                0.0,
             );
-            assert!(leg.joints.iter().all(|j| j.min <= j.max));
+            assert!((o - corner).norm() < 1e-12, "{file} leg {}: {o:?}", l + 1);
+            // z0 along the proximal axis (trunk y), y0 up.
+            let r = leg.base().rotation;
+            assert!((r * Vector3::y() - Vector3::z()).norm() < 1e-12, "{file}");
+            assert!(
+                (r * Vector3::z()).cross(&Vector3::y()).norm() < 1e-12,
+                "{file}"
+            );
+            // theta1 = 0 points the leg straight down; a 10 deg swing inside the limits moves
+            // the wheel outward, by the leg's length times the sine of the swing.
+            let mut q = [0.0; 4];
+            let down = fk::tool_pose(leg, &q, Frame::Trunk).translation.vector;
+            assert!(
+                (down.x - o.x).abs() < 1e-12 && down.z < -0.5,
+                "{file}: {down:?}"
+            );
+            let j1 = &leg.joints[0];
+            q[0] = if j1.max > 0.0 { deg(10.0) } else { deg(-10.0) };
+            q[2] = -q[0];
+            assert!(
+                j1.within_limits(q[0]) && leg.joints[2].within_limits(q[2]),
+                "{file}"
+            );
+            let out = fk::tool_pose(leg, &q, Frame::Trunk).translation.vector;
+            let swing = (out.x - o.x) * if left { -1.0 } else { 1.0 };
+            let reach = leg.joints[1].b;
+            assert!(
+                (swing - reach * deg(10.0).sin()).abs() < 0.01 * reach,
+                "{file} leg {}: swing {swing} m",
+                l + 1
+            );
         }
         // Independent joints: leg1.theta1 and every b2 and theta4.
         let independent: Vec<usize> = (0..16).filter(|&j| !m.is_dependent(j)).collect();
@@ -68,6 +105,13 @@ fn leg_frame_pose_matches_the_closed_form_of_erratum_1() {
 }
 
 proptest! {
+    // Reproducible runs: a fixed seed, and no regression files written into the source tree.
+    #![proptest_config(ProptestConfig {
+        rng_seed: RngSeed::Fixed(0x7a4a_0415),
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    })]
+
     #[test]
     fn ground_constraint_keeps_steering_axes_vertical_and_legs_in_their_planes(
         theta1 in 0.0..std::f64::consts::PI,

@@ -90,13 +90,28 @@ fn coordinated_steering_is_mobility_one_steerability_two() {
     assert!((w["l_m"].as_f64().unwrap() - half_x.hypot(0.14275)).abs() < 1e-12);
     let gamma = 0.14275f64.atan2(-half_x).to_degrees();
     assert!((w["gamma_deg"].as_f64().unwrap() - gamma).abs() < 1e-9);
-    assert_eq!(r["design"]["maneuverability"], 3);
-    assert!(
-        r["design"]["explanation"]
-            .as_str()
-            .unwrap()
-            .contains("0 + 3")
-    );
+    // Every wheel rolls square to its line from the ICR, all in the same sense of rotation
+    // about it, and its steering joint is 180 deg - heading (data/tarantula.json), each checked
+    // against the closed-form contact points (+-half_x, +-0.14275) rather than the report's.
+    let mut senses = Vec::new();
+    for (k, w) in r["wheels"].as_array().unwrap().iter().enumerate() {
+        let x = if k == 0 || k == 3 { -half_x } else { half_x };
+        let y = if k < 2 { 0.14275 } else { -0.14275 };
+        let (dx, dy) = (x - 1.5, y - 0.3);
+        let h = w["heading_deg"].as_f64().unwrap().to_radians();
+        let (hx, hy) = (h.cos(), h.sin());
+        assert!((dx * hx + dy * hy).abs() < 1e-9, "wheel {}", k + 1);
+        senses.push((dx * hy - dy * hx).signum());
+        let joint = w["steering_joint_deg"].as_f64().unwrap();
+        let expected = (180.0 - h.to_degrees()).rem_euclid(360.0);
+        let diff = (joint - expected).rem_euclid(360.0);
+        assert!(
+            diff.min(360.0 - diff) < 1e-9,
+            "wheel {}: joint {joint}",
+            k + 1
+        );
+    }
+    assert!(senses.iter().all(|&s| s == senses[0]), "{senses:?}");
 }
 
 #[test]

@@ -1,6 +1,7 @@
 //! Properties of the wheel kinematics on random bases, twists and steering.
 
 use proptest::prelude::*;
+use proptest::test_runner::RngSeed;
 use std::f64::consts::{PI, TAU};
 use tarantula::units::wrap_pi;
 use tarantula::wheels::base::{Steering, beta};
@@ -31,6 +32,13 @@ fn twist_strategy() -> impl Strategy<Value = Twist> {
 }
 
 proptest! {
+    // Reproducible runs: a fixed seed, and no regression files written into the source tree.
+    #![proptest_config(ProptestConfig {
+        rng_seed: RngSeed::Fixed(0x7a4a_0416),
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    })]
+
     #[test]
     fn inverse_then_forward_returns_the_twist(
         b in base_strategy(), t in twist_strategy(), cx in -1.0..1.0f64, cy in -1.0..1.0f64
