@@ -181,7 +181,10 @@ pub fn chart2<'a, DB: Backend>(
     let title_h = if title.is_empty() {
         0
     } else {
-        (title_px * 1.6) as u32
+        // As plotters' caption (`DrawingArea::titled`) takes it: the text's height and half
+        // of it, at most 5 px, above and below.
+        let (_, text_h) = area.estimate_text_size(title, &font(title_px))?;
+        text_h + 2 * (text_h / 2).min(5)
     };
     let plot_w = w.saturating_sub(2 * margin + y_area).max(1) as f64;
     let plot_h = h.saturating_sub(2 * margin + x_area + title_h).max(1) as f64;
