@@ -11,6 +11,7 @@ pub mod error;
 pub mod fit;
 pub mod fk;
 pub mod identify;
+pub mod ik;
 pub mod io;
 pub mod joint_table;
 pub mod model;

@@ -44,8 +44,9 @@ pub struct Args {
     limits: Limits,
 }
 
+/// The frame poses are expressed in.
 #[derive(Clone, Copy, ValueEnum)]
-enum FrameArg {
+pub enum FrameArg {
     Trunk,
     Leg,
 }

@@ -5,6 +5,7 @@ mod common;
 mod extract_dh;
 mod fit_joint;
 mod fk;
+mod ik;
 mod maneuverability;
 mod plot;
 mod quintic;
@@ -29,6 +30,8 @@ struct Cli {
 enum Command {
     /// Forward kinematics: joint table in, wheel-contact (or every frame) pose table out.
     Fk(fk::Args),
+    /// Inverse kinematics: wheel-contact pose table in, joint table (that `fk` reads) out.
+    Ik(ik::Args),
     /// Sample the reachable wheel-contact points within the joint limits.
     Workspace(workspace::Args),
     /// Quintic (3-4-5) joint trajectories between joint values or via points.
@@ -60,6 +63,7 @@ fn main() -> ExitCode {
     };
     let result = match cli.command {
         Command::Fk(a) => fk::run(a),
+        Command::Ik(a) => ik::run(a),
         Command::Workspace(a) => workspace::run(a),
         Command::Quintic(a) => quintic::run(a),
         Command::FitJoint(a) => fit_joint::run(a),

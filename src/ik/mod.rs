@@ -1,0 +1,492 @@
+//! Inverse kinematics of a leg: the joint values that put its wheel contact at a point, with
+//! optionally a steering heading or a full orientation.
+//!
+//! Every leg is solved on its own, in the trunk frame; the model's constraints between the
+//! joints of one leg (the ground constraint of Eq. 5, `theta3 = -theta1 +/- psi`) hold in the
+//! answer, constraints between legs (Eq. 4) are not imposed (see [`crate::stance`]). Where the
+//! leg is the Tarantula RPRR chain ([`closed_form::Rprr`]) the answer is in closed form; any
+//! other chain, or a problem the closed form does not cover, goes to the numerical solver
+//! ([`numeric`]). Among several answers within the joint limits the one nearest a reference
+//! (the previous row of a trajectory, or a seed) is taken. A target that cannot be reached gets
+//! a [`Status`] and the distance that remains, with the nearest joint values within the limits.
+
+pub mod closed_form;
+pub mod numeric;
+pub mod table;
+
+use crate::dh::JointKind;
+use crate::error::{Error, Result};
+use crate::fk::{self, Frame};
+use crate::model::{Leg, Model};
+use closed_form::Rprr;
+use nalgebra::Vector3;
+pub use numeric::{Bounds, Dependent, Goal, Miss};
+use std::f64::consts::TAU;
+
+/// Where the wheel contact must be.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Target {
+    /// Contact position in the trunk frame (m).
+    pub position: Vector3<f64>,
+    /// Heading or orientation, if given.
+    pub goal: Goal,
+}
+
+/// Whether a target was reached.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Status {
+    /// Reached within the tolerance, every joint within its limits.
+    Ok,
+    /// Within the leg's reach (its slides' strokes) but only with a revolute joint outside its
+    /// limits.
+    Limit,
+    /// Out of the leg's reach, whatever the revolute joints' limits.
+    Unreachable,
+}
+
+impl Status {
+    /// `ok`, `limit` or `unreachable`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Ok => "ok",
+            Status::Limit => "limit",
+            Status::Unreachable => "unreachable",
+        }
+    }
+}
+
+/// The outcome of one solve (the joint values are written to the caller's slice).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Solution {
+    /// Reached or why not.
+    pub status: Status,
+    /// What remains between the answer and the target.
+    pub miss: Miss,
+}
+
+/// Which solver to use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    /// The closed form where the leg has one, else the numerical solver.
+    Auto,
+    /// The closed form only (an error for a leg without one).
+    ClosedForm,
+    /// The numerical solver for every leg.
+    Numeric,
+}
+
+/// A leg ready to be solved for many targets (immutable, shareable across threads).
+#[derive(Debug, Clone)]
+pub struct LegSolver<'a> {
+    leg: &'a Leg,
+    closed: Option<Rprr>,
+    /// `q1 + q3` fixed by the leg's ground constraint, if it has one.
+    phi: Option<f64>,
+    free: Vec<usize>,
+    dependent: Vec<Dependent>,
+    bounds: Vec<(f64, f64)>,
+    /// Every joint, and its limits: what a full orientation is solved over.
+    all: Vec<usize>,
+    all_bounds: Vec<(f64, f64)>,
+    scale: f64,
+    tolerance: f64,
+}
+
+/// Restarts of the numerical solver from spread joint values when the reference fails.
+const RESTARTS: usize = 12;
+/// Orientation tolerance (rad).
+const ANGLE_TOLERANCE: f64 = 1e-9;
+
+impl<'a> LegSolver<'a> {
+    /// The solver of leg `leg` of `model`, with the leg's own constraints for pavement
+    /// inclination `psi` (rad).
+    pub fn new(model: &'a Model, leg: usize, psi: f64, method: Method) -> Result<Self> {
+        let l = &model.legs[leg];
+        let offset = model.leg_offset(leg);
+        let n = l.joints.len();
+        let local = |j: usize| (offset..offset + n).contains(&j).then(|| j - offset);
+        let mut dependent: Vec<Dependent> = model
+            .constraints
+            .iter()
+            .filter_map(|c| {
+                let joint = local(c.joint)?;
+                let terms = c
+                    .terms
+                    .iter()
+                    .map(|&(k, g)| local(k).map(|k| (k, g)))
+                    .collect::<Option<Vec<_>>>()?;
+                Some(Dependent {
+                    joint,
+                    terms,
+                    constant: c.psi_gain * psi + c.offset,
+                })
+            })
+            .collect();
+        // express every dependent joint in free joints (the model has no cycles)
+        for _ in 0..n {
+            let snapshot = dependent.clone();
+            for d in &mut dependent {
+                let mut terms = Vec::new();
+                for &(k, g) in &d.terms {
+                    match snapshot.iter().find(|s| s.joint == k) {
+                        Some(s) => {
+                            terms.extend(s.terms.iter().map(|&(m, h)| (m, g * h)));
+                            d.constant += g * s.constant;
+                        }
+                        None => terms.push((k, g)),
+                    }
+                }
+                d.terms = terms;
+            }
+        }
+        let free: Vec<usize> = (0..n)
+            .filter(|i| !dependent.iter().any(|d| d.joint == *i))
+            .collect();
+        if free.len() > numeric::MAX_FREE {
+            return Err(Error::geometry(format!(
+                "leg '{}' has {} free joints; inverse kinematics handles up to {}",
+                l.name,
+                free.len(),
+                numeric::MAX_FREE
+            )));
+        }
+        let bounds = free
+            .iter()
+            .map(|&i| (l.joints[i].min, l.joints[i].max))
+            .collect();
+        let closed = match method {
+            Method::Numeric => None,
+            _ => Rprr::detect(l),
+        };
+        // the closed form keeps q1 + q3 as the only relation inside the leg
+        let phi = match dependent.as_slice() {
+            [] => Some(None),
+            [d] if matches!((d.joint, d.terms.as_slice()), (2, [(0, g)]) | (0, [(2, g)]) if *g == -1.0) => {
+                Some(Some(d.constant))
+            }
+            _ => None,
+        };
+        let (closed, phi) = match (closed, phi) {
+            (Some(c), Some(phi)) => (Some(c), phi),
+            _ => (None, None),
+        };
+        if method == Method::ClosedForm && closed.is_none() {
+            return Err(Error::geometry(format!(
+                "leg '{}' is not an RPRR chain with parallel first and third axes, a slide normal to them and the contact on the steering axis (or its constraints relate other joints than theta3 = -theta1 + c): it has no closed form, use the numerical solver",
+                l.name
+            )));
+        }
+        let scale = reach(l);
+        Ok(LegSolver {
+            leg: l,
+            closed,
+            phi,
+            free,
+            dependent,
+            bounds,
+            all: (0..n).collect(),
+            all_bounds: l.joints.iter().map(|j| (j.min, j.max)).collect(),
+            scale,
+            tolerance: 1e-9 * scale.max(1.0),
+        })
+    }
+
+    /// Whether the closed form solves this leg.
+    pub fn has_closed_form(&self) -> bool {
+        self.closed.is_some()
+    }
+
+    /// The leg.
+    pub fn leg(&self) -> &Leg {
+        self.leg
+    }
+
+    /// The RPRR geometry, when the leg has it.
+    pub fn rprr(&self) -> Option<&Rprr> {
+        self.closed.as_ref()
+    }
+
+    /// Distance (m) within which a target counts as reached: 1e-9 of the leg's reach (at least 1e-9 m).
+    pub fn tolerance(&self) -> f64 {
+        self.tolerance
+    }
+
+    /// The leg's reach: the farthest contact from its base over spread joint values (m).
+    pub fn scale(&self) -> f64 {
+        self.scale
+    }
+
+    /// Joint values to start from when nothing else is known: each joint's 0 moved into its
+    /// limits, the leg's constraints applied.
+    pub fn default_seed(&self) -> Vec<f64> {
+        let mut q: Vec<f64> = self
+            .leg
+            .joints
+            .iter()
+            .map(|j| 0f64.clamp(j.min, j.max))
+            .collect();
+        self.problem(&Target {
+            position: Vector3::zeros(),
+            goal: Goal::Position,
+        })
+        .complete(&mut q);
+        q
+    }
+
+    /// The numerical problem: over the free joints with the leg's constraints, or, for a full
+    /// orientation (which sets `q1 + q3` itself), over every joint.
+    fn problem(&self, target: &Target) -> numeric::Problem<'_> {
+        let (free, dependent, bounds): (&[usize], &[Dependent], &[(f64, f64)]) = match target.goal {
+            Goal::Rotation(_) => (&self.all, &[], &self.all_bounds),
+            _ => (&self.free, &self.dependent, &self.bounds),
+        };
+        numeric::Problem {
+            leg: self.leg,
+            free,
+            dependent,
+            bounds,
+            position: target.position,
+            goal: target.goal,
+            scale: self.scale,
+        }
+    }
+
+    fn reached(&self, m: &Miss) -> bool {
+        m.distance <= self.tolerance && m.angle <= ANGLE_TOLERANCE
+    }
+
+    /// Solves for `target`, nearest to `reference` (the leg's joint values, SI); writes the
+    /// answer, always within the joint limits, to `q`.
+    pub fn solve(&self, target: &Target, reference: &[f64], q: &mut [f64]) -> Solution {
+        if let Some(rprr) = &self.closed {
+            if let Some(s) = self.closed_form(rprr, target, reference, q) {
+                return s;
+            }
+        }
+        self.numeric(target, reference, q)
+    }
+
+    /// The closed form; `None` when it cannot decide (the numerical solver takes over).
+    fn closed_form(
+        &self,
+        rprr: &Rprr,
+        target: &Target,
+        reference: &[f64],
+        q: &mut [f64],
+    ) -> Option<Solution> {
+        let phi = match target.goal {
+            Goal::Rotation(r) => {
+                let (phi, miss) = rprr.phi_for_axis(&(r * rprr.steering_axis()))?;
+                if miss > ANGLE_TOLERANCE {
+                    return None;
+                }
+                phi
+            }
+            _ => self.phi.unwrap_or(reference[0] + reference[2]),
+        };
+        let (branches, off_plane) = rprr.position(&target.position, phi);
+        if off_plane > self.tolerance || branches.count == 0 {
+            return None;
+        }
+        let q4 = match target.goal {
+            Goal::Position => reference[3],
+            Goal::Heading(h) => rprr.steering_for_heading(phi, h)?,
+            Goal::Rotation(r) => {
+                let (q4, left) = rprr.steering_for_rotation(phi, r.to_rotation_matrix().matrix());
+                if left > ANGLE_TOLERANCE {
+                    return None;
+                }
+                q4
+            }
+        };
+        let joints = &self.leg.joints;
+        let mut best: Option<([f64; 4], f64)> = None;
+        for b in &branches.q[..branches.count] {
+            let c = [
+                turn_into(&joints[0], b[0], reference[0]),
+                joints[1]
+                    .within_limits(b[1])
+                    .then_some(b[1].clamp(joints[1].min, joints[1].max)),
+                turn_into(&joints[2], b[2], reference[2]),
+                turn_into(&joints[3], q4, reference[3]),
+            ];
+            let [Some(q1), Some(q2), Some(q3), Some(q4)] = c else {
+                continue;
+            };
+            let cand = [q1, q2, q3, q4];
+            let d = self.distance(&cand, reference);
+            if best.is_none_or(|(_, bd)| d < bd) {
+                best = Some((cand, d));
+            }
+        }
+        let (cand, _) = best?;
+        q.copy_from_slice(&cand);
+        Some(Solution {
+            status: Status::Ok,
+            miss: Miss {
+                distance: 0.0,
+                angle: 0.0,
+            },
+        })
+    }
+
+    /// The numerical solver from the reference, then from spread starts: from each, first with
+    /// the revolute joints free (the answer then moved by whole turns into the limits, as
+    /// `ikine_LM` rejects answers outside them), then with every step held within the limits.
+    fn numeric(&self, target: &Target, reference: &[f64], q: &mut [f64]) -> Solution {
+        let problem = self.problem(target);
+        let goal = 0.1 * self.tolerance;
+        let mut best = q.to_vec();
+        let mut best_miss: Option<Miss> = None;
+        let mut start = reference.to_vec();
+        let mut reachable = false;
+        for restart in 0..=RESTARTS {
+            if restart > 0 {
+                spread(&problem, restart, reference, self.scale, &mut start);
+            }
+            q.copy_from_slice(&start);
+            let m = problem.solve(q, Bounds::Slides, goal);
+            if self.reached(&m) {
+                reachable = true;
+                if self.wrap(&problem, q, reference) {
+                    return Solution {
+                        status: Status::Ok,
+                        miss: problem.miss(q),
+                    };
+                }
+            }
+            q.copy_from_slice(&start);
+            let m = problem.solve(q, Bounds::All, goal);
+            if self.reached(&m) {
+                return Solution {
+                    status: Status::Ok,
+                    miss: m,
+                };
+            }
+            if best_miss.is_none_or(|b| cost(&m, self.scale) < cost(&b, self.scale)) {
+                best.copy_from_slice(q);
+                best_miss = Some(m);
+            }
+        }
+        q.copy_from_slice(&best);
+        Solution {
+            status: if reachable {
+                Status::Limit
+            } else {
+                Status::Unreachable
+            },
+            miss: best_miss.unwrap_or(Miss {
+                distance: f64::INFINITY,
+                angle: f64::INFINITY,
+            }),
+        }
+    }
+
+    /// Moves each free revolute joint by whole turns to the value within its limits nearest
+    /// the reference and refills the dependent ones; whether every joint is then within its
+    /// limits.
+    fn wrap(&self, problem: &numeric::Problem<'_>, q: &mut [f64], reference: &[f64]) -> bool {
+        for &j in problem.free {
+            let joint = &self.leg.joints[j];
+            if joint.kind == JointKind::Revolute {
+                if let Some(v) = turn_into(joint, q[j], reference[j]) {
+                    q[j] = v;
+                }
+            }
+        }
+        problem.complete(q);
+        self.leg
+            .joints
+            .iter()
+            .zip(q.iter())
+            .all(|(j, &v)| j.within_limits(v))
+    }
+
+    /// How far apart two sets of joint values are: the sum of squared changes, angles in rad
+    /// and lengths as fractions of the leg's reach (so that both measure the wheel's motion).
+    pub fn distance(&self, a: &[f64], b: &[f64]) -> f64 {
+        self.leg
+            .joints
+            .iter()
+            .zip(a.iter().zip(b))
+            .map(|(j, (x, y))| {
+                let d = x - y;
+                let d = if j.kind == JointKind::Prismatic {
+                    d / self.scale
+                } else {
+                    d
+                };
+                d * d
+            })
+            .sum()
+    }
+}
+
+/// A start spread over the limits (or around the reference where there are none).
+fn spread(
+    problem: &numeric::Problem<'_>,
+    restart: usize,
+    reference: &[f64],
+    scale: f64,
+    q: &mut [f64],
+) {
+    for (i, (&j, &(lo, hi))) in problem.free.iter().zip(problem.bounds).enumerate() {
+        // a Kronecker sequence: the fractional parts of sqrt(5), sqrt(2), sqrt(3), ... per joint
+        const STEPS: [f64; numeric::MAX_FREE] = [
+            0.618_034, 0.414_214, 0.732_051, 0.236_068, 0.645_751, 0.316_625, 0.123_106, 0.358_899,
+        ];
+        let f = (0.5 + restart as f64 * STEPS[i]).fract();
+        q[j] = if lo.is_finite() && hi.is_finite() {
+            lo + (hi - lo) * f
+        } else {
+            let span = match problem.leg.joints[j].kind {
+                JointKind::Prismatic => scale,
+                _ => TAU,
+            };
+            (reference[j] + (f - 0.5) * span).clamp(lo, hi)
+        };
+    }
+    problem.complete(q);
+}
+
+fn cost(m: &Miss, scale: f64) -> f64 {
+    m.distance.hypot(m.angle * scale)
+}
+
+/// The value `v + 2 pi k` within the joint's limits nearest `reference`, if any.
+fn turn_into(joint: &crate::dh::Joint, v: f64, reference: f64) -> Option<f64> {
+    let k = ((reference - v) / TAU).round();
+    let lowest = ((joint.min - v) / TAU).ceil();
+    [k - 1.0, k, k + 1.0, lowest]
+        .into_iter()
+        .filter(|k| k.is_finite())
+        .map(|k| v + TAU * k)
+        .filter(|&c| joint.within_limits(c))
+        .map(|c| c.clamp(joint.min, joint.max))
+        .min_by(|a, b| (a - reference).abs().total_cmp(&(b - reference).abs()))
+}
+
+/// The farthest contact from the leg's base over joint values spread within the limits
+/// (infinite limits taken as a turn or 1 m), at least 1 mm.
+fn reach(leg: &Leg) -> f64 {
+    let base = leg.base().translation.vector;
+    let mut q = vec![0.0; leg.joints.len()];
+    let mut far: f64 = 1e-3;
+    for s in 0..64 {
+        for (i, (j, v)) in leg.joints.iter().zip(q.iter_mut()).enumerate() {
+            let f = ((s * 7 + i * 3) % 5) as f64 / 4.0;
+            let (lo, hi) = match (j.min.is_finite(), j.max.is_finite(), j.kind) {
+                (true, true, _) => (j.min, j.max),
+                (_, _, JointKind::Prismatic) => (j.min.max(-1.0), j.max.min(1.0)),
+                _ => (
+                    j.min.max(-std::f64::consts::PI),
+                    j.max.min(std::f64::consts::PI),
+                ),
+            };
+            *v = lo + (hi - lo) * f;
+        }
+        let p = fk::tool_pose(leg, &q, Frame::Trunk).translation.vector;
+        far = far.max((p - base).norm());
+    }
+    far
+}
