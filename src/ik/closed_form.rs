@@ -166,12 +166,24 @@ impl Rprr {
         Some((phi, miss))
     }
 
+    /// The distal vector `w` turned by `phi` (in the plane), what [`Rprr::position`] needs.
+    pub fn distal(&self, phi: f64) -> Vector2<f64> {
+        rot(phi) * self.w
+    }
+
     /// The branches `[q1, q2, q3]` that put the contact at `p` (trunk frame) with
-    /// `q1 + q3 = phi`, and the distance (m) of `p` from the leg's plane.
-    pub fn position(&self, p: &Vector3<f64>, phi: f64) -> (Branches, f64) {
+    /// `q1 + q3 = phi` (`distal` = [`Rprr::distal`] of it) and a slide value that `slide`
+    /// accepts, and the distance (m) of `p` from the leg's plane.
+    pub fn position(
+        &self,
+        p: &Vector3<f64>,
+        phi: f64,
+        distal: &Vector2<f64>,
+        slide: impl Fn(f64) -> bool,
+    ) -> (Branches, f64) {
         let d = p - self.o;
         let off_plane = (d.dot(&self.a) - self.along).abs();
-        let e = Vector2::new(d.dot(&self.e1), d.dot(&self.e2)) - rot(phi) * self.w;
+        let e = Vector2::new(d.dot(&self.e1), d.dot(&self.e2)) - distal;
         // |u + q2 v| = |e|, with |v| = 1
         let uv = self.u.dot(&self.v);
         let disc = uv * uv - self.u.norm_squared() + e.norm_squared();
@@ -184,10 +196,12 @@ impl Rprr {
         }
         let root = disc.sqrt();
         for q2 in [-uv + root, -uv - root] {
-            let arm = self.u + q2 * self.v;
-            let q1 = cross2(&arm, &e).atan2(arm.dot(&e));
-            out.q[out.count] = [q1, q2, phi - q1];
-            out.count += 1;
+            if slide(q2) {
+                let arm = self.u + q2 * self.v;
+                let q1 = cross2(&arm, &e).atan2(arm.dot(&e));
+                out.q[out.count] = [q1, q2, phi - q1];
+                out.count += 1;
+            }
             if root == 0.0 {
                 break;
             }
@@ -206,29 +220,53 @@ impl Rprr {
         (q4, angle)
     }
 
-    /// `q4` that rolls the wheel (tool x axis) along `heading` (rad, in the trunk's x-y plane)
-    /// once `q1 + q3 = phi`; `None` when no steering angle does.
-    pub fn steering_for_heading(&self, phi: f64, heading: f64) -> Option<f64> {
+    /// How the steering joint turns the wheel's rolling direction (tool x axis) once
+    /// `q1 + q3 = phi`: `x(q4) = a cos q4 + b sin q4 + c`.
+    pub fn roll(&self, phi: f64) -> Roll {
         let f = self.turn(phi) * self.r0;
         let ex = Vector3::x();
-        let kx = self.k.dot(&ex);
-        let c0 = f * (self.k * kx);
-        let a = f * ex - c0;
-        let b = f * self.k.cross(&ex);
-        let (sh, ch) = heading.sin_cos();
-        let n = Vector3::new(-sh, ch, 0.0);
-        let dir = Vector3::new(ch, sh, 0.0);
-        // n . x(q4) = alpha cos q4 + beta sin q4 + gamma = 0, with dir . x(q4) > 0
-        let (alpha, beta, gamma) = (n.dot(&a), n.dot(&b), n.dot(&c0));
+        let c = f * (self.k * self.k.dot(&ex));
+        Roll {
+            a: f * ex - c,
+            b: f * self.k.cross(&ex),
+            c,
+        }
+    }
+}
+
+/// The rolling direction of the wheel as a function of the steering joint (see [`Rprr::roll`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Roll {
+    a: Vector3<f64>,
+    b: Vector3<f64>,
+    c: Vector3<f64>,
+}
+
+impl Roll {
+    /// `q4` that rolls the wheel along `heading` (rad, in the trunk's x-y plane); `None` when
+    /// no steering angle does.
+    pub fn steering(&self, heading: f64) -> Option<f64> {
+        let (sh, ch) = libm::sincos(heading);
+        // n . x(q4) = alpha cos q4 + beta sin q4 + gamma = 0 with n normal to the heading,
+        // and the direction along it: dir . x(q4) > 0
+        let (alpha, beta, gamma) = (
+            ch * self.a.y - sh * self.a.x,
+            ch * self.b.y - sh * self.b.x,
+            ch * self.c.y - sh * self.c.x,
+        );
         let rho = alpha.hypot(beta);
         if rho < 1e-12 || gamma.abs() > rho {
             return None;
         }
-        let delta = beta.atan2(alpha);
-        let spread = (-gamma / rho).acos();
-        [delta + spread, delta - spread].into_iter().find(|&q| {
-            let (s, c) = q.sin_cos();
-            dir.dot(&(a * c + b * s + c0)) > 0.0
+        // q4 = delta +/- spread with cos delta = alpha / rho, sin delta = beta / rho,
+        // cos spread = -gamma / rho
+        let (cd, sd) = (alpha / rho, beta / rho);
+        let cs = -gamma / rho;
+        let ss = (1.0 - cs * cs).max(0.0).sqrt();
+        [1.0, -1.0].into_iter().find_map(|sign| {
+            let (c, s) = (cd * cs - sd * sign * ss, sd * cs + cd * sign * ss);
+            let x = self.a * c + self.b * s + self.c;
+            (ch * x.x + sh * x.y > 0.0).then(|| s.atan2(c))
         })
     }
 }

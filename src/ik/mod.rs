@@ -18,10 +18,10 @@ use crate::dh::JointKind;
 use crate::error::{Error, Result};
 use crate::fk::{self, Frame};
 use crate::model::{Leg, Model};
-use closed_form::Rprr;
+use closed_form::{Roll, Rprr};
 use nalgebra::Vector3;
 pub use numeric::{Bounds, Dependent, Goal, Miss};
-use std::f64::consts::TAU;
+use std::f64::consts::{PI, TAU};
 
 /// Where the wheel contact must be.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -80,8 +80,9 @@ pub enum Method {
 pub struct LegSolver<'a> {
     leg: &'a Leg,
     closed: Option<Rprr>,
-    /// `q1 + q3` fixed by the leg's ground constraint, if it has one.
-    phi: Option<f64>,
+    /// `q1 + q3` fixed by the leg's ground constraint, if it has one, with what depends on
+    /// it alone.
+    phi: Option<Fixed>,
     free: Vec<usize>,
     dependent: Vec<Dependent>,
     bounds: Vec<(f64, f64)>,
@@ -90,6 +91,24 @@ pub struct LegSolver<'a> {
     all_bounds: Vec<(f64, f64)>,
     scale: f64,
     tolerance: f64,
+}
+
+/// What a fixed `phi = q1 + q3` decides in the closed form.
+#[derive(Debug, Clone, Copy)]
+struct Fixed {
+    phi: f64,
+    distal: nalgebra::Vector2<f64>,
+    roll: Roll,
+}
+
+impl Fixed {
+    fn new(rprr: &Rprr, phi: f64) -> Self {
+        Fixed {
+            phi,
+            distal: rprr.distal(phi),
+            roll: rprr.roll(phi),
+        }
+    }
 }
 
 /// Restarts of the numerical solver from spread joint values when the reference fails.
@@ -167,7 +186,10 @@ impl<'a> LegSolver<'a> {
             _ => None,
         };
         let (closed, phi) = match (closed, phi) {
-            (Some(c), Some(phi)) => (Some(c), phi),
+            (Some(c), Some(phi)) => {
+                let turned = phi.map(|phi| Fixed::new(&c, phi));
+                (Some(c), turned)
+            }
             _ => (None, None),
         };
         if method == Method::ClosedForm && closed.is_none() {
@@ -274,23 +296,27 @@ impl<'a> LegSolver<'a> {
         reference: &[f64],
         q: &mut [f64],
     ) -> Option<Solution> {
-        let phi = match target.goal {
-            Goal::Rotation(r) => {
+        let fixed = match (target.goal, self.phi) {
+            (Goal::Rotation(r), _) => {
                 let (phi, miss) = rprr.phi_for_axis(&(r * rprr.steering_axis()))?;
                 if miss > ANGLE_TOLERANCE {
                     return None;
                 }
-                phi
+                Fixed::new(rprr, phi)
             }
-            _ => self.phi.unwrap_or(reference[0] + reference[2]),
+            (_, Some(fixed)) => fixed,
+            (_, None) => Fixed::new(rprr, reference[0] + reference[2]),
         };
-        let (branches, off_plane) = rprr.position(&target.position, phi);
+        let Fixed { phi, distal, roll } = fixed;
+        let slide = &self.leg.joints[1];
+        let (branches, off_plane) =
+            rprr.position(&target.position, phi, &distal, |q2| slide.within_limits(q2));
         if off_plane > self.tolerance || branches.count == 0 {
             return None;
         }
         let q4 = match target.goal {
             Goal::Position => reference[3],
-            Goal::Heading(h) => rprr.steering_for_heading(phi, h)?,
+            Goal::Heading(h) => roll.steering(h)?,
             Goal::Rotation(r) => {
                 let (q4, left) = rprr.steering_for_rotation(phi, r.to_rotation_matrix().matrix());
                 if left > ANGLE_TOLERANCE {
@@ -304,9 +330,7 @@ impl<'a> LegSolver<'a> {
         for b in &branches.q[..branches.count] {
             let c = [
                 turn_into(&joints[0], b[0], reference[0]),
-                joints[1]
-                    .within_limits(b[1])
-                    .then_some(b[1].clamp(joints[1].min, joints[1].max)),
+                Some(b[1].clamp(joints[1].min, joints[1].max)),
                 turn_into(&joints[2], b[2], reference[2]),
                 turn_into(&joints[3], q4, reference[3]),
             ];
@@ -455,6 +479,10 @@ fn cost(m: &Miss, scale: f64) -> f64 {
 
 /// The value `v + 2 pi k` within the joint's limits nearest `reference`, if any.
 fn turn_into(joint: &crate::dh::Joint, v: f64, reference: f64) -> Option<f64> {
+    // within the limits and half a turn of the reference: no other turn is nearer
+    if (v - reference).abs() <= PI && v >= joint.min && v <= joint.max {
+        return Some(v);
+    }
     let k = ((reference - v) / TAU).round();
     let lowest = ((joint.min - v) / TAU).ceil();
     [k - 1.0, k, k + 1.0, lowest]
@@ -478,10 +506,7 @@ fn reach(leg: &Leg) -> f64 {
             let (lo, hi) = match (j.min.is_finite(), j.max.is_finite(), j.kind) {
                 (true, true, _) => (j.min, j.max),
                 (_, _, JointKind::Prismatic) => (j.min.max(-1.0), j.max.min(1.0)),
-                _ => (
-                    j.min.max(-std::f64::consts::PI),
-                    j.max.min(std::f64::consts::PI),
-                ),
+                _ => (j.min.max(-PI), j.max.min(PI)),
             };
             *v = lo + (hi - lo) * f;
         }
