@@ -17,6 +17,7 @@ pub mod joint_table;
 pub mod model;
 pub mod path;
 pub mod plot;
+pub mod stance;
 pub mod synth;
 pub mod trajectory;
 pub mod units;

@@ -135,6 +135,22 @@ impl Rprr {
         })
     }
 
+    /// Direction of the joint-1 and joint-3 axes (trunk frame).
+    pub fn axis(&self) -> Vector3<f64> {
+        self.a
+    }
+
+    /// The steering axis in the trunk frame once `q1 + q3 = phi`.
+    pub fn steering(&self, phi: f64) -> Vector3<f64> {
+        self.turn(phi) * self.r0 * self.k
+    }
+
+    /// The point of the joint-3 axis in the leg's plane for `q1`, `q2` (trunk frame, m).
+    pub fn knee(&self, q1: f64, q2: f64) -> Vector3<f64> {
+        let k = rot(q1) * (self.u + q2 * self.v);
+        self.o + self.e1 * k.x + self.e2 * k.y
+    }
+
     /// The steering axis in the tool frame.
     pub fn steering_axis(&self) -> Vector3<f64> {
         self.k

@@ -477,8 +477,8 @@ fn cost(m: &Miss, scale: f64) -> f64 {
     m.distance.hypot(m.angle * scale)
 }
 
-/// The value `v + 2 pi k` within the joint's limits nearest `reference`, if any.
-fn turn_into(joint: &crate::dh::Joint, v: f64, reference: f64) -> Option<f64> {
+/// The value `v + 2 pi k` within a revolute joint's limits nearest `reference`, if any.
+pub fn turn_into(joint: &crate::dh::Joint, v: f64, reference: f64) -> Option<f64> {
     // within the limits and half a turn of the reference: no other turn is nearer
     if (v - reference).abs() <= PI && v >= joint.min && v <= joint.max {
         return Some(v);
