@@ -16,14 +16,28 @@ if [ ! -c /dev/null ]; then
 fi
 
 packages=(pkg-config clang libclang-dev libopencv-dev libopencv-contrib-dev)
+# the scripts (demo, README and demo checks) use python3 and its standard library only
+packages+=(python3)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
 if [ ${#missing[@]} -gt 0 ]; then
-  echo "setup: installing ${missing[*]}" >&2
-  $sudo apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
+  # the package manager's own output goes to a log, shown only when it fails
+  log=$(mktemp "${TMPDIR:-/tmp}/tarantula-setup.XXXXXX.log")
+  echo "setup: installing ${missing[*]} with apt-get: OpenCV 4.6 with contrib (aruco) and clang for tarantula-track's OpenCV bindings, and what the scripts and tests use (log: $log)" >&2
+  if ! { $sudo apt-get update && DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y --no-install-recommends "${missing[@]}"; } \
+      > "$log" 2>&1 < /dev/null; then
+    cat "$log" >&2
+    echo "setup: apt-get failed (its output above, also in $log)" >&2
+    exit 1
+  fi
+  rm -f "$log"
 fi
 command -v cargo >/dev/null || { echo "setup: cargo not found: install Rust first" >&2; exit 1; }
+bin="${CARGO_TARGET_DIR:-target}/release"
+if [ ! -x "$bin/tarantula" ] || [ ! -x "$bin/tarantula-track" ]; then
+  echo "setup: building the release binaries (the first build takes several minutes)" >&2
+fi
 cargo build --release --quiet
+echo "setup: built tarantula and tarantula-track (release) in $bin/" >&2

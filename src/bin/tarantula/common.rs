@@ -73,18 +73,23 @@ pub fn name_list(s: &str) -> Vec<String> {
         .collect()
 }
 
-/// Runs the program `name` installed beside this one with `args`, in place of this process
-/// (so its exit status, output and signals are the caller's).
+/// Runs the program `name` in place of this process (so its exit status, output and signals
+/// are the caller's): the one beside this executable, else the first on the `PATH`.
 pub fn run_sibling(name: &str, args: &[std::ffi::OsString]) -> anyhow::Result<()> {
     let exe = std::env::current_exe()?;
-    let path = exe.with_file_name(name);
-    if !path.is_file() {
+    let file = format!("{name}{}", std::env::consts::EXE_SUFFIX);
+    let beside = exe.with_file_name(&file);
+    let on_path = || {
+        std::env::split_paths(&std::env::var_os("PATH").unwrap_or_default())
+            .map(|dir| dir.join(&file))
+            .find(|p| is_executable(p))
+    };
+    let Some(path) = Some(beside).filter(|p| is_executable(p)).or_else(on_path) else {
         anyhow::bail!(
-            "'{}' is not installed beside '{}': it is built by the workspace's `vision` package (`cargo build --release` at the top)",
-            name,
+            "'{name}' (the OpenCV part that `tarantula track` runs) is neither beside '{}' nor on the PATH: build it with `cargo build --release` at the top of the repository (both programs land in target/release/), or install both with `cargo install --path . && cargo install --path vision` or `scripts/install.sh`",
             exe.display()
         );
-    }
+    };
     let mut cmd = std::process::Command::new(&path);
     cmd.args(args);
     #[cfg(unix)]
@@ -97,5 +102,19 @@ pub fn run_sibling(name: &str, args: &[std::ffi::OsString]) -> anyhow::Result<()
     {
         let status = cmd.status()?;
         std::process::exit(status.code().unwrap_or(1));
+    }
+}
+
+/// Whether `path` is a file this user may execute.
+fn is_executable(path: &std::path::Path) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        path.metadata()
+            .is_ok_and(|m| m.is_file() && m.permissions().mode() & 0o111 != 0)
+    }
+    #[cfg(not(unix))]
+    {
+        path.is_file()
     }
 }

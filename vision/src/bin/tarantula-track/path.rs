@@ -5,7 +5,7 @@ use anyhow::Result;
 use clap::Parser;
 use tarantula::io::{self, TableReader, TableWriter};
 use tarantula::path::{self, Reference, Split};
-use tarantula::units::deg;
+use tarantula::units::{deg, to_deg};
 
 /// Split a tracked path into straight segments and measure it.
 ///
@@ -47,6 +47,9 @@ pub struct Args {
     /// Reference document (`tarantula-path-reference/1`: lengths_m, angles_deg) instead.
     #[arg(long, conflicts_with_all = ["reference_m", "reference_angles_deg"])]
     reference: Option<String>,
+    /// No summary line on stderr.
+    #[arg(long, short)]
+    quiet: bool,
 }
 
 pub fn run(args: Args) -> Result<()> {
@@ -97,5 +100,58 @@ pub fn run(args: Args) -> Result<()> {
     }
     let report = path::report(&table, &analysis, evaluation.as_ref());
     io::write_json(args.output.as_deref(), &report)?;
+    if !args.quiet {
+        eprintln!("tarantula: {}", summary(&analysis, evaluation.as_ref()));
+    }
     Ok(())
+}
+
+/// The report's figures on one line: `2 segments, 4.0000 and 0.9996 m (errors +0.02 and
+/// -0.38 mm), turn 90.014 deg (error +0.014 deg), RMS from the lines 2.6 and 2.4 mm`.
+fn summary(analysis: &path::Analysis, evaluation: Option<&path::Evaluation>) -> String {
+    let segments = &analysis.segments;
+    let mut s = format!(
+        "{} segment{}, {} m",
+        segments.len(),
+        plural(segments.len()),
+        and_list(segments.iter().map(|g| format!("{:.4}", g.length())))
+    );
+    if let Some(e) = evaluation.filter(|e| !e.lengths.is_empty()) {
+        let errors = and_list(e.lengths.iter().map(|c| signed(1e3 * c.error(), 2)));
+        s += &format!(" (error{} {errors} mm)", plural(e.lengths.len()));
+    }
+    let turns: Vec<_> = analysis.turns.iter().chain(&analysis.closing).collect();
+    if !turns.is_empty() {
+        let angles = and_list(turns.iter().map(|t| format!("{:.3}", to_deg(t.angle))));
+        s += &format!(", turn{} {angles} deg", plural(turns.len()));
+        if let Some(e) = evaluation.filter(|e| !e.angles.is_empty()) {
+            let errors = and_list(e.angles.iter().map(|(_, c)| signed(to_deg(c.error()), 3)));
+            s += &format!(" (error{} {errors} deg)", plural(e.angles.len()));
+        }
+    }
+    let rms = and_list(segments.iter().map(|g| format!("{:.1}", 1e3 * g.rms)));
+    s += &format!(", RMS from the line{} {rms} mm", plural(segments.len()));
+    if analysis.unassigned > 0 {
+        s += &format!(", {} samples in no segment", analysis.unassigned);
+    }
+    s
+}
+
+/// `v` with its sign and `decimals` digits; one that rounds to zero is `+0.00`, never `-0.00`.
+fn signed(v: f64, decimals: usize) -> String {
+    let scale = 10f64.powi(decimals as i32);
+    format!("{:+.decimals$}", (v * scale).round() / scale + 0.0)
+}
+
+fn plural(n: usize) -> &'static str {
+    if n == 1 { "" } else { "s" }
+}
+
+/// `a`, `a and b`, `a, b and c`.
+fn and_list(items: impl Iterator<Item = String>) -> String {
+    let items: Vec<String> = items.collect();
+    match items.split_last() {
+        Some((last, rest)) if !rest.is_empty() => format!("{} and {last}", rest.join(", ")),
+        _ => items.concat(),
+    }
 }

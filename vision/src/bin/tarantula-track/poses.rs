@@ -9,7 +9,7 @@ use tarantula_vision::camera::Camera;
 use tarantula_vision::dictionary::Dictionary;
 use tarantula_vision::image::FrameSource;
 use tarantula_vision::map_format::MarkerMap;
-use tarantula_vision::track::{self, TrackOptions, Tracker};
+use tarantula_vision::track::{self, TrackOptions, Tracker, read_poses};
 
 /// Camera pose in the map frame for every frame of a video or image sequence.
 ///
@@ -54,9 +54,35 @@ pub struct Args {
     /// e.g. 15,15,10 for 40-60 px markers, is about three times faster).
     #[arg(long, default_value = "3,23,10")]
     threshold_px: String,
+    /// True camera poses to compare with (frame, x_m..qz: camera -> map, as `track render`
+    /// writes them); the closing summary then gives the position and orientation RMS errors.
+    #[arg(long)]
+    truth: Option<String>,
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
+}
+
+/// Squared position and orientation errors of the located frames against the truth.
+#[derive(Default)]
+struct TruthErrors {
+    frames: u64,
+    position_m2: f64,
+    angle_rad2: f64,
+}
+
+impl TruthErrors {
+    fn summary(&self, name: &str) -> String {
+        if self.frames == 0 {
+            return format!("against {name}: no located frame is in it");
+        }
+        let n = self.frames as f64;
+        format!(
+            "against {name}: position RMS {:.1} mm, orientation RMS {:.3} deg",
+            1e3 * (self.position_m2 / n).sqrt(),
+            (self.angle_rad2 / n).sqrt().to_degrees()
+        )
+    }
 }
 
 pub fn run(args: Args) -> Result<()> {
@@ -88,6 +114,19 @@ pub fn run(args: Args) -> Result<()> {
         Some(p) => Some(tarantula::model::parse_transform(p, "", read_json(Some(p))?)?.inverse()),
         None => None,
     };
+    // frame -> true camera pose (row order where the table has no frame column)
+    let truth: Option<std::collections::HashMap<u64, nalgebra::Isometry3<f64>>> = match &args.truth
+    {
+        Some(p) => Some(
+            read_poses(Some(p))?
+                .into_iter()
+                .enumerate()
+                .map(|(i, r)| (r.frame.unwrap_or(i as u64), r.pose))
+                .collect(),
+        ),
+        None => None,
+    };
+    let mut errors = TruthErrors::default();
     let mut source = FrameSource::open(&args.input)?;
     if source.image_files().is_some() && args.fps.is_none() {
         return Err(usage("images carry no time stamps: give --fps"));
@@ -119,6 +158,12 @@ pub fn run(args: Args) -> Result<()> {
             out.number(f.t_s)?;
             match f.pose.world_from_camera {
                 Some(p) => {
+                    if let Some(t) = truth.as_ref().and_then(|t| t.get(&f.frame)) {
+                        errors.frames += 1;
+                        errors.position_m2 +=
+                            (p.translation.vector - t.translation.vector).norm_squared();
+                        errors.angle_rad2 += p.rotation.angle_to(&t.rotation).powi(2);
+                    }
                     let pose = match &camera_from_robot {
                         Some(cr) => p * cr,
                         None => p,
@@ -143,7 +188,14 @@ pub fn run(args: Args) -> Result<()> {
     bar.finish_and_clear();
     out.finish()?;
     if !args.quiet {
-        eprintln!("tarantula: {n} frames, {} located, {lost} lost", n - lost);
+        let against = match &args.truth {
+            Some(name) => format!("; {}", errors.summary(name)),
+            None => String::new(),
+        };
+        eprintln!(
+            "tarantula: {n} frames, {} located, {lost} lost{against}",
+            n - lost
+        );
     }
     Ok(())
 }
