@@ -12,11 +12,12 @@ The rules (the README's "Two commands" section states them for its writers):
   right after the line `<!-- readme-check: skip -->` is not run.
 * The `#` lines directly beneath a command (no blank line between) are its output: they are
   compared with what the command printed, stdout and stderr together, line by line from the
-  first. Indentation counts, runs of blanks after it count as one; numbers agree within a relative tolerance of 1e-6 (so a
-  0 shown must be printed 0); a line ending in `...` is compared by its beginning (how
-  warnings are shown); a line `...` (or `... comment`) stands for any number of lines; more
-  printed lines than shown is a mismatch unless the last shown line is `...`. A `#` line after
-  a blank line, or before a command, is a plain comment.
+  first. Indentation counts, runs of blanks after it count as one; numbers agree within a
+  relative tolerance of 1e-6 (so a 0 shown must be printed 0). A line ending in `...` is
+  compared by its beginning (how warnings are shown), a number right before the `...` being
+  the printed one rounded (`0.28608...` for 0.2860784); a line `...` (or `... comment`)
+  stands for any number of lines; more printed lines than shown is a mismatch unless the last
+  shown line is `...`. A `#` line after a blank line, or before a command, is a comment.
 * `<!-- readme-check: picture doc/NAME.png from FILE -->` before an image: doc/NAME.png must
   have the pixel size of FILE as the blocks wrote it (FILE looked up in the scratch copy, then
   in the repository, where scripts/demo.sh writes out/). `--update-pictures` copies FILE
@@ -30,6 +31,7 @@ import argparse
 import os
 import re
 import shutil
+import signal
 import struct
 import subprocess
 import sys
@@ -37,6 +39,7 @@ import tempfile
 import time
 
 RTOL = 1e-6
+BLOCK_TIMEOUT_S = 900
 SKIP = "<!-- readme-check: skip -->"
 PICTURE = re.compile(r"^\s*<!--\s*readme-check:\s*picture\s+(\S+)\s+from\s+(\S+)\s*-->\s*$")
 NUMBER = re.compile(r"[-+]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?")
@@ -121,9 +124,23 @@ def parse_readme(path):
     return blocks, pictures
 
 
+class Number:
+    """A number of a line: its value and how it was written."""
+
+    def __init__(self, text):
+        self.text = text
+        self.value = float(text)
+
+    def half_unit(self):
+        """Half a unit of the last digit written: 0.28608 -> 5e-6."""
+        mantissa, _, exponent = self.text.lower().partition("e")
+        decimals = len(mantissa.partition(".")[2])
+        return 0.5 * 10.0 ** (int(exponent or 0) - decimals)
+
+
 def tokens(line):
-    """The line as a list of numbers (float) and text pieces: its indentation kept, the runs
-    of blanks after it collapsed to one."""
+    """The line as a list of Numbers and text pieces: its indentation kept, the runs of
+    blanks after it collapsed to one."""
     line = line.expandtabs().rstrip()
     body = line.lstrip()
     line = line[: len(line) - len(body)] + " ".join(body.split())
@@ -131,7 +148,7 @@ def tokens(line):
     for m in NUMBER.finditer(line):
         if m.start() > pos:
             out.append(line[pos : m.start()])
-        out.append(float(m.group()))
+        out.append(Number(m.group()))
         pos = m.end()
     if pos < len(line):
         out.append(line[pos:])
@@ -143,23 +160,27 @@ def same_number(a, b):
 
 
 def line_matches(expected, printed):
+    """Whether a printed line is the one shown. Shown ending in `...`: the printed line
+    begins so, its last word may go on and its last number rounds to the one shown."""
     prefix = expected.rstrip().endswith("...") and expected.strip() != "..."
     e = tokens(expected.rstrip()[:-3] if prefix else expected)
     p = tokens(printed)
     if prefix:
-        if len(p) < len(e):
-            return False
         p = p[: len(e)]
     if len(e) != len(p):
         return False
     for k, (x, y) in enumerate(zip(e, p)):
-        if isinstance(x, float) != isinstance(y, float):
-            # a prefix may end inside a word: "no mapped..." against "no mapped marker"
-            return prefix and k == len(e) - 1 and isinstance(x, str) and str(y).startswith(x)
-        if isinstance(x, float):
-            if not same_number(x, y):
+        last = prefix and k == len(e) - 1
+        if isinstance(x, Number) and isinstance(y, Number):
+            if last:
+                if abs(x.value - y.value) > x.half_unit() * (1 + 1e-9):
+                    return False
+            elif not same_number(x.value, y.value):
                 return False
-        elif x != y and not (prefix and k == len(e) - 1 and y.startswith(x.rstrip())):
+        elif isinstance(x, str) and isinstance(y, str):
+            if x != y and not (last and y.startswith(x.rstrip())):
+                return False
+        else:
             return False
     return True
 
@@ -245,8 +266,14 @@ def run_block(block, scratch, logs, env):
         out = os.path.join(logs, f"{block.line}-{k}.out")
         script.append(f"{{\n{c.text}\n}} > '{out}' 2>&1 < /dev/null")
         script.append(f"s=$?; echo $s > '{out}.status'; [ $s -eq 0 ] || exit 0")
-    subprocess.run(["bash", "-c", "\n".join(script)], cwd=scratch, env=env,
-                   stdin=subprocess.DEVNULL, timeout=1800)
+    bash = subprocess.Popen(["bash", "-c", "\n".join(script)], cwd=scratch, env=env,
+                            stdin=subprocess.DEVNULL, start_new_session=True)
+    try:
+        bash.wait(timeout=BLOCK_TIMEOUT_S)
+    except subprocess.TimeoutExpired:
+        # the command that was running gets no status: it is reported as not finished
+        os.killpg(bash.pid, signal.SIGKILL)
+        bash.wait()
     results = []
     for k in range(len(block.commands)):
         out = os.path.join(logs, f"{block.line}-{k}.out")
@@ -314,6 +341,9 @@ def main():
         bad = len(failures)
         for c, (status, printed) in zip(block.commands, results):
             if status is None:
+                if os.path.exists(os.path.join(logs, f"{block.line}-{block.commands.index(c)}.out")):
+                    failures.append(f"{name}:{c.line}: `{c.first_line()}`\n    did not finish"
+                                    f" within {BLOCK_TIMEOUT_S} s (the block's limit)")
                 break
             commands += 1
             head = f"{name}:{c.line}: `{c.first_line()}`"
@@ -336,7 +366,8 @@ def main():
                     f"{head}\n    {where}: expected `{want}`\n    {got}{hint}\n"
                     f"    all it printed:\n{excerpt(printed, 40)}")
         verdict = "ok" if len(failures) == bad else f"{len(failures) - bad} failed"
-        print(f"{name}:{block.line}: {verdict} ({len(block.commands)} commands, "
+        n = len(block.commands)
+        print(f"{name}:{block.line}: {verdict} ({n} command{'s' if n != 1 else ''}, "
               f"{sum(1 for c in block.commands if c.expected)} with output shown, "
               f"{time.monotonic() - t0:.1f} s)", flush=True)
 

@@ -2,8 +2,9 @@
 //! figures computed here from the files (poses) and against closed-form geometry (path).
 
 use assert_cmd::Command;
-use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
+use nalgebra::Isometry3;
 use std::path::Path;
+use tarantula_vision::track::read_poses;
 
 fn track(args: &[&str]) -> Command {
     let mut c = Command::cargo_bin("tarantula").unwrap();
@@ -25,24 +26,10 @@ fn stderr_of(cmd: &mut Command) -> String {
 
 /// (frame, pose) of every row with a pose.
 fn poses(path: &Path) -> Vec<(u64, Isometry3<f64>)> {
-    let mut r = csv::Reader::from_path(path).unwrap();
-    let h = r.headers().unwrap().clone();
-    let col = |n: &str| h.iter().position(|x| x == n).unwrap();
-    let f = col("frame");
-    let p = ["x_m", "y_m", "z_m", "qw", "qx", "qy", "qz"].map(col);
-    r.records()
-        .filter_map(|rec| {
-            let rec = rec.unwrap();
-            let v: Vec<f64> = p
-                .iter()
-                .map(|&i| rec[i].parse().ok())
-                .collect::<Option<_>>()?;
-            let pose = Isometry3::from_parts(
-                Translation3::new(v[0], v[1], v[2]),
-                UnitQuaternion::from_quaternion(Quaternion::new(v[3], v[4], v[5], v[6])),
-            );
-            Some((rec[f].parse().unwrap(), pose))
-        })
+    read_poses(Some(s(path)))
+        .unwrap()
+        .into_iter()
+        .map(|r| (r.frame.unwrap(), r.pose))
         .collect()
 }
 
