@@ -16,9 +16,9 @@ if [ ! -c /dev/null ]; then
 fi
 
 packages=(pkg-config clang libclang-dev libopencv-dev libopencv-contrib-dev)
+missing=()
 # the scripts (demo, README and demo checks) use python3 and its standard library only
 packages+=(python3)
-missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done

@@ -118,12 +118,14 @@ fn poses_summary_gives_the_errors_against_the_truth() {
             ])
             .args(["-o", s(&out), "--truth", s(against)]),
         );
-        let line = err.trim_end();
-        assert_eq!(err.lines().count(), 1, "{err}");
-        let head = format!(
-            "tarantula: 8 frames, 8 located, 0 lost; against {}: ",
-            s(against)
+        let lines: Vec<&str> = err.lines().collect();
+        assert_eq!(lines.len(), 2, "{err}");
+        assert!(
+            lines[0].starts_with("tarantula: 8 frames, 8 located, 0 lost"),
+            "{err}"
         );
+        let line = lines[1];
+        let head = format!("tarantula: against {}: 8 frames, position RMS ", s(against));
         assert!(line.starts_with(&head), "{line}");
         let (p, o) = printed_rms(line);
         let (want_p, want_o) = rms(&poses(&out), &poses(against));

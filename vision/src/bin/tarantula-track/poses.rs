@@ -9,7 +9,7 @@ use tarantula_vision::camera::Camera;
 use tarantula_vision::dictionary::Dictionary;
 use tarantula_vision::image::FrameSource;
 use tarantula_vision::map_format::MarkerMap;
-use tarantula_vision::track::{self, TrackOptions, Tracker, read_poses};
+use tarantula_vision::track::{self, TrackOptions, Tracker};
 
 /// Camera pose in the map frame for every frame of a video or image sequence.
 ///
@@ -78,7 +78,8 @@ impl TruthErrors {
         }
         let n = self.frames as f64;
         format!(
-            "against {name}: position RMS {:.1} mm, orientation RMS {:.3} deg",
+            "against {name}: {} frames, position RMS {:.1} mm, orientation RMS {:.3} deg",
+            self.frames,
             1e3 * (self.position_m2 / n).sqrt(),
             (self.angle_rad2 / n).sqrt().to_degrees()
         )
@@ -118,7 +119,7 @@ pub fn run(args: Args) -> Result<()> {
     let truth: Option<std::collections::HashMap<u64, nalgebra::Isometry3<f64>>> = match &args.truth
     {
         Some(p) => Some(
-            read_poses(Some(p))?
+            track::read_poses(Some(p))?
                 .into_iter()
                 .enumerate()
                 .map(|(i, r)| (r.frame.unwrap_or(i as u64), r.pose))
@@ -188,14 +189,10 @@ pub fn run(args: Args) -> Result<()> {
     bar.finish_and_clear();
     out.finish()?;
     if !args.quiet {
-        let against = match &args.truth {
-            Some(name) => format!("; {}", errors.summary(name)),
-            None => String::new(),
-        };
-        eprintln!(
-            "tarantula: {n} frames, {} located, {lost} lost{against}",
-            n - lost
-        );
+        eprintln!("tarantula: {n} frames, {} located, {lost} lost", n - lost);
+    }
+    if let (Some(name), false) = (&args.truth, args.quiet) {
+        eprintln!("tarantula: {}", errors.summary(name));
     }
     Ok(())
 }
