@@ -105,7 +105,7 @@ fn says_what_is_missing_and_how_to_get_it() {
         "'tarantula-track'",
         &format!("neither beside '{}'", exe.display()),
         "nor on the PATH",
-        "cargo install --path vision",
+        "cargo install --locked --path vision",
     ] {
         assert!(err.contains(part), "{part:?} in: {err}");
     }

@@ -86,7 +86,7 @@ pub fn run_sibling(name: &str, args: &[std::ffi::OsString]) -> anyhow::Result<()
     };
     let Some(path) = Some(beside).filter(|p| is_executable(p)).or_else(on_path) else {
         anyhow::bail!(
-            "'{name}' (the OpenCV part that `tarantula track` runs) is neither beside '{}' nor on the PATH: build it with `cargo build --release` at the top of the repository (both programs land in target/release/), or install both with `cargo install --path . && cargo install --path vision` or `scripts/install.sh`",
+            "'{name}' (the OpenCV part that `tarantula track` runs) is neither beside '{}' nor on the PATH: build it with `cargo build --release` at the top of the repository (both programs land in target/release/), or install both with `scripts/install.sh` or `cargo install --locked --path . && cargo install --locked --path vision`",
             exe.display()
         );
     };
