@@ -72,7 +72,7 @@ def complete(text):
     if text.rstrip().endswith(CONTINUED):
         return False
     r = subprocess.run(["bash", "-n"], input=text, text=True, capture_output=True)
-    return r.returncode == 0
+    return r.returncode == 0 and "here-document" not in r.stderr
 
 
 def parse_readme(path):
