@@ -303,7 +303,8 @@ def excerpt(printed, limit=12):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--keep", action="store_true", help="keep the scratch copy and print its path")
     ap.add_argument("--update-pictures", action="store_true",
                     help="copy each picture's source over its doc/ file instead of failing")
