@@ -25,10 +25,12 @@ import subprocess
 import sys
 
 # The figures and how far they may be from what they should be. The trunk is a closed-form
-# fit of the paper's four printed points, so only the 5 printed decimals may differ; the
-# rendered trajectory test is tracked to about 1 mm, so the 4 m + 1 m L path turns 90 deg to
-# a few hundredths of a degree (0.1 deg is several standard deviations); rendered views of
-# the three boards map at 0.13-0.17 px (README, track map accuracy).
+# fit of the paper's four printed points, so only its 5 printed decimals count. The rendered
+# trajectory test is tracked to 0.6 mm (4 m leg, 80 samples) and 0.07 mm (1 m leg, 21 samples)
+# RMS from the fitted lines, which makes the turn's standard deviation about 0.005 deg: 0.1 deg
+# leaves room for tracking several times worse and still catches a broken chain (the paper's
+# real robot gave 87.8 deg). Rendered views of the three boards map at 0.13-0.17 px (README,
+# track map accuracy).
 BOUNDS = {
     "trunk_m": ((0.28608, 0.16946), 0.5e-5),
     "turn_deg": (90.0, 0.1),
