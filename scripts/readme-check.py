@@ -8,8 +8,9 @@ The rules (the README's "Two commands" section states them for its writers):
 
 * Every block fenced as ```sh runs, in README order, in one scratch copy of the repository
   (its tracked and untracked-but-not-ignored files), under bash with pipefail, stdin from
-  /dev/null and the release binaries first on the PATH. Each command must exit 0. A block
-  right after the line `<!-- readme-check: skip -->` is not run.
+  /dev/null and the release binaries first on the PATH. Each command must exit 0 (show an
+  error as `command || true`). A block right after the line `<!-- readme-check: skip -->`
+  is not run.
 * The `#` lines directly beneath a command (no blank line between) are its output: they are
   compared with what the command printed, stdout and stderr together, line by line from the
   first. Indentation counts, runs of blanks after it count as one; numbers agree within a
