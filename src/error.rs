@@ -45,9 +45,21 @@ impl fmt::Display for Location {
             parts.push(format!("line {line}"));
         }
         if let Some(field) = &self.field {
-            parts.push(format!("'{field}'"));
+            parts.push(format!("'{}'", clip(field)));
         }
         write!(f, "{}", parts.join(", "))
+    }
+}
+
+/// The longest text of a cell, header or key quoted in a message, in characters.
+pub const QUOTED_CHARS: usize = 100;
+
+/// `text` as quoted in a message: whole up to [`QUOTED_CHARS`] characters, else its start and
+/// how long it is.
+pub fn clip(text: &str) -> std::borrow::Cow<'_, str> {
+    match text.char_indices().nth(QUOTED_CHARS) {
+        None => text.into(),
+        Some((end, _)) => format!("{}... ({} bytes)", &text[..end], text.len()).into(),
     }
 }
 

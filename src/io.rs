@@ -4,7 +4,7 @@
 //! `-` (or no path) means standard input or output. Every error names the file, the line and
 //! the column or key.
 
-use crate::error::{Error, Location, Result};
+use crate::error::{Error, Location, Result, clip};
 use crate::units::{self, Quantity, Unit};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
@@ -27,6 +27,12 @@ pub fn open_input(path: Option<&str>) -> Result<Box<dyn Read + Send>> {
             std::io::stdin(),
         ))),
         Some(p) => {
+            if std::fs::metadata(p).is_ok_and(|m| m.is_dir()) {
+                return Err(Error::input(
+                    Location::file(p),
+                    "is a folder, expected a file",
+                ));
+            }
             let f = std::fs::File::open(p).map_err(|e| Error::io(p, e))?;
             Ok(Box::new(std::io::BufReader::with_capacity(1 << 16, f)))
         }
@@ -51,13 +57,36 @@ pub struct TableReader {
     headers: Vec<String>,
     record: csv::ByteRecord,
     line: u64,
+    /// Size of the file, when it is one (for a progress bar's total).
+    size: Option<u64>,
+    bar: Option<indicatif::ProgressBar>,
+}
+
+impl Drop for TableReader {
+    fn drop(&mut self) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
+    }
 }
 
 impl TableReader {
     /// Opens a table file (`-` or `None` = stdin) and reads its header row.
     pub fn open(path: Option<&str>) -> Result<Self> {
         let name = display_name(path, "<stdin>");
-        Self::from_reader(name, open_input(path)?)
+        let mut table = Self::from_reader(name, open_input(path)?)?;
+        table.size = path
+            .filter(|p| *p != "-")
+            .and_then(|p| std::fs::metadata(p).ok())
+            .filter(|m| m.is_file())
+            .map(|m| m.len());
+        Ok(table)
+    }
+
+    /// Shows a progress bar of the bytes read (see [`byte_progress`]) until the end of the
+    /// table or the reader is dropped.
+    pub fn show_progress(&mut self, quiet: bool, message: &str) {
+        self.bar = Some(byte_progress(self.size.unwrap_or(0), quiet, message));
     }
 
     /// Reads a table from any reader; `name` is used in messages.
@@ -98,6 +127,8 @@ impl TableReader {
             headers,
             record: csv::ByteRecord::new(),
             line: 1,
+            size: None,
+            bar: None,
         })
     }
 
@@ -127,7 +158,10 @@ impl TableReader {
             .ok_or_else(|| {
                 Error::input(
                     Location::file(&self.name).at_line(1).at_field(header),
-                    format!("missing column (columns are: {})", self.headers.join(",")),
+                    format!(
+                        "missing column (columns are: {})",
+                        clip(&self.headers.join(","))
+                    ),
                 )
             })
     }
@@ -173,7 +207,8 @@ impl TableReader {
                     return Err(Error::input(
                         loc(),
                         format!(
-                            "unknown unit '{rest}', expected a {} unit ({})",
+                            "unknown unit '{}', expected a {} unit ({})",
+                            clip(rest),
                             quantity.name(),
                             unit_list(quantity)
                         ),
@@ -206,7 +241,7 @@ impl TableReader {
                     "missing column '{base}' with a {} unit ({}); columns are: {}",
                     quantity.name(),
                     unit_list(quantity),
-                    self.headers.join(",")
+                    clip(&self.headers.join(","))
                 ),
             )
         })
@@ -216,6 +251,12 @@ impl TableReader {
     pub fn next_record(&mut self) -> Result<bool> {
         match self.reader.read_byte_record(&mut self.record) {
             Ok(more) => {
+                if let Some(bar) = self.bar.as_ref().filter(|_| !more || self.line % 4096 == 0) {
+                    bar.set_position(self.reader.position().byte());
+                    if !more {
+                        bar.finish_and_clear();
+                    }
+                }
                 if more {
                     self.line = self.record.position().map_or(self.line + 1, |p| p.line());
                     if self.record.len() != self.headers.len() {
@@ -288,6 +329,44 @@ impl TableReader {
             name: self.name.clone(),
             headers: self.headers.clone(),
         }
+    }
+}
+
+/// The key column of a row-wise table, copied to each output row: a time column in any time
+/// unit (`t_s`, `t_ms`, `t_us`, `t_ns`, `t_min`), read as a finite number and written as
+/// `t_s`, or else a `frame` column, copied as written.
+#[derive(Debug, Clone)]
+pub enum RowKey {
+    /// The time column.
+    Time(Column),
+    /// The index of the `frame` column.
+    Frame(usize),
+}
+
+impl RowKey {
+    /// The key of `table`, if it has one (an unknown time unit is an error).
+    pub fn find(table: &TableReader) -> Result<Option<RowKey>> {
+        if let Some(c) = table.quantity("t", Quantity::Time)? {
+            return Ok(Some(RowKey::Time(c)));
+        }
+        Ok(table.find("frame").map(RowKey::Frame))
+    }
+
+    /// The output column name: `t_s` or `frame`.
+    pub fn header(&self) -> &'static str {
+        match self {
+            RowKey::Time(_) => "t_s",
+            RowKey::Frame(_) => "frame",
+        }
+    }
+
+    /// Appends the key of `row` to `out` (the time in s).
+    pub fn write(&self, row: &Row<'_>, out: &mut RowBuffer) -> Result<()> {
+        match self {
+            RowKey::Time(c) => out.number(row.value(c)?),
+            RowKey::Frame(i) => out.text(row.text(*i)?),
+        }
+        Ok(())
     }
 }
 
@@ -400,7 +479,7 @@ impl<'a> Row<'a> {
         let v = parse_number(text).ok_or_else(|| {
             Error::input(
                 self.location().at_field(column.header.clone()),
-                format!("expected a finite number, found '{text}'"),
+                format!("expected a finite number, found '{}'", clip(text)),
             )
         })?;
         Ok(column.unit.map_or(v, |u| v * u.to_si))
@@ -444,7 +523,9 @@ pub fn canonical_quaternion(r: &nalgebra::UnitQuaternion<f64>) -> [f64; 4] {
         .copied()
         .unwrap_or(1.0);
     let s = if lead < 0.0 { -1.0 } else { 1.0 };
-    c.map(|v| s * v)
+    // at a half turn, w is zero: what is left of it is rounding, written as 0 whatever its sign
+    let w = if c[0].abs() > ROUNDING { s * c[0] } else { 0.0 };
+    [w, s * c[1], s * c[2], s * c[3]]
 }
 
 /// A pose as JSON keys: position (m) and unit quaternion (see [`canonical_quaternion`]), the
@@ -650,6 +731,16 @@ impl Write for Output {
 /// The longest shortest-round-trip form of an `f64` (`-2.2250738585072014e-308`).
 const NUMBER_BYTES: usize = 24;
 
+/// The shortest text that reads back to the finite `v`: `0` for both zeros, an integral
+/// value without a trailing `.0` (`1`, `-3`, `1e+16`).
+fn shortest(buffer: &mut zmij::Buffer, v: f64) -> &str {
+    if v == 0.0 {
+        return "0";
+    }
+    let s = buffer.format_finite(v);
+    s.strip_suffix(".0").unwrap_or(s)
+}
+
 /// One or more CSV rows being formatted in memory: numbers with the shortest representation
 /// that reads back to the same `f64`, text quoted only when it must be. Reuse it across rows
 /// (and give one to each thread) so that formatting allocates nothing per row.
@@ -685,10 +776,8 @@ impl RowBuffer {
     /// Appends a number field.
     pub fn number(&mut self, v: f64) {
         self.separator();
-        let s = if v == 0.0 {
-            "0"
-        } else if v.is_finite() {
-            self.number.format_finite(v)
+        let s = if v.is_finite() {
+            shortest(&mut self.number, v)
         } else if v.is_nan() {
             "NaN"
         } else if v > 0.0 {
@@ -802,6 +891,11 @@ impl TableWriter {
         Ok(())
     }
 
+    /// Writes the key field of `row` (see [`RowKey`]).
+    pub fn key(&mut self, key: &RowKey, row: &Row<'_>) -> Result<()> {
+        key.write(row, &mut self.row)
+    }
+
     /// Writes one integer field.
     pub fn integer(&mut self, v: i64) -> Result<()> {
         self.row.integer(v);
@@ -851,6 +945,37 @@ impl TableWriter {
     }
 }
 
+/// Pretty JSON whose floating-point numbers are written as [`RowBuffer::number`] writes them.
+struct JsonNumbers<'a>(serde_json::ser::PrettyFormatter<'a>);
+
+/// Forwards a [`serde_json::ser::Formatter`] method to the pretty formatter.
+macro_rules! pretty {
+    ($($name:ident($($arg:ident: $ty:ty),*);)*) => {$(
+        fn $name<W: ?Sized + Write>(&mut self, w: &mut W $(, $arg: $ty)*) -> std::io::Result<()> {
+            self.0.$name(w $(, $arg)*)
+        }
+    )*};
+}
+
+impl serde_json::ser::Formatter for JsonNumbers<'_> {
+    pretty! {
+        begin_array();
+        end_array();
+        begin_array_value(first: bool);
+        end_array_value();
+        begin_object();
+        end_object();
+        begin_object_key(first: bool);
+        end_object_key();
+        begin_object_value();
+        end_object_value();
+    }
+
+    fn write_f64<W: ?Sized + Write>(&mut self, w: &mut W, v: f64) -> std::io::Result<()> {
+        w.write_all(shortest(&mut zmij::Buffer::new(), v).as_bytes())
+    }
+}
+
 /// Reads a JSON document into `T`; errors name the file, line and key path.
 pub fn read_json<T: DeserializeOwned>(path: Option<&str>) -> Result<T> {
     let name = display_name(path, "<stdin>");
@@ -869,8 +994,7 @@ pub fn parse_json<T: DeserializeOwned>(name: &str, text: &str) -> Result<T> {
             "empty input: expected a JSON document",
         ));
     }
-    let de = &mut serde_json::Deserializer::from_str(text);
-    serde_path_to_error::deserialize(de).map_err(|e| {
+    let error = |e: serde_path_to_error::Error<serde_json::Error>| {
         let path = e.path().to_string();
         let inner = e.into_inner();
         let mut loc = Location::file(name).at_line(inner.line() as u64);
@@ -883,33 +1007,167 @@ pub fn parse_json<T: DeserializeOwned>(name: &str, text: &str) -> Result<T> {
             None => message,
         };
         Error::input(loc, message)
-    })
+    };
+    let de = &mut serde_json::Deserializer::from_str(text);
+    serde_path_to_error::deserialize::<_, NoDuplicateKeys>(de).map_err(error)?;
+    let de = &mut serde_json::Deserializer::from_str(text);
+    serde_path_to_error::deserialize(de).map_err(error)
 }
 
-/// Writes `value` as pretty JSON with a final newline, atomically.
+/// Any JSON document in which no object has the same key twice (which a reader into a map
+/// would otherwise take silently, the last one winning).
+struct NoDuplicateKeys;
+
+impl<'de> serde::Deserialize<'de> for NoDuplicateKeys {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        d.deserialize_any(NoDuplicateKeys)
+    }
+}
+
+impl<'de> serde::de::Visitor<'de> for NoDuplicateKeys {
+    type Value = NoDuplicateKeys;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("a JSON value")
+    }
+
+    fn visit_bool<E>(self, _: bool) -> std::result::Result<Self, E> {
+        Ok(self)
+    }
+
+    fn visit_i64<E>(self, _: i64) -> std::result::Result<Self, E> {
+        Ok(self)
+    }
+
+    fn visit_u64<E>(self, _: u64) -> std::result::Result<Self, E> {
+        Ok(self)
+    }
+
+    fn visit_f64<E>(self, _: f64) -> std::result::Result<Self, E> {
+        Ok(self)
+    }
+
+    fn visit_str<E>(self, _: &str) -> std::result::Result<Self, E> {
+        Ok(self)
+    }
+
+    fn visit_unit<E>(self) -> std::result::Result<Self, E> {
+        Ok(self)
+    }
+
+    fn visit_seq<A: serde::de::SeqAccess<'de>>(
+        self,
+        mut items: A,
+    ) -> std::result::Result<Self, A::Error> {
+        while items.next_element::<NoDuplicateKeys>()?.is_some() {}
+        Ok(self)
+    }
+
+    fn visit_map<A: serde::de::MapAccess<'de>>(
+        self,
+        mut map: A,
+    ) -> std::result::Result<Self, A::Error> {
+        let mut keys = std::collections::HashSet::new();
+        while let Some(key) = map.next_key::<String>()? {
+            if keys.contains(&key) {
+                return Err(serde::de::Error::custom(format!(
+                    "duplicate key '{}'",
+                    clip(&key)
+                )));
+            }
+            map.next_value::<NoDuplicateKeys>()?;
+            keys.insert(key);
+        }
+        Ok(self)
+    }
+}
+
+/// Writes `value` as pretty JSON with a final newline, atomically; numbers as in tables
+/// (see [`RowBuffer::number`]: `1`, not `1.0`; `0` for `-0`).
 pub fn write_json<T: Serialize>(path: Option<&str>, value: &T) -> Result<()> {
     let mut out = Output::create(path)?;
     let name = out.name().to_string();
-    serde_json::to_writer_pretty(&mut out, value)
+    let mut ser = serde_json::Serializer::with_formatter(
+        &mut out,
+        JsonNumbers(serde_json::ser::PrettyFormatter::new()),
+    );
+    value
+        .serialize(&mut ser)
         .map_err(|e| Error::io(name.clone(), std::io::Error::other(e)))?;
     out.write_all(b"\n").map_err(|e| Error::io(name, e))?;
     out.commit()
 }
 
-/// A progress bar on stderr, shown only when stderr is a terminal and `quiet` is false.
+/// A progress bar on stderr over `len` items (`0`: a count without a total), shown only when
+/// stderr is a terminal and `quiet` is false. It fits the terminal's width; rates have three
+/// significant digits.
 pub fn progress(len: u64, quiet: bool, message: &str) -> indicatif::ProgressBar {
+    let template = if len == 0 {
+        "{msg} {human_pos} ({rate}) {elapsed}"
+    } else {
+        "{msg} [{wide_bar}] {human_pos}/{human_len} ({rate}, eta {eta})"
+    };
+    progress_bar(len, quiet, message, template, "/s")
+}
+
+/// A progress bar over the `len` bytes of an input (see [`progress`]).
+pub fn byte_progress(len: u64, quiet: bool, message: &str) -> indicatif::ProgressBar {
+    let template = if len == 0 {
+        "{msg} {bytes} ({rate}) {elapsed}"
+    } else {
+        "{msg} [{wide_bar}] {bytes}/{total_bytes} ({rate}, eta {eta})"
+    };
+    progress_bar(len, quiet, message, template, "B/s")
+}
+
+fn progress_bar(
+    len: u64,
+    quiet: bool,
+    message: &str,
+    template: &str,
+    per_second: &'static str,
+) -> indicatif::ProgressBar {
     use std::io::IsTerminal;
     if quiet || !std::io::stderr().is_terminal() {
         return indicatif::ProgressBar::hidden();
     }
-    let bar = indicatif::ProgressBar::new(len);
-    if let Ok(style) = indicatif::ProgressStyle::with_template(
-        "{msg} [{bar:40}] {human_pos}/{human_len} ({per_sec}, eta {eta})",
-    ) {
-        bar.set_style(style.progress_chars("=> "));
+    let bar = if len == 0 {
+        indicatif::ProgressBar::no_length()
+    } else {
+        indicatif::ProgressBar::new(len)
+    };
+    if let Ok(style) = indicatif::ProgressStyle::with_template(template) {
+        let style = style.progress_chars("=> ").with_key(
+            "rate",
+            move |s: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
+                let _ = write!(w, "{}{per_second}", three_digits(s.per_sec()));
+            },
+        );
+        bar.set_style(style);
     }
     bar.set_message(message.to_string());
     bar
+}
+
+/// A non-negative rate with three significant digits and an SI prefix (`987`, `1.23k`, `45.6M`).
+pub fn three_digits(v: f64) -> String {
+    if !v.is_finite() || v <= 0.0 {
+        return "0".into();
+    }
+    let (mut v, mut k) = (v, 0);
+    while v >= 999.5 && k < 4 {
+        v /= 1000.0;
+        k += 1;
+    }
+    let prefix = ["", "k", "M", "G", "T"][k];
+    let decimals = if v >= 99.95 {
+        0
+    } else if v >= 9.995 {
+        1
+    } else {
+        2
+    };
+    format!("{v:.decimals$}{prefix}")
 }
 
 #[cfg(test)]

@@ -70,7 +70,10 @@ pub fn assignment(model: &Model, flag: &str, text: &str) -> Result<(usize, f64)>
     let v = crate::io::parse_number(value.trim()).ok_or_else(|| {
         Error::input(
             here(),
-            format!("expected a finite number, found '{}'", value.trim()),
+            format!(
+                "expected a finite number, found '{}'",
+                crate::error::clip(value.trim())
+            ),
         )
     })?;
     Ok((j, v * unit.to_si))
@@ -119,7 +122,7 @@ impl JointColumns {
                             .at_field(joint_header(model, j)),
                         format!(
                             "missing joint column{hint}; columns are: {}",
-                            table.headers().join(",")
+                            crate::error::clip(&table.headers().join(","))
                         ),
                     ));
                 }

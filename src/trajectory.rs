@@ -51,6 +51,14 @@ impl Quintic {
             -15.0 * h + 8.0 * v0 + 7.0 * vf + 0.5 * (3.0 * a0 - 2.0 * af),
             6.0 * h - 3.0 * (v0 + vf) + 0.5 * (af - a0),
         ];
+        // The rates are the normalised ones over T and T^2: a duration too short for them
+        // (1e-200 s) would give infinities, then NaN.
+        let rates = c.iter().map(|x| x.abs()).sum::<f64>() * 20.0 / (t * t);
+        if !(rates.is_finite() && c.iter().all(|x| x.is_finite())) {
+            return Err(Error::geometry(format!(
+                "a trajectory segment of {duration} s is too short: its velocity or acceleration exceeds the range of 64-bit numbers"
+            )));
+        }
         Ok(Quintic { c, duration })
     }
 

@@ -9,7 +9,7 @@ pub enum Quantity {
     Length,
     /// rad, deg.
     Angle,
-    /// s, ms.
+    /// s, ms, us, ns, min.
     Time,
     /// m/s, mm/s.
     LinearVelocity,
@@ -126,9 +126,24 @@ pub const UNITS: &[Unit] = &[
         to_si: 1e-2,
     },
     Unit {
+        suffix: "min",
+        quantity: Quantity::Time,
+        to_si: 60.0,
+    },
+    Unit {
         suffix: "ms",
         quantity: Quantity::Time,
         to_si: 1e-3,
+    },
+    Unit {
+        suffix: "us",
+        quantity: Quantity::Time,
+        to_si: 1e-6,
+    },
+    Unit {
+        suffix: "ns",
+        quantity: Quantity::Time,
+        to_si: 1e-9,
     },
     Unit {
         suffix: "px",
@@ -184,6 +199,20 @@ pub fn deg(v: f64) -> f64 {
 /// Radians to degrees.
 pub fn to_deg(v: f64) -> f64 {
     v / DEG
+}
+
+/// Sine and cosine of `a` (rad), exact at multiples of 90 deg: a sine or cosine below 1e-15,
+/// the rounding of the angle in radians, is 0 and the other is +-1 (as for link twists).
+pub fn sin_cos_exact(a: f64) -> (f64, f64) {
+    const ROUNDING: f64 = 1e-15;
+    let (s, c) = a.sin_cos();
+    if s.abs() < ROUNDING {
+        (0.0, c.signum())
+    } else if c.abs() < ROUNDING {
+        (s.signum(), 0.0)
+    } else {
+        (s, c)
+    }
 }
 
 /// Wraps an angle to (-pi, pi].

@@ -56,6 +56,8 @@ pub struct Plan {
     pub psi: f64,
     /// How values are drawn.
     pub sampling: Sampling,
+    /// The dependent joints of the legs (checked against their limits per sample).
+    pub dependent: Vec<usize>,
 }
 
 impl Plan {
@@ -71,9 +73,9 @@ impl Plan {
     ) -> Result<Self> {
         let joints = model.leg_joints(&legs);
         let inputs = if constrained {
-            model.independent_inputs(joints)
+            model.independent_inputs(joints.iter().copied())
         } else {
-            joints
+            joints.clone()
         };
         let names = model.joint_names();
         let mut sampled = Vec::new();
@@ -90,6 +92,9 @@ impl Plan {
             }
             sampled.push((j, jt.min, jt.max));
         }
+        if constrained {
+            narrow_to_limits(model, &joints, &mut sampled, &fixed, psi)?;
+        }
         if let Sampling::Grid { steps } = sampling {
             if steps < 2 {
                 return Err(Error::geometry(format!(
@@ -97,6 +102,11 @@ impl Plan {
                 )));
             }
         }
+        let dependent = joints
+            .iter()
+            .copied()
+            .filter(|&j| constrained && model.is_dependent(j))
+            .collect();
         Ok(Plan {
             legs,
             sampled,
@@ -104,7 +114,16 @@ impl Plan {
             constrained,
             psi,
             sampling,
+            dependent,
         })
+    }
+
+    /// Whether the joints of the plan's legs in `q` are all within their limits (the sampled
+    /// ones always are; a dependent one set by several sampled joints may not be).
+    pub fn within_limits(&self, model: &Model, q: &[f64]) -> bool {
+        model
+            .limit_violation(q, self.dependent.iter().copied())
+            .is_none()
     }
 
     /// Number of samples the plan draws (`None` when a grid's count overflows).
@@ -134,6 +153,79 @@ impl Plan {
             rng,
         }
     }
+}
+
+/// Narrows the range of each sampled joint so that the dependent joints (of `joints`) that it
+/// alone sets stay within their limits: the constraints are affine, `q_d = g q_k + c`, so the
+/// range is the interval where `min_d <= g q_k + c <= max_d`. A dependent joint that the fixed
+/// joints alone put outside its limits, or an empty range, is an error naming the joints and
+/// psi. (A dependent set by several sampled joints is checked per sample instead.)
+fn narrow_to_limits(
+    model: &Model,
+    joints: &[usize],
+    sampled: &mut [(usize, f64, f64)],
+    fixed: &[(usize, f64)],
+    psi: f64,
+) -> Result<()> {
+    let names = model.joint_names();
+    let shown = |j: usize, v: f64| {
+        let u = crate::joint_table::joint_default_unit(model, j);
+        format!("{} {}", v / u.to_si, u.suffix)
+    };
+    let mut base = vec![0.0; model.joint_count()];
+    for &(j, v) in fixed {
+        base[j] = v;
+    }
+    model.apply_constraints(&mut base, psi);
+    let gains: Vec<Vec<f64>> = sampled
+        .iter()
+        .map(|&(k, _, _)| {
+            let mut q = base.clone();
+            q[k] += 1.0;
+            model.apply_constraints(&mut q, psi);
+            q.iter().zip(&base).map(|(a, b)| a - b).collect()
+        })
+        .collect();
+    let deg = |v: f64| crate::units::to_deg(v);
+    for &d in joints.iter().filter(|&&d| model.is_dependent(d)) {
+        let jd = model.joint(d);
+        let on: Vec<usize> = (0..sampled.len()).filter(|&i| gains[i][d] != 0.0).collect();
+        match on.as_slice() {
+            [] if !jd.within_limits(base[d]) => {
+                return Err(Error::geometry(format!(
+                    "the held joints and psi {} deg set '{}' to {}, outside its limits {}..{}",
+                    deg(psi),
+                    names[d],
+                    shown(d, base[d]),
+                    shown(d, jd.min),
+                    shown(d, jd.max)
+                )));
+            }
+            &[i] => {
+                let g = gains[i][d];
+                let (a, b) = ((jd.min - base[d]) / g, (jd.max - base[d]) / g);
+                let (k, lo, hi) = sampled[i];
+                let (nlo, nhi) = (lo.max(a.min(b)), hi.min(a.max(b)));
+                if nlo > nhi {
+                    return Err(Error::geometry(format!(
+                        "no value of '{}' within its limits {}..{} keeps '{}' within its limits {}..{} at psi {} deg (it would need {}..{})",
+                        names[k],
+                        shown(k, lo),
+                        shown(k, hi),
+                        names[d],
+                        shown(d, jd.min),
+                        shown(d, jd.max),
+                        deg(psi),
+                        shown(k, a.min(b)),
+                        shown(k, a.max(b))
+                    )));
+                }
+                sampled[i] = (k, nlo, nhi);
+            }
+            _ => {}
+        }
+    }
+    Ok(())
 }
 
 /// Draws joint vectors of a plan in order.
@@ -258,8 +350,10 @@ pub struct Stance {
 /// Accumulated figures of a sweep.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Summary {
-    /// Samples drawn.
+    /// Samples within the limits (those written and summarised).
     pub samples: u64,
+    /// Draws left out because a dependent joint fell outside its limits.
+    pub rejected: u64,
     /// Extent of every contact point.
     pub all: Extent,
     /// Extent per leg, in the plan's leg order.
@@ -282,6 +376,7 @@ impl Summary {
     /// Merges the figures of another chunk.
     pub fn merge(&mut self, o: &Summary) {
         self.samples += o.samples;
+        self.rejected += o.rejected;
         self.all.merge(&o.all);
         if self.per_leg.len() < o.per_leg.len() {
             self.per_leg.resize(o.per_leg.len(), Extent::default());
@@ -343,7 +438,8 @@ pub fn fits(s: &Stance, d: &Drain) -> bool {
 }
 
 /// Computes samples `[start, start + n)` of a plan: calls `row(leg, contact, q)` for every leg
-/// of every sample, and returns the chunk's summary.
+/// of every sample within the limits, and returns the chunk's summary (the others counted
+/// as rejected).
 pub fn sweep(
     model: &Model,
     plan: &Plan,
@@ -361,6 +457,10 @@ pub fn sweep(
     let mut draws = plan.draws_from(start);
     for _ in 0..n {
         draws.next_into(model, &mut q);
+        if plan.constrained && !plan.within_limits(model, &q) {
+            summary.rejected += 1;
+            continue;
+        }
         for (k, &l) in plan.legs.iter().enumerate() {
             let o = model.leg_offset(l);
             let p = fk::tool_pose(&model.legs[l], &q[o..], Frame::Trunk)

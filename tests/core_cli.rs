@@ -132,7 +132,7 @@ fn quintic_pipes_into_fk() {
     let rows = csv_rows(&String::from_utf8(fk.stdout).unwrap());
     assert_eq!(rows.len(), 1 + 21);
     assert_eq!(rows[0][0], "t_s");
-    assert_eq!(rows[11][0], "1.0");
+    assert_eq!(rows[11][0], "1");
 }
 
 #[test]
@@ -409,7 +409,7 @@ fn bad_usage_and_names() {
         bin()
             .args(["fk", "-m", MODEL, "--legs", "leg7"])
             .write_stdin("x\n1\n"),
-        1,
+        2,
     );
     assert!(
         err.contains("unknown leg 'leg7'") && err.contains("leg1, leg2"),

@@ -159,7 +159,7 @@ fn pose_views_and_overlays() {
             "--labels",
             "U-side,V-side",
             "--rows",
-            "1",
+            "2",
             "--plane",
             "3d",
         ],
@@ -251,8 +251,8 @@ fn bad_inputs_exit_1_without_output() {
     );
     fails(&["pose", &fixture("plot_fk.csv")], "fk --frames all");
     fails(
-        &["pose", &fixture("plot_pose_frames.csv"), "--rows", "7"],
-        "row 7",
+        &["pose", &fixture("plot_pose_frames.csv"), "--rows", "8"],
+        "row 8",
     );
     fails(
         &["trajectory", &fixture("plot_workspace.csv")],
@@ -377,7 +377,7 @@ fn wheels_report_and_speeds() {
             "--commands",
             &fixture("plot_commands.csv"),
             "--row",
-            "1",
+            "2",
         ],
         &["m/s", "leg1"],
     );
@@ -396,9 +396,9 @@ fn wheels_report_and_speeds() {
             "--commands",
             &fixture("plot_commands.csv"),
             "--row",
-            "9",
+            "10",
         ],
-        "row 9",
+        "row 10",
     );
 }
 

@@ -90,9 +90,10 @@ pub fn read_configurations(
                 return Err(Error::input(
                     Location::file(path),
                     format!(
-                        "row {bad} asked for, the table has {} data rows (0..{})",
+                        "row {} asked for, the table has {} data rows (1..{})",
+                        bad + 1,
                         loaded.rows,
-                        loaded.rows - 1
+                        loaded.rows
                     ),
                 ));
             }
@@ -144,7 +145,7 @@ fn configuration(
     let label = match (numbered, key) {
         (false, _) => label.to_string(),
         (true, Some(k)) => format!("{label} {k} {}", t.values[col][row]),
-        (true, None) => format!("{label} row {row}"),
+        (true, None) => format!("{label} row {}", row + 1),
     };
     Configuration {
         label,

@@ -102,7 +102,7 @@ fn read_speeds(path: &str, row: usize, wheels: &[Wheel]) -> Result<Vec<f64>> {
     }
     Err(Error::input(
         Location::file(path),
-        format!("row {row} asked for, the table has {r} data rows"),
+        format!("row {} asked for, the table has {r} data rows", row + 1),
     ))
 }
 

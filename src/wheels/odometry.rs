@@ -31,7 +31,7 @@ impl Pose {
         };
         let bx = (s * twist.vx - c * twist.vy) * dt;
         let by = (c * twist.vx + s * twist.vy) * dt;
-        let (sh, ch) = self.heading.sin_cos();
+        let (sh, ch) = crate::units::sin_cos_exact(self.heading);
         Pose {
             x: self.x + ch * bx - sh * by,
             y: self.y + sh * bx + ch * by,

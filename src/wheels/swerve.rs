@@ -175,7 +175,7 @@ pub fn commands(
 pub fn forward(base: &Base, commands: &[Command]) -> (Twist, f64) {
     let mut atb = nalgebra::Vector3::zeros();
     for (w, c) in base.wheels.iter().zip(commands) {
-        let (s, co) = c.heading.sin_cos();
+        let (s, co) = crate::units::sin_cos_exact(c.heading);
         let (vx, vy) = (c.speed * co, c.speed * s);
         atb += nalgebra::Vector3::new(vx, vy, w.x * vy - w.y * vx);
     }
@@ -187,7 +187,7 @@ pub fn forward(base: &Base, commands: &[Command]) -> (Twist, f64) {
     };
     let mut sq = 0.0;
     for (w, c) in base.wheels.iter().zip(commands) {
-        let (s, co) = c.heading.sin_cos();
+        let (s, co) = crate::units::sin_cos_exact(c.heading);
         let ex = c.speed * co - (twist.vx - twist.omega * w.y);
         let ey = c.speed * s - (twist.vy + twist.omega * w.x);
         sq += ex * ex + ey * ey;

@@ -28,12 +28,63 @@ pub fn usage(message: impl Into<String>) -> anyhow::Error {
 }
 
 /// Parses the command line: help and version exit 0, bad usage exits 2 (clap's message).
+/// Every subcommand answers `--version` and takes `-q/--quiet`, and an option's value may start with a minus sign
+/// (`--icr-m -1.5,0`) without `=` (see [`join_negative_values`]).
 pub fn parse_args<T: clap::Parser>() -> Result<T, ExitCode> {
-    T::try_parse().map_err(|e| {
-        let code = if e.use_stderr() { 2 } else { 0 };
-        let _ = e.print();
-        ExitCode::from(code)
-    })
+    let args = join_negative_values(std::env::args_os().collect());
+    T::command()
+        .propagate_version(true)
+        .arg(
+            clap::Arg::new("quiet")
+                .short('q')
+                .long("quiet")
+                .global(true)
+                .action(clap::ArgAction::SetTrue)
+                .help("No progress bar"),
+        )
+        .try_get_matches_from(args)
+        .and_then(|m| T::from_arg_matches(&m))
+        .map_err(|e| {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            ExitCode::from(code)
+        })
+}
+
+/// Joins an option and a following negative number or list of them (`--start -1,0,0`,
+/// `-j x=-1`: a word that starts with `-` and a digit, or `-.` and a digit) into one
+/// `--option=value` word, so that clap takes it as the option's value rather than an unknown
+/// flag. No flag of the toolkit is a digit; words after a bare `--` are left alone.
+pub fn join_negative_values(args: Vec<std::ffi::OsString>) -> Vec<std::ffi::OsString> {
+    fn negative(w: &str) -> bool {
+        let rest = w.strip_prefix('-').unwrap_or_default();
+        let rest = rest.strip_prefix('.').unwrap_or(rest);
+        rest.starts_with(|c: char| c.is_ascii_digit())
+    }
+    fn option(w: &str) -> bool {
+        w.starts_with('-') && w != "-" && w != "--" && !w.contains('=') && !negative(w)
+    }
+    let mut out: Vec<std::ffi::OsString> = Vec::with_capacity(args.len());
+    let mut literal = false;
+    for a in args {
+        let word = a.to_str().unwrap_or_default();
+        let joins = !literal
+            && negative(word)
+            && out
+                .last()
+                .and_then(|p| p.to_str())
+                .is_some_and(|p| option(p) && (p.starts_with("--") || p.len() == 2));
+        literal |= word == "--";
+        if joins {
+            if let Some(p) = out.last_mut() {
+                p.push("=");
+                p.push(&a);
+                continue;
+            }
+        }
+        out.push(a);
+    }
+    out
 }
 
 /// Maps a subcommand's result to the process exit status: 0 ok (or a closed output pipe),

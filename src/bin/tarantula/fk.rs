@@ -5,7 +5,9 @@ use anyhow::Result;
 use clap::{Parser, ValueEnum};
 use rayon::prelude::*;
 use tarantula::fk::{self, Frame};
-use tarantula::io::{Row, RowBuffer, TableReader, TableWriter, pose_headers, stream_blocks};
+use tarantula::io::{
+    Row, RowBuffer, RowKey, TableReader, TableWriter, pose_headers, stream_blocks,
+};
 use tarantula::joint_table::JointColumns;
 use tarantula::model::Model;
 
@@ -42,6 +44,9 @@ pub struct Args {
     /// What to do with a row whose joint values are outside the limits.
     #[arg(long, value_enum, default_value_t = Limits::Error)]
     limits: Limits,
+    /// No progress bar.
+    #[arg(long, short)]
+    quiet: bool,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -80,12 +85,11 @@ pub fn run(args: Args) -> Result<()> {
         FrameArg::Leg => Frame::Leg,
     };
     let mut table = TableReader::open(args.input.as_deref())?;
+    table.show_progress(args.quiet, "fk");
     let columns = JointColumns::bind(&table, &model, &legs, args.constrained)?;
-    let key = ["t_s", "frame"]
-        .iter()
-        .find_map(|k| table.find(k).map(|i| (i, *k)));
+    let key = RowKey::find(&table)?;
 
-    let mut header: Vec<String> = key.iter().map(|(_, k)| k.to_string()).collect();
+    let mut header: Vec<String> = key.iter().map(|k| k.header().to_string()).collect();
     for &l in &legs {
         let leg = &model.legs[l];
         if args.frames == Frames::All {
@@ -102,7 +106,7 @@ pub fn run(args: Args) -> Result<()> {
         model: &model,
         legs: &legs,
         columns: &columns,
-        key: key.map(|k| k.0),
+        key: key.as_ref(),
         all: args.frames == Frames::All,
         frame,
         psi,
@@ -139,7 +143,7 @@ struct Job<'a> {
     model: &'a Model,
     legs: &'a [usize],
     columns: &'a JointColumns,
-    key: Option<usize>,
+    key: Option<&'a RowKey>,
     all: bool,
     frame: Frame,
     psi: f64,
@@ -170,8 +174,8 @@ impl Job<'_> {
                     warned += 1;
                 }
             }
-            if let Some(i) = self.key {
-                buffer.text(row.text(i)?);
+            if let Some(k) = self.key {
+                k.write(row, &mut buffer)?;
             }
             for &l in self.legs {
                 let leg = &model.legs[l];
@@ -223,10 +227,10 @@ pub fn select_legs(model: &Model, legs: Option<&str>) -> Result<Vec<usize>> {
         .map(|n| {
             model.leg_index(n).ok_or_else(|| {
                 let all: Vec<&str> = model.legs.iter().map(|l| l.name.as_str()).collect();
-                anyhow::anyhow!(
+                usage(format!(
                     "unknown leg '{n}' (the model's legs are: {})",
                     all.join(", ")
-                )
+                ))
             })
         })
         .collect()

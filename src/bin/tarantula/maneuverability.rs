@@ -7,7 +7,9 @@ use anyhow::Result;
 use clap::{Parser, Subcommand};
 use rayon::prelude::*;
 use tarantula::error::{Error, Location};
-use tarantula::io::{Column, Row, RowBuffer, TableReader, TableWriter, stream_blocks, write_json};
+use tarantula::io::{
+    Column, Row, RowBuffer, RowKey, TableReader, TableWriter, stream_blocks, write_json,
+};
 use tarantula::joint_table::JointColumns;
 use tarantula::model::Model;
 use tarantula::units::{Quantity, deg, to_deg};
@@ -62,8 +64,11 @@ struct ConfigArgs {
     #[arg(long, conflicts_with_all = ["theta1_deg", "b2_m", "joints"])]
     config: Option<String>,
     /// Data row of --config to use (1 = first row after the header).
-    #[arg(long, default_value_t = 1, requires = "config")]
+    #[arg(long, default_value_t = 1, requires = "config", value_parser = clap::value_parser!(u64).range(1..))]
     row: u64,
+    /// No progress bar.
+    #[arg(long, short)]
+    quiet: bool,
 }
 
 #[derive(clap::Args)]
@@ -151,6 +156,9 @@ struct SweepArgs {
     /// Rank tolerance, relative to the largest singular value.
     #[arg(long, default_value_t = 1e-9)]
     rank_tol: f64,
+    /// No progress bar.
+    #[arg(long, short)]
+    quiet: bool,
 }
 
 pub fn run(args: Args) -> Result<()> {
@@ -173,13 +181,9 @@ struct Setup {
 
 impl Setup {
     fn load(c: &ConfigArgs) -> Result<Setup> {
+        check_psi(c.psi_deg, c.unconstrained)?;
         let model = Model::load(&c.model)?;
         let psi = deg(c.psi_deg);
-        if c.unconstrained && c.psi_deg != 0.0 {
-            return Err(usage(
-                "--psi-deg applies to the ground constraint: drop --unconstrained",
-            ));
-        }
         let q = match &c.config {
             Some(path) => table_row(&model, path, c.row, !c.unconstrained, psi)?,
             None => config::resolve(
@@ -218,6 +222,24 @@ impl Setup {
     }
 }
 
+/// Refuses a pavement inclination: at psi != 0 the legs tilt the steering axes away from the
+/// trunk's vertical, and the planar wheel model (steering about vertical axes, wheels rolling
+/// in the trunk plane) would give headings and cross-slope speeds off by up to a degree or so
+/// and a factor cos psi, without a word.
+fn check_psi(psi_deg: f64, unconstrained: bool) -> Result<()> {
+    if unconstrained && psi_deg != 0.0 {
+        return Err(usage(
+            "--psi-deg applies to the ground constraint: drop --unconstrained",
+        ));
+    }
+    if psi_deg != 0.0 {
+        return Err(usage(format!(
+            "--psi-deg {psi_deg}: the wheel model is planar (vertical steering axes), which they are only at psi 0; on sloped pavements it would misstate headings and speeds"
+        )));
+    }
+    Ok(())
+}
+
 /// Global index of leg `l`'s steering joint: its last joint (as `Base::from_model` checks).
 fn steer_index(model: &Model, l: usize) -> usize {
     model.leg_offset(l) + model.legs[l].joints.len() - 1
@@ -243,7 +265,7 @@ fn table_row(model: &Model, path: &str, row: u64, constrained: bool, psi: f64) -
     let legs: Vec<usize> = (0..model.legs.len()).collect();
     let columns = JointColumns::bind(&table, model, &legs, constrained)?;
     let mut q = vec![0.0; model.joint_count()];
-    for _ in 0..row.max(1) {
+    for _ in 0..row {
         if !table.next_record()? {
             return Err(Error::input(
                 Location::file(table.name()),
@@ -417,14 +439,30 @@ impl CommandColumns {
         Ok(CommandColumns { steer, rate })
     }
 
-    fn read(&self, t: &TableReader, base: &Base, out: &mut [Command]) -> Result<()> {
-        for (((c, w), s), (r, k)) in out
+    /// Reads the current record's commands; a steering joint outside its limits is an error.
+    fn read(&self, t: &TableReader, setup: &Setup, out: &mut [Command]) -> Result<()> {
+        for (l, (((c, w), s), (r, k))) in out
             .iter_mut()
-            .zip(&base.wheels)
+            .zip(&setup.base.wheels)
             .zip(&self.steer)
             .zip(&self.rate)
+            .enumerate()
         {
-            c.heading = w.steering.heading(t.value(s)?);
+            let q = t.value(s)?;
+            let joint = setup.model.joint(steer_index(&setup.model, l));
+            if !joint.within_limits(q) {
+                return Err(Error::input(
+                    t.location().at_field(s.header.clone()),
+                    format!(
+                        "{} deg is outside the joint limits {}..{} deg",
+                        to_deg(q),
+                        to_deg(joint.min),
+                        to_deg(joint.max)
+                    ),
+                )
+                .into());
+            }
+            c.heading = w.steering.heading(q);
             c.speed = t.value(r)? * k;
         }
         Ok(())
@@ -480,6 +518,7 @@ fn ik(a: IkArgs) -> Result<()> {
         }
     }
     let mut table = TableReader::open(a.input.as_deref())?;
+    table.show_progress(a.config.quiet, "maneuverability ik");
     let cols = TwistColumns::bind(&table)?;
     let time = time_column(&table)?;
     let mut header: Vec<String> = time.iter().map(|_| "t_s".to_string()).collect();
@@ -570,6 +609,7 @@ const CHUNK: usize = 1 << 15;
 fn fk(a: FkArgs) -> Result<()> {
     let s = Setup::load(&a.config)?;
     let mut table = TableReader::open(a.input.as_deref())?;
+    table.show_progress(a.config.quiet, "maneuverability fk");
     let cols = CommandColumns::bind(&table, &s)?;
     let time = time_column(&table)?;
     let mut header: Vec<&str> = time.iter().map(|_| "t_s").collect();
@@ -578,7 +618,7 @@ fn fk(a: FkArgs) -> Result<()> {
     out.header(&header)?;
     let mut commands = vec![Command::default(); s.base.len()];
     while table.next_record()? {
-        cols.read(&table, &s.base, &mut commands)?;
+        cols.read(&table, &s, &mut commands)?;
         let (t, residual) = swerve::forward(&s.base, &commands);
         if let Some(c) = &time {
             out.number(table.value(c)?)?;
@@ -607,6 +647,7 @@ fn odometry(a: OdometryArgs) -> Result<()> {
         heading: tarantula::units::wrap_pi(deg(start[2])),
     };
     let mut table = TableReader::open(a.input.as_deref())?;
+    table.show_progress(a.config.quiet, "odometry");
     let time = table.require_quantity("t", Quantity::Time)?;
     let source = match table.quantity("vx", Quantity::LinearVelocity)? {
         Some(_) => Source::Twists(TwistColumns::bind(&table)?),
@@ -621,7 +662,7 @@ fn odometry(a: OdometryArgs) -> Result<()> {
         let twist = match &source {
             Source::Twists(c) => c.read(&table.row())?,
             Source::Commands(c) => {
-                c.read(&table, &s.base, &mut commands)?;
+                c.read(&table, &s, &mut commands)?;
                 swerve::forward(&s.base, &commands).0
             }
         };
@@ -649,20 +690,15 @@ fn sweep(a: SweepArgs) -> Result<()> {
     if !(a.rank_tol > 0.0 && a.rank_tol < 1.0) {
         return Err(usage("--rank-tol must be between 0 and 1"));
     }
-    if a.unconstrained && a.psi_deg != 0.0 {
-        return Err(usage(
-            "--psi-deg applies to the ground constraint: drop --unconstrained",
-        ));
-    }
+    check_psi(a.psi_deg, a.unconstrained)?;
     let model = Model::load(&a.model)?;
     let psi = deg(a.psi_deg);
     let mut table = TableReader::open(a.input.as_deref())?;
+    table.show_progress(a.quiet, "sweep");
     let legs: Vec<usize> = (0..model.legs.len()).collect();
     let columns = JointColumns::bind(&table, &model, &legs, !a.unconstrained)?;
-    let key = ["t_s", "frame"]
-        .iter()
-        .find_map(|k| table.find(k).map(|i| (i, *k)));
-    let mut header: Vec<String> = key.iter().map(|(_, k)| k.to_string()).collect();
+    let key = RowKey::find(&table)?;
+    let mut header: Vec<String> = key.iter().map(|k| k.header().to_string()).collect();
     header.extend(["centre_x_m".into(), "centre_y_m".into()]);
     for leg in &model.legs {
         for c in ["x_m", "y_m", "l_m", "gamma_deg", "beta_deg"] {
@@ -698,8 +734,8 @@ fn sweep(a: SweepArgs) -> Result<()> {
             .collect();
         let beta = constraints::betas_from_headings(&b, &headings);
         let an = constraints::analyze(&b, &beta, a.rank_tol);
-        if let Some((i, _)) = key {
-            out.text(table.text(i)?)?;
+        if let Some(k) = &key {
+            out.key(k, &table.row())?;
         }
         out.number(b.centre[0])?;
         out.number(b.centre[1])?;

@@ -15,7 +15,7 @@ use tarantula::plot::wheels::Wheels;
 use tarantula::plot::workspace::{Drain, Workspace};
 use tarantula::plot::{self, Figure, Size};
 
-/// Draw a file as PNG or SVG (picked by the --out extension); needs no display.
+/// Draw a file as PNG or SVG (picked by the --output extension); needs no display.
 #[derive(Parser)]
 pub struct Args {
     #[command(subcommand)]
@@ -25,8 +25,8 @@ pub struct Args {
 /// Options every plot takes.
 #[derive(clap::Args)]
 struct Common {
-    /// Output image, `.png` or `.svg`.
-    #[arg(long, short)]
+    /// Output image, `.png` or `.svg` (`--out` is an alias).
+    #[arg(long = "output", short, visible_alias = "out")]
     out: String,
     /// Image size in pixels, WIDTHxHEIGHT.
     #[arg(long, value_parser = Size::parse, default_value = "1200x900")]
@@ -192,7 +192,8 @@ struct PoseArgs {
     /// Legend label of each input, comma-separated (default: the file names).
     #[arg(long)]
     labels: Option<String>,
-    /// Data rows to draw from each input (0-based, comma-separated; default: up to 5 evenly spaced).
+    /// Data rows to draw from each input (1 = the first data row, comma-separated; default: up
+    /// to 5 evenly spaced).
     #[arg(long)]
     rows: Option<String>,
     /// View: xz front, yz side, xy top, or 3d.
@@ -242,12 +243,15 @@ fn labels_for(inputs: &[String], labels: Option<&str>) -> Result<Vec<String>> {
     }
 }
 
+/// `--rows`: 1-based row numbers, as indices from 0.
 fn parse_rows(text: &str) -> Result<Vec<usize>> {
     name_list(text)
         .iter()
-        .map(|r| {
-            r.parse::<usize>()
-                .map_err(|_| usage(format!("--rows: '{r}' is not a row number (0-based)")))
+        .map(|r| match r.parse::<usize>() {
+            Ok(n) if n >= 1 => Ok(n - 1),
+            _ => Err(usage(format!(
+                "--rows: '{r}' is not a row number (1 = the first data row)"
+            ))),
         })
         .collect()
 }
@@ -362,13 +366,14 @@ struct WheelsArgs {
     /// Wheel-command table (`maneuverability ik` output) whose speeds scale the arrows.
     #[arg(long)]
     commands: Option<String>,
-    /// Data row of --commands (0-based).
-    #[arg(long, default_value_t = 0)]
-    row: usize,
+    /// Data row of --commands (1 = the first row after the header).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+    row: u64,
 }
 
 fn wheels(a: WheelsArgs) -> Result<()> {
-    let mut figure = Wheels::read(&a.input, a.commands.as_deref().map(|c| (c, a.row)))?;
+    let row = (a.row - 1) as usize;
+    let mut figure = Wheels::read(&a.input, a.commands.as_deref().map(|c| (c, row)))?;
     figure.title = a.common.title("Wheel steering".to_string());
     a.common.render(&figure)
 }

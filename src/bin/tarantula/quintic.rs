@@ -4,7 +4,7 @@ use crate::common::usage;
 use anyhow::{Context, Result};
 use clap::Parser;
 use tarantula::error::{Error, Location};
-use tarantula::io::{TableReader, TableWriter};
+use tarantula::io::{Column, TableReader, TableWriter, progress};
 use tarantula::trajectory::{Quintic, State, sample_count, via_velocities};
 use tarantula::units::{self, Quantity};
 
@@ -24,7 +24,8 @@ pub struct Args {
     #[arg(long)]
     duration_s: Option<f64>,
     /// Via-point table: `t_s` (increasing) and one position column per joint, optionally
-    /// velocity columns `<joint column>_s` at the via points.
+    /// velocity columns `<joint column>_s` and acceleration columns `<joint column>_s2` at the
+    /// via points (accelerations 0 without).
     #[arg(long, conflicts_with = "joint")]
     via: Option<String>,
     /// Velocity at interior via points without a velocity column: `zero` (stop at each) or
@@ -37,6 +38,9 @@ pub struct Args {
     /// Output table; stdout by default.
     #[arg(long, short)]
     output: Option<String>,
+    /// No progress bar.
+    #[arg(long, short)]
+    quiet: bool,
 }
 
 #[derive(Clone, Copy, PartialEq, clap::ValueEnum)]
@@ -72,10 +76,20 @@ pub fn run(args: Args) -> Result<()> {
     }
     let mut out = TableWriter::create(args.output.as_deref())?;
     out.header(&header)?;
+    let counts: Vec<u64> = knots
+        .windows(2)
+        .map(|k| sample_count(k[1] - k[0], args.rate_hz))
+        .collect();
+    let bar = progress(counts.iter().sum::<u64>() + 1, args.quiet, "quintic");
+    let mut done = 0u64;
     for s in 0..knots.len() - 1 {
-        let n = sample_count(knots[s + 1] - knots[s], args.rate_hz);
+        let n = counts[s];
         let last = s + 2 == knots.len();
         for k in 0..n + u64::from(last) {
+            done += 1;
+            if done % 4096 == 0 {
+                bar.set_position(done);
+            }
             // Times on the segment's own grid; the final row is exactly the last knot.
             let local = if k == n {
                 knots[s + 1] - knots[s]
@@ -92,8 +106,15 @@ pub fn run(args: Args) -> Result<()> {
             out.end_row()?;
         }
     }
+    bar.finish_and_clear();
     out.finish()?;
     Ok(())
+}
+
+/// Whether two column names `NAME_UNIT` name the same joint (in any units).
+fn same_joint(a: &str, b: &str) -> bool {
+    let base = |h| units::split(h).map_or(h, |(b, _)| b);
+    base(a) == base(b)
 }
 
 /// Splits `NAME_UNIT` checking the unit is a position unit with rate units.
@@ -131,8 +152,8 @@ fn from_joint_specs(specs: &[String], duration: f64) -> Result<(Vec<f64>, Vec<Jo
         position_unit(name, || {
             Location::default().at_field(format!("--joint {name}"))
         })?;
-        if paths.iter().any(|p| p.header == name) {
-            return Err(bad("joint given twice"));
+        if let Some(p) = paths.iter().find(|p| same_joint(&p.header, name)) {
+            return Err(bad(&format!("joint given twice (also as {})", p.header)));
         }
         let v: Vec<f64> = values
             .split(':')
@@ -192,9 +213,21 @@ fn from_via_table(path: &str, mode: ViaVelocity) -> Result<(Vec<f64>, Vec<JointP
                 position_unit(h, || {
                     Location::file(table.name()).at_line(1).at_field(h.clone())
                 })?;
-                // values as written (the unit is converted later); the velocity column is optional
+                if let Some((other, ..)) = joints
+                    .iter()
+                    .find(|(c, ..): &&(Column, _, _)| same_joint(&c.header, h))
+                {
+                    return Err(Error::input(
+                        Location::file(table.name()).at_line(1).at_field(h.clone()),
+                        format!("the joint is given twice (also as {})", other.header),
+                    )
+                    .into());
+                }
+                // values as written (the unit is converted later); the velocity and
+                // acceleration columns are optional
                 let vel = table.require(&format!("{h}_s")).ok();
-                joints.push((table.require(h)?, vel));
+                let acc = table.require(&format!("{h}_s2")).ok();
+                joints.push((table.require(h)?, vel, acc));
             }
             _ => {}
         }
@@ -209,6 +242,7 @@ fn from_via_table(path: &str, mode: ViaVelocity) -> Result<(Vec<f64>, Vec<JointP
     let mut times = Vec::new();
     let mut q: Vec<Vec<f64>> = vec![Vec::new(); joints.len()];
     let mut v: Vec<Vec<Option<f64>>> = vec![Vec::new(); joints.len()];
+    let mut acc: Vec<Vec<f64>> = vec![Vec::new(); joints.len()];
     while table.next_record()? {
         let t = table.value(&time)?;
         if let Some(&prev) = times.last() {
@@ -221,9 +255,10 @@ fn from_via_table(path: &str, mode: ViaVelocity) -> Result<(Vec<f64>, Vec<JointP
             }
         }
         times.push(t);
-        for (k, (col, vel)) in joints.iter().enumerate() {
+        for (k, (col, vel, a)) in joints.iter().enumerate() {
             q[k].push(table.value(col)?);
             v[k].push(vel.as_ref().map(|c| table.value(c)).transpose()?);
+            acc[k].push(a.as_ref().map_or(Ok(0.0), |c| table.value(c))?);
         }
     }
     if times.len() < 2 {
@@ -236,7 +271,7 @@ fn from_via_table(path: &str, mode: ViaVelocity) -> Result<(Vec<f64>, Vec<JointP
     let paths = joints
         .iter()
         .enumerate()
-        .map(|(k, (col, _))| {
+        .map(|(k, (col, ..))| {
             let h = &col.header;
             let heuristic = via_velocities(&times, &q[k], 0.0, 0.0);
             let vel: Vec<f64> = (0..times.len())
@@ -252,12 +287,12 @@ fn from_via_table(path: &str, mode: ViaVelocity) -> Result<(Vec<f64>, Vec<JointP
                         State {
                             q: q[k][i],
                             v: vel[i],
-                            a: 0.0,
+                            a: acc[k][i],
                         },
                         State {
                             q: q[k][i + 1],
                             v: vel[i + 1],
-                            a: 0.0,
+                            a: acc[k][i + 1],
                         },
                         times[i + 1] - times[i],
                     )

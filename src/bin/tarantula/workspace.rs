@@ -78,7 +78,7 @@ pub fn run(args: Args) -> Result<()> {
     let fixed = args
         .fix
         .iter()
-        .map(|f| parse_fix(&model, f))
+        .map(|f| parse_fix(&model, f, args.constrained))
         .collect::<Result<Vec<_>>>()?;
     let drain = args.drain_m.as_deref().map(parse_drain).transpose()?;
     let plan = Plan::new(
@@ -166,6 +166,13 @@ pub fn run(args: Args) -> Result<()> {
         }
     }
     bar.finish_and_clear();
+    if summary.rejected > 0 && !args.quiet {
+        eprintln!(
+            "tarantula: {} of {} draws left out: a joint set by the constraints fell outside its limits",
+            summary.rejected,
+            summary.rejected + summary.samples
+        );
+    }
     if let Some(out) = out {
         out.finish()?;
     }
@@ -199,6 +206,7 @@ fn summary_json(
         "format": "tarantula-workspace-summary/1",
         "model": model.name,
         "samples": s.samples,
+        "rejected_samples": s.rejected,
         "constrained": plan.constrained,
         "psi_deg": psi_deg,
         "sampled_joints": plan.sampled.iter().map(|&(j, _, _)| names[j].clone()).collect::<Vec<_>>(),
@@ -240,9 +248,28 @@ fn summary_json(
     doc
 }
 
-/// A `--fix` joint assignment; a bad one is a usage error.
-fn parse_fix(model: &Model, spec: &str) -> Result<(usize, f64)> {
-    assignment(model, "--fix", spec).map_err(|e| usage(e.to_string()))
+/// A `--fix` joint assignment: a malformed one, or one on a joint the constraints set, is a
+/// usage error; a value outside the joint's limits is refused as in `fk`.
+fn parse_fix(model: &Model, spec: &str, constrained: bool) -> Result<(usize, f64)> {
+    let (j, v) = assignment(model, "--fix", spec).map_err(|e| usage(e.to_string()))?;
+    if constrained && model.is_dependent(j) {
+        return Err(usage(format!(
+            "--fix {spec}: this joint is set by a constraint of the model: fix an independent joint, or run without --constrained"
+        )));
+    }
+    let joint = model.joint(j);
+    if !joint.within_limits(v) {
+        let u = joint_default_unit(model, j);
+        anyhow::bail!(
+            "--fix {spec}: {} {} is outside the joint limits {}..{} {}",
+            v / u.to_si,
+            u.suffix,
+            joint.min / u.to_si,
+            joint.max / u.to_si,
+            u.suffix
+        );
+    }
+    Ok((j, v))
 }
 
 fn parse_drain(s: &str) -> Result<Drain> {
