@@ -623,7 +623,76 @@ enum Target {
     File {
         writer: BufWriter<tempfile::NamedTempFile>,
         path: std::path::PathBuf,
+        _live: Live,
     },
+}
+
+/// Temporary output files not yet moved into place: removed if the process is interrupted.
+static LIVE: std::sync::Mutex<Vec<std::path::PathBuf>> = std::sync::Mutex::new(Vec::new());
+
+fn live() -> std::sync::MutexGuard<'static, Vec<std::path::PathBuf>> {
+    LIVE.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// A temporary file's entry in [`LIVE`], for as long as the file may exist.
+struct Live(std::path::PathBuf);
+
+impl Live {
+    fn new(path: &Path) -> Live {
+        handle_interrupts();
+        live().push(path.to_path_buf());
+        Live(path.to_path_buf())
+    }
+}
+
+impl Drop for Live {
+    fn drop(&mut self) {
+        live().retain(|p| *p != self.0);
+    }
+}
+
+/// Installs (once) what Ctrl-C (SIGINT) and SIGTERM do: remove the temporary output files not
+/// yet in place, clear a progress line on a terminal, and exit with 128 + the signal number
+/// (130, 143), as a shell reports a process killed by it. Output files and progress bars
+/// install it; a program may call it at its start.
+pub fn handle_interrupts() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    #[cfg(unix)]
+    ONCE.call_once(|| {
+        use signal_hook::consts::{SIGINT, SIGTERM};
+        let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM]) else {
+            return;
+        };
+        std::thread::spawn(move || {
+            if let Some(signal) = signals.forever().next() {
+                for p in live().iter() {
+                    let _ = std::fs::remove_file(p);
+                }
+                use std::io::IsTerminal;
+                if std::io::stderr().is_terminal() {
+                    eprint!("\r\x1b[2K");
+                }
+                std::process::exit(128 + signal);
+            }
+        });
+    });
+}
+
+/// The file a path names: the target of a symbolic link (followed through chains of links,
+/// relative ones from the link's folder, even when the target does not exist yet), else the
+/// path itself.
+fn link_target(path: &Path) -> std::path::PathBuf {
+    let mut path = path.to_path_buf();
+    for _ in 0..40 {
+        let Ok(next) = std::fs::read_link(&path) else {
+            break;
+        };
+        path = match path.parent() {
+            Some(dir) if next.is_relative() => dir.join(next),
+            _ => next,
+        };
+    }
+    path
 }
 
 impl Output {
@@ -648,7 +717,8 @@ impl Output {
                 Target::Special(BufWriter::with_capacity(1 << 16, f))
             }
             Some(p) => {
-                let path = Path::new(p).to_path_buf();
+                // through a symbolic link to its file, not replacing the link with a file
+                let path = link_target(Path::new(p));
                 let dir = match path.parent() {
                     Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
                     _ => std::path::PathBuf::from("."),
@@ -668,9 +738,11 @@ impl Output {
                     builder.permissions(std::fs::Permissions::from_mode(0o644));
                 }
                 let tmp = builder.tempfile_in(&dir).map_err(|e| Error::io(p, e))?;
+                let live = Live::new(tmp.path());
                 Target::File {
                     writer: BufWriter::with_capacity(1 << 16, tmp),
                     path,
+                    _live: live,
                 }
             }
         };
@@ -688,7 +760,7 @@ impl Output {
         match self.target {
             Target::Stdout(mut w) => w.flush().map_err(|e| Error::io(name, e)),
             Target::Special(mut w) => w.flush().map_err(|e| Error::io(name, e)),
-            Target::File { writer, path } => {
+            Target::File { writer, path, .. } => {
                 let tmp = writer
                     .into_inner()
                     .map_err(|e| Error::io(name.clone(), e.into_error()))?;
@@ -1131,6 +1203,7 @@ fn progress_bar(
     if quiet || !std::io::stderr().is_terminal() {
         return indicatif::ProgressBar::hidden();
     }
+    handle_interrupts();
     let bar = if len == 0 {
         indicatif::ProgressBar::no_length()
     } else {
