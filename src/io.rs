@@ -638,10 +638,18 @@ fn live() -> std::sync::MutexGuard<'static, Vec<std::path::PathBuf>> {
 struct Live(std::path::PathBuf);
 
 impl Live {
-    fn new(path: &Path) -> Live {
+    /// Creates a temporary file with `create` and registers it in one step: the list stays
+    /// locked meanwhile, so an interrupt arriving just after the file appears waits for its
+    /// entry and removes it.
+    fn create<E>(
+        create: impl FnOnce() -> std::result::Result<tempfile::NamedTempFile, E>,
+    ) -> std::result::Result<(tempfile::NamedTempFile, Live), E> {
         handle_interrupts();
-        live().push(path.to_path_buf());
-        Live(path.to_path_buf())
+        let mut list = live();
+        let tmp = create()?;
+        list.push(tmp.path().to_path_buf());
+        let entry = Live(tmp.path().to_path_buf());
+        Ok((tmp, entry))
     }
 }
 
@@ -743,10 +751,8 @@ impl Output {
                         format!("the folder '{}' does not exist", dir.display()),
                     ));
                 }
-                let tmp = builder
-                    .tempfile_in(&dir)
+                let (tmp, live) = Live::create(|| builder.tempfile_in(&dir))
                     .map_err(|e| Error::io(p, std::io::Error::from(e.kind())))?;
-                let live = Live::new(tmp.path());
                 Target::File {
                     writer: BufWriter::with_capacity(1 << 16, tmp),
                     path,

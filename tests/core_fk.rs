@@ -71,7 +71,7 @@ fn both_models_put_the_legs_where_the_frame_conventions_say() {
             );
             let out = fk::tool_pose(leg, &q, Frame::Trunk).translation.vector;
             let swing = (out.x - o.x) * if left { -1.0 } else { 1.0 };
-            let reach = leg.joints[1].b;
+            let reach = leg.joints[1].dh().expect("standard DH").b;
             assert!(
                 (swing - reach * deg(10.0).sin()).abs() < 0.01 * reach,
                 "{file} leg {}: swing {swing} m",

@@ -5,7 +5,7 @@
 use nalgebra::{Isometry3, Vector3};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use tarantula::dh::Joint;
+use tarantula::dh::{Dh, Link};
 use tarantula::fk::{self, Frame};
 use tarantula::ik::{Goal, LegSolver, Method, Status, Target};
 use tarantula::model::{Leg, Model};
@@ -127,17 +127,11 @@ fn tilted_leg_model() -> Model {
     let m = nominal();
     let l = &m.legs[0];
     let mut joints = l.joints.clone();
-    let j = &joints[1];
-    joints[1] = Joint::new(
-        j.name.clone(),
-        j.kind,
-        j.a,
-        -H + deg(10.0),
-        j.b,
-        j.theta,
-        j.min,
-        j.max,
-    );
+    let dh = *joints[1].dh().expect("the nominal leg is standard DH");
+    joints[1] = joints[1].relinked(Link::Standard(Dh {
+        alpha: -H + deg(10.0),
+        ..dh
+    }));
     let leg = Leg::new("leg1", *l.base(), *l.tool(), joints);
     Model::new("tilted", vec![leg], vec![], m.wheel_radius, None).unwrap()
 }
