@@ -2,7 +2,8 @@
 //!
 //! Any leg has an exact general form. A general joint has an exact modified-DH form when its
 //! axis, once the frame is turned so that it is z, is perpendicular to the previous frame's x
-//! axis and its origin lies in the plane of that x axis and its own axis; a modified-DH chain
+//! axis and its origin lies in the plane of that x axis and its own axis (the first joint's
+//! origin may go into the base instead); a modified-DH chain
 //! always has a standard-DH form (its first `a`, `alpha` go into the base). Hayati's beta has
 //! no modified-DH form except on the last joint (where it goes into the tool).
 
@@ -61,7 +62,7 @@ impl Leg {
         if self.convention() == Some(Convention::Modified) {
             return Ok(self.clone());
         }
-        let (rows, tool) = self.modified_rows(tolerance)?;
+        let (base, rows, tool) = self.modified_rows(tolerance)?;
         let joints = self
             .joints
             .iter()
@@ -70,7 +71,7 @@ impl Leg {
             .collect();
         Ok(Leg::new(
             self.name.clone(),
-            *self.base(),
+            base.to_isometry(),
             tool.to_isometry(),
             joints,
         ))
@@ -81,11 +82,11 @@ impl Leg {
         if self.convention() == Some(Convention::Standard) {
             return Ok(self.clone());
         }
-        let (rows, tool) = self.modified_rows(tolerance)?;
+        let (base, rows, tool) = self.modified_rows(tolerance)?;
         // Frame 0 of standard DH is the modified frame 0 moved along the first a and alpha.
         let first = Affine::rot_x(rows[0].alpha)
             .compose(&Affine::translation(Vector3::new(rows[0].a, 0.0, 0.0)));
-        let base = self.base_affine().compose(&first).to_isometry();
+        let base = base.compose(&first).to_isometry();
         let joints = self
             .joints
             .iter()
@@ -133,14 +134,15 @@ impl Leg {
         (links, pending.compose(self.tool_affine()))
     }
 
-    /// Each joint's modified-DH row and the tool transform after the last joint's frame.
-    fn modified_rows(&self, tolerance: f64) -> Result<(Vec<Mdh>, Affine)> {
+    /// The base, each joint's modified-DH row and the tool transform after the last joint's
+    /// frame. The first joint's origin goes into the base when it has no modified-DH form.
+    fn modified_rows(&self, tolerance: f64) -> Result<(Affine, Vec<Mdh>, Affine)> {
         if self.convention() == Some(Convention::Modified) {
             let rows = self.joints.iter().filter_map(|j| match j.link() {
                 Link::Modified(r) => Some(*r),
                 _ => None,
             });
-            return Ok((rows.collect(), *self.tool_affine()));
+            return Ok((*self.base_affine(), rows.collect(), *self.tool_affine()));
         }
         let last = self.joints.len() - 1;
         if let Some((j, d)) = self.joints[..last]
@@ -160,21 +162,35 @@ impl Leg {
                 .iter()
                 .map(|(o, _)| o.p.norm())
                 .fold(tool.p.norm(), f64::max);
+        let mut base = *self.base_affine();
         // The turn that brought the previous joint's axis onto z, undone in this origin.
         let mut pending = Affine::identity();
         let mut rows = Vec::with_capacity(links.len());
-        for (j, (origin, axis)) in self.joints.iter().zip(&links) {
+        for (i, (j, (origin, axis))) in self.joints.iter().zip(&links).enumerate() {
             let turn = onto_z(axis);
             let origin = pending.compose(origin).compose(&turn);
             pending = turn.inverse();
-            rows.push(modified_form(&origin, tolerance, scale).map_err(|why| {
-                Error::geometry(format!(
-                    "leg '{}', joint '{}' has no exact modified-DH form: {why}",
-                    self.name, j.name
-                ))
-            })?);
+            let row = match modified_form(&origin, tolerance, scale) {
+                Ok(row) => row,
+                Err(_) if i == 0 => {
+                    base = base.compose(&origin);
+                    Mdh {
+                        a: 0.0,
+                        alpha: 0.0,
+                        theta: 0.0,
+                        d: 0.0,
+                    }
+                }
+                Err(why) => {
+                    return Err(Error::geometry(format!(
+                        "leg '{}', joint '{}' has no exact modified-DH form: {why}",
+                        self.name, j.name
+                    )));
+                }
+            };
+            rows.push(row);
         }
-        Ok((rows, pending.compose(&tool)))
+        Ok((base, rows, pending.compose(&tool)))
     }
 }
 
