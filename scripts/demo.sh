@@ -99,6 +99,10 @@ tarantula plot path "$out/trajectory-test-tracked.csv" "$out/trajectory-test-odo
   --segments "$out/trajectory-test-segments.csv" --title "Fig. 16: 4 m forward, steer 90 deg, 1 m (tracked vs odometry)" \
   --out "$out/fig16-trajectory-test.png"
 
+say "== The identified robot as URDF (for RViz or a simulator)"
+tarantula model urdf "$out/tarantula-identified-from-sweeps.json" -o "$out/tarantula-identified.urdf"
+check_urdf "$out/tarantula-identified.urdf" > "$out/tarantula-identified-check-urdf.txt"
+
 say ""
 say "Summary"
 grep -o '"verdict": "[^"]*"' "$out/workspace-summary.json" | sed 's/"verdict": /  drain: /'

@@ -343,6 +343,18 @@ impl Joint {
         Self::with_link(self.name.clone(), self.kind, link, self.min, self.max)
     }
 
+    /// The joint's axis when its link starts from frame `start`: a point on it and its unit
+    /// direction (the z axis of `start` in standard DH; the axis after the origin otherwise).
+    pub fn axis_from(&self, start: &Affine) -> (Vector3<f64>, Vector3<f64>) {
+        match &self.prepared {
+            Prepared::Standard { .. } => (start.p, start.r.column(2).into_owned()),
+            Prepared::Origin { origin, axis } => {
+                let t = start.compose(origin);
+                (t.p, t.r * axis.unwrap_or_else(Vector3::z))
+            }
+        }
+    }
+
     /// The link transform from frame i-1 to frame i for joint variable `q`.
     pub fn transform(&self, q: f64) -> Isometry3<f64> {
         let mut f = Affine::identity();

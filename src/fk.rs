@@ -2,7 +2,7 @@
 
 use crate::dh::Affine;
 use crate::model::Leg;
-use nalgebra::Isometry3;
+use nalgebra::{Isometry3, Vector3};
 
 /// The frame poses are expressed in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -38,6 +38,21 @@ pub fn frames(leg: &Leg, q: &[f64], frame: Frame, out: &mut Vec<Isometry3<f64>>)
     out.push(t.to_isometry());
 }
 
+/// The axis of joint `index` of the leg for joint values `q` (those of the joints before it
+/// are used): a point on it and its unit direction, in whatever form the link is written.
+pub fn joint_axis(
+    leg: &Leg,
+    q: &[f64],
+    index: usize,
+    frame: Frame,
+) -> (Vector3<f64>, Vector3<f64>) {
+    let mut t = start(leg, frame);
+    for (j, &qi) in leg.joints[..index].iter().zip(q) {
+        t.then_link(j, qi);
+    }
+    leg.joints[index].axis_from(&t)
+}
+
 fn start(leg: &Leg, frame: Frame) -> Affine {
     match frame {
         Frame::Trunk => *leg.base_affine(),
@@ -50,7 +65,6 @@ mod tests {
     use super::*;
     use crate::dh::Joint;
     use approx::assert_relative_eq;
-    use nalgebra::Vector3;
 
     /// Erratum 1 of the paper notes: the RPRR leg in its DH base frame.
     #[test]

@@ -421,3 +421,31 @@ fn each_leg_is_written_back_in_its_form() {
     let again = Model::from_json("again.json", doc).unwrap();
     assert_eq!(again, m);
 }
+
+#[test]
+fn joint_axes_are_the_same_lines_in_every_form() {
+    let m = Model::load(concat!(env!("CARGO_MANIFEST_DIR"), "/data/tarantula.json")).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    for leg in &m.legs {
+        let forms = [
+            leg.clone(),
+            leg.to_modified(EXACT).unwrap(),
+            leg.to_general(),
+        ];
+        for _ in 0..20 {
+            let q: Vec<f64> = (0..4).map(|_| rng.random_range(-1.5..1.5)).collect();
+            for i in 0..4 {
+                let (p0, u0) = fk::joint_axis(leg, &q, i, Frame::Trunk);
+                for f in &forms[1..] {
+                    let (p, u) = fk::joint_axis(f, &q, i, Frame::Trunk);
+                    assert!((u - u0).norm() < 1e-12, "joint {i}: direction {u} vs {u0}");
+                    // the same line: the points differ along it only
+                    assert!(
+                        (p - p0).cross(&u0).norm() < 1e-12,
+                        "joint {i}: {p} off {p0}"
+                    );
+                }
+            }
+        }
+    }
+}

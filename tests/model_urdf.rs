@@ -357,11 +357,11 @@ fn model_check_prints_the_joints_and_what_sets_them() {
 
     let out = bin().args(["model", "check", MINI]).output().unwrap();
     let text = String::from_utf8(out.stdout).unwrap();
+    // the mimic joint: multiplier -1, offset 0.1 rad
+    let knee = text.lines().find(|l| l.contains("b_knee")).unwrap();
     assert!(
-        text.contains("b_wheel  b_knee  revolute   general  -1 deg")
-            || text.contains("= 0.1 deg")
-            || text.contains("-a.knee"),
-        "{text}"
+        knee.ends_with("= -a.knee + 5.729577951308232 deg"),
+        "{knee}"
     );
     assert!(
         text.contains("note: link 'imu' is fixed to the root link: not a leg"),

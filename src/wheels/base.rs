@@ -179,7 +179,6 @@ impl Base {
         }
         let mut points = Vec::with_capacity(model.legs.len());
         let mut heights = Vec::with_capacity(model.legs.len());
-        let mut frames = Vec::new();
         for (l, leg) in model.legs.iter().enumerate() {
             let n = leg.joints.len();
             let ql = &q[model.leg_offset(l)..model.leg_offset(l) + n];
@@ -190,9 +189,7 @@ impl Base {
                     "the last joint of a wheeled leg must be its revolute steering joint",
                 ));
             }
-            // every frame of the leg, the last being the wheel contact
-            fk::frames(leg, ql, Frame::Trunk, &mut frames);
-            let axis = frames[n - 1].rotation * Vector3::z();
+            let (_, axis) = fk::joint_axis(leg, ql, n - 1, Frame::Trunk);
             if axis.z.abs() < 1e-6 {
                 return Err(Error::geometry(format!(
                     "{}: the steering axis is horizontal (direction {:.4}, {:.4}, {:.4}): the wheel cannot steer on the ground",
@@ -215,7 +212,7 @@ impl Base {
                 max: steer.max,
                 tilt: axis.xy().norm().atan2(axis.z.abs()),
             };
-            let p = frames[n + 1].translation.vector;
+            let p = fk::tool_pose(leg, ql, Frame::Trunk).translation.vector;
             points.push((leg.name.clone(), p.x, p.y, steering));
             heights.push(p.z);
         }
