@@ -10,3 +10,12 @@ for f in examples/accuracy_*.rs vision/examples/accuracy_*.rs; do
   echo "== $name"
   cargo run --release --quiet --example "$name" -- "$@"
 done
+# The URDF export against Robotics Toolbox for Python's URDF reader, where it is installed
+# (`pip install roboticstoolbox-python`; PYTHON names the interpreter, python3 by default).
+py=${PYTHON:-python3}
+if "$py" -c "import roboticstoolbox" 2>/dev/null; then
+  echo "== accuracy_urdf"
+  PATH="$PWD/target/release:$PATH" "$py" scripts/accuracy_urdf.py
+else
+  echo "== accuracy_urdf: skipped (no roboticstoolbox for $py)"
+fi

@@ -99,3 +99,35 @@ pub fn run_sibling(name: &str, args: &[std::ffi::OsString]) -> anyhow::Result<()
         std::process::exit(status.code().unwrap_or(1));
     }
 }
+
+/// `--model` and, for a URDF model, `--tool-links`: the options of every subcommand that reads
+/// a robot model.
+#[derive(clap::Args)]
+pub struct ModelArg {
+    /// Robot model: JSON (a leg document from `extract-dh` works too) or URDF.
+    #[arg(long, short)]
+    pub model: String,
+    /// URDF only: the links that end the legs, comma-separated (default: every leaf link).
+    #[arg(long, value_name = "LINKS")]
+    pub tool_links: Option<String>,
+}
+
+impl ModelArg {
+    /// Loads the model.
+    pub fn load(&self) -> anyhow::Result<tarantula::model::Model> {
+        Ok(load_model(&self.model, self.tool_links.as_deref())?.0)
+    }
+}
+
+/// Loads a model (JSON or URDF, its legs ending at `tool_links`), with what the URDF reader
+/// left out.
+pub fn load_model(
+    path: &str,
+    tool_links: Option<&str>,
+) -> anyhow::Result<(tarantula::model::Model, Vec<String>)> {
+    let tools = tool_links.map(name_list).unwrap_or_default();
+    if tool_links.is_some() && tools.is_empty() {
+        return Err(usage("--tool-links needs at least one link name"));
+    }
+    Ok(tarantula::model::Model::load_with_notes(path, &tools)?)
+}

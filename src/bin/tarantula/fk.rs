@@ -1,6 +1,6 @@
 //! `tarantula fk`: joint table -> pose table, streaming.
 
-use crate::common::{name_list, usage};
+use crate::common::{ModelArg, name_list, usage};
 use anyhow::Result;
 use clap::{Parser, ValueEnum};
 use rayon::prelude::*;
@@ -16,9 +16,8 @@ use tarantula::model::Model;
 /// wheel-contact position and orientation `<leg>.x_m,<leg>.y_m,<leg>.z_m,<leg>.qw,..,<leg>.qz`.
 #[derive(Parser)]
 pub struct Args {
-    /// Robot model (JSON; a leg document from `extract-dh` works too).
-    #[arg(long, short)]
-    model: String,
+    #[command(flatten)]
+    model: ModelArg,
     /// Joint table (CSV); `-` or nothing for stdin.
     input: Option<String>,
     /// Output pose table; stdout by default.
@@ -194,12 +193,12 @@ impl Job<'_> {
 /// The model, the legs named by `--legs`, and the check that `--psi-deg` comes with
 /// `--constrained` (the ground constraint is the only user of psi).
 pub fn load_legs(
-    model: &str,
+    model: &ModelArg,
     legs: Option<&str>,
     constrained: bool,
     psi_deg: f64,
 ) -> Result<(Model, Vec<usize>)> {
-    let model = Model::load(model)?;
+    let model = model.load()?;
     let legs = select_legs(&model, legs)?;
     if !constrained && psi_deg != 0.0 {
         return Err(usage(

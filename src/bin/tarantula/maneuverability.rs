@@ -2,7 +2,7 @@
 //! ICR (`analyze`, `sweep`), body twist <-> wheel commands (`ik`, `fk`), dead reckoning
 //! (`odometry`).
 
-use crate::common::{number_list, usage};
+use crate::common::{ModelArg, number_list, usage};
 use anyhow::Result;
 use clap::{Parser, Subcommand};
 use rayon::prelude::*;
@@ -40,9 +40,8 @@ enum Sub {
 /// The leg configuration: flags (with the model's constraints), or one row of a joint table.
 #[derive(clap::Args)]
 struct ConfigArgs {
-    /// Robot model (JSON).
-    #[arg(long, short)]
-    model: String,
+    #[command(flatten)]
+    model: ModelArg,
     /// Proximal joint angle theta1 (deg) of every leg it is independent for (Eq. 4 sets the rest).
     #[arg(long, allow_negative_numbers = true)]
     theta1_deg: Option<f64>,
@@ -134,9 +133,8 @@ struct OdometryArgs {
 
 #[derive(clap::Args)]
 struct SweepArgs {
-    /// Robot model (JSON).
-    #[arg(long, short)]
-    model: String,
+    #[command(flatten)]
+    model: ModelArg,
     /// Joint table (CSV), every independent joint (steering included) as a column.
     input: Option<String>,
     /// Output table; stdout by default.
@@ -173,7 +171,7 @@ struct Setup {
 
 impl Setup {
     fn load(c: &ConfigArgs) -> Result<Setup> {
-        let model = Model::load(&c.model)?;
+        let model = c.model.load()?;
         let psi = deg(c.psi_deg);
         if c.unconstrained && c.psi_deg != 0.0 {
             return Err(usage(
@@ -193,7 +191,7 @@ impl Setup {
                 },
             )?,
         };
-        let base = Base::from_model(&model, &q).map_err(|e| name_model(e, &c.model))?;
+        let base = Base::from_model(&model, &q).map_err(|e| name_model(e, &c.model.model))?;
         Ok(Setup {
             model,
             q,
@@ -654,7 +652,7 @@ fn sweep(a: SweepArgs) -> Result<()> {
             "--psi-deg applies to the ground constraint: drop --unconstrained",
         ));
     }
-    let model = Model::load(&a.model)?;
+    let model = a.model.load()?;
     let psi = deg(a.psi_deg);
     let mut table = TableReader::open(a.input.as_deref())?;
     let legs: Vec<usize> = (0..model.legs.len()).collect();
@@ -689,7 +687,7 @@ fn sweep(a: SweepArgs) -> Result<()> {
     while table.next_record()? {
         columns.read(&table, &model, psi, &mut q)?;
         columns.check_limits(&table.row(), &model, &q)?;
-        let b = Base::from_model(&model, &q).map_err(|e| name_model(e, &a.model))?;
+        let b = Base::from_model(&model, &q).map_err(|e| name_model(e, &a.model.model))?;
         let headings: Vec<f64> = b
             .wheels
             .iter()

@@ -1,6 +1,6 @@
 //! `tarantula model`: check a model, export it to URDF, write its DH table.
 
-use crate::common::{name_list, usage};
+use crate::common::{load_model, usage};
 use anyhow::Result;
 use clap::{Parser, Subcommand, ValueEnum};
 use std::io::Write;
@@ -38,15 +38,7 @@ struct Source {
 
 impl Source {
     fn load(&self) -> Result<(Model, Vec<String>)> {
-        let tools = self
-            .tool_links
-            .as_deref()
-            .map(name_list)
-            .unwrap_or_default();
-        if self.tool_links.is_some() && tools.is_empty() {
-            return Err(usage("--tool-links needs at least one link name"));
-        }
-        Ok(Model::load_with_notes(&self.model, &tools)?)
+        load_model(&self.model, self.tool_links.as_deref())
     }
 }
 

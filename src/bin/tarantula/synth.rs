@@ -1,13 +1,12 @@
 //! `tarantula synth`: simulated one-joint-at-a-time sweeps of a model's leg (Algorithm 1).
 
-use crate::common::{number_list, usage};
+use crate::common::{ModelArg, number_list, usage};
 use anyhow::{Context, Result};
 use clap::Parser;
 use nalgebra::Vector3;
 use tarantula::dh::JointKind;
 use tarantula::fk::Frame;
 use tarantula::io::TableWriter;
-use tarantula::model::Model;
 use tarantula::synth::{self, Noise, Plan};
 use tarantula::units;
 
@@ -20,9 +19,8 @@ use tarantula::units;
 /// `x_m,y_m,z_m`) and `<leg>.home.csv` (the locked values as a one-row joint table).
 #[derive(Parser)]
 pub struct Args {
-    /// Robot model (JSON).
-    #[arg(long, short)]
-    model: String,
+    #[command(flatten)]
+    model: ModelArg,
     /// Leg to sweep (default: the first).
     #[arg(long)]
     leg: Option<String>,
@@ -66,7 +64,7 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<()> {
-    let model = Model::load(&args.model)?;
+    let model = args.model.load()?;
     let li = match &args.leg {
         None => 0,
         Some(n) => model

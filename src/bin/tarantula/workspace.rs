@@ -1,6 +1,6 @@
 //! `tarantula workspace`: sample the joint space, write the reached contact points and a summary.
 
-use crate::common::{number_list, usage};
+use crate::common::{ModelArg, number_list, usage};
 use crate::fk::load_legs;
 use anyhow::Result;
 use rayon::prelude::*;
@@ -15,9 +15,8 @@ use tarantula::workspace::{Drain, Plan, Range, Sampling, Summary, sweep};
 /// point cloud: one row per sample and leg, `leg,x_m,y_m,z_m` then that leg's joint values.
 #[derive(clap::Parser)]
 pub struct Args {
-    /// Robot model (JSON).
-    #[arg(long, short)]
-    model: String,
+    #[command(flatten)]
+    model: ModelArg,
     /// Legs to sample, comma-separated (default: all).
     #[arg(long)]
     legs: Option<String>,
