@@ -303,24 +303,14 @@ fn random_general_chains_agree_with_their_matrix_product_and_urdf() {
     }
 }
 
-/// Craig's Puma 560 (Introduction to Robotics, 3rd ed., Fig. 3.21 and Eq. 3.14), modified DH:
+/// Craig's Puma 560 (Introduction to Robotics, 3rd ed., Fig. 3.21 and Eq. 3.14):
 /// a2 = 431.8 mm, a3 = 20.32 mm, d3 = 124.46 mm, d4 = 431.8 mm.
 const PUMA: (f64, f64, f64, f64) = (0.4318, 0.02032, 0.12446, 0.4318);
 
+/// `data/puma560.json`: the arm in Craig's modified DH, as shipped.
 fn puma_modified() -> serde_json::Value {
-    let (a2, a3, d3, d4) = PUMA;
-    let row = |n: usize, alpha: f64, a: f64, d: f64| {
-        json!({"name": format!("q{n}"), "kind": "revolute", "alpha_deg": alpha, "a_m": a,
-               "d_m": d, "theta_deg": 0.0})
-    };
-    json!({
-        "format": "tarantula-model/1",
-        "dh_convention": "modified",
-        "legs": [{"name": "puma", "joints": [
-            row(1, 0.0, 0.0, 0.0), row(2, -90.0, 0.0, 0.0), row(3, 0.0, a2, d3),
-            row(4, -90.0, a3, d4), row(5, 90.0, 0.0, 0.0), row(6, -90.0, 0.0, 0.0)
-        ]}]
-    })
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/data/puma560.json");
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
 /// The same arm in standard DH, converted by hand: row i takes theta_i, d_i of modified row i
@@ -333,7 +323,7 @@ fn puma_standard() -> serde_json::Value {
     };
     json!({
         "format": "tarantula-model/1",
-        "legs": [{"name": "puma", "dh_convention": "standard", "joints": [
+        "legs": [{"name": "arm", "dh_convention": "standard", "joints": [
             row(1, 0.0, -90.0, 0.0), row(2, a2, 0.0, 0.0), row(3, a3, -90.0, d3),
             row(4, 0.0, 90.0, d4), row(5, 0.0, -90.0, 0.0), row(6, 0.0, 0.0, 0.0)
         ]}]

@@ -15,6 +15,14 @@ fn bin() -> Command {
     Command::cargo_bin("tarantula").unwrap()
 }
 
+/// Runs a command that must succeed; its standard output.
+fn stdout_of(cmd: &mut Command) -> String {
+    let out = cmd.output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    String::from_utf8(out.stdout).unwrap()
+}
+
 /// URDF's `<origin xyz rpy>`: translation, then `Rot_z(yaw) Rot_y(pitch) Rot_x(roll)`.
 fn origin(xyz: [f64; 3], rpy: [f64; 3]) -> Matrix4<f64> {
     Isometry3::from_parts(
@@ -373,24 +381,12 @@ fn model_check_prints_the_joints_and_what_sets_them() {
 fn model_dh_writes_the_modified_table_and_the_model_that_goes_with_it() {
     let dir = tempfile::tempdir().unwrap();
     let converted = dir.path().join("mdh.json");
-    let out = bin()
-        .args([
-            "model",
-            "dh",
-            "--convention",
-            "modified",
-            TARANTULA,
-            "--model-out",
-        ])
-        .arg(&converted)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let text = stdout_of(
+        bin()
+            .args(["model", "dh", "--convention", "modified", TARANTULA])
+            .arg("--model-out")
+            .arg(&converted),
     );
-    let text = String::from_utf8(out.stdout).unwrap();
     let rows: Vec<&str> = text.lines().collect();
     assert_eq!(rows[0], "leg,joint,kind,alpha_deg,a_m,theta_deg,d_m");
     // Table 2's alphas move one row down in Craig's convention: alpha_{i-1}
@@ -452,18 +448,12 @@ fn fk_reads_a_urdf_model_and_gives_the_poses_of_the_json_model() {
         .success();
     let table = "leg1.theta1_deg,leg1.b2_m,leg1.theta3_deg,leg1.theta4_deg\n30,0.2,-30,45\n120,0.4,-100,300\n";
     let run = |model: &Path| {
-        let out = bin()
-            .args(["fk", "--legs", "leg1", "--model"])
-            .arg(model)
-            .write_stdin(table)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        String::from_utf8(out.stdout).unwrap()
+        stdout_of(
+            bin()
+                .args(["fk", "--legs", "leg1", "--model"])
+                .arg(model)
+                .write_stdin(table),
+        )
     };
     let (a, b) = (run(Path::new(TARANTULA)), run(&urdf));
     assert_eq!(a.lines().next(), b.lines().next());
@@ -473,4 +463,35 @@ fn fk_reads_a_urdf_model_and_gives_the_poses_of_the_json_model() {
             assert!((x - y).abs() < 1e-12, "{ra} / {rb}");
         }
     }
+}
+
+#[test]
+fn tool_links_end_the_legs_of_fk_too() {
+    let table = "a_shank.a_hip_rad,a_shank.a_knee_rad\n0.4,-0.7\n";
+    let text = stdout_of(
+        bin()
+            .args(["fk", "--model", MINI, "--tool-links", "a_shank"])
+            .write_stdin(table),
+    );
+    let row: Vec<f64> = text
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    let expected = origin([0.2, 0.1, 0.0], [0.0, 0.0, 0.3])
+        * turn([1.0, 0.0, 0.0], 0.4)
+        * origin([0.0, 0.05, 0.0], [0.1, 0.2, 0.3])
+        * origin([0.0, 0.0, -0.2], [0.0; 3])
+        * turn([0.0, 1.0, 0.0], -0.7);
+    for k in 0..3 {
+        assert!((row[k] - expected[(k, 3)]).abs() < 1e-15, "{text}");
+    }
+    let out = bin()
+        .args(["fk", "--model", MINI, "--tool-links", ","])
+        .write_stdin(table)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
 }
