@@ -439,3 +439,22 @@ fn joint_axes_are_the_same_lines_in_every_form() {
         }
     }
 }
+
+#[test]
+fn a_nominal_leg_in_any_form_gives_the_same_differences() {
+    let dir = env!("CARGO_MANIFEST_DIR");
+    let nominal = Model::load(&format!("{dir}/data/tarantula.json")).unwrap();
+    let identified = Model::load(&format!("{dir}/data/tarantula-identified.json")).unwrap();
+    for (id, nom) in identified.legs.iter().zip(&nominal.legs) {
+        let expected = tarantula::identify::parameter_differences(id, nom).unwrap();
+        for form in [nom.to_modified(EXACT).unwrap(), nom.to_general()] {
+            let got = tarantula::identify::parameter_differences(id, &form).unwrap();
+            assert_eq!(got.len(), expected.len());
+            for (g, e) in got.iter().zip(&expected) {
+                for k in 0..4 {
+                    assert!((g[k] - e[k]).abs() < 1e-12, "{g:?} vs {e:?}");
+                }
+            }
+        }
+    }
+}
