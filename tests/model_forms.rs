@@ -303,24 +303,14 @@ fn random_general_chains_agree_with_their_matrix_product_and_urdf() {
     }
 }
 
-/// Craig's Puma 560 (Introduction to Robotics, 3rd ed., Fig. 3.21 and Eq. 3.14), modified DH:
+/// Craig's Puma 560 (Introduction to Robotics, 3rd ed., Fig. 3.21 and Eq. 3.14):
 /// a2 = 431.8 mm, a3 = 20.32 mm, d3 = 124.46 mm, d4 = 431.8 mm.
 const PUMA: (f64, f64, f64, f64) = (0.4318, 0.02032, 0.12446, 0.4318);
 
+/// `data/puma560.json`: the arm in Craig's modified DH, as shipped.
 fn puma_modified() -> serde_json::Value {
-    let (a2, a3, d3, d4) = PUMA;
-    let row = |n: usize, alpha: f64, a: f64, d: f64| {
-        json!({"name": format!("q{n}"), "kind": "revolute", "alpha_deg": alpha, "a_m": a,
-               "d_m": d, "theta_deg": 0.0})
-    };
-    json!({
-        "format": "tarantula-model/1",
-        "dh_convention": "modified",
-        "legs": [{"name": "puma", "joints": [
-            row(1, 0.0, 0.0, 0.0), row(2, -90.0, 0.0, 0.0), row(3, 0.0, a2, d3),
-            row(4, -90.0, a3, d4), row(5, 90.0, 0.0, 0.0), row(6, -90.0, 0.0, 0.0)
-        ]}]
-    })
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/data/puma560.json");
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
 /// The same arm in standard DH, converted by hand: row i takes theta_i, d_i of modified row i
@@ -333,7 +323,7 @@ fn puma_standard() -> serde_json::Value {
     };
     json!({
         "format": "tarantula-model/1",
-        "legs": [{"name": "puma", "dh_convention": "standard", "joints": [
+        "legs": [{"name": "arm", "dh_convention": "standard", "joints": [
             row(1, 0.0, -90.0, 0.0), row(2, a2, 0.0, 0.0), row(3, a3, -90.0, d3),
             row(4, 0.0, 90.0, d4), row(5, 0.0, -90.0, 0.0), row(6, 0.0, 0.0, 0.0)
         ]}]
@@ -420,4 +410,51 @@ fn each_leg_is_written_back_in_its_form() {
     assert!(doc["legs"][1]["joints"][2].get("b_m").is_some());
     let again = Model::from_json("again.json", doc).unwrap();
     assert_eq!(again, m);
+}
+
+#[test]
+fn joint_axes_are_the_same_lines_in_every_form() {
+    let m = Model::load(concat!(env!("CARGO_MANIFEST_DIR"), "/data/tarantula.json")).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    for leg in &m.legs {
+        let forms = [
+            leg.clone(),
+            leg.to_modified(EXACT).unwrap(),
+            leg.to_general(),
+        ];
+        for _ in 0..20 {
+            let q: Vec<f64> = (0..4).map(|_| rng.random_range(-1.5..1.5)).collect();
+            for i in 0..4 {
+                let (p0, u0) = fk::joint_axis(leg, &q, i, Frame::Trunk);
+                for f in &forms[1..] {
+                    let (p, u) = fk::joint_axis(f, &q, i, Frame::Trunk);
+                    assert!((u - u0).norm() < 1e-12, "joint {i}: direction {u} vs {u0}");
+                    // the same line: the points differ along it only
+                    assert!(
+                        (p - p0).cross(&u0).norm() < 1e-12,
+                        "joint {i}: {p} off {p0}"
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn a_nominal_leg_in_any_form_gives_the_same_differences() {
+    let dir = env!("CARGO_MANIFEST_DIR");
+    let nominal = Model::load(&format!("{dir}/data/tarantula.json")).unwrap();
+    let identified = Model::load(&format!("{dir}/data/tarantula-identified.json")).unwrap();
+    for (id, nom) in identified.legs.iter().zip(&nominal.legs) {
+        let expected = tarantula::identify::parameter_differences(id, nom).unwrap();
+        for form in [nom.to_modified(EXACT).unwrap(), nom.to_general()] {
+            let got = tarantula::identify::parameter_differences(id, &form).unwrap();
+            assert_eq!(got.len(), expected.len());
+            for (g, e) in got.iter().zip(&expected) {
+                for k in 0..4 {
+                    assert!((g[k] - e[k]).abs() < 1e-12, "{g:?} vs {e:?}");
+                }
+            }
+        }
+    }
 }

@@ -2,7 +2,7 @@
 //! ICR (`analyze`, `sweep`), body twist <-> wheel commands (`ik`, `fk`), dead reckoning
 //! (`odometry`).
 
-use crate::common::{number_list, usage};
+use crate::common::{ModelArg, number_list, usage};
 use anyhow::Result;
 use clap::{Parser, Subcommand};
 use rayon::prelude::*;
@@ -42,9 +42,8 @@ enum Sub {
 /// The leg configuration: flags (with the model's constraints), or one row of a joint table.
 #[derive(clap::Args)]
 struct ConfigArgs {
-    /// Robot model (JSON).
-    #[arg(long, short)]
-    model: String,
+    #[command(flatten)]
+    model: ModelArg,
     /// Proximal joint angle theta1 (deg) of every leg it is independent for (Eq. 4 sets the rest).
     #[arg(long, allow_negative_numbers = true)]
     theta1_deg: Option<f64>,
@@ -139,9 +138,8 @@ struct OdometryArgs {
 
 #[derive(clap::Args)]
 struct SweepArgs {
-    /// Robot model (JSON).
-    #[arg(long, short)]
-    model: String,
+    #[command(flatten)]
+    model: ModelArg,
     /// Joint table (CSV), every independent joint (steering included) as a column.
     input: Option<String>,
     /// Output table; stdout by default.
@@ -182,7 +180,7 @@ struct Setup {
 impl Setup {
     fn load(c: &ConfigArgs) -> Result<Setup> {
         check_psi(c.psi_deg, c.unconstrained)?;
-        let model = Model::load(&c.model)?;
+        let model = c.model.load()?;
         let psi = deg(c.psi_deg);
         let q = match &c.config {
             Some(path) => table_row(&model, path, c.row, !c.unconstrained, psi)?,
@@ -197,7 +195,7 @@ impl Setup {
                 },
             )?,
         };
-        let base = Base::from_model(&model, &q).map_err(|e| name_model(e, &c.model))?;
+        let base = Base::from_model(&model, &q).map_err(|e| name_model(e, &c.model.model))?;
         Ok(Setup {
             model,
             q,
@@ -691,7 +689,7 @@ fn sweep(a: SweepArgs) -> Result<()> {
         return Err(usage("--rank-tol must be between 0 and 1"));
     }
     check_psi(a.psi_deg, a.unconstrained)?;
-    let model = Model::load(&a.model)?;
+    let model = a.model.load()?;
     let psi = deg(a.psi_deg);
     let mut table = TableReader::open(a.input.as_deref())?;
     table.show_progress(a.quiet, "sweep");
@@ -725,7 +723,7 @@ fn sweep(a: SweepArgs) -> Result<()> {
     while table.next_record()? {
         columns.read(&table, &model, psi, &mut q)?;
         columns.check_limits(&table.row(), &model, &q)?;
-        let b = Base::from_model(&model, &q).map_err(|e| name_model(e, &a.model))?;
+        let b = Base::from_model(&model, &q).map_err(|e| name_model(e, &a.model.model))?;
         let headings: Vec<f64> = b
             .wheels
             .iter()
