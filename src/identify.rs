@@ -27,6 +27,9 @@ use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vect
 use rand::{RngExt, SeedableRng};
 use serde_json::Value;
 
+mod refine;
+pub use refine::{Combination, Parameter, Refinement, SweepSamples, refine};
+
 /// How many fitted sigmas make two axes "the same" in direction or position.
 pub const SIGMAS: f64 = 3.0;
 /// Floor of the direction tolerance (rad) for noise-free fits.

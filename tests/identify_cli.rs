@@ -620,3 +620,106 @@ fn the_readme_pipeline_holds_at_camera_noise_with_default_options() {
         }
     }
 }
+
+#[test]
+fn extract_dh_refine_brings_the_wheels_closer_to_the_as_built_robot() {
+    // Sweeps of the as-built robot (Table 4); --nominal is that robot, so the wheel
+    // difference is the identification's error along the limit sweep.
+    let as_built = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/data/tarantula-identified.json"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let (mut geometric, mut refined) = (0.0, 0.0);
+    for seed in ["1", "2", "3"] {
+        tarantula()
+            .args([
+                "synth",
+                "--model",
+                as_built,
+                "--sigma-m",
+                "0.003",
+                "--seed",
+                seed,
+            ])
+            .arg("--out-dir")
+            .arg(d)
+            .assert()
+            .success();
+        let sweeps: Vec<PathBuf> = JOINTS
+            .iter()
+            .map(|j| d.join(format!("leg1.{j}.csv")))
+            .collect();
+        let axes: Vec<PathBuf> = JOINTS
+            .iter()
+            .map(|j| d.join(format!("leg1.{j}.json")))
+            .collect();
+        for (s, a) in sweeps.iter().zip(&axes) {
+            tarantula()
+                .arg("fit-joint")
+                .arg(s)
+                .arg("-o")
+                .arg(a)
+                .assert()
+                .success();
+        }
+        let run = |refine: bool| {
+            let out = d.join("leg.json");
+            let mut cmd = tarantula();
+            cmd.arg("extract-dh")
+                .args(&axes)
+                .arg("--tool")
+                .arg(d.join("leg1.tool.csv"))
+                .arg("--home")
+                .arg(d.join("leg1.home.csv"))
+                .args(["--nominal", as_built, "--wheel-diff"])
+                .arg(d.join("wd.csv"))
+                .arg("-o")
+                .arg(&out);
+            if refine {
+                cmd.arg("--refine").args(&sweeps);
+            }
+            cmd.assert().success();
+            json(&out)
+        };
+        let g = run(false);
+        let r = run(true);
+        geometric += g["report"]["wheel_difference"]["rms_m"]
+            .as_f64()
+            .unwrap()
+            .powi(2);
+        refined += r["report"]["wheel_difference"]["rms_m"]
+            .as_f64()
+            .unwrap()
+            .powi(2);
+        let report = &r["report"]["refinement"];
+        let noise = report["noise_sigma_m"].as_f64().unwrap();
+        assert!((noise - 0.003).abs() < 0.0005, "{noise}");
+        assert_eq!(report["sweep_rms_m"].as_array().unwrap().len(), 4);
+        assert!(!report["unidentifiable"].as_array().unwrap().is_empty());
+    }
+    assert!(refined <= 0.49 * geometric, "{refined} vs {geometric}");
+    // One sweep table per axis; the joint values are needed.
+    let axes: Vec<PathBuf> = JOINTS
+        .iter()
+        .map(|j| d.join(format!("leg1.{j}.json")))
+        .collect();
+    tarantula()
+        .arg("extract-dh")
+        .args(&axes)
+        .arg("--refine")
+        .arg(d.join("leg1.theta1.csv"))
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("one sweep table per axis"));
+    let tool = d.join("leg1.tool.csv");
+    tarantula()
+        .arg("extract-dh")
+        .args(&axes)
+        .arg("--refine")
+        .args([&tool, &tool, &tool, &tool])
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("needs the joint values"));
+}

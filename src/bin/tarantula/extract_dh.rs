@@ -48,6 +48,12 @@ pub struct Args {
     /// Leg name.
     #[arg(long, default_value = "leg1")]
     name: String,
+    /// Refine the whole leg on these sweep tables (what fit-joint read, one per joint, in
+    /// joint order, with their joint value columns): every parameter adjusted to every sample
+    /// and the tool samples at once; the report gets the covariance, the unidentifiable
+    /// combinations and the residual per sweep.
+    #[arg(long, num_args = 1..)]
+    refine: Vec<String>,
     /// The trunk (reference) frame in the measurement frame, as a transform JSON
     /// (`translation_m` and `rotation`/`rpy_deg`/`quaternion`): the leg's base is expressed in it.
     #[arg(long)]
@@ -131,6 +137,13 @@ fn run_leg(args: &Args, nominal: Option<&Model>) -> Result<()> {
         },
     };
     let mut id = identify::identify_leg(&args.name, &names, &axes, &tool, &home)?;
+    let refinement = if args.refine.is_empty() {
+        None
+    } else {
+        let r = refine_leg(args, &axes, &id.leg, &home)?;
+        id.leg = r.leg.clone();
+        Some(r)
+    };
     let mut frame = Frame::Leg;
     if let Some(path) = &args.base {
         let name = tarantula::io::display_name(Some(path), "<stdin>");
@@ -147,6 +160,9 @@ fn run_leg(args: &Args, nominal: Option<&Model>) -> Result<()> {
             "measurement frame".into()
         },
     );
+    if let Some(r) = &refinement {
+        extra.insert("refinement".into(), r.to_json());
+    }
     let mut wheel_radius = args.wheel_radius_m.unwrap_or(0.0);
     if let Some(nom) = nominal {
         let nl = match &args.nominal_leg {
@@ -388,6 +404,48 @@ fn wheel_diff(
         "rms_m": (sum2 / count.max(1) as f64).sqrt(),
         "max_m": max,
     }))
+}
+
+/// Reads the sweep tables of --refine (joint values required, kinds as the axes') and the
+/// tool samples, and refines the geometric leg on them.
+fn refine_leg(args: &Args, axes: &[Axis], leg: &Leg, home: &[f64]) -> Result<identify::Refinement> {
+    if args.refine.len() != axes.len() {
+        return Err(usage(format!(
+            "--refine takes one sweep table per axis file: {} for {} axes",
+            args.refine.len(),
+            axes.len()
+        )));
+    }
+    let hidden = indicatif::ProgressBar::hidden();
+    let mut sweeps = Vec::new();
+    for (i, (path, axis)) in args.refine.iter().zip(axes).enumerate() {
+        let t = tarantula::fit::read_sweep(Some(path), None, &hidden)?;
+        let want = joint_quantity(axis.kind);
+        let values = match t.values {
+            Some(v) if t.values_quantity == Some(want) => v,
+            _ => return Err(Error::input(
+                Location::file(path),
+                format!(
+                    "the refinement needs the joint values: a column q_<{} unit> (axis {} is {})",
+                    want.name(),
+                    i + 1,
+                    axis.kind.name()
+                ),
+            )
+            .into()),
+        };
+        sweeps.push(identify::SweepSamples {
+            joint: i,
+            values,
+            points: t.points,
+            rotations: t.rotations,
+        });
+    }
+    let tool = match &args.tool {
+        Some(path) => read_points(path)?,
+        None => Vec::new(),
+    };
+    Ok(identify::refine(leg, home, &sweeps, &tool)?)
 }
 
 fn read_axis(path: &str) -> Result<Axis> {
