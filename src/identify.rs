@@ -320,6 +320,34 @@ pub fn identify_leg(
     })
 }
 
+/// The joint axes of `leg` (base in the measurement frame) at the joint values `home`, with
+/// the uncertainties of `like` (the fitted axes they refine) and their points moved onto the
+/// refined lines, and its tool point: what
+/// [`identify_leg`] needs to write a refined leg in the same conventions as the geometric one.
+pub fn axes_of(leg: &Leg, home: &[f64], like: &[Axis]) -> (Vec<Axis>, Vector3<f64>) {
+    let mut frames = Vec::new();
+    fk::frames(leg, home, Frame::Trunk, &mut frames);
+    let axes = like
+        .iter()
+        .zip(&frames)
+        .map(|(a, f)| {
+            // The point of the refined line nearest the fitted one (for a revolute axis, the
+            // circle centre's foot), so that frame 0 follows the same rule.
+            let d = f.rotation * Vector3::z();
+            let o = f.translation.vector;
+            Axis {
+                direction: d,
+                point: o + (a.point - o).dot(&d) * d,
+                ..*a
+            }
+        })
+        .collect();
+    let tool = frames
+        .last()
+        .map_or(Vector3::zeros(), |f| f.translation.vector);
+    (axes, tool)
+}
+
 /// Linear propagation by central differences: each axis tilted, shifted across and along by
 /// its 1-sigma (split over two perpendicular components), the tool point by its sigma per axis.
 fn propagate(

@@ -631,18 +631,35 @@ fn extract_dh_refine_brings_the_wheels_closer_to_the_as_built_robot() {
     );
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
+    // The points are in the trunk frame: --base identity compares the wheels there, whatever
+    // frame 0 each leg chose.
+    let base = d.join("base.json");
+    std::fs::write(
+        &base,
+        r#"{"translation_m": [0, 0, 0], "rotation": [[1, 0, 0], [0, 1, 0], [0, 0, 1]]}"#,
+    )
+    .unwrap();
+    // At 3 mm from points, and at 0.1 mm with 0.05 deg orientations.
     let (mut geometric, mut refined) = (0.0, 0.0);
-    for seed in ["1", "2", "3"] {
+    let cases = [
+        ("1", "0.003", None),
+        ("2", "0.003", None),
+        ("3", "0.0001", Some("0.05")),
+        ("4", "0.0001", Some("0.05")),
+    ];
+    for (seed, sigma, poses) in cases {
+        let poses: Vec<&str> = poses.map_or(vec![], |p| vec!["--sigma-deg", p]);
         tarantula()
             .args([
                 "synth",
                 "--model",
                 as_built,
                 "--sigma-m",
-                "0.003",
+                sigma,
                 "--seed",
                 seed,
             ])
+            .args(&poses)
             .arg("--out-dir")
             .arg(d)
             .assert()
@@ -673,7 +690,8 @@ fn extract_dh_refine_brings_the_wheels_closer_to_the_as_built_robot() {
                 .arg(d.join("leg1.tool.csv"))
                 .arg("--home")
                 .arg(d.join("leg1.home.csv"))
-                .args(["--nominal", as_built, "--wheel-diff"])
+                .args(["--nominal", as_built, "--base", base.to_str().unwrap()])
+                .arg("--wheel-diff")
                 .arg(d.join("wd.csv"))
                 .arg("-o")
                 .arg(&out);
@@ -685,17 +703,16 @@ fn extract_dh_refine_brings_the_wheels_closer_to_the_as_built_robot() {
         };
         let g = run(false);
         let r = run(true);
-        geometric += g["report"]["wheel_difference"]["rms_m"]
-            .as_f64()
-            .unwrap()
-            .powi(2);
-        refined += r["report"]["wheel_difference"]["rms_m"]
-            .as_f64()
-            .unwrap()
-            .powi(2);
+        let wheel =
+            |v: &serde_json::Value| v["report"]["wheel_difference"]["rms_m"].as_f64().unwrap();
+        let ratio = wheel(&r) / wheel(&g);
+        assert!(ratio <= 1.0, "seed {seed}: refined / geometric {ratio}");
+        geometric += wheel(&g).powi(2);
+        refined += wheel(&r).powi(2);
         let report = &r["report"]["refinement"];
         let noise = report["noise_sigma_m"].as_f64().unwrap();
-        assert!((noise - 0.003).abs() < 0.0005, "{noise}");
+        let sigma: f64 = sigma.parse().unwrap();
+        assert!((noise - sigma).abs() < 0.2 * sigma, "{noise}");
         assert_eq!(report["sweep_rms_m"].as_array().unwrap().len(), 4);
         assert!(!report["unidentifiable"].as_array().unwrap().is_empty());
     }

@@ -141,7 +141,10 @@ fn run_leg(args: &Args, nominal: Option<&Model>) -> Result<()> {
         None
     } else {
         let r = refine_leg(args, &axes, &id.leg, &home)?;
-        id.leg = r.leg.clone();
+        // The refined leg in the conventions of the geometric one (frame 0, x axes, offsets).
+        let (refined, point) = identify::axes_of(&r.leg, &home, &axes);
+        let tool = ToolPoint { point, ..tool };
+        id = identify::identify_leg(&args.name, &names, &refined, &tool, &home)?;
         Some(r)
     };
     let mut frame = Frame::Leg;
