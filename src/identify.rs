@@ -27,6 +27,9 @@ use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vect
 use rand::{RngExt, SeedableRng};
 use serde_json::Value;
 
+mod refine;
+pub use refine::{Combination, Parameter, Refinement, SweepSamples, refine};
+
 /// How many fitted sigmas make two axes "the same" in direction or position.
 pub const SIGMAS: f64 = 3.0;
 /// Floor of the direction tolerance (rad) for noise-free fits.
@@ -315,6 +318,34 @@ pub fn identify_leg(
         sigmas,
         proximal_centre: axes[0].point,
     })
+}
+
+/// The joint axes of `leg` (base in the measurement frame) at the joint values `home`, with
+/// the uncertainties of `like` (the fitted axes they refine) and their points moved onto the
+/// refined lines, and its tool point: what
+/// [`identify_leg`] needs to write a refined leg in the same conventions as the geometric one.
+pub fn axes_of(leg: &Leg, home: &[f64], like: &[Axis]) -> (Vec<Axis>, Vector3<f64>) {
+    let mut frames = Vec::new();
+    fk::frames(leg, home, Frame::Trunk, &mut frames);
+    let axes = like
+        .iter()
+        .zip(&frames)
+        .map(|(a, f)| {
+            // The point of the refined line nearest the fitted one (for a revolute axis, the
+            // circle centre's foot), so that frame 0 follows the same rule.
+            let d = f.rotation * Vector3::z();
+            let o = f.translation.vector;
+            Axis {
+                direction: d,
+                point: o + (a.point - o).dot(&d) * d,
+                ..*a
+            }
+        })
+        .collect();
+    let tool = frames
+        .last()
+        .map_or(Vector3::zeros(), |f| f.translation.vector);
+    (axes, tool)
 }
 
 /// Linear propagation by central differences: each axis tilted, shifted across and along by

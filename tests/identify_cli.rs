@@ -620,3 +620,123 @@ fn the_readme_pipeline_holds_at_camera_noise_with_default_options() {
         }
     }
 }
+
+#[test]
+fn extract_dh_refine_brings_the_wheels_closer_to_the_as_built_robot() {
+    // Sweeps of the as-built robot (Table 4); --nominal is that robot, so the wheel
+    // difference is the identification's error along the limit sweep.
+    let as_built = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/data/tarantula-identified.json"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // The points are in the trunk frame: --base identity compares the wheels there, whatever
+    // frame 0 each leg chose.
+    let base = d.join("base.json");
+    std::fs::write(
+        &base,
+        r#"{"translation_m": [0, 0, 0], "rotation": [[1, 0, 0], [0, 1, 0], [0, 0, 1]]}"#,
+    )
+    .unwrap();
+    // At 3 mm from points, and at 0.1 mm with 0.05 deg orientations.
+    let (mut geometric, mut refined) = (0.0, 0.0);
+    let cases = [
+        ("1", "0.003", None),
+        ("2", "0.003", None),
+        ("3", "0.0001", Some("0.05")),
+        ("4", "0.0001", Some("0.05")),
+    ];
+    for (seed, sigma, poses) in cases {
+        let poses: Vec<&str> = poses.map_or(vec![], |p| vec!["--sigma-deg", p]);
+        tarantula()
+            .args([
+                "synth",
+                "--model",
+                as_built,
+                "--sigma-m",
+                sigma,
+                "--seed",
+                seed,
+            ])
+            .args(&poses)
+            .arg("--out-dir")
+            .arg(d)
+            .assert()
+            .success();
+        let sweeps: Vec<PathBuf> = JOINTS
+            .iter()
+            .map(|j| d.join(format!("leg1.{j}.csv")))
+            .collect();
+        let axes: Vec<PathBuf> = JOINTS
+            .iter()
+            .map(|j| d.join(format!("leg1.{j}.json")))
+            .collect();
+        for (s, a) in sweeps.iter().zip(&axes) {
+            tarantula()
+                .arg("fit-joint")
+                .arg(s)
+                .arg("-o")
+                .arg(a)
+                .assert()
+                .success();
+        }
+        let run = |refine: bool| {
+            let out = d.join("leg.json");
+            let mut cmd = tarantula();
+            cmd.arg("extract-dh")
+                .args(&axes)
+                .arg("--tool")
+                .arg(d.join("leg1.tool.csv"))
+                .arg("--home")
+                .arg(d.join("leg1.home.csv"))
+                .args(["--nominal", as_built, "--base", base.to_str().unwrap()])
+                .arg("--wheel-diff")
+                .arg(d.join("wd.csv"))
+                .arg("-o")
+                .arg(&out);
+            if refine {
+                cmd.arg("--refine").args(&sweeps);
+            }
+            cmd.assert().success();
+            json(&out)
+        };
+        let g = run(false);
+        let r = run(true);
+        let wheel =
+            |v: &serde_json::Value| v["report"]["wheel_difference"]["rms_m"].as_f64().unwrap();
+        let ratio = wheel(&r) / wheel(&g);
+        assert!(ratio <= 1.0, "seed {seed}: refined / geometric {ratio}");
+        geometric += wheel(&g).powi(2);
+        refined += wheel(&r).powi(2);
+        let report = &r["report"]["refinement"];
+        let noise = report["noise_sigma_m"].as_f64().unwrap();
+        let sigma: f64 = sigma.parse().unwrap();
+        assert!((noise - sigma).abs() < 0.2 * sigma, "{noise}");
+        assert_eq!(report["sweep_rms_m"].as_array().unwrap().len(), 4);
+        assert!(!report["unidentifiable"].as_array().unwrap().is_empty());
+    }
+    assert!(refined <= 0.49 * geometric, "{refined} vs {geometric}");
+    // One sweep table per axis; the joint values are needed.
+    let axes: Vec<PathBuf> = JOINTS
+        .iter()
+        .map(|j| d.join(format!("leg1.{j}.json")))
+        .collect();
+    tarantula()
+        .arg("extract-dh")
+        .args(&axes)
+        .arg("--refine")
+        .arg(d.join("leg1.theta1.csv"))
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("one sweep table per axis"));
+    let tool = d.join("leg1.tool.csv");
+    tarantula()
+        .arg("extract-dh")
+        .args(&axes)
+        .arg("--refine")
+        .args([&tool, &tool, &tool, &tool])
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("needs the joint values"));
+}
