@@ -12,8 +12,9 @@ use tarantula::io::TableWriter;
 use tarantula_vision::camera::Camera;
 use tarantula_vision::map_format::{MapMarker, MarkerMap};
 
-fn tarantula() -> Command {
-    Command::cargo_bin("tarantula").unwrap()
+/// `tarantula track`: this package's own `tarantula-track`, which `tarantula track` runs.
+fn track() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_tarantula-track"))
 }
 
 /// The simulated camera: the scene's intrinsics with mild barrel distortion.
@@ -53,16 +54,9 @@ fn rendered_scene(dir: &Path, n: usize) -> Vec<(u32, nalgebra::Isometry3<f64>)> 
         poses.end_row().unwrap();
     }
     poses.finish().unwrap();
-    let out = tarantula()
+    let out = track()
         .current_dir(dir)
-        .args([
-            "track",
-            "render",
-            "--camera",
-            "cam.yml",
-            "--map",
-            "truth.json",
-        ])
+        .args(["render", "--camera", "cam.yml", "--map", "truth.json"])
         .args(["--poses", "views.csv", "--output", "frames", "--quiet"])
         .output()
         .unwrap();
@@ -114,11 +108,9 @@ fn sixty_rendered_views_map_every_corner_within_a_millimetre() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let truth = rendered_scene(d, 60);
-    let out = tarantula()
+    let out = track()
         .current_dir(d)
-        .args([
-            "track", "map", "frames", "--camera", "cam.yml", "-o", "map.json",
-        ])
+        .args(["map", "frames", "--camera", "cam.yml", "-o", "map.json"])
         .args(["--yaml", "map.yml", "--points", "corners.csv"])
         .output()
         .unwrap();
@@ -184,9 +176,9 @@ fn sixty_rendered_views_map_every_corner_within_a_millimetre() {
 }
 
 fn fails(dir: &Path, args: &[&str], message: &str) {
-    tarantula()
+    track()
         .current_dir(dir)
-        .args(["track", "map"])
+        .args(["map"])
         .args(args)
         .args(["-o", "out.json", "--yaml", "out.yml", "--points", "out.csv"])
         .assert()
@@ -245,11 +237,9 @@ fn bad_input_is_refused_without_output() {
     );
     // GStreamer prints its own lines while probing a bad video: check the last line only.
     std::fs::write(d.join("junk.avi"), "not a video").unwrap();
-    let out = tarantula()
+    let out = track()
         .current_dir(d)
-        .args([
-            "track", "map", "junk.avi", "--camera", "cam.yml", "-o", "out.json",
-        ])
+        .args(["map", "junk.avi", "--camera", "cam.yml", "-o", "out.json"])
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(1));
@@ -343,30 +333,15 @@ fn maps_from_a_video_taking_every_other_frame() {
         poses.end_row().unwrap();
     }
     poses.finish().unwrap();
-    tarantula()
+    track()
         .current_dir(d)
-        .args([
-            "track",
-            "render",
-            "--camera",
-            "cam.yml",
-            "--map",
-            "truth.json",
-        ])
+        .args(["render", "--camera", "cam.yml", "--map", "truth.json"])
         .args(["--poses", "views.csv", "--output", "views.avi", "--quiet"])
         .assert()
         .success();
-    let out = tarantula()
+    let out = track()
         .current_dir(d)
-        .args([
-            "track",
-            "map",
-            "views.avi",
-            "--camera",
-            "cam.yml",
-            "--step",
-            "2",
-        ])
+        .args(["map", "views.avi", "--camera", "cam.yml", "--step", "2"])
         .output()
         .unwrap();
     assert!(

@@ -10,11 +10,20 @@ use tarantula_vision::detect::{Detector, Refinement};
 use tarantula_vision::dictionary::Dictionary;
 use tarantula_vision::image::Gray;
 
-const CAMERA: &str = "data/paper_camera.yml";
+/// A file of the repository's data folder (not the `vision/data` link, not the current
+/// directory).
+macro_rules! data {
+    ($file:literal) => {
+        concat!(env!("CARGO_MANIFEST_DIR"), "/../data/", $file)
+    };
+}
 
+const CAMERA: &str = data!("paper_camera.yml");
+
+/// `tarantula track <args>`: this package's own `tarantula-track`, which `tarantula track` runs.
 fn track(args: &[&str]) -> Command {
-    let mut c = Command::cargo_bin("tarantula").unwrap();
-    c.arg("track").args(args);
+    let mut c = Command::new(env!("CARGO_BIN_EXE_tarantula-track"));
+    c.args(args);
     c
 }
 
@@ -60,15 +69,18 @@ fn real_photographs_give_the_known_ids() {
             .collect()
     };
     assert_eq!(
-        detect("data/real/singlemarkersoriginal.jpg", "DICT_6X6_250"),
+        detect(data!("real/singlemarkersoriginal.jpg"), "DICT_6X6_250"),
         [23, 40, 62, 98, 124, 203]
     );
     assert_eq!(
-        detect("data/real/choriginal.jpg", "DICT_6X6_250"),
+        detect(data!("real/choriginal.jpg"), "DICT_6X6_250"),
         (0..17).collect::<Vec<_>>()
     );
     assert_eq!(
-        detect("data/real/gboriginal.png", "data/real/tutorial_dict.yml"),
+        detect(
+            data!("real/gboriginal.png"),
+            data!("real/tutorial_dict.yml")
+        ),
         (0..35).collect::<Vec<_>>()
     );
 }
@@ -132,7 +144,7 @@ fn markers_sheet_prints_detectable_markers_and_its_map() {
         "--ids",
         "34",
         "-d",
-        "data/real/tutorial_dict.yml",
+        data!("real/tutorial_dict.yml"),
         "-o",
         s(&custom),
     ])
@@ -159,7 +171,7 @@ fn markers_bad_input() {
         "--ids",
         "3",
         "-d",
-        "data/real/tutorial_dict.yml",
+        data!("real/tutorial_dict.yml"),
         "-o",
         s(&out),
     ])
@@ -171,7 +183,7 @@ fn markers_bad_input() {
         "--ids",
         "35",
         "-d",
-        "data/real/tutorial_dict.yml",
+        data!("real/tutorial_dict.yml"),
         "-o",
         s(&out),
     ])
@@ -186,7 +198,9 @@ fn calibrates_from_the_real_charuco_photos() {
     let dir = tempfile::tempdir().unwrap();
     let cam = dir.path().join("cam.yml");
     let report = dir.path().join("views.csv");
-    let imgs: Vec<String> = (0..4).map(|i| format!("data/real/img_0{i}.jpg")).collect();
+    let imgs: Vec<String> = (0..4)
+        .map(|i| format!(concat!(data!("real/img_0"), "{}.jpg"), i))
+        .collect();
     track(&[
         "calibrate",
         "--charuco",
@@ -233,7 +247,7 @@ fn synthetic_chessboard_calibration_recovers_the_camera() {
     ])
     .args([
         "-p",
-        "data/synthetic/chessboard_views.csv",
+        data!("synthetic/chessboard_views.csv"),
         "-o",
         s(&views),
         "-q",
@@ -289,7 +303,7 @@ fn tracks_rendered_video_against_the_truth_and_keeps_lost_frames() {
     let dir = tempfile::tempdir().unwrap();
     let map = wall(dir.path());
     // Six frames of the synthetic path, then one looking away from the wall.
-    let path = std::fs::read_to_string("data/synthetic/path.csv").unwrap();
+    let path = std::fs::read_to_string(data!("synthetic/path.csv")).unwrap();
     let mut table: Vec<&str> = path.lines().take(7).collect();
     table.push("6,0.15,0.9,-0.7,4.5,1,0,0,0");
     let table_path = dir.path().join("path.csv");
@@ -353,7 +367,7 @@ fn tracks_rendered_video_against_the_truth_and_keeps_lost_frames() {
 fn extrinsic_moves_the_pose_to_the_robot() {
     let dir = tempfile::tempdir().unwrap();
     let map = wall(dir.path());
-    let table: Vec<String> = std::fs::read_to_string("data/synthetic/path.csv")
+    let table: Vec<String> = std::fs::read_to_string(data!("synthetic/path.csv"))
         .unwrap()
         .lines()
         .take(3)
@@ -382,7 +396,7 @@ fn extrinsic_moves_the_pose_to_the_robot() {
         r#"{"translation_m": [0.1, 0.0, 0.2], "rpy_deg": [0, 0, 90]}"#,
     )
     .unwrap();
-    let (a, b) = (dir.path().join("a.csv"), dir.path().join("b.csv"));
+    let robot_csv = dir.path().join("robot.csv");
     track(&[
         "poses",
         s(&frames),
@@ -393,35 +407,28 @@ fn extrinsic_moves_the_pose_to_the_robot() {
         "-m",
         &map,
         "-o",
-        s(&a),
-        "-q",
-    ])
-    .assert()
-    .success();
-    track(&[
-        "poses",
-        s(&frames),
-        "--fps",
-        "40",
-        "-c",
-        CAMERA,
-        "-m",
-        &map,
-        "-o",
-        s(&b),
+        s(&robot_csv),
         "-q",
     ])
     .args(["--extrinsic", s(&ext)])
     .assert()
     .success();
+    // The robot's pose from the rendering truth (map <- camera) and the extrinsic
+    // (robot <- camera): map <- robot = (map <- camera) (robot <- camera)^-1.
     let robot_from_camera = Isometry3::from_parts(
         Translation3::new(0.1, 0.0, 0.2),
         UnitQuaternion::from_euler_angles(0.0, 0.0, std::f64::consts::FRAC_PI_2),
     );
-    for ((_, cam, _), (_, robot, _)) in poses(&a).iter().zip(&poses(&b)) {
-        let back = robot.unwrap() * robot_from_camera;
-        let cam = cam.unwrap();
-        assert!((back.translation.vector - cam.translation.vector).norm() < 1e-9);
+    let truth = poses(&frames.join("truth.csv"));
+    let robot = poses(&robot_csv);
+    assert_eq!(robot.len(), truth.len());
+    for ((f, cam, _), (g, got, status)) in truth.iter().zip(&robot) {
+        assert_eq!((f, status.as_str()), (g, "ok"));
+        let expected = cam.unwrap() * robot_from_camera.inverse();
+        let got = got.unwrap();
+        let dp = (got.translation.vector - expected.translation.vector).norm();
+        let da = got.rotation.angle_to(&expected.rotation).to_degrees();
+        assert!(dp < 0.01 && da < 0.2, "frame {f}: {dp} m, {da} deg off");
     }
 }
 
@@ -467,7 +474,7 @@ fn bad_input_is_refused_with_one_message_and_no_output() {
     run(
         &[
             "poses",
-            "data/real/img_00.jpg",
+            data!("real/img_00.jpg"),
             "--fps",
             "1",
             "-c",
@@ -483,7 +490,7 @@ fn bad_input_is_refused_with_one_message_and_no_output() {
     run(
         &[
             "poses",
-            "data/real/img_00.jpg",
+            data!("real/img_00.jpg"),
             "--fps",
             "1",
             "-c",
@@ -498,7 +505,7 @@ fn bad_input_is_refused_with_one_message_and_no_output() {
     run(
         &[
             "poses",
-            "data/real/img_00.jpg",
+            data!("real/img_00.jpg"),
             "--fps",
             "1",
             "-c",
@@ -513,7 +520,7 @@ fn bad_input_is_refused_with_one_message_and_no_output() {
     run(
         &[
             "poses",
-            "data/real/img_00.jpg",
+            data!("real/img_00.jpg"),
             "--fps",
             "1",
             "-c",
@@ -537,7 +544,7 @@ fn bad_input_is_refused_with_one_message_and_no_output() {
     run(
         &[
             "calibrate",
-            "data/real/singlemarkersoriginal.jpg",
+            data!("real/singlemarkersoriginal.jpg"),
             "--chessboard",
             "9x6",
             "--square-mm",
@@ -546,7 +553,7 @@ fn bad_input_is_refused_with_one_message_and_no_output() {
         "0 usable views",
     );
     // Images without a rate are a usage error (exit 2).
-    track(&["poses", "data/real/img_00.jpg", "-c", CAMERA, "-m", &map])
+    track(&["poses", data!("real/img_00.jpg"), "-c", CAMERA, "-m", &map])
         .assert()
         .code(2)
         .stderr(contains("--fps"));
