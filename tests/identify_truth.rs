@@ -4,119 +4,13 @@
 //! kinematics written here from the DH definition (matrix products over the JSON), not the
 //! library's.
 
-use assert_cmd::Command;
-use nalgebra::{Matrix4, Vector3, Vector4};
+#[path = "identify_support/truth.rs"]
+mod truth;
+
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde_json::{Value, json};
-use std::path::Path;
-
-const NOMINAL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/tarantula.json");
-
-fn tarantula() -> Command {
-    Command::cargo_bin("tarantula").unwrap()
-}
-
-/// The value of `key_<unit>` of a JSON object in SI (m, rad), for the units these files use.
-fn si(v: &Value, key: &str) -> f64 {
-    for (unit, k) in [
-        ("m", 1.0),
-        ("mm", 1e-3),
-        ("rad", 1.0),
-        ("deg", 1f64.to_radians()),
-    ] {
-        if let Some(x) = v.get(format!("{key}_{unit}")).and_then(Value::as_f64) {
-            return x * k;
-        }
-    }
-    panic!("no {key}_<unit> in {v}");
-}
-
-/// A transform `{"translation_m", "rotation"}` (absent: identity) as a 4x4 matrix.
-fn transform(v: Option<&Value>) -> Matrix4<f64> {
-    let mut m = Matrix4::identity();
-    let Some(v) = v else { return m };
-    if let Some(t) = v.get("translation_m").and_then(Value::as_array) {
-        for i in 0..3 {
-            m[(i, 3)] = t[i].as_f64().unwrap();
-        }
-    }
-    if let Some(r) = v.get("rotation").and_then(Value::as_array) {
-        for i in 0..3 {
-            for j in 0..3 {
-                m[(i, j)] = r[i][j].as_f64().unwrap();
-            }
-        }
-    }
-    m
-}
-
-/// Standard DH, Trans_z(b) Rot_z(theta) Trans_x(a) Rot_x(alpha), as one matrix.
-fn dh(theta: f64, b: f64, a: f64, alpha: f64) -> Matrix4<f64> {
-    let (st, ct) = theta.sin_cos();
-    let (sa, ca) = alpha.sin_cos();
-    #[rustfmt::skip]
-    let m = Matrix4::new(
-        ct, -st * ca, st * sa, a * ct,
-        st, ct * ca, -ct * sa, a * st,
-        0.0, sa, ca, b,
-        0.0, 0.0, 0.0, 1.0,
-    );
-    m
-}
-
-/// The tool point of a leg (a model's `legs[]` entry or a leg document) at joint values `q`.
-fn tool_point(leg: &Value, q: &[f64]) -> Vector3<f64> {
-    let mut t = transform(leg.get("base"));
-    for (j, &qi) in leg["joints"].as_array().unwrap().iter().zip(q) {
-        let (a, alpha, b, theta) = (si(j, "a"), si(j, "alpha"), si(j, "b"), si(j, "theta"));
-        t *= if j["kind"] == "prismatic" {
-            dh(theta, b + qi, a, alpha)
-        } else {
-            dh(theta + qi, b, a, alpha)
-        };
-    }
-    t *= transform(leg.get("tool"));
-    (t * Vector4::new(0.0, 0.0, 0.0, 1.0)).xyz()
-}
-
-/// synth -> fit-joint per joint -> extract-dh for leg `name` of `model`; the leg document.
-fn identify(dir: &Path, model: &str, leg: &Value, sigma: f64, seed: u64) -> Value {
-    let name = leg["name"].as_str().unwrap();
-    let d = |f: String| dir.join(f).to_str().unwrap().to_string();
-    tarantula()
-        .args(["synth", "--model", model, "--leg", name, "--out-dir"])
-        .arg(dir)
-        .args(["--sigma-m", &sigma.to_string(), "--seed", &seed.to_string()])
-        .assert()
-        .success();
-    let mut axes = Vec::new();
-    for j in leg["joints"].as_array().unwrap() {
-        let joint = j["name"].as_str().unwrap();
-        let axis = d(format!("{name}.{joint}.json"));
-        tarantula()
-            .args(["fit-joint", &d(format!("{name}.{joint}.csv")), "-o", &axis])
-            .assert()
-            .success();
-        axes.push(axis);
-    }
-    let out = d(format!("{name}.json"));
-    tarantula()
-        .arg("extract-dh")
-        .args(&axes)
-        .args(["--tool", &d(format!("{name}.tool.csv"))])
-        .args([
-            "--home",
-            &d(format!("{name}.home.csv")),
-            "--name",
-            name,
-            "-o",
-            &out,
-        ])
-        .assert()
-        .success();
-    serde_json::from_str(&std::fs::read_to_string(out).unwrap()).unwrap()
-}
+use truth::{NOMINAL, identify, si, tarantula, tool_point};
 
 /// Largest tool-point distance (m) between the true and the identified leg over `n` random
 /// joint vectors within `span` (rad or m) of the home values 0.
@@ -272,4 +166,141 @@ fn noisy_identification_lands_within_its_reported_uncertainty_of_the_truth() {
     // and the wheel contact, from the independent kinematics, within 2 cm of the truth
     // over +-1 rad / +-1 m of the joints, far beyond the sweeps (8 mm at worst here).
     assert!(worst_tool < 0.02, "tool point {worst_tool} m off");
+}
+
+#[test]
+fn assembled_model_its_wheel_differences_and_fk_follow_the_independent_kinematics() {
+    // The README's session: 1 mm of noise, seeds 1..4, then extract-dh --model.
+    let model: Value = serde_json::from_str(&std::fs::read_to_string(NOMINAL).unwrap()).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let d = |f: &str| dir.path().join(f).to_str().unwrap().to_string();
+    let mut legs = Vec::new();
+    let mut centre_sigma = 0.0f64;
+    for (l, leg) in model["legs"].as_array().unwrap().iter().enumerate() {
+        identify(dir.path(), NOMINAL, leg, 1e-3, l as u64 + 1);
+        let name = leg["name"].as_str().unwrap();
+        let axis: Value = serde_json::from_str(
+            &std::fs::read_to_string(d(&format!("{name}.theta1.json"))).unwrap(),
+        )
+        .unwrap();
+        let (across, along) = (si(&axis, "position_sigma"), si(&axis, "along_sigma"));
+        centre_sigma = centre_sigma.max(across.hypot(along));
+        legs.push(d(&format!("{name}.json")));
+    }
+    // Every joint of every leg, within the limits, in two rows.
+    let names = ["theta1_deg", "b2_m", "theta3_deg", "theta4_deg"];
+    let rows: [[f64; 4]; 2] = [[10.0, 0.1, -10.0, 0.0], [40.0, 0.3, -40.0, 90.0]];
+    let mut csv = String::from("t_s");
+    for l in 1..=4 {
+        for n in names {
+            csv.push_str(&format!(",leg{l}.{n}"));
+        }
+    }
+    let mut q_rows = Vec::new();
+    for (t, r) in rows.iter().enumerate() {
+        csv.push_str(&format!("\n{t}"));
+        let mut q = Vec::new();
+        for l in 1..=4 {
+            // legs 2 and 3 mirror theta1 and theta3 (their limits are -180..0 and 0..180 deg)
+            let m: f64 = if l == 2 || l == 3 { -1.0 } else { 1.0 };
+            let v = [m * r[0], r[1], m * r[2], r[3]];
+            for x in v {
+                csv.push_str(&format!(",{x}"));
+            }
+            q.push([
+                v[0].to_radians(),
+                v[1],
+                v[2].to_radians(),
+                v[3].to_radians(),
+            ]);
+        }
+        q_rows.push(q);
+    }
+    csv.push('\n');
+    std::fs::write(d("trajectory.csv"), csv).unwrap();
+    tarantula()
+        .args(["extract-dh", "--model"])
+        .args(&legs)
+        .args(["--nominal", NOMINAL, "--trajectory", &d("trajectory.csv")])
+        .args([
+            "--wheel-diff",
+            &d("diff.csv"),
+            "--report",
+            &d("report.json"),
+            "-o",
+            &d("model.json"),
+        ])
+        .assert()
+        .success();
+    let assembled: Value =
+        serde_json::from_str(&std::fs::read_to_string(d("model.json")).unwrap()).unwrap();
+    // The trunk rectangle through the proximal centres: the nominal 0.2855 x 0.1696 m within
+    // 4 sigma of a centre (each side is the mean of two centre-to-centre distances).
+    let trunk = &assembled["trunk"];
+    for (key, nominal) in [("length", 0.2855), ("breadth", 0.1696)] {
+        let e = si(trunk, key) - nominal;
+        assert!(
+            e.abs() < 4.0 * centre_sigma,
+            "{key}: {e} m off, sigma {centre_sigma} m"
+        );
+    }
+    // --wheel-diff: the nominal and identified wheel positions and their differences, row by
+    // row, from the independent kinematics of the two models.
+    let mut r = csv::Reader::from_path(d("diff.csv")).unwrap();
+    let header = r.headers().unwrap().clone();
+    let col = |n: &str| {
+        header
+            .iter()
+            .position(|h| h == n)
+            .unwrap_or_else(|| panic!("no {n}"))
+    };
+    let records: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
+    assert_eq!(records.len(), rows.len());
+    for (rec, q) in records.iter().zip(&q_rows) {
+        let v = |n: &str| rec[col(n)].parse::<f64>().unwrap();
+        for l in 0..4 {
+            let name = format!("leg{}", l + 1);
+            let nominal = tool_point(&model["legs"][l], &q[l]);
+            let identified = tool_point(&assembled["legs"][l], &q[l]);
+            for (k, axis) in ["x_m", "y_m", "z_m"].iter().enumerate() {
+                let n = v(&format!("{name}.nominal.{axis}"));
+                let i = v(&format!("{name}.identified.{axis}"));
+                let dd = v(&format!("{name}.d{axis}"));
+                assert!(
+                    (n - nominal[k]).abs() < 1e-9,
+                    "{name}.nominal.{axis}: {n} vs {}",
+                    nominal[k]
+                );
+                assert!((i - identified[k]).abs() < 1e-9, "{name}.identified.{axis}");
+                assert!(
+                    (dd - (identified[k] - nominal[k])).abs() < 1e-9,
+                    "{name}.d{axis}"
+                );
+            }
+            assert!((v(&format!("{name}.d_m")) - (identified - nominal).norm()).abs() < 1e-9);
+        }
+    }
+    // fk on the assembled model gives the wheels of the independent kinematics.
+    let out = tarantula()
+        .args(["fk", "--model", &d("model.json"), &d("trajectory.csv")])
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    let text = String::from_utf8(out).unwrap();
+    let mut lines = text.lines();
+    let h: Vec<&str> = lines.next().unwrap().split(',').collect();
+    for (line, q) in lines.zip(&q_rows) {
+        let v: Vec<f64> = line.split(',').map(|c| c.parse().unwrap()).collect();
+        for l in 0..4 {
+            let x = h
+                .iter()
+                .position(|c| *c == format!("leg{}.x_m", l + 1))
+                .unwrap();
+            let e = tool_point(&assembled["legs"][l], &q[l]);
+            let got = nalgebra::Vector3::new(v[x], v[x + 1], v[x + 2]);
+            assert!((got - e).norm() < 1e-9, "leg {}: {got:?} vs {e:?}", l + 1);
+        }
+    }
 }
