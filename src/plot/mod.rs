@@ -14,6 +14,7 @@ pub mod map;
 pub mod path;
 pub mod pose;
 pub mod scene;
+pub mod stance;
 pub mod trajectory;
 pub mod wheels;
 pub mod workspace;

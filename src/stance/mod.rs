@@ -546,3 +546,40 @@ fn rejected(reason: usize, distance: f64, what: String) -> Outcome {
         miss: Miss { distance, what },
     }
 }
+
+/// A rest-to-rest quintic (Eq. 17) of every joint from one configuration to another.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Reconfiguration {
+    /// Sample times (s) and the joint values there (global order, SI).
+    pub samples: Vec<(f64, Vec<f64>)>,
+    /// The first sample with a joint outside its limits: time and joint.
+    pub violation: Option<(f64, usize)>,
+}
+
+/// The reconfiguration from `from` to `to` in `duration` s sampled at `rate` Hz, checked
+/// against the joint limits at every sample.
+pub fn reconfigure(
+    model: &Model,
+    from: &[f64],
+    to: &[f64],
+    duration: f64,
+    rate: f64,
+) -> Result<Reconfiguration> {
+    let segments = from
+        .iter()
+        .zip(to)
+        .map(|(&a, &b)| crate::trajectory::Quintic::rest_to_rest(a, b, duration))
+        .collect::<Result<Vec<_>>>()?;
+    let n = crate::trajectory::sample_count(duration, rate);
+    let mut samples = Vec::with_capacity(n as usize + 1);
+    let mut violation = None;
+    for k in 0..=n {
+        let t = if k == n { duration } else { k as f64 / rate };
+        let q: Vec<f64> = segments.iter().map(|s| s.eval(t).q).collect();
+        if violation.is_none() {
+            violation = model.limit_violation(&q, 0..q.len()).map(|j| (t, j));
+        }
+        samples.push((t, q));
+    }
+    Ok(Reconfiguration { samples, violation })
+}

@@ -165,9 +165,20 @@ impl Profile {
 
     /// The smallest distance between the segment `p`-`q` and the profile (0 if they meet).
     pub fn distance_to_segment(&self, p: &Vector2<f64>, q: &Vector2<f64>) -> f64 {
+        self.closest_to_segment(p, q).0
+    }
+
+    /// The smallest distance between the segment `p`-`q` and the profile, with the nearest
+    /// points on the segment and on the profile.
+    pub fn closest_to_segment(
+        &self,
+        p: &Vector2<f64>,
+        q: &Vector2<f64>,
+    ) -> (f64, Vector2<f64>, Vector2<f64>) {
         self.segments()
-            .map(|(_, a, b)| segment_distance(p, q, &a, &b))
-            .fold(f64::INFINITY, f64::min)
+            .map(|(_, a, b)| segment_closest(p, q, &a, &b))
+            .min_by(|x, y| x.0.total_cmp(&y.0))
+            .unwrap_or((f64::INFINITY, *p, *p))
     }
 
     /// The smallest distance of a point from the profile.
@@ -219,8 +230,14 @@ impl Profile {
     }
 }
 
-/// Distance between segments `p`-`q` and `a`-`b` (0 when they cross).
-fn segment_distance(p: &Vector2<f64>, q: &Vector2<f64>, a: &Vector2<f64>, b: &Vector2<f64>) -> f64 {
+/// Distance between segments `p`-`q` and `a`-`b` (0 when they cross), with the nearest
+/// points on each.
+fn segment_closest(
+    p: &Vector2<f64>,
+    q: &Vector2<f64>,
+    a: &Vector2<f64>,
+    b: &Vector2<f64>,
+) -> (f64, Vector2<f64>, Vector2<f64>) {
     let cross = |u: Vector2<f64>, v: Vector2<f64>| u.x * v.y - u.y * v.x;
     let (d1, d2) = (q - p, b - a);
     let denom = cross(d1, d2);
@@ -228,22 +245,29 @@ fn segment_distance(p: &Vector2<f64>, q: &Vector2<f64>, a: &Vector2<f64>, b: &Ve
         let t = cross(a - p, d2) / denom;
         let s = cross(a - p, d1) / denom;
         if (0.0..=1.0).contains(&t) && (0.0..=1.0).contains(&s) {
-            return 0.0;
+            let x = p + d1 * t;
+            return (0.0, x, x);
         }
     }
-    point_segment(p, a, b)
-        .min(point_segment(q, a, b))
-        .min(point_segment(a, p, q))
-        .min(point_segment(b, p, q))
-}
-
-fn point_segment(x: &Vector2<f64>, a: &Vector2<f64>, b: &Vector2<f64>) -> f64 {
-    let d = b - a;
-    let l2 = d.norm_squared();
-    let t = if l2 > 0.0 {
-        ((x - a).dot(&d) / l2).clamp(0.0, 1.0)
-    } else {
-        0.0
+    let on = |x: &Vector2<f64>, a: &Vector2<f64>, b: &Vector2<f64>| {
+        let d = b - a;
+        let l2 = d.norm_squared();
+        let t = if l2 > 0.0 {
+            ((x - a).dot(&d) / l2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        a + d * t
     };
-    (a + d * t - x).norm()
+    let candidates = [
+        (*p, on(p, a, b)),
+        (*q, on(q, a, b)),
+        (on(a, p, q), *a),
+        (on(b, p, q), *b),
+    ];
+    candidates
+        .into_iter()
+        .map(|(x, y)| ((x - y).norm(), x, y))
+        .min_by(|x, y| x.0.total_cmp(&y.0))
+        .unwrap_or((f64::INFINITY, *p, *a))
 }

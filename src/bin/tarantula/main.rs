@@ -9,6 +9,7 @@ mod ik;
 mod maneuverability;
 mod plot;
 mod quintic;
+mod stance;
 mod synth;
 mod workspace;
 
@@ -34,6 +35,8 @@ enum Command {
     Ik(ik::Args),
     /// Sample the reachable wheel-contact points within the joint limits.
     Workspace(workspace::Args),
+    /// Plan the robot's stance on a drain or terrain cross-section (trunk level, wheels on the pavements).
+    Stance(stance::Args),
     /// Quintic (3-4-5) joint trajectories between joint values or via points.
     Quintic(quintic::Args),
     /// Fit a joint axis (circle or line) to measured points of a one-joint sweep.
@@ -65,6 +68,7 @@ fn main() -> ExitCode {
         Command::Fk(a) => fk::run(a),
         Command::Ik(a) => ik::run(a),
         Command::Workspace(a) => workspace::run(a),
+        Command::Stance(a) => stance::run(a),
         Command::Quintic(a) => quintic::run(a),
         Command::FitJoint(a) => fit_joint::run(a),
         Command::ExtractDh(a) => extract_dh::run(a),

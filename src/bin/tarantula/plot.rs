@@ -10,6 +10,7 @@ use tarantula::plot::map::MapPlot;
 use tarantula::plot::path::{PathPlot, Track, read_segments};
 use tarantula::plot::pose::{Pose, read_configurations};
 use tarantula::plot::scene::Projection;
+use tarantula::plot::stance::StancePlot;
 use tarantula::plot::trajectory::TimePanels;
 use tarantula::plot::wheels::Wheels;
 use tarantula::plot::workspace::{Drain, Workspace};
@@ -86,11 +87,13 @@ enum Kind {
     Map(MapArgs),
     /// Joint-axis fits (Fig. 13/14) from `fit-joint`: points, circle or line, axis, residuals.
     JointFit(JointFitArgs),
+    /// A planned stance (Fig. 2) from `stance`: the cross-section, the robot, its clearance.
+    Stance(StanceArgs),
     #[command(external_subcommand)]
     Unknown(Vec<String>),
 }
 
-const KINDS: &str = "workspace, pose, trajectory, comparison, path, wheels, map, joint-fit";
+const KINDS: &str = "workspace, pose, trajectory, comparison, path, wheels, map, joint-fit, stance";
 
 pub fn run(args: Args) -> Result<()> {
     match args.kind {
@@ -102,6 +105,7 @@ pub fn run(args: Args) -> Result<()> {
         Kind::Wheels(a) => wheels(a),
         Kind::Map(a) => map(a),
         Kind::JointFit(a) => joint_fit(a),
+        Kind::Stance(a) => stance(a),
         Kind::Unknown(words) => {
             let kind = words.first().map_or("", String::as_str);
             anyhow::bail!("unknown plot kind '{kind}' (kinds are: {KINDS})")
@@ -451,4 +455,21 @@ fn joint_fit(a: JointFitArgs) -> Result<()> {
         projection: a.plane.projection(&a.view),
     };
     a.common.render(&figure)
+}
+
+#[derive(clap::Args)]
+struct StanceArgs {
+    /// A stance document written by `stance`.
+    input: String,
+    /// The robot model the stance was planned for.
+    #[arg(long, short)]
+    model: String,
+    #[command(flatten)]
+    common: Common,
+}
+
+fn stance(a: StanceArgs) -> Result<()> {
+    let model = tarantula::model::Model::load(&a.model)?;
+    let title = a.common.title(format!("Stance: {}", a.input));
+    a.common.render(&StancePlot::read(&a.input, &model, title)?)
 }

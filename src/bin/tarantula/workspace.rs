@@ -245,7 +245,8 @@ fn parse_fix(model: &Model, spec: &str) -> Result<(usize, f64)> {
     assignment(model, "--fix", spec).map_err(|e| usage(e.to_string()))
 }
 
-fn parse_drain(s: &str) -> Result<Drain> {
+/// A `--drain-m W,w,h` value; a bad one is a usage error.
+pub fn parse_drain(s: &str) -> Result<Drain> {
     match number_list(s).unwrap_or_default().as_slice() {
         [w, c, h] if *w > 0.0 && *c >= 0.0 && *h > 0.0 && c < w => Ok(Drain {
             width: *w,
