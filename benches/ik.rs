@@ -1,9 +1,13 @@
 //! Inverse-kinematics throughput on one core: single-leg solves per second, closed form
 //! (position, position + heading) and the numerical solver (position + heading), targets from
-//! `fk` of joint values spread within the limits, each solve starting from the previous answer.
+//! `fk` of joint values spread within the limits, each solve starting from the previous answer;
+//! and the numerical solver on full-pose targets from a fixed start, the problem
+//! `scripts/ik_rtb_compare.py` gives Robotics Toolbox's `ikine_LM`.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use nalgebra::Vector3;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;
 use tarantula::fk::{self, Frame};
 use tarantula::ik::{Goal, LegSolver, Method, Target};
@@ -58,6 +62,34 @@ fn bench(c: &mut Criterion) {
             })
         });
     }
+    // the problem of scripts/ik_rtb_compare.py: full-pose targets from joint values drawn
+    // within the limits, every solve from the same start (each joint's 0 moved into its limits)
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let poses: Vec<Target> = (0..100)
+        .map(|_| {
+            let q: Vec<f64> = leg
+                .joints
+                .iter()
+                .map(|j| j.min + (j.max - j.min) * rng.random::<f64>())
+                .collect();
+            let p = fk::tool_pose(leg, &q, Frame::Trunk);
+            Target {
+                position: p.translation.vector,
+                goal: Goal::Rotation(p.rotation),
+            }
+        })
+        .collect();
+    let solver = LegSolver::new(&model, 0, 0.0, Method::Numeric).unwrap();
+    let start = solver.default_seed();
+    let mut q = start.clone();
+    g.throughput(Throughput::Elements(poses.len() as u64));
+    g.bench_function("numeric: full pose from a fixed start", |b| {
+        b.iter(|| {
+            for t in &poses {
+                black_box(solver.solve(black_box(t), &start, &mut q));
+            }
+        })
+    });
     g.finish();
 }
 

@@ -38,6 +38,8 @@ echo "== commands (best of 3)"
   --duration-s 10 --rate-hz 99999.99 -o "$work/q.csv"
 cut -d, -f1,2,5,8,11 "$work/q.csv" > "$work/joints-1m.csv"
 best "fk: 1,000,000-row joint CSV -> pose CSV (file)" "$bin" fk -m data/tarantula.json --legs leg1 "$work/joints-1m.csv" -o "$work/poses.csv"
+best "ik: the same 1,000,000 rows, pose CSV -> joint CSV (file)" "$bin" ik -m data/tarantula.json --legs leg1 "$work/poses.csv" -o "$work/ik.csv"
+best "ik --position-only: the same rows" "$bin" ik -m data/tarantula.json --legs leg1 --position-only "$work/poses.csv" -o "$work/ik2.csv"
 best "workspace: 10,000,000 constrained samples, summary" "$bin" workspace -m data/tarantula.json --constrained --samples 10000000 --summary "$work/s.json" --summary-only
 best "workspace: 1,000,000 samples x 4 legs -> point CSV (file)" "$bin" workspace -m data/tarantula.json --constrained --samples 1000000 -o "$work/ws.csv"
 best "quintic: 1,000,000 rows x 4 joints" "$bin" quintic -j a_deg=0:90 -j b_m=0:0.48 -j c_deg=0:-90 -j d_deg=0:360 --duration-s 10 --rate-hz 99999.99 -o "$work/q2.csv"
@@ -72,4 +74,12 @@ if /usr/bin/python3 -c "import cv2" 2>/dev/null; then
   /usr/bin/python3 scripts/vision_opencv_loop.py "$work/walk.avi" "$work/wall.json" data/paper_camera.yml
 else
   echo "python3 opencv not importable: no OpenCV-Python comparison"
+fi
+
+echo "== inverse kinematics: Robotics Toolbox for Python's ikine_LM on the chain of benches/ik.rs"
+py=${PYTHON:-python3}
+if "$py" -c "import roboticstoolbox" 2>/dev/null; then
+  "$py" scripts/ik_rtb_compare.py data/tarantula.json 200
+else
+  echo "roboticstoolbox-python is not importable by $py (pip install roboticstoolbox-python; PYTHON= picks the interpreter): no ikine_LM comparison"
 fi

@@ -99,6 +99,16 @@ tarantula plot path "$out/trajectory-test-tracked.csv" "$out/trajectory-test-odo
   --segments "$out/trajectory-test-segments.csv" --title "Fig. 16: 4 m forward, steer 90 deg, 1 m (tracked vs odometry)" \
   --out "$out/fig16-trajectory-test.png"
 
+say "== Stance planning (Fig. 2): the paper's drain and a street cross-section"
+tarantula stance -m data/tarantula.json --drain-m 1.5,0.4,0.8 --psi-deg 10 \
+  --row "$out/stance-drain-row.csv" -o "$out/stance-drain.json"
+tarantula plot stance "$out/stance-drain.json" -m data/tarantula.json \
+  --title "Fig. 2: stance in the 1.5 / 0.4 / 0.8 m drain, 10 deg pavements (most clearance)" --out "$out/fig2-stance-drain.png"
+tarantula stance -m data/tarantula.json --profile data/profile-steps.csv --objective margin \
+  --from "$out/stance-drain-row.csv" --trajectory "$out/stance-steps-reconfiguration.csv" -o "$out/stance-steps.json"
+tarantula plot stance "$out/stance-steps.json" -m data/tarantula.json \
+  --title "Stance across a kerb and a step (wheels farthest from the pavement ends)" --out "$out/stance-steps.png"
+
 say ""
 say "Summary"
 grep -o '"verdict": "[^"]*"' "$out/workspace-summary.json" | sed 's/"verdict": /  drain: /'

@@ -270,7 +270,7 @@ impl Roll {
             ch * self.b.y - sh * self.b.x,
             ch * self.c.y - sh * self.c.x,
         );
-        let rho = alpha.hypot(beta);
+        let rho = (alpha * alpha + beta * beta).sqrt();
         if rho < 1e-12 || gamma.abs() > rho {
             return None;
         }

@@ -338,7 +338,12 @@ impl<'a> LegSolver<'a> {
                 continue;
             };
             let cand = [q1, q2, q3, q4];
-            let d = self.distance(&cand, reference);
+            // the distance decides only between two branches
+            let d = if branches.count > 1 {
+                self.distance(&cand, reference)
+            } else {
+                0.0
+            };
             if best.is_none_or(|(_, bd)| d < bd) {
                 best = Some((cand, d));
             }
