@@ -183,33 +183,34 @@ fn targets_out_of_reach_or_limits_get_a_status_and_the_distance_left() {
         let seed = solver.default_seed();
         let mut q = vec![0.0; 4];
         // theta1 = -30 deg mirrors leg 1 across its hip, outside 0..180 deg: the nearest point
-        // within the limits is straight below the hip, 0.67 sin 30 deg = 0.335 m away.
-        let truth = [deg(-30.0), 0.2, deg(30.0), 0.0];
-        let p = fk::tool_pose(leg, &truth, Frame::Trunk).translation.vector;
-        let s = solver.solve(
-            &Target {
+        // within the limits is straight below the hip, 0.67 sin 30 deg = 0.335 m away; 3 m
+        // below the hip, the leg stretched down (0.47 + 0.48 + 0.1 + 0.035 m) is 1.915 m short.
+        let mirrored = [deg(-30.0), 0.2, deg(30.0), 0.0];
+        let cases = [
+            (
+                fk::tool_pose(leg, &mirrored, Frame::Trunk)
+                    .translation
+                    .vector,
+                Status::Limit,
+                0.335,
+            ),
+            (
+                base - Vector3::new(0.0, 0.0, 3.0),
+                Status::Unreachable,
+                1.915,
+            ),
+        ];
+        for (p, status, left) in cases {
+            let target = Target {
                 position: p,
                 goal: Goal::Position,
-            },
-            &seed,
-            &mut q,
-        );
-        assert_eq!(s.status, Status::Limit, "{method:?}");
-        assert!((s.miss.distance - 0.335).abs() < 1e-6, "{method:?} {s:?}");
-        assert!(leg.joints.iter().zip(&q).all(|(j, v)| j.within_limits(*v)));
-        // 3 m below the hip: the leg stretched down (0.47 + 0.48 + 0.1 + 0.035 m) is 1.915 m short
-        let p = base - Vector3::new(0.0, 0.0, 3.0);
-        let s = solver.solve(
-            &Target {
-                position: p,
-                goal: Goal::Position,
-            },
-            &seed,
-            &mut q,
-        );
-        assert_eq!(s.status, Status::Unreachable, "{method:?}");
-        assert!((s.miss.distance - 1.915).abs() < 1e-6, "{method:?} {s:?}");
-        let back = fk::tool_pose(leg, &q, Frame::Trunk).translation.vector;
-        assert!(((back - p).norm() - s.miss.distance).abs() < 1e-12);
+            };
+            let s = solver.solve(&target, &seed, &mut q);
+            assert_eq!(s.status, status, "{method:?}");
+            assert!((s.miss.distance - left).abs() < 1e-6, "{method:?} {s:?}");
+            assert!(leg.joints.iter().zip(&q).all(|(j, v)| j.within_limits(*v)));
+            let back = fk::tool_pose(leg, &q, Frame::Trunk).translation.vector;
+            assert!(((back - p).norm() - s.miss.distance).abs() < 1e-12);
+        }
     }
 }

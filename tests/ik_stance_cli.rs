@@ -1,5 +1,8 @@
-//! Command tests of `stance` and `plot stance`: the JSON and the joint row agree with `fk`,
-//! profiles in any unit, the reconfiguration, and bad input (one message, exit 1 or 2).
+//! Command tests of `ik`, `stance` and `plot stance`. `fk | ik` reproduces the joint values of
+//! a long trajectory across several blocks (the answer of each row starts the next); targets
+//! out of reach get their status; a stance's JSON and joint row agree with `fk`, profiles come
+//! in any unit, the reconfiguration starts and ends where it should; bad input gets one
+//! message naming the place (exit 1) or is a usage error (exit 2).
 
 use assert_cmd::Command;
 use serde_json::Value;
@@ -15,6 +18,186 @@ fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
     let p = dir.join(name);
     std::fs::write(&p, text).unwrap();
     p
+}
+
+/// The nominal model with the steering joints allowed two turns either way, so that only
+/// continuity along the rows tells which turn a heading is on.
+fn multi_turn_model(dir: &Path) -> PathBuf {
+    let mut m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(MODEL).unwrap()).unwrap();
+    for leg in m["legs"].as_array_mut().unwrap() {
+        let j = &mut leg["joints"][3];
+        j["min_deg"] = (-720.0).into();
+        j["max_deg"] = 720.0.into();
+    }
+    write(dir, "model.json", &m.to_string())
+}
+
+fn column(header: &[&str], name: &str) -> usize {
+    header
+        .iter()
+        .position(|h| *h == name)
+        .unwrap_or_else(|| panic!("no {name} in {header:?}"))
+}
+
+#[test]
+fn fk_then_ik_gives_back_a_long_trajectory_across_blocks() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = multi_turn_model(dir.path());
+    // 80,000 rows: three blocks of the stream; the steering turns from -50 to 650 deg
+    let rows = 80_000;
+    let mut joints = String::from(
+        "t_s,leg1.theta1_deg,leg1.b2_m,leg1.theta4_deg,leg2.b2_m,leg2.theta4_deg,leg3.b2_m,leg3.theta4_deg,leg4.b2_m,leg4.theta4_deg\n",
+    );
+    for i in 0..rows {
+        let s = i as f64 / (rows - 1) as f64;
+        let t4 = -50.0 + 700.0 * s;
+        joints.push_str(&format!(
+            "{i},{},{},{t4},{},{t4},{},{t4},{},{t4}\n",
+            10.0 + 50.0 * s,
+            0.1 + 0.3 * s,
+            0.4 - 0.3 * s,
+            0.2,
+            0.05 + 0.4 * s
+        ));
+    }
+    let joints_file = write(dir.path(), "joints.csv", &joints);
+    let poses = bin()
+        .args(["fk", "--constrained", "--psi-deg", "-5", "-m"])
+        .arg(&model)
+        .arg(&joints_file)
+        .output()
+        .unwrap();
+    assert!(
+        poses.status.success(),
+        "{}",
+        String::from_utf8_lossy(&poses.stderr)
+    );
+    let poses_file = dir.path().join("poses.csv");
+    std::fs::write(&poses_file, &poses.stdout).unwrap();
+    for seed in [&["--seed", "leg1.theta4_deg=-50"][..], &[]] {
+        let out = bin()
+            .args(["ik", "--psi-deg", "-5", "-m"])
+            .arg(&model)
+            .arg(&poses_file)
+            .args(seed)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let text = String::from_utf8(out.stdout).unwrap();
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let given: Vec<&str> = joints.lines().next().unwrap().split(',').collect();
+        let mut n = 0;
+        for (line, input) in lines.zip(joints.lines().skip(1)) {
+            let got: Vec<f64> = line
+                .split(',')
+                .map(|v| v.parse().unwrap_or(f64::NAN))
+                .collect();
+            let want: Vec<f64> = input.split(',').map(|v| v.parse().unwrap()).collect();
+            for (k, name) in given.iter().enumerate().skip(1) {
+                let v = got[column(&header, name)];
+                let w = want[k];
+                assert!((v - w).abs() <= 1e-9, "line {}: {name} {v} != {w}", n + 2);
+            }
+            for leg in ["leg1", "leg2", "leg3", "leg4"] {
+                let s = line
+                    .split(',')
+                    .nth(column(&header, &format!("{leg}.status")))
+                    .unwrap();
+                assert_eq!(s, "ok", "line {}", n + 2);
+                assert!(got[column(&header, &format!("{leg}.error_m"))] <= 1e-9);
+            }
+            n += 1;
+        }
+        assert_eq!(n, rows);
+    }
+}
+
+#[test]
+fn out_of_reach_rows_carry_their_status_and_distance() {
+    let dir = tempfile::tempdir().unwrap();
+    // reachable; 3 m below the hip (1.915 m short); mirrored across the hip (theta1 < 0)
+    let input = write(
+        dir.path(),
+        "p.csv",
+        "t_s,leg1.x_mm,leg1.y_mm,leg1.z_mm\n0,-84.8,142.75,-605\n1,-84.8,142.75,-3000\n2,250.2,142.75,-715.2370205355735\n",
+    );
+    let out = bin()
+        .args(["ik", "-m", MODEL, "--legs", "leg1"])
+        .arg(&input)
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        err.contains("2 of 3 leg targets were not reached") && err.contains("line 3"),
+        "{err}"
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    let rows: Vec<Vec<&str>> = text.lines().map(|l| l.split(',').collect()).collect();
+    assert_eq!(
+        rows[0],
+        [
+            "t_s",
+            "leg1.theta1_deg",
+            "leg1.b2_m",
+            "leg1.theta3_deg",
+            "leg1.theta4_deg",
+            "leg1.status",
+            "leg1.error_m"
+        ]
+    );
+    assert_eq!(rows[1][5], "ok");
+    assert_eq!(rows[2][5], "unreachable");
+    assert!((rows[2][6].parse::<f64>().unwrap() - 1.915).abs() < 1e-6);
+    assert_eq!(rows[3][5], "limit");
+    assert!((rows[3][6].parse::<f64>().unwrap() - 0.335).abs() < 1e-6);
+}
+
+#[test]
+fn bad_input_gets_one_message_naming_the_place() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases: &[(&str, &str)] = &[
+        (
+            "t_s,leg1.x_m,leg1.y_m\n0,0,0\n",
+            "'leg1.z_m': missing column",
+        ),
+        (
+            "leg1.x_m,leg1.y_m,leg1.z_m\n0,zero,0\n",
+            "line 2, 'leg1.y_m': expected a finite number",
+        ),
+        (
+            "leg1.x_m,leg1.y_m,leg1.z_m,leg1.qw,leg1.qx,leg1.qy,leg1.qz\n0,0,-0.6,1,1,0,0\n",
+            "line 2, 'leg1.qw': quaternion norm",
+        ),
+        (
+            "leg1.x_m,leg1.y_m,leg1.z_m,leg1.qw,leg1.qx\n0,0,-0.6,1,0\n",
+            "an orientation needs all four columns",
+        ),
+    ];
+    for (i, (text, expected)) in cases.iter().enumerate() {
+        let input = write(dir.path(), &format!("bad{i}.csv"), text);
+        let out = bin()
+            .args(["ik", "-m", MODEL, "--legs", "leg1"])
+            .arg(&input)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(1));
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        assert!(err.contains(expected), "{err}");
+    }
+    let out = bin()
+        .args(["ik", "-m", MODEL, "--seed", "leg9.theta4_deg=0"])
+        .arg(write(dir.path(), "ok.csv", "leg1.x_m,leg1.y_m,leg1.z_m\n"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
 }
 
 /// Distance of a point from a polyline.
