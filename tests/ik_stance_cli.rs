@@ -387,3 +387,68 @@ fn an_impossible_profile_and_bad_input_get_one_message() {
         assert!(err.contains(expected), "{args:?}: {err}");
     }
 }
+
+#[test]
+fn all_solutions_lists_every_turn_within_the_limits() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = multi_turn_model(dir.path());
+    // leg1 at theta1 30 deg, stroke 0.2 m, steering 30 deg: with the steering allowed -720..720
+    // deg it is 30 - 720, 30 - 360, 30 and 30 + 360 deg, the nearest the seed (0) first
+    let joints = write(
+        dir.path(),
+        "j.csv",
+        "leg1.theta1_deg,leg1.b2_m,leg1.theta3_deg,leg1.theta4_deg\n30,0.2,-30,30\n",
+    );
+    let poses = bin()
+        .args(["fk", "--legs", "leg1", "-m"])
+        .arg(&model)
+        .arg(&joints)
+        .output()
+        .unwrap();
+    assert!(poses.status.success());
+    let poses_file = write(
+        dir.path(),
+        "p.csv",
+        &String::from_utf8(poses.stdout).unwrap(),
+    );
+    let out = bin()
+        .args(["ik", "--legs", "leg1", "--all-solutions", "-m"])
+        .arg(&model)
+        .arg(&poses_file)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .map(|l| {
+            l.split(',')
+                .map(|v| v.parse().unwrap_or(f64::NAN))
+                .collect()
+        })
+        .collect();
+    let steering: Vec<f64> = rows.iter().map(|r| r[4]).collect();
+    assert_eq!(rows.len(), 4, "{text}");
+    for (got, want) in steering.iter().zip([30.0, -330.0, 390.0, -690.0]) {
+        assert!((got - want).abs() < 1e-9, "{steering:?}");
+    }
+    for (k, r) in rows.iter().enumerate() {
+        assert_eq!(r[0], (k + 1) as f64);
+        assert!(
+            (r[1] - 30.0).abs() < 1e-9 && (r[2] - 0.2).abs() < 1e-12 && (r[3] + 30.0).abs() < 1e-9
+        );
+    }
+    // more than one leg is a usage error
+    let out = bin()
+        .args(["ik", "--all-solutions", "-m"])
+        .arg(&model)
+        .arg(&poses_file)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+}

@@ -288,14 +288,14 @@ impl<'a> LegSolver<'a> {
         self.numeric(target, reference, q)
     }
 
-    /// The closed form; `None` when it cannot decide (the numerical solver takes over).
-    fn closed_form(
+    /// The closed form's branches `[q1, q2, q3]` (slide within its limits) and its `q4`,
+    /// before the revolute limits; `None` when it cannot decide.
+    fn branches(
         &self,
         rprr: &Rprr,
         target: &Target,
         reference: &[f64],
-        q: &mut [f64],
-    ) -> Option<Solution> {
+    ) -> Option<(closed_form::Branches, f64)> {
         let fixed = match (target.goal, self.phi) {
             (Goal::Rotation(r), _) => {
                 let (phi, miss) = rprr.phi_for_axis(&(r * rprr.steering_axis()))?;
@@ -325,6 +325,18 @@ impl<'a> LegSolver<'a> {
                 q4
             }
         };
+        Some((branches, q4))
+    }
+
+    /// The closed form; `None` when it cannot decide (the numerical solver takes over).
+    fn closed_form(
+        &self,
+        rprr: &Rprr,
+        target: &Target,
+        reference: &[f64],
+        q: &mut [f64],
+    ) -> Option<Solution> {
+        let (branches, q4) = self.branches(rprr, target, reference)?;
         let joints = &self.leg.joints;
         let mut best: Option<([f64; 4], f64)> = None;
         for b in &branches.q[..branches.count] {
@@ -357,6 +369,39 @@ impl<'a> LegSolver<'a> {
                 angle: 0.0,
             },
         })
+    }
+
+    /// Every answer of the closed form within the joint limits (each branch, each whole turn
+    /// of each revolute joint that stays within its limits; one turn, the nearest the
+    /// reference, for a joint without limits), nearest the reference first, into `out`.
+    /// `None` for a leg without closed form.
+    pub fn solutions(
+        &self,
+        target: &Target,
+        reference: &[f64],
+        out: &mut Vec<[f64; 4]>,
+    ) -> Option<()> {
+        let rprr = self.closed.as_ref()?;
+        out.clear();
+        let Some((branches, q4)) = self.branches(rprr, target, reference) else {
+            return Some(());
+        };
+        let j = &self.leg.joints;
+        for b in &branches.q[..branches.count] {
+            let q2 = b[1].clamp(j[1].min, j[1].max);
+            for q1 in turns(&j[0], b[0], reference[0]) {
+                for q3 in turns(&j[2], b[2], reference[2]) {
+                    for q4 in turns(&j[3], q4, reference[3]) {
+                        out.push([q1, q2, q3, q4]);
+                    }
+                }
+            }
+        }
+        out.sort_by(|a, b| {
+            self.distance(a, reference)
+                .total_cmp(&self.distance(b, reference))
+        });
+        Some(())
     }
 
     /// The numerical solver from the reference, then from spread starts: from each, first with
@@ -497,6 +542,21 @@ pub fn turn_into(joint: &crate::dh::Joint, v: f64, reference: f64) -> Option<f64
         .filter(|&c| joint.within_limits(c))
         .map(|c| c.clamp(joint.min, joint.max))
         .min_by(|a, b| (a - reference).abs().total_cmp(&(b - reference).abs()))
+}
+
+/// Every value `v + 2 pi k` within a revolute joint's limits (at most 8); for a joint
+/// without limits, the one nearest `reference`.
+fn turns(joint: &crate::dh::Joint, v: f64, reference: f64) -> Vec<f64> {
+    if !(joint.min.is_finite() && joint.max.is_finite()) {
+        return turn_into(joint, v, reference).into_iter().collect();
+    }
+    let first = ((joint.min - v) / TAU).floor();
+    (0..10)
+        .map(|k| v + TAU * (first + k as f64))
+        .filter(|&c| joint.within_limits(c))
+        .map(|c| c.clamp(joint.min, joint.max))
+        .take(8)
+        .collect()
 }
 
 /// The farthest contact from the leg's base over joint values spread within the limits

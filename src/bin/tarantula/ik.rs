@@ -50,6 +50,10 @@ pub struct Args {
     /// Use the positions only, ignoring heading and orientation columns.
     #[arg(long)]
     position_only: bool,
+    /// Every closed-form answer within the limits, one row each after a `solution` column
+    /// (1, 2, ..., nearest the previous row's first; 0 for a row with none); one leg only.
+    #[arg(long)]
+    all_solutions: bool,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -76,6 +80,9 @@ pub fn run(args: Args) -> Result<()> {
         .iter()
         .map(|&l| LegSolver::new(&model, l, psi, method))
         .collect::<tarantula::Result<Vec<_>>>()?;
+    if args.all_solutions && solvers.len() != 1 {
+        return Err(usage("--all-solutions solves one leg: name it with --legs"));
+    }
     let mut references: Vec<Vec<f64>> = solvers.iter().map(LegSolver::default_seed).collect();
     for s in &args.seed {
         let (j, v) = assignment(&model, "--seed", s).map_err(|e| usage(e.to_string()))?;
@@ -108,6 +115,30 @@ pub fn run(args: Args) -> Result<()> {
         if columns.has_orientation(k) {
             header.push(format!("{name}.error_deg"));
         }
+    }
+    if args.all_solutions {
+        let solver = &solvers[0];
+        if !solver.has_closed_form() {
+            return Err(usage(format!(
+                "--all-solutions lists the closed form's answers: leg '{}' has none",
+                solver.leg().name
+            )));
+        }
+        header.insert(usize::from(key.is_some()), "solution".into());
+        let mut out = TableWriter::create(args.output.as_deref())?;
+        out.header(&header)?;
+        let job = Listing {
+            model: &model,
+            leg: legs[0],
+            solver,
+            columns: &columns,
+            key: key.map(|k| k.0),
+        };
+        let mut reference = references.swap_remove(0);
+        stream_blocks(&mut table, &mut out, ROWS_PER_CHUNK, |rows| {
+            Ok::<_, tarantula::Error>(vec![job.rows(rows, &mut reference)?])
+        })?;
+        return Ok(out.finish()?);
     }
     let mut out = TableWriter::create(args.output.as_deref())?;
     out.header(&header)?;
@@ -203,6 +234,68 @@ impl Format<'_> {
                 }
             }
             buffer.end_row();
+        }
+        Ok(buffer)
+    }
+}
+
+/// Every answer of one leg, one row each (`--all-solutions`).
+struct Listing<'a> {
+    model: &'a Model,
+    leg: usize,
+    solver: &'a LegSolver<'a>,
+    columns: &'a TargetColumns,
+    key: Option<usize>,
+}
+
+impl Listing<'_> {
+    /// The rows of a block; `reference` is the previous row's first answer.
+    fn rows(&self, rows: &[Row<'_>], reference: &mut [f64]) -> tarantula::Result<RowBuffer> {
+        let o = self.model.leg_offset(self.leg);
+        let mut buffer = RowBuffer::new();
+        let mut target = [Target {
+            position: nalgebra::Vector3::zeros(),
+            goal: Goal::Position,
+        }];
+        let mut all = Vec::new();
+        let mut q = reference.to_vec();
+        for row in rows {
+            self.columns.read_row(row, &mut target)?;
+            self.solver.solutions(&target[0], reference, &mut all);
+            let none = all.is_empty();
+            let outcome = if none {
+                self.solver.solve(&target[0], reference, &mut q)
+            } else {
+                q.copy_from_slice(&all[0]);
+                Solution {
+                    status: Status::Ok,
+                    miss: tarantula::ik::Miss {
+                        distance: 0.0,
+                        angle: 0.0,
+                    },
+                }
+            };
+            reference.copy_from_slice(&q);
+            let answers: Vec<&[f64]> = if none {
+                vec![&q]
+            } else {
+                all.iter().map(|a| &a[..]).collect()
+            };
+            for (k, a) in answers.into_iter().enumerate() {
+                if let Some(c) = self.key {
+                    buffer.text(row.text(c)?);
+                }
+                buffer.integer(if none { 0 } else { k as i64 + 1 });
+                for (j, &v) in a.iter().enumerate() {
+                    buffer.number(joint_to_default_unit(self.model, o + j, v));
+                }
+                buffer.text(outcome.status.name());
+                buffer.number(outcome.miss.distance);
+                if self.columns.has_orientation(0) {
+                    buffer.number(units::to_deg(outcome.miss.angle));
+                }
+                buffer.end_row();
+            }
         }
         Ok(buffer)
     }
