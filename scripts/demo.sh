@@ -103,6 +103,16 @@ say "== The identified robot as URDF (for RViz or a simulator)"
 tarantula model urdf "$out/tarantula-identified-from-sweeps.json" -o "$out/tarantula-identified.urdf"
 check_urdf "$out/tarantula-identified.urdf" > "$out/tarantula-identified-check-urdf.txt"
 
+say "== Stance planning (Fig. 2): the paper's drain and a street cross-section"
+tarantula stance -m data/tarantula.json --drain-m 1.5,0.4,0.8 --psi-deg 10 \
+  --row "$out/stance-drain-row.csv" -o "$out/stance-drain.json"
+tarantula plot stance "$out/stance-drain.json" -m data/tarantula.json \
+  --title "Fig. 2: stance in the 1.5 / 0.4 / 0.8 m drain, 10 deg pavements (most clearance)" --out "$out/fig2-stance-drain.png"
+tarantula stance -m data/tarantula.json --profile data/profile-steps.csv --objective margin \
+  --from "$out/stance-drain-row.csv" --trajectory "$out/stance-steps-reconfiguration.csv" -o "$out/stance-steps.json"
+tarantula plot stance "$out/stance-steps.json" -m data/tarantula.json \
+  --title "Stance across a kerb and a step (wheels farthest from the pavement ends)" --out "$out/stance-steps.png"
+
 say ""
 say "Summary"
 grep -o '"verdict": "[^"]*"' "$out/workspace-summary.json" | sed 's/"verdict": /  drain: /'
