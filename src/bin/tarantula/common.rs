@@ -2,6 +2,9 @@
 
 use std::process::ExitCode;
 
+#[path = "cli_spec.rs"]
+pub mod cli_spec;
+
 /// A usage error (bad flags or a bad combination of them): exit status 2.
 #[derive(Debug)]
 pub struct Usage(pub String);
@@ -30,25 +33,35 @@ pub fn usage(message: impl Into<String>) -> anyhow::Error {
 /// Parses the command line: help and version exit 0, bad usage exits 2 (clap's message).
 /// Every subcommand answers `--version` and takes `-q/--quiet`, and an option's value may start with a minus sign
 /// (`--icr-m -1.5,0`) without `=` (see [`join_negative_values`]).
+#[allow(dead_code)] // `tarantula-track`'s parser; `tarantula` adds examples (parse_command)
 pub fn parse_args<T: clap::Parser>() -> Result<T, ExitCode> {
+    parse_command(command::<T>())
+}
+
+/// Like [`parse_args`] with the command `cmd` of `T` (e.g. [`command`] with more help).
+pub fn parse_command<T: clap::FromArgMatches>(cmd: clap::Command) -> Result<T, ExitCode> {
+    cli_spec::print_if_asked(&cmd);
     let args = join_negative_values(std::env::args_os().collect());
-    T::command()
-        .propagate_version(true)
-        .arg(
-            clap::Arg::new("quiet")
-                .short('q')
-                .long("quiet")
-                .global(true)
-                .action(clap::ArgAction::SetTrue)
-                .help("No progress bar"),
-        )
-        .try_get_matches_from(args)
+    cmd.try_get_matches_from(args)
         .and_then(|m| T::from_arg_matches(&m))
         .map_err(|e| {
             let code = if e.use_stderr() { 2 } else { 0 };
             let _ = e.print();
             ExitCode::from(code)
         })
+}
+
+/// The clap command of `T` as the program parses it: `--version` on every subcommand, and
+/// `-q/--quiet` on every subcommand that has no flag of its own by that name.
+pub fn command<T: clap::CommandFactory>() -> clap::Command {
+    T::command().propagate_version(true).arg(
+        clap::Arg::new("quiet")
+            .short('q')
+            .long("quiet")
+            .global(true)
+            .action(clap::ArgAction::SetTrue)
+            .help("No progress bar"),
+    )
 }
 
 /// Joins an option and a following negative number or list of them (`--start -1,0,0`,

@@ -2,6 +2,8 @@
 //! over the library: parse arguments, read input, call the library, write output.
 
 mod common;
+mod docs;
+mod examples;
 mod extract_dh;
 mod fit_joint;
 mod fk;
@@ -12,6 +14,21 @@ mod synth;
 mod workspace;
 
 use clap::{Parser, Subcommand};
+
+/// The whole command tree, `tarantula-track`'s subcommands in place of `track`'s pass-through.
+fn full_command() -> clap::Command {
+    let cmd = examples::add(common::command::<Cli>());
+    match docs::track_command() {
+        Ok(track) => cmd.mut_subcommand("track", |t| {
+            let about = t.get_about().cloned().unwrap_or_default();
+            track.name("track").about(about)
+        }),
+        Err(e) => {
+            eprintln!("tarantula: warning: track's subcommands left out: {e:#}");
+            cmd
+        }
+    }
+}
 use std::process::ExitCode;
 
 /// Kinematics, calibration and vision tracking of legged-wheeled robots.
@@ -51,10 +68,21 @@ enum Command {
     },
     /// Draw the files the other subcommands write (PNG or SVG).
     Plot(plot::Args),
+    /// Shell completions for every subcommand (track's included), on stdout.
+    Completions(docs::CompletionArgs),
+    /// Manual pages (roff) of every subcommand (track's included).
+    Man(docs::ManArgs),
 }
 
 fn main() -> ExitCode {
-    let cli = match common::parse_args::<Cli>() {
+    // `tarantula help track [SUBCOMMAND]` is `tarantula-track`'s help
+    let args: Vec<std::ffi::OsString> = std::env::args_os().collect();
+    if args.len() >= 3 && args[1] == "help" && args[2] == "track" {
+        let mut rest = vec![std::ffi::OsString::from("help")];
+        rest.extend(args[3..].iter().cloned());
+        return common::exit_code(common::run_sibling("tarantula-track", &rest));
+    }
+    let cli = match common::parse_command::<Cli>(examples::add(common::command::<Cli>())) {
         Ok(v) => v,
         Err(code) => return code,
     };
@@ -68,6 +96,8 @@ fn main() -> ExitCode {
         Command::Maneuverability(a) => maneuverability::run(a),
         Command::Track { args } => common::run_sibling("tarantula-track", &args),
         Command::Plot(a) => plot::run(a),
+        Command::Completions(a) => docs::completions(a, full_command()),
+        Command::Man(a) => docs::man(a, full_command()),
     };
     common::exit_code(result)
 }
