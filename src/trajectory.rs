@@ -111,6 +111,85 @@ pub fn via_velocities(times: &[f64], positions: &[f64], v_start: f64, v_end: f64
     v
 }
 
+/// Shape-preserving velocities at the via points (Fritsch and Carlson's monotone
+/// interpolation, with Fritsch and Butland's weighted harmonic mean of the adjacent slopes):
+/// zero where the motion reverses or stops, and every segment's quintic (zero accelerations at
+/// the via points) stays between its end values; where the harmonic mean would still
+/// overshoot, the velocities at that segment's ends are halved until it does not.
+pub fn monotone_via_velocities(times: &[f64], positions: &[f64]) -> Vec<f64> {
+    let n = positions.len();
+    let mut v = vec![0.0; n];
+    for k in 1..n.saturating_sub(1) {
+        let (h0, h1) = (times[k] - times[k - 1], times[k + 1] - times[k]);
+        let d0 = (positions[k] - positions[k - 1]) / h0;
+        let d1 = (positions[k + 1] - positions[k]) / h1;
+        if d0 * d1 > 0.0 {
+            let (w0, w1) = (2.0 * h1 + h0, h1 + 2.0 * h0);
+            v[k] = (w0 + w1) / (w0 / d0 + w1 / d1);
+        }
+    }
+    for _ in 0..64 {
+        let mut changed = false;
+        for k in 0..n.saturating_sub(1) {
+            let seg = |v: &[f64]| {
+                Quintic::new(
+                    State {
+                        q: positions[k],
+                        v: v[k],
+                        a: 0.0,
+                    },
+                    State {
+                        q: positions[k + 1],
+                        v: v[k + 1],
+                        a: 0.0,
+                    },
+                    times[k + 1] - times[k],
+                )
+            };
+            let rise = (positions[k + 1] - positions[k]).abs();
+            if seg(&v).is_ok_and(|s| s.overshoot() > 1e-12 * rise.max(f64::MIN_POSITIVE)) {
+                v[k] *= 0.5;
+                v[k + 1] *= 0.5;
+                changed = true;
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    v
+}
+
+impl Quintic {
+    /// How far the segment goes beyond the range of its end positions (0 if it stays within):
+    /// the extremes are where the velocity, a quartic, changes sign, found by bisection.
+    pub fn overshoot(&self) -> f64 {
+        const PIECES: usize = 64;
+        let (q0, q1) = (self.eval_normalised(0.0).q, self.eval_normalised(1.0).q);
+        let (lo, hi) = (q0.min(q1), q0.max(q1));
+        let v = |t: f64| self.eval_normalised(t).v;
+        let mut worst = 0.0f64;
+        for i in 0..PIECES {
+            let (mut a, mut b) = (i as f64 / PIECES as f64, (i + 1) as f64 / PIECES as f64);
+            let (va, vb) = (v(a), v(b));
+            if va == 0.0 || va.signum() == vb.signum() {
+                continue;
+            }
+            for _ in 0..60 {
+                let m = 0.5 * (a + b);
+                if v(m).signum() == va.signum() {
+                    a = m;
+                } else {
+                    b = m;
+                }
+            }
+            let q = self.eval_normalised(0.5 * (a + b)).q;
+            worst = worst.max(q - hi).max(lo - q);
+        }
+        worst
+    }
+}
+
 /// Sample times of a segment of `duration` at `rate` Hz: `k / rate` for every k with
 /// `k / rate < duration`, then `duration` itself (the end is always sampled exactly).
 pub fn sample_count(duration: f64, rate: f64) -> u64 {

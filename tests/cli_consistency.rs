@@ -497,3 +497,114 @@ fn every_subcommand_takes_quiet_and_plot_takes_output() {
         assert!(std::fs::metadata(&png).unwrap().len() > 1000);
     }
 }
+
+#[test]
+fn quintic_warns_of_overshoot_and_offers_a_monotone_choice() {
+    let dir = tempfile::tempdir().unwrap();
+    // rising via points of a prismatic joint with a 0.48 m limit
+    let via = write(
+        dir.path(),
+        "via.csv",
+        "t_s,leg1.b2_m\n0,0\n1,0.1\n1.2,0.47\n3,0.48\n",
+    );
+    let run = |mode: &str| {
+        let out = bin()
+            .args([
+                "quintic",
+                "--via",
+                via.to_str().unwrap(),
+                "--rate-hz",
+                "500",
+            ])
+            .args(["--via-velocity", mode])
+            .output()
+            .unwrap();
+        assert!(out.status.success());
+        (
+            String::from_utf8(out.stdout).unwrap(),
+            String::from_utf8(out.stderr).unwrap(),
+        )
+    };
+    let (table, err) = run("heuristic");
+    let b2: Vec<f64> = column(&table, "leg1.b2_m")
+        .iter()
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let top = b2.iter().copied().fold(f64::MIN, f64::max);
+    assert!(top > 0.48 + 1e-3, "the heuristic overshoots here: {top}");
+    assert!(
+        err.contains("warning: leg1.b2_m") && err.contains("monotone"),
+        "{err}"
+    );
+    let (table, err) = run("monotone");
+    assert_eq!(err, "");
+    let b2: Vec<f64> = column(&table, "leg1.b2_m")
+        .iter()
+        .map(|v| v.parse().unwrap())
+        .collect();
+    // rising via points give a rising motion, ending exactly at the last one
+    for w in b2.windows(2) {
+        assert!(w[1] >= w[0] - 1e-15, "{} after {}", w[1], w[0]);
+    }
+    assert_eq!(*b2.last().unwrap(), 0.48);
+    // and -q silences the warning
+    let out = bin()
+        .args(["quintic", "-q", "--via", via.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(out.status.success() && out.stderr.is_empty());
+}
+
+#[test]
+fn the_drain_verdict_says_what_it_checked_and_counts_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let summary = dir.path().join("s.json");
+    let points = runs(bin().args([
+        "workspace",
+        "-m",
+        MODEL,
+        "--constrained",
+        "--psi-deg",
+        "10",
+        "--samples",
+        "3000",
+        "--drain-m",
+        "1.5,0.4,0.8",
+        "--summary",
+        summary.to_str().unwrap(),
+    ]));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+    let verdict = s["drain"]["verdict"].as_str().unwrap();
+    assert!(
+        verdict.contains("0.200 m <= |x| <= 0.750 m")
+            && verdict.contains("not each contact's height"),
+        "{verdict}"
+    );
+    // the count, recomputed from the point table: four rows (legs) per sample
+    let rows: Vec<Vec<f64>> = points
+        .lines()
+        .skip(1)
+        .map(|l| {
+            l.split(',')
+                .skip(1)
+                .take(3)
+                .map(|v| v.parse().unwrap())
+                .collect()
+        })
+        .collect();
+    let fitting = rows
+        .chunks(4)
+        .filter(|c| {
+            let height = -c.iter().map(|p| p[2]).sum::<f64>() / 4.0;
+            c.iter().all(|p| p[0].abs() >= 0.2 && p[0].abs() <= 0.75)
+                && height > 0.0
+                && height <= 0.8
+        })
+        .count();
+    assert_eq!(s["drain"]["fitting_samples"].as_u64(), Some(fitting as u64));
+    assert!(
+        verdict.starts_with(&format!("fits: {fitting} of 3000 samples")),
+        "{verdict}"
+    );
+}

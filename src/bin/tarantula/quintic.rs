@@ -5,7 +5,9 @@ use anyhow::{Context, Result};
 use clap::Parser;
 use tarantula::error::{Error, Location};
 use tarantula::io::{Column, TableReader, TableWriter, progress};
-use tarantula::trajectory::{Quintic, State, sample_count, via_velocities};
+use tarantula::trajectory::{
+    Quintic, State, monotone_via_velocities, sample_count, via_velocities,
+};
 use tarantula::units::{self, Quantity};
 
 /// Quintic joint trajectories (the paper's Eq. 17), exact for any duration.
@@ -28,9 +30,10 @@ pub struct Args {
     /// via points (accelerations 0 without).
     #[arg(long, conflicts_with = "joint")]
     via: Option<String>,
-    /// Velocity at interior via points without a velocity column: `zero` (stop at each) or
-    /// `heuristic` (mean of adjacent slopes, zero where the motion reverses).
-    #[arg(long, value_enum, default_value_t = ViaVelocity::Heuristic)]
+    /// Velocity at interior via points without a velocity column: `zero` (stop at each),
+    /// `heuristic` (mean of adjacent slopes, zero where the motion reverses; may overshoot,
+    /// with a warning) or `monotone` (shape-preserving: no segment leaves its end values).
+    #[arg(long, visible_alias = "via-velocities", value_enum, default_value_t = ViaVelocity::Heuristic)]
     via_velocity: ViaVelocity,
     /// Sampling rate (Hz); the end of the trajectory is always sampled.
     #[arg(long, default_value_t = 100.0)]
@@ -47,6 +50,7 @@ pub struct Args {
 enum ViaVelocity {
     Zero,
     Heuristic,
+    Monotone,
 }
 
 /// A joint's trajectory: its column header and one segment per interval between knots.
@@ -63,7 +67,7 @@ pub fn run(args: Args) -> Result<()> {
         )));
     }
     let (knots, paths) = match &args.via {
-        Some(path) => from_via_table(path, args.via_velocity)?,
+        Some(path) => from_via_table(path, args.via_velocity, args.quiet)?,
         None => from_joint_specs(&args.joint, args.duration_s.unwrap_or(f64::NAN))?,
     };
     let mut header = vec!["t_s".to_string()];
@@ -109,6 +113,29 @@ pub fn run(args: Args) -> Result<()> {
     bar.finish_and_clear();
     out.finish()?;
     Ok(())
+}
+
+/// Warns on stderr when segments of a joint leave the range of their via values by more than
+/// 1e-6 of the joint's whole range of via values, naming the worst.
+fn warn_overshoot(header: &str, times: &[f64], q: &[f64], segments: &[Quintic]) {
+    let span = q.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+        - q.iter().copied().fold(f64::INFINITY, f64::min);
+    let over: Vec<(usize, f64)> = segments
+        .iter()
+        .map(Quintic::overshoot)
+        .enumerate()
+        .filter(|&(_, o)| o > 1e-6 * span)
+        .collect();
+    if let Some(&(i, o)) = over.iter().max_by(|a, b| a.1.total_cmp(&b.1)) {
+        let unit = units::split(header).map_or("", |(_, u)| u.suffix);
+        eprintln!(
+            "tarantula: warning: {header}: {} of {} segments leave the range of their via points, by up to {o} {unit} (between t = {} s and {} s); --via-velocity monotone keeps every segment within it",
+            over.len(),
+            segments.len(),
+            times[i],
+            times[i + 1]
+        );
+    }
 }
 
 /// Whether two column names `NAME_UNIT` name the same joint (in any units).
@@ -199,7 +226,11 @@ fn from_joint_specs(specs: &[String], duration: f64) -> Result<(Vec<f64>, Vec<Jo
     Ok((vec![0.0, duration], paths))
 }
 
-fn from_via_table(path: &str, mode: ViaVelocity) -> Result<(Vec<f64>, Vec<JointPath>)> {
+fn from_via_table(
+    path: &str,
+    mode: ViaVelocity,
+    quiet: bool,
+) -> Result<(Vec<f64>, Vec<JointPath>)> {
     let mut table = TableReader::open(Some(path))?;
     let time = table.require_quantity("t", Quantity::Time)?;
     let headers = table.headers().to_vec();
@@ -273,7 +304,10 @@ fn from_via_table(path: &str, mode: ViaVelocity) -> Result<(Vec<f64>, Vec<JointP
         .enumerate()
         .map(|(k, (col, ..))| {
             let h = &col.header;
-            let heuristic = via_velocities(&times, &q[k], 0.0, 0.0);
+            let heuristic = match mode {
+                ViaVelocity::Monotone => monotone_via_velocities(&times, &q[k]),
+                _ => via_velocities(&times, &q[k], 0.0, 0.0),
+            };
             let vel: Vec<f64> = (0..times.len())
                 .map(|i| match v[k][i] {
                     Some(x) => x,
@@ -299,6 +333,9 @@ fn from_via_table(path: &str, mode: ViaVelocity) -> Result<(Vec<f64>, Vec<JointP
                 })
                 .collect::<Result<Vec<_>, _>>()
                 .with_context(|| format!("joint {h}"))?;
+            if !quiet {
+                warn_overshoot(h, &times, &q[k], &segments);
+            }
             Ok(JointPath {
                 header: h.clone(),
                 segments,

@@ -223,9 +223,11 @@ fn summary_json(
                 .to_string()
         } else if fits {
             format!(
-                "fits: {} of {} samples stand on the pavements (track {:.3}..{:.3} m) with the trunk {:.3}..{:.3} m above the ground, below the {:.3} m depth",
+                "fits: {} of {} samples put every wheel contact laterally between the channel edge and the wall ({:.3} m <= |x| <= {:.3} m; track {:.3}..{:.3} m) with the trunk origin {:.3}..{:.3} m above the mean contact height, below the {:.3} m depth (what is checked: the contacts' lateral positions and the trunk height; not each contact's height against its sloped pavement)",
                 s.fitting,
                 s.samples,
+                0.5 * d.channel,
+                0.5 * d.width,
                 s.fitting_track.min,
                 s.fitting_track.max,
                 s.fitting_height.min,
