@@ -608,3 +608,31 @@ fn the_drain_verdict_says_what_it_checked_and_counts_it() {
         "{verdict}"
     );
 }
+
+#[test]
+fn plot_writes_to_stdout_and_names_no_stdin_file() {
+    let fixture = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/fixtures/plot_workspace.csv"
+    ))
+    .unwrap();
+    let png = bin()
+        .args(["plot", "workspace", "-", "-o", "-"])
+        .write_stdin(fixture.clone())
+        .output()
+        .unwrap();
+    assert!(
+        png.status.success(),
+        "{}",
+        String::from_utf8_lossy(&png.stderr)
+    );
+    assert_eq!(&png.stdout[..8], b"\x89PNG\r\n\x1a\n");
+    let svg = runs(
+        bin()
+            .args(["plot", "workspace", "-", "-o", "-", "--format", "svg"])
+            .write_stdin(fixture),
+    );
+    assert!(svg.starts_with("<svg"), "{}", &svg[..40]);
+    let title = svg.lines().find(|l| l.contains("Workspace")).unwrap_or_default();
+    assert_eq!(title.trim(), "Workspace", "the default title of a plot of stdin");
+}

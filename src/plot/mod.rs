@@ -68,7 +68,7 @@ impl Format {
             Some("svg") => Ok(Format::Svg),
             _ => Err(Error::input(
                 Location::file(path),
-                "unknown image format: the output file must end in .png or .svg",
+                "unknown image format: the output file must end in .png or .svg (or give --format)",
             )),
         }
     }
@@ -134,7 +134,11 @@ pub fn register_font() {
 /// Draws `figure` to `path` (`.png` or `.svg`) at `size`, atomically: the file appears only
 /// when the picture is complete.
 pub fn render<F: Figure>(figure: &F, path: &str, size: Size) -> Result<()> {
-    let format = Format::from_path(path)?;
+    render_as(figure, path, Format::from_path(path)?, size)
+}
+
+/// Like [`render`] in a given format, whatever the path's extension (`-` is stdout).
+pub fn render_as<F: Figure>(figure: &F, path: &str, format: Format, size: Size) -> Result<()> {
     register_font();
     let mut output = Output::create(Some(path))?;
     let failed = |e: DrawError| Error::io(path, std::io::Error::other(e.to_string()));

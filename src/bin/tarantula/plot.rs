@@ -25,7 +25,7 @@ pub struct Args {
 /// Options every plot takes.
 #[derive(clap::Args)]
 struct Common {
-    /// Output image, `.png` or `.svg` (`--out` is an alias).
+    /// Output image, `.png` or `.svg`; `-` for stdout (`--out` is an alias).
     #[arg(long = "output", short, visible_alias = "out")]
     out: String,
     /// Image size in pixels, WIDTHxHEIGHT.
@@ -34,6 +34,15 @@ struct Common {
     /// Title (a default naming the input is used otherwise).
     #[arg(long)]
     title: Option<String>,
+    /// Image format (default: the output's extension; PNG for `-o -`, stdout).
+    #[arg(long, value_enum)]
+    format: Option<FormatArg>,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum FormatArg {
+    Png,
+    Svg,
 }
 
 impl Common {
@@ -42,8 +51,22 @@ impl Common {
     }
 
     fn render<F: Figure>(&self, figure: &F) -> Result<()> {
-        plot::render(figure, &self.out, self.size)?;
+        let format = match (self.format, self.out.as_str()) {
+            (Some(FormatArg::Png), _) | (None, "-") => plot::Format::Png,
+            (Some(FormatArg::Svg), _) => plot::Format::Svg,
+            (None, path) => plot::Format::from_path(path)?,
+        };
+        plot::render_as(figure, &self.out, format, self.size)?;
         Ok(())
+    }
+}
+
+/// A default title naming the input file, or only the kind of plot for standard input.
+fn titled(kind: &str, input: &str) -> String {
+    if input == "-" {
+        kind.to_string()
+    } else {
+        format!("{kind}: {input}")
     }
 }
 
@@ -178,7 +201,7 @@ fn workspace(a: WorkspaceArgs) -> Result<()> {
         projection,
         drain,
     )?;
-    figure.title = a.common.title(format!("Workspace: {}", a.input));
+    figure.title = a.common.title(titled("Workspace", &a.input));
     a.common.render(&figure)
 }
 
@@ -282,7 +305,7 @@ struct TrajectoryArgs {
 fn trajectory(a: TrajectoryArgs) -> Result<()> {
     let only = a.only.as_deref().map(name_list);
     let mut figure = TimePanels::read(&a.input, only.as_deref())?;
-    figure.title = a.common.title(format!("Trajectory: {}", a.input));
+    figure.title = a.common.title(titled("Trajectory", &a.input));
     a.common.render(&figure)
 }
 
@@ -399,7 +422,7 @@ fn map(a: MapArgs) -> Result<()> {
     if let Some(p) = &a.poses {
         figure.path = Some(Track::read(p, "camera path")?.points);
     }
-    figure.title = a.common.title(format!("Marker map: {}", a.input));
+    figure.title = a.common.title(titled("Marker map", &a.input));
     a.common.render(&figure)
 }
 
