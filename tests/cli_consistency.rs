@@ -11,6 +11,22 @@ fn bin() -> Command {
     Command::cargo_bin("tarantula").unwrap()
 }
 
+/// `maneuverability SUB` at the configuration theta1 30 deg, b2 0.3 m.
+fn config(sub: &str) -> Command {
+    let mut c = bin();
+    c.args([
+        "maneuverability",
+        sub,
+        "-m",
+        MODEL,
+        "--theta1-deg",
+        "30",
+        "--b2-m",
+        "0.3",
+    ]);
+    c
+}
+
 fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
     let p = dir.join(name);
     std::fs::write(&p, text).unwrap();
@@ -219,21 +235,7 @@ fn workspace_fix_is_checked_like_fk() {
 
 #[test]
 fn maneuverability_refuses_what_its_planar_model_cannot_answer() {
-    let err = fails(
-        bin().args([
-            "maneuverability",
-            "analyze",
-            "-m",
-            MODEL,
-            "--theta1-deg",
-            "30",
-            "--b2-m",
-            "0.3",
-            "--psi-deg",
-            "10",
-        ]),
-        2,
-    );
+    let err = fails(config("analyze").args(["--psi-deg", "10"]), 2);
     assert!(err.contains("planar"), "{err}");
     let dir = tempfile::tempdir().unwrap();
     let mut cmds = String::from("t_s");
@@ -242,20 +244,7 @@ fn maneuverability_refuses_what_its_planar_model_cannot_answer() {
     }
     cmds.push_str("\n0,400,0.1,90,0.1,90,0.1,90,0.1\n");
     let p = write(dir.path(), "cmds.csv", &cmds);
-    let err = fails(
-        bin().args([
-            "maneuverability",
-            "fk",
-            "-m",
-            MODEL,
-            "--theta1-deg",
-            "30",
-            "--b2-m",
-            "0.3",
-            p.to_str().unwrap(),
-        ]),
-        1,
-    );
+    let err = fails(config("fk").args([p.to_str().unwrap()]), 1);
     assert!(
         err.contains("line 2, 'leg1.theta4_deg'") && err.contains("outside the joint limits"),
         "{err}"
@@ -344,33 +333,14 @@ fn rows_are_counted_from_one_everywhere() {
     );
     assert!(err.contains("--row"), "{err}");
     // plot wheels --row 1 is the first data row: a table with one row draws with --row 1
-    let report = runs(bin().args([
-        "maneuverability",
-        "analyze",
-        "-m",
-        MODEL,
-        "--theta1-deg",
-        "30",
-        "--b2-m",
-        "0.3",
-    ]));
+    let report = runs(&mut config("analyze"));
     let report = write(dir.path(), "report.json", &report);
     let twist = write(
         dir.path(),
         "twist.csv",
         "vx_m_s,vy_m_s,omega_deg_s\n0,0.2,0\n",
     );
-    let cmds = runs(bin().args([
-        "maneuverability",
-        "ik",
-        "-m",
-        MODEL,
-        "--theta1-deg",
-        "30",
-        "--b2-m",
-        "0.3",
-        twist.to_str().unwrap(),
-    ]));
+    let cmds = runs(config("ik").args([twist.to_str().unwrap()]));
     let cmds = write(dir.path(), "cmds.csv", &cmds);
     let png = dir.path().join("w.png");
     let wheels = |row: &str| {
@@ -391,43 +361,17 @@ fn rows_are_counted_from_one_everywhere() {
 
 #[test]
 fn negative_values_need_no_equals_sign() {
-    let base = [
-        "maneuverability",
-        "analyze",
-        "-m",
-        MODEL,
-        "--theta1-deg",
-        "30",
-        "--b2-m",
-        "0.3",
-    ];
     for (flag, value) in [
         ("--icr-m", "-1.5,0"),
         ("--heading-deg", "-90,90,90,60"),
         ("--beta-deg", "-10,10,10,10"),
     ] {
-        let spaced = runs(bin().args(base).args([flag, value]));
-        let joined = runs(bin().args(base).arg(format!("{flag}={value}")));
+        let spaced = runs(config("analyze").args([flag, value]));
+        let joined = runs(config("analyze").arg(format!("{flag}={value}")));
         assert_eq!(spaced, joined, "{flag} {value}");
     }
     let twist = "t_s,vx_m_s,vy_m_s,omega_deg_s\n0,0,0.1,0\n1,0,0.1,0\n";
-    let with = |extra: &[&str]| {
-        runs(
-            bin()
-                .args([
-                    "maneuverability",
-                    "odometry",
-                    "-m",
-                    MODEL,
-                    "--theta1-deg",
-                    "30",
-                    "--b2-m",
-                    "0.3",
-                ])
-                .args(extra)
-                .write_stdin(twist),
-        )
-    };
+    let with = |extra: &[&str]| runs(config("odometry").args(extra).write_stdin(twist));
     let out = with(&["--start", "-1,0,0"]);
     assert_eq!(column(&out, "x_m"), ["-1", "-1"]);
     assert_eq!(with(&["--start=-1,0,0"]), out);
@@ -633,6 +577,84 @@ fn plot_writes_to_stdout_and_names_no_stdin_file() {
             .write_stdin(fixture),
     );
     assert!(svg.starts_with("<svg"), "{}", &svg[..40]);
-    let title = svg.lines().find(|l| l.contains("Workspace")).unwrap_or_default();
-    assert_eq!(title.trim(), "Workspace", "the default title of a plot of stdin");
+    let title = svg
+        .lines()
+        .find(|l| l.contains("Workspace"))
+        .unwrap_or_default();
+    assert_eq!(
+        title.trim(),
+        "Workspace",
+        "the default title of a plot of stdin"
+    );
+}
+
+/// A box in pixels: x, y of its top-left corner, width, height.
+type Rect = (i64, i64, i64, i64);
+
+/// The legend box and the data dots of a plot's SVG: `(x, y, width, height)` and dot centres
+/// (the dots of the data are 2 px, the legend's own symbols larger).
+fn legend_and_dots(svg: &str) -> (Rect, Vec<(i64, i64)>) {
+    let attr = |tag: &str, name: &str| -> i64 {
+        let at = tag.find(&format!(" {name}=\"")).unwrap() + name.len() + 3;
+        tag[at..].split('"').next().unwrap().parse().unwrap()
+    };
+    let tags: Vec<&str> = svg.split('<').collect();
+    let legend = tags
+        .iter()
+        .find(|t| t.starts_with("rect ") && t.contains("opacity=\"0.85\""))
+        .expect("a legend box");
+    let dots = tags
+        .iter()
+        .filter(|t| t.starts_with("circle ") && t.contains(" r=\"2\""))
+        .map(|t| (attr(t, "cx"), attr(t, "cy")))
+        .collect();
+    (
+        (
+            attr(legend, "x"),
+            attr(legend, "y"),
+            attr(legend, "width"),
+            attr(legend, "height"),
+        ),
+        dots,
+    )
+}
+
+#[test]
+fn a_legend_covers_no_data() {
+    // four legs' points on a grid over a 4:3 x-z rectangle, as the plotting area is, except
+    // its lower-left corner: the upper-right corner, where legends used to go, is full
+    let mut table = String::from("leg,x_m,y_m,z_m\n");
+    for i in 0..40 {
+        for k in 0..40 {
+            let (x, z) = (1.33 * f64::from(i) / 39.0, f64::from(k) / 39.0);
+            if x > 0.35 * 1.33 || z > 0.35 {
+                table.push_str(&format!("leg{},{x},0,{z}\n", (i + k) % 4 + 1));
+            }
+        }
+    }
+    let svg = runs(
+        bin()
+            .args([
+                "plot",
+                "workspace",
+                "-",
+                "--plane",
+                "xz",
+                "-o",
+                "-",
+                "--format",
+                "svg",
+            ])
+            .write_stdin(table),
+    );
+    let ((x, y, w, h), dots) = legend_and_dots(&svg);
+    assert!(dots.len() > 1000);
+    let under: Vec<_> = dots
+        .iter()
+        .filter(|&&(cx, cy)| cx >= x - 2 && cx <= x + w + 2 && cy >= y - 2 && cy <= y + h + 2)
+        .collect();
+    assert!(
+        under.is_empty(),
+        "legend at ({x}, {y}) {w}x{h} covers {under:?}"
+    );
 }

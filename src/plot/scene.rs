@@ -180,6 +180,8 @@ impl Scene<'_> {
         };
         let plain = area.strip_coord_spec();
         let mut keys: Vec<(String, RGBColor, Key)> = Vec::new();
+        // the pixels drawn on, for the legend to avoid
+        let mut ink: Vec<(i32, i32)> = Vec::new();
         for m in &self.marks {
             match m {
                 Mark::Line {
@@ -191,6 +193,7 @@ impl Scene<'_> {
                 } => {
                     let style = color.stroke_width(*width);
                     let pts: Vec<(i32, i32)> = points.iter().map(|&p| pixel(p)).collect();
+                    trace(&pts, &mut ink);
                     if *dashed {
                         plain.draw(&plotters::element::DashedPathElement::new(pts, 8, 5, style))?;
                     } else {
@@ -209,6 +212,7 @@ impl Scene<'_> {
                 } => {
                     for &p in points {
                         plain.draw(&Circle::new(pixel(p), *radius, color.filled()))?;
+                        ink.push(pixel(p));
                     }
                     if let Some(l) = label {
                         keys.push((l.clone(), *color, Key::Dot));
@@ -216,6 +220,12 @@ impl Scene<'_> {
                 }
                 Mark::Cloud { xyz, color } => {
                     let n = xyz[0].len();
+                    let every = n.div_ceil(50_000).max(1);
+                    ink.extend(
+                        (0..n)
+                            .step_by(every)
+                            .map(|r| pixel([xyz[0][r], xyz[1][r], xyz[2][r]])),
+                    );
                     let pts = (0..n).map(|r| (to([xyz[0][r], xyz[1][r], xyz[2][r]]), color(r)));
                     draw_points(area, pts, n, 2, format)?;
                 }
@@ -226,6 +236,7 @@ impl Scene<'_> {
                     label,
                 } => {
                     let (a, b) = (pixel(*from), pixel(*tip));
+                    trace(&[a, b], &mut ink);
                     let style = color.stroke_width(2);
                     plain.draw(&PathElement::new(vec![a, b], style))?;
                     let (dx, dy) = ((b.0 - a.0) as f64, (b.1 - a.1) as f64);
@@ -250,6 +261,7 @@ impl Scene<'_> {
                 }
                 Mark::Text { at, text, color } => {
                     let (x, y) = pixel(*at);
+                    ink.push((x, y));
                     let style = axes::font(px * 0.8).color(color).pos(
                         plotters::style::text_anchor::Pos::new(
                             plotters::style::text_anchor::HPos::Left,
@@ -266,7 +278,7 @@ impl Scene<'_> {
             }
         }
         if keys.len() > 1 {
-            legend_box(&plain, &keys, px)?;
+            legend_box(&plain, &keys, px, &ink)?;
         }
         Ok(())
     }
@@ -283,11 +295,50 @@ pub enum Key {
     Dot,
 }
 
-/// A legend in the upper-right corner of `area`: the entry's symbol, then its label.
+/// The points every few pixels along a polyline, appended to `ink`.
+fn trace(points: &[(i32, i32)], ink: &mut Vec<(i32, i32)>) {
+    ink.extend(points.first());
+    for w in points.windows(2) {
+        let (dx, dy) = ((w[1].0 - w[0].0) as f64, (w[1].1 - w[0].1) as f64);
+        let steps = (dx.hypot(dy) / 3.0).ceil().clamp(1.0, 10_000.0) as i32;
+        ink.extend((1..=steps).map(|k| {
+            let t = f64::from(k) / f64::from(steps);
+            (
+                w[0].0 + (t * dx).round() as i32,
+                w[0].1 + (t * dy).round() as i32,
+            )
+        }));
+    }
+}
+
+/// The top-left pixel of a `size` box in the corner of a `dim` area (6 px in from its edges)
+/// that covers the fewest `ink` points: the upper right unless another corner holds fewer.
+pub fn emptiest_corner(dim: (i32, i32), size: (i32, i32), ink: &[(i32, i32)]) -> (i32, i32) {
+    let (right, bottom) = (dim.0 - size.0 - 6, dim.1 - size.1 - 6);
+    let corners = [(right, 6), (6, 6), (right, bottom), (6, bottom)];
+    let covered = |(x0, y0): (i32, i32)| {
+        ink.iter()
+            .filter(|&&(x, y)| x >= x0 && x <= x0 + size.0 && y >= y0 && y <= y0 + size.1)
+            .count()
+    };
+    let mut best = corners[0];
+    let mut least = covered(best);
+    for &c in &corners[1..] {
+        let n = covered(c);
+        if n < least {
+            (best, least) = (c, n);
+        }
+    }
+    best
+}
+
+/// A legend in the corner of `area` with the least of `ink` under it (see
+/// [`emptiest_corner`]): each entry's symbol, then its label.
 pub fn legend_box<DB: Backend>(
     area: &DrawingArea<DB, Shift>,
     keys: &[(String, RGBColor, Key)],
     px: f64,
+    ink: &[(i32, i32)],
 ) -> DrawResult {
     let font = axes::font(px * 0.85);
     let mut text_w = 0;
@@ -295,9 +346,10 @@ pub fn legend_box<DB: Backend>(
         text_w = text_w.max(area.estimate_text_size(label, &font)?.0 as i32);
     }
     let row = (px * 1.4) as i32;
-    let (w, _) = area.dim_in_pixel();
+    let (w, h) = area.dim_in_pixel();
     let box_w = text_w + (px * 3.5) as i32;
-    let (x0, y0) = (w as i32 - box_w - 6, 6);
+    let box_h = row * keys.len() as i32 + row / 2;
+    let (x0, y0) = emptiest_corner((w as i32, h as i32), (box_w, box_h), ink);
     area.draw(&Rectangle::new(
         [
             (x0, y0),
