@@ -68,6 +68,19 @@ impl Camera {
         })
     }
 
+    /// Checks an image's size against the camera's (when known); `name` names the image.
+    pub fn check_image_size(&self, width: usize, height: usize, name: &str) -> Result<()> {
+        match self.size {
+            Some((w, h)) if (w as usize, h as usize) != (width, height) => Err(Error::input(
+                Location::file(name),
+                format!(
+                    "the image is {width} x {height} px but the camera file is for {w} x {h} px"
+                ),
+            )),
+            _ => Ok(()),
+        }
+    }
+
     /// Applies the distortion to a normalised image point (x/z, y/z).
     pub fn distort(&self, p: Vector2<f64>) -> Vector2<f64> {
         let [k1, k2, p1, p2, k3, k4, k5, k6] = self.dist;
@@ -141,11 +154,47 @@ impl Camera {
         Mat::from_slice_2d(&[&self.dist[..self.n_dist]]).map_err(cv("distortion coefficients"))
     }
 
-    /// Reads an OpenCV FileStorage camera file (YAML, XML or JSON).
+    /// A camera from its matrix (9 numbers, row-major: `[fx 0 cx; 0 fy cy; 0 0 1]`) and
+    /// distortion coefficients; `path` names the file in messages. Focal lengths must be
+    /// finite and positive.
+    pub fn from_matrix(path: &str, k: &[f64], dist: &[f64]) -> Result<Camera> {
+        let bad = |key: &str, msg: String| Error::input(Location::file(path).at_field(key), msg);
+        let &[fx, skew, cx, r10, fy, cy, r20, r21, r22] = k else {
+            return Err(bad(
+                "camera_matrix",
+                format!("{} numbers: expected 9", k.len()),
+            ));
+        };
+        if !(fx > 0.0 && fy > 0.0 && fx.is_finite() && fy.is_finite())
+            || !(cx.is_finite() && cy.is_finite() && skew.is_finite())
+            || [r10, r20, r21, r22] != [0.0, 0.0, 0.0, 1.0]
+        {
+            return Err(bad(
+                "camera_matrix",
+                format!(
+                    "expected [fx 0 cx; 0 fy cy; 0 0 1] with finite fx, fy > 0, found fx {fx}, fy {fy}"
+                ),
+            ));
+        }
+        Camera::pinhole(0, 0, fx, fy, cx, cy)
+            .with_distortion(dist)
+            .map_err(|e| match e {
+                Error::Input { message, .. } => bad("distortion_coefficients", message),
+                e => e,
+            })
+    }
+
+    /// Reads a camera file: OpenCV FileStorage (YAML, XML or JSON) or ROS camera_info YAML
+    /// ([`super::camera_info`]).
     pub fn load(path: &str) -> Result<Camera> {
         let loc = || Location::file(path);
         if !std::path::Path::new(path).is_file() {
             return Err(Error::input(loc(), "no such camera file"));
+        }
+        if let Ok(text) = std::fs::read_to_string(path) {
+            if super::camera_info::is_camera_info(&text) {
+                return super::camera_info::parse(path, &text);
+            }
         }
         let bad = |key: &str, msg: String| Error::input(loc().at_field(key), msg);
         let fs = FileStorage::new(path, opencv::core::FileStorage_READ, "")
@@ -174,18 +223,9 @@ impl Camera {
                 format!("{} x {} matrix: expected 3 x 3", k.rows(), k.cols()),
             ));
         }
-        let kv = |r, c| k.at_2d::<f64>(r, c).copied().unwrap_or(f64::NAN);
-        let (fx, fy, cx, cy) = (kv(0, 0), kv(1, 1), kv(0, 2), kv(1, 2));
-        let rest = [kv(0, 1), kv(1, 0), kv(2, 0), kv(2, 1), kv(2, 2)];
-        if !(fx > 0.0 && fy > 0.0 && cx.is_finite() && cy.is_finite())
-            || rest[1..] != [0.0, 0.0, 0.0, 1.0]
-            || !rest[0].is_finite()
-        {
-            return Err(bad(
-                "camera_matrix",
-                "expected [fx 0 cx; 0 fy cy; 0 0 1] with fx, fy > 0".into(),
-            ));
-        }
+        let kv: Vec<f64> = (0..9)
+            .map(|i| k.at_2d::<f64>(i / 3, i % 3).copied().unwrap_or(f64::NAN))
+            .collect();
         let d = matrix("distortion_coefficients")?;
         if d.rows().min(d.cols()) != 1 {
             return Err(bad(
@@ -223,12 +263,7 @@ impl Camera {
                 ));
             }
         };
-        let mut cam = Camera::pinhole(0, 0, fx, fy, cx, cy)
-            .with_distortion(&coeffs)
-            .map_err(|e| match e {
-                Error::Input { message, .. } => bad("distortion_coefficients", message),
-                e => e,
-            })?;
+        let mut cam = Camera::from_matrix(path, &kv, &coeffs)?;
         cam.size = size;
         Ok(cam)
     }

@@ -1,11 +1,12 @@
-//! Marker detection: OpenCV's ArUco detector (with its sub-pixel corner refinement), then
-//! optionally the edge-fitted corners of [`super::corners`].
+//! Marker detection: OpenCV's ArUco detector, its corners refined by `cornerSubPix` with a
+//! window scaled to the marker (as OpenCV 4.7 and later do), or left for the edge-fitted
+//! corners of [`super::corners`].
 
 use super::cv;
 use super::dictionary::Dictionary;
 use super::image::Gray;
 use nalgebra::Point2;
-use opencv::core::{Mat, Point2f, Ptr, Vector};
+use opencv::core::{Point2f, Ptr, Vector};
 use opencv::prelude::*;
 use tarantula::error::Result;
 
@@ -23,9 +24,62 @@ pub struct Detection {
 pub enum Refinement {
     /// OpenCV's contour corners, no refinement.
     None,
-    /// OpenCV's `cornerSubPix` refinement with this half-window in pixels (OpenCV's
-    /// default: 5); the plain loop.
+    /// OpenCV's `cornerSubPix` refinement with a half-window of 0.3 of the marker's cell
+    /// (its module: side / (bits + 2)), rounded, at least 1 and at most this many pixels:
+    /// OpenCV 4.7+'s rule (`relativeCornerRefinmentWinSize` 0.3, `cornerRefinementWinSize`
+    /// 5 by default); the plain loop.
     Subpix(i32),
+}
+
+/// OpenCV 4.7+'s default `relativeCornerRefinmentWinSize`: the cornerSubPix half-window as a
+/// fraction of the marker's cell.
+const RELATIVE_SUBPIX_WINDOW: f64 = 0.3;
+
+/// Mean side of a marker's corner quadrilateral, px.
+pub fn mean_side(corners: &[Point2<f64>; 4]) -> f64 {
+    (0..4)
+        .map(|k| (corners[(k + 1) % 4] - corners[k]).norm())
+        .sum::<f64>()
+        / 4.0
+}
+
+/// The cornerSubPix half-window for a marker of `cells` cells across (bits + 2) whose corners
+/// are `corners`, at most `max` px (see [`Refinement::Subpix`]).
+pub fn subpix_window(corners: &[Point2<f64>; 4], cells: usize, max: i32) -> i32 {
+    let module = mean_side(corners) / cells.max(1) as f64;
+    ((module * RELATIVE_SUBPIX_WINDOW).round() as i32).clamp(1, max.max(1))
+}
+
+/// Refines a marker's corners with `cornerSubPix` (half-window `win` px; 30 iterations or
+/// 0.1 px, OpenCV's defaults) in a grey image.
+pub fn subpix(
+    image: &impl opencv::core::ToInputArray,
+    corners: &[Point2<f64>; 4],
+    win: i32,
+) -> Result<[Point2<f64>; 4]> {
+    let what = "refining corners";
+    let mut pts: Vector<Point2f> = corners
+        .iter()
+        .map(|c| Point2f::new(c.x as f32, c.y as f32))
+        .collect();
+    let criteria = opencv::core::TermCriteria::new(
+        opencv::core::TermCriteria_COUNT + opencv::core::TermCriteria_EPS,
+        30,
+        0.1,
+    )
+    .map_err(cv(what))?;
+    opencv::imgproc::corner_sub_pix(
+        image,
+        &mut pts,
+        opencv::core::Size::new(win, win),
+        opencv::core::Size::new(-1, -1),
+        criteria,
+    )
+    .map_err(cv(what))?;
+    Ok([0, 1, 2, 3].map(|k| {
+        let p = pts.get(k).unwrap_or_default();
+        Point2::new(f64::from(p.x), f64::from(p.y))
+    }))
 }
 
 /// An ArUco detector for one dictionary. Not shareable between threads (OpenCV objects):
@@ -34,24 +88,23 @@ pub struct Detector {
     dictionary: Ptr<opencv::aruco::Dictionary>,
     params: Ptr<opencv::aruco::DetectorParameters>,
     n_markers: usize,
+    cells: usize,
+    refinement: Refinement,
 }
 
 impl Detector {
     /// A detector for `dict` with OpenCV's parameters except the corner refinement.
     pub fn new(dict: &Dictionary, refinement: Refinement) -> Result<Detector> {
         let what = "detector parameters";
+        // OpenCV 4.6 refines with one fixed window: the scaled one is applied afterwards.
         let mut params = opencv::aruco::DetectorParameters::create().map_err(cv(what))?;
-        params.set_corner_refinement_method(match refinement {
-            Refinement::None => opencv::aruco::CORNER_REFINE_NONE,
-            Refinement::Subpix(_) => opencv::aruco::CORNER_REFINE_SUBPIX,
-        });
-        if let Refinement::Subpix(w) = refinement {
-            params.set_corner_refinement_win_size(w.max(1));
-        }
+        params.set_corner_refinement_method(opencv::aruco::CORNER_REFINE_NONE);
         Ok(Detector {
             dictionary: dict.to_opencv()?,
             params,
             n_markers: dict.len(),
+            cells: dict.bits() + 2,
+            refinement,
         })
     }
 
@@ -66,15 +119,25 @@ impl Detector {
         self
     }
 
-    /// Detects markers in an image, sorted by id (an id seen twice is kept twice).
-    pub fn detect(&self, image: &Gray) -> Result<Vec<Detection>> {
-        let m = Mat::new_rows_cols_with_data(image.height as i32, image.width as i32, &image.data)
-            .map_err(cv("image"))?;
-        self.detect_mat(&m)
+    /// Cells across a marker (its bits plus the black border on both sides).
+    pub fn cells(&self) -> usize {
+        self.cells
     }
 
-    /// Detects markers in an OpenCV image (grey or colour).
-    pub fn detect_mat(&self, image: &impl opencv::core::ToInputArray) -> Result<Vec<Detection>> {
+    /// Detects markers in an image, sorted by id (an id seen twice is kept twice).
+    pub fn detect(&self, image: &Gray) -> Result<Vec<Detection>> {
+        let m = image.as_mat()?;
+        let mut found = self.detect_raw(&m)?;
+        if let Refinement::Subpix(max) = self.refinement {
+            for d in &mut found {
+                d.corners = subpix(&m, &d.corners, subpix_window(&d.corners, self.cells, max))?;
+            }
+        }
+        Ok(found)
+    }
+
+    /// The detector's unrefined corners.
+    fn detect_raw(&self, image: &impl opencv::core::ToInputArray) -> Result<Vec<Detection>> {
         let what = "detecting markers";
         let mut corners = Vector::<Vector<Point2f>>::new();
         let mut ids = Vector::<i32>::new();

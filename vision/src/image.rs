@@ -61,6 +61,12 @@ impl Gray {
         })
     }
 
+    /// The image as an OpenCV matrix sharing its pixels.
+    pub fn as_mat(&self) -> Result<opencv::boxed_ref::BoxedRef<'_, Mat>> {
+        Mat::new_rows_cols_with_data(self.height as i32, self.width as i32, &self.data)
+            .map_err(cv("image"))
+    }
+
     /// The image as an OpenCV matrix (copied).
     pub fn to_mat(&self) -> Result<Mat> {
         let m = Mat::new_rows_cols_with_data(self.height as i32, self.width as i32, &self.data)

@@ -10,13 +10,16 @@
 
 pub mod calibrate;
 pub mod camera;
+pub mod camera_info;
 pub mod corners;
 pub mod detect;
 pub mod dictionary;
 pub mod image;
 pub mod map;
 pub mod map_format;
+pub mod marker_mapper;
 pub mod markers;
+pub mod pnp;
 pub mod render;
 pub mod track;
 

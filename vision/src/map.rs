@@ -890,7 +890,7 @@ pub fn observe(
         let corners = match method {
             CornerMethod::Subpix(_) => Some(d.corners.map(|c| camera.normalise(c))),
             CornerMethod::Edges(e) => {
-                corners::refine(image, camera, &d.corners, e).map(|c| c.map(normal))
+                corners::refine(image, camera, &d.corners, e).map(|r| r.ideal.map(normal))
             }
         };
         match corners {

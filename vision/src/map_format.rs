@@ -94,8 +94,13 @@ impl MarkerMap {
         }
     }
 
-    /// Reads and checks a map file: format, finite corners, positive size, unique ids.
+    /// Reads and checks a map file: format, finite corners, positive size, unique ids. The
+    /// file is this JSON, or the aruco / marker_mapper FileStorage YAML
+    /// ([`super::marker_mapper`]).
     pub fn load(path: &str) -> Result<MarkerMap> {
+        if super::marker_mapper::is_yaml(path) {
+            return super::marker_mapper::read(path);
+        }
         let map: MarkerMap = tarantula::io::read_json(Some(path))?;
         map.check(path)?;
         Ok(map)

@@ -1,18 +1,17 @@
 //! Camera pose in the map frame from one image: detect markers, take every visible mapped
-//! marker's corners into one PnP (SQPnP start, or IPPE for a single marker; then
+//! marker's corners into one weighted PnP (SQPnP start, or IPPE for a single marker; then
 //! Levenberg–Marquardt), drop markers whose reprojection error stands out, and solve again.
 //! [`track_frames`] runs it over a frame source in parallel, keeping the frame order.
 
+use super::PerThread;
 use super::camera::Camera;
 use super::corners::{self, EdgeOptions};
-use super::detect::{Detection, Detector, Refinement};
+use super::detect::{self, Detection, Detector, Refinement};
 use super::dictionary::Dictionary;
 use super::image::{Frame, FrameSource, Gray};
 use super::map_format::MarkerMap;
-use super::{PerThread, cv};
-use nalgebra::{Isometry3, Point2, Translation3, UnitQuaternion, Vector3};
-use opencv::core::{Mat, Point2d, Point3d, Vector};
-use opencv::prelude::*;
+use super::pnp::{self, Pair, Pinhole};
+use nalgebra::{Isometry3, Point2, Translation3, UnitQuaternion, Vector2};
 use rayon::prelude::*;
 use tarantula::error::{Error, Result};
 
@@ -41,26 +40,41 @@ impl CornerMethod {
 pub struct TrackOptions {
     /// Corner placement.
     pub corners: CornerMethod,
-    /// A marker whose corner RMS exceeds this (px), and that does not fit the pose of the
-    /// others either, is dropped.
-    pub outlier_px: f64,
+    /// Outlier threshold on a marker's corner RMS, px; `None`: relative to the frame's own
+    /// noise (see [`Tracker::solve`]).
+    pub outlier_px: Option<f64>,
     /// Fewest markers for a pose (after outlier rejection).
     pub min_markers: usize,
     /// Adaptive-threshold windows of the detector (min, max, step px); see
     /// [`Detector::with_threshold_windows`].
     pub threshold_windows: (i32, i32, i32),
+    /// A frame whose reprojection RMS exceeds this, px, is [`Status::Rejected`].
+    pub max_rms_px: f64,
 }
 
 impl Default for TrackOptions {
     fn default() -> Self {
         TrackOptions {
             corners: CornerMethod::Edges(EdgeOptions::default()),
-            outlier_px: 1.0,
+            outlier_px: None,
             min_markers: 1,
             threshold_windows: (3, 23, 10),
+            max_rms_px: 1.0,
         }
     }
 }
+
+/// Weight of a marker whose edges could not be fitted and whose corners come from
+/// cornerSubPix instead (edge-fitted corners weigh 1): cornerSubPix corners scatter about
+/// three times as much.
+pub const FALLBACK_WEIGHT: f64 = 0.1;
+/// The relative outlier threshold in corner standard deviations (median over the frame's
+/// markers).
+const OUTLIER_SIGMAS: f64 = 10.0;
+/// ... and never below this, px.
+const OUTLIER_FLOOR_PX: f64 = 0.15;
+/// The corner standard deviation taken for cornerSubPix corners, px.
+const SUBPIX_SIGMA_PX: f64 = 0.1;
 
 /// Whether a frame has a pose.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -69,6 +83,8 @@ pub enum Status {
     Ok,
     /// No usable mapped marker.
     Lost,
+    /// A pose was solved but its reprojection RMS exceeds the limit.
+    Rejected,
 }
 
 impl Status {
@@ -77,32 +93,83 @@ impl Status {
         match self {
             Status::Ok => "ok",
             Status::Lost => "lost",
+            Status::Rejected => "rejected",
         }
+    }
+}
+
+/// Detected markers left out of a frame's pose, by reason.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Rejections {
+    /// Not in the map.
+    pub unmapped: usize,
+    /// Their id seen more than once in the frame (ambiguous).
+    pub duplicate: usize,
+    /// Their card (one cell around the marker) reaches the image border.
+    pub border: usize,
+    /// They misfit the pose of the others (outlier test).
+    pub outlier: usize,
+}
+
+impl Rejections {
+    /// All of them.
+    pub fn total(&self) -> usize {
+        self.unmapped + self.duplicate + self.border + self.outlier
+    }
+
+    /// Adds another frame's counts.
+    pub fn add(&mut self, o: &Rejections) {
+        self.unmapped += o.unmapped;
+        self.duplicate += o.duplicate;
+        self.border += o.border;
+        self.outlier += o.outlier;
     }
 }
 
 /// The pose of one frame.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FramePose {
-    /// Camera frame -> map frame, when found.
+    /// Camera frame -> map frame, when found (status ok).
     pub world_from_camera: Option<Isometry3<f64>>,
     /// Markers used in the final solution.
     pub markers: usize,
-    /// RMS reprojection error of the used corners, px (NaN when lost).
+    /// Of them, markers whose corners are cornerSubPix's (edges not fitted).
+    pub fallback: usize,
+    /// Markers the detector found.
+    pub detected: usize,
+    /// Detected markers left out, by reason (`detected = markers + rejected.total()`).
+    pub rejected: Rejections,
+    /// Weighted RMS reprojection error of the used corners, px (NaN when lost).
     pub rms_px: f64,
-    /// Ok or lost.
+    /// Ok, lost or rejected.
     pub status: Status,
 }
 
 impl FramePose {
-    fn lost() -> FramePose {
+    fn lost(detected: usize, rejected: Rejections) -> FramePose {
         FramePose {
             world_from_camera: None,
             markers: 0,
+            fallback: 0,
+            detected,
+            rejected,
             rms_px: f64::NAN,
             status: Status::Lost,
         }
     }
+}
+
+/// One mapped marker's corners in a frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Observation {
+    /// Index of the marker in the map.
+    pub marker: usize,
+    /// Its corners in ideal (undistorted) pixels, OpenCV order.
+    pub corners: [Point2<f64>; 4],
+    /// Weight in the pose (1, or [`FALLBACK_WEIGHT`]).
+    pub weight: f64,
+    /// Corner standard deviation from the edge noise, px, when the edges were fitted.
+    pub sigma_px: Option<f64>,
 }
 
 /// Camera, map and settings: everything to locate a frame.
@@ -111,18 +178,26 @@ pub struct Tracker<'a> {
     map: &'a MarkerMap,
     index: Vec<Option<usize>>,
     opts: TrackOptions,
-    k: Mat,
+    pinhole: Pinhole,
+    cells: usize,
 }
 
 impl<'a> Tracker<'a> {
     /// A tracker for a camera and a map.
     pub fn new(camera: &'a Camera, map: &'a MarkerMap, opts: TrackOptions) -> Result<Tracker<'a>> {
+        let cells = Dictionary::load(&map.dictionary)?.bits() + 2;
         Ok(Tracker {
             camera,
             map,
             index: map.index(),
             opts,
-            k: camera.matrix_mat()?,
+            pinhole: Pinhole {
+                fx: camera.fx,
+                fy: camera.fy,
+                cx: camera.cx,
+                cy: camera.cy,
+            },
+            cells,
         })
     }
 
@@ -137,156 +212,208 @@ impl<'a> Tracker<'a> {
         Ok(Detector::new(dictionary, self.refinement())?.with_threshold_windows(min, max, step))
     }
 
+    /// Checks that an image (named `name` in the message) has the camera's size, when the
+    /// camera file gives one.
+    pub fn check_size(&self, image: &Gray, name: &str) -> Result<()> {
+        self.camera
+            .check_image_size(image.width, image.height, name)
+    }
+
     /// Detects and locates one image.
     pub fn locate(&self, detector: &Detector, image: &Gray) -> Result<FramePose> {
         let detections = detector.detect(image)?;
         self.solve(image, &detections)
     }
 
-    /// Ideal (undistorted) corner pixels of the mapped detections, with their map index.
+    /// The mapped detections' corners (edge-fitted, or cornerSubPix where the edges cannot be
+    /// fitted), and the detections left out: unmapped ids, ids seen twice, and markers whose
+    /// card reaches the image border.
     pub fn observations(
         &self,
         image: &Gray,
         detections: &[Detection],
-    ) -> Vec<(usize, [Point2<f64>; 4])> {
+    ) -> Result<(Vec<Observation>, Rejections)> {
         let mut obs = Vec::with_capacity(detections.len());
+        let mut rejected = Rejections::default();
         for d in detections {
-            let Some(&Some(m)) = self.index.get(d.id as usize) else {
+            let Some(&Some(marker)) = self.index.get(d.id as usize) else {
+                rejected.unmapped += 1;
                 continue;
             };
             if detections.iter().filter(|o| o.id == d.id).count() > 1 {
-                continue; // an id seen twice: ambiguous
+                rejected.duplicate += 1;
+                continue;
             }
-            let ideal = match &self.opts.corners {
-                CornerMethod::Subpix(_) => Some(d.corners.map(|c| self.camera.ideal(c))),
-                CornerMethod::Edges(e) => corners::refine(image, self.camera, &d.corners, e),
+            if !clear_of_border(&d.corners, self.cells, image.width, image.height) {
+                rejected.border += 1;
+                continue;
+            }
+            let ideal = |c: [Point2<f64>; 4]| c.map(|p| self.camera.ideal(p));
+            let o = match &self.opts.corners {
+                CornerMethod::Subpix(_) => Observation {
+                    marker,
+                    corners: ideal(d.corners),
+                    weight: 1.0,
+                    sigma_px: None,
+                },
+                CornerMethod::Edges(e) => {
+                    match corners::refine(image, self.camera, &d.corners, e) {
+                        Some(r) => Observation {
+                            marker,
+                            corners: r.ideal,
+                            weight: 1.0,
+                            sigma_px: Some(r.corner_sigma_px()),
+                        },
+                        None => {
+                            let win = detect::subpix_window(&d.corners, self.cells, 5);
+                            Observation {
+                                marker,
+                                corners: ideal(detect::subpix(&image.as_mat()?, &d.corners, win)?),
+                                weight: FALLBACK_WEIGHT,
+                                sigma_px: None,
+                            }
+                        }
+                    }
+                }
             };
-            if let Some(c) = ideal {
-                obs.push((m, c));
-            }
+            obs.push(o);
         }
-        obs
+        Ok((obs, rejected))
     }
 
-    /// The pose from detections in `image`. When a marker's corner RMS exceeds the outlier
-    /// threshold, the pose is solved without the worst marker; if that marker misfits the
-    /// others' pose by more than the threshold and 3x their RMS, it is dropped, and so on.
+    /// The pose from detections in `image`. The outlier threshold T is `outlier_px`, or else
+    /// relative to the frame: 10 corner sigmas (median over the markers; from the edge-fit
+    /// residuals, 0.1 px for cornerSubPix corners), at least 0.15 px. While the worst marker's
+    /// RMS (scaled by the square root of its weight) exceeds T, the pose is solved without
+    /// it; if it misfits that pose by more than T and 3x the others' RMS it is dropped, and
+    /// so on. A frame whose RMS exceeds `max_rms_px` is rejected.
     pub fn solve(&self, image: &Gray, detections: &[Detection]) -> Result<FramePose> {
-        let mut obs = self.observations(image, detections);
-        if obs.len() < self.opts.min_markers.max(1) {
-            return Ok(FramePose::lost());
+        let (mut obs, mut rejected) = self.observations(image, detections)?;
+        let detected = detections.len();
+        let min = self.opts.min_markers.max(1);
+        if obs.len() < min {
+            return Ok(FramePose::lost(detected, rejected));
         }
         let mut pose = self.pnp(&obs)?;
         let mut per_marker = self.residuals(&pose, &obs);
-        while obs.len() > self.opts.min_markers.max(1) {
+        let threshold = self.opts.outlier_px.unwrap_or_else(|| {
+            let sigmas = obs
+                .iter()
+                .map(|o| o.sigma_px.unwrap_or(SUBPIX_SIGMA_PX))
+                .collect();
+            OUTLIER_FLOOR_PX.max(OUTLIER_SIGMAS * median(sigmas))
+        });
+        while obs.len() > min {
             let (worst, &worst_rms) = per_marker
                 .iter()
                 .enumerate()
                 .max_by(|a, b| a.1.total_cmp(b.1))
                 .unwrap_or((0, &0.0));
-            if worst_rms <= self.opts.outlier_px {
+            if worst_rms <= threshold {
                 break;
             }
             let mut rest = obs.clone();
             let removed = rest.remove(worst);
             let rest_pose = self.pnp(&rest)?;
-            let rest_res = self.residuals(&rest_pose, &rest);
-            let rest_rms =
-                (rest_res.iter().map(|r| r * r).sum::<f64>() / rest_res.len() as f64).sqrt();
+            let rest_rms = rms(&self.residuals(&rest_pose, &rest), &rest);
             let misfit = self.residuals(&rest_pose, std::slice::from_ref(&removed))[0];
-            if misfit <= self.opts.outlier_px || misfit <= 3.0 * rest_rms {
+            if misfit <= threshold || misfit <= 3.0 * rest_rms {
                 break; // the error is shared, not one marker's
             }
             obs = rest;
+            rejected.outlier += 1;
             pose = rest_pose;
             per_marker = self.residuals(&pose, &obs);
         }
-        let rms = (per_marker.iter().map(|r| r * r).sum::<f64>() / per_marker.len() as f64).sqrt();
+        let rms_px = rms(&per_marker, &obs);
+        let ok = rms_px <= self.opts.max_rms_px;
         Ok(FramePose {
-            world_from_camera: Some(pose.inverse()),
+            world_from_camera: ok.then(|| pose.inverse()),
             markers: obs.len(),
-            rms_px: rms,
-            status: Status::Ok,
+            fallback: obs
+                .iter()
+                .filter(|o| o.sigma_px.is_none() && o.weight < 1.0)
+                .count(),
+            detected,
+            rejected,
+            rms_px,
+            status: if ok { Status::Ok } else { Status::Rejected },
         })
     }
 
     /// camera_from_world from the observations.
-    fn pnp(&self, obs: &[(usize, [Point2<f64>; 4])]) -> Result<Isometry3<f64>> {
-        let what = "solving the camera pose";
-        let mut object = Vector::<Point3d>::with_capacity(obs.len() * 4);
-        let mut image = Vector::<Point2d>::with_capacity(obs.len() * 4);
-        for (m, c) in obs {
-            for (p, q) in self.map.markers[*m].corners().iter().zip(c) {
-                object.push(Point3d::new(p.x, p.y, p.z));
-                image.push(Point2d::new(q.x, q.y));
-            }
-        }
-        let no_dist = Mat::default();
-        let mut rvec = Mat::default();
-        let mut tvec = Mat::default();
-        let method = if obs.len() == 1 {
-            opencv::calib3d::SOLVEPNP_IPPE
-        } else {
-            opencv::calib3d::SOLVEPNP_SQPNP
-        };
-        let ok = opencv::calib3d::solve_pnp(
-            &object, &image, &self.k, &no_dist, &mut rvec, &mut tvec, false, method,
-        )
-        .map_err(cv(what))?;
-        if !ok {
-            return Err(Error::geometry("PnP found no solution"));
-        }
-        let criteria = opencv::core::TermCriteria::new(
-            opencv::core::TermCriteria_COUNT + opencv::core::TermCriteria_EPS,
-            30,
-            1e-12,
-        )
-        .map_err(cv(what))?;
-        opencv::calib3d::solve_pnp_refine_lm(
-            &object, &image, &self.k, &no_dist, &mut rvec, &mut tvec, criteria,
-        )
-        .map_err(cv(what))?;
-        let r = vec3(&rvec)?;
-        let t = vec3(&tvec)?;
-        Ok(Isometry3::from_parts(
-            Translation3::from(t),
-            UnitQuaternion::from_scaled_axis(r),
-        ))
+    fn pnp(&self, obs: &[Observation]) -> Result<Isometry3<f64>> {
+        let pairs: Vec<Pair> = obs
+            .iter()
+            .flat_map(|o| {
+                self.map.markers[o.marker]
+                    .corners()
+                    .into_iter()
+                    .zip(o.corners)
+                    .map(|(world, pixel)| Pair {
+                        world,
+                        pixel,
+                        weight: o.weight,
+                    })
+            })
+            .collect();
+        pnp::solve(&self.pinhole, &pairs)
     }
 
-    /// RMS reprojection error (ideal px) of each observed marker's corners at a pose.
-    fn residuals(
-        &self,
-        camera_from_world: &Isometry3<f64>,
-        obs: &[(usize, [Point2<f64>; 4])],
-    ) -> Vec<f64> {
+    /// RMS reprojection error (ideal px) of each observed marker's corners at a pose, times
+    /// the square root of its weight.
+    fn residuals(&self, camera_from_world: &Isometry3<f64>, obs: &[Observation]) -> Vec<f64> {
         obs.iter()
-            .map(|(m, c)| {
-                let sq: f64 = self.map.markers[*m]
+            .map(|o| {
+                let sq: f64 = self.map.markers[o.marker]
                     .corners()
                     .iter()
-                    .zip(c)
+                    .zip(&o.corners)
                     .map(|(p, q)| {
-                        let pc = camera_from_world * p;
-                        let u = Point2::new(
-                            self.camera.fx * pc.x / pc.z + self.camera.cx,
-                            self.camera.fy * pc.y / pc.z + self.camera.cy,
-                        );
-                        (u - q).norm_squared()
+                        (self.pinhole.project(&(camera_from_world * p)) - q).norm_squared()
                     })
                     .sum();
-                (sq / 4.0).sqrt()
+                (o.weight * sq / 4.0).sqrt()
             })
             .collect()
     }
 }
 
-fn vec3(m: &Mat) -> Result<Vector3<f64>> {
-    let v = m.data_typed::<f64>().map_err(cv("pose vector"))?;
-    match v {
-        [x, y, z] => Ok(Vector3::new(*x, *y, *z)),
-        _ => Err(Error::geometry("PnP returned a malformed pose vector")),
+/// Weighted RMS of the corners from the per-marker (weight-scaled) RMS values.
+fn rms(per_marker: &[f64], obs: &[Observation]) -> f64 {
+    let w: f64 = obs.iter().map(|o| o.weight).sum();
+    (per_marker.iter().map(|r| r * r).sum::<f64>() / w).sqrt()
+}
+
+/// Median of some values (0 when there are none).
+fn median(mut v: Vec<f64>) -> f64 {
+    if v.is_empty() {
+        return 0.0;
     }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+/// Whether a marker's card, taken as one cell all around it (`cells` across the marker),
+/// lies inside the image (pixel centres 0..width-1, 0..height-1): the edge fit needs the
+/// white margin, and a card cut by the border gives skewed corners.
+pub fn clear_of_border(
+    corners: &[Point2<f64>; 4],
+    cells: usize,
+    width: usize,
+    height: usize,
+) -> bool {
+    let centre = corners.iter().fold(Vector2::zeros(), |s, c| s + c.coords) / 4.0;
+    let grow = (cells as f64 + 2.0) / cells as f64;
+    corners.iter().all(|c| {
+        let p = centre + (c.coords - centre) * grow;
+        p.x >= 0.0 && p.y >= 0.0 && p.x <= width as f64 - 1.0 && p.y <= height as f64 - 1.0
+    })
 }
 
 /// One row of a tracking run.
@@ -338,6 +465,7 @@ pub fn track_frames(
                         t_s: None,
                         image: Gray::read(path)?,
                     };
+                    tracker.check_size(&frame.image, path)?;
                     Ok((index, locate(&frame)?))
                 })
                 .collect();
@@ -353,6 +481,7 @@ pub fn track_frames(
         }
         return Ok(count);
     }
+    let source_name = source.name();
     let mut current = Vec::with_capacity(BATCH);
     source.read_video(0, BATCH, &mut current)?;
     if current.is_empty() {
@@ -369,7 +498,11 @@ pub fn track_frames(
             || {
                 current
                     .par_iter()
-                    .map(|f| locate(f).map(|p| (f.index, f.t_s, p)))
+                    .map(|f| {
+                        tracker
+                            .check_size(&f.image, &format!("{} frame {}", source_name, f.index))?;
+                        locate(f).map(|p| (f.index, f.t_s, p))
+                    })
                     .collect::<Vec<_>>()
             },
         );
@@ -417,7 +550,7 @@ pub fn read_poses(path: Option<&str>) -> Result<Vec<PoseRow>> {
     let mut rows = Vec::new();
     while t.next_record()? {
         if let Some(s) = status {
-            if t.text(s)? == "lost" {
+            if t.text(s)? != "ok" {
                 continue;
             }
         }
@@ -459,7 +592,7 @@ mod tests {
     use super::*;
     use crate::map_format::{self, MarkerMap};
     use crate::render;
-    use nalgebra::Point3;
+    use nalgebra::{Point3, Vector3};
 
     fn setup() -> (Camera, MarkerMap, Isometry3<f64>) {
         let camera = render::paper_camera();
@@ -504,7 +637,7 @@ mod tests {
     fn exact_corners_give_the_exact_pose_and_an_outlier_is_dropped() {
         let (camera, map, truth) = setup();
         let tracker = subpix(&camera, &map);
-        let image = Gray::filled(1, 1, 0);
+        let image = Gray::filled(1280, 1024, 0);
         let mut dets = detections(&camera, &map, &truth);
         let fp = tracker.solve(&image, &dets).unwrap();
         let est = fp.world_from_camera.unwrap();
@@ -537,7 +670,9 @@ mod tests {
         let (camera, map, truth) = setup();
         let tracker = subpix(&camera, &map);
         let dets = detections(&camera, &map, &truth);
-        let fp = tracker.solve(&Gray::filled(1, 1, 0), &dets[4..5]).unwrap();
+        let fp = tracker
+            .solve(&Gray::filled(1280, 1024, 0), &dets[4..5])
+            .unwrap();
         let est = fp.world_from_camera.unwrap();
         assert_eq!(fp.markers, 1);
         assert!((est.translation.vector - truth.translation.vector).norm() < 1e-5);

@@ -1,6 +1,11 @@
 //! `tarantula track markers | calibrate | poses | render` on real photographs and on
 //! synthetic frames with known truth, and every bad-input case.
 
+#[path = "support/tracking.rs"]
+mod tracking;
+#[path = "support/warp.rs"]
+mod warp;
+
 use assert_cmd::Command;
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
 use predicates::str::contains;
@@ -338,15 +343,41 @@ fn tracks_rendered_video_against_the_truth_and_keeps_lost_frames() {
     assert_eq!(got[6].2, "lost");
     assert!(got[6].1.is_none());
     let text = std::fs::read_to_string(&out).unwrap();
-    assert!(text.starts_with("frame,t_s,x_m,y_m,z_m,qw,qx,qy,qz,markers,rms_px,status\n0,0,"));
+    assert!(text.starts_with(
+        "frame,t_s,x_m,y_m,z_m,qw,qx,qy,qz,markers,detected,rejected,rms_px,status\n0,0,"
+    ));
     assert!(
         text.lines().nth(2).unwrap().starts_with("1,0.025,"),
         "{text}"
     );
     assert!(
-        text.lines().nth(7).unwrap().ends_with(",,,,,,,0,,lost"),
+        text.lines().nth(7).unwrap().ends_with(",,,,,,,0,0,0,,lost"),
         "{text}"
     );
+}
+
+/// The README's tracking bounds (accuracy table and `track poses`), on the same views imaged
+/// by the library's renderer and by the tests' homography warp: position and orientation
+/// RMS against the truth, every frame located, every marker used.
+#[test]
+fn tracking_meets_the_readme_bounds_on_two_independent_renderers() {
+    use tracking::Renderer;
+    let poses = tracking::views(12, 5);
+    for r in [Renderer::Library, Renderer::Warp] {
+        for (blur, noise, mm, deg) in [
+            (0.8, 2.0, 1.0, 0.015),
+            (1.2, 2.0, 2.0, 0.025),
+            (1.6, 2.0, 4.0, 0.05),
+        ] {
+            let frames = tracking::frames(r, &poses, blur, noise, 11);
+            let s = tracking::score(r, &poses, &frames, Default::default());
+            let at = format!("{r:?}, blur {blur} px, noise {noise}: {s:?}");
+            assert_eq!(s.lost, 0, "{at}");
+            assert!(s.markers >= 5.0, "{at}");
+            assert!(s.position_mm <= mm, "{at}");
+            assert!(s.orientation_deg <= deg, "{at}");
+        }
+    }
 }
 
 #[test]

@@ -43,6 +43,9 @@ pub struct Args {
     /// Per-view report CSV.
     #[arg(long)]
     report: Option<String>,
+    /// Also write the camera as ROS camera_info YAML (camera_name: the file's stem).
+    #[arg(long)]
+    camera_info: Option<String>,
     /// Use every n-th frame of a video (images: all of them).
     #[arg(long, default_value_t = 1)]
     step: u64,
@@ -228,6 +231,16 @@ pub fn run(args: Args) -> Result<()> {
         }
     }
     cal.camera.save(&args.output, &extra)?;
+    if let Some(path) = &args.camera_info {
+        use std::io::Write;
+        let name = std::path::Path::new(path)
+            .file_stem()
+            .map_or("camera".into(), |s| s.to_string_lossy().to_string());
+        let mut out = tarantula::io::Output::create(Some(path))?;
+        out.write_all(tarantula_vision::camera_info::to_yaml(&cal.camera, &name).as_bytes())
+            .map_err(|e| tarantula::error::Error::io(path.as_str(), e))?;
+        out.commit()?;
+    }
     if let Some(t) = report {
         t.finish()?;
     }

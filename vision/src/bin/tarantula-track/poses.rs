@@ -13,11 +13,13 @@ use tarantula_vision::track::{self, TrackOptions, Tracker};
 
 /// Camera pose in the map frame for every frame of a video or image sequence.
 ///
-/// Every visible mapped marker's corners go into one PnP (SQPnP, IPPE for one marker, then
-/// Levenberg-Marquardt); a marker whose reprojection error stands out and that does not fit
-/// the other markers' pose is dropped. Output
-/// columns: frame, t_s, x_m, y_m, z_m, qw, qx, qy, qz (camera, or robot with --extrinsic, in
-/// the map frame), markers, rms_px, status (`ok`, or `lost` with empty pose and rms cells and markers 0).
+/// Every visible mapped marker's corners go into one weighted PnP (SQPnP, IPPE for one
+/// marker, then Levenberg-Marquardt); a marker whose card reaches the image border is left
+/// out, one whose reprojection error stands out and that does not fit the other markers'
+/// pose is dropped. Output columns: frame, t_s, x_m, y_m, z_m, qw, qx, qy, qz (camera, or
+/// robot with --extrinsic, in the map frame), markers (used), detected, rejected, rms_px,
+/// status (`ok`; `lost`: no usable marker, empty pose and rms cells; `rejected`: RMS over
+/// --max-rms-px, empty pose cells).
 #[derive(Parser)]
 pub struct Args {
     /// A video file, a folder of images (sorted by name), or image files.
@@ -43,9 +45,14 @@ pub struct Args {
     #[arg(long, value_enum, default_value_t = Corners::Edges)]
     corners: Corners,
     /// Drop a marker whose corner RMS exceeds this (px) and that misfits the pose of the
-    /// other markers by more than this and 3x their RMS.
+    /// other markers by more than this and 3x their RMS. Default: relative to the frame's
+    /// noise (10 corner sigmas, median over its markers: from the edge-fit residuals, 0.1 px
+    /// for cornerSubPix corners; at least 0.15 px).
+    #[arg(long)]
+    outlier_px: Option<f64>,
+    /// A frame whose reprojection RMS exceeds this (px) gets status `rejected`.
     #[arg(long, default_value_t = 1.0)]
-    outlier_px: f64,
+    max_rms_px: f64,
     /// Fewest markers for a pose; frames with fewer are `lost`.
     #[arg(long, default_value_t = 1)]
     min_markers: usize,
@@ -63,8 +70,12 @@ pub fn run(args: Args) -> Result<()> {
     if args.fps.is_some_and(|f| !super::calibrate::positive(f)) {
         return Err(usage("--fps must be a positive number"));
     }
-    if !super::calibrate::positive(args.outlier_px) {
-        return Err(usage("--outlier-px must be positive"));
+    if args
+        .outlier_px
+        .is_some_and(|v| !super::calibrate::positive(v))
+        || !super::calibrate::positive(args.max_rms_px)
+    {
+        return Err(usage("--outlier-px and --max-rms-px must be positive"));
     }
     let windows = match args
         .threshold_px
@@ -97,17 +108,20 @@ pub fn run(args: Args) -> Result<()> {
         outlier_px: args.outlier_px,
         min_markers: args.min_markers,
         threshold_windows: windows,
+        max_rms_px: args.max_rms_px,
     };
     let tracker = Tracker::new(&camera, &map, opts)?;
 
     let mut out = TableWriter::create(args.output.as_deref())?;
     let mut header = vec!["frame".to_string(), "t_s".to_string()];
     header.extend(pose_headers(""));
-    header.extend(["markers", "rms_px", "status"].map(String::from));
+    header.extend(["markers", "detected", "rejected", "rms_px", "status"].map(String::from));
     out.header(&header)?;
     let bar = progress(source.len_hint(), args.quiet, "tracking");
     let tick = || bar.inc(1);
-    let mut lost = 0u64;
+    let (mut lost, mut bad) = (0u64, 0u64);
+    let (mut detected, mut used, mut fallback) = (0usize, 0usize, 0usize);
+    let mut rejected = track::Rejections::default();
     let n = track::track_frames(
         &mut source,
         &dictionary,
@@ -117,33 +131,63 @@ pub fn run(args: Args) -> Result<()> {
         &mut |f| {
             out.integer(f.frame as i64)?;
             out.number(f.t_s)?;
-            match f.pose.world_from_camera {
+            let fp = &f.pose;
+            match fp.world_from_camera {
                 Some(p) => {
                     let pose = match &camera_from_robot {
                         Some(cr) => p * cr,
                         None => p,
                     };
                     out.pose(&pose)?;
-                    out.integer(f.pose.markers as i64)?;
-                    out.number(f.pose.rms_px)?;
                 }
                 None => {
-                    lost += 1;
                     for _ in 0..7 {
                         out.text("")?;
                     }
-                    out.integer(0)?;
-                    out.text("")?;
                 }
             }
-            out.text(f.pose.status.name())?;
+            match fp.status {
+                track::Status::Lost => lost += 1,
+                track::Status::Rejected => bad += 1,
+                track::Status::Ok => {}
+            }
+            detected += fp.detected;
+            used += fp.markers;
+            fallback += fp.fallback;
+            rejected.add(&fp.rejected);
+            out.integer(fp.markers as i64)?;
+            out.integer(fp.detected as i64)?;
+            out.integer(fp.rejected.total() as i64)?;
+            if fp.rms_px.is_finite() {
+                out.number(fp.rms_px)?;
+            } else {
+                out.text("")?;
+            }
+            out.text(fp.status.name())?;
             out.end_row()
         },
     )?;
     bar.finish_and_clear();
     out.finish()?;
+    let announced = source.len_hint();
+    if source.image_files().is_none() && announced > n {
+        eprintln!(
+            "tarantula: warning: {}: the container announces {announced} frames but {n} decode (cut or damaged file?)",
+            source.name()
+        );
+    }
     if !args.quiet {
-        eprintln!("tarantula: {n} frames, {} located, {lost} lost", n - lost);
+        eprintln!(
+            "tarantula: {n} frames, {} located, {lost} lost, {bad} rejected (RMS over {} px); \
+             markers: {detected} detected, {used} used ({fallback} with cornerSubPix corners), \
+             left out: {} unmapped, {} duplicate id, {} at the image border, {} outliers",
+            n - lost - bad,
+            args.max_rms_px,
+            rejected.unmapped,
+            rejected.duplicate,
+            rejected.border,
+            rejected.outlier
+        );
     }
     Ok(())
 }
