@@ -458,3 +458,40 @@ fn a_nominal_leg_in_any_form_gives_the_same_differences() {
         }
     }
 }
+
+#[test]
+fn a_leg_of_mixed_forms_is_written_as_general_joints_and_reads_back() {
+    let inf = f64::INFINITY;
+    let joints = vec![
+        Joint::revolute("s", 0.2, 0.3, 0.1, 0.4),
+        Joint::with_link(
+            "m",
+            JointKind::Prismatic,
+            Link::Modified(tarantula::dh::Mdh {
+                a: 0.1,
+                alpha: -0.5,
+                theta: 0.2,
+                d: 0.3,
+            }),
+            -inf,
+            inf,
+        ),
+    ];
+    let leg = Leg::new(
+        "mixed",
+        Isometry3::identity(),
+        Isometry3::identity(),
+        joints,
+    );
+    assert_eq!(leg.convention(), None);
+    let m = Model::new("mixed", vec![leg], vec![], 0.0, None).unwrap();
+    let doc = m.to_json();
+    assert_eq!(doc["legs"][0]["dh_convention"], "general");
+    let back = Model::from_json("mixed.json", doc).unwrap();
+    let q = [0.7, 0.25];
+    let (a, b) = (
+        fk::tool_pose(&m.legs[0], &q, Frame::Trunk),
+        fk::tool_pose(&back.legs[0], &q, Frame::Trunk),
+    );
+    assert_same_pose(&b, &pose(&a), "mixed leg read back");
+}

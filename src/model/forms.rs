@@ -22,7 +22,7 @@ pub const EXACT: f64 = 1e-9;
 impl Leg {
     /// The form of the leg's joints, `None` when they mix forms.
     pub fn convention(&self) -> Option<Convention> {
-        let first = self.joints[0].link().convention();
+        let first = self.joints.first()?.link().convention();
         self.joints
             .iter()
             .all(|j| j.link().convention() == first)
@@ -84,8 +84,9 @@ impl Leg {
         }
         let (base, rows, tool) = self.modified_rows(tolerance)?;
         // Frame 0 of standard DH is the modified frame 0 moved along the first a and alpha.
-        let first = Affine::rot_x(rows[0].alpha)
-            .compose(&Affine::translation(Vector3::new(rows[0].a, 0.0, 0.0)));
+        let first = rows.first().map_or_else(Affine::identity, |r| {
+            Affine::rot_x(r.alpha).compose(&Affine::translation(Vector3::new(r.a, 0.0, 0.0)))
+        });
         let base = base.compose(&first).to_isometry();
         let joints = self
             .joints
@@ -144,7 +145,7 @@ impl Leg {
             });
             return Ok((*self.base_affine(), rows.collect(), *self.tool_affine()));
         }
-        let last = self.joints.len() - 1;
+        let last = self.joints.len().saturating_sub(1);
         if let Some((j, d)) = self.joints[..last]
             .iter()
             .find_map(|j| j.dh().filter(|d| d.beta != 0.0).map(|d| (j, d)))

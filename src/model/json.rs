@@ -469,8 +469,11 @@ pub fn transform_json(t: &Isometry3<f64>) -> Value {
 /// A leg as JSON: the element of a model's `legs` array, its joints in the form they were
 /// given (`dh_convention` written when not standard; beta only when not zero).
 pub fn leg_json(l: &Leg) -> Value {
-    let Some(convention) = l.convention() else {
-        return leg_json(&l.to_general());
+    let convention = match l.convention() {
+        Some(c) => c,
+        // joints of mixed forms: all written as general joints
+        None if !l.joints.is_empty() => return leg_json(&l.to_general()),
+        None => Convention::Standard,
     };
     let joints: Vec<Value> = l.joints.iter().map(joint_json).collect();
     let mut v = json!({"name": l.name});
