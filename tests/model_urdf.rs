@@ -495,3 +495,35 @@ fn tool_links_end_the_legs_of_fk_too() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
 }
+
+#[test]
+fn a_joint_on_two_legs_chains_moves_both() {
+    let text = r#"<robot name="spine">
+  <link name="base"/><link name="torso"/><link name="left"/><link name="right"/>
+  <joint name="waist" type="continuous"><parent link="base"/><child link="torso"/><axis xyz="0 0 1"/></joint>
+  <joint name="l" type="revolute"><origin xyz="0 0.2 0"/><parent link="torso"/><child link="left"/>
+    <axis xyz="1 0 0"/><limit lower="-1" upper="1"/></joint>
+  <joint name="r" type="revolute"><origin xyz="0 -0.2 0"/><parent link="torso"/><child link="right"/>
+    <axis xyz="1 0 0"/><limit lower="-1" upper="1"/></joint>
+</robot>"#;
+    let m = tarantula::urdf::read("spine.urdf", text, &[])
+        .unwrap()
+        .model;
+    assert_eq!(
+        m.joint_names(),
+        ["left.waist", "left.l", "right.waist", "right.r"]
+    );
+    assert!(m.is_dependent(2) && !m.is_dependent(0));
+    let mut q = vec![0.5, 0.1, 0.0, -0.2];
+    m.apply_constraints(&mut q, 0.0);
+    assert_eq!(q[2], 0.5);
+    // the right leg's tool turns with the waist: (0, -0.2, 0) rotated by 0.5 rad about z
+    let p = fk::tool_pose(&m.legs[1], &q[2..], Frame::Trunk)
+        .translation
+        .vector;
+    let (s, c) = 0.5f64.sin_cos();
+    assert!(
+        (p - Vector3::new(0.2 * s, -0.2 * c, 0.0)).norm() < 1e-15,
+        "{p}"
+    );
+}
