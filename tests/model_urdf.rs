@@ -527,3 +527,49 @@ fn a_joint_on_two_legs_chains_moves_both() {
         "{p}"
     );
 }
+
+#[test]
+fn couplings_without_a_mimic_form_and_unbounded_prismatic_joints() {
+    let model = |constraints: serde_json::Value, max_m: serde_json::Value| {
+        let doc = serde_json::json!({
+            "format": "tarantula-model/1",
+            "legs": [{"name": "l", "joints": [
+                {"name": "a", "kind": "revolute", "a_m": 0.1, "alpha_deg": 0, "b_m": 0, "theta_deg": 0},
+                {"name": "b", "kind": "revolute", "a_m": 0.1, "alpha_deg": 0, "b_m": 0, "theta_deg": 0},
+                {"name": "c", "kind": "revolute", "a_m": 0.1, "alpha_deg": 0, "b_m": 0, "theta_deg": 0},
+                {"name": "p", "kind": "prismatic", "a_m": 0, "alpha_deg": 0, "b_m": 0, "theta_deg": 0,
+                 "min_m": 0, "max_m": max_m}
+            ]}],
+            "constraints": constraints
+        });
+        Model::from_json("c.json", doc).unwrap()
+    };
+    // c = 30 deg: a fixed joint at that value, with the same poses
+    let m = model(
+        serde_json::json!([{"joint": "c", "offset_deg": 30}]),
+        serde_json::json!(0.2),
+    );
+    let text = tarantula::urdf::write(&m, 0.0).unwrap();
+    assert!(
+        text.contains("<joint name=\"l_c\" type=\"fixed\">"),
+        "{text}"
+    );
+    let back = tarantula::urdf::read("c.urdf", &text, &[]).unwrap().model;
+    assert_eq!(back.joint_names(), ["l.a", "l.b", "l.p"]);
+    let mut q = vec![0.3, -0.4, 0.0, 0.1];
+    m.apply_constraints(&mut q, 0.0);
+    let a = fk::tool_pose(&m.legs[0], &q, Frame::Trunk).to_homogeneous();
+    let b = fk::tool_pose(&back.legs[0], &[0.3, -0.4, 0.1], Frame::Trunk).to_homogeneous();
+    assert!((a - b).abs().max() < 1e-15);
+    // c = a + b follows two joints: no mimic
+    let two = serde_json::json!([{"joint": "c", "terms": [{"joint": "a"}, {"joint": "b"}]}]);
+    let e = tarantula::urdf::write(&model(two, serde_json::json!(0.2)), 0.0)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("'l.c' follows 2 joints"), "{e}");
+    // a prismatic joint needs both limits
+    let mut m = model(serde_json::json!([]), serde_json::json!(0.2));
+    m.legs[0].joints[3].max = f64::INFINITY;
+    let e = tarantula::urdf::write(&m, 0.0).unwrap_err().to_string();
+    assert!(e.contains("'l.p'") && e.contains("limits"), "{e}");
+}
