@@ -73,9 +73,9 @@ pub fn name_list(s: &str) -> Vec<String> {
         .collect()
 }
 
-/// Runs the program `name` in place of this process (so its exit status, output and signals
-/// are the caller's): the one beside this executable, else the first on the `PATH`.
-pub fn run_sibling(name: &str, args: &[std::ffi::OsString]) -> anyhow::Result<()> {
+/// The program `name` beside this executable, else the first on the `PATH`; an error naming
+/// both places and how to build or install it when neither has it.
+pub fn find_sibling(name: &str) -> anyhow::Result<std::path::PathBuf> {
     let exe = std::env::current_exe()?;
     let file = format!("{name}{}", std::env::consts::EXE_SUFFIX);
     let beside = exe.with_file_name(&file);
@@ -84,12 +84,21 @@ pub fn run_sibling(name: &str, args: &[std::ffi::OsString]) -> anyhow::Result<()
             .map(|dir| dir.join(&file))
             .find(|p| is_executable(p))
     };
-    let Some(path) = Some(beside).filter(|p| is_executable(p)).or_else(on_path) else {
-        anyhow::bail!(
-            "'{name}' (the OpenCV part that `tarantula track` runs) is neither beside '{}' nor on the PATH: build it with `cargo build --release` at the top of the repository (both programs land in target/release/), or install both with `scripts/install.sh` or `cargo install --locked --path . && cargo install --locked --path vision`",
-            exe.display()
-        );
-    };
+    Some(beside)
+        .filter(|p| is_executable(p))
+        .or_else(on_path)
+        .ok_or_else(|| {
+            anyhow::anyhow!(
+                "'{name}' (the OpenCV part that `tarantula track` runs) is neither beside '{}' nor on the PATH: build it with `cargo build --release` at the top of the repository (both programs land in target/release/), or install both with `scripts/install.sh` or `cargo install --locked --path . && cargo install --locked --path vision`",
+                exe.display()
+            )
+        })
+}
+
+/// Runs the program `name` ([`find_sibling`]) in place of this process, so its exit status,
+/// output and signals are the caller's.
+pub fn run_sibling(name: &str, args: &[std::ffi::OsString]) -> anyhow::Result<()> {
+    let path = find_sibling(name)?;
     let mut cmd = std::process::Command::new(&path);
     cmd.args(args);
     #[cfg(unix)]
