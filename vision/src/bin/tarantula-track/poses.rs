@@ -55,7 +55,7 @@ pub struct Args {
     #[arg(long, default_value = "3,23,10")]
     threshold_px: String,
     /// True camera poses to compare with (frame, x_m..qz: camera -> map, as `track render`
-    /// writes them); the closing summary then gives the position and orientation RMS errors.
+    /// writes them); a second closing line then gives the position and orientation RMS errors.
     #[arg(long)]
     truth: Option<String>,
     /// No progress bar.
@@ -63,7 +63,7 @@ pub struct Args {
     quiet: bool,
 }
 
-/// Squared position and orientation errors of the located frames against the truth.
+/// Sums of the squared position and orientation errors of the located frames against the truth.
 #[derive(Default)]
 struct TruthErrors {
     frames: u64,
@@ -72,6 +72,13 @@ struct TruthErrors {
 }
 
 impl TruthErrors {
+    fn add(&mut self, estimate: &nalgebra::Isometry3<f64>, truth: &nalgebra::Isometry3<f64>) {
+        self.frames += 1;
+        self.position_m2 += (estimate.translation.vector - truth.translation.vector).norm_squared();
+        self.angle_rad2 += estimate.rotation.angle_to(&truth.rotation).powi(2);
+    }
+
+    /// `against NAME: N frames, position RMS 1.6 mm, orientation RMS 0.021 deg`.
     fn summary(&self, name: &str) -> String {
         if self.frames == 0 {
             return format!("against {name}: no located frame is in it");
@@ -160,10 +167,7 @@ pub fn run(args: Args) -> Result<()> {
             match f.pose.world_from_camera {
                 Some(p) => {
                     if let Some(t) = truth.as_ref().and_then(|t| t.get(&f.frame)) {
-                        errors.frames += 1;
-                        errors.position_m2 +=
-                            (p.translation.vector - t.translation.vector).norm_squared();
-                        errors.angle_rad2 += p.rotation.angle_to(&t.rotation).powi(2);
+                        errors.add(&p, t);
                     }
                     let pose = match &camera_from_robot {
                         Some(cr) => p * cr,
