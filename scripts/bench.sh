@@ -48,28 +48,35 @@ best "maneuverability ik: 1,000,000-row twist CSV -> wheel commands" "$bin" mane
 "$bin" workspace -m data/tarantula.json --constrained --samples 1000000 --quiet -o "$work/cloud.csv"
 best "plot workspace: 1,000,000-point cloud -> PNG" "$bin" plot workspace "$work/cloud.csv" --out "$work/cloud.png"
 
-echo "== tracking: 1280 x 1024 MJPG video, 6 markers in view, decoding included"
+echo "== tracking: 1280 x 1024 MJPG video, 6 markers in view, whole process, decoding included"
 "$bin" track markers --ids 0-5 --cols 3 --gap-mm 400 -o "$work/wall.svg" --map "$work/wall.json"
 "$bin" track render -c data/paper_camera.yml -m "$work/wall.json" -p data/synthetic/path.csv \
   -o "$work/walk.avi" --fourcc MJPG -q
 frames=$(($(wc -l < data/synthetic/path.csv) - 1))
+# wall seconds of one run of a command
+seconds() { local s; s=$(date +%s%N); "$@" >/dev/null; awk -v ns="$(( $(date +%s%N) - s ))" 'BEGIN { printf "%.3f", ns / 1e9 }'; }
+declare -A took
 for windows in 3,23,10 15,15,10; do
-  s=$(date +%s%N)
-  "$bin" track poses "$work/walk.avi" -c data/paper_camera.yml -m "$work/wall.json" -q \
-    --threshold-px "$windows" -o "$work/poses.csv"
-  t=$(( $(date +%s%N) - s ))
-  awk -v f="$frames" -v ns="$t" -v w="$windows" \
-    'BEGIN { printf "track poses (threshold windows %s): %d frames in %.2f s, %.1f frames/s\n", w, f, ns / 1e9, f / (ns / 1e9) }'
+  took[$windows]=$(seconds "$bin" track poses "$work/walk.avi" -c data/paper_camera.yml -m "$work/wall.json" -q \
+    --threshold-px "$windows" -o "$work/poses.csv")
+  awk -v f="$frames" -v t="${took[$windows]}" -v w="$windows" \
+    'BEGIN { printf "track poses (threshold windows %s): %d frames in %.2f s, %.1f frames/s\n", w, f, t, f / t }'
 done
-if ! /usr/bin/python3 -c "import cv2" 2>/dev/null; then
-  # the comparison's only need: Debian's OpenCV-Python (the same OpenCV 4.6 as the build's)
-  echo "bench: installing python3-opencv for the OpenCV-Python comparison" >&2
-  sudo=""
-  [ "$(id -u)" -eq 0 ] || sudo="sudo"
-  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends python3-opencv >&2 || true
+# The peer: the plain OpenCV-Python loop, with OpenCV 5 from pip (in target/bench-venv) unless
+# $PYTHON names an interpreter that imports cv2.
+py=${PYTHON:-}
+if [ -z "$py" ]; then
+  py=target/bench-venv/bin/python
+  if ! "$py" -c "import cv2" 2>/dev/null; then
+    echo "bench: installing opencv-contrib-python-headless into target/bench-venv" >&2
+    python3 -m venv target/bench-venv >&2 && "$py" -m pip install -q opencv-contrib-python-headless numpy >&2 || true
+  fi
 fi
-if /usr/bin/python3 -c "import cv2" 2>/dev/null; then
-  /usr/bin/python3 scripts/vision_opencv_loop.py "$work/walk.avi" "$work/wall.json" data/paper_camera.yml
+if "$py" -c "import cv2" 2>/dev/null; then
+  t=$(seconds "$py" scripts/vision_opencv_loop.py "$work/walk.avi" "$work/wall.json" data/paper_camera.yml)
+  "$py" scripts/vision_opencv_loop.py "$work/walk.avi" "$work/wall.json" data/paper_camera.yml
+  awk -v f="$frames" -v t="$t" -v a="${took[3,23,10]}" -v b="${took[15,15,10]}" \
+    'BEGIN { printf "opencv-python loop, whole process: %.2f s, %.1f frames/s; track poses is %.2fx as fast (default windows), %.2fx (15,15,10)\n", t, f / t, t / a, t / b }'
 else
-  echo "python3 opencv not importable: no OpenCV-Python comparison"
+  echo "no Python with OpenCV: no OpenCV-Python comparison"
 fi

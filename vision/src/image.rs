@@ -110,6 +110,54 @@ impl Gray {
         Gray::from_mat(&m)
     }
 
+    /// The image in colour with markers drawn on it: each marker's outline (green), its first
+    /// corner (red circle) and its id.
+    pub fn overlay(&self, markers: &[(u32, [nalgebra::Point2<f64>; 4])]) -> Result<Mat> {
+        use opencv::core::{Point, Scalar};
+        let what = "drawing markers";
+        let mut m = Mat::default();
+        opencv::imgproc::cvt_color_def(&self.as_mat()?, &mut m, opencv::imgproc::COLOR_GRAY2BGR)
+            .map_err(cv(what))?;
+        let px = |p: &nalgebra::Point2<f64>| Point::new(p.x.round() as i32, p.y.round() as i32);
+        for (id, c) in markers {
+            let pts: Vector<Point> = c.iter().map(px).collect();
+            let poly = Vector::<Vector<Point>>::from_iter([pts]);
+            opencv::imgproc::polylines(
+                &mut m,
+                &poly,
+                true,
+                Scalar::new(0.0, 255.0, 0.0, 0.0),
+                1,
+                opencv::imgproc::LINE_AA,
+                0,
+            )
+            .map_err(cv(what))?;
+            opencv::imgproc::circle(
+                &mut m,
+                px(&c[0]),
+                3,
+                Scalar::new(0.0, 0.0, 255.0, 0.0),
+                1,
+                opencv::imgproc::LINE_AA,
+                0,
+            )
+            .map_err(cv(what))?;
+            opencv::imgproc::put_text(
+                &mut m,
+                &id.to_string(),
+                px(&c[0]) + Point::new(4, -4),
+                opencv::imgproc::FONT_HERSHEY_SIMPLEX,
+                0.5,
+                Scalar::new(0.0, 255.0, 255.0, 0.0),
+                1,
+                opencv::imgproc::LINE_AA,
+                false,
+            )
+            .map_err(cv(what))?;
+        }
+        Ok(m)
+    }
+
     /// Encodes the image as PNG (or whatever `ext`, e.g. `.png`, names).
     pub fn encode(&self, ext: &str) -> Result<Vec<u8>> {
         let mut buf = Vector::<u8>::new();

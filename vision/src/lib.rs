@@ -17,6 +17,7 @@ pub mod dictionary;
 pub mod image;
 pub mod map;
 pub mod map_format;
+pub mod marker_corners;
 pub mod marker_mapper;
 pub mod markers;
 pub mod pnp;

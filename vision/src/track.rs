@@ -5,11 +5,12 @@
 
 use super::PerThread;
 use super::camera::Camera;
-use super::corners::{self, EdgeOptions};
-use super::detect::{self, Detection, Detector, Refinement};
+use super::corners::EdgeOptions;
+use super::detect::{Detection, Detector, Refinement};
 use super::dictionary::Dictionary;
 use super::image::{Frame, FrameSource, Gray};
 use super::map_format::MarkerMap;
+use super::marker_corners::{self, Placement};
 use super::pnp::{self, Pair, Pinhole};
 use nalgebra::{Isometry3, Point2, Translation3, UnitQuaternion, Vector2};
 use rayon::prelude::*;
@@ -59,7 +60,7 @@ impl Default for TrackOptions {
             outlier_px: None,
             min_markers: 1,
             threshold_windows: (3, 23, 10),
-            max_rms_px: 1.0,
+            max_rms_px: 2.0,
         }
     }
 }
@@ -248,33 +249,17 @@ impl<'a> Tracker<'a> {
                 rejected.border += 1;
                 continue;
             }
-            let ideal = |c: [Point2<f64>; 4]| c.map(|p| self.camera.ideal(p));
-            let o = match &self.opts.corners {
-                CornerMethod::Subpix(_) => Observation {
-                    marker,
-                    corners: ideal(d.corners),
-                    weight: 1.0,
-                    sigma_px: None,
-                },
-                CornerMethod::Edges(e) => {
-                    match corners::refine(image, self.camera, &d.corners, e) {
-                        Some(r) => Observation {
-                            marker,
-                            corners: r.ideal,
-                            weight: 1.0,
-                            sigma_px: Some(r.corner_sigma_px()),
-                        },
-                        None => {
-                            let win = detect::subpix_window(&d.corners, self.cells, 5);
-                            Observation {
-                                marker,
-                                corners: ideal(detect::subpix(&image.as_mat()?, &d.corners, win)?),
-                                weight: FALLBACK_WEIGHT,
-                                sigma_px: None,
-                            }
-                        }
-                    }
-                }
+            let edges = match &self.opts.corners {
+                CornerMethod::Edges(e) => Some(e),
+                CornerMethod::Subpix(_) => None,
+            };
+            let p = marker_corners::place(image, self.camera, d, self.cells, edges)?;
+            let fallback = edges.is_some() && p.placement == Placement::Subpix;
+            let o = Observation {
+                marker,
+                corners: p.ideal,
+                weight: if fallback { FALLBACK_WEIGHT } else { 1.0 },
+                sigma_px: p.sigma_px,
             };
             obs.push(o);
         }
@@ -427,35 +412,22 @@ pub struct TrackedFrame {
     pub pose: FramePose,
 }
 
-/// Frames decoded and located per parallel batch.
+/// Frames decoded and processed per parallel batch.
 const BATCH: usize = 32;
 
-/// Tracks every frame of `source` in parallel (frame order kept), calling `emit` for each
-/// in order. `fps` gives the times (required for images; for a video it overrides the
-/// container's timestamps). `tick` is called once per frame done (progress).
-pub fn track_frames(
+/// Runs `work` on every frame of `source` in parallel batches (image files are decoded in
+/// parallel too) and calls `emit` with each result in frame order. `work` gets the frame and
+/// where it comes from (the image file, or the video). Returns the number of frames.
+pub fn process_frames<T: Send>(
     source: &mut FrameSource,
-    dictionary: &Dictionary,
-    tracker: &Tracker,
-    fps: Option<f64>,
-    tick: &(dyn Fn() + Sync),
-    emit: &mut dyn FnMut(TrackedFrame) -> Result<()>,
+    work: &(dyn Fn(&Frame, &str) -> Result<T> + Sync),
+    emit: &mut dyn FnMut(u64, Option<f64>, T) -> Result<()>,
 ) -> Result<u64> {
-    let detectors = PerThread::new(|| tracker.detector(dictionary))?;
-    let locate = |frame: &Frame| -> Result<FramePose> {
-        tick();
-        detectors.with(|d| tracker.locate(d, &frame.image))
-    };
-    let time = |index: u64, stamp: Option<f64>| match (fps, stamp) {
-        (Some(f), _) => index as f64 / f,
-        (None, Some(t)) => t,
-        (None, None) => f64::NAN,
-    };
     let mut count = 0u64;
     if let Some(files) = source.image_files() {
         let files = files.to_vec();
         for (b, chunk) in files.chunks(BATCH).enumerate() {
-            let results: Vec<Result<(u64, FramePose)>> = chunk
+            let results: Vec<Result<(u64, T)>> = chunk
                 .par_iter()
                 .enumerate()
                 .map(|(i, path)| {
@@ -465,28 +437,23 @@ pub fn track_frames(
                         t_s: None,
                         image: Gray::read(path)?,
                     };
-                    tracker.check_size(&frame.image, path)?;
-                    Ok((index, locate(&frame)?))
+                    Ok((index, work(&frame, path)?))
                 })
                 .collect();
             for r in results {
-                let (frame, pose) = r?;
-                emit(TrackedFrame {
-                    frame,
-                    t_s: time(frame, None),
-                    pose,
-                })?;
+                let (frame, out) = r?;
+                emit(frame, None, out)?;
                 count += 1;
             }
         }
         return Ok(count);
     }
-    let source_name = source.name();
+    let name = source.name();
     let mut current = Vec::with_capacity(BATCH);
     source.read_video(0, BATCH, &mut current)?;
     if current.is_empty() {
         return Err(Error::input(
-            tarantula::error::Location::file(source.name()),
+            tarantula::error::Location::file(&name),
             "the video has no frames",
         ));
     }
@@ -498,27 +465,51 @@ pub fn track_frames(
             || {
                 current
                     .par_iter()
-                    .map(|f| {
-                        tracker
-                            .check_size(&f.image, &format!("{} frame {}", source_name, f.index))?;
-                        locate(f).map(|p| (f.index, f.t_s, p))
-                    })
+                    .map(|f| work(f, &name).map(|p| (f.index, f.t_s, p)))
                     .collect::<Vec<_>>()
             },
         );
         for r in results {
-            let (frame, stamp, pose) = r?;
-            emit(TrackedFrame {
-                frame,
-                t_s: time(frame, stamp),
-                pose,
-            })?;
+            let (frame, stamp, out) = r?;
+            emit(frame, stamp, out)?;
             count += 1;
         }
         read?;
         current = next;
     }
     Ok(count)
+}
+
+/// Tracks every frame of `source` in parallel (frame order kept), calling `emit` for each
+/// in order. `fps` gives the times (required for images; for a video it overrides the
+/// container's timestamps). `tick` is called once per frame done (progress). Every frame must
+/// have the camera's size.
+pub fn track_frames(
+    source: &mut FrameSource,
+    dictionary: &Dictionary,
+    tracker: &Tracker,
+    fps: Option<f64>,
+    tick: &(dyn Fn() + Sync),
+    emit: &mut dyn FnMut(TrackedFrame) -> Result<()>,
+) -> Result<u64> {
+    let detectors = PerThread::new(|| tracker.detector(dictionary))?;
+    let locate = |frame: &Frame, name: &str| -> Result<FramePose> {
+        tracker.check_size(&frame.image, name)?;
+        tick();
+        detectors.with(|d| tracker.locate(d, &frame.image))
+    };
+    let time = |index: u64, stamp: Option<f64>| match (fps, stamp) {
+        (Some(f), _) => index as f64 / f,
+        (None, Some(t)) => t,
+        (None, None) => f64::NAN,
+    };
+    process_frames(source, &locate, &mut |frame, stamp, pose| {
+        emit(TrackedFrame {
+            frame,
+            t_s: time(frame, stamp),
+            pose,
+        })
+    })
 }
 
 /// One pose of a pose table.

@@ -8,6 +8,7 @@ mod calibrate;
 #[allow(dead_code)]
 #[path = "../../../../src/bin/tarantula/common.rs"]
 mod common;
+mod detect;
 mod map;
 mod markers;
 mod path;
@@ -33,6 +34,8 @@ enum Command {
     Markers(markers::Args),
     /// Calibrate camera intrinsics from chessboard or ChArUco images or a video.
     Calibrate(calibrate::Args),
+    /// Marker corners of every image or video frame (CSV), optionally drawn.
+    Detect(detect::Args),
     /// Build a marker map from overlapping images or a video.
     Map(map::Args),
     /// Camera pose in the map frame for every frame of a video or image sequence.
@@ -77,6 +80,7 @@ fn run(args: Args) -> Result<()> {
     match args.command {
         Command::Markers(a) => markers::run(a),
         Command::Calibrate(a) => calibrate::run(a),
+        Command::Detect(a) => detect::run(a),
         Command::Map(a) => map::run(a),
         Command::Poses(a) => poses::run(a),
         Command::Path(a) => path::run(a),

@@ -51,7 +51,7 @@ pub struct Args {
     #[arg(long)]
     outlier_px: Option<f64>,
     /// A frame whose reprojection RMS exceeds this (px) gets status `rejected`.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 2.0)]
     max_rms_px: f64,
     /// Fewest markers for a pose; frames with fewer are `lost`.
     #[arg(long, default_value_t = 1)]

@@ -1,0 +1,87 @@
+//! One detected marker's corners as tracking uses them: edge-fitted ([`super::corners`]), or
+//! where the edges cannot be fitted, OpenCV's cornerSubPix with the marker-scaled window.
+
+use super::camera::Camera;
+use super::corners::{self, EdgeOptions};
+use super::detect::{self, Detection};
+use super::image::Gray;
+use nalgebra::{Point2, Vector2};
+use tarantula::error::Result;
+
+/// How a marker's corners were placed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Placement {
+    /// Sides fitted as sub-pixel edges, corners at their intersections.
+    Edges,
+    /// cornerSubPix (asked for, or the edges could not be fitted).
+    Subpix,
+}
+
+impl Placement {
+    /// The word written in corner tables.
+    pub fn name(self) -> &'static str {
+        match self {
+            Placement::Edges => "edges",
+            Placement::Subpix => "subpix",
+        }
+    }
+}
+
+/// A marker's placed corners.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Placed {
+    /// Corners in ideal (undistorted) pixels, OpenCV order.
+    pub ideal: [Point2<f64>; 4],
+    /// How they were placed.
+    pub placement: Placement,
+    /// RMS distance of the edge points from the fitted sides, px (edge-fitted only).
+    pub residual_px: Option<f64>,
+    /// Corner standard deviation from the edge noise, px (edge-fitted only).
+    pub sigma_px: Option<f64>,
+}
+
+impl Placed {
+    /// The corners in pixels of the (distorted) image.
+    pub fn pixels(&self, camera: &Camera) -> [Point2<f64>; 4] {
+        self.ideal.map(|p| {
+            camera.to_pixel(Vector2::new(
+                (p.x - camera.cx) / camera.fx,
+                (p.y - camera.cy) / camera.fy,
+            ))
+        })
+    }
+}
+
+/// Places a detection's corners: with `edges`, edge-fitted when the sides can be fitted and
+/// cornerSubPix otherwise; without, the detection's corners as they are (already refined by
+/// the detector). `cells`: cells across the marker (bits + 2).
+pub fn place(
+    image: &Gray,
+    camera: &Camera,
+    d: &Detection,
+    cells: usize,
+    edges: Option<&EdgeOptions>,
+) -> Result<Placed> {
+    let ideal = |c: [Point2<f64>; 4]| c.map(|p| camera.ideal(p));
+    let subpix = |corners| Placed {
+        ideal: ideal(corners),
+        placement: Placement::Subpix,
+        residual_px: None,
+        sigma_px: None,
+    };
+    let Some(opts) = edges else {
+        return Ok(subpix(d.corners));
+    };
+    Ok(match corners::refine(image, camera, &d.corners, opts) {
+        Some(r) => Placed {
+            ideal: r.ideal,
+            placement: Placement::Edges,
+            residual_px: Some(r.residual_px),
+            sigma_px: Some(r.corner_sigma_px()),
+        },
+        None => {
+            let win = detect::subpix_window(&d.corners, cells, 5);
+            subpix(detect::subpix(&image.as_mat()?, &d.corners, win)?)
+        }
+    })
+}

@@ -1,0 +1,111 @@
+//! Marker corners on real photographs, scored against an independent truth: OpenCV's ChArUco
+//! photos img_00..03 (5 x 7 squares of 40 mm, 20 mm DICT_6X6_250 markers). The camera is
+//! calibrated from the board's chessboard saddle corners, each photo's board pose is solved
+//! from them, and the board model (OpenCV's own layout) then predicts every marker corner.
+//! The edge-fitted corners are compared with those predictions, beside cornerSubPix's.
+
+use opencv::core::{Mat, Point2d, Point3d, Vector};
+use opencv::prelude::*;
+use tarantula_vision::calibrate::{self, Board, BoardDetector};
+use tarantula_vision::detect::{self, Detector, Refinement};
+use tarantula_vision::dictionary::Dictionary;
+use tarantula_vision::image::Gray;
+use tarantula_vision::marker_corners::{self, Placement};
+
+#[test]
+fn edge_corners_on_the_charuco_photos_against_the_board_model() {
+    let dict = Dictionary::load("DICT_6X6_250").unwrap();
+    let spec = Board::Charuco {
+        squares_x: 5,
+        squares_y: 7,
+        square: 0.04,
+        marker: 0.02,
+        dictionary: dict.clone(),
+    };
+    let finder = BoardDetector::new(&spec).unwrap();
+    let images: Vec<Gray> = (0..4)
+        .map(|i| Gray::read(&format!("data/real/img_0{i}.jpg")).unwrap())
+        .collect();
+    let views: Vec<_> = images.iter().map(|g| finder.find(g).unwrap()).collect();
+    let cam = calibrate::calibrate(views.clone(), (640, 480), &Default::default())
+        .unwrap()
+        .camera;
+    let board =
+        opencv::aruco::CharucoBoard::create(5, 7, 0.04, 0.02, &dict.to_opencv().unwrap()).unwrap();
+    let (model, ids) = (board.obj_points(), board.ids());
+    let detector = Detector::new(&dict, Refinement::None).unwrap();
+    let cells = dict.bits() + 2;
+    let (mut edge_sq, mut subpix_sq, mut n, mut edge_fitted) = (0.0, 0.0, 0, 0);
+    for (img, view) in images.iter().zip(&views) {
+        let view = view.as_ref().unwrap();
+        let object: Vector<Point3d> = view
+            .object
+            .iter()
+            .map(|p| Point3d::new(p.x, p.y, p.z))
+            .collect();
+        let pixels: Vector<Point2d> = view.image.iter().map(|p| Point2d::new(p.x, p.y)).collect();
+        let (mut r, mut t) = (Mat::default(), Mat::default());
+        assert!(
+            opencv::calib3d::solve_pnp(
+                &object,
+                &pixels,
+                &cam.matrix_mat().unwrap(),
+                &cam.dist_mat().unwrap(),
+                &mut r,
+                &mut t,
+                false,
+                opencv::calib3d::SOLVEPNP_ITERATIVE,
+            )
+            .unwrap()
+        );
+        let rv: Vec<f64> = r.data_typed::<f64>().unwrap().to_vec();
+        let tv: Vec<f64> = t.data_typed::<f64>().unwrap().to_vec();
+        let pose = nalgebra::Isometry3::new(
+            nalgebra::Vector3::new(tv[0], tv[1], tv[2]),
+            nalgebra::Vector3::new(rv[0], rv[1], rv[2]),
+        );
+        let found = detector.detect(img).unwrap();
+        assert!(found.len() >= 10, "{} markers", found.len());
+        for d in &found {
+            let k = ids
+                .iter()
+                .position(|i| i == d.id as i32)
+                .expect("a board id");
+            let truth: Vec<nalgebra::Point2<f64>> = model
+                .get(k)
+                .unwrap()
+                .iter()
+                .map(|p| {
+                    let q = pose
+                        * nalgebra::Point3::new(f64::from(p.x), f64::from(p.y), f64::from(p.z));
+                    cam.project(&q).unwrap()
+                })
+                .collect();
+            let placed =
+                marker_corners::place(img, &cam, d, cells, Some(&Default::default())).unwrap();
+            edge_fitted += usize::from(placed.placement == Placement::Edges);
+            let edges = placed.pixels(&cam);
+            let win = detect::subpix_window(&d.corners, cells, 5);
+            let sub = detect::subpix(&img.as_mat().unwrap(), &d.corners, win).unwrap();
+            for c in 0..4 {
+                edge_sq += (edges[c] - truth[c]).norm_squared();
+                subpix_sq += (sub[c] - truth[c]).norm_squared();
+                n += 1;
+            }
+        }
+    }
+    let edge = (edge_sq / n as f64).sqrt();
+    let subpix = (subpix_sq / n as f64).sqrt();
+    eprintln!(
+        "{} corners of {} markers ({edge_fitted} edge-fitted): edges {edge:.3} px RMS, cornerSubPix {subpix:.3} px RMS",
+        n,
+        n / 4
+    );
+    // Measured: edges 1.00 px, cornerSubPix 1.15 px (OpenCV 5.1's own SUBPIX corners, with
+    // its own calibration, were found 0.87 px from such predictions: not reached here).
+    assert!(edge < 1.05, "edges {edge} px, cornerSubPix {subpix} px");
+    assert!(
+        edge < 0.9 * subpix,
+        "edges {edge} px, cornerSubPix {subpix} px"
+    );
+}
