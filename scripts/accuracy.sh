@@ -10,3 +10,5 @@ for f in examples/accuracy_*.rs vision/examples/accuracy_*.rs; do
   echo "== $name"
   cargo run --release --quiet --example "$name" -- "$@"
 done
+echo "== identification through the command line"
+scripts/accuracy_identify_cli.sh
