@@ -10,6 +10,8 @@ for f in examples/accuracy_*.rs vision/examples/accuracy_*.rs; do
   echo "== $name"
   cargo run --release --quiet --example "$name" -- "$@"
 done
+echo "== identification through the command line"
+scripts/accuracy_identify_cli.sh
 # The URDF export against Robotics Toolbox for Python's URDF reader, where it is installed
 # (`pip install roboticstoolbox-python`; PYTHON names the interpreter, python3 by default).
 py=${PYTHON:-python3}
