@@ -22,9 +22,10 @@ fn track_runs_the_program_beside_it_with_every_argument() {
     // Without tarantula-track beside it: one message that says where it was looked for.
     Command::new(&bin)
         .args(["track", "poses"])
+        .env("PATH", "/usr/bin:/bin")
         .assert()
         .failure()
-        .stderr(contains("tarantula-track").and(contains("not installed beside")));
+        .stderr(contains("tarantula-track").and(contains("neither beside")));
     // With a stand-in that prints its arguments.
     let sibling = dir.path().join("tarantula-track");
     std::fs::write(&sibling, "#!/bin/sh\nprintf '%s|' \"$@\"\nexit 3\n").unwrap();
@@ -33,7 +34,8 @@ fn track_runs_the_program_beside_it_with_every_argument() {
         .args(["track", "poses", "a b.avi", "--fps", "-1"])
         .assert()
         .code(3)
-        .stdout("poses|a b.avi|--fps|-1|");
+        // a negative value is joined to its option, as `tarantula-track` reads it
+        .stdout("poses|a b.avi|--fps=-1|");
 }
 
 use predicates::prelude::PredicateBooleanExt;

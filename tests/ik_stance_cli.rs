@@ -344,7 +344,7 @@ fn the_stance_row_puts_every_wheel_on_the_profile_by_fk() {
     let start: Vec<&str> = row_text.lines().nth(1).unwrap().split(',').collect();
     assert_eq!(first[0], "0");
     assert_eq!(&first[1..], &start[..]);
-    assert_eq!(last[0], "5.0");
+    assert_eq!(last[0], "5");
     let header: Vec<&str> = t.lines().next().unwrap().split(',').collect();
     let b2 = header.iter().position(|h| *h == "leg1.b2_m").unwrap();
     let goal = doc["joints"]["leg1.b2_m"].as_f64().unwrap();

@@ -391,9 +391,9 @@ fn model_dh_writes_the_modified_table_and_the_model_that_goes_with_it() {
     assert_eq!(rows[0], "leg,joint,kind,alpha_deg,a_m,theta_deg,d_m");
     // Table 2's alphas move one row down in Craig's convention: alpha_{i-1}
     assert_eq!(rows[1], "leg1,theta1,revolute,0,0,0,0");
-    assert_eq!(rows[2], "leg1,b2,prismatic,90.0,0,0,0.47");
-    assert_eq!(rows[3], "leg1,theta3,revolute,-90.0,0,0,0");
-    assert_eq!(rows[4], "leg1,theta4,revolute,90.0,0,0,0.1");
+    assert_eq!(rows[2], "leg1,b2,prismatic,90,0,0,0.47");
+    assert_eq!(rows[3], "leg1,theta3,revolute,-90,0,0,0");
+    assert_eq!(rows[4], "leg1,theta4,revolute,90,0,0,0.1");
     assert_eq!(rows.len(), 17);
     let nominal = Model::load(TARANTULA).unwrap();
     let mdh = Model::load(converted.to_str().unwrap()).unwrap();
@@ -411,7 +411,7 @@ fn model_dh_writes_the_modified_table_and_the_model_that_goes_with_it() {
     let text = String::from_utf8(out.stdout).unwrap();
     assert_eq!(
         text.lines().nth(2),
-        Some("leg1,b2,prismatic,0,-90.0,0.47,0")
+        Some("leg1,b2,prismatic,0,-90,0.47,0")
     );
 }
 
