@@ -409,10 +409,7 @@ fn model_dh_writes_the_modified_table_and_the_model_that_goes_with_it() {
         .output()
         .unwrap();
     let text = String::from_utf8(out.stdout).unwrap();
-    assert_eq!(
-        text.lines().nth(2),
-        Some("leg1,b2,prismatic,0,-90,0.47,0")
-    );
+    assert_eq!(text.lines().nth(2), Some("leg1,b2,prismatic,0,-90,0.47,0"));
 }
 
 #[test]
