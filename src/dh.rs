@@ -11,6 +11,7 @@
 //! The joint variable `q` adds to `theta` (revolute) or to `b` / `d` (prismatic); in the general
 //! form it is the angle about / distance along `axis`.
 
+use crate::units::sin_cos_exact;
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3};
 
 /// Revolute or prismatic.
@@ -153,20 +154,6 @@ impl std::fmt::Display for Convention {
     }
 }
 
-/// sin and cos of an angle, with the axis-aligned values (within 1e-15, the rounding of the
-/// angle in radians) exact.
-pub fn exact_sin_cos(angle: f64) -> (f64, f64) {
-    const ROUNDING: f64 = 1e-15;
-    let (s, c) = angle.sin_cos();
-    if s.abs() < ROUNDING {
-        (0.0, c.signum())
-    } else if c.abs() < ROUNDING {
-        (s.signum(), 0.0)
-    } else {
-        (s, c)
-    }
-}
-
 /// The link twist alpha in the form [`Affine::then_link`] applies it: the axis-aligned twists
 /// (0, +-90, 180 deg) are exact column swaps, with no multiplication.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -180,7 +167,7 @@ enum LinkTwist {
 
 impl LinkTwist {
     fn new(alpha: f64) -> Self {
-        match exact_sin_cos(alpha) {
+        match sin_cos_exact(alpha) {
             (0.0, c) if c > 0.0 => LinkTwist::Zero,
             (0.0, _) => LinkTwist::Half,
             (s, 0.0) if s > 0.0 => LinkTwist::Quarter,
@@ -214,8 +201,8 @@ impl Prepared {
     fn new(link: &Link) -> Self {
         match *link {
             Link::Standard(d) => {
-                let (st, ct) = exact_sin_cos(d.theta);
-                let beta = (d.beta != 0.0).then(|| exact_sin_cos(d.beta));
+                let (st, ct) = sin_cos_exact(d.theta);
+                let beta = (d.beta != 0.0).then(|| sin_cos_exact(d.beta));
                 Prepared::Standard {
                     twist: LinkTwist::new(d.alpha),
                     a: d.a,
@@ -412,21 +399,21 @@ impl Affine {
         }
     }
 
-    /// A rotation about x (axis-aligned angles exact, see [`exact_sin_cos`]).
+    /// A rotation about x (axis-aligned angles exact, see [`sin_cos_exact`](crate::units::sin_cos_exact)).
     pub fn rot_x(angle: f64) -> Self {
-        let (s, c) = exact_sin_cos(angle);
+        let (s, c) = sin_cos_exact(angle);
         Self::rotation(Matrix3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c))
     }
 
     /// A rotation about y (axis-aligned angles exact).
     pub fn rot_y(angle: f64) -> Self {
-        let (s, c) = exact_sin_cos(angle);
+        let (s, c) = sin_cos_exact(angle);
         Self::rotation(Matrix3::new(c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c))
     }
 
     /// A rotation about z (axis-aligned angles exact).
     pub fn rot_z(angle: f64) -> Self {
-        let (s, c) = exact_sin_cos(angle);
+        let (s, c) = sin_cos_exact(angle);
         Self::rotation(Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0))
     }
 
