@@ -1,7 +1,7 @@
 //! A leg: trunk -> frame 0 (`base`), the chain of joints, last frame -> tool point (`tool`).
 
 use crate::dh::{Affine, Joint};
-use nalgebra::{Isometry3, Matrix3};
+use nalgebra::Isometry3;
 
 /// One leg: trunk -> DH frame 0 (`base`), the DH joints, last DH frame -> tool point (`tool`).
 #[derive(Debug, Clone, PartialEq)]
@@ -60,12 +60,4 @@ impl Leg {
     pub fn tool_affine(&self) -> &Affine {
         &self.tool_affine
     }
-}
-
-/// A unit vector direction check used by the self-check: rotation of every frame orthonormal.
-pub fn is_orthonormal(t: &Isometry3<f64>) -> bool {
-    let r = t.rotation.to_rotation_matrix();
-    let m = r.matrix();
-    (m.transpose() * m - Matrix3::identity()).abs().max() < 1e-9
-        && (m.determinant() - 1.0).abs() < 1e-9
 }

@@ -13,7 +13,7 @@ mod tables;
 
 pub use forms::EXACT;
 pub use json::{leg_json, parse_transform, transform_json};
-pub use leg::{Leg, is_orthonormal};
+pub use leg::Leg;
 pub use tables::{check_table, dependence_text, write_dh_table};
 
 use crate::dh::Joint;
