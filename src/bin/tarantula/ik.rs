@@ -1,6 +1,6 @@
 //! `tarantula ik`: pose table -> joint table, streaming (the inverse of `fk`).
 
-use crate::common::usage;
+use crate::common::{ModelArg, usage};
 use crate::fk::{FrameArg, select_legs};
 use anyhow::Result;
 use clap::{Parser, ValueEnum};
@@ -23,9 +23,8 @@ use tarantula::units;
 /// distance left) and, with a heading or orientation, `<leg>.error_deg`.
 #[derive(Parser)]
 pub struct Args {
-    /// Robot model (JSON; a leg document from `extract-dh` works too).
-    #[arg(long, short)]
-    model: String,
+    #[command(flatten)]
+    model: ModelArg,
     /// Pose table (CSV); `-` or nothing for stdin.
     input: Option<String>,
     /// Output joint table; stdout by default.
@@ -68,7 +67,7 @@ const ROWS_PER_CHUNK: usize = 1 << 15;
 const ROWS_PER_TASK: usize = 1 << 11;
 
 pub fn run(args: Args) -> Result<()> {
-    let model = Model::load(&args.model)?;
+    let model = args.model.load()?;
     let legs = select_legs(&model, args.legs.as_deref())?;
     let method = match args.solver {
         SolverArg::Auto => Method::Auto,

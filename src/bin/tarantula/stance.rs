@@ -1,6 +1,6 @@
 //! `tarantula stance`: the best stance of the robot on a drain or terrain cross-section.
 
-use crate::common::usage;
+use crate::common::{ModelArg, usage};
 use crate::workspace::parse_drain;
 use anyhow::Result;
 use clap::{Parser, ValueEnum};
@@ -19,9 +19,8 @@ use tarantula::units::{deg, to_deg};
 /// rejected.
 #[derive(Parser)]
 pub struct Args {
-    /// Robot model (JSON).
-    #[arg(long, short)]
-    model: String,
+    #[command(flatten)]
+    model: ModelArg,
     /// The paper's drain `W,w,h` in m (walls, channel, depth), with --psi-deg.
     #[arg(long, value_name = "W,w,h", conflicts_with = "profile")]
     drain_m: Option<String>,
@@ -78,7 +77,7 @@ enum ObjectiveArg {
 }
 
 pub fn run(args: Args) -> Result<()> {
-    let model = Model::load(&args.model)?;
+    let model = args.model.load()?;
     let max_slope = deg(args.max_slope_deg);
     let (mut profile, source) = match (&args.drain_m, &args.profile) {
         (Some(d), None) => {
