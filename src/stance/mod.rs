@@ -251,7 +251,8 @@ impl<'a> Planner<'a> {
                 .map(|i| [at(0, i / (n * n)), at(1, (i / n) % n), at(2, i % n)])
                 .collect()
         };
-        let outcomes: Vec<Outcome> = grid(&lo, &hi, COARSE)
+        let coarse = grid(&lo, &hi, COARSE);
+        let outcomes: Vec<Outcome> = coarse
             .par_iter()
             .map(|c| self.evaluate(profile, options, c))
             .collect();
@@ -261,7 +262,7 @@ impl<'a> Planner<'a> {
         };
         let mut best: Option<(Stance, [f64; 3])> = None;
         let mut closest: Option<(Miss, [f64; 3])> = None;
-        for (c, o) in grid(&lo, &hi, COARSE).iter().zip(outcomes) {
+        for (c, o) in coarse.iter().zip(outcomes) {
             match o {
                 Outcome::Fits(s) => {
                     if best.as_ref().is_none_or(|b| s.score > b.0.score) {

@@ -9,7 +9,7 @@ use tarantula::io::{TableReader, TableWriter, write_json};
 use tarantula::joint_table::{JointColumns, joint_header, joint_to_default_unit};
 use tarantula::model::Model;
 use tarantula::stance::profile::Profile;
-use tarantula::stance::{Objective, Options, Planner, REASONS, Stance, reconfigure};
+use tarantula::stance::{Objective, Options, Planner, REASONS, reconfigure};
 use tarantula::units::{deg, to_deg};
 
 /// Plan the stance on a cross-section: the trunk level, every wheel on a pavement with its
@@ -181,22 +181,12 @@ pub fn run(args: Args) -> Result<()> {
             "first_violation": r.violation.map(|(t, j)| json!({"t_s": t, "joint": names[j]})),
         });
         if let Some(path) = &args.trajectory {
-            let mut out = TableWriter::create(Some(path))?;
-            let mut header = vec!["t_s".to_string()];
-            header.extend((0..names.len()).map(|j| joint_header(&model, j)));
-            out.header(&header)?;
-            for (t, q) in &r.samples {
-                out.number(*t)?;
-                for (j, &v) in q.iter().enumerate() {
-                    out.number(joint_to_default_unit(&model, j, v))?;
-                }
-                out.end_row()?;
-            }
-            out.finish()?;
+            let rows = r.samples.iter().map(|(t, q)| (Some(*t), &q[..]));
+            write_joint_rows(&model, path, rows)?;
         }
     }
     if let Some(path) = &args.row {
-        write_row(&model, &stance, path)?;
+        write_joint_rows(&model, path, std::iter::once((None, &stance.q[..])))?;
     }
     write_json(args.output.as_deref(), &doc)?;
     Ok(())
@@ -216,17 +206,28 @@ fn joints_json(model: &Model, joints: std::ops::Range<usize>, q: &[f64]) -> Valu
     )
 }
 
-/// The stance as a one-row joint table.
-fn write_row(model: &Model, stance: &Stance, path: &str) -> Result<()> {
+/// A joint table of every joint of the model, with a `t_s` column first when the rows have
+/// times.
+fn write_joint_rows<'a>(
+    model: &Model,
+    path: &str,
+    rows: impl Iterator<Item = (Option<f64>, &'a [f64])>,
+) -> Result<()> {
+    let mut rows = rows.peekable();
+    let timed = rows.peek().is_some_and(|(t, _)| t.is_some());
     let mut out = TableWriter::create(Some(path))?;
-    let header: Vec<String> = (0..model.joint_count())
-        .map(|j| joint_header(model, j))
-        .collect();
+    let mut header: Vec<String> = timed.then(|| "t_s".to_string()).into_iter().collect();
+    header.extend((0..model.joint_count()).map(|j| joint_header(model, j)));
     out.header(&header)?;
-    for (j, &v) in stance.q.iter().enumerate() {
-        out.number(joint_to_default_unit(model, j, v))?;
+    for (t, q) in rows {
+        if let Some(t) = t {
+            out.number(t)?;
+        }
+        for (j, &v) in q.iter().enumerate() {
+            out.number(joint_to_default_unit(model, j, v))?;
+        }
+        out.end_row()?;
     }
-    out.end_row()?;
     out.finish()?;
     Ok(())
 }
