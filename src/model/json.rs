@@ -13,17 +13,12 @@ impl Model {
     /// Loads and validates a model (or leg) document, or a URDF robot, from a file (`-` =
     /// stdin).
     pub fn load(path: &str) -> Result<Self> {
-        Self::load_with_tools(path, &[])
+        Ok(Self::load_with_notes(path, &[])?.0)
     }
 
     /// [`Model::load`], the legs of a URDF robot ending at `tool_links` (every leaf link when
-    /// empty; a JSON model takes none). A file is URDF when its name ends in `.urdf` or its
-    /// text starts with `<`.
-    pub fn load_with_tools(path: &str, tool_links: &[String]) -> Result<Self> {
-        Ok(Self::load_with_notes(path, tool_links)?.0)
-    }
-
-    /// [`Model::load_with_tools`], with what the URDF reader left out (nothing for JSON).
+    /// empty; a JSON model takes none), with what the URDF reader left out (nothing for JSON).
+    /// A file is URDF when its name ends in `.urdf` or its text starts with `<`.
     pub fn load_with_notes(path: &str, tool_links: &[String]) -> Result<(Self, Vec<String>)> {
         let name = crate::io::display_name(Some(path), "<stdin>");
         let mut text = String::new();

@@ -490,14 +490,14 @@ struct StanceArgs {
     /// A stance document written by `stance`.
     input: String,
     /// The robot model the stance was planned for.
-    #[arg(long, short)]
-    model: String,
+    #[command(flatten)]
+    model: crate::common::ModelArg,
     #[command(flatten)]
     common: Common,
 }
 
 fn stance(a: StanceArgs) -> Result<()> {
-    let model = tarantula::model::Model::load(&a.model)?;
+    let model = a.model.load()?;
     let title = a.common.title(format!("Stance: {}", a.input));
     a.common.render(&StancePlot::read(&a.input, &model, title)?)
 }
