@@ -119,11 +119,6 @@ impl Detector {
         self
     }
 
-    /// Cells across a marker (its bits plus the black border on both sides).
-    pub fn cells(&self) -> usize {
-        self.cells
-    }
-
     /// Detects markers in an image, sorted by id (an id seen twice is kept twice).
     pub fn detect(&self, image: &Gray) -> Result<Vec<Detection>> {
         let m = image.as_mat()?;

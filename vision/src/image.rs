@@ -69,9 +69,7 @@ impl Gray {
 
     /// The image as an OpenCV matrix (copied).
     pub fn to_mat(&self) -> Result<Mat> {
-        let m = Mat::new_rows_cols_with_data(self.height as i32, self.width as i32, &self.data)
-            .map_err(cv("image"))?;
-        m.try_clone().map_err(cv("image"))
+        self.as_mat()?.try_clone().map_err(cv("image"))
     }
 
     /// Grey level at integer coordinates, clamped to the image.

@@ -108,7 +108,7 @@ fn vec3(m: &Mat) -> Result<Vector3<f64>> {
 }
 
 /// Weighted squared reprojection error at a pose.
-pub fn cost(camera: &Pinhole, pairs: &[Pair], camera_from_world: &Isometry3<f64>) -> f64 {
+fn cost(camera: &Pinhole, pairs: &[Pair], camera_from_world: &Isometry3<f64>) -> f64 {
     pairs
         .iter()
         .map(|p| {
