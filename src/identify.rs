@@ -3,17 +3,20 @@
 //! centres, and the comparison with a nominal model.
 //!
 //! Standard DH: joint i moves about or along z_{i-1}; frame i has z_i on the axis of joint
-//! i+1 and x_i along the common normal from z_{i-1} to z_i. Conventions where DH leaves a
-//! choice, all reported per link:
+//! i+1 and x_i along the common normal from z_{i-1} to z_i, or, where successive axes are so
+//! nearly parallel that their common normal leaves the measured geometry, Hayati's frame
+//! (b = 0 and an extra rotation beta about y; the rule is in [`construct`](self)'s module
+//! doc). Conventions where DH leaves a choice, all reported per link:
 //! - frame 0: origin on axis 1 at its common normal with axis 2 (or at the fitted point of
-//!   axis 1 when that normal is not unique), x_0 such that joint 1 has zero offsets;
-//! - parallel or antiparallel axes (angle within 3 sigma of their fits): the normal through
-//!   the previous origin (b = 0), the later axis made exactly parallel;
-//! - coincident axes (also within 3 sigma in position): a = 0, x kept;
+//!   axis 1 when that normal is not taken), x_0 such that joint 1 has zero offsets;
 //! - intersecting axes (distance within 3 sigma): x along z_{i-1} x z_i, a the signed tiny gap;
+//! - an axis through the previous origin nearly parallel to the previous axis: a = 0, x kept;
 //! - a prismatic axis has a direction only: its line is placed through the previous origin;
 //! - the last frame: z_n parallel to z_{n-1}, x_n toward the tool point (a_n = its distance
 //!   from the last axis), so the tool transform is a pure translation of (almost) zero.
+//!
+//! No fitted axis is moved or turned: the identified chain's forward kinematics is that of the
+//! fitted axes themselves.
 
 use crate::dh::{Joint, JointKind};
 use crate::document::Fields;
@@ -27,15 +30,14 @@ use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vect
 use rand::{RngExt, SeedableRng};
 use serde_json::Value;
 
+mod construct;
 mod refine;
+use construct::{Decision, construct};
+pub use construct::{EXTENT_FACTOR, extent};
 pub use refine::{Combination, Parameter, Refinement, SweepSamples, refine};
 
 /// How many fitted sigmas make two axes "the same" in direction or position.
 pub const SIGMAS: f64 = 3.0;
-/// Floor of the direction tolerance (rad) for noise-free fits.
-const ANGLE_FLOOR: f64 = 1e-10;
-/// Floor of the position tolerance (m) for noise-free fits.
-const POSITION_FLOOR: f64 = 1e-10;
 
 /// A joint axis as `extract-dh` uses it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -260,25 +262,11 @@ pub struct Identified {
     pub leg: Leg,
     /// One report per joint.
     pub links: Vec<LinkReport>,
-    /// 1-sigma of (a m, alpha rad, b m, theta rad) per joint, propagated from the fits.
-    pub sigmas: Vec<[f64; 4]>,
+    /// 1-sigma of (a m, alpha rad, b m, theta rad, beta rad) per joint, propagated from the
+    /// fits.
+    pub sigmas: Vec<[f64; 5]>,
     /// The proximal joint centre: the fitted point of axis 1 (m).
     pub proximal_centre: Vector3<f64>,
-}
-
-/// A located line in the construction.
-#[derive(Clone, Copy)]
-struct Line {
-    p: Vector3<f64>,
-    z: Vector3<f64>,
-}
-
-/// Per-link decisions, fixed while propagating uncertainty.
-#[derive(Clone, Copy)]
-struct Decision {
-    case: NormalCase,
-    /// x reversed (a negated) to keep the joint's theta offset within +-90 deg.
-    flip: bool,
 }
 
 /// Identifies a leg's DH table from its ordered axes, the tool point and the home joint values
@@ -357,22 +345,22 @@ fn propagate(
     tool: &ToolPoint,
     home: &[f64],
     decisions: &[Decision],
-) -> Result<Vec<[f64; 4]>> {
+) -> Result<Vec<[f64; 5]>> {
     let n = axes.len();
-    let mut var = vec![[0.0; 4]; n];
-    let params = |l: &Leg| -> Vec<[f64; 4]> {
+    let mut var = vec![[0.0; 5]; n];
+    let params = |l: &Leg| -> Vec<[f64; 5]> {
         l.joints
             .iter()
             .filter_map(Joint::dh)
-            .map(|d| [d.a, d.alpha, d.b, d.theta])
+            .map(|d| [d.a, d.alpha, d.b, d.theta, d.beta])
             .collect()
     };
     let mut add = |plus: &Leg, minus: &Leg| {
         let (p, m) = (params(plus), params(minus));
         for i in 0..n {
-            for k in 0..4 {
+            for k in 0..5 {
                 let mut d = p[i][k] - m[i][k];
-                if k % 2 == 1 {
+                if k % 2 == 1 || k == 4 {
                     d = wrap_pi(d);
                 }
                 var[i][k] += (0.5 * d).powi(2);
@@ -438,319 +426,6 @@ fn propagate(
         add(&lp, &lm);
     }
     Ok(var.into_iter().map(|v| v.map(|x: f64| x.sqrt())).collect())
-}
-
-/// Feet of the common normal of two non-parallel lines: points on `a` and on `b`.
-fn common_normal(a: &Line, b: &Line) -> (Vector3<f64>, Vector3<f64>) {
-    let w = a.p - b.p;
-    let (aa, bb, ab) = (1.0, 1.0, a.z.dot(&b.z));
-    let (d, e) = (a.z.dot(&w), b.z.dot(&w));
-    let den = aa * bb - ab * ab;
-    let s = (ab * e - bb * d) / den;
-    let t = (aa * e - ab * d) / den;
-    (a.p + s * a.z, b.p + t * b.z)
-}
-
-/// Angle between two lines (0..pi/2), accurate for nearly parallel ones.
-fn line_angle(u: &Vector3<f64>, v: &Vector3<f64>) -> f64 {
-    u.cross(v).norm().atan2(u.dot(v).abs())
-}
-
-/// Signed angle from `u` to `v` about `axis`.
-fn angle_about(u: &Vector3<f64>, v: &Vector3<f64>, axis: &Vector3<f64>) -> f64 {
-    u.cross(v).dot(axis).atan2(u.dot(v))
-}
-
-fn construct(
-    name: &str,
-    joint_names: &[String],
-    axes: &[Axis],
-    tool: &Vector3<f64>,
-    home: &[f64],
-    fixed: Option<&[Decision]>,
-) -> Result<(Leg, Vec<LinkReport>, Vec<Decision>)> {
-    let n = axes.len();
-    let mut lines: Vec<Line> = axes
-        .iter()
-        .map(|a| Line {
-            p: a.point,
-            z: a.direction,
-        })
-        .collect();
-    let tol_angle = |i: usize, j: usize| {
-        (SIGMAS * axes[i].direction_sigma.hypot(axes[j].direction_sigma)).max(ANGLE_FLOOR)
-    };
-    let tol_pos = |i: usize, j: usize| {
-        (SIGMAS * axes[i].position_sigma.hypot(axes[j].position_sigma)).max(POSITION_FLOOR)
-    };
-    // Whether x of the frame after joint k should be reversed to keep its theta offset small.
-    let flip_for = |k: usize, x_prev: &Vector3<f64>, x: &Vector3<f64>, z_prev: &Vector3<f64>| {
-        let q = match axes[k].kind {
-            JointKind::Revolute => home[k],
-            JointKind::Prismatic => 0.0,
-        };
-        wrap_pi(angle_about(x_prev, x, z_prev) - q).abs() > std::f64::consts::FRAC_PI_2
-    };
-    let mut decisions = Vec::with_capacity(n);
-
-    // Frame 0 origin on axis 1.
-    let mut origin = lines[0].p;
-    if n > 1 && axes[1].kind == JointKind::Revolute {
-        let (l0, l1) = (lines[0], lines[1]);
-        let parallel = match fixed {
-            Some(d) => matches!(
-                d[0].case,
-                NormalCase::Parallel | NormalCase::Antiparallel | NormalCase::Coincident
-            ),
-            None => line_angle(&l0.z, &l1.z) <= tol_angle(0, 1),
-        };
-        if !parallel {
-            origin = common_normal(&l0, &l1).0;
-        }
-    }
-    lines[0].p = origin;
-
-    // Frames 1..n-1: origins o[i] and x axes x[i] (x[0] set at the end).
-    let mut o = vec![origin];
-    let mut x: Vec<Vector3<f64>> = vec![Vector3::zeros()];
-    let mut z: Vec<Vector3<f64>> = vec![lines[0].z];
-    let mut a = vec![0.0; n];
-    let mut alpha = vec![0.0; n];
-    let mut b_home = vec![0.0; n];
-    let mut links = Vec::with_capacity(n);
-    for i in 1..n {
-        let prev = lines[i - 1];
-        let placed = axes[i].kind == JointKind::Prismatic;
-        if placed {
-            lines[i].p = o[i - 1];
-        }
-        let mut next = lines[i];
-        let cos = prev.z.dot(&next.z);
-        let angle = line_angle(&prev.z, &next.z);
-        let case = match fixed {
-            Some(d) => d[i - 1].case,
-            None => {
-                if angle <= tol_angle(i - 1, i) {
-                    let w = next.p - prev.p;
-                    let dist = (w - w.dot(&prev.z) * prev.z).norm();
-                    if dist <= tol_pos(i - 1, i) {
-                        NormalCase::Coincident
-                    } else if cos > 0.0 {
-                        NormalCase::Parallel
-                    } else {
-                        NormalCase::Antiparallel
-                    }
-                } else {
-                    let (f0, f1) = common_normal(&prev, &next);
-                    if (f1 - f0).norm() <= tol_pos(i - 1, i) {
-                        NormalCase::Intersecting
-                    } else {
-                        NormalCase::Skew
-                    }
-                }
-            }
-        };
-        let (foot, xi, oi, ai, note);
-        match case {
-            NormalCase::Parallel | NormalCase::Antiparallel | NormalCase::Coincident => {
-                // Normal through the previous origin; the next axis made exactly parallel.
-                next.z = if cos >= 0.0 { prev.z } else { -prev.z };
-                lines[i].z = next.z;
-                foot = o[i - 1];
-                let w = next.p - foot;
-                let radial = w - w.dot(&prev.z) * prev.z;
-                let dist = radial.norm();
-                if case == NormalCase::Coincident {
-                    xi = if i == 1 {
-                        any_perpendicular(&prev.z)
-                    } else {
-                        x[i - 1]
-                    };
-                    oi = foot;
-                    ai = 0.0;
-                    note = format!(
-                        "axes {i} and {} coincide (angle {:.3e} deg, distance {dist:.3e} m, within {SIGMAS} sigma): a = 0, x kept",
-                        i + 1,
-                        to_deg(angle)
-                    );
-                } else {
-                    xi = if dist > 0.0 {
-                        radial / dist
-                    } else {
-                        any_perpendicular(&prev.z)
-                    };
-                    oi = foot + radial;
-                    ai = dist;
-                    note = format!(
-                        "axes {i} and {} are {} (angle {:.3e} deg, within {SIGMAS} sigma): the common normal is not unique, taken through the previous origin (b = 0)",
-                        i + 1,
-                        case.name(),
-                        to_deg(angle)
-                    );
-                }
-            }
-            NormalCase::Intersecting | NormalCase::Skew | NormalCase::Tool => {
-                let (f0, f1) = common_normal(&prev, &next);
-                foot = f0;
-                let gap = f1 - f0;
-                if case == NormalCase::Skew {
-                    ai = gap.norm();
-                    xi = gap / ai;
-                    note = format!(
-                        "axes {i} and {} are skew (angle {:.6} deg): unique common normal, a = {ai:.6} m",
-                        i + 1,
-                        to_deg(angle)
-                    );
-                } else {
-                    xi = prev.z.cross(&next.z).normalize();
-                    ai = gap.dot(&xi);
-                    note = format!(
-                        "axes {i} and {} intersect (gap {:.3e} m, within {SIGMAS} sigma): x along z{} x z{i}",
-                        i + 1,
-                        gap.norm(),
-                        i - 1
-                    );
-                }
-                oi = f1;
-            }
-        }
-        let flip = match fixed {
-            Some(d) => d[i - 1].flip,
-            None => {
-                case != NormalCase::Coincident && i >= 2 && flip_for(i - 1, &x[i - 1], &xi, &prev.z)
-            }
-        };
-        let (xi, ai) = if flip { (-xi, -ai) } else { (xi, ai) };
-        decisions.push(Decision { case, flip });
-        let note = if placed {
-            format!(
-                "{note}; axis {} is prismatic: its line is placed through the previous origin",
-                i + 1
-            )
-        } else {
-            note
-        };
-        let w = next.p - prev.p;
-        links.push(LinkReport {
-            case,
-            angle,
-            distance: match case {
-                NormalCase::Skew | NormalCase::Intersecting => ai.abs(),
-                _ => (w - w.dot(&prev.z) * prev.z).norm(),
-            },
-            placed,
-            note,
-        });
-        a[i - 1] = ai;
-        alpha[i - 1] = angle_about(&prev.z, &next.z, &xi);
-        b_home[i - 1] = (foot - o[i - 1]).dot(&prev.z);
-        o.push(oi);
-        x.push(xi);
-        z.push(next.z);
-    }
-
-    // Last frame: toward the tool point.
-    let last = lines[n - 1];
-    let foot = o[n - 1] + (tool - o[n - 1]).dot(&last.z) * last.z;
-    let radial = tool - foot;
-    let r = radial.norm();
-    let tol_tool = tol_pos(n - 1, n - 1);
-    let on_axis = r <= tol_tool;
-    let xn = if on_axis {
-        if n == 1 {
-            any_perpendicular(&last.z)
-        } else {
-            x[n - 1]
-        }
-    } else {
-        radial / r
-    };
-    let flip = match fixed {
-        Some(d) => d[n - 1].flip,
-        None => !on_axis && n >= 2 && flip_for(n - 1, &x[n - 1], &xn, &last.z),
-    };
-    decisions.push(Decision {
-        case: NormalCase::Tool,
-        flip,
-    });
-    let xn = if flip { -xn } else { xn };
-    a[n - 1] = match (on_axis, flip) {
-        (true, _) => 0.0,
-        (false, false) => r,
-        (false, true) => -r,
-    };
-    alpha[n - 1] = 0.0;
-    b_home[n - 1] = (foot - o[n - 1]).dot(&last.z);
-    let on = foot + a[n - 1] * xn;
-    links.push(LinkReport {
-        case: NormalCase::Tool,
-        angle: 0.0,
-        distance: r,
-        placed: false,
-        note: if on_axis {
-            format!(
-                "the tool point lies on axis {n} (distance {r:.3e} m): last frame origin at its foot, x kept"
-            )
-        } else {
-            format!("last frame: x toward the tool point, a = {r:.6} m from axis {n}")
-        },
-    });
-    x.push(xn);
-    z.push(last.z);
-
-    // Frame 0's x axis: joint 1 gets zero offsets.
-    let z0 = z[0];
-    let x1 = if n > 1 { x[1] } else { xn };
-    x[0] = match axes[0].kind {
-        JointKind::Revolute => {
-            UnitQuaternion::from_axis_angle(&nalgebra::Unit::new_unchecked(z0), -home[0]) * x1
-        }
-        JointKind::Prismatic => x1,
-    };
-    if axes[0].kind == JointKind::Prismatic {
-        o[0] -= home[0] * z0;
-        b_home[0] += home[0];
-    }
-
-    let mut joints = Vec::with_capacity(n);
-    for i in 0..n {
-        let theta_home = angle_about(&x[i], &x[i + 1], &z[i]);
-        let (theta, b) = match axes[i].kind {
-            JointKind::Revolute => (wrap_pi(theta_home - home[i]), b_home[i]),
-            JointKind::Prismatic => (theta_home, b_home[i] - home[i]),
-        };
-        joints.push(Joint::new(
-            joint_names[i].clone(),
-            axes[i].kind,
-            a[i],
-            alpha[i],
-            b,
-            theta,
-            f64::NEG_INFINITY,
-            f64::INFINITY,
-        ));
-    }
-    let frame = |o: &Vector3<f64>, x: &Vector3<f64>, z: &Vector3<f64>| {
-        let y = z.cross(x);
-        let r = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[*x, y, *z]));
-        Isometry3::from_parts(
-            Translation3::from(*o),
-            UnitQuaternion::from_rotation_matrix(&r),
-        )
-    };
-    let base = frame(&o[0], &x[0], &z[0]);
-    let last_frame = frame(&on, &x[n], &z[n]);
-    let tool_local = last_frame.inverse_transform_vector(&(tool - on));
-    Ok((
-        Leg::new(
-            name,
-            base,
-            Isometry3::translation(tool_local.x, tool_local.y, tool_local.z),
-            joints,
-        ),
-        links,
-        decisions,
-    ))
 }
 
 /// The least-squares rectangle through four corner points.
@@ -929,7 +604,7 @@ pub fn leg_document(
         .zip(&id.links)
         .zip(&id.sigmas)
         .map(|((j, l), s)| {
-            serde_json::json!({
+            let mut v = serde_json::json!({
                 "joint": j.name,
                 "kind": j.kind.name(),
                 "normal": l.case.name(),
@@ -941,7 +616,11 @@ pub fn leg_document(
                 "alpha_sigma_deg": to_deg(s[1]),
                 "b_sigma_m": s[2],
                 "theta_sigma_deg": to_deg(s[3]),
-            })
+            });
+            if construct::is_hayati(l.case) {
+                v["beta_sigma_deg"] = to_deg(s[4]).into();
+            }
+            v
         })
         .collect();
     let mut report = serde_json::Map::new();
@@ -957,7 +636,7 @@ pub fn leg_document(
     let mut doc = serde_json::json!({
         "format": crate::model::LEG_FORMAT,
         "wheel_radius_m": wheel_radius,
-        "notes": "identified from joint-axis fits by common normals (standard DH); conventions per link in report.links",
+        "notes": "identified from joint-axis fits by common normals (standard DH), with Hayati's beta (b = 0) where successive axes are nearly parallel and their common normal would lie beyond 2 x the extent of the measured geometry; conventions per link in report.links",
     });
     if let (Some(d), Value::Object(l)) = (doc.as_object_mut(), crate::model::leg_json(&id.leg)) {
         d.extend(l);
@@ -967,11 +646,12 @@ pub fn leg_document(
 }
 
 /// The differences from a nominal leg as JSON: per joint da_m, dalpha_deg, db_m, dtheta_deg
-/// (and, with `sigmas`, each difference in units of the identified 1-sigma).
+/// (and, with `sigmas`, each difference in units of the identified 1-sigma; `dbeta_deg` where
+/// either leg has Hayati's beta).
 pub fn differences_json(
     identified: &Leg,
     nominal: &Leg,
-    sigmas: Option<&[[f64; 4]]>,
+    sigmas: Option<&[[f64; 5]]>,
 ) -> Result<Value> {
     let d = parameter_differences(identified, nominal)?;
     let rows: Vec<Value> = d
@@ -985,6 +665,11 @@ pub fn differences_json(
                 "db_m": r[2],
                 "dtheta_deg": to_deg(r[3]),
             });
+            let beta = |l: &Leg| l.joints[i].dh().map_or(0.0, |d| d.beta);
+            let (bi, bn) = (beta(identified), beta(nominal));
+            if bi != 0.0 || bn != 0.0 {
+                v["dbeta_deg"] = to_deg(wrap_pi(bi - bn)).into();
+            }
             if let Some(s) = sigmas {
                 let z: Vec<Value> = (0..4)
                     .map(|k| {
@@ -1174,7 +859,9 @@ mod tests {
     use super::*;
 
     #[test]
-    fn near_parallel_axes_within_their_uncertainty_are_parallel_without_absurd_offsets() {
+    fn near_parallel_axes_get_hayatis_beta_and_keep_their_place() {
+        // Axes 0.01 deg apart (inside 3 sigma of their fits): their common normal lies 1.7 km
+        // away; the chain must neither go there nor turn the axes parallel.
         let tilt = 0.01f64.to_radians();
         let axis = |p: Vector3<f64>, d: Vector3<f64>| Axis {
             kind: JointKind::Revolute,
@@ -1197,28 +884,28 @@ mod tests {
         let id = identify_leg("l", &names, &axes, &tool, &[0.0; 3]).unwrap();
         assert_eq!(id.links[0].case, NormalCase::Parallel);
         assert_eq!(id.links[1].case, NormalCase::Antiparallel);
+        let e = extent(&axes, &tool.point);
         for j in &id.leg.joints {
             let d = j.dh().unwrap();
-            assert!(d.a.abs() < 1.0 && d.b.abs() < 1.0, "{j:?}");
+            assert!(d.a.abs() <= 2.0 * e && d.b.abs() <= 2.0 * e, "{j:?}");
         }
-        assert!((id.leg.joints[0].dh().unwrap().a.abs() - 0.3).abs() < 1e-3);
-        // The tool point is reproduced at the home configuration.
-        let p = fk::tool_pose(&id.leg, &[0.0; 3], Frame::Trunk)
-            .translation
-            .vector;
+        let d0 = id.leg.joints[0].dh().unwrap();
+        // Axis 2 crosses the plane z = 0 at x = 0.3 - 0.1 tilt; its tilt is all in beta.
+        assert!((d0.a.abs() - (0.3 - 0.1 * tilt)).abs() < 1e-12, "{d0:?}");
+        assert!((d0.beta.abs() - tilt.atan()).abs() < 1e-12 && d0.alpha.abs() < 1e-12);
+        assert_eq!(d0.b, 0.0);
+        // At home every frame z axis runs along its fitted axis, through its fitted point.
+        let mut frames = Vec::new();
+        fk::frames(&id.leg, &[0.0; 3], Frame::Trunk, &mut frames);
+        for (f, a) in frames.iter().zip(&axes) {
+            let z = f.rotation * Vector3::z();
+            let w = a.point - f.translation.vector;
+            assert!((z - a.direction).norm() < 1e-12, "{z} vs {}", a.direction);
+            assert!((w - w.dot(&z) * z).norm() < 1e-12);
+        }
+        let p = frames.last().unwrap().translation.vector;
         assert!((p - tool.point).norm() < 1e-12);
-        // Taken as skew, the same axes would put the normal metres away.
-        let (f0, _) = common_normal(
-            &Line {
-                p: axes[0].point,
-                z: axes[0].direction,
-            },
-            &Line {
-                p: axes[1].point,
-                z: axes[1].direction,
-            },
-        );
-        assert!(f0.norm() > 100.0);
+        assert!(id.sigmas[0][4] > 0.0);
     }
 
     #[test]

@@ -64,16 +64,32 @@ pub fn dh(theta: f64, b: f64, a: f64, alpha: f64) -> Matrix4<f64> {
     m
 }
 
-/// The tool point of a leg (a model's `legs[]` entry or a leg document) at joint values `q`.
+/// Hayati's Rot_y(beta) as a matrix.
+pub fn rot_y(beta: f64) -> Matrix4<f64> {
+    let (s, c) = beta.sin_cos();
+    #[rustfmt::skip]
+    let m = Matrix4::new(
+        c, 0.0, s, 0.0,
+        0.0, 1.0, 0.0, 0.0,
+        -s, 0.0, c, 0.0,
+        0.0, 0.0, 0.0, 1.0,
+    );
+    m
+}
+
+/// The tool point of a leg (a model's `legs[]` entry or a leg document) at joint values `q`;
+/// a joint's `beta_<unit>`, when present, is Hayati's rotation about the new y axis.
 pub fn tool_point(leg: &Value, q: &[f64]) -> Vector3<f64> {
     let mut t = transform(leg.get("base"));
     for (j, &qi) in leg["joints"].as_array().unwrap().iter().zip(q) {
         let (a, alpha, b, theta) = (si(j, "a"), si(j, "alpha"), si(j, "b"), si(j, "theta"));
+        let has_beta = ["beta_deg", "beta_rad"].iter().any(|k| j.get(k).is_some());
+        let beta = if has_beta { si(j, "beta") } else { 0.0 };
         t *= if j["kind"] == "prismatic" {
             dh(theta, b + qi, a, alpha)
         } else {
             dh(theta + qi, b, a, alpha)
-        };
+        } * rot_y(beta);
     }
     t *= transform(leg.get("tool"));
     (t * Vector4::new(0.0, 0.0, 0.0, 1.0)).xyz()

@@ -1,0 +1,418 @@
+//! The DH chain through located joint axes: per pair of successive axes either the common
+//! normal (standard DH) or, where that normal would leave the measured geometry because the
+//! axes are nearly parallel, Hayati's frame (b = 0, the extra rotation beta about y), so that
+//! every identified offset stays bounded and the chain runs exactly along the given axes.
+//!
+//! The rule, per pair (axis i-1, axis i), with E the extent of the measured geometry (the
+//! largest distance between the fitted axis points and the tool point):
+//! - the common normal is used when it exists and its length |a|, its foot's offset |b| from
+//!   the previous origin and its other foot's distance from axis i's fitted point are all
+//!   within 2 E (`skew`, or `intersecting` when a is within 3 sigma of the fits);
+//! - otherwise, for axes within 45 deg of parallel, Hayati's frame: the origin where axis i
+//!   crosses the plane through the previous origin normal to axis i-1 (b = 0), x toward it,
+//!   alpha and beta turning z_{i-1} onto z_i (`parallel` or `antiparallel`; `coincident`
+//!   when that point is the previous origin itself, x then kept);
+//! - otherwise the common normal, however long: the data demand it.
+//!
+//! No axis is moved or turned: the chain's forward kinematics is that of the given axes.
+
+use super::{Axis, LinkReport, NormalCase, SIGMAS};
+use crate::dh::{Dh, Joint, JointKind, Link};
+use crate::error::Result;
+use crate::fit::any_perpendicular;
+use crate::model::Leg;
+use crate::units::{to_deg, wrap_pi};
+use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
+
+/// Floor of the position tolerance (m) for noise-free fits.
+const POSITION_FLOOR: f64 = 1e-10;
+/// How many extents of the measured geometry a common normal may reach.
+pub const EXTENT_FACTOR: f64 = 2.0;
+/// Below this |sin| of the angle between two axes their common normal is not computed.
+const SIN_FLOOR: f64 = 1e-14;
+
+/// A located line in the construction.
+#[derive(Clone, Copy)]
+pub(super) struct Line {
+    pub(super) p: Vector3<f64>,
+    pub(super) z: Vector3<f64>,
+}
+
+/// Per-link decisions, fixed while propagating uncertainty.
+#[derive(Clone, Copy)]
+pub(super) struct Decision {
+    case: NormalCase,
+    /// x reversed (a negated) to keep the joint's theta offset within +-90 deg.
+    flip: bool,
+}
+
+/// Feet of the common normal of two non-parallel lines: points on `a` and on `b`.
+pub(super) fn common_normal(a: &Line, b: &Line) -> (Vector3<f64>, Vector3<f64>) {
+    let w = a.p - b.p;
+    let ab = a.z.dot(&b.z);
+    let (d, e) = (a.z.dot(&w), b.z.dot(&w));
+    // 1 - ab^2 without cancellation for nearly parallel lines.
+    let den = a.z.cross(&b.z).norm_squared();
+    let s = (ab * e - d) / den;
+    let t = (e - ab * d) / den;
+    (a.p + s * a.z, b.p + t * b.z)
+}
+
+/// Where `line` crosses the plane through `origin` normal to `z` (`line` not parallel to it).
+fn plane_point(origin: &Vector3<f64>, z: &Vector3<f64>, line: &Line) -> Vector3<f64> {
+    line.p + ((origin - line.p).dot(z) / line.z.dot(z)) * line.z
+}
+
+/// Angle between two lines (0..pi/2), accurate for nearly parallel ones.
+fn line_angle(u: &Vector3<f64>, v: &Vector3<f64>) -> f64 {
+    u.cross(v).norm().atan2(u.dot(v).abs())
+}
+
+/// Signed angle from `u` to `v` about `axis`.
+fn angle_about(u: &Vector3<f64>, v: &Vector3<f64>, axis: &Vector3<f64>) -> f64 {
+    u.cross(v).dot(axis).atan2(u.dot(v))
+}
+
+/// The extent of the measured geometry: the largest distance between the fitted axis points
+/// and the tool point (m).
+pub fn extent(axes: &[Axis], tool: &Vector3<f64>) -> f64 {
+    let points: Vec<Vector3<f64>> = axes.iter().map(|a| a.point).chain([*tool]).collect();
+    points
+        .iter()
+        .enumerate()
+        .flat_map(|(i, p)| points[i + 1..].iter().map(move |q| (p - q).norm()))
+        .fold(0.0, f64::max)
+}
+
+/// Tolerances and bounds of one construction.
+struct Limits<'a> {
+    axes: &'a [Axis],
+    /// The largest |a|, |b| a common normal may give (m).
+    bound: f64,
+    /// A distance below which two points are one (m).
+    floor: f64,
+}
+
+impl Limits<'_> {
+    fn position(&self, i: usize, j: usize) -> f64 {
+        let a = self.axes;
+        (SIGMAS * a[i].position_sigma.hypot(a[j].position_sigma)).max(POSITION_FLOOR)
+    }
+
+    /// The case of the pair `prev` (axis `i - 1`, its frame origin at `origin`) and `next`
+    /// (axis `i`, located at its fitted point) by the rule of the module.
+    fn classify(&self, i: usize, prev: &Line, origin: &Vector3<f64>, next: &Line) -> NormalCase {
+        let sin = prev.z.cross(&next.z).norm();
+        let cos = prev.z.dot(&next.z);
+        let bound = self.bound + self.position(i - 1, i);
+        if sin > SIN_FLOOR {
+            let (f0, f1) = common_normal(prev, next);
+            let a = (f1 - f0).norm();
+            let b = (f0 - origin).dot(&prev.z);
+            if a <= bound && b.abs() <= bound && (f1 - next.p).norm() <= bound {
+                return if a <= self.position(i - 1, i) {
+                    NormalCase::Intersecting
+                } else {
+                    NormalCase::Skew
+                };
+            }
+        }
+        if cos.abs() < std::f64::consts::FRAC_1_SQRT_2 {
+            NormalCase::Skew
+        } else if (plane_point(origin, &prev.z, next) - origin).norm() <= self.floor {
+            NormalCase::Coincident
+        } else if cos > 0.0 {
+            NormalCase::Parallel
+        } else {
+            NormalCase::Antiparallel
+        }
+    }
+}
+
+/// Whether a case uses Hayati's frame.
+pub(super) fn is_hayati(case: NormalCase) -> bool {
+    matches!(
+        case,
+        NormalCase::Parallel | NormalCase::Antiparallel | NormalCase::Coincident
+    )
+}
+
+/// The leg through `axes` (in order) ending at `tool` with joint values `home`, one report per
+/// link, and the decisions taken (or reused from `fixed`).
+pub(super) fn construct(
+    name: &str,
+    joint_names: &[String],
+    axes: &[Axis],
+    tool: &Vector3<f64>,
+    home: &[f64],
+    fixed: Option<&[Decision]>,
+) -> Result<(Leg, Vec<LinkReport>, Vec<Decision>)> {
+    let n = axes.len();
+    let e = extent(axes, tool);
+    let limits = Limits {
+        axes,
+        bound: EXTENT_FACTOR * e,
+        floor: POSITION_FLOOR * e.max(1.0),
+    };
+    let mut lines: Vec<Line> = axes
+        .iter()
+        .map(|a| Line {
+            p: a.point,
+            z: a.direction,
+        })
+        .collect();
+    // Whether the normal after joint k should be reversed to keep its theta offset small.
+    let flip_for = |k: usize, x_prev: &Vector3<f64>, x: &Vector3<f64>, z_prev: &Vector3<f64>| {
+        let q = match axes[k].kind {
+            JointKind::Revolute => home[k],
+            JointKind::Prismatic => 0.0,
+        };
+        wrap_pi(angle_about(x_prev, x, z_prev) - q).abs() > std::f64::consts::FRAC_PI_2
+    };
+    let decide = |i: usize, prev: &Line, origin: &Vector3<f64>, next: &Line| match fixed {
+        Some(d) => d[i - 1].case,
+        None => limits.classify(i, prev, origin, next),
+    };
+    let mut decisions = Vec::with_capacity(n);
+
+    // Frame 0 origin on axis 1: at the common normal with axis 2 when the rule takes it.
+    let mut origin = lines[0].p;
+    if n > 1 && axes[1].kind == JointKind::Revolute {
+        let (l0, l1) = (lines[0], lines[1]);
+        if matches!(
+            decide(1, &l0, &origin, &l1),
+            NormalCase::Skew | NormalCase::Intersecting
+        ) {
+            origin = common_normal(&l0, &l1).0;
+        }
+    }
+    lines[0].p = origin;
+
+    // Frames 1..n-1: origins o[i], x axes x[i] (x[0] set at the end) and the normals the
+    // joint angles are measured to (the x axes themselves but in Hayati's frames).
+    let mut o = vec![origin];
+    let mut x: Vec<Vector3<f64>> = vec![Vector3::zeros()];
+    let mut normals: Vec<Vector3<f64>> = vec![Vector3::zeros()];
+    let mut z: Vec<Vector3<f64>> = vec![lines[0].z];
+    let mut dh = vec![[0.0; 4]; n]; // a, alpha, beta, b at home
+    let mut links = Vec::with_capacity(n);
+    for i in 1..n {
+        let prev = lines[i - 1];
+        let placed = axes[i].kind == JointKind::Prismatic;
+        if placed {
+            lines[i].p = o[i - 1];
+        }
+        let next = lines[i];
+        let angle = line_angle(&prev.z, &next.z);
+        let case = decide(i, &prev, &o[i - 1], &next);
+        let (foot, normal, oi, a, note);
+        if is_hayati(case) {
+            foot = o[i - 1];
+            oi = plane_point(&foot, &prev.z, &next);
+            let w = oi - foot;
+            if case == NormalCase::Coincident {
+                normal = if i == 1 {
+                    any_perpendicular(&prev.z)
+                } else {
+                    x[i - 1]
+                };
+                a = w.dot(&normal);
+                note = format!(
+                    "axis {} passes through the previous origin (angle {:.3e} deg): Hayati's frame with a = 0, x kept, b = 0",
+                    i + 1,
+                    to_deg(angle)
+                );
+            } else {
+                a = w.norm();
+                normal = w / a;
+                let why = if prev.z.cross(&next.z).norm() > SIN_FLOOR {
+                    format!(
+                        "would lie beyond {EXTENT_FACTOR} x the extent of the measured geometry ({e:.4} m)"
+                    )
+                } else {
+                    "is not unique".to_string()
+                };
+                note = format!(
+                    "axes {i} and {} are {} within {:.3e} deg: their common normal {why}, so Hayati's frame: origin where axis {} crosses the plane normal to axis {i} through the previous origin (b = 0), x toward it, the tilt in beta",
+                    i + 1,
+                    case.name(),
+                    to_deg(angle),
+                    i + 1
+                );
+            }
+        } else {
+            let (f0, f1) = common_normal(&prev, &next);
+            foot = f0;
+            oi = f1;
+            let gap = f1 - f0;
+            if case == NormalCase::Skew {
+                a = gap.norm();
+                normal = gap / a;
+                note = format!(
+                    "axes {i} and {} are skew (angle {:.6} deg): unique common normal, a = {a:.6} m",
+                    i + 1,
+                    to_deg(angle)
+                );
+            } else {
+                normal = prev.z.cross(&next.z).normalize();
+                a = gap.dot(&normal);
+                note = format!(
+                    "axes {i} and {} intersect (gap {:.3e} m, within {SIGMAS} sigma): x along z{} x z{i}",
+                    i + 1,
+                    gap.norm(),
+                    i - 1
+                );
+            }
+        }
+        let flip = match fixed {
+            Some(d) => d[i - 1].flip,
+            None => {
+                case != NormalCase::Coincident
+                    && i >= 2
+                    && flip_for(i - 1, &x[i - 1], &normal, &prev.z)
+            }
+        };
+        let (normal, a) = if flip { (-normal, -a) } else { (normal, a) };
+        decisions.push(Decision { case, flip });
+        // z_i in the frame (normal, z_{i-1} x normal, z_{i-1}) is
+        // (sin beta, -sin alpha cos beta, cos alpha cos beta).
+        let y = prev.z.cross(&normal);
+        let (zx, zy, zz) = (next.z.dot(&normal), next.z.dot(&y), next.z.dot(&prev.z));
+        let alpha = (-zy).atan2(zz);
+        let (beta, xi) = if is_hayati(case) {
+            let beta = zx.atan2(zy.hypot(zz));
+            let (sa, ca) = alpha.sin_cos();
+            let (sb, cb) = beta.sin_cos();
+            (beta, normal * cb + y * (sa * sb) - prev.z * (ca * sb))
+        } else {
+            (0.0, normal)
+        };
+        let note = if placed {
+            format!(
+                "{note}; axis {} is prismatic: its line is placed through the previous origin",
+                i + 1
+            )
+        } else {
+            note
+        };
+        links.push(LinkReport {
+            case,
+            angle,
+            distance: a.abs(),
+            placed,
+            note,
+        });
+        dh[i - 1] = [a, alpha, beta, (foot - o[i - 1]).dot(&prev.z)];
+        o.push(oi);
+        x.push(xi);
+        normals.push(normal);
+        z.push(next.z);
+    }
+
+    // Last frame: toward the tool point.
+    let last = lines[n - 1];
+    let foot = o[n - 1] + (tool - o[n - 1]).dot(&last.z) * last.z;
+    let radial = tool - foot;
+    let r = radial.norm();
+    let on_axis = r <= limits.position(n - 1, n - 1);
+    let xn = if on_axis {
+        if n == 1 {
+            any_perpendicular(&last.z)
+        } else {
+            x[n - 1]
+        }
+    } else {
+        radial / r
+    };
+    let flip = match fixed {
+        Some(d) => d[n - 1].flip,
+        None => !on_axis && n >= 2 && flip_for(n - 1, &x[n - 1], &xn, &last.z),
+    };
+    decisions.push(Decision {
+        case: NormalCase::Tool,
+        flip,
+    });
+    let xn = if flip { -xn } else { xn };
+    let an = match (on_axis, flip) {
+        (true, _) => 0.0,
+        (false, false) => r,
+        (false, true) => -r,
+    };
+    dh[n - 1] = [an, 0.0, 0.0, (foot - o[n - 1]).dot(&last.z)];
+    let on = foot + an * xn;
+    links.push(LinkReport {
+        case: NormalCase::Tool,
+        angle: 0.0,
+        distance: r,
+        placed: false,
+        note: if on_axis {
+            format!(
+                "the tool point lies on axis {n} (distance {r:.3e} m): last frame origin at its foot, x kept"
+            )
+        } else {
+            format!("last frame: x toward the tool point, a = {r:.6} m from axis {n}")
+        },
+    });
+    x.push(xn);
+    normals.push(xn);
+    z.push(last.z);
+
+    // Frame 0's x axis: joint 1 gets zero offsets.
+    let z0 = z[0];
+    let x1 = normals[1];
+    x[0] = match axes[0].kind {
+        JointKind::Revolute => {
+            UnitQuaternion::from_axis_angle(&nalgebra::Unit::new_unchecked(z0), -home[0]) * x1
+        }
+        JointKind::Prismatic => x1,
+    };
+    if axes[0].kind == JointKind::Prismatic {
+        o[0] -= home[0] * z0;
+        dh[0][3] += home[0];
+    }
+
+    let mut joints = Vec::with_capacity(n);
+    for i in 0..n {
+        let theta_home = angle_about(&x[i], &normals[i + 1], &z[i]);
+        let [a, alpha, beta, b_home] = dh[i];
+        let (theta, b) = match axes[i].kind {
+            JointKind::Revolute => (wrap_pi(theta_home - home[i]), b_home),
+            JointKind::Prismatic => (theta_home, b_home - home[i]),
+        };
+        let link = Link::Standard(Dh {
+            a,
+            alpha,
+            b,
+            theta,
+            beta,
+        });
+        joints.push(Joint::with_link(
+            joint_names[i].clone(),
+            axes[i].kind,
+            link,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+        ));
+    }
+    let frame = |o: &Vector3<f64>, x: &Vector3<f64>, z: &Vector3<f64>| {
+        let y = z.cross(x);
+        let r = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[*x, y, *z]));
+        Isometry3::from_parts(
+            Translation3::from(*o),
+            UnitQuaternion::from_rotation_matrix(&r),
+        )
+    };
+    let base = frame(&o[0], &x[0], &z[0]);
+    let last_frame = frame(&on, &x[n], &z[n]);
+    let tool_local = last_frame.inverse_transform_vector(&(tool - on));
+    Ok((
+        Leg::new(
+            name,
+            base,
+            Isometry3::translation(tool_local.x, tool_local.y, tool_local.z),
+            joints,
+        ),
+        links,
+        decisions,
+    ))
+}
