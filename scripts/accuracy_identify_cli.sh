@@ -13,7 +13,8 @@ trap 'rm -rf "$work"' EXIT
 model=data/tarantula.json
 rms() { python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['report']['wheel_difference']['rms_m'])" "$1"; }
 printf '%-9s %-13s %5s %14s %14s\n' sigma_mm orientations ok geometric_mm refined_mm
-for sigma in 0.0001 0.001 0.003 0.005; do
+# SIGMAS="0.003 0.005" runs only those rows.
+for sigma in ${SIGMAS:-0.0001 0.001 0.003 0.005}; do
   for poses in none 0.05; do
     ok=0; sg=0; sr=0
     for seed in $(seq 1 20); do

@@ -740,3 +740,185 @@ fn extract_dh_refine_brings_the_wheels_closer_to_the_as_built_robot() {
         .code(1)
         .stderr(predicate::str::contains("needs the joint values"));
 }
+
+#[test]
+fn home_is_a_list_or_a_table_in_synth_and_extract_dh() {
+    let root = tempfile::tempdir().unwrap();
+    let run_synth = |name: &str, home: &str| -> PathBuf {
+        let d = root.path().join(name);
+        tarantula()
+            .args([
+                "synth",
+                "--model",
+                MODEL,
+                "--sigma-m",
+                "0.001",
+                "--seed",
+                "4",
+            ])
+            .args(["--home", home, "--out-dir"])
+            .arg(&d)
+            .assert()
+            .success();
+        d
+    };
+    let numbers = |p: PathBuf| -> Vec<f64> {
+        let text = std::fs::read_to_string(p).unwrap();
+        text.lines()
+            .skip(1)
+            .flat_map(|l| {
+                l.split(',')
+                    .map(|x| x.parse::<f64>().unwrap())
+                    .collect::<Vec<_>>()
+            })
+            .collect()
+    };
+    let close = |a: &[f64], b: &[f64]| {
+        a.len() == b.len()
+            && a.iter()
+                .zip(b)
+                .all(|(x, y)| (x - y).abs() <= 1e-12 * (1.0 + x.abs()))
+    };
+    // A list in deg and m, the table synth wrote for it, and a table in other units.
+    let list = run_synth("list", "30,0.25,-20,90");
+    let table = run_synth("table", list.join("leg1.home.csv").to_str().unwrap());
+    let other = root.path().join("other.csv");
+    std::fs::write(
+        &other,
+        format!(
+            "theta1_rad,b2_mm,theta3_deg,theta4_rad\n{},250,-20,{}\n",
+            30f64.to_radians(),
+            90f64.to_radians()
+        ),
+    )
+    .unwrap();
+    let units = run_synth("units", other.to_str().unwrap());
+    let want = numbers(list.join("leg1.home.csv"));
+    assert!(close(&want, &[30.0, 0.25, -20.0, 90.0]), "{want:?}");
+    for d in [&table, &units] {
+        assert!(close(&numbers(d.join("leg1.home.csv")), &want));
+        for j in JOINTS {
+            let f = format!("leg1.{j}.csv");
+            assert!(close(&numbers(d.join(&f)), &numbers(list.join(&f))), "{f}");
+        }
+    }
+    // extract-dh gives the same leg from the list (with --names) as from the table.
+    let mut axes = Vec::new();
+    for j in JOINTS {
+        let out = list.join(format!("leg1.{j}.json"));
+        tarantula()
+            .arg("fit-joint")
+            .arg(list.join(format!("leg1.{j}.csv")))
+            .arg("-o")
+            .arg(&out)
+            .assert()
+            .success();
+        axes.push(out);
+    }
+    let extract = |home: &str, extra: &[&str]| -> serde_json::Value {
+        let out = tarantula()
+            .arg("extract-dh")
+            .args(&axes)
+            .arg("--tool")
+            .arg(list.join("leg1.tool.csv"))
+            .args(["--home", home])
+            .args(extra)
+            .assert()
+            .success();
+        serde_json::from_slice(&out.get_output().stdout).unwrap()
+    };
+    let from_table = extract(list.join("leg1.home.csv").to_str().unwrap(), &[]);
+    let from_list = extract("30,0.25,-20,90", &["--names", "theta1,b2,theta3,theta4"]);
+    assert_eq!(from_table["joints"], from_list["joints"]);
+    let theta3 = &from_table["joints"][2];
+    assert_eq!(theta3["name"], "theta3");
+    // Mistakes name the option or the column.
+    let a: Vec<&str> = axes.iter().map(|p| p.to_str().unwrap()).collect();
+    let mut args = vec!["extract-dh"];
+    args.extend(&a);
+    let with = |extra: &[&'static str]| {
+        let mut v = args.clone();
+        v.extend_from_slice(extra);
+        v
+    };
+    fails(
+        &with(&["--home", "0,0"]),
+        "",
+        2,
+        &["--home gives 2 values for 4 joints"],
+    );
+    fails(
+        &with(&["--home", "nosuch.csv"]),
+        "",
+        2,
+        &["--home", "'nosuch.csv' is neither"],
+    );
+    fails(
+        &with(&["--home", "-"]),
+        "theta1_deg,b2_deg,theta3_deg,theta4_deg\n0,0,0,0\n",
+        1,
+        &["'b2_deg'", "length"],
+    );
+    let renamed = root.path().join("renamed.csv");
+    std::fs::write(
+        &renamed,
+        "theta1_deg,stroke_m,theta3_deg,theta4_deg\n0,0.1,0,0\n",
+    )
+    .unwrap();
+    let d = root.path().join("bad");
+    fails(
+        &[
+            "synth",
+            "--model",
+            MODEL,
+            "--home",
+            renamed.to_str().unwrap(),
+            "--out-dir",
+            d.to_str().unwrap(),
+        ],
+        "",
+        1,
+        &["'stroke'", "joint 2 of leg 'leg1' is 'b2'"],
+    );
+}
+
+#[test]
+fn extract_dh_refine_finishes_on_the_sweeps_whose_mean_marker_turn_never_settled() {
+    // These sweeps (1 mm, 0.05 deg, seed 2) once kept the refinement's start, an iterative
+    // projection of the summed marker rotations, running forever.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let extra = ["--sigma-deg", "0.05"];
+    identify_leg_with(d, "leg1", "0.001", "2", &extra);
+    let sweeps: Vec<PathBuf> = JOINTS
+        .iter()
+        .map(|j| d.join(format!("leg1.{j}.csv")))
+        .collect();
+    let axes: Vec<PathBuf> = JOINTS
+        .iter()
+        .map(|j| d.join(format!("leg1.{j}.json")))
+        .collect();
+    let rms = |refine: bool| {
+        let out = d.join("r.json");
+        let mut cmd = tarantula();
+        cmd.arg("extract-dh")
+            .args(&axes)
+            .arg("--tool")
+            .arg(d.join("leg1.tool.csv"))
+            .arg("--home")
+            .arg(d.join("leg1.home.csv"))
+            .args(["--name", "leg1", "--nominal", MODEL, "--wheel-diff"])
+            .arg(d.join("wd.csv"))
+            .arg("-o")
+            .arg(&out);
+        if refine {
+            cmd.arg("--refine").args(&sweeps);
+        }
+        cmd.assert().success();
+        json(&out)["report"]["wheel_difference"]["rms_m"]
+            .as_f64()
+            .unwrap()
+    };
+    let (geometric, refined) = (rms(false), rms(true));
+    assert!(refined < geometric, "{refined} vs {geometric}");
+}

@@ -374,7 +374,7 @@ pub fn refine(
     }
     marker /= count;
     if rotations {
-        model.marker_rotation = UnitQuaternion::from_matrix(&rot_sum);
+        model.marker_rotation = nearest_rotation(&rot_sum);
     }
     let mut problem = Problem {
         model: &model,
@@ -437,6 +437,19 @@ pub fn refine(
         model,
         x,
     })
+}
+
+/// The rotation nearest to `m` in the Frobenius norm (`U V^T` of its SVD, a reflection turned
+/// into a rotation): the mean orientation of summed rotation matrices, in closed form where an
+/// iterative projection of a sum far from orthonormal may never settle.
+fn nearest_rotation(m: &Matrix3<f64>) -> UnitQuaternion<f64> {
+    let svd = m.svd(true, true);
+    let (Some(u), Some(vt)) = (svd.u, svd.v_t) else {
+        return UnitQuaternion::identity();
+    };
+    let d = (u * vt).determinant().signum();
+    let r = u * Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, d)) * vt;
+    UnitQuaternion::from_rotation_matrix(&nalgebra::Rotation3::from_matrix_unchecked(r))
 }
 
 /// The number of singular values of `j` above [`UNIDENTIFIABLE`] times the largest.
@@ -564,5 +577,42 @@ impl Refinement {
             "unidentifiable": combos,
             "note": format!("parameters in SI (m, rad); base and marker rotations are increments (rotation vectors); a parameter in an unidentifiable combination (singular value below {UNIDENTIFIABLE} of the largest) has no sigma"),
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+
+    #[test]
+    fn nearest_rotation_of_a_sum_of_noisy_rotations_is_their_mean() {
+        // 200 copies of R, each turned by up to 0.1 deg about a random axis: the sum is 200 R
+        // to first order, far from orthonormal (the sum that kept an iterative projection
+        // running forever on a simulated sweep).
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+        for _ in 0..20 {
+            let r = UnitQuaternion::from_euler_angles(
+                rng.random_range(-3.0..3.0),
+                rng.random_range(-1.5..1.5),
+                rng.random_range(-3.0..3.0),
+            );
+            let (mut sum, mut mean) = (Matrix3::zeros(), Vector3::zeros());
+            for _ in 0..200 {
+                let e = Vector3::from_fn(|_, _| rng.random_range(-1.0..1.0)) * 0.1f64.to_radians();
+                sum += (r * UnitQuaternion::from_scaled_axis(e))
+                    .to_rotation_matrix()
+                    .into_inner();
+                mean += e / 200.0;
+            }
+            // The mean turn, to second order in the 0.1 deg turns (3e-6 rad).
+            let want = r * UnitQuaternion::from_scaled_axis(mean);
+            let got = nearest_rotation(&sum);
+            assert!(got.angle_to(&want) < 1e-6, "{}", got.angle_to(&want));
+        }
+        // A reflection is turned into the nearest proper rotation.
+        let flip = Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, -1.0));
+        let got = nearest_rotation(&flip).to_rotation_matrix().into_inner();
+        assert!((got.determinant() - 1.0).abs() < 1e-12);
     }
 }

@@ -38,9 +38,10 @@ pub struct Args {
     /// default: the fitted point of the last axis.
     #[arg(long)]
     tool: Option<String>,
-    /// One-row joint table of the home values the other joints were locked at during each
-    /// sweep (`theta1_deg,b2_m,...`); its column names name the joints. Default: all zero.
-    #[arg(long)]
+    /// The home values the other joints were locked at during each sweep: a one-row joint
+    /// table (`theta1_deg,b2_m,...`, its column names name the joints) or a list in joint
+    /// order (deg for revolute, m for prismatic joints). Default: all zero.
+    #[arg(long, allow_hyphen_values = true)]
     home: Option<String>,
     /// Joint names, comma-separated (default: from --home, else q1, q2, ...).
     #[arg(long)]
@@ -113,8 +114,12 @@ fn run_leg(args: &Args, nominal: Option<&Model>) -> Result<()> {
         .map(|f| read_axis(f))
         .collect::<Result<Vec<_>>>()?;
     let n = axes.len();
+    let kinds: Vec<_> = axes.iter().map(|a| a.kind).collect();
     let (home_names, home) = match &args.home {
-        Some(path) => read_home(path, &axes)?,
+        Some(text) => {
+            let h = crate::home::parse(text, &kinds)?;
+            (h.names, h.values)
+        }
         None => (None, vec![0.0; n]),
     };
     let names = match (&args.names, home_names) {
@@ -484,62 +489,4 @@ fn fit_trunk(files: &[String]) -> Result<identify::Rectangle> {
     }
     identify::fit_rectangle(&[points[0], points[1], points[2], points[3]])
         .context("trunk rectangle")
-}
-
-/// Reads the one-row home table: joint names from the headers, values in SI, checked against
-/// the axis kinds.
-fn read_home(path: &str, axes: &[Axis]) -> Result<(Option<Vec<String>>, Vec<f64>)> {
-    let mut t = TableReader::open(Some(path))?;
-    let headers = t.headers().to_vec();
-    if headers.len() != axes.len() {
-        return Err(Error::input(
-            Location::file(t.name()).at_line(1),
-            format!(
-                "{} columns for {} axis files: give one home value per joint",
-                headers.len(),
-                axes.len()
-            ),
-        )
-        .into());
-    }
-    let mut cols = Vec::new();
-    let mut names = Vec::new();
-    for (h, a) in headers.iter().zip(axes) {
-        let q = joint_quantity(a.kind);
-        let (base, unit) = units::split(h).ok_or_else(|| {
-            Error::input(
-                Location::file(t.name()).at_line(1).at_field(h.clone()),
-                format!("column has no unit: expected a {} unit", q.name()),
-            )
-        })?;
-        if unit.quantity != q {
-            return Err(Error::input(
-                Location::file(t.name()).at_line(1).at_field(h.clone()),
-                format!(
-                    "the joint is {} (from its axis file): expected a {} unit, found '{}'",
-                    a.kind.name(),
-                    q.name(),
-                    unit.suffix
-                ),
-            )
-            .into());
-        }
-        names.push(base.to_string());
-        cols.push(t.require_quantity(base, q)?);
-    }
-    if !t.next_record()? {
-        return Err(Error::input(Location::file(t.name()), "no row of home values").into());
-    }
-    let values = cols
-        .iter()
-        .map(|c| t.value(c))
-        .collect::<Result<Vec<_>, _>>()?;
-    if t.next_record()? {
-        return Err(Error::input(
-            Location::file(t.name()).at_line(t.line()),
-            "a second row: the home table holds one row, the values every joint was locked at",
-        )
-        .into());
-    }
-    Ok((Some(names), values))
 }

@@ -7,6 +7,7 @@ mod examples;
 mod extract_dh;
 mod fit_joint;
 mod fk;
+mod home;
 mod ik;
 mod maneuverability;
 mod model;

@@ -36,8 +36,9 @@ pub struct Args {
     /// Points per sweep.
     #[arg(long, default_value_t = 50)]
     points: usize,
-    /// Home values, comma-separated in joint order: deg for revolute, m for prismatic joints
-    /// (default: 0 clamped into the limits).
+    /// Home values: comma-separated in joint order (deg for revolute, m for prismatic joints),
+    /// or a one-row joint table naming the joints (`synth` writes one, `<leg>.home.csv`).
+    /// Default: 0 clamped into the limits.
     #[arg(long, allow_hyphen_values = true)]
     home: Option<String>,
     /// Marker position in the tool frame (m), `x,y,z`; it must lie off the last joint's axis.
@@ -125,23 +126,24 @@ pub fn run(args: Args) -> Result<()> {
             .iter()
             .map(|j| 0.0f64.clamp(j.min, j.max))
             .collect(),
-        Some(s) => {
-            let v = parse_list(s, "--home")?;
-            if v.len() != leg.joints.len() {
-                return Err(usage(format!(
-                    "--home gives {} values, leg '{}' has {} joints",
-                    v.len(),
-                    leg.name,
-                    leg.joints.len()
-                )));
+        Some(text) => {
+            let kinds: Vec<_> = leg.joints.iter().map(|j| j.kind).collect();
+            let h = crate::home::parse(text, &kinds)?;
+            for ((name, j), i) in h.names.iter().flatten().zip(&leg.joints).zip(1..) {
+                if *name != j.name {
+                    return Err(tarantula::error::Error::input(
+                        tarantula::error::Location::file(text)
+                            .at_line(1)
+                            .at_field(name.clone()),
+                        format!(
+                            "column {i} names joint '{name}', joint {i} of leg '{}' is '{}'",
+                            leg.name, j.name
+                        ),
+                    )
+                    .into());
+                }
             }
-            v.iter()
-                .zip(&leg.joints)
-                .map(|(&x, j)| match j.kind {
-                    JointKind::Revolute => units::deg(x),
-                    JointKind::Prismatic => x,
-                })
-                .collect()
+            h.values
         }
     };
     let plan = Plan {
