@@ -54,7 +54,7 @@ fn rendered(
         )
         .expect("render");
         let detections = detector.detect(&image).expect("detect");
-        let (o, issues) = map::observe(&image, view, &detections, &camera, method);
+        let (o, issues) = map::observe(&image, view, &detections, &camera, dict.bits() + 2, method);
         obs.extend(o);
         left_out += issues.len();
     }

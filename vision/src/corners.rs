@@ -5,6 +5,7 @@
 //! corners blur and shift outward under perspective.
 
 use super::camera::Camera;
+use super::edge_profile::{self, Free};
 use super::image::Gray;
 use nalgebra::{Point2, Vector2};
 
@@ -16,9 +17,9 @@ pub struct EdgeOptions {
     pub end_gap: f64,
     /// Half-length of the intensity profile across the edge on the first pass, px.
     pub reach_px: f64,
-    /// Half-length of the profile on later passes, in measured edge widths (the sigma of a
-    /// Gaussian blur that gives the edges' spread), plus one pixel.
-    pub reach_widths: f64,
+    /// Half-width of the blurred-step fit, in edge widths (the sigma of the Gaussian blur
+    /// that gives the edges' spread); the profile reaches one pixel further.
+    pub fit_window: f64,
     /// Longest profile half-length as a fraction of the marker's side (it must stay within
     /// the black border inside and the white margin outside).
     pub max_reach_side: f64,
@@ -37,7 +38,7 @@ impl Default for EdgeOptions {
         EdgeOptions {
             end_gap: 0.12,
             reach_px: 2.5,
-            reach_widths: 3.0,
+            fit_window: 2.5,
             max_reach_side: 0.1,
             min_contrast: 20.0,
             max_shift_px: 3.0,
@@ -73,101 +74,214 @@ impl Refined {
     }
 }
 
-/// Half-width of the blurred-step fit, in edge widths.
-const FIT_WINDOW: f64 = 2.5;
-/// Narrowest edge (px) fitted as a blurred step; sharper edges are located by their area
-/// alone (the pixels' box and the interpolation shape them, not a Gaussian).
-const FIT_MIN_WIDTH_PX: f64 = 0.7;
-/// Profile step along the normal, px.
-const STEP: f64 = 0.25;
+/// Narrowest edge (px, as the area under the profiles measures it) fitted as a blurred
+/// step. Sharper edges are located by their area alone: exact for any blur shape and pixel
+/// phase while the neighbouring edges stay out of the profile, and closer than a Gaussian
+/// model where the pixels' box and the interpolation shape the edge.
+const FIT_MIN_WIDTH_PX: f64 = 1.0;
+/// Profile step along the normal, px: for the area under the profile, and for the fits
+/// (the bilinear interpolation between pixels adds nothing a finer step would see).
+const AREA_STEP: f64 = 0.25;
+const STEP: f64 = 0.5;
 /// Most profile samples (reach up to 8 px).
 const MAX_PROFILE: usize = 65;
+/// Most samples of a side's mean profile (40 px).
+const MAX_SURVEY: usize = 161;
 
-/// Refines the corners of one marker (pixel corners from the detector, OpenCV order): the
-/// sides are fitted again around the current corners, with profiles as long as the measured
-/// edge width asks, until the corners stop moving. `None` when the edges cannot be fitted
-/// (too little contrast, too small, or a corner moved implausibly far).
+/// How the edges of a side are located on a pass.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Locate {
+    /// By the area under the profile (the first pass, and sharp edges).
+    Area,
+    /// By a fit of a blurred step and its neighbours, as the side's survey found them.
+    Step(Survey),
+}
+
+/// A side's blur and neighbouring edges, from its mean profile.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Survey {
+    /// Edge width: the sigma of the Gaussian blur, px.
+    sigma_px: f64,
+    /// Width of the marker's black border (one cell) across the side, px.
+    cell_px: f64,
+    /// Distance of the card's outer edge, px (none near).
+    outer_px: Option<f64>,
+}
+
+/// Refines the corners of one marker (pixel corners from the detector, OpenCV order;
+/// `cells` across it, bits + 2): the sides are fitted again around the current corners until
+/// the corners stop moving. The first pass locates the edges by the area under their
+/// profiles and measures the edge width; where it is wider than the pixels make it, each
+/// side's mean profile is surveyed once for the blur and the card's outer edge, and later
+/// passes fit each profile with a blurred step plus the inner edge of the border and the
+/// card's edge, so that their blur does not pull it. A side both of whose corners stood still
+/// since its last fit is not fitted again. The passes fit lines to the edge points in the
+/// image's pixels; the last pass's points are then undistorted and fitted again, and the
+/// corners are those lines' intersections. `None` when the edges cannot be fitted (too little
+/// contrast, too small, or a corner moved implausibly far).
 pub fn refine(
     image: &Gray,
     camera: &Camera,
     corners: &[Point2<f64>; 4],
+    cells: usize,
     opts: &EdgeOptions,
 ) -> Option<Refined> {
     let mut current = *corners;
     let shortest = (0..4)
         .map(|k| (corners[(k + 1) % 4] - corners[k]).norm())
         .fold(f64::INFINITY, f64::min);
-    let mut reach = opts.reach_px.min(opts.max_reach_side * shortest).max(1.0);
-    let mut width = f64::NAN;
-    let mut out = Refined {
-        ideal: [Point2::origin(); 4],
-        residual_px: 0.0,
-        points: 0,
-        edge_width_px: f64::NAN,
-        passes: 0,
-        converged: false,
-    };
+    let longest_reach = opts.max_reach_side * shortest;
+    let mut sides: [Side; 4] = Default::default();
+    let mut scratch = LineScratch::default();
+    // The corners each side was last fitted between.
+    let mut fitted_at: [Option<[Point2<f64>; 2]>; 4] = [None; 4];
+    let mut locate = [Locate::Area; 4];
+    let (mut passes, mut converged) = (0, false);
     for pass in 1..=opts.max_passes.max(1) {
-        let mut lines = [Side::default(); 4];
+        passes = pass;
+        let mut refitted = false;
         for k in 0..4 {
-            lines[k] = fit_side(
+            let ends = [current[k], current[(k + 1) % 4]];
+            let still = fitted_at[k].is_some_and(|[a, b]| {
+                (a - ends[0]).norm().max((b - ends[1]).norm()) < opts.tolerance_px
+            });
+            if still && locate[k] != Locate::Area {
+                continue;
+            }
+            let reach = match locate[k] {
+                Locate::Area => opts.reach_px,
+                Locate::Step(s) => opts.fit_window * s.sigma_px + 1.0,
+            }
+            .min(longest_reach)
+            .max(1.0);
+            fit_side(
                 image,
-                camera,
-                current[k],
-                current[(k + 1) % 4],
+                ends,
                 reach,
-                width,
+                locate[k],
                 opts,
+                &mut sides[k],
+                &mut scratch,
             )?;
+            sides[k].line = robust_line(&sides[k].points, &mut scratch)?.0;
+            fitted_at[k] = Some(ends);
+            refitted = true;
         }
         let mut moved = 0.0f64;
         for k in 0..4 {
             // Corner k lies between side k-1 (from corner k-1 to k) and side k.
-            out.ideal[k] = lines[(k + 3) % 4].line.intersect(&lines[k].line)?;
-            let next = camera.to_pixel(Vector2::new(
-                (out.ideal[k].x - camera.cx) / camera.fx,
-                (out.ideal[k].y - camera.cy) / camera.fy,
-            ));
-            if !(next - corners[k]).norm().is_finite()
-                || (next - corners[k]).norm() > opts.max_shift_px
-            {
+            let next = sides[(k + 3) % 4].line.intersect(&sides[k].line)?;
+            let shift = (next - corners[k]).norm();
+            if shift.is_nan() || shift > opts.max_shift_px {
                 return None;
             }
             moved = moved.max((next - current[k]).norm());
             current[k] = next;
         }
-        let points: usize = lines.iter().map(|l| l.points).sum();
-        let sq: f64 = lines.iter().map(|l| l.sum_sq).sum();
-        let mut widths: Vec<f64> = lines.iter().map(|l| l.width_px).collect();
-        widths.sort_by(f64::total_cmp);
-        width = 0.5 * (widths[1] + widths[2]);
-        let next_reach = (opts.reach_widths * width + 1.0)
-            .min(opts.max_reach_side * shortest)
-            .max(1.0);
-        out.residual_px = (sq / points.max(1) as f64).sqrt();
-        out.points = points;
-        out.edge_width_px = width;
-        out.passes = pass;
-        let reach_settled = (next_reach - reach).abs() < 0.25;
-        reach = next_reach;
-        // The first pass only measures the width; converged when the corners stand still
-        // with the profile length they ask for.
-        if pass > 1 && moved < opts.tolerance_px && reach_settled {
-            out.converged = true;
+        let width = median4(sides.each_ref().map(|s| s.width_px));
+        if locate[0] == Locate::Area && width >= FIT_MIN_WIDTH_PX {
+            for k in 0..4 {
+                let ends = [current[k], current[(k + 1) % 4]];
+                let cell = border_width(&current, k, cells)?;
+                locate[k] = Locate::Step(survey(image, ends, width, cell, opts)?);
+            }
+            continue;
+        }
+        if pass > 1 && (moved < opts.tolerance_px || !refitted) {
+            converged = true;
             break;
         }
     }
-    Some(out)
+    // The last pass's edge points, undistorted, give the straight sides.
+    let mut lines = [Line::default(); 4];
+    let (mut points, mut sum_sq) = (0, 0.0);
+    for (line, side) in lines.iter_mut().zip(&mut sides) {
+        for p in side.points.iter_mut() {
+            p.0 = camera.ideal(p.0);
+        }
+        let (l, n, sq) = robust_line(&side.points, &mut scratch)?;
+        *line = l;
+        points += n;
+        sum_sq += sq;
+    }
+    let mut ideal = [Point2::origin(); 4];
+    for k in 0..4 {
+        ideal[k] = lines[(k + 3) % 4].intersect(&lines[k])?;
+    }
+    Some(Refined {
+        ideal,
+        residual_px: (sum_sq / points.max(1) as f64).sqrt(),
+        points,
+        edge_width_px: median4(sides.each_ref().map(|s| s.width_px)),
+        passes,
+        converged,
+    })
 }
 
-/// One fitted side: its line, how many edge points, their squared residual sum and the
-/// median edge width.
-#[derive(Debug, Clone, Copy, Default)]
+/// The middle of four values (the mean of the two middle ones).
+fn median4(mut v: [f64; 4]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    0.5 * (v[1] + v[2])
+}
+
+/// The width of the marker's black border across side `k` (one cell), px: the distance of
+/// the opposite side's middle from side k, over the cells across.
+fn border_width(corners: &[Point2<f64>; 4], k: usize, cells: usize) -> Option<f64> {
+    let (_, outward, _) = frame(corners[k], corners[(k + 1) % 4])?;
+    let opposite = nalgebra::center(&corners[(k + 2) % 4], &corners[(k + 3) % 4]);
+    let cell = outward.dot(&(corners[k] - opposite)) / cells.max(1) as f64;
+    (cell > 0.0).then_some(cell)
+}
+
+/// One side's edge points of the latest pass (pixels, weighted by their contrast), its line
+/// through them and the median edge width.
+#[derive(Debug, Clone, Default)]
 struct Side {
+    points: Vec<(Point2<f64>, f64)>,
     line: Line,
-    points: usize,
-    sum_sq: f64,
     width_px: f64,
+    /// Profiles along the side.
+    samples: usize,
+}
+
+/// Buffers of the side fits, reused from side to side and pass to pass.
+#[derive(Default)]
+struct LineScratch {
+    kept: Vec<(Point2<f64>, f64)>,
+    values: Vec<f64>,
+}
+
+/// The line through `points` after one pass of outlier rejection (points beyond 3 robust
+/// sigmas, at least 0.1 px, dropped), the points kept and their squared residual sum.
+fn robust_line(
+    points: &[(Point2<f64>, f64)],
+    scratch: &mut LineScratch,
+) -> Option<(Line, usize, f64)> {
+    let LineScratch { kept, values } = scratch;
+    let mut line = fit_line(points)?;
+    let off = |l: &Line, p: &Point2<f64>| (l.n.dot(&p.coords) - l.d).abs();
+    values.clear();
+    values.extend(points.iter().map(|(p, _)| off(&line, p)));
+    let limit = (3.0 * 1.4826 * median(values)?).max(0.1);
+    kept.clear();
+    kept.extend(points.iter().filter(|(p, _)| off(&line, p) <= limit));
+    if kept.len() < 4 {
+        return None;
+    }
+    if kept.len() < points.len() {
+        line = fit_line(kept)?;
+    }
+    let sum_sq = kept.iter().map(|(p, _)| off(&line, p).powi(2)).sum();
+    Some((line, kept.len(), sum_sq))
+}
+
+/// The median (upper middle) of values, reordering them.
+fn median(values: &mut [f64]) -> Option<f64> {
+    if values.is_empty() {
+        return None;
+    }
+    let mid = values.len() / 2;
+    Some(*values.select_nth_unstable_by(mid, f64::total_cmp).1)
 }
 
 /// A line n . p = d with unit normal n.
@@ -190,192 +304,156 @@ impl Line {
     }
 }
 
-/// Locates the edge of the side from `a` to `b` (pixels; the marker's inside to the right of
-/// a->b in image coordinates, i.e. OpenCV's clockwise order) with profiles of half-length
-/// `reach` px and fits a line to it in ideal pixels; `width` is the edge width measured on
-/// the previous pass (NaN at first), which sets how far from the corners to stay.
-fn fit_side(
-    image: &Gray,
-    camera: &Camera,
-    a: Point2<f64>,
-    b: Point2<f64>,
-    reach: f64,
-    width: f64,
-    opts: &EdgeOptions,
-) -> Option<Side> {
+/// The unit direction from a to b and the outward normal (the marker's inside lies to the
+/// right of a->b in image coordinates, OpenCV's clockwise order), and the side's length.
+fn frame(a: Point2<f64>, b: Point2<f64>) -> Option<(Vector2<f64>, Vector2<f64>, f64)> {
     let len = (b - a).norm();
     if len.is_nan() || len < 8.0 {
         return None;
     }
     let dir = (b - a) / len;
-    let outward = Vector2::new(dir.y, -dir.x);
-    let gap_px = (opts.end_gap * len)
-        .max(if width.is_finite() {
-            3.0 * width + 0.5
-        } else {
-            0.0
-        })
-        .min(0.3 * len);
-    let gap = gap_px / len;
-    let samples = ((len * (1.0 - 2.0 * gap)) as usize).max(4);
-    let n_profile = ((2.0 * reach / STEP) as usize + 1).min(MAX_PROFILE);
-    let half = (n_profile / 2) as f64 * STEP;
-    let mut profile = [0.0f64; MAX_PROFILE];
-    let mut points: Vec<(Point2<f64>, f64)> = Vec::with_capacity(samples);
-    let mut widths: Vec<f64> = Vec::with_capacity(samples);
-    let mut tried = 0;
+    Some((dir, Vector2::new(dir.y, -dir.x), len))
+}
+
+/// Surveys the side between `ends`: its mean profile across the edge, from just past the
+/// border's inner edge (`cell` px in) to two cells and a half out, fitted with the blur free
+/// and the card's outer edge where the profile falls again. `width`: the area's first
+/// measure of the edge width, px.
+fn survey(
+    image: &Gray,
+    [a, b]: [Point2<f64>; 2],
+    width: f64,
+    cell: f64,
+    opts: &EdgeOptions,
+) -> Option<Survey> {
+    let (_, outward, len) = frame(a, b)?;
+    let inside = cell + 1.5 * width;
+    let n = (((inside + 2.5 * cell) / STEP) as usize + 1).min(MAX_SURVEY);
+    let mut mean = [0.0f64; MAX_SURVEY];
+    let gap = ((opts.end_gap * len).max(3.0 * width + 0.5)).min(0.3 * len) / len;
+    let samples = ((len * (1.0 - 2.0 * gap)) / 2.0).max(4.0) as usize;
     for i in 0..samples {
         let t = gap + (1.0 - 2.0 * gap) * (i as f64 + 0.5) / samples as f64;
-        tried += 1;
+        let c = a + (b - a) * t;
+        for (j, v) in mean[..n].iter_mut().enumerate() {
+            let p = c + outward * (j as f64 * STEP - inside);
+            *v += image.sample(p.x, p.y);
+        }
+    }
+    let mean = &mut mean[..n];
+    mean.iter_mut().for_each(|v| *v /= samples as f64);
+    let (edge, sigma) = (inside / STEP, width / STEP);
+    let at = |s: f64| mean[((edge + s / STEP).round() as usize).min(n - 1)];
+    let dark = at(-0.5 * cell);
+    let outer = edge_profile::outer_edge(mean, edge, sigma, opts.min_contrast);
+    let start = edge_profile::Step {
+        dark,
+        contrast: at(0.5 * cell.min(3.0 * width)) - dark,
+        position: edge,
+        sigma,
+        inner: Some(cell / STEP),
+        inner_level: 0.0,
+        outer: outer.map(|o| o.0),
+        outer_level: outer.map_or(0.0, |o| -o.1),
+    };
+    let fit = edge_profile::fit_step(
+        mean,
+        start,
+        Free {
+            sigma: true,
+            outer: true,
+        },
+    );
+    let fit = fit?;
+    Some(Survey {
+        sigma_px: fit.sigma * STEP,
+        cell_px: cell,
+        outer_px: fit.outer.map(|o| o * STEP),
+    })
+}
+
+/// Locates the edge of the side between `ends` (pixels, from a to b) with profiles of
+/// half-length `reach` px: its edge points (pixels) and median edge width into `side`.
+fn fit_side(
+    image: &Gray,
+    [a, b]: [Point2<f64>; 2],
+    reach: f64,
+    locate: Locate,
+    opts: &EdgeOptions,
+    side: &mut Side,
+    scratch: &mut LineScratch,
+) -> Option<()> {
+    let (_, outward, len) = frame(a, b)?;
+    let width = match locate {
+        Locate::Area => 0.0,
+        Locate::Step(s) => s.sigma_px,
+    };
+    let gap_px = (opts.end_gap * len).max(3.0 * width + 0.5).min(0.3 * len);
+    let gap = gap_px / len;
+    // As many samples as pixels along the side, counted once per way of locating them (a
+    // count that changed with the corners could keep them from settling).
+    if side.samples == 0 || locate == Locate::Area {
+        side.samples = ((len * (1.0 - 2.0 * gap)) as usize).max(4);
+    }
+    let samples = side.samples;
+    let step = match locate {
+        Locate::Area => AREA_STEP,
+        Locate::Step(_) => STEP,
+    };
+    let n_profile = ((2.0 * reach / step) as usize + 1).min(MAX_PROFILE);
+    let half = (n_profile / 2) as f64 * step;
+    let mut profile = [0.0f64; MAX_PROFILE];
+    side.points.clear();
+    let widths = &mut scratch.values;
+    widths.clear();
+    for i in 0..samples {
+        let t = gap + (1.0 - 2.0 * gap) * (i as f64 + 0.5) / samples as f64;
         let c = a + (b - a) * t;
         for (j, v) in profile[..n_profile].iter_mut().enumerate() {
-            let s = j as f64 * STEP - half;
-            let p = c + outward * s;
+            let p = c + outward * (j as f64 * step - half);
             *v = image.sample(p.x, p.y);
         }
-        if let Some(mut e) = edge_in_profile(&profile[..n_profile], opts.min_contrast) {
-            // From the second pass on, the blur is known: where it spreads the edge over
-            // more than the pixels do, fit the blurred step itself.
-            if width >= FIT_MIN_WIDTH_PX {
-                match fit_step(&profile[..n_profile], e.position, width / STEP, FIT_WINDOW) {
-                    Some(pos) => e.position = pos,
+        let profile = &profile[..n_profile];
+        let Some(e) = edge_profile::area_edge(profile, opts.min_contrast) else {
+            continue;
+        };
+        let position = match locate {
+            Locate::Area => {
+                widths.push(e.width * step);
+                e.position
+            }
+            Locate::Step(s) => {
+                let mut start = edge_profile::Step::from_edge(&e, s.sigma_px / STEP);
+                let near = (opts.fit_window + 3.0) * s.sigma_px;
+                start.inner = (s.cell_px < near).then_some(s.cell_px / STEP);
+                start.outer = s.outer_px.filter(|&o| o < near).map(|o| o / STEP);
+                let free = Free {
+                    sigma: false,
+                    outer: false,
+                };
+                // The samples within the window of the profile's middle, where the edge
+                // is once the corners settle: the same samples from pass to pass.
+                let reach = (opts.fit_window * s.sigma_px / STEP).round() as usize;
+                let lo = (n_profile / 2).saturating_sub(reach);
+                let hi = (n_profile / 2 + reach).min(n_profile - 1);
+                start.position -= lo as f64;
+                match edge_profile::fit_step(&profile[lo..=hi], start, free) {
+                    Some(f) => f.position + lo as f64,
                     None => continue,
                 }
             }
-            let p = c + outward * (e.position * STEP - half);
-            points.push((camera.ideal(p), e.contrast));
-            widths.push(e.width * STEP);
-        }
+        };
+        side.points
+            .push((c + outward * (position * step - half), e.contrast));
     }
-    if points.len() < tried / 2 || points.len() < 4 {
+    if side.points.len() < samples / 2 || side.points.len() < 4 {
         return None;
     }
-    let mut line = fit_line(&points)?;
-    // One pass of outlier rejection: drop points beyond 3 robust sigmas (at least 0.1 px).
-    let res: Vec<f64> = points
-        .iter()
-        .map(|(p, _)| (line.n.dot(&p.coords) - line.d).abs())
-        .collect();
-    let mut sorted = res.clone();
-    sorted.sort_by(f64::total_cmp);
-    let limit = (3.0 * 1.4826 * sorted[sorted.len() / 2]).max(0.1);
-    if sorted[sorted.len() - 1] > limit {
-        let mut k = 0;
-        points.retain(|_| {
-            let keep = res[k] <= limit;
-            k += 1;
-            keep
-        });
-        if points.len() < 4 {
-            return None;
-        }
-        line = fit_line(&points)?;
-    }
-    let sum_sq = points
-        .iter()
-        .map(|(p, _)| (line.n.dot(&p.coords) - line.d).powi(2))
-        .sum();
-    widths.sort_by(f64::total_cmp);
-    Some(Side {
-        line,
-        points: points.len(),
-        sum_sq,
-        width_px: widths[widths.len() / 2],
-    })
-}
-
-/// An edge found in a profile, in profile samples.
-struct Edge {
-    /// Position from the profile's start.
-    position: f64,
-    /// Grey-level contrast between the two sides.
-    contrast: f64,
-    /// Width: the sigma of the Gaussian blur that spreads a step as much.
-    width: f64,
-}
-
-/// The edge in the profile (dark inside first, bright outside last); `None` when the
-/// contrast is too low. The position is the profile's end minus the area above the dark level
-/// in units of the contrast: exact for a step under any symmetric blur and any sub-pixel
-/// phase of area-sampled pixels, once the profile is centred on the edge. The width is
-/// sqrt(pi) times the area of f (1 - f), f the normalised profile: the sigma of a Gaussian
-/// blur.
-fn edge_in_profile(profile: &[f64], min_contrast: f64) -> Option<Edge> {
-    let n = profile.len();
-    let q = (n / 6).max(1);
-    let dark = profile[..q].iter().sum::<f64>() / q as f64;
-    let bright = profile[n - q..].iter().sum::<f64>() / q as f64;
-    let contrast = bright - dark;
-    if contrast < min_contrast {
-        return None;
-    }
-    let f = |v: f64| (v - dark) / contrast;
-    let (mut area, mut spread) = (0.0, 0.0);
-    for w in profile.windows(2) {
-        let (a, b) = (f(w[0]), f(w[1]));
-        area += 0.5 * (a + b);
-        spread += 0.5 * (a * (1.0 - a) + b * (1.0 - b));
-    }
-    let position = (n - 1) as f64 - area;
-    (position > 0.0 && position < (n - 1) as f64).then_some(Edge {
-        position,
-        contrast,
-        width: spread * std::f64::consts::PI.sqrt(),
-    })
-}
-
-/// Least-squares fit of a Gaussian-blurred step, `dark + contrast * Phi((s - e) / sigma)`
-/// with `sigma` fixed (samples), to the profile samples within `window` sigmas of the edge:
-/// the edge position `e` in samples from the profile's start, starting from `start`. The
-/// levels are solved linearly at each step, the position by Gauss-Newton. Samples near the
-/// edge carry the position, so the neighbouring edges of the marker's border and of its card,
-/// whose blur reaches the profile's ends, hardly move it.
-fn fit_step(profile: &[f64], start: f64, sigma: f64, window: f64) -> Option<f64> {
-    let mut e = start;
-    let half_window = window * sigma;
-    for _ in 0..8 {
-        let lo = ((e - half_window).floor().max(0.0)) as usize;
-        let hi = ((e + half_window).ceil() as usize).min(profile.len() - 1);
-        if hi <= lo + 3 {
-            return None;
-        }
-        // Levels for the current position: v = d + c g.
-        let (mut n, mut sg, mut sgg, mut sv, mut sgv) = (0.0, 0.0, 0.0, 0.0, 0.0);
-        for (i, &v) in profile.iter().enumerate().take(hi + 1).skip(lo) {
-            let g = 0.5 * (1.0 + libm::erf((i as f64 - e) / (sigma * std::f64::consts::SQRT_2)));
-            n += 1.0;
-            sg += g;
-            sgg += g * g;
-            sv += v;
-            sgv += g * v;
-        }
-        let det = n * sgg - sg * sg;
-        if det.abs() < 1e-12 {
-            return None;
-        }
-        let c = (n * sgv - sg * sv) / det;
-        let d = (sv - c * sg) / n;
-        if c <= 0.0 {
-            return None;
-        }
-        let (mut jj, mut jr) = (0.0, 0.0);
-        for (i, &v) in profile.iter().enumerate().take(hi + 1).skip(lo) {
-            let z = (i as f64 - e) / sigma;
-            let g = 0.5 * (1.0 + libm::erf(z / std::f64::consts::SQRT_2));
-            let j = -c * (-0.5 * z * z).exp() / (sigma * (2.0 * std::f64::consts::PI).sqrt());
-            jj += j * j;
-            jr += j * (v - d - c * g);
-        }
-        if jj <= 0.0 {
-            return None;
-        }
-        let step = jr / jj;
-        e += step.clamp(-sigma, sigma);
-        if step.abs() < 1e-4 {
-            break;
-        }
-    }
-    (e > 0.0 && e < (profile.len() - 1) as f64).then_some(e)
+    side.width_px = match locate {
+        Locate::Area => median(widths)?,
+        Locate::Step(s) => s.sigma_px,
+    };
+    Some(())
 }
 
 /// Weighted total-least-squares line through points.
@@ -417,20 +495,22 @@ mod tests {
                 img.data[y * w + x] = (20.0 + 200.0 * cover).round() as u8;
             }
         }
-        let cam = Camera::pinhole(w as u32, h as u32, 100.0, 100.0, 12.0, 12.0);
         // Side from bottom to top (inside = right of a->b in image coordinates is -x here,
         // so walk top to bottom for dark-left: outward = (dir.y, -dir.x) = (+1, 0)).
-        let side = fit_side(
+        let mut side = Side::default();
+        let mut scratch = LineScratch::default();
+        fit_side(
             &img,
-            &cam,
-            Point2::new(edge, 2.0),
-            Point2::new(edge, 22.0),
+            [Point2::new(edge, 2.0), Point2::new(edge, 22.0)],
             2.5,
-            f64::NAN,
+            Locate::Area,
             &EdgeOptions::default(),
+            &mut side,
+            &mut scratch,
         )
         .unwrap();
-        let x_at = side.line.d / side.line.n.x;
+        let line = robust_line(&side.points, &mut scratch).unwrap().0;
+        let x_at = line.d / line.n.x;
         assert!((x_at - edge).abs() < 0.02, "edge at {x_at}");
     }
 }

@@ -14,6 +14,7 @@ pub mod camera_info;
 pub mod corners;
 pub mod detect;
 pub mod dictionary;
+mod edge_profile;
 pub mod image;
 pub mod map;
 pub mod map_format;

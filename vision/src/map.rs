@@ -871,12 +871,14 @@ fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
 
 /// The observations of one image: each detection's corners placed by `method`, undistorted
 /// and normalised (a marker the detector reported twice counts once, see [`same_marker`]).
-/// Detections whose corners cannot be refined are returned as issues.
+/// Detections whose corners cannot be refined are returned as issues. `cells`: cells across
+/// a marker (bits + 2).
 pub fn observe(
     image: &Gray,
     view: usize,
     detections: &[Detection],
     camera: &Camera,
+    cells: usize,
     method: &CornerMethod,
 ) -> (Vec<Observation>, Vec<Issue>) {
     let mut obs = Vec::with_capacity(detections.len());
@@ -890,7 +892,7 @@ pub fn observe(
         let corners = match method {
             CornerMethod::Subpix(_) => Some(d.corners.map(|c| camera.normalise(c))),
             CornerMethod::Edges(e) => {
-                corners::refine(image, camera, &d.corners, e).map(|r| r.ideal.map(normal))
+                corners::refine(image, camera, &d.corners, cells, e).map(|r| r.ideal.map(normal))
             }
         };
         match corners {

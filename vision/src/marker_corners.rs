@@ -72,7 +72,8 @@ pub fn place(
     let Some(opts) = edges else {
         return Ok(subpix(d.corners));
     };
-    Ok(match corners::refine(image, camera, &d.corners, opts) {
+    let refined = corners::refine(image, camera, &d.corners, cells, opts);
+    Ok(match refined {
         Some(r) => Placed {
             ideal: r.ideal,
             placement: Placement::Edges,

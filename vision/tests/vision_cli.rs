@@ -347,13 +347,17 @@ fn tracks_rendered_video_against_the_truth_and_keeps_lost_frames() {
     let got = poses(&out);
     let want = poses(&truth);
     assert_eq!(got.len(), 7);
+    // The README's bound for `track render`'s default look (blur 0.8 px, noise 2) at 4-5 m:
+    // 1 mm and 0.015 deg RMS.
+    let (mut sp, mut sa) = (0.0, 0.0);
     for ((f, p, st), (_, t, _)) in got.iter().zip(&want).take(6) {
         assert_eq!(st, "ok", "frame {f}");
         let (p, t) = (p.unwrap(), t.unwrap());
-        let e = (p.translation.vector - t.translation.vector).norm();
-        assert!(e < 0.006, "frame {f}: position error {e} m");
-        assert!(p.rotation.angle_to(&t.rotation).to_degrees() < 0.1);
+        sp += (p.translation.vector - t.translation.vector).norm_squared() / 6.0;
+        sa += p.rotation.angle_to(&t.rotation).to_degrees().powi(2) / 6.0;
     }
+    let (e, a) = (sp.sqrt() * 1000.0, sa.sqrt());
+    assert!(e <= 1.0 && a <= 0.015, "RMS {e} mm, {a} deg");
     assert_eq!(got[6].2, "lost");
     assert!(got[6].1.is_none());
     let text = std::fs::read_to_string(&out).unwrap();
@@ -381,7 +385,7 @@ fn tracking_meets_the_readme_bounds_on_two_independent_renderers() {
         for (blur, noise, mm, deg) in [
             (0.8, 2.0, 1.0, 0.015),
             (1.2, 2.0, 2.0, 0.025),
-            (1.6, 2.0, 4.0, 0.05),
+            (1.6, 2.0, 3.0, 0.035),
         ] {
             let frames = tracking::frames(r, &poses, blur, noise, 11);
             let s = tracking::score(r, &poses, &frames, Default::default());

@@ -85,11 +85,13 @@ pub fn run(args: Args) -> Result<()> {
     let refinement = method.refinement();
     let mut source = FrameSource::open(&args.inputs)?;
     let bar = io::progress(source.len_hint(), args.quiet, "detecting markers");
+    let cells = dict.bits() + 2;
     let see = |detector: &Detector, view: usize, image: &Gray, name: &str| {
         check_size(&camera, image, name)?;
         let detections = detector.detect(image)?;
         bar.inc(1);
-        Ok::<_, Error>(map::observe(image, view, &detections, &camera, &method))
+        let observed = map::observe(image, view, &detections, &camera, cells, &method);
+        Ok::<_, Error>(observed)
     };
     let mut sources = Vec::new();
     let mut seen: Vec<(Vec<Observation>, Vec<Issue>)> = Vec::new();

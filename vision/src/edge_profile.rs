@@ -1,0 +1,256 @@
+//! One straight edge located across an intensity profile sampled along its normal (dark
+//! inside first, bright outside last): by the area under the profile, or by a least-squares
+//! fit of a Gaussian-blurred step together with its neighbouring edges, the inner edge of a
+//! marker's black border (one cell in) and the outer edge of its white card, whose blur
+//! reaches the profile when the marker is small for the blur.
+
+/// An edge found by its area, in profile samples.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Edge {
+    /// Position from the profile's start.
+    pub position: f64,
+    /// Grey level of the dark side.
+    pub dark: f64,
+    /// Grey-level contrast between the two sides.
+    pub contrast: f64,
+    /// Width: the sigma of the Gaussian blur that spreads a step as much.
+    pub width: f64,
+}
+
+/// The edge in the profile; `None` when the contrast is too low. The position is the
+/// profile's end minus the area above the dark level in units of the contrast: exact for a
+/// step under any symmetric blur and any sub-pixel phase of area-sampled pixels, once the
+/// profile is centred on the edge. The width is sqrt(pi) times the area of f (1 - f), f the
+/// normalised profile: the sigma of a Gaussian blur (too small where the profile's ends are
+/// still within the blur).
+pub(crate) fn area_edge(profile: &[f64], min_contrast: f64) -> Option<Edge> {
+    let n = profile.len();
+    let q = (n / 6).max(1);
+    let dark = profile[..q].iter().sum::<f64>() / q as f64;
+    let bright = profile[n - q..].iter().sum::<f64>() / q as f64;
+    let contrast = bright - dark;
+    if contrast < min_contrast {
+        return None;
+    }
+    let f = |v: f64| (v - dark) / contrast;
+    let (mut area, mut spread) = (0.0, 0.0);
+    for w in profile.windows(2) {
+        let (a, b) = (f(w[0]), f(w[1]));
+        area += 0.5 * (a + b);
+        spread += 0.5 * (a * (1.0 - a) + b * (1.0 - b));
+    }
+    let position = (n - 1) as f64 - area;
+    (position > 0.0 && position < (n - 1) as f64).then_some(Edge {
+        position,
+        dark,
+        contrast,
+        width: spread * std::f64::consts::PI.sqrt(),
+    })
+}
+
+/// The blurred-step model of a profile, in samples: `dark + contrast Phi((s - position) /
+/// sigma) + inner_level Phi((position - inner - s) / sigma) + outer_level Phi((s - position -
+/// outer) / sigma)`: the edge, the rise to the marker's white cells `inner` samples inside
+/// it (where a cell next to the border is white) and the fall from the card to what lies
+/// `outer` samples outside it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Step {
+    pub dark: f64,
+    pub contrast: f64,
+    pub position: f64,
+    pub sigma: f64,
+    /// Distance of the inner neighbouring edge, samples (none: no term).
+    pub inner: Option<f64>,
+    pub inner_level: f64,
+    /// Distance of the card's outer edge, samples (none: no term).
+    pub outer: Option<f64>,
+    pub outer_level: f64,
+}
+
+impl Step {
+    /// A step with the levels and position of an area edge, blur `sigma` samples, and no
+    /// neighbours.
+    pub fn from_edge(e: &Edge, sigma: f64) -> Step {
+        Step {
+            dark: e.dark,
+            contrast: e.contrast,
+            position: e.position,
+            sigma,
+            inner: None,
+            inner_level: 0.0,
+            outer: None,
+            outer_level: 0.0,
+        }
+    }
+}
+
+/// Which parameters a fit frees besides the levels and the position.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Free {
+    pub sigma: bool,
+    pub outer: bool,
+}
+
+/// Parameters: dark, contrast, inner level, outer level, position, sigma, outer distance.
+const N: usize = 7;
+
+/// Least-squares fit of the step model to the profile, by Gauss-Newton on the levels, the
+/// position and the parameters `free` names, from `start`. `None` when the fit leaves the
+/// profile, loses its contrast or is singular.
+pub(crate) fn fit_step(profile: &[f64], start: Step, free: Free) -> Option<Step> {
+    let gauss = gauss_table();
+    let last = (profile.len() - 1) as f64;
+    if profile.len() < 5 {
+        return None;
+    }
+    let mut active = [false; N];
+    active[..2].fill(true);
+    active[2] = start.inner.is_some();
+    active[3] = start.outer.is_some();
+    active[4] = true;
+    active[5] = free.sigma;
+    active[6] = free.outer && start.outer.is_some();
+    let mut s = start;
+    for _ in 0..10 {
+        let inv = 1.0 / s.sigma;
+        let inner = s.inner.unwrap_or(0.0) * inv;
+        let outer = s.outer.unwrap_or(0.0) * inv;
+        let mut h = nalgebra::SMatrix::<f64, N, N>::zeros();
+        let mut g = nalgebra::SVector::<f64, N>::zeros();
+        for (i, &v) in profile.iter().enumerate() {
+            let z = (i as f64 - s.position) * inv;
+            let (cdf, pdf) = gauss.at(z);
+            let mut model = s.dark + s.contrast * cdf;
+            let mut j = [0.0; N];
+            j[0] = 1.0;
+            j[1] = cdf;
+            j[4] = -s.contrast * pdf * inv;
+            j[5] = -s.contrast * pdf * z * inv;
+            if active[2] {
+                let zi = -z - inner;
+                let (c, p) = gauss.at(zi);
+                model += s.inner_level * c;
+                j[2] = c;
+                j[4] += s.inner_level * p * inv;
+                j[5] -= s.inner_level * p * zi * inv;
+            }
+            if active[3] {
+                let zo = z - outer;
+                let (c, p) = gauss.at(zo);
+                model += s.outer_level * c;
+                j[3] = c;
+                j[4] -= s.outer_level * p * inv;
+                j[5] -= s.outer_level * p * zo * inv;
+                j[6] = -s.outer_level * p * inv;
+            }
+            let r = v - model;
+            for a in 0..N {
+                if !active[a] {
+                    continue;
+                }
+                g[a] += j[a] * r;
+                for b in a..N {
+                    if active[b] {
+                        h[(a, b)] += j[a] * j[b];
+                    }
+                }
+            }
+        }
+        for a in 0..N {
+            if !active[a] {
+                h[(a, a)] = 1.0;
+            }
+            for b in 0..a {
+                h[(a, b)] = h[(b, a)];
+            }
+        }
+        let d = h.cholesky()?.solve(&g);
+        s.dark += d[0];
+        s.contrast += d[1];
+        s.inner_level += d[2];
+        s.outer_level += d[3];
+        s.position += d[4].clamp(-s.sigma, s.sigma);
+        s.sigma = (s.sigma + d[5]).clamp(0.5 * s.sigma, 2.0 * s.sigma);
+        if let Some(o) = s.outer.as_mut() {
+            *o += d[6].clamp(-s.sigma, s.sigma);
+        }
+        if s.contrast <= 0.0 || !(s.position > 0.0 && s.position < last) {
+            return None;
+        }
+        if d[4].abs() < 1e-3 && d[5].abs() < 1e-3 * s.sigma && d[6].abs() < 1e-2 {
+            break;
+        }
+    }
+    Some(s)
+}
+
+/// Where the card's outer edge lies in a profile whose edge is at `position` (samples),
+/// and how far the profile falls there: the first place beyond the edge's blur (`sigma`
+/// samples) where the profile falls half way from its brightest level to its darkest beyond,
+/// if it falls by `min_contrast`.
+pub(crate) fn outer_edge(
+    profile: &[f64],
+    position: f64,
+    sigma: f64,
+    min_contrast: f64,
+) -> Option<(f64, f64)> {
+    let from = (position + 2.0 * sigma).ceil().max(0.0) as usize;
+    let beyond = profile.get(from..)?;
+    let (top, &bright) = beyond
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.total_cmp(b.1))?;
+    let dark = beyond[top..].iter().copied().fold(f64::INFINITY, f64::min);
+    if bright - dark < min_contrast {
+        return None;
+    }
+    let half = 0.5 * (bright + dark);
+    let k = beyond[top..].iter().position(|&v| v < half)? + top;
+    // Linear interpolation of the crossing between samples k - 1 and k.
+    let (a, b) = (beyond[k - 1], beyond[k]);
+    Some((
+        (from + k - 1) as f64 + (a - half) / (a - b) - position,
+        bright - dark,
+    ))
+}
+
+/// The standard normal distribution function and density on a fine grid, interpolated.
+struct GaussTable {
+    cdf: Vec<f64>,
+    pdf: Vec<f64>,
+}
+
+/// Grid points per unit of z.
+const GAUSS_PER_UNIT: f64 = 128.0;
+/// The grid covers |z| up to this.
+const GAUSS_RANGE: f64 = 8.0;
+
+impl GaussTable {
+    /// (Phi(z), phi(z)) by linear interpolation (within 2e-6 of either).
+    #[inline]
+    fn at(&self, z: f64) -> (f64, f64) {
+        let t = (z.clamp(-GAUSS_RANGE, GAUSS_RANGE) + GAUSS_RANGE) * GAUSS_PER_UNIT;
+        let i = (t as usize).min(self.cdf.len() - 2);
+        let f = t - i as f64;
+        (
+            self.cdf[i] + f * (self.cdf[i + 1] - self.cdf[i]),
+            self.pdf[i] + f * (self.pdf[i + 1] - self.pdf[i]),
+        )
+    }
+}
+
+fn gauss_table() -> &'static GaussTable {
+    static TABLE: std::sync::LazyLock<GaussTable> = std::sync::LazyLock::new(|| {
+        let n = (2.0 * GAUSS_RANGE * GAUSS_PER_UNIT) as usize + 1;
+        let z = |i: usize| i as f64 / GAUSS_PER_UNIT - GAUSS_RANGE;
+        GaussTable {
+            cdf: (0..n)
+                .map(|i| 0.5 * (1.0 + libm::erf(z(i) / std::f64::consts::SQRT_2)))
+                .collect(),
+            pdf: (0..n)
+                .map(|i| (-0.5 * z(i) * z(i)).exp() / (2.0 * std::f64::consts::PI).sqrt())
+                .collect(),
+        }
+    });
+    &TABLE
+}
