@@ -197,9 +197,21 @@ fn charuco(
         let p = all.get(id as usize).map_err(cv(what))?;
         object.push(Point3::new(f64::from(p.x), f64::from(p.y), f64::from(p.z)));
     }
+    // OpenCV 4.6 to 4.12 refine the ChArUco corners with cornerSubPix and then add half a
+    // pixel to them (opencv/opencv#25539): taken off, the corners are in the pixel-centre
+    // convention of every other corner.
+    let shift = if (
+        opencv::core::CV_VERSION_MAJOR,
+        opencv::core::CV_VERSION_MINOR,
+    ) < (4, 13)
+    {
+        0.5
+    } else {
+        0.0
+    };
     let image = ch_corners
         .iter()
-        .map(|p| Point2::new(f64::from(p.x), f64::from(p.y)))
+        .map(|p| Point2::new(f64::from(p.x) - shift, f64::from(p.y) - shift))
         .collect();
     Ok(Ok(ViewPoints { object, image }))
 }

@@ -85,13 +85,17 @@ const AREA_STEP: f64 = 0.25;
 const STEP: f64 = 0.5;
 /// Most profile samples (reach up to 8 px).
 const MAX_PROFILE: usize = 65;
+/// Half-length of the first pass's profiles, in cells of the marker (at most `reach_px`).
+const RISE_REACH_CELLS: f64 = 1.2;
 /// Most samples of a side's mean profile (40 px).
 const MAX_SURVEY: usize = 161;
 
 /// How the edges of a side are located on a pass.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Locate {
-    /// By the area under the profile (the first pass, and sharp edges).
+    /// By the steepest rise (the first pass, from the detector's corners).
+    Rise,
+    /// By the area under the profile (then, and for sharp edges throughout).
     Area,
     /// By a fit of a blurred step and its neighbours, as the side's survey found them.
     Step(Survey),
@@ -135,7 +139,7 @@ pub fn refine(
     let mut scratch = LineScratch::default();
     // The corners each side was last fitted between.
     let mut fitted_at: [Option<[Point2<f64>; 2]>; 4] = [None; 4];
-    let mut locate = [Locate::Area; 4];
+    let mut locate = [Locate::Rise; 4];
     let (mut passes, mut converged) = (0, false);
     for pass in 1..=opts.max_passes.max(1) {
         passes = pass;
@@ -145,14 +149,17 @@ pub fn refine(
             let still = fitted_at[k].is_some_and(|[a, b]| {
                 (a - ends[0]).norm().max((b - ends[1]).norm()) < opts.tolerance_px
             });
-            if still && locate[k] != Locate::Area {
+            if still && matches!(locate[k], Locate::Step(_)) {
                 continue;
             }
             let reach = match locate[k] {
-                Locate::Area => opts.reach_px,
-                Locate::Step(s) => opts.fit_window * s.sigma_px + 1.0,
+                // Up to past the detector's error, short of the bits beyond the border.
+                Locate::Rise => opts
+                    .reach_px
+                    .min(RISE_REACH_CELLS * shortest / cells as f64),
+                Locate::Area => opts.reach_px.min(longest_reach),
+                Locate::Step(s) => (opts.fit_window * s.sigma_px + 1.0).min(longest_reach),
             }
-            .min(longest_reach)
             .max(1.0);
             fit_side(
                 image,
@@ -177,6 +184,10 @@ pub fn refine(
             }
             moved = moved.max((next - current[k]).norm());
             current[k] = next;
+        }
+        if locate[0] == Locate::Rise {
+            locate = [Locate::Area; 4];
+            continue;
         }
         let width = median4(sides.each_ref().map(|s| s.width_px));
         if locate[0] == Locate::Area && width >= FIT_MIN_WIDTH_PX {
@@ -385,7 +396,7 @@ fn fit_side(
 ) -> Option<()> {
     let (_, outward, len) = frame(a, b)?;
     let width = match locate {
-        Locate::Area => 0.0,
+        Locate::Rise | Locate::Area => 0.0,
         Locate::Step(s) => s.sigma_px,
     };
     let gap_px = (opts.end_gap * len).max(3.0 * width + 0.5).min(0.3 * len);
@@ -397,7 +408,7 @@ fn fit_side(
     }
     let samples = side.samples;
     let step = match locate {
-        Locate::Area => AREA_STEP,
+        Locate::Rise | Locate::Area => AREA_STEP,
         Locate::Step(_) => STEP,
     };
     let n_profile = ((2.0 * reach / step) as usize + 1).min(MAX_PROFILE);
@@ -414,10 +425,15 @@ fn fit_side(
             *v = image.sample(p.x, p.y);
         }
         let profile = &profile[..n_profile];
-        let Some(e) = edge_profile::area_edge(profile, opts.min_contrast) else {
+        let found = match locate {
+            Locate::Rise => edge_profile::steepest_rise(profile, opts.min_contrast),
+            _ => edge_profile::area_edge(profile, opts.min_contrast),
+        };
+        let Some(e) = found else {
             continue;
         };
         let position = match locate {
+            Locate::Rise => e.position,
             Locate::Area => {
                 widths.push(e.width * step);
                 e.position
@@ -450,6 +466,7 @@ fn fit_side(
         return None;
     }
     side.width_px = match locate {
+        Locate::Rise => f64::NAN,
         Locate::Area => median(widths)?,
         Locate::Step(s) => s.sigma_px,
     };

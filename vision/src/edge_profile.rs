@@ -48,6 +48,44 @@ pub(crate) fn area_edge(profile: &[f64], min_contrast: f64) -> Option<Edge> {
     })
 }
 
+/// The edge in a profile by its steepest rise, for profiles not yet centred on it (the
+/// detector's corners): the largest rise between neighbouring samples, placed by a parabola
+/// through it and its neighbours, with the lowest level before it and the highest after;
+/// `None` when they differ by less than `min_contrast`. No width.
+pub(crate) fn steepest_rise(profile: &[f64], min_contrast: f64) -> Option<Edge> {
+    let n = profile.len();
+    if n < 4 {
+        return None;
+    }
+    let rise = |k: usize| profile[k + 1] - profile[k];
+    let j = (0..n - 1).max_by(|&a, &b| rise(a).total_cmp(&rise(b)))?;
+    let dark = profile[..=j].iter().copied().fold(f64::INFINITY, f64::min);
+    let bright = profile[j + 1..]
+        .iter()
+        .copied()
+        .fold(f64::NEG_INFINITY, f64::max);
+    if bright - dark < min_contrast {
+        return None;
+    }
+    let offset = if j > 0 && j + 2 < n {
+        let (a, b, c) = (rise(j - 1), rise(j), rise(j + 1));
+        let curvature = a - 2.0 * b + c;
+        if curvature < 0.0 {
+            (0.5 * (a - c) / curvature).clamp(-0.5, 0.5)
+        } else {
+            0.0
+        }
+    } else {
+        0.0
+    };
+    Some(Edge {
+        position: j as f64 + 0.5 + offset,
+        dark,
+        contrast: bright - dark,
+        width: f64::NAN,
+    })
+}
+
 /// The blurred-step model of a profile, in samples: `dark + contrast Phi((s - position) /
 /// sigma) + inner_level Phi((position - inner - s) / sigma) + outer_level Phi((s - position -
 /// outer) / sigma)`: the edge, the rise to the marker's white cells `inner` samples inside

@@ -2,7 +2,8 @@
 //! photos img_00..03 (5 x 7 squares of 40 mm, 20 mm DICT_6X6_250 markers). The camera is
 //! calibrated from the board's chessboard saddle corners, each photo's board pose is solved
 //! from them, and the board model (OpenCV's own layout) then predicts every marker corner.
-//! The edge-fitted corners are compared with those predictions, beside cornerSubPix's.
+//! The edge-fitted corners are compared with those predictions, beside cornerSubPix's. And
+//! on OpenCV's tutorial photos every detected marker gets edge-fitted corners.
 
 use opencv::core::{Mat, Point2d, Point3d, Vector};
 use opencv::prelude::*;
@@ -101,11 +102,59 @@ fn edge_corners_on_the_charuco_photos_against_the_board_model() {
         n,
         n / 4
     );
-    // Measured: edges 1.00 px, cornerSubPix 1.15 px (OpenCV 5.1's own SUBPIX corners, with
-    // its own calibration, were found 0.87 px from such predictions: not reached here).
-    assert!(edge < 1.05, "edges {edge} px, cornerSubPix {subpix} px");
+    // Measured: every marker edge-fitted, edges 0.51 px RMS, cornerSubPix 0.87 px (OpenCV
+    // 5.1's own SUBPIX corners were found 0.87 px from such predictions).
+    assert_eq!(edge_fitted, n / 4, "markers edge-fitted");
+    assert!(edge < 0.6, "edges {edge} px, cornerSubPix {subpix} px");
     assert!(
-        edge < 0.9 * subpix,
+        edge < 0.7 * subpix,
         "edges {edge} px, cornerSubPix {subpix} px"
     );
+}
+
+/// Every marker OpenCV's detector finds on the tutorial photographs gets edge-fitted corners
+/// (none falls back to cornerSubPix), without a camera file as `track detect` runs.
+#[test]
+fn every_marker_on_the_tutorial_photos_is_edge_fitted() {
+    for (file, dict, markers) in [
+        ("data/real/choriginal.jpg", "DICT_6X6_250", 17),
+        ("data/real/chocclusion_original.jpg", "DICT_6X6_250", 13),
+        (
+            "data/real/gboriginal.png",
+            "data/real/tutorial_dict.yml",
+            35,
+        ),
+    ] {
+        let dict = Dictionary::load(dict).unwrap();
+        let img = Gray::read(file).unwrap();
+        let cam = tarantula_vision::camera::Camera::pinhole(
+            img.width as u32,
+            img.height as u32,
+            1.0,
+            1.0,
+            0.0,
+            0.0,
+        );
+        let found = Detector::new(&dict, Refinement::None)
+            .unwrap()
+            .detect(&img)
+            .unwrap();
+        assert_eq!(found.len(), markers, "{file}");
+        let placements: Vec<Placement> = found
+            .iter()
+            .map(|d| {
+                marker_corners::place(&img, &cam, d, dict.bits() + 2, Some(&Default::default()))
+                    .unwrap()
+                    .placement
+            })
+            .collect();
+        let fallback = placements
+            .iter()
+            .filter(|p| **p == Placement::Subpix)
+            .count();
+        assert_eq!(
+            fallback, 0,
+            "{file}: {fallback} of {markers} by cornerSubPix"
+        );
+    }
 }
