@@ -41,7 +41,7 @@ fn rendered(
     };
     let detector = Detector::new(&dict, refinement).expect("detector");
     let mut obs = Vec::new();
-    let mut left_out = 0;
+    let mut fallback = 0;
     for (view, cam) in cams.iter().enumerate() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(view as u64);
         let image = render::render(
@@ -54,11 +54,12 @@ fn rendered(
         )
         .expect("render");
         let detections = detector.detect(&image).expect("detect");
-        let (o, issues) = map::observe(&image, view, &detections, &camera, method);
+        let (o, subpix) = map::observe(&image, view, &detections, &camera, method, dict.bits() + 2)
+            .expect("observe");
         obs.extend(o);
-        left_out += issues.len();
+        fallback += subpix;
     }
-    (map::build(&obs, settings).expect("map"), left_out)
+    (map::build(&obs, settings).expect("map"), fallback)
 }
 
 fn main() {
@@ -103,7 +104,7 @@ fn main() {
     );
     println!(
         "{:>8} {:>6} {:>14} {:>14} {:>14} {:>9}",
-        "corners", "seed", "origin_rms_mm", "aligned_rms_mm", "reproj_rms_px", "left_out"
+        "corners", "seed", "origin_rms_mm", "aligned_rms_mm", "reproj_rms_px", "subpix"
     );
     for seed in 0..3 {
         let truth = three_boards();
@@ -112,11 +113,11 @@ fn main() {
             ("subpix", CornerMethod::Subpix(5)),
             ("edges", CornerMethod::Edges(EdgeOptions::default())),
         ] {
-            let (m, left_out) = rendered(&truth, &cams, &method, &settings);
+            let (m, fallback) = rendered(&truth, &cams, &method, &settings);
             let (rms, missing) = corner_rms(&truth, &m);
             assert!(missing.is_empty());
             println!(
-                "{name:>8} {seed:>6} {:>14.3} {:>14.3} {:>14.3} {left_out:>9}",
+                "{name:>8} {seed:>6} {:>14.3} {:>14.3} {:>14.3} {fallback:>9}",
                 rms * 1e3,
                 aligned_rms(&truth, &m) * 1e3,
                 m.rms_px

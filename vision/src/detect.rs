@@ -82,6 +82,35 @@ pub fn subpix(
     }))
 }
 
+/// OpenCV 4.6's default `minMarkerDistanceRate`.
+const OPENCV_MIN_MARKER_DISTANCE_RATE: f64 = 0.05;
+
+/// The `minMarkerDistanceRate` for markers of `cells` cells across (bits + 2). OpenCV 4.6
+/// groups candidates whose corners lie (RMS) within this fraction of the perimeter of each
+/// other and keeps only the biggest of each group. A marker's white card, one cell wide, has
+/// its outline sqrt(2) cells from the marker's corners: 0.044 of the perimeter for 6 x 6 bits,
+/// inside 4.6's default 0.05, so on sharp images (where the card outline is a clean
+/// quadrilateral) 4.6 keeps the card's outline, which does not decode, and loses the marker
+/// (OpenCV 4.7+ tries the other candidates of the group). Three quarters of the card
+/// outline's distance keeps the two apart, while the outlines of one edge found with
+/// different threshold windows (about a pixel apart) are still grouped.
+pub fn min_marker_distance_rate(cells: usize) -> f64 {
+    let card_outline = std::f64::consts::SQRT_2 / (4.0 * cells.max(1) as f64);
+    (0.75 * card_outline).min(OPENCV_MIN_MARKER_DISTANCE_RATE)
+}
+
+/// Two detections of one id whose corners lie within a fifth of the marker's side of each
+/// other are the same printed marker (found twice, e.g. on two threshold windows); farther
+/// apart they are two markers sharing an id.
+pub fn same_marker(a: &Detection, b: &Detection) -> bool {
+    let side = mean_side(&a.corners);
+    a.id == b.id
+        && a.corners
+            .iter()
+            .zip(&b.corners)
+            .all(|(p, q)| (p - q).norm() < 0.2 * side)
+}
+
 /// An ArUco detector for one dictionary. Not shareable between threads (OpenCV objects):
 /// build one per thread (cheap).
 pub struct Detector {
@@ -99,6 +128,7 @@ impl Detector {
         // OpenCV 4.6 refines with one fixed window: the scaled one is applied afterwards.
         let mut params = opencv::aruco::DetectorParameters::create().map_err(cv(what))?;
         params.set_corner_refinement_method(opencv::aruco::CORNER_REFINE_NONE);
+        params.set_min_marker_distance_rate(min_marker_distance_rate(dict.bits() + 2));
         Ok(Detector {
             dictionary: dict.to_opencv()?,
             params,
@@ -119,7 +149,8 @@ impl Detector {
         self
     }
 
-    /// Detects markers in an image, sorted by id (an id seen twice is kept twice).
+    /// Detects markers in an image, sorted by id (a marker found twice is kept once, see
+    /// [`same_marker`]; two markers sharing an id are both kept).
     pub fn detect(&self, image: &Gray) -> Result<Vec<Detection>> {
         let m = image.as_mat()?;
         let mut found = self.detect_raw(&m)?;
@@ -159,7 +190,13 @@ impl Detector {
             })
             .collect();
         out.sort_by_key(|d| d.id);
-        Ok(out)
+        let mut kept: Vec<Detection> = Vec::with_capacity(out.len());
+        for d in out {
+            if !kept.iter().any(|k| same_marker(k, &d)) {
+                kept.push(d);
+            }
+        }
+        Ok(kept)
     }
 }
 

@@ -21,6 +21,7 @@ pub mod marker_corners;
 pub mod marker_mapper;
 pub mod markers;
 pub mod pnp;
+pub mod quiet;
 pub mod render;
 pub mod track;
 

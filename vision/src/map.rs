@@ -15,10 +15,10 @@
 //! in pixels by scaling with the focal length.
 
 use super::camera::Camera;
-use super::corners;
 use super::detect::Detection;
 use super::image::Gray;
 use super::map_format::local_corners;
+use super::marker_corners::{self, Placement};
 use super::track::CornerMethod;
 use nalgebra::{
     DMatrix, DVector, Isometry3, Matrix2x3, Matrix2x6, Matrix3, Matrix6, Point2, Point3,
@@ -113,13 +113,6 @@ pub enum Issue {
         id: u32,
         /// Its corner RMS error (px) when rejected.
         rms_px: f64,
-    },
-    /// A detected marker whose corners could not be refined (left out).
-    Unrefined {
-        /// View index.
-        view: usize,
-        /// Marker id.
-        id: u32,
     },
     /// An observation with no pose in front of the camera (degenerate corners).
     NoPose {
@@ -461,7 +454,6 @@ fn reframe(map: &mut MarkerMap, origin: u32) {
 fn issue_order(i: &Issue) -> (u8, usize, u32) {
     match i {
         Issue::Unlinked { id, .. } => (0, 0, *id),
-        Issue::Unrefined { view, id } => (1, *view, *id),
         Issue::Disagrees { view, ids } => (2, *view, ids.0),
         Issue::Rejected { view, id, .. } => (3, *view, *id),
         Issue::NoPose { view, id } => (1, *view, *id),
@@ -869,55 +861,38 @@ fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0)
 }
 
-/// The observations of one image: each detection's corners placed by `method`, undistorted
-/// and normalised (a marker the detector reported twice counts once, see [`same_marker`]).
-/// Detections whose corners cannot be refined are returned as issues.
+/// The observations of one image: each detection's corners placed by `method` (edge-fitted
+/// where the sides can be fitted, else cornerSubPix: see [`marker_corners::place`]),
+/// undistorted and normalised; and how many fell back to cornerSubPix. `cells`: cells across
+/// a marker (bits + 2).
 pub fn observe(
     image: &Gray,
     view: usize,
     detections: &[Detection],
     camera: &Camera,
     method: &CornerMethod,
-) -> (Vec<Observation>, Vec<Issue>) {
-    let mut obs = Vec::with_capacity(detections.len());
-    let mut issues = Vec::new();
+    cells: usize,
+) -> Result<(Vec<Observation>, usize)> {
+    let edges = match method {
+        CornerMethod::Edges(e) => Some(e),
+        CornerMethod::Subpix(_) => None,
+    };
     let normal =
         |p: Point2<f64>| Vector2::new((p.x - camera.cx) / camera.fx, (p.y - camera.cy) / camera.fy);
-    for (i, d) in detections.iter().enumerate() {
-        if detections[..i].iter().any(|e| same_marker(d, e)) {
-            continue; // the detector reported this marker twice
+    let mut obs = Vec::with_capacity(detections.len());
+    let mut fallback = 0;
+    for d in detections {
+        let placed = marker_corners::place(image, camera, d, cells, edges)?;
+        if edges.is_some() && placed.placement == Placement::Subpix {
+            fallback += 1;
         }
-        let corners = match method {
-            CornerMethod::Subpix(_) => Some(d.corners.map(|c| camera.normalise(c))),
-            CornerMethod::Edges(e) => {
-                corners::refine(image, camera, &d.corners, e).map(|r| r.ideal.map(normal))
-            }
-        };
-        match corners {
-            Some(corners) => obs.push(Observation {
-                view,
-                id: d.id,
-                corners,
-            }),
-            None => issues.push(Issue::Unrefined { view, id: d.id }),
-        }
+        obs.push(Observation {
+            view,
+            id: d.id,
+            corners: placed.ideal.map(normal),
+        });
     }
-    (obs, issues)
-}
-
-/// Two detections of one id whose corners lie within a fifth of the marker's side of each
-/// other are the same printed marker (OpenCV's detector sometimes reports a marker twice);
-/// farther apart they are two markers sharing an id.
-pub fn same_marker(a: &Detection, b: &Detection) -> bool {
-    let side = (0..4)
-        .map(|k| (a.corners[k] - a.corners[(k + 1) % 4]).norm())
-        .sum::<f64>()
-        / 4.0;
-    a.id == b.id
-        && a.corners
-            .iter()
-            .zip(&b.corners)
-            .all(|(p, q)| (p - q).norm() < 0.2 * side)
+    Ok((obs, fallback))
 }
 
 /// A marker of the map document: the shared keys (`id`, `corners_m`) and the builder's.
@@ -1036,17 +1011,6 @@ impl Issue {
                 Some(*rms_px),
                 format!(
                     "{}: marker {id} left out, its corners reproject {rms_px:.2} px off",
-                    name(*view)
-                ),
-            ),
-            Issue::Unrefined { view, id } => (
-                "unrefined",
-                Some(*id),
-                None,
-                vec![*view],
-                None,
-                format!(
-                    "{}: marker {id} left out, its corners could not be refined",
                     name(*view)
                 ),
             ),

@@ -66,9 +66,8 @@ impl Corners {
 }
 
 fn main() -> ExitCode {
-    // Every failure is one line of ours: OpenCV's own warnings (decoders, video back ends,
-    // FileStorage) are not printed.
-    let _ = opencv::core::set_log_level(opencv::core::LogLevel::LOG_LEVEL_SILENT);
+    // Every failure is one line of ours: OpenCV's and its decoders' own messages are not printed.
+    tarantula_vision::quiet::silence_libraries();
     let args = match common::parse_args::<Args>() {
         Ok(v) => v,
         Err(code) => return code,

@@ -74,8 +74,6 @@ pub fn run(args: Args) -> Result<()> {
     if !(args.max_rms_px > 0.0 && args.step > 0) {
         return Err(usage("--max-rms-px and --step must be positive"));
     }
-    // OpenCV's own warnings (video back ends probing a file) would break the one-line errors.
-    let _ = opencv::core::set_log_level(opencv::core::LogLevel::LOG_LEVEL_ERROR);
     let dict = Dictionary::load(&args.dictionary)?;
     if let Some(id) = args.origin {
         dict.check_id(id)?;
@@ -84,15 +82,18 @@ pub fn run(args: Args) -> Result<()> {
     let method = args.corners.method();
     let refinement = method.refinement();
     let mut source = FrameSource::open(&args.inputs)?;
-    let bar = io::progress(source.len_hint(), args.quiet, "detecting markers");
+    // the views searched: every step-th frame or image
+    let views = source.len_hint().div_ceil(args.step);
+    let bar = io::progress(views, args.quiet, "detecting markers");
+    let cells = dict.bits() + 2;
     let see = |detector: &Detector, view: usize, image: &Gray, name: &str| {
         check_size(&camera, image, name)?;
         let detections = detector.detect(image)?;
         bar.inc(1);
-        Ok::<_, Error>(map::observe(image, view, &detections, &camera, &method))
+        map::observe(image, view, &detections, &camera, &method, cells)
     };
     let mut sources = Vec::new();
-    let mut seen: Vec<(Vec<Observation>, Vec<Issue>)> = Vec::new();
+    let mut seen: Vec<(Vec<Observation>, usize)> = Vec::new();
     // One detector per worker thread, built once (OpenCV objects are not shared).
     let detectors = PerThread::new(|| Detector::new(&dict, refinement))?;
     let detect_all = |items: Vec<(usize, Gray, String)>| -> tarantula::Result<Vec<_>> {
@@ -136,13 +137,14 @@ pub fn run(args: Args) -> Result<()> {
     }
     bar.finish_and_clear();
     let mut observations = Vec::new();
-    let mut unrefined = Vec::new();
-    for (view, (obs, issues)) in seen.into_iter().enumerate() {
+    let mut unplaced = Vec::new();
+    let mut fallback = 0;
+    for (view, (obs, subpix)) in seen.into_iter().enumerate() {
         if obs.is_empty() {
-            unrefined.push(Issue::Unplaced { view });
+            unplaced.push(Issue::Unplaced { view });
         }
         observations.extend(obs);
-        unrefined.extend(issues);
+        fallback += subpix;
     }
     if observations.is_empty() {
         return Err(Error::input(
@@ -169,7 +171,7 @@ pub fn run(args: Args) -> Result<()> {
         max_rms_px: args.max_rms_px,
     };
     let mut built = map::build(&observations, &settings)?;
-    built.add_issues(unrefined);
+    built.add_issues(unplaced);
     let doc = built.doc(&args.dictionary, &sources);
     for issue in &doc.issues {
         eprintln!("tarantula: warning: {}", issue.message);
@@ -203,11 +205,16 @@ pub fn run(args: Args) -> Result<()> {
     out.commit()?;
     if !args.quiet {
         eprintln!(
-            "tarantula: {} markers from {} of {} views, {:.3} px RMS",
+            "tarantula: {} markers from {} of {} views, {:.3} px RMS{}",
             built.markers.len(),
             built.views.len(),
             sources.len(),
-            built.rms_px
+            built.rms_px,
+            if fallback > 0 {
+                format!(" ({fallback} observations with cornerSubPix corners: edges not fitted)")
+            } else {
+                String::new()
+            }
         );
     }
     Ok(())

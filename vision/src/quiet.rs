@@ -1,0 +1,27 @@
+//! Every failure is one line of ours: OpenCV's own log and the messages the C libraries under
+//! it print (libpng's `libpng error: ...`, libjpeg's warnings, FFmpeg's `[mjpeg @ ...]`,
+//! GStreamer's) are not shown.
+
+/// Silences OpenCV's log and, on Linux, points the C library's `stderr` stream (which libpng,
+/// libjpeg, FFmpeg and GLib write to) at `/dev/null`. Rust's own messages (`eprintln!`, the
+/// progress bar) write to file descriptor 2 directly and are unaffected. Call it first thing
+/// in `main`, before any other thread starts.
+pub fn silence_libraries() {
+    let _ = opencv::core::set_log_level(opencv::core::LogLevel::LOG_LEVEL_SILENT);
+    #[cfg(target_os = "linux")]
+    {
+        use std::ffi::{c_char, c_void};
+        unsafe extern "C" {
+            static mut stderr: *mut c_void;
+            fn fopen(path: *const c_char, mode: *const c_char) -> *mut c_void;
+        }
+        // SAFETY: called before other threads exist; glibc's `stderr` is a plain global that
+        // stdio functions read at each call, and a null result leaves it unchanged.
+        unsafe {
+            let null = fopen(c"/dev/null".as_ptr(), c"w".as_ptr());
+            if !null.is_null() {
+                stderr = null;
+            }
+        }
+    }
+}
