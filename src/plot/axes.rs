@@ -258,6 +258,33 @@ pub fn legend<'a, DB: Backend + 'a, CT: CoordTranslate>(
     Ok(())
 }
 
+/// The colour of a 3D chart's back panels (plotters' 10 % black on white, opaque).
+const PANEL: RGBColor = RGBColor(230, 230, 230);
+
+/// The convex hull of `points`, counter-clockwise on screen (monotone chain).
+pub fn hull(mut points: Vec<(i32, i32)>) -> Vec<(i32, i32)> {
+    points.sort_unstable();
+    points.dedup();
+    if points.len() < 3 {
+        return points;
+    }
+    let cross = |o: (i32, i32), a: (i32, i32), b: (i32, i32)| {
+        i64::from(a.0 - o.0) * i64::from(b.1 - o.1) - i64::from(a.1 - o.1) * i64::from(b.0 - o.0)
+    };
+    let mut out: Vec<(i32, i32)> = Vec::with_capacity(2 * points.len());
+    for pass in [points.clone(), points.into_iter().rev().collect()] {
+        let floor = out.len();
+        for p in pass {
+            while out.len() >= floor + 2 && cross(out[out.len() - 2], out[out.len() - 1], p) <= 0 {
+                out.pop();
+            }
+            out.push(p);
+        }
+        out.pop();
+    }
+    out
+}
+
 /// A view direction for 3D charts.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct View {
@@ -300,8 +327,21 @@ pub fn chart3<'a, DB: Backend>(
         p.scale = 0.75;
         p.into_matrix()
     });
+    // The three back panels as one polygon, the outline of the box (the hull of its corners'
+    // images): drawn as three, their shared edges showed as light seams in a vector picture.
+    let coord = chart.as_coord_spec();
+    let base = area.get_base_pixel();
+    let corners: Vec<(i32, i32)> = (0..8)
+        .map(|k| {
+            let pick = |bit: usize, b: Bounds| if k >> bit & 1 == 0 { b.min } else { b.max };
+            let (u, v) = coord.translate(&(pick(0, x), pick(1, z), pick(2, y)));
+            (u - base.0, v - base.1)
+        })
+        .collect();
+    area.draw(&Polygon::new(hull(corners), PANEL.filled()))?;
     chart
         .configure_axes()
+        .axis_panel_style(TRANSPARENT)
         .label_style(font(px * 0.8))
         .light_grid_style(RGBColor(235, 235, 235))
         .bold_grid_style(RGBColor(215, 215, 215))
@@ -326,7 +366,6 @@ pub fn chart3<'a, DB: Backend>(
         if depth(lo) >= depth(c) { lo[i] } else { hi[i] }
     });
     let centre = pixel(std::array::from_fn(|i| 0.5 * (lo[i] + hi[i])));
-    let base = area.get_base_pixel();
     let labels = [&axes[0].label, &axes[2].label, &axes[1].label];
     for (idx, label) in labels.into_iter().enumerate() {
         let mut best: Option<((i64, f64), [f64; 3])> = None;
@@ -383,6 +422,16 @@ mod tests {
         assert_eq!(column_label("leg1.theta1_deg_s"), "leg1.theta1 (deg/s)");
         assert_eq!(column_label("b2_m_s2"), "b2 (m/s²)");
         assert_eq!(column_label("qw"), "qw");
+    }
+
+    #[test]
+    fn hull_of_a_box_image_is_its_outline() {
+        // A square with a point inside and a duplicate corner.
+        let h = hull(vec![(0, 0), (4, 0), (4, 4), (0, 4), (2, 1), (4, 4)]);
+        assert_eq!(h.len(), 4, "{h:?}");
+        for c in [(0, 0), (4, 0), (4, 4), (0, 4)] {
+            assert!(h.contains(&c), "{h:?}");
+        }
     }
 
     #[test]

@@ -53,8 +53,10 @@ where
         grid[(cy * cols + cx) as usize] = 1 << 24 | (r as u32) << 16 | (g as u32) << 8 | b as u32;
     }
     let plain = area.strip_coord_spec();
-    // Raster cells overlap their neighbours by a pixel so that a filled region reads as solid.
-    let side = cell + i32::from(format == Format::Png) - 1;
+    // Cells overlap their neighbours by a pixel so that a filled region reads as solid (in a
+    // vector picture, edges that only touch show the background through their antialiasing).
+    // (A raster rectangle includes its far corner's pixel, a vector one does not.)
+    let side = cell + i32::from(format == Format::Svg);
     for (i, &v) in grid.iter().enumerate() {
         if v == 0 {
             continue;

@@ -16,6 +16,7 @@ pub mod pose;
 pub mod scene;
 pub mod stance;
 pub mod trajectory;
+pub mod typeset;
 pub mod wheels;
 pub mod workspace;
 
@@ -148,7 +149,7 @@ pub fn render_as<F: Figure>(figure: &F, path: &str, format: Format, size: Size) 
         Format::Png => {
             let mut pixels = vec![0u8; w as usize * h as usize * 3];
             draw_on(
-                BitMapBackend::with_buffer(&mut pixels, (w, h)),
+                typeset::Typeset(BitMapBackend::with_buffer(&mut pixels, (w, h))),
                 figure,
                 format,
             )
@@ -182,8 +183,10 @@ fn write_png(out: &mut impl Write, rgb: &[u8], size: Size) -> std::io::Result<()
         .map_err(std::io::Error::other)
 }
 
-/// Colours of categorical series (legs, files), in order.
-pub const PALETTE: [RGBColor; 8] = [
+/// Colours of categorical series (legs, files, joints), in order: enough that the 16 joints
+/// of a four-leg robot (Fig. 14) or 20 categories each get their own; any two are at least
+/// 19 apart in CIE76 Lab distance.
+pub const PALETTE: [RGBColor; 20] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
@@ -192,6 +195,18 @@ pub const PALETTE: [RGBColor; 8] = [
     RGBColor(140, 86, 75),
     RGBColor(227, 119, 194),
     RGBColor(23, 190, 207),
+    RGBColor(188, 189, 34),
+    RGBColor(0, 0, 128),
+    RGBColor(128, 0, 0),
+    RGBColor(0, 128, 128),
+    RGBColor(95, 0, 160),
+    RGBColor(204, 163, 0),
+    RGBColor(0, 100, 0),
+    RGBColor(220, 20, 140),
+    RGBColor(170, 110, 40),
+    RGBColor(120, 120, 255),
+    RGBColor(0, 200, 120),
+    RGBColor(255, 160, 122),
 ];
 
 /// The colour of series `i`.

@@ -245,7 +245,8 @@ fn pose(a: PoseArgs) -> Result<()> {
     a.common.render(&figure)
 }
 
-/// One legend label per input: `--labels` (as many as inputs) or the file stems.
+/// One legend label per input: `--labels` (as many as inputs) or the file stems (`stdin`
+/// for `-`).
 fn labels_for(inputs: &[String], labels: Option<&str>) -> Result<Vec<String>> {
     match labels {
         Some(l) => {
@@ -261,10 +262,11 @@ fn labels_for(inputs: &[String], labels: Option<&str>) -> Result<Vec<String>> {
         }
         None => Ok(inputs
             .iter()
-            .map(|p| {
-                std::path::Path::new(p)
+            .map(|p| match p.as_str() {
+                "-" => "stdin".to_string(),
+                _ => std::path::Path::new(p)
                     .file_stem()
-                    .map_or(p.clone(), |s| s.to_string_lossy().to_string())
+                    .map_or(p.clone(), |s| s.to_string_lossy().to_string()),
             })
             .collect()),
     }
@@ -498,6 +500,6 @@ struct StanceArgs {
 
 fn stance(a: StanceArgs) -> Result<()> {
     let model = a.model.load()?;
-    let title = a.common.title(format!("Stance: {}", a.input));
+    let title = a.common.title(titled("Stance", &a.input));
     a.common.render(&StancePlot::read(&a.input, &model, title)?)
 }
