@@ -119,3 +119,126 @@ fn dense_cells_overlap_their_neighbours_in_svg() {
         );
     }
 }
+
+/// A Fig. 9b-like cloud: four legs' wheel contacts filling an annulus in the frontal plane
+/// (outer radius 1.05 m, inner 0.35 m, a gap of 0.2 m at x = 0), which reaches every corner
+/// of its bounding box but the lower ones.
+fn annulus() -> String {
+    let mut csv = String::from("leg,x_m,y_m,z_m\n");
+    for i in 0..120 {
+        for k in 0..40 {
+            let a = f64::from(i) / 120.0 * std::f64::consts::TAU;
+            let r = 0.35 + 0.7 * f64::from(k) / 39.0;
+            let (x, z) = (r * a.cos(), r * a.sin() - 0.2);
+            if x.abs() < 0.1 {
+                continue;
+            }
+            let leg = if x > 0.0 {
+                1 + (i + k) % 2
+            } else {
+                3 + (i + k) % 2
+            };
+            csv.push_str(&format!("leg{leg},{x},0,{z}\n"));
+        }
+    }
+    csv
+}
+
+#[test]
+fn legends_cover_no_data_in_any_kind() {
+    let f = fixture;
+    let rev = format!(
+        "{},{}",
+        f("plot_sweep_revolute.csv"),
+        f("plot_axis_revolute.json")
+    );
+    let pri = format!(
+        "{},{}",
+        f("plot_sweep_prismatic.csv"),
+        f("plot_axis_prismatic.json")
+    );
+    let cloud = annulus();
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        (vec!["trajectory".into(), f("plot_fk.csv")], ""),
+        (vec!["trajectory".into(), f("plot_quintic.csv")], ""),
+        (
+            vec![
+                "comparison".into(),
+                f("plot_fk.csv"),
+                f("plot_fk_identified.csv"),
+                "--plane".into(),
+                "xz".into(),
+            ],
+            "",
+        ),
+        (vec!["comparison".into(), f("plot_wheel_diff.csv")], ""),
+        (
+            vec![
+                "joint-fit".into(),
+                "--fit".into(),
+                rev.clone(),
+                "--fit".into(),
+                pri.clone(),
+                "--plane".into(),
+                "xz".into(),
+            ],
+            "",
+        ),
+        (vec!["wheels".into(), f("plot_maneuverability.json")], ""),
+        (
+            vec![
+                "workspace".into(),
+                "-".into(),
+                "--drain-m".into(),
+                "1.5,0.4,0.8".into(),
+                "--psi-deg".into(),
+                "10".into(),
+            ],
+            &cloud,
+        ),
+        (
+            vec![
+                "workspace".into(),
+                "-".into(),
+                "--plane".into(),
+                "3d".into(),
+            ],
+            &cloud,
+        ),
+        (
+            vec![
+                "path".into(),
+                f("plot_track.csv"),
+                f("plot_odometry.csv"),
+                "--segments".into(),
+                f("plot_segments.csv"),
+            ],
+            "",
+        ),
+        (
+            vec![
+                "map".into(),
+                f("plot_marker_map.json"),
+                "--plane".into(),
+                "xy".into(),
+            ],
+            "",
+        ),
+    ];
+    for (args, stdin) in &cases {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        for size in ["1200x900", "700x900"] {
+            let mut sized = args.clone();
+            sized.extend(["--size", size]);
+            let svg = svg_of(&sized, stdin);
+            assert!(!svg::legend_boxes(&svg).is_empty(), "{sized:?}: no legend");
+            let under = svg::covered(&svg);
+            assert!(
+                under.is_empty(),
+                "{sized:?}: {} data points under a legend, e.g. {:?}",
+                under.len(),
+                &under[..under.len().min(5)]
+            );
+        }
+    }
+}

@@ -164,13 +164,16 @@ pub fn titled<DB: Backend>(
 }
 
 /// A 2D chart on `area` with a title, labelled axes, ticks and a light grid. With `equal`, the
-/// ranges are widened so that one unit has the same length in x and y (for geometry).
+/// ranges are widened so that one unit has the same length in x and y (for geometry). The top
+/// `headroom` pixels of the plot (at most 45 % of it) are left above the data, e.g. for a
+/// legend.
 pub fn chart2<'a, DB: Backend>(
     area: &'a DrawingArea<DB, Shift>,
     title: &str,
     x: &Axis,
     y: &Axis,
     equal: bool,
+    headroom: u32,
 ) -> DrawResult<Chart2<'a, DB>> {
     let px = text_px(area);
     let margin = (px * 0.8) as u32;
@@ -190,6 +193,12 @@ pub fn chart2<'a, DB: Backend>(
     let plot_h = h.saturating_sub(2 * margin + x_area + title_h).max(1) as f64;
     let mut xb = x.bounds.padded(0.05);
     let mut yb = y.bounds.padded(0.05);
+    // The data below the top fraction r of the height: max' - max = r (max' - min). Widening
+    // for equal scale afterwards keeps at least that band free (r < 1/2).
+    let r = (f64::from(headroom) / plot_h).min(0.45);
+    if r > 0.0 {
+        yb.max = (yb.max - r * yb.min) / (1.0 - r);
+    }
     if equal {
         let scale = (xb.span() / plot_w).max(yb.span() / plot_h);
         xb = xb.with_span(scale * plot_w);
@@ -238,24 +247,6 @@ pub fn tick_label(v: f64, span: f64) -> String {
     } else {
         s
     }
-}
-
-/// Draws the legend of the labelled series of `chart`, when there is more than one series.
-pub fn legend<'a, DB: Backend + 'a, CT: CoordTranslate>(
-    chart: &mut ChartContext<'a, DB, CT>,
-    series: usize,
-    px: f64,
-) -> DrawResult {
-    if series > 1 {
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(120, 120, 120))
-            .label_font(font(px * 0.85))
-            .draw()?;
-    }
-    Ok(())
 }
 
 /// The colour of a 3D chart's back panels (plotters' 10 % black on white, opaque).

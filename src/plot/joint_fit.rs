@@ -4,6 +4,7 @@
 
 use super::axes::{self, Axis, Bounds};
 use super::data;
+use super::legend::{self, Drawn, Key};
 use super::scene::{Mark, P3, Projection, Scene};
 use super::{Backend, DrawResult, Figure, Format, series_color};
 use crate::error::{Error, Location, Result};
@@ -212,44 +213,87 @@ impl Figure for JointFits {
             marks,
         }
         .draw(&left, self.projection, format)?;
-        // Residuals against point index.
-        let residuals: Vec<Vec<f64>> = self
+        // Residuals against point index, always with their legend: the rms is the panel's
+        // main number.
+        let residuals = Residuals {
+            values: self
+                .fits
+                .iter()
+                .map(|f| f.residuals().iter().map(|r| 1e3 * r).collect())
+                .collect(),
+        };
+        let entries = self
             .fits
             .iter()
-            .map(|f| f.residuals().iter().map(|r| 1e3 * r).collect())
+            .zip(&residuals.values)
+            .enumerate()
+            .map(|(k, (f, r))| {
+                let rms = (r.iter().map(|v| v * v).sum::<f64>() / r.len().max(1) as f64).sqrt();
+                (
+                    format!("{} rms {rms:.3} mm", f.label),
+                    series_color(k),
+                    Key::Dot,
+                )
+            })
             .collect();
-        let n = residuals.iter().map(Vec::len).max().unwrap_or(1);
-        let mut yb = Bounds::of(residuals.iter().flatten().copied());
+        legend::draw_with_legend(&residuals, &right, &entries, 1, format)
+    }
+}
+
+/// The residual panel: per fit, each point's distance from the fit (mm).
+struct Residuals {
+    values: Vec<Vec<f64>>,
+}
+
+impl legend::Chart for Residuals {
+    fn chart<DB: Backend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        headroom: u32,
+        paint: Option<Format>,
+    ) -> DrawResult<Drawn> {
+        let n = self.values.iter().map(Vec::len).max().unwrap_or(1);
+        let mut yb = Bounds::of(self.values.iter().flatten().copied());
         yb.add(0.0);
-        let px = axes::text_px(&right);
+        let points = Bounds {
+            min: 0.0,
+            max: n.saturating_sub(1) as f64,
+        };
         let mut chart = axes::chart2(
-            &right,
+            area,
             "residuals",
-            &Axis::new(
-                "point",
-                Bounds {
-                    min: 0.0,
-                    max: n.saturating_sub(1) as f64,
-                },
-            ),
+            &Axis::new("point", points),
             &Axis::new("distance from fit (mm)", yb),
             false,
+            headroom,
         )?;
-        for (k, (f, r)) in self.fits.iter().zip(&residuals).enumerate() {
-            let color = series_color(k);
-            let rms = (r.iter().map(|v| v * v).sum::<f64>() / r.len().max(1) as f64).sqrt();
-            chart
-                .draw_series(
+        let pa = chart.plotting_area();
+        let base = pa.get_base_pixel();
+        let ink = self
+            .values
+            .iter()
+            .flat_map(|r| r.iter().enumerate())
+            .map(|(i, &v)| {
+                let (u, w) = pa.map_coordinate(&(i as f64, v));
+                (u - base.0, w - base.1)
+            })
+            .collect();
+        let plot = legend::plot_rect(area, pa);
+        if paint.is_some() {
+            for (k, r) in self.values.iter().enumerate() {
+                let color = series_color(k);
+                chart.draw_series(
                     r.iter()
                         .enumerate()
                         .map(|(i, &v)| Circle::new((i as f64, v), 3, color.filled())),
-                )?
-                .label(format!("{} rms {rms:.3} mm", f.label))
-                .legend(move |(x, y)| Circle::new((x + 9, y), 4, color.filled()));
+                )?;
+            }
         }
-        // Always label the residual series: the rms is the panel's main number.
-        axes::legend(&mut chart, self.fits.len().max(2), px)?;
-        Ok(())
+        Ok(Drawn { plot, ink })
+    }
+
+    fn has_headroom(&self) -> bool {
+        true
     }
 }
 

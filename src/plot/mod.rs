@@ -10,6 +10,7 @@ pub mod comparison;
 pub mod data;
 pub mod dense;
 pub mod joint_fit;
+pub mod legend;
 pub mod map;
 pub mod path;
 pub mod pose;

@@ -5,6 +5,7 @@
 
 use super::axes::{self, Axis, Bounds, View, p3};
 use super::dense::draw_points;
+use super::legend::{self, Drawn, Entries, Key, trace};
 use super::{Backend, DrawResult, Format};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -134,53 +135,67 @@ impl Scene<'_> {
         b
     }
 
-    /// Draws the scene on `area` in `projection`, with equal scale on every axis.
+    /// The legend entries of the labelled marks, in order.
+    pub fn entries(&self) -> Entries {
+        self.marks
+            .iter()
+            .filter_map(|m| match m {
+                Mark::Line {
+                    label: Some(l),
+                    color,
+                    dashed,
+                    ..
+                } => Some((
+                    l.clone(),
+                    *color,
+                    if *dashed { Key::Dashed } else { Key::Line },
+                )),
+                Mark::Dots {
+                    label: Some(l),
+                    color,
+                    ..
+                } => Some((l.clone(), *color, Key::Dot)),
+                Mark::Arrow {
+                    label: Some(l),
+                    color,
+                    ..
+                } => Some((l.clone(), *color, Key::Line)),
+                Mark::Key { label, color } => Some((label.clone(), *color, Key::Dot)),
+                _ => None,
+            })
+            .collect()
+    }
+
+    /// Draws the scene on `area` in `projection`, with equal scale on every axis and, for two
+    /// or more labelled marks, a legend that covers none of them.
     pub fn draw<DB: Backend>(
         &self,
         area: &DrawingArea<DB, Shift>,
         projection: Projection,
         format: Format,
     ) -> DrawResult {
-        let b = self.bounds();
-        let names = ["x (m)", "y (m)", "z (m)"];
-        let px = axes::text_px(area);
-        match projection {
-            Projection::Iso(view) => {
-                let [ax, ay, az] = [0, 1, 2].map(|k| Axis::new(names[k], b[k]));
-                let chart = axes::chart3(area, &self.title, [&ax, &ay, &az], view)?;
-                let pa = chart.plotting_area();
-                self.paint(pa, &|p: P3| p3(p[0], p[1], p[2]), px, format)
-            }
-            plane => {
-                let (i, j) = plane.plane();
-                let chart = axes::chart2(
-                    area,
-                    &self.title,
-                    &Axis::new(names[i], b[i]),
-                    &Axis::new(names[j], b[j]),
-                    true,
-                )?;
-                let pa = chart.plotting_area();
-                self.paint(pa, &|p: P3| (p[i], p[j]), px, format)
-            }
-        }
+        let view = InView {
+            scene: self,
+            projection,
+        };
+        legend::draw_with_legend(&view, area, &self.entries(), 2, format)
     }
 
+    /// Maps every mark to pixels of the plotting `area` (the ink, returned) and, with
+    /// `paint`, draws them.
     fn paint<DB: Backend, CT: CoordTranslate>(
         &self,
         area: &DrawingArea<DB, CT>,
         to: &dyn Fn(P3) -> CT::From,
         px: f64,
-        format: Format,
-    ) -> DrawResult {
+        paint: Option<Format>,
+    ) -> DrawResult<Vec<(i32, i32)>> {
         let base = area.get_base_pixel();
         let pixel = |p: P3| {
             let (x, y) = area.map_coordinate(&to(p));
             (x - base.0, y - base.1)
         };
         let plain = area.strip_coord_spec();
-        let mut keys: Vec<(String, RGBColor, Key)> = Vec::new();
-        // the pixels drawn on, for the legend to avoid
         let mut ink: Vec<(i32, i32)> = Vec::new();
         for m in &self.marks {
             match m {
@@ -189,33 +204,31 @@ impl Scene<'_> {
                     color,
                     width,
                     dashed,
-                    label,
+                    ..
                 } => {
                     let style = color.stroke_width(*width);
                     let pts: Vec<(i32, i32)> = points.iter().map(|&p| pixel(p)).collect();
                     trace(&pts, &mut ink);
+                    if paint.is_none() {
+                        continue;
+                    }
                     if *dashed {
                         plain.draw(&plotters::element::DashedPathElement::new(pts, 8, 5, style))?;
                     } else {
                         plain.draw(&PathElement::new(pts, style))?;
-                    }
-                    if let Some(l) = label {
-                        let key = if *dashed { Key::Dashed } else { Key::Line };
-                        keys.push((l.clone(), *color, key));
                     }
                 }
                 Mark::Dots {
                     points,
                     color,
                     radius,
-                    label,
+                    ..
                 } => {
                     for &p in points {
-                        plain.draw(&Circle::new(pixel(p), *radius, color.filled()))?;
                         ink.push(pixel(p));
-                    }
-                    if let Some(l) = label {
-                        keys.push((l.clone(), *color, Key::Dot));
+                        if paint.is_some() {
+                            plain.draw(&Circle::new(pixel(p), *radius, color.filled()))?;
+                        }
                     }
                 }
                 Mark::Cloud { xyz, color } => {
@@ -226,17 +239,22 @@ impl Scene<'_> {
                             .step_by(every)
                             .map(|r| pixel([xyz[0][r], xyz[1][r], xyz[2][r]])),
                     );
-                    let pts = (0..n).map(|r| (to([xyz[0][r], xyz[1][r], xyz[2][r]]), color(r)));
-                    draw_points(area, pts, n, 2, format)?;
+                    if let Some(format) = paint {
+                        let pts = (0..n).map(|r| (to([xyz[0][r], xyz[1][r], xyz[2][r]]), color(r)));
+                        draw_points(area, pts, n, 2, format)?;
+                    }
                 }
                 Mark::Arrow {
                     from,
                     to: tip,
                     color,
-                    label,
+                    ..
                 } => {
                     let (a, b) = (pixel(*from), pixel(*tip));
                     trace(&[a, b], &mut ink);
+                    if paint.is_none() {
+                        continue;
+                    }
                     let style = color.stroke_width(2);
                     plain.draw(&PathElement::new(vec![a, b], style))?;
                     let (dx, dy) = ((b.0 - a.0) as f64, (b.1 - a.1) as f64);
@@ -255,13 +273,13 @@ impl Scene<'_> {
                             color.filled(),
                         ))?;
                     }
-                    if let Some(l) = label {
-                        keys.push((l.clone(), *color, Key::Line));
-                    }
                 }
                 Mark::Text { at, text, color } => {
                     let (x, y) = pixel(*at);
                     ink.push((x, y));
+                    if paint.is_none() {
+                        continue;
+                    }
                     let style = axes::font(px * 0.8).color(color).pos(
                         plotters::style::text_anchor::Pos::new(
                             plotters::style::text_anchor::HPos::Left,
@@ -274,123 +292,62 @@ impl Scene<'_> {
                         style,
                     ))?;
                 }
-                Mark::Key { label, color } => keys.push((label.clone(), *color, Key::Dot)),
+                Mark::Key { .. } => {}
             }
         }
-        if keys.len() > 1 {
-            legend_box(&plain, &keys, px, &ink)?;
+        Ok(ink)
+    }
+}
+
+/// A scene in a projection, as a chart a legend can be placed on.
+struct InView<'s, 'a> {
+    scene: &'s Scene<'a>,
+    projection: Projection,
+}
+
+impl legend::Chart for InView<'_, '_> {
+    fn chart<DB: Backend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        headroom: u32,
+        paint: Option<Format>,
+    ) -> DrawResult<Drawn> {
+        let scene = self.scene;
+        let b = scene.bounds();
+        let names = ["x (m)", "y (m)", "z (m)"];
+        let px = axes::text_px(area);
+        match self.projection {
+            Projection::Iso(view) => {
+                let [ax, ay, az] = [0, 1, 2].map(|k| Axis::new(names[k], b[k]));
+                let chart = axes::chart3(area, &scene.title, [&ax, &ay, &az], view)?;
+                let pa = chart.plotting_area();
+                let ink = scene.paint(pa, &|p: P3| p3(p[0], p[1], p[2]), px, paint)?;
+                Ok(Drawn {
+                    plot: legend::plot_rect(area, pa),
+                    ink,
+                })
+            }
+            plane => {
+                let (i, j) = plane.plane();
+                let chart = axes::chart2(
+                    area,
+                    &scene.title,
+                    &Axis::new(names[i], b[i]),
+                    &Axis::new(names[j], b[j]),
+                    true,
+                    headroom,
+                )?;
+                let pa = chart.plotting_area();
+                let ink = scene.paint(pa, &|p: P3| (p[i], p[j]), px, paint)?;
+                Ok(Drawn {
+                    plot: legend::plot_rect(area, pa),
+                    ink,
+                })
+            }
         }
-        Ok(())
     }
-}
 
-/// The symbol of a legend entry.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Key {
-    /// A solid line.
-    Line,
-    /// A dashed line.
-    Dashed,
-    /// A dot.
-    Dot,
-}
-
-/// The points every few pixels along a polyline, appended to `ink`.
-fn trace(points: &[(i32, i32)], ink: &mut Vec<(i32, i32)>) {
-    ink.extend(points.first());
-    for w in points.windows(2) {
-        let (dx, dy) = ((w[1].0 - w[0].0) as f64, (w[1].1 - w[0].1) as f64);
-        let steps = (dx.hypot(dy) / 3.0).ceil().clamp(1.0, 10_000.0) as i32;
-        ink.extend((1..=steps).map(|k| {
-            let t = f64::from(k) / f64::from(steps);
-            (
-                w[0].0 + (t * dx).round() as i32,
-                w[0].1 + (t * dy).round() as i32,
-            )
-        }));
+    fn has_headroom(&self) -> bool {
+        !matches!(self.projection, Projection::Iso(_))
     }
-}
-
-/// The top-left pixel of a `size` box in the corner of a `dim` area (6 px in from its edges)
-/// that covers the fewest `ink` points: the upper right unless another corner holds fewer.
-pub fn emptiest_corner(dim: (i32, i32), size: (i32, i32), ink: &[(i32, i32)]) -> (i32, i32) {
-    let (right, bottom) = (dim.0 - size.0 - 6, dim.1 - size.1 - 6);
-    let corners = [(right, 6), (6, 6), (right, bottom), (6, bottom)];
-    let covered = |(x0, y0): (i32, i32)| {
-        ink.iter()
-            .filter(|&&(x, y)| x >= x0 && x <= x0 + size.0 && y >= y0 && y <= y0 + size.1)
-            .count()
-    };
-    let mut best = corners[0];
-    let mut least = covered(best);
-    for &c in &corners[1..] {
-        let n = covered(c);
-        if n < least {
-            (best, least) = (c, n);
-        }
-    }
-    best
-}
-
-/// A legend in the corner of `area` with the least of `ink` under it (see
-/// [`emptiest_corner`]): each entry's symbol, then its label.
-pub fn legend_box<DB: Backend>(
-    area: &DrawingArea<DB, Shift>,
-    keys: &[(String, RGBColor, Key)],
-    px: f64,
-    ink: &[(i32, i32)],
-) -> DrawResult {
-    let font = axes::font(px * 0.85);
-    let mut text_w = 0;
-    for (label, ..) in keys {
-        text_w = text_w.max(area.estimate_text_size(label, &font)?.0 as i32);
-    }
-    let row = (px * 1.4) as i32;
-    let (w, h) = area.dim_in_pixel();
-    let box_w = text_w + (px * 3.5) as i32;
-    let box_h = row * keys.len() as i32 + row / 2;
-    let (x0, y0) = emptiest_corner((w as i32, h as i32), (box_w, box_h), ink);
-    area.draw(&Rectangle::new(
-        [
-            (x0, y0),
-            (x0 + box_w, y0 + row * keys.len() as i32 + row / 2),
-        ],
-        WHITE.mix(0.85).filled(),
-    ))?;
-    area.draw(&Rectangle::new(
-        [
-            (x0, y0),
-            (x0 + box_w, y0 + row * keys.len() as i32 + row / 2),
-        ],
-        RGBColor(120, 120, 120),
-    ))?;
-    for (k, (label, color, key)) in keys.iter().enumerate() {
-        let y = y0 + row * k as i32 + row * 3 / 4;
-        let x = x0 + (px * 0.6) as i32;
-        let stroke = vec![(x, y), (x + (px * 1.8) as i32, y)];
-        match key {
-            Key::Line => area.draw(&PathElement::new(stroke, color.stroke_width(2)))?,
-            Key::Dashed => area.draw(&plotters::element::DashedPathElement::new(
-                stroke,
-                (px * 0.4) as u32 + 1,
-                (px * 0.3) as u32 + 1,
-                color.stroke_width(2),
-            ))?,
-            Key::Dot => area.draw(&Circle::new(
-                (x + (px * 0.9) as i32, y),
-                (px * 0.3) as u32 + 1,
-                color.filled(),
-            ))?,
-        }
-        let style = font.clone().pos(plotters::style::text_anchor::Pos::new(
-            plotters::style::text_anchor::HPos::Left,
-            plotters::style::text_anchor::VPos::Center,
-        ));
-        area.draw(&plotters::element::Text::new(
-            label.clone(),
-            (x + (px * 2.4) as i32, y),
-            style,
-        ))?;
-    }
-    Ok(())
 }

@@ -3,6 +3,7 @@
 
 use super::axes::{self, Axis, Bounds, column_label, unit_text};
 use super::data;
+use super::legend::{self, Drawn, Key};
 use super::{Backend, DrawResult, Figure, Format, series_color};
 use crate::error::{Error, Location, Result};
 use crate::io::{Column, TableReader};
@@ -203,39 +204,79 @@ impl TimePanels {
 }
 
 impl Figure for TimePanels {
-    fn draw<DB: Backend>(&self, root: &DrawingArea<DB, Shift>, _format: Format) -> DrawResult {
+    fn draw<DB: Backend>(&self, root: &DrawingArea<DB, Shift>, format: Format) -> DrawResult {
         let area = axes::titled(root, &self.title)?;
         let columns = self.columns.max(1);
         let rows = self.panels.len().div_ceil(columns);
         let cells = area.split_evenly((rows, columns));
-        let tb = Bounds::of(self.t.iter().copied());
         for (panel, cell) in self.panels.iter().zip(&cells) {
-            let mut yb = Bounds::default();
-            for s in &panel.series {
-                yb.union(Bounds::of(s.values.iter().copied()));
-            }
-            let px = axes::text_px(cell);
-            let mut chart = axes::chart2(
-                cell,
-                &panel.title,
-                &Axis::new(self.x_label.clone(), tb),
-                &Axis::new(panel.y_label.clone(), yb),
-                false,
-            )?;
-            for (k, s) in panel.series.iter().enumerate() {
-                let color = series_color(k);
-                chart
-                    .draw_series(LineSeries::new(
-                        self.t.iter().copied().zip(s.values.iter().copied()),
-                        color.stroke_width(2),
-                    ))?
-                    .label(s.label.clone())
-                    .legend(move |(x, y)| {
-                        PathElement::new([(x, y), (x + 18, y)], color.stroke_width(2))
-                    });
-            }
-            axes::legend(&mut chart, panel.series.len(), px)?;
+            let entries = panel
+                .series
+                .iter()
+                .enumerate()
+                .map(|(k, s)| (s.label.clone(), series_color(k), Key::Line))
+                .collect();
+            let chart = PanelChart {
+                figure: self,
+                panel,
+            };
+            legend::draw_with_legend(&chart, cell, &entries, 2, format)?;
         }
         Ok(())
+    }
+}
+
+/// One panel of a [`TimePanels`] as a chart.
+struct PanelChart<'a> {
+    figure: &'a TimePanels,
+    panel: &'a Panel,
+}
+
+impl legend::Chart for PanelChart<'_> {
+    fn chart<DB: Backend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        headroom: u32,
+        paint: Option<Format>,
+    ) -> DrawResult<Drawn> {
+        let t = &self.figure.t;
+        let mut yb = Bounds::default();
+        for s in &self.panel.series {
+            yb.union(Bounds::of(s.values.iter().copied()));
+        }
+        let mut chart = axes::chart2(
+            area,
+            &self.panel.title,
+            &Axis::new(self.figure.x_label.clone(), Bounds::of(t.iter().copied())),
+            &Axis::new(self.panel.y_label.clone(), yb),
+            false,
+            headroom,
+        )?;
+        let pa = chart.plotting_area();
+        let base = pa.get_base_pixel();
+        let mut ink = Vec::new();
+        let mut pixels = Vec::with_capacity(t.len());
+        for s in &self.panel.series {
+            pixels.clear();
+            pixels.extend(t.iter().zip(&s.values).map(|(&x, &y)| {
+                let (u, v) = pa.map_coordinate(&(x, y));
+                (u - base.0, v - base.1)
+            }));
+            legend::trace(&pixels, &mut ink);
+        }
+        let plot = legend::plot_rect(area, pa);
+        if paint.is_some() {
+            for (k, s) in self.panel.series.iter().enumerate() {
+                chart.draw_series(LineSeries::new(
+                    t.iter().copied().zip(s.values.iter().copied()),
+                    series_color(k).stroke_width(2),
+                ))?;
+            }
+        }
+        Ok(Drawn { plot, ink })
+    }
+
+    fn has_headroom(&self) -> bool {
+        true
     }
 }
