@@ -242,3 +242,174 @@ fn legends_cover_no_data_in_any_kind() {
         }
     }
 }
+
+#[test]
+fn an_integer_column_colours_by_category() {
+    // Four segments of a path, numbered 1..4, as `track path` numbers them.
+    let mut csv = String::from("x_m,y_m,z_m,segment\n");
+    for k in 0..200 {
+        let s = k / 50 + 1;
+        csv.push_str(&format!(
+            "{},{},0,{s}\n",
+            f64::from(k) * 0.01,
+            f64::from(s) * 0.1
+        ));
+    }
+    let svg = svg_of(
+        &["workspace", "-", "--plane", "xy", "--color", "segment"],
+        &csv,
+    );
+    let labels: Vec<String> = texts(&svg).into_iter().map(|t| t.2).collect();
+    for s in 1..=4 {
+        assert!(labels.contains(&format!("segment {s}")), "{labels:?}");
+    }
+    // No colour bar: no fractional segment numbers anywhere.
+    assert!(
+        !labels.iter().any(|l| l.contains("1.25") || l == "segment"),
+        "{labels:?}"
+    );
+    let fills: BTreeSet<&str> = elements(&svg, "circle")
+        .into_iter()
+        .filter_map(|c| text_attr(c, "fill"))
+        .collect();
+    assert_eq!(fills.len(), 4, "{fills:?}");
+    // Each segment's dots in one colour, a different one for each segment.
+    let dots: Vec<(&str, f64)> = elements(&svg, "circle")
+        .into_iter()
+        .filter(|c| attr(c, "r") == Some(2.0))
+        .map(|c| (text_attr(c, "fill").unwrap(), attr(c, "cy").unwrap()))
+        .collect();
+    assert_eq!(dots.len(), 200);
+    for s in 0..4 {
+        let colours: BTreeSet<&str> = dots[s * 50..(s + 1) * 50].iter().map(|d| d.0).collect();
+        assert_eq!(colours.len(), 1, "segment {}: {colours:?}", s + 1);
+    }
+    // A column of many whole numbers keeps its colour bar, with whole-number ticks.
+    let mut csv = String::from("x_m,y_m,z_m,id\n");
+    for k in 0..100 {
+        csv.push_str(&format!("{},0,0,{k}\n", f64::from(k) * 0.01));
+    }
+    let svg = svg_of(&["workspace", "-", "--plane", "xy", "--color", "id"], &csv);
+    let ticks: Vec<String> = texts(&svg)
+        .into_iter()
+        .map(|t| t.2)
+        .filter(|t| ["0", "25", "49.5", "50", "74", "75", "99"].contains(&t.as_str()))
+        .collect();
+    assert!(
+        ticks.contains(&"0".to_string()) && ticks.contains(&"99".to_string()),
+        "{ticks:?}"
+    );
+    assert!(!ticks.contains(&"49.5".to_string()), "{ticks:?}");
+}
+
+/// The box of an SVG text at its font size, from the font's own advances: left, top, right,
+/// bottom (the text is anchored at its left end, vertically centred).
+fn text_box(x: f64, y: f64, text: &str, font_size: f64) -> [f64; 4] {
+    use ab_glyph::{Font, FontRef, ScaleFont};
+    let face = FontRef::try_from_slice(include_bytes!("../data/fonts/DejaVuSans.ttf")).unwrap();
+    let em = face.units_per_em().unwrap();
+    let scaled = face.as_scaled((font_size as f32) * face.height_unscaled() / em);
+    let width: f32 = text
+        .chars()
+        .map(|c| scaled.h_advance(face.glyph_id(c)))
+        .sum();
+    // Digits and capitals: 0.73 em above the baseline, which lies 0.27 em below y.
+    [
+        x,
+        y - 0.46 * font_size,
+        x + f64::from(width),
+        y + 0.27 * font_size,
+    ]
+}
+
+/// The texts of an SVG that match `keep`, with their boxes.
+fn labels(svg: &str, keep: impl Fn(&str) -> bool) -> Vec<(String, [f64; 4])> {
+    svg.split("<text")
+        .skip(1)
+        .filter_map(|t| {
+            let (tag, rest) = t.split_once('>')?;
+            let content = rest.split("</text>").next()?.trim().to_string();
+            let size = attr(tag, "font-size")?;
+            keep(&content).then(|| {
+                let b = text_box(attr(tag, "x")?, attr(tag, "y")?, &content, size);
+                Some((content, b))
+            })?
+        })
+        .collect()
+}
+
+fn overlapping(labels: &[(String, [f64; 4])]) -> Vec<(String, String)> {
+    let mut out = Vec::new();
+    for (i, (a, p)) in labels.iter().enumerate() {
+        for (b, q) in &labels[i + 1..] {
+            if p[0] < q[2] && q[0] < p[2] && p[1] < q[3] && q[1] < p[3] {
+                out.push((a.clone(), b.clone()));
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn turn_and_segment_labels_do_not_overlap() {
+    let svg = svg_of(
+        &[
+            "path",
+            &fixture("plot_track.csv"),
+            "--segments",
+            &fixture("plot_segments.csv"),
+            "--size",
+            "900x700",
+        ],
+        "",
+    );
+    let found = labels(&svg, |t| t.starts_with('S') || t.starts_with("turn"));
+    assert_eq!(found.len(), 3, "{found:?}");
+    assert!(overlapping(&found).is_empty(), "{found:?}");
+}
+
+#[test]
+fn marker_ids_do_not_overlap() {
+    // Five markers of 0.1 m side 0.15 m apart and one 10 m away: at the map's scale the ids
+    // of the five would sit on one another.
+    let mut markers = Vec::new();
+    let square = |cx: f64, cy: f64| {
+        format!(
+            "[[{},{},0],[{},{},0],[{},{},0],[{},{},0]]",
+            cx - 0.05,
+            cy + 0.05,
+            cx + 0.05,
+            cy + 0.05,
+            cx + 0.05,
+            cy - 0.05,
+            cx - 0.05,
+            cy - 0.05
+        )
+    };
+    for k in 0..5 {
+        markers.push(format!(
+            "{{\"id\": {}, \"corners_m\": {}}}",
+            101 + k,
+            square(0.15 * f64::from(k), 0.0)
+        ));
+    }
+    markers.push(format!(
+        "{{\"id\": 7, \"corners_m\": {}}}",
+        square(10.0, 6.0)
+    ));
+    let map = format!(
+        "{{\"format\": \"tarantula-marker-map/1\", \"marker_size_m\": 0.1, \"markers\": [{}]}}",
+        markers.join(",")
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("map.json");
+    std::fs::write(&path, map).unwrap();
+    for plane in ["xy", "3d"] {
+        let svg = svg_of(&["map", path.to_str().unwrap(), "--plane", plane], "");
+        let found = labels(&svg, |t| {
+            t == "7" || (101..=105).any(|id| t == id.to_string())
+        });
+        assert_eq!(found.len(), 6, "{plane}: {found:?}");
+        assert!(overlapping(&found).is_empty(), "{plane}: {found:?}");
+    }
+}

@@ -197,6 +197,8 @@ impl Scene<'_> {
         };
         let plain = area.strip_coord_spec();
         let mut ink: Vec<(i32, i32)> = Vec::new();
+        // Boxes of the texts placed so far, which later texts keep clear of.
+        let mut labels: Vec<[i32; 4]> = Vec::new();
         for m in &self.marks {
             match m {
                 Mark::Line {
@@ -275,20 +277,26 @@ impl Scene<'_> {
                     }
                 }
                 Mark::Text { at, text, color } => {
-                    let (x, y) = pixel(*at);
-                    ink.push((x, y));
+                    let font = axes::font(px * 0.8);
+                    let (w, h) = plain.estimate_text_size(text, &font)?;
+                    let [x0, y0, x1, y1] = label_box(pixel(*at), (w, h), &labels, &ink);
+                    labels.push([x0, y0, x1, y1]);
+                    trace(
+                        &[(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)],
+                        &mut ink,
+                    );
                     if paint.is_none() {
                         continue;
                     }
-                    let style = axes::font(px * 0.8).color(color).pos(
-                        plotters::style::text_anchor::Pos::new(
+                    let style = font
+                        .color(color)
+                        .pos(plotters::style::text_anchor::Pos::new(
                             plotters::style::text_anchor::HPos::Left,
                             plotters::style::text_anchor::VPos::Center,
-                        ),
-                    );
+                        ));
                     plain.draw(&plotters::element::Text::new(
                         text.clone(),
-                        (x + 4, y),
+                        (x0 + LABEL_GAP, (y0 + y1) / 2),
                         style,
                     ))?;
                 }
@@ -297,6 +305,69 @@ impl Scene<'_> {
         }
         Ok(ink)
     }
+}
+
+/// Space around a text inside its box (px).
+const LABEL_GAP: i32 = 3;
+
+/// The box (left, top, right, bottom) of a text of `size` px labelling the pixel `at`: the
+/// first of the places around it, ring by ring outward from its right, that overlaps none of
+/// the `placed` boxes and no `ink`; else the first that overlaps no placed box; else the one
+/// that overlaps them least. The box is a sixth wider than the measured text (an SVG viewer
+/// sets it at the full font size) and has a margin all round.
+pub fn label_box(
+    at: (i32, i32),
+    size: (u32, u32),
+    placed: &[[i32; 4]],
+    ink: &[(i32, i32)],
+) -> [i32; 4] {
+    let (w, h) = (
+        (f64::from(size.0) * 7.0 / 6.0) as i32 + 2 * LABEL_GAP,
+        size.1 as i32 + 2 * LABEL_GAP,
+    );
+    let overlap = |b: [i32; 4]| -> i64 {
+        placed
+            .iter()
+            .map(|p| {
+                let dx = (b[2].min(p[2]) - b[0].max(p[0])).max(0);
+                let dy = (b[3].min(p[3]) - b[1].max(p[1])).max(0);
+                i64::from(dx) * i64::from(dy)
+            })
+            .sum()
+    };
+    let inked = |b: [i32; 4]| {
+        ink.iter()
+            .any(|&(x, y)| x >= b[0] && x <= b[2] && y >= b[1] && y <= b[3])
+    };
+    let mut best = ([0; 4], i64::MAX);
+    let mut clear = None;
+    for ring in 0..6 {
+        let (rx, ry) = (ring * h, ring * h);
+        let places = [
+            (at.0 + 1 + rx, at.1 - h / 2),
+            (at.0 + 1 + rx, at.1 - h - ry),
+            (at.0 + 1 + rx, at.1 + ry),
+            (at.0 - w - 1 - rx, at.1 - h / 2),
+            (at.0 - w - 1 - rx, at.1 - h - ry),
+            (at.0 - w - 1 - rx, at.1 + ry),
+            (at.0 - w / 2, at.1 - h - 1 - ry),
+            (at.0 - w / 2, at.1 + 1 + ry),
+        ];
+        for (x, y) in places {
+            let b = [x, y, x + w, y + h];
+            let o = overlap(b);
+            if o == 0 && !inked(b) {
+                return b;
+            }
+            if o == 0 && clear.is_none() {
+                clear = Some(b);
+            }
+            if o < best.1 {
+                best = (b, o);
+            }
+        }
+    }
+    clear.unwrap_or(best.0)
 }
 
 /// A scene in a projection, as a chart a legend can be placed on.

@@ -150,6 +150,18 @@ impl Workspace {
         if let Some(keep) = legs {
             select(&mut points, keep)?;
         }
+        let coloring = match coloring {
+            Coloring::Value { header, .. } if crate::units::split(&header).is_none() => {
+                match categories(&points.values[3], &header) {
+                    Some((names, index)) => {
+                        (points.categories, points.category) = (names, index);
+                        Coloring::Category
+                    }
+                    None => Coloring::Value { header, to_si: 1.0 },
+                }
+            }
+            other => other,
+        };
         Ok(Workspace {
             title: String::new(),
             points,
@@ -180,6 +192,28 @@ impl Workspace {
             .and_then(|d| d.floor_z)
             .unwrap_or_else(|| Bounds::of(self.points.values[2].iter().copied()).min)
     }
+}
+
+/// A column of whole numbers without a unit (`segment`, `id`) with at most as many distinct
+/// values as there are series colours, as categories: their names (`segment 3`, in
+/// increasing order) and each row's index among them. `None` for any other column.
+fn categories(values: &[f64], header: &str) -> Option<(Vec<String>, Vec<u32>)> {
+    let whole = |v: f64| v.fract() == 0.0 && v.abs() < 1e15;
+    if !values.iter().all(|&v| whole(v)) {
+        return None;
+    }
+    let mut distinct: Vec<i64> = values.iter().map(|&v| v as i64).collect();
+    distinct.sort_unstable();
+    distinct.dedup();
+    if distinct.len() > super::PALETTE.len() {
+        return None;
+    }
+    let index = values
+        .iter()
+        .map(|&v| distinct.binary_search(&(v as i64)).unwrap_or(0) as u32)
+        .collect();
+    let names = distinct.iter().map(|v| format!("{header} {v}")).collect();
+    Some((names, index))
 }
 
 /// Keeps the rows whose category is in `keep`.
@@ -276,7 +310,8 @@ impl Figure for Workspace {
                     min: value.min / to_si,
                     max: value.max / to_si,
                 };
-                color_bar(&bar, &axes::column_label(header), px, shown)
+                let whole = v[3].iter().all(|x| x.fract() == 0.0) && *to_si == 1.0;
+                color_bar(&bar, &axes::column_label(header), px, shown, whole)
             }
             Coloring::Category => scene.draw(root, self.projection, format),
         }
@@ -293,12 +328,14 @@ fn drain_label(d: &Drain) -> String {
     )
 }
 
-/// A vertical colour bar for values in `b`: the label above it, five values beside it.
+/// A vertical colour bar for values in `b`: the label above it, five values beside it (whole
+/// numbers only, at their places, for a column of `whole` numbers).
 pub fn color_bar<DB: Backend>(
     area: &DrawingArea<DB, Shift>,
     label: &str,
     px: f64,
     b: Bounds,
+    whole: bool,
 ) -> DrawResult {
     use plotters::style::text_anchor::{HPos, Pos, VPos};
     let b = if b.span() > 0.0 { b } else { b.padded(0.0) };
@@ -317,11 +354,20 @@ pub fn color_bar<DB: Backend>(
     }
     area.draw(&Rectangle::new([(x0, top), (x1, bottom)], BLACK))?;
     let style = axes::font(px * 0.85).pos(Pos::new(HPos::Left, VPos::Center));
-    for k in 0..=4 {
-        let t = k as f64 / 4.0;
+    let mut ticks: Vec<f64> = (0..=4).map(|k| b.min + k as f64 / 4.0 * b.span()).collect();
+    if whole {
+        ticks.iter_mut().for_each(|v| *v = v.round() + 0.0);
+        ticks.dedup();
+    }
+    for v in ticks {
+        let t = (v - b.min) / b.span();
         let y = bottom - ((bottom - top) as f64 * t).round() as i32;
         area.draw(&PathElement::new(vec![(x1, y), (x1 + 4, y)], BLACK))?;
-        let text = axes::tick_label(b.min + t * b.span(), b.span());
+        let text = if whole {
+            format!("{v}")
+        } else {
+            axes::tick_label(v, b.span())
+        };
         area.draw(&Text::new(text, (x1 + 7, y), style.clone()))?;
     }
     let title = axes::font(px).pos(Pos::new(HPos::Center, VPos::Bottom));
