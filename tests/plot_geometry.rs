@@ -4,129 +4,17 @@
 //! the PNG of the same size, in each plane and at more than one aspect ratio, with one unit
 //! the same length on both axes and the cloud filling the plot area up to the padding.
 
+#[path = "plot_support/svg.rs"]
+mod svg;
+
 use assert_cmd::Command;
 use std::path::Path;
+use svg::{Axes, attr, elements, svg_of};
 
 /// Colour of the first series.
 const SERIES: [u8; 3] = [31, 119, 180];
 /// Colour of the grid lines at the ticks.
 const TICK_GRID: [u8; 3] = [215, 215, 215];
-
-/// The value of attribute `name` in the element text `tag`.
-fn attr(tag: &str, name: &str) -> Option<f64> {
-    let tag = format!(" {tag}");
-    let key = format!(" {name}=\"");
-    let start = tag.find(&key)? + key.len();
-    let end = start + tag[start..].find('"')?;
-    tag[start..end].parse().ok()
-}
-
-/// Every `<text>` of an SVG: its anchor position and its content.
-fn texts(svg: &str) -> Vec<(f64, f64, String)> {
-    svg.split("<text")
-        .skip(1)
-        .filter_map(|t| {
-            let (tag, rest) = t.split_once('>')?;
-            let content = rest.split("</text>").next()?.trim().to_string();
-            Some((attr(tag, "x")?, attr(tag, "y")?, content))
-        })
-        .collect()
-}
-
-/// Every element `name` (e.g. `circle`) of an SVG, as its tag text.
-fn elements<'a>(svg: &'a str, name: &str) -> Vec<&'a str> {
-    svg.split(&format!("<{name} "))
-        .skip(1)
-        .filter_map(|t| t.split_once('>').map(|(tag, _)| tag))
-        .collect()
-}
-
-/// Least-squares line `pixel = a + b value` through the pairs; panics when a tick is more than
-/// a pixel off it (the labels would not describe a linear axis).
-fn fit(pairs: &[(f64, f64)]) -> (f64, f64) {
-    assert!(pairs.len() >= 3, "too few tick labels: {pairs:?}");
-    let n = pairs.len() as f64;
-    let (mv, mp) = (
-        pairs.iter().map(|p| p.0).sum::<f64>() / n,
-        pairs.iter().map(|p| p.1).sum::<f64>() / n,
-    );
-    let b = pairs.iter().map(|p| (p.0 - mv) * (p.1 - mp)).sum::<f64>()
-        / pairs.iter().map(|p| (p.0 - mv).powi(2)).sum::<f64>();
-    let a = mp - b * mv;
-    for &(v, p) in pairs {
-        assert!(
-            (a + b * v - p).abs() <= 1.0,
-            "tick {v} at {p} off the axis line"
-        );
-    }
-    (a, b)
-}
-
-/// What the SVG says about its axes: pixel = a + b value, horizontally and vertically; the
-/// pixel positions of the ticks; and the plot area (the extent of its grid lines).
-struct Axes {
-    x: (f64, f64),
-    y: (f64, f64),
-    x_ticks: Vec<f64>,
-    y_ticks: Vec<f64>,
-    area: [f64; 4],
-}
-
-impl Axes {
-    fn of(svg: &str) -> Axes {
-        // Tick labels are the numeric texts: the x axis's share one y below the plot, the y
-        // axis's one x left of it.
-        let numeric: Vec<(f64, f64, f64)> = texts(svg)
-            .into_iter()
-            .filter_map(|(x, y, t)| t.parse::<f64>().ok().map(|v| (x, y, v)))
-            .collect();
-        let common = |key: fn(&(f64, f64, f64)) -> f64| {
-            let mut counts: Vec<(f64, usize)> = Vec::new();
-            for t in &numeric {
-                match counts.iter_mut().find(|c| c.0 == key(t)) {
-                    Some(c) => c.1 += 1,
-                    None => counts.push((key(t), 1)),
-                }
-            }
-            counts.into_iter().max_by_key(|c| c.1).unwrap().0
-        };
-        let (row, col) = (common(|t| t.1), common(|t| t.0));
-        let xs: Vec<(f64, f64)> = numeric
-            .iter()
-            .filter(|t| t.1 == row)
-            .map(|t| (t.2, t.0))
-            .collect();
-        let ys: Vec<(f64, f64)> = numeric
-            .iter()
-            .filter(|t| t.0 == col)
-            .map(|t| (t.2, t.1))
-            .collect();
-        let mut area = [
-            f64::INFINITY,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::NEG_INFINITY,
-        ];
-        for l in elements(svg, "line") {
-            for (k, a) in ["x1", "y1", "x2", "y2"].iter().enumerate() {
-                let v = attr(l, a).unwrap();
-                area[k % 2] = area[k % 2].min(v);
-                area[2 + k % 2] = area[2 + k % 2].max(v);
-            }
-        }
-        Axes {
-            x: fit(&xs),
-            y: fit(&ys),
-            x_ticks: xs.iter().map(|p| p.1).collect(),
-            y_ticks: ys.iter().map(|p| p.1).collect(),
-            area,
-        }
-    }
-
-    fn pixel(&self, u: f64, v: f64) -> (f64, f64) {
-        (self.x.0 + self.x.1 * u, self.y.0 + self.y.1 * v)
-    }
-}
 
 /// The corners of a box with unequal sides and an off-centre marker inside it, and which two
 /// coordinates each plane shows.
@@ -344,5 +232,55 @@ fn a_dense_circle_is_drawn_round_at_its_radius() {
             sectors.iter().all(|&n| n > 0),
             "{what}: PNG sectors {sectors:?}"
         );
+    }
+}
+
+/// Screen directions (right, up) of the images of the x, y and z unit vectors in a 3D
+/// workspace view.
+fn axis_images(yaw: f64, pitch: f64) -> [(f64, f64); 3] {
+    let csv = "x_m,y_m,z_m\n0,0,0\n1,0,0\n0,1,0\n0,0,1\n";
+    let svg = svg_of(
+        &[
+            "workspace",
+            "-",
+            "--plane",
+            "3d",
+            &format!("--yaw-deg={yaw}"),
+            &format!("--pitch-deg={pitch}"),
+        ],
+        csv,
+    );
+    let c: Vec<(f64, f64)> = elements(&svg, "circle")
+        .iter()
+        .map(|c| (attr(c, "cx").unwrap(), attr(c, "cy").unwrap()))
+        .collect();
+    assert_eq!(c.len(), 4);
+    [1, 2, 3].map(|k| (c[k].0 - c[0].0, c[0].1 - c[k].1))
+}
+
+#[test]
+fn a_3d_view_shows_a_right_handed_frame_from_above() {
+    // From the front (yaw 0) and a little above: x to the right, z up, y away from the eye,
+    // so up the screen, shortened by sin(pitch) against z's cos(pitch).
+    let [x, y, z] = axis_images(0.0, 20.0);
+    assert!(x.0 > 0.0 && x.1.abs() <= 1.0, "x {x:?}");
+    assert!(z.1 > 0.0 && z.0.abs() <= 1.0, "z {z:?}");
+    assert!(y.1 > 0.0 && y.0.abs() <= 1.0, "y {y:?}");
+    let ratio = y.1 / z.1;
+    let expected = 20f64.to_radians().tan();
+    assert!(
+        (ratio - expected).abs() < 0.02,
+        "{ratio} vs tan 20 deg {expected}"
+    );
+    // From any side above the floor, x then y turn counter-clockwise (as on a map), and z
+    // points up the screen.
+    for (yaw, pitch) in [(35.0, 20.0), (-40.0, 30.0), (120.0, 10.0), (-150.0, 60.0)] {
+        let [x, y, z] = axis_images(yaw, pitch);
+        let turn = x.0 * y.1 - x.1 * y.0;
+        assert!(
+            turn > 0.0,
+            "yaw {yaw} pitch {pitch}: x {x:?} y {y:?} mirrored"
+        );
+        assert!(z.1 > 0.0, "yaw {yaw} pitch {pitch}: z {z:?}");
     }
 }

@@ -14,9 +14,11 @@ pub type Chart2<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, Range
 pub type Chart3<'a, DB> =
     ChartContext<'a, DB, Cartesian3d<RangedCoordf64, RangedCoordf64, RangedCoordf64>>;
 
-/// The plotters 3D coordinate of a point `(x, y, z)` with z up.
+/// The plotters 3D coordinate of a point `(x, y, z)` with z up. plotters' depth axis comes
+/// toward the eye at yaw 0 (x right, vertical up): it is -y, so that the picture shows a
+/// right-handed frame, not its mirror image.
 pub fn p3(x: f64, y: f64, z: f64) -> (f64, f64, f64) {
-    (x, z, y)
+    (x, z, -y)
 }
 
 /// The running minimum and maximum of some values.
@@ -308,10 +310,15 @@ pub fn chart3<'a, DB: Backend>(
         .map(|a| a.bounds.padded(0.05).span())
         .fold(0.0, f64::max);
     let [x, y, z] = axes.map(|a| a.bounds.padded(0.05).with_span(span));
+    // plotters' depth axis: -y (see `p3`).
+    let d = Bounds {
+        min: -y.max,
+        max: -y.min,
+    };
     let mut chart = ChartBuilder::on(area)
         .margin((px * 1.5) as u32)
         .caption(title, font(px * 1.25))
-        .build_cartesian_3d(x.min..x.max, z.min..z.max, y.min..y.max)?;
+        .build_cartesian_3d(x.min..x.max, z.min..z.max, d.min..d.max)?;
     chart.with_projection(|mut p| {
         p.yaw = view.yaw_deg.to_radians();
         p.pitch = view.pitch_deg.to_radians();
@@ -325,7 +332,7 @@ pub fn chart3<'a, DB: Backend>(
     let corners: Vec<(i32, i32)> = (0..8)
         .map(|k| {
             let pick = |bit: usize, b: Bounds| if k >> bit & 1 == 0 { b.min } else { b.max };
-            let (u, v) = coord.translate(&(pick(0, x), pick(1, z), pick(2, y)));
+            let (u, v) = coord.translate(&(pick(0, x), pick(1, z), pick(2, d)));
             (u - base.0, v - base.1)
         })
         .collect();
@@ -339,7 +346,7 @@ pub fn chart3<'a, DB: Backend>(
         .max_light_lines(2)
         .x_formatter(&|v| tick_label(*v, span))
         .y_formatter(&|v| tick_label(*v, span))
-        .z_formatter(&|v| tick_label(*v, span))
+        .z_formatter(&|v| tick_label(-*v, span))
         .draw()?;
     // Axis labels beside the cube edge plotters puts each axis's ticks on (the same choice
     // as its axis drawing: the nearest edge lying on the two back panels), pushed outward
@@ -350,7 +357,7 @@ pub fn chart3<'a, DB: Backend>(
         let (u, v) = coord.translate(&(p[0], p[1], p[2]));
         (f64::from(u), f64::from(v))
     };
-    let (lo, hi) = ([x.min, z.min, y.min], [x.max, z.max, y.max]);
+    let (lo, hi) = ([x.min, z.min, d.min], [x.max, z.max, d.max]);
     let back: [f64; 3] = std::array::from_fn(|i| {
         let mut c = lo;
         c[i] = hi[i];
