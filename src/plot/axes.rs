@@ -14,9 +14,11 @@ pub type Chart2<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, Range
 pub type Chart3<'a, DB> =
     ChartContext<'a, DB, Cartesian3d<RangedCoordf64, RangedCoordf64, RangedCoordf64>>;
 
-/// The plotters 3D coordinate of a point `(x, y, z)` with z up.
+/// The plotters 3D coordinate of a point `(x, y, z)` with z up. plotters' depth axis comes
+/// toward the eye at yaw 0 (x right, vertical up): it is -y, so that the picture shows a
+/// right-handed frame, not its mirror image.
 pub fn p3(x: f64, y: f64, z: f64) -> (f64, f64, f64) {
-    (x, z, y)
+    (x, z, -y)
 }
 
 /// The running minimum and maximum of some values.
@@ -164,13 +166,16 @@ pub fn titled<DB: Backend>(
 }
 
 /// A 2D chart on `area` with a title, labelled axes, ticks and a light grid. With `equal`, the
-/// ranges are widened so that one unit has the same length in x and y (for geometry).
+/// ranges are widened so that one unit has the same length in x and y (for geometry). The top
+/// `headroom` pixels of the plot (at most 45 % of it) are left above the data, e.g. for a
+/// legend.
 pub fn chart2<'a, DB: Backend>(
     area: &'a DrawingArea<DB, Shift>,
     title: &str,
     x: &Axis,
     y: &Axis,
     equal: bool,
+    headroom: u32,
 ) -> DrawResult<Chart2<'a, DB>> {
     let px = text_px(area);
     let margin = (px * 0.8) as u32;
@@ -190,6 +195,12 @@ pub fn chart2<'a, DB: Backend>(
     let plot_h = h.saturating_sub(2 * margin + x_area + title_h).max(1) as f64;
     let mut xb = x.bounds.padded(0.05);
     let mut yb = y.bounds.padded(0.05);
+    // The data below the top fraction r of the height: max' - max = r (max' - min). Widening
+    // for equal scale afterwards keeps at least that band free (r < 1/2).
+    let r = (f64::from(headroom) / plot_h).min(0.45);
+    if r > 0.0 {
+        yb.max = (yb.max - r * yb.min) / (1.0 - r);
+    }
     if equal {
         let scale = (xb.span() / plot_w).max(yb.span() / plot_h);
         xb = xb.with_span(scale * plot_w);
@@ -240,22 +251,31 @@ pub fn tick_label(v: f64, span: f64) -> String {
     }
 }
 
-/// Draws the legend of the labelled series of `chart`, when there is more than one series.
-pub fn legend<'a, DB: Backend + 'a, CT: CoordTranslate>(
-    chart: &mut ChartContext<'a, DB, CT>,
-    series: usize,
-    px: f64,
-) -> DrawResult {
-    if series > 1 {
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(120, 120, 120))
-            .label_font(font(px * 0.85))
-            .draw()?;
+/// The colour of a 3D chart's back panels (plotters' 10 % black on white, opaque).
+const PANEL: RGBColor = RGBColor(230, 230, 230);
+
+/// The convex hull of `points`, counter-clockwise on screen (monotone chain).
+pub fn hull(mut points: Vec<(i32, i32)>) -> Vec<(i32, i32)> {
+    points.sort_unstable();
+    points.dedup();
+    if points.len() < 3 {
+        return points;
     }
-    Ok(())
+    let cross = |o: (i32, i32), a: (i32, i32), b: (i32, i32)| {
+        i64::from(a.0 - o.0) * i64::from(b.1 - o.1) - i64::from(a.1 - o.1) * i64::from(b.0 - o.0)
+    };
+    let mut out: Vec<(i32, i32)> = Vec::with_capacity(2 * points.len());
+    for pass in [points.clone(), points.into_iter().rev().collect()] {
+        let floor = out.len();
+        for p in pass {
+            while out.len() >= floor + 2 && cross(out[out.len() - 2], out[out.len() - 1], p) <= 0 {
+                out.pop();
+            }
+            out.push(p);
+        }
+        out.pop();
+    }
+    out
 }
 
 /// A view direction for 3D charts.
@@ -290,25 +310,43 @@ pub fn chart3<'a, DB: Backend>(
         .map(|a| a.bounds.padded(0.05).span())
         .fold(0.0, f64::max);
     let [x, y, z] = axes.map(|a| a.bounds.padded(0.05).with_span(span));
+    // plotters' depth axis: -y (see `p3`).
+    let d = Bounds {
+        min: -y.max,
+        max: -y.min,
+    };
     let mut chart = ChartBuilder::on(area)
         .margin((px * 1.5) as u32)
         .caption(title, font(px * 1.25))
-        .build_cartesian_3d(x.min..x.max, z.min..z.max, y.min..y.max)?;
+        .build_cartesian_3d(x.min..x.max, z.min..z.max, d.min..d.max)?;
     chart.with_projection(|mut p| {
         p.yaw = view.yaw_deg.to_radians();
         p.pitch = view.pitch_deg.to_radians();
         p.scale = 0.75;
         p.into_matrix()
     });
+    // The three back panels as one polygon, the outline of the box (the hull of its corners'
+    // images): drawn as three, their shared edges showed as light seams in a vector picture.
+    let coord = chart.as_coord_spec();
+    let base = area.get_base_pixel();
+    let corners: Vec<(i32, i32)> = (0..8)
+        .map(|k| {
+            let pick = |bit: usize, b: Bounds| if k >> bit & 1 == 0 { b.min } else { b.max };
+            let (u, v) = coord.translate(&(pick(0, x), pick(1, z), pick(2, d)));
+            (u - base.0, v - base.1)
+        })
+        .collect();
+    area.draw(&Polygon::new(hull(corners), PANEL.filled()))?;
     chart
         .configure_axes()
+        .axis_panel_style(TRANSPARENT)
         .label_style(font(px * 0.8))
         .light_grid_style(RGBColor(235, 235, 235))
         .bold_grid_style(RGBColor(215, 215, 215))
         .max_light_lines(2)
         .x_formatter(&|v| tick_label(*v, span))
         .y_formatter(&|v| tick_label(*v, span))
-        .z_formatter(&|v| tick_label(*v, span))
+        .z_formatter(&|v| tick_label(-*v, span))
         .draw()?;
     // Axis labels beside the cube edge plotters puts each axis's ticks on (the same choice
     // as its axis drawing: the nearest edge lying on the two back panels), pushed outward
@@ -319,14 +357,13 @@ pub fn chart3<'a, DB: Backend>(
         let (u, v) = coord.translate(&(p[0], p[1], p[2]));
         (f64::from(u), f64::from(v))
     };
-    let (lo, hi) = ([x.min, z.min, y.min], [x.max, z.max, y.max]);
+    let (lo, hi) = ([x.min, z.min, d.min], [x.max, z.max, d.max]);
     let back: [f64; 3] = std::array::from_fn(|i| {
         let mut c = lo;
         c[i] = hi[i];
         if depth(lo) >= depth(c) { lo[i] } else { hi[i] }
     });
     let centre = pixel(std::array::from_fn(|i| 0.5 * (lo[i] + hi[i])));
-    let base = area.get_base_pixel();
     let labels = [&axes[0].label, &axes[2].label, &axes[1].label];
     for (idx, label) in labels.into_iter().enumerate() {
         let mut best: Option<((i64, f64), [f64; 3])> = None;
@@ -383,6 +420,16 @@ mod tests {
         assert_eq!(column_label("leg1.theta1_deg_s"), "leg1.theta1 (deg/s)");
         assert_eq!(column_label("b2_m_s2"), "b2 (m/s²)");
         assert_eq!(column_label("qw"), "qw");
+    }
+
+    #[test]
+    fn hull_of_a_box_image_is_its_outline() {
+        // A square with a point inside and a duplicate corner.
+        let h = hull(vec![(0, 0), (4, 0), (4, 4), (0, 4), (2, 1), (4, 4)]);
+        assert_eq!(h.len(), 4, "{h:?}");
+        for c in [(0, 0), (4, 0), (4, 4), (0, 4)] {
+            assert!(h.contains(&c), "{h:?}");
+        }
     }
 
     #[test]
