@@ -63,6 +63,24 @@ pub fn clip(text: &str) -> std::borrow::Cow<'_, str> {
     }
 }
 
+/// Names joined by commas as [`clip`] quotes the joined text, without building the whole of
+/// it (a header row can be megabytes long).
+pub fn clip_list(names: &[String]) -> String {
+    let mut text = String::new();
+    let mut chars = 0;
+    for (i, name) in names.iter().enumerate() {
+        for c in (i > 0).then_some(',').into_iter().chain(name.chars()) {
+            if chars == QUOTED_CHARS {
+                let bytes = names.iter().map(String::len).sum::<usize>() + names.len() - 1;
+                return format!("{text}... ({bytes} bytes)");
+            }
+            text.push(c);
+            chars += 1;
+        }
+    }
+    text
+}
+
 /// Errors of the library. `Input` and `Geometry` are the user's data; `Io` is the system.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {

@@ -4,7 +4,7 @@
 //! `-` (or no path) means standard input or output. Every error names the file, the line and
 //! the column or key.
 
-use crate::error::{Error, Location, Result, clip};
+use crate::error::{Error, Location, Result, clip, clip_list};
 use crate::units::{self, Quantity, Unit};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
@@ -36,6 +36,21 @@ pub fn open_input(path: Option<&str>) -> Result<Box<dyn Read + Send>> {
             let f = std::fs::File::open(p).map_err(|e| Error::io(p, e))?;
             Ok(Box::new(std::io::BufReader::with_capacity(1 << 16, f)))
         }
+    }
+}
+
+/// The size from which a table that [`TableReader::open`] opens shows a progress bar, once a
+/// command asked with [`progress_on_tables`] (16 MiB: some 300,000 rows of pose numbers).
+pub const TABLE_PROGRESS_BYTES: u64 = 1 << 24;
+
+static TABLE_PROGRESS: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+
+/// Makes every large table that [`TableReader::open`] opens show a byte progress bar labelled
+/// `label` (on a terminal; nothing when `quiet`), for a command whose tables are read deep
+/// inside the library (`plot`).
+pub fn progress_on_tables(label: &str, quiet: bool) {
+    if !quiet {
+        let _ = TABLE_PROGRESS.set(label.to_string());
     }
 }
 
@@ -71,7 +86,8 @@ impl Drop for TableReader {
 }
 
 impl TableReader {
-    /// Opens a table file (`-` or `None` = stdin) and reads its header row.
+    /// Opens a table file (`-` or `None` = stdin) and reads its header row. A file of at
+    /// least [`TABLE_PROGRESS_BYTES`] shows a progress bar when [`progress_on_tables`] asked.
     pub fn open(path: Option<&str>) -> Result<Self> {
         let name = display_name(path, "<stdin>");
         let mut table = Self::from_reader(name, open_input(path)?)?;
@@ -80,6 +96,11 @@ impl TableReader {
             .and_then(|p| std::fs::metadata(p).ok())
             .filter(|m| m.is_file())
             .map(|m| m.len());
+        if let Some(label) = TABLE_PROGRESS.get() {
+            if table.size.is_some_and(|n| n >= TABLE_PROGRESS_BYTES) {
+                table.show_progress(false, label);
+            }
+        }
         Ok(table)
     }
 
@@ -91,16 +112,26 @@ impl TableReader {
 
     /// Reads a table from any reader; `name` is used in messages.
     pub fn from_reader(name: String, input: Box<dyn Read + Send>) -> Result<Self> {
+        // The header row is read as the first record: csv's own header handling would keep
+        // two more copies of it, a megabyte header line three times its size. Headers set
+        // up front (empty) turn that off; the first record read is then the header row.
         let mut reader = csv::ReaderBuilder::new()
             .has_headers(true)
             .comment(Some(b'#'))
             .buffer_capacity(1 << 16)
             .from_reader(input);
+        reader.set_headers(csv::StringRecord::new());
         let loc = Location::file(&name);
-        let headers: Vec<String> = match reader.headers() {
-            Ok(h) => h.iter().map(|h| h.trim().to_string()).collect(),
-            Err(e) => return Err(csv_error(&name, e)),
-        };
+        let mut first = csv::ByteRecord::new();
+        reader
+            .read_byte_record(&mut first)
+            .map_err(|e| csv_error(&name, e))?;
+        let headers = first
+            .iter()
+            .map(|h| std::str::from_utf8(h).map(|h| h.trim().to_string()))
+            .collect::<std::result::Result<Vec<String>, _>>()
+            .map_err(|_| Error::input(loc.clone().at_line(1), "not valid UTF-8"))?;
+        drop(first);
         if headers.is_empty() || headers.iter().all(|h| h.is_empty()) {
             return Err(Error::input(
                 loc.at_line(1),
@@ -158,10 +189,7 @@ impl TableReader {
             .ok_or_else(|| {
                 Error::input(
                     Location::file(&self.name).at_line(1).at_field(header),
-                    format!(
-                        "missing column (columns are: {})",
-                        clip(&self.headers.join(","))
-                    ),
+                    format!("missing column (columns are: {})", clip_list(&self.headers)),
                 )
             })
     }
@@ -241,7 +269,7 @@ impl TableReader {
                     "missing column '{base}' with a {} unit ({}); columns are: {}",
                     quantity.name(),
                     unit_list(quantity),
-                    clip(&self.headers.join(","))
+                    clip_list(&self.headers)
                 ),
             )
         })

@@ -33,6 +33,20 @@ pub fn joint_to_default_unit(model: &Model, joint: usize, q: f64) -> f64 {
     q / joint_default_unit(model, joint).to_si
 }
 
+/// What every reader says of a joint value `q` (SI) outside the limits of joint `joint`, in
+/// the joint's default unit: `400 deg is outside the joint limits -180..180 deg`.
+pub fn outside_limits(model: &Model, joint: usize, q: f64) -> String {
+    let j = model.joint(joint);
+    let u = joint_default_unit(model, joint);
+    format!(
+        "{} {s} is outside the joint limits {}..{} {s}",
+        q / u.to_si,
+        j.min / u.to_si,
+        j.max / u.to_si,
+        s = u.suffix
+    )
+}
+
 /// Parses a joint assignment `leg.joint_unit=value` given to the flag `flag` into the joint's
 /// global index and its value in SI.
 pub fn assignment(model: &Model, flag: &str, text: &str) -> Result<(usize, f64)> {
@@ -122,7 +136,7 @@ impl JointColumns {
                             .at_field(joint_header(model, j)),
                         format!(
                             "missing joint column{hint}; columns are: {}",
-                            crate::error::clip(&table.headers().join(","))
+                            crate::error::clip_list(table.headers())
                         ),
                     ));
                 }
@@ -196,23 +210,13 @@ impl JointColumns {
 
     /// The error for joint `joint` of the current record being outside its limits.
     fn limit_error(&self, row: &Row<'_>, model: &Model, joint: usize, q: f64) -> Error {
-        let j = model.joint(joint);
-        let (v, lo, hi, u) = match j.kind {
-            JointKind::Revolute => (
-                units::to_deg(q),
-                units::to_deg(j.min),
-                units::to_deg(j.max),
-                "deg",
-            ),
-            JointKind::Prismatic => (q, j.min, j.max, "m"),
-        };
         let field = self.column(joint).map_or_else(
             || format!("{} (from the constraints)", joint_header(model, joint)),
             |c| c.header.clone(),
         );
         Error::input(
             row.location().at_field(field),
-            format!("{v} {u} is outside the joint limits {lo}..{hi} {u}"),
+            outside_limits(model, joint, q),
         )
     }
 }

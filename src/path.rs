@@ -66,7 +66,7 @@ pub fn read_table(mut table: TableReader) -> Result<Path> {
                     loc(),
                     format!(
                         "needs a 't_s' or 'frame' column (columns are: {})",
-                        table.headers().join(",")
+                        crate::error::clip_list(table.headers())
                     ),
                 ));
             }

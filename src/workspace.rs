@@ -41,6 +41,59 @@ pub struct Drain {
     pub depth: f64,
 }
 
+/// A drain to judge every sample against: how far a wheel contact may be from its pavement.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DrainCheck {
+    /// The cross-section.
+    pub drain: Drain,
+    /// Largest distance of a wheel contact from its pavement line (m).
+    pub tolerance: f64,
+}
+
+/// Where a sample's wheels are on a drain placed under the trunk (see [`DrainCheck::place`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Placement {
+    /// The largest distance of a contact from its pavement line (m).
+    pub distance: f64,
+    /// Height of the trunk origin above the channel's lips (m).
+    pub height: f64,
+}
+
+impl DrainCheck {
+    /// Places the drain under a level trunk, centred on the trunk's x = 0, at the height that
+    /// brings the contacts nearest their pavements: the pavement of a contact is the line on
+    /// its side (sign of x) from the channel lip at |x| = w/2 to the wall at |x| = W/2, rising
+    /// by `psi` (rad) toward the wall, both lips at one height. `None` when a contact is
+    /// laterally off its pavement (in the channel or beyond the wall).
+    pub fn place(&self, contacts: &[nalgebra::Vector3<f64>], psi: f64) -> Option<Placement> {
+        let (lip, wall) = (0.5 * self.drain.channel, 0.5 * self.drain.width);
+        let slope = psi.tan();
+        // the lips' height each contact calls for, from the pavement through it
+        let (mut low, mut high) = (f64::INFINITY, f64::NEG_INFINITY);
+        for p in contacts {
+            let x = p.x.abs();
+            if !(lip..=wall).contains(&x) {
+                return None;
+            }
+            let z0 = p.z - (x - lip) * slope;
+            low = low.min(z0);
+            high = high.max(z0);
+        }
+        // lips midway: every contact within half the spread (vertically) of its line
+        let z0 = 0.5 * (low + high);
+        Some(Placement {
+            distance: 0.5 * (high - low) * psi.cos(),
+            height: -z0,
+        })
+    }
+
+    /// The placement when the sample stands on the drain: every contact within the tolerance
+    /// of its pavement line, the trunk origin above the lips and at most the drain's depth.
+    pub fn stands(&self, p: &Placement) -> bool {
+        p.distance <= self.tolerance && p.height > 0.0 && p.height <= self.drain.depth
+    }
+}
+
 /// What is sampled: which legs, which independent joints over which ranges, which held fixed.
 #[derive(Debug, Clone)]
 pub struct Plan {
@@ -341,10 +394,6 @@ pub struct Stance {
     pub track: f64,
     /// Distance between the mean front and mean rear contact points (m).
     pub wheelbase: f64,
-    /// Largest |x| of any contact point (m).
-    pub half_span: f64,
-    /// Smallest |x| of any contact point (m).
-    pub half_gap: f64,
 }
 
 /// Accumulated figures of a sweep.
@@ -364,9 +413,12 @@ pub struct Summary {
     pub track: Range,
     /// Wheelbase range.
     pub wheelbase: Range,
-    /// Samples that fit the drain, if one was given.
+    /// Samples that stand on the drain, if one was given.
     pub fitting: u64,
-    /// Trunk height range over the fitting samples.
+    /// Over the samples whose contacts are all laterally on the pavements: the range of the
+    /// largest distance of a contact from its pavement line.
+    pub pavement_distance: Range,
+    /// Trunk height above the channel's lips over the fitting samples.
     pub fitting_height: Range,
     /// Track range over the fitting samples.
     pub fitting_track: Range,
@@ -388,6 +440,7 @@ impl Summary {
         self.track.merge(&o.track);
         self.wheelbase.merge(&o.wheelbase);
         self.fitting += o.fitting;
+        self.pavement_distance.merge(&o.pavement_distance);
         self.fitting_height.merge(&o.fitting_height);
         self.fitting_track.merge(&o.fitting_track);
     }
@@ -402,7 +455,7 @@ pub fn stance(
 ) -> Option<Stance> {
     let mut side = [(0.0, 0u32); 2];
     let mut end = [(0.0, 0u32); 2];
-    let (mut z, mut span, mut gap) = (0.0, 0.0f64, f64::INFINITY);
+    let mut z = 0.0;
     for (&l, p) in legs.iter().zip(contacts) {
         let b = model.legs[l].base().translation.vector;
         let s = &mut side[usize::from(b.x > 0.0)];
@@ -412,8 +465,6 @@ pub fn stance(
         e.0 += p.y;
         e.1 += 1;
         z += p.z;
-        span = span.max(p.x.abs());
-        gap = gap.min(p.x.abs());
     }
     if side.iter().chain(&end).any(|s| s.1 == 0) {
         return None;
@@ -423,18 +474,7 @@ pub fn stance(
         height: -z / contacts.len() as f64,
         track: mean(side[1]) - mean(side[0]),
         wheelbase: mean(end[1]) - mean(end[0]),
-        half_span: span,
-        half_gap: gap,
     })
-}
-
-/// Whether a stance fits a drain: wheels on the pavements outside the channel, inside the
-/// walls, and the trunk above the ground and below the drain's top.
-pub fn fits(s: &Stance, d: &Drain) -> bool {
-    s.half_gap >= 0.5 * d.channel
-        && s.half_span <= 0.5 * d.width
-        && s.height > 0.0
-        && s.height <= d.depth
 }
 
 /// Computes samples `[start, start + n)` of a plan: calls `row(leg, contact, q)` for every leg
@@ -443,7 +483,7 @@ pub fn fits(s: &Stance, d: &Drain) -> bool {
 pub fn sweep(
     model: &Model,
     plan: &Plan,
-    drain: Option<&Drain>,
+    drain: Option<&DrainCheck>,
     start: u64,
     n: u64,
     mut row: impl FnMut(usize, &nalgebra::Vector3<f64>, &[f64]),
@@ -475,10 +515,13 @@ pub fn sweep(
             summary.height.add(s.height);
             summary.track.add(s.track);
             summary.wheelbase.add(s.wheelbase);
-            if drain.is_some_and(|d| fits(&s, d)) {
-                summary.fitting += 1;
-                summary.fitting_height.add(s.height);
-                summary.fitting_track.add(s.track);
+            if let Some((d, p)) = drain.and_then(|d| Some(d).zip(d.place(&contacts, plan.psi))) {
+                summary.pavement_distance.add(p.distance);
+                if d.stands(&p) {
+                    summary.fitting += 1;
+                    summary.fitting_height.add(p.height);
+                    summary.fitting_track.add(s.track);
+                }
             }
         }
         summary.samples += 1;
@@ -529,6 +572,43 @@ mod tests {
         }
         plan.draws_from(5).next_into(&m, &mut b);
         assert_eq!(a, b);
+    }
+
+    #[test]
+    fn a_drain_placement_measures_each_contact_from_its_pavement() {
+        use nalgebra::Vector3;
+        let check = DrainCheck {
+            drain: Drain {
+                width: 1.5,
+                channel: 0.4,
+                depth: 0.8,
+            },
+            tolerance: 0.001,
+        };
+        let psi = 10f64.to_radians();
+        // the lips 0.3 m below the trunk; a contact at |x| on its line is (|x| - 0.2) tan psi higher
+        let on = |x: f64, y: f64| Vector3::new(x, y, -0.3 + (x.abs() - 0.2) * psi.tan());
+        let mut c = [on(-0.5, 0.2), on(0.6, 0.2), on(0.7, -0.2), on(-0.25, -0.2)];
+        let p = check.place(&c, psi).unwrap();
+        assert!(
+            p.distance < 1e-15 && (p.height - 0.3).abs() < 1e-15,
+            "{p:?}"
+        );
+        assert!(check.stands(&p));
+        // one wheel 3 mm above its line: the lips move up 1.5 mm, each side is 1.5 mm off
+        // vertically, 1.5 cos psi mm across the pavement
+        c[2].z += 0.003;
+        let p = check.place(&c, psi).unwrap();
+        assert!((p.distance - 0.0015 * psi.cos()).abs() < 1e-12, "{p:?}");
+        assert!((p.height - 0.2985).abs() < 1e-12, "{p:?}");
+        assert!(!check.stands(&p));
+        // a wheel in the channel or past the wall stands on no pavement
+        assert_eq!(check.place(&[on(0.1, 0.0), on(-0.5, 0.0)], psi), None);
+        assert_eq!(check.place(&[on(0.76, 0.0), on(-0.5, 0.0)], psi), None);
+        // a trunk deeper than the drain does not fit
+        let deep = [on(-0.5, 0.2), on(0.5, 0.2)].map(|p| p - Vector3::new(0.0, 0.0, 0.6));
+        let p = check.place(&deep, psi).unwrap();
+        assert!((p.height - 0.9).abs() < 1e-12 && !check.stands(&p), "{p:?}");
     }
 
     #[test]

@@ -499,58 +499,92 @@ fn quintic_warns_of_overshoot_and_offers_a_monotone_choice() {
     assert!(out.status.success() && out.stderr.is_empty());
 }
 
-#[test]
-fn the_drain_verdict_says_what_it_checked_and_counts_it() {
-    let dir = tempfile::tempdir().unwrap();
-    let summary = dir.path().join("s.json");
-    let points = runs(bin().args([
-        "workspace",
-        "-m",
-        MODEL,
-        "--constrained",
-        "--psi-deg",
-        "10",
-        "--samples",
-        "3000",
-        "--drain-m",
-        "1.5,0.4,0.8",
-        "--summary",
-        summary.to_str().unwrap(),
-    ]));
+/// The drain summary of `workspace --constrained --psi-deg 10` with `args`.
+fn drain_summary(dir: &Path, args: &[String]) -> serde_json::Value {
+    let summary = dir.join("s.json");
+    runs(
+        bin()
+            .args(["workspace", "-m", MODEL, "--constrained", "--psi-deg", "10"])
+            .args(["--drain-m", "1.5,0.4,0.8", "--summary-only", "--summary"])
+            .arg(&summary)
+            .args(args),
+    );
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
-    let verdict = s["drain"]["verdict"].as_str().unwrap();
+    s["drain"].clone()
+}
+
+#[test]
+fn the_drain_verdict_checks_each_contact_against_its_pavement() {
+    let dir = tempfile::tempdir().unwrap();
+    // the stance planner's configuration on this drain: every wheel on a pavement
+    let row = dir.path().join("row.csv");
+    let plan: serde_json::Value = serde_json::from_str(&runs(
+        bin()
+            .args([
+                "stance",
+                "-m",
+                MODEL,
+                "--drain-m",
+                "1.5,0.4,0.8",
+                "--psi-deg",
+                "10",
+            ])
+            .arg("--row")
+            .arg(&row),
+    ))
+    .unwrap();
+    let height = plan["trunk"]["z_m"].as_f64().unwrap();
+    // workspace with every independent joint held there: one sample, which stands
+    let text = std::fs::read_to_string(&row).unwrap();
+    let (names, values) = text.split_once('\n').unwrap();
+    // the independent joints: the columns of a constrained joint table
+    let stance = std::fs::read_to_string(STANCE).unwrap();
+    let independent: Vec<&str> = stance.lines().next().unwrap().split(',').skip(1).collect();
+    let fixes = |nudge: f64| -> Vec<String> {
+        names
+            .split(',')
+            .zip(values.trim().split(','))
+            .filter(|(n, _)| independent.contains(n))
+            .flat_map(|(n, v)| {
+                let mut v: f64 = v.parse().unwrap();
+                if n == "leg2.b2_m" {
+                    v += nudge;
+                }
+                ["--fix".to_string(), format!("{n}={v}")]
+            })
+            .chain(["--steps".to_string(), "2".to_string()])
+            .collect()
+    };
+    let d = drain_summary(dir.path(), &fixes(0.0));
+    let verdict = d["verdict"].as_str().unwrap();
+    assert!(verdict.starts_with("fits: 1 of 1 samples"), "{verdict}");
     assert!(
-        verdict.contains("0.200 m <= |x| <= 0.750 m")
-            && verdict.contains("not each contact's height"),
+        verdict.contains("every wheel contact within 0.001 m of its pavement line"),
         "{verdict}"
     );
-    // the count, recomputed from the point table: four rows (legs) per sample
-    let rows: Vec<Vec<f64>> = points
-        .lines()
-        .skip(1)
-        .map(|l| {
-            l.split(',')
-                .skip(1)
-                .take(3)
-                .map(|v| v.parse().unwrap())
-                .collect()
-        })
-        .collect();
-    let fitting = rows
-        .chunks(4)
-        .filter(|c| {
-            let height = -c.iter().map(|p| p[2]).sum::<f64>() / 4.0;
-            c.iter().all(|p| p[0].abs() >= 0.2 && p[0].abs() <= 0.75)
-                && height > 0.0
-                && height <= 0.8
-        })
-        .count();
-    assert_eq!(s["drain"]["fitting_samples"].as_u64(), Some(fitting as u64));
+    let h = d["trunk_height_m"][0].as_f64().unwrap();
     assert!(
-        verdict.starts_with(&format!("fits: {fitting} of 3000 samples")),
-        "{verdict}"
+        (h - height).abs() < 1e-9,
+        "{h} against the planner's {height}"
     );
+    assert!(d["closest_m"].as_f64().unwrap() < 1e-9, "{d}");
+    // leg 2 stretched by 5 mm: its wheel leaves the pavement line by more than 1 mm
+    let d = drain_summary(dir.path(), &fixes(0.005));
+    assert_eq!(d["fitting_samples"], 0, "{d}");
+    let closest = d["closest_m"].as_f64().unwrap();
+    assert!(closest > 0.001 && closest < 0.005, "{d}");
+    assert!(
+        d["verdict"]
+            .as_str()
+            .unwrap()
+            .starts_with("does not fit: no sample stands on the drain"),
+        "{d}"
+    );
+    // and a tolerance that takes it in
+    let mut loose = fixes(0.005);
+    loose.extend(["--drain-tolerance-m".into(), "0.005".into()]);
+    assert_eq!(drain_summary(dir.path(), &loose)["fitting_samples"], 1);
 }
 
 #[test]

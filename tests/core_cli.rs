@@ -209,11 +209,11 @@ fn workspace_grid_and_summary() {
         ])
         .args([
             "--fix",
-            "leg2.b2_m=0.2",
+            "leg2.b2_m=0.24",
             "--fix",
-            "leg3.b2_m=0.2",
+            "leg3.b2_m=0.24",
             "--fix",
-            "leg4.b2_m=0.2",
+            "leg4.b2_m=0.24",
             "--drain-m",
             "1.5,0.5,0.8",
             "--summary",
@@ -245,14 +245,17 @@ fn workspace_grid_and_summary() {
         serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
     assert_eq!(s["format"], "tarantula-workspace-summary/1");
     assert_eq!(s["samples"], 25);
-    // Track at theta1 = 90 deg with b2 = 0.47 + 0.48 on leg 1 and 0.67 on the others:
-    // dt + (0.95 + 0.67 + ... ) -> largest track = 0.1696 + (0.95 + 0.67 + 0.67 + 0.67) / 2.
+    // Track at theta1 = 90 deg with b2 = 0.47 + 0.48 on leg 1 and 0.71 on the others:
+    // dt + (0.95 + 0.71 + ... ) -> largest track = 0.1696 + (0.95 + 0.71 + 0.71 + 0.71) / 2.
     let track = s["track_m"][1].as_f64().unwrap();
     assert!(
-        (track - (0.1696 + (0.95 + 0.67 * 3.0) / 2.0)).abs() < 1e-9,
+        (track - (0.1696 + (0.95 + 0.71 * 3.0) / 2.0)).abs() < 1e-9,
         "{track}"
     );
-    assert_eq!(s["drain"]["fits"], true);
+    // only where leg 1's stroke is the others' (the grid's 0.24 m) are the four wheels at one
+    // height on the level pavements: one theta1 of the five per stroke at most
+    let fitting = s["drain"]["fitting_samples"].as_u64().unwrap();
+    assert!((1..=5).contains(&fitting), "{}", s["drain"]);
 }
 
 #[test]

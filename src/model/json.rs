@@ -450,6 +450,36 @@ pub fn parse_transform(file: &str, path: &str, v: Value) -> Result<Isometry3<f64
     ))
 }
 
+/// Like [`parse_transform`], but nothing may be left out: a pose the user measured (a camera's
+/// mounting, a reference frame) states its translation and one rotation form, so that `{}`
+/// is an error naming the missing keys rather than the identity.
+pub fn parse_pose(file: &str, path: &str, v: Value) -> Result<Isometry3<f64>> {
+    if let Value::Object(map) = &v {
+        let has = |base: &str| {
+            map.keys()
+                .any(|k| k == base || k.starts_with(&format!("{base}_")))
+        };
+        let mut missing = Vec::new();
+        if !has("translation") {
+            missing.push("'translation_m'");
+        }
+        if !(has("rotation") || has("rpy") || has("quaternion")) {
+            missing.push("one of 'rotation', 'rpy_deg', 'quaternion'");
+        }
+        if !missing.is_empty() {
+            let at = if path.is_empty() { "." } else { path };
+            return Err(Error::input(
+                Location::file(file).at_field(at),
+                format!(
+                    "missing {}: a pose states both its translation and its rotation",
+                    missing.join(" and ")
+                ),
+            ));
+        }
+    }
+    parse_transform(file, path, v)
+}
+
 /// A transform as JSON: translation in m and the rotation matrix.
 pub fn transform_json(t: &Isometry3<f64>) -> Value {
     let r = t.rotation.to_rotation_matrix();
@@ -515,4 +545,39 @@ fn joint_json(j: &Joint) -> Value {
         v[format!("max_{suffix}")] = json!(max);
     }
     v
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_pose_names_what_it_leaves_out_and_reads_what_it_gives() {
+        let e = parse_pose("e.json", "", json!({})).unwrap_err().to_string();
+        assert!(
+            e.contains("e.json, '.': missing 'translation_m' and one of 'rotation', 'rpy_deg', 'quaternion'"),
+            "{e}"
+        );
+        let e = parse_pose("e.json", "", json!({"quaternion": [1, 0, 0, 0]}))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("missing 'translation_m':"), "{e}");
+        // 90 deg of yaw: x goes to y
+        let p = parse_pose(
+            "e.json",
+            "",
+            json!({"translation_mm": [100, 0, 0], "rpy_deg": [0, 0, 90]}),
+        )
+        .unwrap();
+        let x = p * nalgebra::Point3::new(1.0, 0.0, 0.0);
+        assert!(
+            (x - nalgebra::Point3::new(0.1, 1.0, 0.0)).norm() < 1e-15,
+            "{x}"
+        );
+        // the model's transforms may still leave parts out
+        assert_eq!(
+            parse_transform("m.json", "base", json!({})).unwrap(),
+            Isometry3::identity()
+        );
+    }
 }

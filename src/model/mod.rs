@@ -12,7 +12,7 @@ mod leg;
 mod tables;
 
 pub use forms::EXACT;
-pub use json::{leg_json, parse_transform, transform_json};
+pub use json::{leg_json, parse_pose, parse_transform, transform_json};
 pub use leg::Leg;
 pub use tables::{check_table, dependence_text, write_dh_table};
 
@@ -189,10 +189,22 @@ impl Model {
 
     /// The joint at a global index.
     pub fn joint(&self, index: usize) -> &Joint {
+        let (leg, i) = self.locate(index);
+        &self.legs[leg].joints[i]
+    }
+
+    /// The full name `leg.joint` of the joint at a global index.
+    pub fn joint_name(&self, index: usize) -> String {
+        let (leg, i) = self.locate(index);
+        format!("{}.{}", self.legs[leg].name, self.legs[leg].joints[i].name)
+    }
+
+    /// The leg of the joint at a global index and its index in that leg.
+    fn locate(&self, index: usize) -> (usize, usize) {
         let mut i = index;
-        for l in &self.legs {
+        for (leg, l) in self.legs.iter().enumerate() {
             if i < l.joints.len() {
-                return &l.joints[i];
+                return (leg, i);
             }
             i -= l.joints.len();
         }

@@ -66,11 +66,10 @@ pub fn check_table(model: &Model) -> String {
 /// `None` for an independent joint.
 pub fn dependence_text(model: &Model, joint: usize) -> Option<String> {
     let r = model.dependence(joint)?;
-    let names = model.joint_names();
     let mut terms: Vec<(f64, String)> = r
         .terms
         .iter()
-        .map(|&(k, g)| (g, names[k].clone()))
+        .map(|&(k, g)| (g, model.joint_name(k)))
         .collect();
     if r.psi != 0.0 {
         terms.push((r.psi, "psi".into()));

@@ -2,10 +2,8 @@
 //! inclination psi, and any joint by name (`leg2.b2_mm=300`), completed by the model's
 //! constraints and checked against the joint limits.
 
-use crate::dh::JointKind;
 use crate::error::{Error, Location, Result};
 use crate::model::Model;
-use crate::units::to_deg;
 
 /// What sets the configuration; every value in SI.
 #[derive(Debug, Clone, Default)]
@@ -62,15 +60,11 @@ pub fn resolve(model: &Model, s: &Settings) -> Result<Vec<f64>> {
         }
     }
     if let Some(j) = model.limit_violation(&q, 0..n) {
-        let joint = model.joint(j);
-        let (v, lo, hi, u) = match joint.kind {
-            JointKind::Revolute => (to_deg(q[j]), to_deg(joint.min), to_deg(joint.max), "deg"),
-            JointKind::Prismatic => (q[j], joint.min, joint.max, "m"),
-        };
         return Err(Error::input(
             Location::default().at_field(model.joint_names()[j].clone()),
             format!(
-                "{v} {u} (from {}) is outside the joint limits {lo}..{hi} {u}",
+                "{} (from {})",
+                crate::joint_table::outside_limits(model, j, q[j]),
                 source[j]
             ),
         ));

@@ -188,6 +188,9 @@ impl Camera {
     /// ([`super::camera_info`]).
     pub fn load(path: &str) -> Result<Camera> {
         let loc = || Location::file(path);
+        if std::path::Path::new(path).is_dir() {
+            return Err(Error::input(loc(), "is a folder, expected a camera file"));
+        }
         if !std::path::Path::new(path).is_file() {
             return Err(Error::input(loc(), "no such camera file"));
         }

@@ -95,8 +95,14 @@ impl Gray {
 
     /// Reads an image file as grey; unreadable or missing files are input errors.
     pub fn read(path: &str) -> Result<Gray> {
-        if !std::path::Path::new(path).is_file() {
-            return Err(Error::input(Location::file(path), "no such image file"));
+        let p = std::path::Path::new(path);
+        if !p.is_file() {
+            let what = if p.is_dir() {
+                "is a folder, expected an image file"
+            } else {
+                "no such image file"
+            };
+            return Err(Error::input(Location::file(path), what));
         }
         let m = imgcodecs::imread(path, imgcodecs::IMREAD_GRAYSCALE).map_err(cv(path))?;
         if m.empty() {
@@ -236,6 +242,12 @@ impl FrameSource {
                 return Err(Error::input(
                     Location::default(),
                     "no input images or video",
+                ));
+            }
+            if let Some(folder) = inputs.iter().find(|p| std::path::Path::new(p).is_dir()) {
+                return Err(Error::input(
+                    Location::file(folder),
+                    "is a folder among several inputs: give the folder alone, or image files",
                 ));
             }
             return Ok(FrameSource::Images(inputs.to_vec()));

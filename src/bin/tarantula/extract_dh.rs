@@ -150,7 +150,7 @@ fn run_leg(args: &Args, nominal: Option<&Model>) -> Result<()> {
     let mut frame = Frame::Leg;
     if let Some(path) = &args.base {
         let name = tarantula::io::display_name(Some(path), "<stdin>");
-        let t = model::parse_transform(&name, "", read_json(Some(path))?)?;
+        let t = model::parse_pose(&name, "", read_json(Some(path))?)?;
         id.leg.set_base(t.inverse() * id.leg.base());
         frame = Frame::Trunk;
     }

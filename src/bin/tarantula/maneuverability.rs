@@ -10,7 +10,7 @@ use tarantula::error::{Error, Location};
 use tarantula::io::{
     Column, Row, RowBuffer, RowKey, TableReader, TableWriter, stream_blocks, write_json,
 };
-use tarantula::joint_table::JointColumns;
+use tarantula::joint_table::{JointColumns, outside_limits};
 use tarantula::model::Model;
 use tarantula::units::{Quantity, deg, to_deg};
 use tarantula::wheels::config::{self, Settings};
@@ -447,16 +447,11 @@ impl CommandColumns {
             .enumerate()
         {
             let q = t.value(s)?;
-            let joint = setup.model.joint(steer_index(&setup.model, l));
-            if !joint.within_limits(q) {
+            let j = steer_index(&setup.model, l);
+            if !setup.model.joint(j).within_limits(q) {
                 return Err(Error::input(
                     t.location().at_field(s.header.clone()),
-                    format!(
-                        "{} deg is outside the joint limits {}..{} deg",
-                        to_deg(q),
-                        to_deg(joint.min),
-                        to_deg(joint.max)
-                    ),
+                    outside_limits(&setup.model, j, q),
                 )
                 .into());
             }

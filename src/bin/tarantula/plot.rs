@@ -119,6 +119,7 @@ enum Kind {
 const KINDS: &str = "workspace, pose, trajectory, comparison, path, wheels, map, joint-fit, stance";
 
 pub fn run(args: Args) -> Result<()> {
+    tarantula::io::progress_on_tables("plot: reading", crate::common::quiet());
     match args.kind {
         Kind::Workspace(a) => workspace(a),
         Kind::Pose(a) => pose(a),

@@ -1,6 +1,6 @@
 //! `tarantula quintic`: quintic (3-4-5) joint trajectories, sampled at a rate.
 
-use crate::common::usage;
+use crate::common::{positive, usage};
 use anyhow::{Context, Result};
 use clap::Parser;
 use tarantula::error::{Error, Location};
@@ -60,12 +60,7 @@ struct JointPath {
 }
 
 pub fn run(args: Args) -> Result<()> {
-    if !(args.rate_hz > 0.0 && args.rate_hz.is_finite()) {
-        return Err(usage(format!(
-            "--rate-hz must be positive, found {}",
-            args.rate_hz
-        )));
-    }
+    positive("--rate-hz", args.rate_hz)?;
     let (knots, paths) = match &args.via {
         Some(path) => from_via_table(path, args.via_velocity, args.quiet)?,
         None => from_joint_specs(&args.joint, args.duration_s.unwrap_or(f64::NAN))?,
@@ -165,11 +160,7 @@ fn position_unit(header: &str, loc: impl Fn() -> Location) -> Result<(), Error> 
 }
 
 fn from_joint_specs(specs: &[String], duration: f64) -> Result<(Vec<f64>, Vec<JointPath>)> {
-    if !(duration > 0.0 && duration.is_finite()) {
-        return Err(usage(format!(
-            "--duration-s must be positive, found {duration}"
-        )));
-    }
+    positive("--duration-s", duration)?;
     let mut paths: Vec<JointPath> = Vec::new();
     for spec in specs {
         let bad = |m: &str| usage(format!("--joint '{spec}': {m}"));
@@ -233,7 +224,7 @@ fn from_via_table(
 ) -> Result<(Vec<f64>, Vec<JointPath>)> {
     let mut table = TableReader::open(Some(path))?;
     let time = table.require_quantity("t", Quantity::Time)?;
-    let headers = table.headers().to_vec();
+    let headers = table.headers();
     let mut joints = Vec::new();
     for (i, h) in headers.iter().enumerate() {
         if i == time.index {

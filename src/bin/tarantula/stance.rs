@@ -1,6 +1,6 @@
 //! `tarantula stance`: the best stance of the robot on a drain or terrain cross-section.
 
-use crate::common::{ModelArg, usage};
+use crate::common::{ModelArg, positive, usage};
 use crate::workspace::parse_drain;
 use anyhow::Result;
 use clap::{Parser, ValueEnum};
@@ -77,6 +77,8 @@ enum ObjectiveArg {
 }
 
 pub fn run(args: Args) -> Result<()> {
+    positive("--duration-s", args.duration_s)?;
+    positive("--rate-hz", args.rate_hz)?;
     let model = args.model.load()?;
     let max_slope = deg(args.max_slope_deg);
     let (mut profile, source) = match (&args.drain_m, &args.profile) {

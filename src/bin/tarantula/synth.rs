@@ -6,7 +6,7 @@ use clap::Parser;
 use nalgebra::Vector3;
 use tarantula::dh::JointKind;
 use tarantula::fk::Frame;
-use tarantula::io::{TableWriter, canonical_quaternion};
+use tarantula::io::{TableWriter, canonical_quaternion, progress};
 use tarantula::synth::{self, Noise, Plan};
 use tarantula::units;
 
@@ -14,7 +14,7 @@ use tarantula::units;
 /// others locked at their home values, and a marker on the last link is measured with
 /// Gaussian noise (and optional outliers), seeded.
 ///
-/// Writes into --out-dir: `<leg>.<joint>.csv` per joint (`q_deg` or `q_m`, `x_m,y_m,z_m`,
+/// Writes into the -o/--output folder: `<leg>.<joint>.csv` per joint (`q_deg` or `q_m`, `x_m,y_m,z_m`,
 /// with --sigma-deg `qw,qx,qy,qz`, then `outlier` 0/1), `<leg>.tool.csv` (repeated measurements of the tool point at home,
 /// `x_m,y_m,z_m`) and `<leg>.home.csv` (the locked values as a one-row joint table).
 #[derive(Parser)]
@@ -25,7 +25,7 @@ pub struct Args {
     #[arg(long)]
     leg: Option<String>,
     /// Folder for the output files (created if missing).
-    #[arg(long)]
+    #[arg(long = "output", short, visible_alias = "out-dir", value_name = "DIR")]
     out_dir: String,
     /// Span of each revolute joint's sweep (deg), centred on home and kept within limits.
     #[arg(long, default_value_t = 90.0)]
@@ -65,6 +65,9 @@ pub struct Args {
     /// Random seed.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// No progress bar.
+    #[arg(long, short)]
+    quiet: bool,
 }
 
 /// The most points a sweep (or the tool table) may have: 10 million rows of a 4-joint leg
@@ -174,6 +177,8 @@ pub fn run(args: Args) -> Result<()> {
     std::fs::create_dir_all(&args.out_dir)
         .with_context(|| format!("cannot create the folder '{}'", args.out_dir))?;
     let path = |what: &str| format!("{}/{}.{what}.csv", args.out_dir, leg.name);
+    let rows = m.sweeps.iter().map(|s| s.values.len()).sum::<usize>() + m.tool.len();
+    let bar = progress(rows as u64, args.quiet, "synth");
     for (s, j) in m.sweeps.iter().zip(&leg.joints) {
         let mut w = TableWriter::create(Some(&path(&j.name)))?;
         let (q, scale) = match j.kind {
@@ -199,6 +204,7 @@ pub fn run(args: Args) -> Result<()> {
             }
             w.integer(i64::from(s.outlier[k]))?;
             w.end_row()?;
+            bar.inc(1);
         }
         w.finish()?;
     }
@@ -209,8 +215,10 @@ pub fn run(args: Args) -> Result<()> {
             w.number(*c)?;
         }
         w.end_row()?;
+        bar.inc(1);
     }
     w.finish()?;
+    bar.finish_and_clear();
     let mut w = TableWriter::create(Some(&path("home")))?;
     let header: Vec<String> = leg
         .joints

@@ -1,15 +1,15 @@
 //! `tarantula workspace`: sample the joint space, write the reached contact points and a summary.
 
-use crate::common::{ModelArg, number_list, usage};
+use crate::common::{ModelArg, non_negative, number_list, usage};
 use crate::fk::load_legs;
 use anyhow::Result;
 use rayon::prelude::*;
 use serde_json::json;
 use tarantula::io::{RowBuffer, TableWriter, progress, write_json};
-use tarantula::joint_table::{assignment, joint_default_unit, joint_header};
+use tarantula::joint_table::{assignment, joint_default_unit, joint_header, outside_limits};
 use tarantula::model::Model;
 use tarantula::units;
-use tarantula::workspace::{Drain, Plan, Range, Sampling, Summary, sweep};
+use tarantula::workspace::{Drain, DrainCheck, Plan, Range, Sampling, Summary, sweep};
 
 /// Sample joint values within the limits (grid or seeded random) and write the wheel-contact
 /// point cloud: one row per sample and leg, `leg,x_m,y_m,z_m` then that leg's joint values.
@@ -42,6 +42,10 @@ pub struct Args {
     /// how the robot fits.
     #[arg(long, value_name = "W,w,h")]
     drain_m: Option<String>,
+    /// With --drain-m: the largest distance (m) of a wheel contact from its pavement line for
+    /// a sample to stand on the drain.
+    #[arg(long, default_value_t = 0.001, requires = "drain_m")]
+    drain_tolerance_m: f64,
     /// Output point table; stdout by default.
     #[arg(long, short)]
     output: Option<String>,
@@ -79,7 +83,13 @@ pub fn run(args: Args) -> Result<()> {
         .iter()
         .map(|f| parse_fix(&model, f, args.constrained))
         .collect::<Result<Vec<_>>>()?;
-    let drain = args.drain_m.as_deref().map(parse_drain).transpose()?;
+    let drain = match args.drain_m.as_deref() {
+        Some(d) => Some(DrainCheck {
+            drain: parse_drain(d)?,
+            tolerance: non_negative("--drain-tolerance-m", args.drain_tolerance_m)?,
+        }),
+        None => None,
+    };
     let plan = Plan::new(
         &model,
         legs,
@@ -196,7 +206,7 @@ fn summary_json(
     model: &Model,
     plan: &Plan,
     s: &Summary,
-    drain: Option<&Drain>,
+    drain: Option<&DrainCheck>,
     psi_deg: f64,
 ) -> serde_json::Value {
     let names = model.joint_names();
@@ -215,33 +225,46 @@ fn summary_json(
         "track_m": range_json(&s.track),
         "wheelbase_m": range_json(&s.wheelbase),
     });
-    if let Some(d) = drain {
+    if let Some(check) = drain {
+        let d = &check.drain;
         let fits = s.fitting > 0;
+        let rule = format!(
+            "every wheel contact within {} m of its pavement line (the lines from the channel lips at |x| = {} m to the walls at |x| = {} m, rising at psi = {} deg, under a level trunk centred over the channel) and the trunk origin above the lips, at most the {} m depth",
+            check.tolerance,
+            0.5 * d.channel,
+            0.5 * d.width,
+            psi_deg,
+            d.depth
+        );
         let verdict = if s.height.is_empty() {
             "no stance: sample legs on both sides and both ends of the trunk to judge a drain"
                 .to_string()
         } else if fits {
             format!(
-                "fits: {} of {} samples put every wheel contact laterally between the channel edge and the wall ({:.3} m <= |x| <= {:.3} m; track {:.3}..{:.3} m) with the trunk origin {:.3}..{:.3} m above the mean contact height, below the {:.3} m depth (what is checked: the contacts' lateral positions and the trunk height; not each contact's height against its sloped pavement)",
+                "fits: {} of {} samples stand on the drain, {rule}: track {:.3}..{:.3} m, trunk {:.3}..{:.3} m above the lips",
                 s.fitting,
                 s.samples,
-                0.5 * d.channel,
-                0.5 * d.width,
                 s.fitting_track.min,
                 s.fitting_track.max,
                 s.fitting_height.min,
                 s.fitting_height.max,
-                d.depth
+            )
+        } else if s.pavement_distance.is_empty() {
+            format!(
+                "does not fit: no sample has every wheel contact between the channel lips and the walls; checked: {rule} (track reached {:.3}..{:.3} m)",
+                s.track.min, s.track.max
             )
         } else {
             format!(
-                "does not fit: no sample puts every wheel between the channel ({:.3} m) and the walls ({:.3} m) with the trunk below {:.3} m (track reached {:.3}..{:.3} m, height {:.3}..{:.3} m)",
-                d.channel, d.width, d.depth, s.track.min, s.track.max, s.height.min, s.height.max
+                "does not fit: no sample stands on the drain; checked: {rule}; of the samples with every wheel laterally on a pavement, the closest has a contact {:.4} m from its line (independent legs rarely put four wheels on two lines: `stance` plans one that does)",
+                s.pavement_distance.min
             )
         };
         doc["drain"] = json!({
             "width_m": d.width, "channel_m": d.channel, "depth_m": d.depth, "psi_deg": psi_deg,
+            "tolerance_m": check.tolerance,
             "fits": fits, "fitting_samples": s.fitting,
+            "closest_m": if s.pavement_distance.is_empty() { serde_json::Value::Null } else { json!(s.pavement_distance.min) },
             "trunk_height_m": range_json(&s.fitting_height), "track_m": range_json(&s.fitting_track),
             "verdict": verdict,
         });
@@ -258,17 +281,8 @@ fn parse_fix(model: &Model, spec: &str, constrained: bool) -> Result<(usize, f64
             "--fix {spec}: this joint is set by a constraint of the model: fix an independent joint, or run without --constrained"
         )));
     }
-    let joint = model.joint(j);
-    if !joint.within_limits(v) {
-        let u = joint_default_unit(model, j);
-        anyhow::bail!(
-            "--fix {spec}: {} {} is outside the joint limits {}..{} {}",
-            v / u.to_si,
-            u.suffix,
-            joint.min / u.to_si,
-            joint.max / u.to_si,
-            u.suffix
-        );
+    if !model.joint(j).within_limits(v) {
+        anyhow::bail!("--fix {spec}: {}", outside_limits(model, j, v));
     }
     Ok((j, v))
 }

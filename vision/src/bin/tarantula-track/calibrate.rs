@@ -35,7 +35,7 @@ pub struct Args {
     #[arg(long)]
     marker_mm: Option<f64>,
     /// ChArUco dictionary (name or file).
-    #[arg(long, default_value = "DICT_6X6_250")]
+    #[arg(long, short, default_value = "DICT_6X6_250")]
     dictionary: String,
     /// Output camera file (YAML).
     #[arg(long, short)]

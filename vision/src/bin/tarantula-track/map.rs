@@ -32,12 +32,16 @@ pub struct Args {
     #[arg(long, short)]
     camera: String,
     /// Marker dictionary: a predefined name or a dictionary file.
-    #[arg(long, default_value = dictionary::DEFAULT)]
+    #[arg(long, short, default_value = dictionary::DEFAULT)]
     dictionary: String,
-    /// Side of the markers' black square (m).
-    #[arg(long, default_value_t = 0.0992)]
-    marker_size_m: f64,
-    /// Marker whose frame is the map frame (default: the one seen in the most views).
+    /// Side of the markers' black square, mm (the paper's: 99.2).
+    #[arg(long, default_value_t = 99.2)]
+    marker_mm: f64,
+    /// The side in m: the former spelling of --marker-mm.
+    #[arg(long, hide = true, conflicts_with = "marker_mm")]
+    marker_size_m: Option<f64>,
+    /// Marker whose frame is the map frame (default: the best-measured marker, the one with
+    /// the least corner RMS over the square root of its view count).
     #[arg(long)]
     origin: Option<u32>,
     /// JSON map; stdout by default.
@@ -68,8 +72,9 @@ pub struct Args {
 const BATCH: usize = 32;
 
 pub fn run(args: Args) -> Result<()> {
-    if !(args.marker_size_m > 0.0 && args.marker_size_m.is_finite()) {
-        return Err(usage("--marker-size-m must be a positive length"));
+    let marker_size = args.marker_size_m.unwrap_or(args.marker_mm / 1000.0);
+    if !(marker_size > 0.0 && marker_size.is_finite()) {
+        return Err(usage("--marker-mm must be a positive length"));
     }
     if !(args.max_rms_px > 0.0 && args.step > 0) {
         return Err(usage("--max-rms-px and --step must be positive"));
@@ -163,7 +168,7 @@ pub fn run(args: Args) -> Result<()> {
         .into());
     }
     let settings = Settings {
-        marker_size: args.marker_size_m,
+        marker_size,
         origin: args.origin,
         focal_px: 0.5 * (camera.fx + camera.fy),
         max_rms_px: args.max_rms_px,

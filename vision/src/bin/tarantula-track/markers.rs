@@ -21,9 +21,9 @@ pub struct Args {
     /// Dictionary: a predefined name (DICT_6X6_250, ...), ARUCO_MIP_36H12, or a file.
     #[arg(long, short, default_value = dictionary::DEFAULT)]
     dictionary: String,
-    /// Side of the black square, mm (the paper's: 99.2).
-    #[arg(long, default_value_t = 99.2)]
-    size_mm: f64,
+    /// Side of the markers' black square, mm (the paper's: 99.2).
+    #[arg(long, alias = "size-mm", default_value_t = 99.2)]
+    marker_mm: f64,
     /// Gap between markers and around the sheet, mm.
     #[arg(long, default_value_t = 15.0)]
     gap_mm: f64,
@@ -80,20 +80,26 @@ fn parse_ids(spec: &str) -> Result<Vec<u32>> {
 
 pub fn run(args: Args) -> Result<()> {
     let ids = parse_ids(&args.ids)?;
-    if !positive(args.size_mm)
+    if !positive(args.marker_mm)
         || !non_negative(args.gap_mm)
         || args.cols == 0
         || !positive(args.dpi)
     {
         return Err(usage(
-            "--size-mm, --cols and --dpi must be positive, --gap-mm not negative",
+            "--marker-mm, --cols and --dpi must be positive, --gap-mm not negative",
         ));
     }
     let dict = Dictionary::load(&args.dictionary)?;
     for &id in &ids {
         dict.check_id(id)?;
     }
-    let sheet = Sheet::grid(&ids, args.size_mm, args.gap_mm, args.cols, !args.no_labels)?;
+    let sheet = Sheet::grid(
+        &ids,
+        args.marker_mm,
+        args.gap_mm,
+        args.cols,
+        !args.no_labels,
+    )?;
     let ext = std::path::Path::new(&args.output)
         .extension()
         .map(|e| e.to_string_lossy().to_ascii_lowercase());

@@ -29,7 +29,7 @@ pub struct Args {
     #[arg(long, short)]
     camera: String,
     /// Marker map (tarantula-marker-map/1 JSON); its dictionary is used.
-    #[arg(long, short)]
+    #[arg(long, short_alias = 'm')]
     map: String,
     /// Output pose table; stdout by default.
     #[arg(long, short)]
@@ -130,7 +130,7 @@ pub fn run(args: Args) -> Result<()> {
     map.check_ids(&args.map, &dictionary)?;
     // the camera's pose on the robot, inverted once: world <- robot = world <- camera * camera <- robot
     let camera_from_robot = match &args.extrinsic {
-        Some(p) => Some(tarantula::model::parse_transform(p, "", read_json(Some(p))?)?.inverse()),
+        Some(p) => Some(tarantula::model::parse_pose(p, "", read_json(Some(p))?)?.inverse()),
         None => None,
     };
     // frame -> true camera pose (row order where the table has no frame column)

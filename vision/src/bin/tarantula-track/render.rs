@@ -29,7 +29,7 @@ pub struct Args {
     /// Marker map to render (tarantula-marker-map/1 JSON).
     #[arg(
         long,
-        short,
+        short_alias = 'm',
         required_unless_present = "chessboard",
         conflicts_with = "chessboard"
     )]
