@@ -48,15 +48,10 @@ pub fn usage(message: impl Into<String>) -> anyhow::Error {
     anyhow::Error::new(Usage(message.into()))
 }
 
-/// Parses the command line: help and version exit 0, bad usage exits 2 (clap's message).
-/// Every subcommand answers `--version` and takes `-q/--quiet`, and an option's value may start with a minus sign
+/// Parses the command line with the command `cmd` of `T` (e.g. [`command`] with examples):
+/// help and version exit 0, bad usage exits 2 (clap's message). Every subcommand answers
+/// `--version` and takes `-q/--quiet`, and an option's value may start with a minus sign
 /// (`--icr-m -1.5,0`) without `=` (see [`join_negative_values`]).
-#[allow(dead_code)] // `tarantula-track`'s parser; `tarantula` adds examples (parse_command)
-pub fn parse_args<T: clap::Parser>() -> Result<T, ExitCode> {
-    parse_command(command::<T>())
-}
-
-/// Like [`parse_args`] with the command `cmd` of `T` (e.g. [`command`] with more help).
 pub fn parse_command<T: clap::FromArgMatches>(cmd: clap::Command) -> Result<T, ExitCode> {
     cli_spec::print_if_asked(&cmd);
     let args = join_negative_values(std::env::args_os().collect());

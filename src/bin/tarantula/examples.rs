@@ -3,6 +3,75 @@
 /// Example invocations per subcommand path (as typed after `tarantula`).
 const EXAMPLES: &[(&[&str], &str)] = &[
     (
+        &[],
+        "tarantula fk -m data/tarantula.json --constrained data/stance.csv
+  tarantula track markers --ids 0-5 --cols 3 --gap-mm 400 -o wall.svg --map wall.json
+  tarantula help track poses",
+    ),
+    (
+        &["ik"],
+        "tarantula fk -m data/tarantula.json --constrained data/stance.csv | tarantula ik -m data/tarantula.json
+  tarantula ik -m data/tarantula.json --legs leg1 --all-solutions targets.csv -o joints.csv",
+    ),
+    (
+        &["stance"],
+        "tarantula stance -m data/tarantula.json --drain-m 1.5,0.4,0.8 --psi-deg 10 -o stance.json --row stance-row.csv
+  tarantula stance -m data/tarantula.json --profile data/profile-steps.csv --objective margin --from stance-row.csv --trajectory move.csv",
+    ),
+    (
+        &["model"],
+        "tarantula model check data/tarantula.json
+  tarantula model urdf data/tarantula.json -o tarantula.urdf",
+    ),
+    (&["model", "check"], "tarantula model check data/tarantula.json"),
+    (
+        &["model", "urdf"],
+        "tarantula model urdf data/tarantula.json -o tarantula.urdf
+  tarantula model urdf data/tarantula.json --psi-deg 10 -o tarantula-psi10.urdf",
+    ),
+    (
+        &["model", "dh"],
+        "tarantula model dh --convention modified data/tarantula.json -o tarantula-mdh.csv
+  tarantula model dh --convention standard data/puma560.json",
+    ),
+    (
+        &["plot", "workspace"],
+        "tarantula plot workspace ws.csv --drain-m 1.4,0.4,0.8 --size 720x540 -o workspace.png
+  tarantula plot workspace ws.csv --plane 3d --color b2_m -o workspace-3d.svg",
+    ),
+    (
+        &["plot", "pose"],
+        "tarantula plot pose pose.csv --plane 3d -o pose.png",
+    ),
+    (
+        &["plot", "trajectory"],
+        "tarantula plot trajectory joints.csv --only leg1. -o trajectory.png",
+    ),
+    (
+        &["plot", "comparison"],
+        "tarantula plot comparison fk.csv fk-identified.csv -o comparison.png",
+    ),
+    (
+        &["plot", "path"],
+        "tarantula plot path poses.csv odometry.csv --labels tracked,odometry --segments segments.csv -o path.png",
+    ),
+    (
+        &["plot", "wheels"],
+        "tarantula plot wheels report.json --commands commands.csv --row 2 -o wheels.png",
+    ),
+    (
+        &["plot", "map"],
+        "tarantula plot map map.json --poses poses.csv -o map.png",
+    ),
+    (
+        &["plot", "joint-fit"],
+        "tarantula plot joint-fit --fit leg1.theta1.csv,leg1.theta1.json --fit leg1.b2.csv,leg1.b2.json --labels theta1,b2 -o fits.png",
+    ),
+    (
+        &["plot", "stance"],
+        "tarantula plot stance stance.json -m data/tarantula.json -o stance.png",
+    ),
+    (
         &["fk"],
         "tarantula fk -m data/tarantula.json --constrained data/stance.csv
   tarantula fk -m data/tarantula.json --constrained --frames all data/stance.csv -o pose.csv
@@ -78,9 +147,66 @@ const EXAMPLES: &[(&[&str], &str)] = &[
     ),
 ];
 
+/// Example invocations of `tarantula track` and its subcommands (paths as typed after
+/// `tarantula track`).
+const TRACK_EXAMPLES: &[(&[&str], &str)] = &[
+    (
+        &[],
+        "tarantula track markers --ids 0-5 --cols 3 --gap-mm 400 -o wall.svg --map wall.json
+  tarantula track poses walk.avi -c camera.yml --map wall.json -o poses.csv
+  tarantula help track map",
+    ),
+    (
+        &["markers"],
+        "tarantula track markers --ids 0-5 --cols 3 --gap-mm 400 -o wall.svg --map wall.json
+  tarantula track markers --ids 7 --marker-mm 50 --dpi 300 -o marker7.png",
+    ),
+    (
+        &["calibrate"],
+        "tarantula track calibrate views --chessboard 9x6 --square-mm 7.8 -o camera.yml --report views.csv
+  tarantula track calibrate img_00.jpg img_01.jpg img_02.jpg --charuco 5x7 --square-mm 40 --marker-mm 20 -o camera.yml",
+    ),
+    (
+        &["detect"],
+        "tarantula track detect data/real/singlemarkersoriginal.jpg -d DICT_6X6_250 -o corners.csv
+  tarantula track detect frames -c camera.yml --overlay drawn -o corners.csv",
+    ),
+    (
+        &["map"],
+        "tarantula track map views --camera camera.yml -o map.json --yaml map.yml
+  tarantula track map walk.avi --camera camera.yml --step 4 --marker-mm 99.2 -o walk-map.json",
+    ),
+    (
+        &["poses"],
+        "tarantula track poses walk.avi -c camera.yml --map wall.json -o poses.csv --truth walk.truth.csv
+  tarantula track poses frames -c camera.yml --map map.json --fps 30 --extrinsic mount.json -o robot.csv",
+    ),
+    (
+        &["path"],
+        "tarantula track path poses.csv --reference-m 1,0.6 --reference-angles-deg 90 -o path.json
+  tarantula track path poses.csv --split-at-s 4.2 --segments segments.csv",
+    ),
+    (
+        &["render"],
+        "tarantula track render -c data/paper_camera.yml --map wall.json -p data/synthetic/path.csv -o walk.avi --fourcc MJPG
+  tarantula track render -c data/paper_camera.yml --chessboard 9x6 --square-mm 7.8 -p views.csv -o views",
+    ),
+];
+
 /// `cmd` with the examples of [`EXAMPLES`] at the end of its subcommands' help.
-pub fn add(mut cmd: clap::Command) -> clap::Command {
-    for (path, text) in EXAMPLES {
+#[allow(dead_code)] // `tarantula-track` adds its own (add_track)
+pub fn add(cmd: clap::Command) -> clap::Command {
+    add_from(cmd, EXAMPLES)
+}
+
+/// `tarantula-track`'s command with the examples of [`TRACK_EXAMPLES`].
+#[allow(dead_code)] // `tarantula` adds its own (add)
+pub fn add_track(cmd: clap::Command) -> clap::Command {
+    add_from(cmd, TRACK_EXAMPLES)
+}
+
+fn add_from(mut cmd: clap::Command, table: &[(&[&str], &str)]) -> clap::Command {
+    for (path, text) in table {
         cmd = at(cmd, path, text);
     }
     cmd

@@ -31,7 +31,8 @@ pub struct Args {
     /// Assemble identified legs and the trunk into a model.
     #[arg(long)]
     model: bool,
-    /// Proximal joint centres for the trunk: four axis files or one 4-row point table.
+    /// Proximal joint centres for the trunk: four axis files or one 4-row point table (default:
+    /// no trunk).
     #[arg(long, num_args = 1..)]
     trunk: Vec<String>,
     /// Measured tool point table (`x_m,y_m,z_m`, one or more rows at the home configuration);
@@ -51,20 +52,22 @@ pub struct Args {
     /// Refine the whole leg on these sweep tables (what fit-joint read, one per joint, in
     /// joint order, with their joint value columns): every parameter adjusted to every sample
     /// and the tool samples at once; the report gets the covariance, the unidentifiable
-    /// combinations and the residual per sweep.
+    /// combinations and the residual per sweep (default: the geometric identification alone).
     #[arg(long, num_args = 1..)]
     refine: Vec<String>,
     /// The trunk (reference) frame in the measurement frame, as a transform JSON
-    /// (`translation_m` and `rotation`/`rpy_deg`/`quaternion`): the leg's base is expressed in it.
+    /// (`translation_m` and `rotation`/`rpy_deg`/`quaternion`): the leg's base is expressed in it
+    /// (default: the measurement frame).
     #[arg(long)]
     base: Option<String>,
-    /// Nominal model to compare with (and to take joint limits, constraints and wheel radius from).
+    /// Nominal model to compare with (and to take joint limits, constraints and wheel radius
+    /// from; default: none, no comparison).
     #[arg(long)]
     nominal: Option<String>,
     /// Leg of the nominal model to compare a single leg with (default: --name).
     #[arg(long)]
     nominal_leg: Option<String>,
-    /// Write the wheel-position difference identified - nominal along a trajectory (CSV).
+    /// Also write the wheel-position difference identified - nominal along a trajectory (CSV).
     #[arg(long)]
     wheel_diff: Option<String>,
     /// Joint trajectory for --wheel-diff (a joint table, e.g. from `quintic`); default: every
@@ -77,7 +80,7 @@ pub struct Args {
     /// Wheel radius of the output (m); default: the nominal model's, else 0.
     #[arg(long)]
     wheel_radius_m: Option<f64>,
-    /// With --model: write the trunk fit and the differences from nominal here (JSON).
+    /// Also write, with --model, the trunk fit and the differences from nominal (JSON).
     #[arg(long)]
     report: Option<String>,
 }

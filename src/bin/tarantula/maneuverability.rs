@@ -44,10 +44,11 @@ enum Sub {
 struct ConfigArgs {
     #[command(flatten)]
     model: ModelArg,
-    /// Proximal joint angle theta1 (deg) of every leg it is independent for (Eq. 4 sets the rest).
+    /// Proximal joint angle theta1 (deg) of every leg it is independent for (Eq. 4 sets the
+    /// rest; default 0).
     #[arg(long, allow_negative_numbers = true)]
     theta1_deg: Option<f64>,
-    /// Prismatic stroke b2 (m) of every leg.
+    /// Prismatic stroke b2 (m) of every leg (default 0).
     #[arg(long, allow_negative_numbers = true)]
     b2_m: Option<f64>,
     /// Pavement inclination psi (deg) for the ground constraint (Eq. 5).
@@ -59,7 +60,8 @@ struct ConfigArgs {
     /// Do not apply the model's constraints: every joint as given (default 0).
     #[arg(long)]
     unconstrained: bool,
-    /// Take the configuration from a joint table instead (every independent joint as a column).
+    /// Take the configuration from a joint table instead (every independent joint as a column;
+    /// default: the flags above).
     #[arg(long, conflicts_with_all = ["theta1_deg", "b2_m", "joints"])]
     config: Option<String>,
     /// Data row of --config to use (1 = first row after the header).
@@ -74,16 +76,19 @@ struct ConfigArgs {
 struct AnalyzeArgs {
     #[command(flatten)]
     config: ConfigArgs,
-    /// Wheel headings (deg, base frame, counter-clockwise from x): one for all wheels or one each.
+    /// Wheel headings (deg, base frame, counter-clockwise from x): one for all wheels or one
+    /// each (default: the steering of the configuration, as --steer-deg).
     #[arg(long, allow_negative_numbers = true, group = "steer")]
     heading_deg: Option<String>,
-    /// Steering angles beta (deg, Siegwart's convention): one for all wheels or one each.
+    /// Steering angles beta (deg, Siegwart's convention): one for all wheels or one each
+    /// (default: the steering of the configuration, as --steer-deg).
     #[arg(long, allow_negative_numbers = true, group = "steer")]
     beta_deg: Option<String>,
     /// Steering joint values (deg): one for all wheels or one each (default: the configuration's).
     #[arg(long, allow_negative_numbers = true, group = "steer")]
     steer_deg: Option<String>,
-    /// Coordinated steering about this ICR `x,y` (m, base frame).
+    /// Coordinated steering about this ICR `x,y` (m, base frame; default: the steering of the
+    /// configuration, as --steer-deg).
     #[arg(long, allow_negative_numbers = true, group = "steer")]
     icr_m: Option<String>,
     /// Rank tolerance, relative to the largest singular value.
@@ -103,10 +108,10 @@ struct IkArgs {
     /// Output wheel-command table; stdout by default.
     #[arg(long, short)]
     output: Option<String>,
-    /// Centre of rotation `x,y` (m, base frame) the twist turns about.
+    /// Centre of rotation `x,y` (m, base frame) the twist turns about (default: 0,0).
     #[arg(long, allow_negative_numbers = true)]
     centre_m: Option<String>,
-    /// Desaturate: scale all wheel speeds so that none exceeds this (m/s).
+    /// Desaturate: scale all wheel speeds so that none exceeds this (m/s; default: no limit).
     #[arg(long)]
     max_speed_m_s: Option<f64>,
 }

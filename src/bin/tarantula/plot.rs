@@ -172,10 +172,11 @@ struct WorkspaceArgs {
     /// Colour by `leg` (default when present) or by a numeric column (e.g. theta1_deg).
     #[arg(long)]
     color: Option<String>,
-    /// Draw only these legs (comma-separated).
+    /// Draw only these legs, comma-separated (default: all).
     #[arg(long)]
     legs: Option<String>,
-    /// Drain cross-section `W,w,h` in m (walls, channel, depth), as for `workspace`.
+    /// Drain cross-section `W,w,h` in m (walls, channel, depth), as for `workspace` (default:
+    /// none drawn).
     #[arg(long, value_name = "W,w,h")]
     drain_m: Option<String>,
     /// Pavement inclination psi (deg) of the drain.
@@ -302,7 +303,8 @@ struct TrajectoryArgs {
     input: String,
     #[command(flatten)]
     common: Common,
-    /// Keep only columns starting with these prefixes (comma-separated, e.g. `leg1.`).
+    /// Keep only columns starting with these prefixes (comma-separated, e.g. `leg1.`; default:
+    /// every column).
     #[arg(long)]
     only: Option<String>,
 }
@@ -354,7 +356,7 @@ struct PathArgs {
     #[arg(long)]
     labels: Option<String>,
     /// Fitted segments of the first path (`track path --segments` CSV): drawn with their
-    /// lengths and the turn angles between them.
+    /// lengths and the turn angles between them (default: none drawn).
     #[arg(long)]
     segments: Option<String>,
     /// View: xy (default, the floor), xz, yz or 3d.
@@ -391,7 +393,8 @@ struct WheelsArgs {
     input: String,
     #[command(flatten)]
     common: Common,
-    /// Wheel-command table (`maneuverability ik` output) whose speeds scale the arrows.
+    /// Wheel-command table (`maneuverability ik` output) whose speeds scale the arrows
+    /// (default: arrows of one length).
     #[arg(long)]
     commands: Option<String>,
     /// Data row of --commands (1 = the first row after the header).
@@ -412,7 +415,7 @@ struct MapArgs {
     input: String,
     #[command(flatten)]
     common: Common,
-    /// Camera pose table (`track` output) drawn as a path.
+    /// Camera pose table (`track` output) drawn as a path (default: the map alone).
     #[arg(long)]
     poses: Option<String>,
     /// View: 3d (default), xy, xz or yz.
@@ -442,7 +445,8 @@ struct JointFitArgs {
     /// Legend label of each --fit, comma-separated (default: the axis file names).
     #[arg(long)]
     labels: Option<String>,
-    /// Axis documents of the proximal joints J1..J4 whose centres draw the trunk rectangle.
+    /// Axis documents of the proximal joints J1..J4 whose centres draw the trunk rectangle
+    /// (default: no rectangle).
     #[arg(long, value_name = "AXIS,AXIS,...")]
     trunk_axes: Option<String>,
     /// View: 3d (default), xy, xz or yz.

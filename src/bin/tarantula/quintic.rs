@@ -22,7 +22,7 @@ pub struct Args {
     /// unit), or `NAME_UNIT=Q` to hold it; repeat for several joints. Units: m, mm, deg, rad.
     #[arg(long, short = 'j', value_name = "SPEC", requires = "duration_s")]
     joint: Vec<String>,
-    /// Duration of the move (s), with --joint.
+    /// Duration of the move (s), with --joint (no default: required with --joint).
     #[arg(long)]
     duration_s: Option<f64>,
     /// Via-point table: `t_s` (increasing) and one position column per joint, optionally

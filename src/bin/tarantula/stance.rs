@@ -21,16 +21,18 @@ use tarantula::units::{deg, to_deg};
 pub struct Args {
     #[command(flatten)]
     model: ModelArg,
-    /// The paper's drain `W,w,h` in m (walls, channel, depth), with --psi-deg.
+    /// The paper's drain `W,w,h` in m (walls, channel, depth), with --psi-deg (no default: this
+    /// or --profile).
     #[arg(long, value_name = "W,w,h", conflicts_with = "profile")]
     drain_m: Option<String>,
     /// Pavement inclination psi (deg) of the drain, positive sloping down to the channel.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     psi_deg: f64,
-    /// A cross-section polyline (CSV: `x_<unit>` or `y_<unit>`, and `z_<unit>`, left to right).
+    /// A cross-section polyline (CSV: `x_<unit>` or `y_<unit>`, and `z_<unit>`, left to right;
+    /// no default: this or --drain-m).
     #[arg(long)]
     profile: Option<String>,
-    /// Height the trunk must stay below (m); the drain's is its depth.
+    /// Height the trunk must stay below (m; default: the drain's depth, none for a profile).
     #[arg(long, allow_negative_numbers = true)]
     ceiling_m: Option<f64>,
     /// Segments steeper than this are walls, not pavements (deg).
@@ -51,7 +53,7 @@ pub struct Args {
     /// Also write the stance as a joint table row (CSV that `fk` reads).
     #[arg(long)]
     row: Option<String>,
-    /// A joint table whose first row is the current configuration: plan the quintic
+    /// A joint table whose first row is the current configuration (default: none): plan the quintic
     /// reconfiguration from it to the stance.
     #[arg(long)]
     from: Option<String>,
@@ -61,7 +63,7 @@ pub struct Args {
     /// Sample rate of the reconfiguration (Hz).
     #[arg(long, default_value_t = 20.0, requires = "from")]
     rate_hz: f64,
-    /// Write the reconfiguration's joint table here (with --from).
+    /// Also write the reconfiguration's joint table (with --from).
     #[arg(long, requires = "from")]
     trajectory: Option<String>,
 }

@@ -20,10 +20,11 @@ pub struct Args {
     /// Legs to sample, comma-separated (default: all).
     #[arg(long)]
     legs: Option<String>,
-    /// Grid sampling: values per sampled joint, limits included.
+    /// Grid sampling: values per sampled joint, limits included (no default: give this or
+    /// --samples).
     #[arg(long, conflicts_with = "samples")]
     steps: Option<u64>,
-    /// Random sampling: number of samples.
+    /// Random sampling: number of samples (no default: give this or --steps).
     #[arg(long)]
     samples: Option<u64>,
     /// Seed of the random sampling.
@@ -38,8 +39,8 @@ pub struct Args {
     /// Pavement inclination psi (deg) for the ground constraint.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     psi_deg: f64,
-    /// Drain cross-section `W,w,h` in m (walls, channel, depth): the summary says whether and
-    /// how the robot fits.
+    /// Drain cross-section `W,w,h` in m (walls, channel, depth): the summary says how many
+    /// samples stand on it (default: no drain).
     #[arg(long, value_name = "W,w,h")]
     drain_m: Option<String>,
     /// With --drain-m: the largest distance (m) of a wheel contact from its pavement line for
@@ -49,7 +50,7 @@ pub struct Args {
     /// Output point table; stdout by default.
     #[arg(long, short)]
     output: Option<String>,
-    /// Write the summary JSON (extents, trunk heights, wheel track, drain fit) here.
+    /// Also write the summary JSON (extents, trunk heights, wheel track, drain fit).
     #[arg(long)]
     summary: Option<String>,
     /// Write no point table, only the summary.

@@ -22,16 +22,16 @@ pub struct Args {
     /// Image files, a folder of images, or a video.
     #[arg(required = true)]
     input: Vec<String>,
-    /// Chessboard inner corners, across x down (e.g. 9x6).
+    /// Chessboard inner corners, across x down (e.g. 9x6; no default: this or --charuco).
     #[arg(long, conflicts_with = "charuco", required_unless_present = "charuco")]
     chessboard: Option<String>,
-    /// ChArUco squares, across x down (e.g. 5x7).
+    /// ChArUco squares, across x down (e.g. 5x7; no default: this or --chessboard).
     #[arg(long)]
     charuco: Option<String>,
     /// Square side, mm (the paper's chessboard: 7.8).
     #[arg(long)]
     square_mm: f64,
-    /// ChArUco marker side, mm.
+    /// ChArUco marker side, mm (no default: required with --charuco).
     #[arg(long)]
     marker_mm: Option<f64>,
     /// ChArUco dictionary (name or file).
@@ -40,7 +40,7 @@ pub struct Args {
     /// Output camera file (YAML).
     #[arg(long, short)]
     output: String,
-    /// Per-view report CSV.
+    /// Also write a per-view report CSV (view, status, error_px, reason).
     #[arg(long)]
     report: Option<String>,
     /// Also write the camera as ROS camera_info YAML (camera_name: the file's stem).

@@ -27,8 +27,8 @@ pub struct Args {
     /// Marker dictionary: a predefined name or a dictionary file.
     #[arg(long, short, default_value = dictionary::DEFAULT)]
     dictionary: String,
-    /// Camera file: the edges are then straightened by its distortion (without one, the
-    /// image is taken as distortion-free).
+    /// Camera file: the edges are then straightened by its distortion (default: none, the
+    /// image taken as distortion-free).
     #[arg(long, short)]
     camera: Option<String>,
     /// Corner placement: edge-fitted lines, or OpenCV's cornerSubPix (the plain loop).

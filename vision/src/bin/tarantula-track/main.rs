@@ -9,6 +9,8 @@ mod calibrate;
 #[path = "../../../../src/bin/tarantula/common.rs"]
 mod common;
 mod detect;
+#[path = "../../../../src/bin/tarantula/examples.rs"]
+mod examples;
 mod map;
 mod markers;
 mod path;
@@ -69,7 +71,7 @@ fn main() -> ExitCode {
     // Every failure is one line of ours: OpenCV's own warnings (decoders, video back ends,
     // FileStorage) are not printed.
     let _ = opencv::core::set_log_level(opencv::core::LogLevel::LOG_LEVEL_SILENT);
-    let args = match common::parse_args::<Args>() {
+    let args = match common::parse_command::<Args>(examples::add_track(common::command::<Args>())) {
         Ok(v) => v,
         Err(code) => return code,
     };

@@ -34,17 +34,20 @@ pub struct Args {
     /// Automatic split: shortest segment (m) kept; shorter pieces are left unassigned.
     #[arg(long, default_value_t = 0.05)]
     min_length_m: f64,
-    /// Split at these times (s, comma-separated) instead of automatically.
+    /// Split at these times (s, comma-separated) instead of automatically (default: the
+    /// automatic split).
     #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
     split_at_s: Vec<f64>,
-    /// Reference segment lengths (m, comma-separated), one per segment.
+    /// Reference segment lengths (m, comma-separated), one per segment (default: none, no
+    /// errors reported).
     #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
     reference_m: Vec<f64>,
     /// Reference angles (deg, comma-separated) between successive segments; one more
-    /// compares the last-to-first angle too (Table 3's angle(EF, AB)).
+    /// compares the last-to-first angle too (Table 3's angle(EF, AB); default: none).
     #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
     reference_angles_deg: Vec<f64>,
-    /// Reference document (`tarantula-path-reference/1`: lengths_m, angles_deg) instead.
+    /// Reference document (`tarantula-path-reference/1`: lengths_m, angles_deg) instead
+    /// (default: none).
     #[arg(long, conflicts_with_all = ["reference_m", "reference_angles_deg"])]
     reference: Option<String>,
     /// No summary line on stderr.

@@ -34,11 +34,11 @@ pub struct Args {
     /// Output pose table; stdout by default.
     #[arg(long, short)]
     output: Option<String>,
-    /// Frame rate for the t_s column (required for images; overrides a video's stamps).
+    /// Frame rate (Hz) for the t_s column (default: the video's time stamps; images need it).
     #[arg(long)]
     fps: Option<f64>,
     /// Camera pose in the robot frame (JSON: translation_m, and rotation | rpy_deg |
-    /// quaternion): the table then gives the robot's pose.
+    /// quaternion): the table then gives the robot's pose (default: the camera's).
     #[arg(long)]
     extrinsic: Option<String>,
     /// Corner placement: edge-fitted lines, or OpenCV's cornerSubPix (the plain loop).
@@ -62,7 +62,8 @@ pub struct Args {
     #[arg(long, default_value = "3,23,10")]
     threshold_px: String,
     /// True camera poses to compare with (frame, x_m..qz: camera -> map, as `track render`
-    /// writes them); a second closing line then gives the position and orientation RMS errors.
+    /// writes them); a second closing line then gives the position and orientation RMS errors
+    /// (default: none).
     #[arg(long)]
     truth: Option<String>,
     /// No progress bar.

@@ -26,7 +26,7 @@ pub struct Args {
     /// Camera file (OpenCV FileStorage YAML with image_width and image_height).
     #[arg(long, short)]
     camera: String,
-    /// Marker map to render (tarantula-marker-map/1 JSON).
+    /// Marker map to render (tarantula-marker-map/1 JSON; no default: this or --chessboard).
     #[arg(
         long,
         short_alias = 'm',
@@ -34,7 +34,8 @@ pub struct Args {
         conflicts_with = "chessboard"
     )]
     map: Option<String>,
-    /// A chessboard instead of a map: inner corners across x down (e.g. 9x6: 10x7 squares),
+    /// A chessboard instead of a map (no default: this or --map): inner corners across x down
+    /// (e.g. 9x6: 10x7 squares),
     /// its top-left outer corner at the origin, x right, y up (poses in that frame).
     #[arg(long)]
     chessboard: Option<String>,
