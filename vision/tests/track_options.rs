@@ -261,3 +261,60 @@ fn a_folder_is_named_as_one() {
     let err = fails(track(&["detect", PHOTO, "-c", folder]), 1);
     assert!(err.contains("is a folder, expected a camera file"), "{err}");
 }
+
+#[test]
+fn a_map_without_origin_is_in_the_frame_of_its_best_measured_marker() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let wall = d.join("wall.json");
+    runs(
+        track(&["markers", "--ids", "0-5", "--cols", "3", "--gap-mm", "400"]).args([
+            "-o",
+            s(&d.join("wall.svg")),
+            "--map",
+            s(&wall),
+        ]),
+    );
+    // eight views of the wall along the synthetic walk: every marker in every view
+    let path: Vec<String> = std::fs::read_to_string(data!("synthetic/path.csv"))
+        .unwrap()
+        .lines()
+        .take(9)
+        .map(String::from)
+        .collect();
+    let poses = d.join("poses.csv");
+    std::fs::write(&poses, path.join("\n") + "\n").unwrap();
+    let camera = data!("paper_camera.yml");
+    runs(
+        track(&["render", "-c", camera, "--map", s(&wall), "-q"]).args([
+            "-p",
+            s(&poses),
+            "-o",
+            s(&d.join("views")),
+        ]),
+    );
+    let map = |extra: &[&str]| -> serde_json::Value {
+        let out = runs(track(&["map", s(&d.join("views")), "--camera", camera, "-q"]).args(extra));
+        serde_json::from_str(&out).unwrap()
+    };
+    let doc = map(&[]);
+    let markers = doc["markers"].as_array().unwrap();
+    assert_eq!(markers.len(), 6);
+    // what the help says: the least corner RMS over the square root of the view count
+    let score =
+        |m: &serde_json::Value| m["rms_px"].as_f64().unwrap() / m["views"].as_f64().unwrap().sqrt();
+    let best = markers
+        .iter()
+        .min_by(|a, b| score(a).total_cmp(&score(b)))
+        .unwrap();
+    assert_eq!(doc["origin_id"], best["id"], "{doc}");
+    // the map frame is that marker's: its pose is the identity
+    let p = &best["pose"];
+    for (k, v) in [("x_m", 0.0), ("y_m", 0.0), ("z_m", 0.0), ("qw", 1.0)] {
+        assert!((p[k].as_f64().unwrap() - v).abs() < 1e-12, "{p}");
+    }
+    // --origin names another
+    let other = markers.iter().find(|m| m["id"] != best["id"]).unwrap()["id"].clone();
+    let id = other.to_string();
+    assert_eq!(map(&["--origin", &id])["origin_id"], other);
+}
