@@ -9,6 +9,8 @@ mod calibrate;
 #[path = "../../../../src/bin/tarantula/common.rs"]
 mod common;
 mod detect;
+#[path = "../../../../src/bin/tarantula/examples.rs"]
+mod examples;
 mod map;
 mod markers;
 mod path;
@@ -68,7 +70,7 @@ impl Corners {
 fn main() -> ExitCode {
     // Every failure is one line of ours: OpenCV's and its decoders' own messages are not printed.
     tarantula_vision::quiet::silence_libraries();
-    let args = match common::parse_args::<Args>() {
+    let args = match common::parse_command::<Args>(examples::add_track(common::command::<Args>())) {
         Ok(v) => v,
         Err(code) => return code,
     };

@@ -29,16 +29,16 @@ pub struct Args {
     #[arg(long, short)]
     camera: String,
     /// Marker map (tarantula-marker-map/1 JSON); its dictionary is used.
-    #[arg(long, short)]
+    #[arg(long, short_alias = 'm')]
     map: String,
     /// Output pose table; stdout by default.
     #[arg(long, short)]
     output: Option<String>,
-    /// Frame rate for the t_s column (required for images; overrides a video's stamps).
+    /// Frame rate (Hz) for the t_s column (default: the video's time stamps; images need it).
     #[arg(long)]
     fps: Option<f64>,
     /// Camera pose in the robot frame (JSON: translation_m, and rotation | rpy_deg |
-    /// quaternion): the table then gives the robot's pose.
+    /// quaternion): the table then gives the robot's pose (default: the camera's).
     #[arg(long)]
     extrinsic: Option<String>,
     /// Corner placement: edge-fitted lines, or OpenCV's cornerSubPix (the plain loop).
@@ -62,7 +62,8 @@ pub struct Args {
     #[arg(long, default_value = "3,23,10")]
     threshold_px: String,
     /// True camera poses to compare with (frame, x_m..qz: camera -> map, as `track render`
-    /// writes them); a second closing line then gives the position and orientation RMS errors.
+    /// writes them); a second closing line then gives the position and orientation RMS errors
+    /// (default: none).
     #[arg(long)]
     truth: Option<String>,
     /// No progress bar.
@@ -130,7 +131,7 @@ pub fn run(args: Args) -> Result<()> {
     map.check_ids(&args.map, &dictionary)?;
     // the camera's pose on the robot, inverted once: world <- robot = world <- camera * camera <- robot
     let camera_from_robot = match &args.extrinsic {
-        Some(p) => Some(tarantula::model::parse_transform(p, "", read_json(Some(p))?)?.inverse()),
+        Some(p) => Some(tarantula::model::parse_pose(p, "", read_json(Some(p))?)?.inverse()),
         None => None,
     };
     // frame -> true camera pose (row order where the table has no frame column)
