@@ -53,8 +53,10 @@ pub struct Column {
 /// A streaming CSV reader with a header row: one record in memory at a time.
 pub struct TableReader {
     name: String,
-    reader: csv::Reader<Box<dyn Read + Send>>,
+    reader: csv::Reader<Recent<Box<dyn Read + Send>>>,
     headers: Vec<String>,
+    /// Line of the header row (after any comment or blank lines).
+    header_line: u64,
     record: csv::ByteRecord,
     line: u64,
     /// Size of the file, when it is one (for a progress bar's total).
@@ -94,29 +96,32 @@ impl TableReader {
         let mut reader = csv::ReaderBuilder::new()
             .has_headers(true)
             .comment(Some(b'#'))
+            .flexible(true)
             .buffer_capacity(1 << 16)
-            .from_reader(input);
-        let loc = Location::file(&name);
+            .from_reader(Recent::new(input));
         let headers: Vec<String> = match reader.headers() {
             Ok(h) => h.iter().map(|h| h.trim().to_string()).collect(),
             Err(e) => return Err(csv_error(&name, e)),
         };
+        let header_record = match reader.byte_headers() {
+            Ok(h) => h.clone(),
+            Err(e) => return Err(csv_error(&name, e)),
+        };
+        let header_line = record_line(&reader, &header_record);
+        let loc = Location::file(&name).at_line(header_line);
         if headers.is_empty() || headers.iter().all(|h| h.is_empty()) {
-            return Err(Error::input(
-                loc.at_line(1),
-                "empty input: expected a CSV header row",
-            ));
+            return Err(Error::input(loc, "empty input: expected a CSV header row"));
         }
         for (i, h) in headers.iter().enumerate() {
             if h.is_empty() {
                 return Err(Error::input(
-                    loc.at_line(1),
+                    loc.clone(),
                     format!("column {} has an empty name", i + 1),
                 ));
             }
             if headers[..i].contains(h) {
                 return Err(Error::input(
-                    loc.at_line(1).at_field(h.clone()),
+                    loc.clone().at_field(h.clone()),
                     "duplicate column",
                 ));
             }
@@ -126,7 +131,8 @@ impl TableReader {
             reader,
             headers,
             record: csv::ByteRecord::new(),
-            line: 1,
+            line: header_line,
+            header_line,
             size: None,
             bar: None,
         })
@@ -157,7 +163,9 @@ impl TableReader {
             })
             .ok_or_else(|| {
                 Error::input(
-                    Location::file(&self.name).at_line(1).at_field(header),
+                    Location::file(&self.name)
+                        .at_line(self.header_line)
+                        .at_field(header),
                     format!(
                         "missing column (columns are: {})",
                         clip(&self.headers.join(","))
@@ -174,7 +182,11 @@ impl TableReader {
             let Some(rest) = h.strip_prefix(base).and_then(|r| r.strip_prefix('_')) else {
                 continue;
             };
-            let loc = || Location::file(&self.name).at_line(1).at_field(h.clone());
+            let loc = || {
+                Location::file(&self.name)
+                    .at_line(self.header_line)
+                    .at_field(h.clone())
+            };
             match units::unit(rest) {
                 Some(u) if u.quantity == quantity => {
                     if found.is_some() {
@@ -219,7 +231,9 @@ impl TableReader {
         }
         if found.is_none() && self.find(base).is_some() {
             return Err(Error::input(
-                Location::file(&self.name).at_line(1).at_field(base),
+                Location::file(&self.name)
+                    .at_line(self.header_line)
+                    .at_field(base),
                 format!(
                     "column has no unit: name it {base}_<unit> with a {} unit ({})",
                     quantity.name(),
@@ -235,7 +249,7 @@ impl TableReader {
         self.quantity(base, quantity)?.ok_or_else(|| {
             Error::input(
                 Location::file(&self.name)
-                    .at_line(1)
+                    .at_line(self.header_line)
                     .at_field(format!("{base}_{}", units::default_unit(quantity).suffix)),
                 format!(
                     "missing column '{base}' with a {} unit ({}); columns are: {}",
@@ -258,7 +272,7 @@ impl TableReader {
                     }
                 }
                 if more {
-                    self.line = self.record.position().map_or(self.line + 1, |p| p.line());
+                    self.line = record_line(&self.reader, &self.record);
                     if self.record.len() != self.headers.len() {
                         return Err(Error::input(
                             self.location(),
@@ -276,9 +290,14 @@ impl TableReader {
         }
     }
 
-    /// Line of the current record (1 = header).
+    /// Line of the current record (the header's before the first record).
     pub fn line(&self) -> u64 {
         self.line
+    }
+
+    /// Line of the header row: 1, unless comment or blank lines come before it.
+    pub fn header_line(&self) -> u64 {
+        self.header_line
     }
 
     /// Location of the current record, for messages.
@@ -329,6 +348,65 @@ impl TableReader {
             name: self.name.clone(),
             headers: self.headers.clone(),
         }
+    }
+}
+
+/// The line on which `record`, just read by `reader`, starts. The csv reader's own record
+/// position counts the comment and blank lines skipped before a record as its own, so the line
+/// is taken from where the record ends instead: the reader's line count there, less the line
+/// end that closed the record (a `\r\n` leaves its `\n` for the next read) and the line ends
+/// inside quoted fields.
+fn record_line(
+    reader: &csv::Reader<Recent<Box<dyn Read + Send>>>,
+    record: &csv::ByteRecord,
+) -> u64 {
+    let end = reader.position();
+    let closed_by_newline = end
+        .byte()
+        .checked_sub(1)
+        .and_then(|b| reader.get_ref().byte(b))
+        == Some(b'\n');
+    let inside = record.as_slice().iter().filter(|&&b| b == b'\n').count() as u64;
+    end.line()
+        .saturating_sub(u64::from(closed_by_newline))
+        .saturating_sub(inside)
+        .max(1)
+}
+
+/// A reader that keeps a copy of the last block it passed on, so that the byte that ended a
+/// record can be looked at once the csv reader has parsed it (see [`record_line`]).
+struct Recent<R> {
+    inner: R,
+    /// Stream offset of `block[0]`.
+    start: u64,
+    block: Vec<u8>,
+}
+
+impl<R> Recent<R> {
+    fn new(inner: R) -> Self {
+        Recent {
+            inner,
+            start: 0,
+            block: Vec::new(),
+        }
+    }
+
+    /// The byte at stream offset `offset`, if it is in the last block.
+    fn byte(&self, offset: u64) -> Option<u8> {
+        let i = usize::try_from(offset.checked_sub(self.start)?).ok()?;
+        self.block.get(i).copied()
+    }
+}
+
+impl<R: Read> Read for Recent<R> {
+    fn read(&mut self, out: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.inner.read(out)?;
+        if n > 0 {
+            self.start += self.block.len() as u64;
+            self.block.clear();
+            self.block.extend_from_slice(&out[..n]);
+        }
+        Ok(n)
     }
 }
 
@@ -788,6 +866,29 @@ impl Output {
     }
 }
 
+/// The output files of one run, moved into place together once every one is complete: a run
+/// that fails on any of them (a bad path, a write error, bad input found late) leaves none of
+/// them, and files of an earlier run at those paths stay as they were.
+#[derive(Default)]
+pub struct Outputs(Vec<Output>);
+
+impl Outputs {
+    /// No outputs yet.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Adds a complete output, to be committed with the others.
+    pub fn add(&mut self, output: Output) {
+        self.0.push(output);
+    }
+
+    /// Commits every output, in the order they were added.
+    pub fn commit(self) -> Result<()> {
+        self.0.into_iter().try_for_each(Output::commit)
+    }
+}
+
 impl Write for Output {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
         match &mut self.target {
@@ -1025,9 +1126,14 @@ impl TableWriter {
     }
 
     /// Flushes and commits the output.
-    pub fn finish(mut self) -> Result<()> {
+    pub fn finish(self) -> Result<()> {
+        self.close()?.commit()
+    }
+
+    /// Flushes the rows and returns the output, not yet moved into place (see [`Outputs`]).
+    pub fn close(mut self) -> Result<Output> {
         self.flush_row()?;
-        self.output.commit()
+        Ok(self.output)
     }
 }
 
@@ -1171,6 +1277,12 @@ impl<'de> serde::de::Visitor<'de> for NoDuplicateKeys {
 /// Writes `value` as pretty JSON with a final newline, atomically; numbers as in tables
 /// (see [`RowBuffer::number`]: `1`, not `1.0`; `0` for `-0`).
 pub fn write_json<T: Serialize>(path: Option<&str>, value: &T) -> Result<()> {
+    json_output(path, value)?.commit()
+}
+
+/// Writes `value` as [`write_json`] does into an output not yet moved into place (see
+/// [`Outputs`]).
+pub fn json_output<T: Serialize>(path: Option<&str>, value: &T) -> Result<Output> {
     let mut out = Output::create(path)?;
     let name = out.name().to_string();
     let mut ser = serde_json::Serializer::with_formatter(
@@ -1181,7 +1293,7 @@ pub fn write_json<T: Serialize>(path: Option<&str>, value: &T) -> Result<()> {
         .serialize(&mut ser)
         .map_err(|e| Error::io(name.clone(), std::io::Error::other(e)))?;
     out.write_all(b"\n").map_err(|e| Error::io(name, e))?;
-    out.commit()
+    Ok(out)
 }
 
 /// A progress bar on stderr over `len` items (`0`: a count without a total), shown only when

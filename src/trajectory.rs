@@ -190,11 +190,15 @@ impl Quintic {
     }
 }
 
-/// Sample times of a segment of `duration` at `rate` Hz: `k / rate` for every k with
-/// `k / rate < duration`, then `duration` itself (the end is always sampled exactly).
-pub fn sample_count(duration: f64, rate: f64) -> u64 {
-    let n = (duration * rate * (1.0 - 1e-12)).ceil().max(1.0);
-    n as u64
+/// Number of samples of a segment from `t0` to `t1` s at `rate` Hz before its end: the times
+/// `t0 + k / rate` that fall before `t1` by more than a millionth of a sample period and more
+/// than the rounding of the times themselves (a knot off the grid by rounding alone, such as
+/// 10000.3 + 0.1 next to 10000.4, gets no second row just before it). The end, `t1`, is
+/// sampled by the caller.
+pub fn sample_count(t0: f64, t1: f64, rate: f64) -> u64 {
+    let rounding = 8.0 * f64::EPSILON * t0.abs().max(t1.abs());
+    let margin = (1e-6 / rate).max(rounding);
+    ((t1 - t0 - margin) * rate).ceil().max(1.0) as u64
 }
 
 #[cfg(test)]
@@ -269,8 +273,12 @@ mod tests {
 
     #[test]
     fn sample_counts_include_the_end() {
-        assert_eq!(sample_count(1.0, 100.0), 100);
-        assert_eq!(sample_count(1.005, 100.0), 101);
-        assert_eq!(sample_count(1e-3, 10.0), 1);
+        assert_eq!(sample_count(0.0, 1.0, 100.0), 100);
+        assert_eq!(sample_count(0.0, 1.005, 100.0), 101);
+        assert_eq!(sample_count(0.0, 1e-3, 10.0), 1);
+        assert_eq!(sample_count(0.0, 1e3, 1e3), 1_000_000);
+        // 10000.4 - 10000.3 is 0.10000000000036 in binary: 10 samples, not 11
+        assert_eq!(sample_count(10000.3, 10000.4, 100.0), 10);
+        assert_eq!(sample_count(123456.8, 123457.16, 1000.0), 360);
     }
 }

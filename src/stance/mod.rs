@@ -571,7 +571,7 @@ pub fn reconfigure(
         .zip(to)
         .map(|(&a, &b)| crate::trajectory::Quintic::rest_to_rest(a, b, duration))
         .collect::<Result<Vec<_>>>()?;
-    let n = crate::trajectory::sample_count(duration, rate);
+    let n = crate::trajectory::sample_count(0.0, duration, rate);
     let mut samples = Vec::with_capacity(n as usize + 1);
     let mut violation = None;
     for k in 0..=n {

@@ -9,7 +9,7 @@ use serde_json::{Map, Value, json};
 use tarantula::error::{Error, Location};
 use tarantula::fk::{self, Frame};
 use tarantula::identify::{self, Axis, ToolPoint};
-use tarantula::io::{TableReader, TableWriter, read_json, write_json};
+use tarantula::io::{Outputs, TableReader, TableWriter, json_output, read_json, write_json};
 use tarantula::joint_table::{JointColumns, joint_quantity};
 use tarantula::model::{self, Leg, Model};
 use tarantula::units::{self, Quantity};
@@ -167,6 +167,8 @@ fn run_leg(args: &Args, nominal: Option<&Model>) -> Result<()> {
         extra.insert("refinement".into(), r.to_json());
     }
     let mut wheel_radius = args.wheel_radius_m.unwrap_or(0.0);
+    // the leg document and its wheel table together, or neither
+    let mut outputs = Outputs::new();
     if let Some(nom) = nominal {
         let nl = match &args.nominal_leg {
             Some(l) => l.as_str(),
@@ -194,12 +196,14 @@ fn run_leg(args: &Args, nominal: Option<&Model>) -> Result<()> {
             let nominal_one = Model::new(nleg.name.clone(), vec![nleg.clone()], vec![], 0.0, None)?;
             let identified_one =
                 Model::new(nleg.name.clone(), vec![id.leg.clone()], vec![], 0.0, None)?;
-            let stats = wheel_diff(args, &nominal_one, &identified_one, frame, out)?;
+            let (stats, table) = wheel_diff(args, &nominal_one, &identified_one, frame, out)?;
             extra.insert("wheel_difference".into(), stats);
+            outputs.add(table);
         }
     }
     let doc = identify::leg_document(&id, wheel_radius, &tool, extra);
-    write_json(args.output.as_deref(), &doc)?;
+    outputs.add(json_output(args.output.as_deref(), &doc)?);
+    outputs.commit()?;
     Ok(())
 }
 
@@ -292,14 +296,18 @@ fn run_model(args: &Args, nominal: Option<&Model>) -> Result<()> {
             "no joint limits or constraints (no nominal model given)"
         }
     );
+    // the model, its report and the wheel table together, or none of them
+    let mut outputs = Outputs::new();
     if let (Some(nom), Some(out)) = (nominal, &args.wheel_diff) {
-        let stats = wheel_diff(args, nom, &identified, Frame::Trunk, out)?;
+        let (stats, table) = wheel_diff(args, nom, &identified, Frame::Trunk, out)?;
         report.insert("wheel_difference".into(), stats);
+        outputs.add(table);
     }
-    write_json(args.output.as_deref(), &identified.to_json())?;
+    outputs.add(json_output(args.output.as_deref(), &identified.to_json())?);
     if let Some(r) = &args.report {
-        write_json(Some(r), &Value::Object(report))?;
+        outputs.add(json_output(Some(r), &Value::Object(report))?);
     }
+    outputs.commit()?;
     Ok(())
 }
 
@@ -331,14 +339,15 @@ fn copy_limits(leg: &mut Leg, nominal: &Leg) -> Result<()> {
 }
 
 /// Writes the Fig. 15 table: per leg the nominal and identified wheel positions and their
-/// difference along a trajectory; returns the RMS and largest difference.
+/// difference along a trajectory; returns the RMS and largest difference, and the table's
+/// output, not yet in place.
 fn wheel_diff(
     args: &Args,
     nominal: &Model,
     identified: &Model,
     frame: Frame,
     out: &str,
-) -> Result<Value> {
+) -> Result<(Value, tarantula::io::Output)> {
     let legs: Vec<usize> = (0..nominal.legs.len()).collect();
     let mut rows: Vec<(f64, Vec<f64>)> = Vec::new();
     match &args.trajectory {
@@ -399,14 +408,14 @@ fn wheel_diff(
         }
         w.end_row()?;
     }
-    w.finish()?;
-    Ok(json!({
+    let stats = json!({
         "file": out,
         "frame": match frame { Frame::Trunk => "trunk", Frame::Leg => "leg DH frame 0" },
         "rows": rows.len(),
         "rms_m": (sum2 / count.max(1) as f64).sqrt(),
         "max_m": max,
-    }))
+    });
+    Ok((stats, w.close()?))
 }
 
 /// Reads the sweep tables of --refine (joint values required, kinds as the axes') and the

@@ -82,7 +82,7 @@ pub fn run(args: Args) -> Result<()> {
     out.header(&header)?;
     let counts: Vec<u64> = knots
         .windows(2)
-        .map(|k| sample_count(k[1] - k[0], args.rate_hz))
+        .map(|k| sample_count(k[0], k[1], args.rate_hz))
         .collect();
     let bar = progress(counts.iter().sum::<u64>() + 1, args.quiet, "quintic");
     let mut done = 0u64;

@@ -6,7 +6,7 @@ use clap::Parser;
 use nalgebra::Vector3;
 use tarantula::dh::JointKind;
 use tarantula::fk::Frame;
-use tarantula::io::{TableWriter, canonical_quaternion};
+use tarantula::io::{Outputs, TableWriter, canonical_quaternion};
 use tarantula::synth::{self, Noise, Plan};
 use tarantula::units;
 
@@ -174,6 +174,8 @@ pub fn run(args: Args) -> Result<()> {
     std::fs::create_dir_all(&args.out_dir)
         .with_context(|| format!("cannot create the folder '{}'", args.out_dir))?;
     let path = |what: &str| format!("{}/{}.{what}.csv", args.out_dir, leg.name);
+    // every file or none: all are moved into place once the last is complete
+    let mut outputs = Outputs::new();
     for (s, j) in m.sweeps.iter().zip(&leg.joints) {
         let mut w = TableWriter::create(Some(&path(&j.name)))?;
         let (q, scale) = match j.kind {
@@ -200,7 +202,7 @@ pub fn run(args: Args) -> Result<()> {
             w.integer(i64::from(s.outlier[k]))?;
             w.end_row()?;
         }
-        w.finish()?;
+        outputs.add(w.close()?);
     }
     let mut w = TableWriter::create(Some(&path("tool")))?;
     w.header(&["x_m", "y_m", "z_m"])?;
@@ -210,7 +212,7 @@ pub fn run(args: Args) -> Result<()> {
         }
         w.end_row()?;
     }
-    w.finish()?;
+    outputs.add(w.close()?);
     let mut w = TableWriter::create(Some(&path("home")))?;
     let header: Vec<String> = leg
         .joints
@@ -228,7 +230,8 @@ pub fn run(args: Args) -> Result<()> {
         })?;
     }
     w.end_row()?;
-    w.finish()?;
+    outputs.add(w.close()?);
+    outputs.commit()?;
     Ok(())
 }
 

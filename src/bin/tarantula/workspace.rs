@@ -5,7 +5,7 @@ use crate::fk::load_legs;
 use anyhow::Result;
 use rayon::prelude::*;
 use serde_json::json;
-use tarantula::io::{RowBuffer, TableWriter, progress, write_json};
+use tarantula::io::{Outputs, RowBuffer, TableWriter, json_output, progress};
 use tarantula::joint_table::{assignment, joint_default_unit, joint_header};
 use tarantula::model::Model;
 use tarantula::units;
@@ -172,15 +172,18 @@ pub fn run(args: Args) -> Result<()> {
             summary.rejected + summary.samples
         );
     }
+    // the points and the summary together, or neither
+    let mut outputs = Outputs::new();
     if let Some(out) = out {
-        out.finish()?;
+        outputs.add(out.close()?);
     }
     if let Some(path) = &args.summary {
-        write_json(
+        outputs.add(json_output(
             Some(path),
             &summary_json(&model, &plan, &summary, drain.as_ref(), args.psi_deg),
-        )?;
+        )?);
     }
+    outputs.commit()?;
     Ok(())
 }
 
