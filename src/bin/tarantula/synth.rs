@@ -6,7 +6,7 @@ use clap::Parser;
 use nalgebra::Vector3;
 use tarantula::dh::JointKind;
 use tarantula::fk::Frame;
-use tarantula::io::{TableWriter, canonical_quaternion, progress};
+use tarantula::io::{Outputs, TableWriter, canonical_quaternion, progress};
 use tarantula::synth::{self, Noise, Plan};
 use tarantula::units;
 
@@ -181,6 +181,8 @@ pub fn run(args: Args) -> Result<()> {
     let path = |what: &str| format!("{}/{}.{what}.csv", args.out_dir, leg.name);
     let rows = m.sweeps.iter().map(|s| s.values.len()).sum::<usize>() + m.tool.len();
     let bar = progress(rows as u64, args.quiet, "synth");
+    // every file or none: all are moved into place once the last is complete
+    let mut outputs = Outputs::new();
     for (s, j) in m.sweeps.iter().zip(&leg.joints) {
         let mut w = TableWriter::create(Some(&path(&j.name)))?;
         let (q, scale) = match j.kind {
@@ -208,7 +210,7 @@ pub fn run(args: Args) -> Result<()> {
             w.end_row()?;
             bar.inc(1);
         }
-        w.finish()?;
+        outputs.add(w.close()?);
     }
     let mut w = TableWriter::create(Some(&path("tool")))?;
     w.header(&["x_m", "y_m", "z_m"])?;
@@ -219,7 +221,7 @@ pub fn run(args: Args) -> Result<()> {
         w.end_row()?;
         bar.inc(1);
     }
-    w.finish()?;
+    outputs.add(w.close()?);
     bar.finish_and_clear();
     let mut w = TableWriter::create(Some(&path("home")))?;
     let header: Vec<String> = leg
@@ -238,7 +240,8 @@ pub fn run(args: Args) -> Result<()> {
         })?;
     }
     w.end_row()?;
-    w.finish()?;
+    outputs.add(w.close()?);
+    outputs.commit()?;
     Ok(())
 }
 
