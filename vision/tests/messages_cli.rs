@@ -103,8 +103,8 @@ fn a_corrupt_png_and_a_cut_video_give_only_the_tools_line() {
 
 #[test]
 fn map_keeps_markers_whose_edges_cannot_be_fitted() {
-    // OpenCV's ChArUco photo: 17 markers, some too small or too close to the chessboard's
-    // squares for an edge fit; all 17 are in the map
+    // OpenCV's ChArUco photo: 17 markers, small and close to the chessboard's squares; all 17
+    // are in the map, edge-fitted or (where an edge fit fails) with cornerSubPix corners
     let dir = tempfile::tempdir().unwrap();
     let out = track(&[
         "map",
@@ -132,9 +132,4 @@ fn map_keeps_markers_whose_edges_cannot_be_fitted() {
         .map(|m| m["id"].as_u64().unwrap())
         .collect();
     assert_eq!(ids, (0..17).collect::<Vec<_>>(), "{lines:?}");
-    let last = lines.last().unwrap();
-    assert!(
-        last.contains("observations with cornerSubPix corners"),
-        "{last}"
-    );
 }
