@@ -253,6 +253,8 @@ struct Side {
     width_px: f64,
     /// Profiles along the side.
     samples: usize,
+    /// Each profile's step fit on the latest pass (the next one starts from it).
+    fits: Vec<Option<edge_profile::Step>>,
 }
 
 /// Buffers of the side fits, reused from side to side and pass to pass.
@@ -415,6 +417,10 @@ fn fit_side(
     let half = (n_profile / 2) as f64 * step;
     let mut profile = [0.0f64; MAX_PROFILE];
     side.points.clear();
+    if matches!(locate, Locate::Step(_)) && side.fits.len() != samples {
+        side.fits.clear();
+        side.fits.resize(samples, None);
+    }
     let widths = &mut scratch.values;
     widths.clear();
     for i in 0..samples {
@@ -439,21 +445,26 @@ fn fit_side(
                 e.position
             }
             Locate::Step(s) => {
-                let mut start = edge_profile::Step::from_edge(&e, s.sigma_px / STEP);
-                let near = (opts.fit_window + 3.0) * s.sigma_px;
-                start.inner = (s.cell_px < near).then_some(s.cell_px / STEP);
-                start.outer = s.outer_px.filter(|&o| o < near).map(|o| o / STEP);
-                let free = Free {
-                    sigma: false,
-                    outer: false,
-                };
                 // The samples within the window of the profile's middle, where the edge
                 // is once the corners settle: the same samples from pass to pass.
                 let reach = (opts.fit_window * s.sigma_px / STEP).round() as usize;
                 let lo = (n_profile / 2).saturating_sub(reach);
                 let hi = (n_profile / 2 + reach).min(n_profile - 1);
-                start.position -= lo as f64;
-                match edge_profile::fit_step(&profile[lo..=hi], start, free) {
+                // From this profile's fit on the previous pass, else from its area.
+                let start = side.fits[i].unwrap_or_else(|| {
+                    let mut start = edge_profile::Step::from_edge(&e, s.sigma_px / STEP);
+                    let near = (opts.fit_window + 3.0) * s.sigma_px;
+                    start.inner = (s.cell_px < near).then_some(s.cell_px / STEP);
+                    start.outer = s.outer_px.filter(|&o| o < near).map(|o| o / STEP);
+                    start.position -= lo as f64;
+                    start
+                });
+                let free = Free {
+                    sigma: false,
+                    outer: false,
+                };
+                side.fits[i] = edge_profile::fit_step(&profile[lo..=hi], start, free);
+                match side.fits[i] {
                     Some(f) => f.position + lo as f64,
                     None => continue,
                 }

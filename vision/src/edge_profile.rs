@@ -181,16 +181,15 @@ pub(crate) fn fit_step(profile: &[f64], start: Step, free: Free) -> Option<Step>
                 j[5] -= s.outer_level * p * zo * inv;
                 j[6] = -s.outer_level * p * inv;
             }
+            // Inactive parameters have zero derivatives: accumulate without branches.
+            for (a, ja) in j.iter_mut().enumerate() {
+                *ja *= f64::from(u8::from(active[a]));
+            }
             let r = v - model;
             for a in 0..N {
-                if !active[a] {
-                    continue;
-                }
                 g[a] += j[a] * r;
                 for b in a..N {
-                    if active[b] {
-                        h[(a, b)] += j[a] * j[b];
-                    }
+                    h[(a, b)] += j[a] * j[b];
                 }
             }
         }
@@ -215,7 +214,7 @@ pub(crate) fn fit_step(profile: &[f64], start: Step, free: Free) -> Option<Step>
         if s.contrast <= 0.0 || !(s.position > 0.0 && s.position < last) {
             return None;
         }
-        if d[4].abs() < 1e-3 && d[5].abs() < 1e-3 * s.sigma && d[6].abs() < 1e-2 {
+        if d[4].abs() < 1e-2 && d[5].abs() < 1e-3 * s.sigma && d[6].abs() < 1e-2 {
             break;
         }
     }
@@ -291,4 +290,95 @@ fn gauss_table() -> &'static GaussTable {
         }
     });
     &TABLE
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A profile in steps of 0.5 px: a black border (25) from `-cell` to the edge at `edge`,
+    /// white (220) inside it and on the card up to `edge + margin`, background (110)
+    /// beyond, all blurred by a Gaussian of `sigma` px (the closed form, through erf).
+    fn profile(edge: f64, sigma: f64, cell: f64, margin: f64, n: usize) -> Vec<f64> {
+        let phi = |z: f64| 0.5 * (1.0 + libm::erf(z / std::f64::consts::SQRT_2));
+        (0..n)
+            .map(|j| {
+                let s = j as f64 * 0.5;
+                25.0 + 195.0 * phi((s - edge) / sigma) + 195.0 * phi((edge - cell - s) / sigma)
+                    - 110.0 * phi((s - edge - margin) / sigma)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_neighbouring_edges_modelled_leave_the_edge_in_place() {
+        // Blur 1.63 px, cells of 5.75 px: the 46 px marker at 4.5 m under a blur of 1.6 px.
+        let (edge, sigma, cell) = (4.6, 1.63, 5.75);
+        let v = profile(edge, sigma, cell, cell, 19);
+        let area = area_edge(&v, 20.0).unwrap();
+        let free = Free {
+            sigma: false,
+            outer: false,
+        };
+        let plain = Step::from_edge(&area, sigma / 0.5);
+        let alone = fit_step(&v, plain, free).unwrap();
+        let with = fit_step(
+            &v,
+            Step {
+                inner: Some(cell / 0.5),
+                outer: Some(cell / 0.5),
+                ..plain
+            },
+            free,
+        )
+        .unwrap();
+        let err = |s: Step| s.position * 0.5 - edge;
+        assert!(
+            err(with).abs() < 1e-3,
+            "with the neighbours: {} px",
+            err(with)
+        );
+        // Without them the white bit inside pulls the edge inward by a tenth of a pixel.
+        assert!(err(alone).abs() > 0.05, "alone: {} px", err(alone));
+    }
+
+    #[test]
+    fn the_survey_fit_finds_the_blur_and_the_card_edge() {
+        let (edge, sigma, cell, margin) = (9.0, 1.2, 5.0, 6.5);
+        let v = profile(edge, sigma, cell, margin, 60);
+        let (outer, drop) = outer_edge(&v, edge / 0.5, 1.0 / 0.5, 20.0).unwrap();
+        assert!(
+            (outer * 0.5 - margin).abs() < 0.3 && drop > 80.0,
+            "{outer} {drop}"
+        );
+        let start = Step {
+            dark: 30.0,
+            contrast: 180.0,
+            position: edge / 0.5 + 0.6,
+            sigma: 1.0 / 0.5,
+            inner: Some(cell / 0.5),
+            inner_level: 0.0,
+            outer: Some(outer),
+            outer_level: -drop,
+        };
+        let all = Free {
+            sigma: true,
+            outer: true,
+        };
+        let fit = fit_step(&v, start, all).unwrap();
+        assert!((fit.position * 0.5 - edge).abs() < 1e-4, "{fit:?}");
+        assert!((fit.sigma * 0.5 - sigma).abs() < 1e-4, "{fit:?}");
+        assert!((fit.outer.unwrap() * 0.5 - margin).abs() < 1e-3, "{fit:?}");
+    }
+
+    #[test]
+    fn the_steepest_rise_finds_an_edge_the_profile_is_not_centred_on() {
+        // A profile from a white bit (up to 2.5 px) over the 3 px border to the edge at
+        // 5.5 px: the area finds no contrast between its ends, the steepest rise the edge.
+        let v = profile(5.5, 0.5, 3.0, 20.0, 17);
+        assert!(area_edge(&v, 20.0).is_none());
+        let e = steepest_rise(&v, 20.0).unwrap();
+        assert!((e.position * 0.5 - 5.5).abs() < 0.1, "{}", e.position * 0.5);
+        assert!(steepest_rise(&[50.0; 10], 20.0).is_none());
+    }
 }
