@@ -15,7 +15,8 @@ pub struct EdgeOptions {
     /// Fraction of each side left out at both ends (near the corners the edge bends); at
     /// least three edge widths are always left out.
     pub end_gap: f64,
-    /// Half-length of the intensity profile across the edge on the first pass, px.
+    /// Half-length of the intensity profile across the edge on the first passes (steepest
+    /// rise, then area), px.
     pub reach_px: f64,
     /// Half-width of the blurred-step fit, in edge widths (the sigma of the Gaussian blur
     /// that gives the edges' spread); the profile reaches one pixel further.
@@ -79,9 +80,10 @@ impl Refined {
 /// phase while the neighbouring edges stay out of the profile, and closer than a Gaussian
 /// model where the pixels' box and the interpolation shape the edge.
 const FIT_MIN_WIDTH_PX: f64 = 1.0;
-/// Profile step along the normal, px: for the area under the profile, and for the fits
-/// (the bilinear interpolation between pixels adds nothing a finer step would see).
+/// Profile step along the normal for the steepest rise and the area, px.
 const AREA_STEP: f64 = 0.25;
+/// Profile step along the normal for the step fits, px (the bilinear interpolation between
+/// pixels adds nothing a finer step would see to the fit).
 const STEP: f64 = 0.5;
 /// Most profile samples (reach up to 8 px).
 const MAX_PROFILE: usize = 65;
@@ -114,8 +116,9 @@ struct Survey {
 
 /// Refines the corners of one marker (pixel corners from the detector, OpenCV order;
 /// `cells` across it, bits + 2): the sides are fitted again around the current corners until
-/// the corners stop moving. The first pass locates the edges by the area under their
-/// profiles and measures the edge width; where it is wider than the pixels make it, each
+/// the corners stop moving. The first pass places the edges at their profiles' steepest
+/// rise (the detector's corners may be a pixel off); the next by the area under the profiles,
+/// which also measures the edge width; where it is wider than the pixels make it, each
 /// side's mean profile is surveyed once for the blur and the card's outer edge, and later
 /// passes fit each profile with a blurred step plus the inner edge of the border and the
 /// card's edge, so that their blur does not pull it. A side both of whose corners stood still
