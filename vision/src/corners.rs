@@ -15,7 +15,8 @@ pub struct EdgeOptions {
     /// Fraction of each side left out at both ends (near the corners the edge bends); at
     /// least three edge widths are always left out.
     pub end_gap: f64,
-    /// Half-length of the intensity profile across the edge on the first pass, px.
+    /// Half-length of the intensity profile across the edge on the first passes (steepest
+    /// rise, then area), px.
     pub reach_px: f64,
     /// Half-width of the blurred-step fit, in edge widths (the sigma of the Gaussian blur
     /// that gives the edges' spread); the profile reaches one pixel further.
@@ -79,9 +80,10 @@ impl Refined {
 /// phase while the neighbouring edges stay out of the profile, and closer than a Gaussian
 /// model where the pixels' box and the interpolation shape the edge.
 const FIT_MIN_WIDTH_PX: f64 = 1.0;
-/// Profile step along the normal, px: for the area under the profile, and for the fits
-/// (the bilinear interpolation between pixels adds nothing a finer step would see).
+/// Profile step along the normal for the steepest rise and the area, px.
 const AREA_STEP: f64 = 0.25;
+/// Profile step along the normal for the step fits, px (the bilinear interpolation between
+/// pixels adds nothing a finer step would see to the fit).
 const STEP: f64 = 0.5;
 /// Most profile samples (reach up to 8 px).
 const MAX_PROFILE: usize = 65;
@@ -114,8 +116,9 @@ struct Survey {
 
 /// Refines the corners of one marker (pixel corners from the detector, OpenCV order;
 /// `cells` across it, bits + 2): the sides are fitted again around the current corners until
-/// the corners stop moving. The first pass locates the edges by the area under their
-/// profiles and measures the edge width; where it is wider than the pixels make it, each
+/// the corners stop moving. The first pass places the edges at their profiles' steepest
+/// rise (the detector's corners may be a pixel off); the next by the area under the profiles,
+/// which also measures the edge width; where it is wider than the pixels make it, each
 /// side's mean profile is surveyed once for the blur and the card's outer edge, and later
 /// passes fit each profile with a blurred step plus the inner edge of the border and the
 /// card's edge, so that their blur does not pull it. A side both of whose corners stood still
@@ -253,6 +256,8 @@ struct Side {
     width_px: f64,
     /// Profiles along the side.
     samples: usize,
+    /// Each profile's step fit on the latest pass (the next one starts from it).
+    fits: Vec<Option<edge_profile::Step>>,
 }
 
 /// Buffers of the side fits, reused from side to side and pass to pass.
@@ -415,6 +420,10 @@ fn fit_side(
     let half = (n_profile / 2) as f64 * step;
     let mut profile = [0.0f64; MAX_PROFILE];
     side.points.clear();
+    if matches!(locate, Locate::Step(_)) && side.fits.len() != samples {
+        side.fits.clear();
+        side.fits.resize(samples, None);
+    }
     let widths = &mut scratch.values;
     widths.clear();
     for i in 0..samples {
@@ -439,21 +448,26 @@ fn fit_side(
                 e.position
             }
             Locate::Step(s) => {
-                let mut start = edge_profile::Step::from_edge(&e, s.sigma_px / STEP);
-                let near = (opts.fit_window + 3.0) * s.sigma_px;
-                start.inner = (s.cell_px < near).then_some(s.cell_px / STEP);
-                start.outer = s.outer_px.filter(|&o| o < near).map(|o| o / STEP);
-                let free = Free {
-                    sigma: false,
-                    outer: false,
-                };
                 // The samples within the window of the profile's middle, where the edge
                 // is once the corners settle: the same samples from pass to pass.
                 let reach = (opts.fit_window * s.sigma_px / STEP).round() as usize;
                 let lo = (n_profile / 2).saturating_sub(reach);
                 let hi = (n_profile / 2 + reach).min(n_profile - 1);
-                start.position -= lo as f64;
-                match edge_profile::fit_step(&profile[lo..=hi], start, free) {
+                // From this profile's fit on the previous pass, else from its area.
+                let start = side.fits[i].unwrap_or_else(|| {
+                    let mut start = edge_profile::Step::from_edge(&e, s.sigma_px / STEP);
+                    let near = (opts.fit_window + 3.0) * s.sigma_px;
+                    start.inner = (s.cell_px < near).then_some(s.cell_px / STEP);
+                    start.outer = s.outer_px.filter(|&o| o < near).map(|o| o / STEP);
+                    start.position -= lo as f64;
+                    start
+                });
+                let free = Free {
+                    sigma: false,
+                    outer: false,
+                };
+                side.fits[i] = edge_profile::fit_step(&profile[lo..=hi], start, free);
+                match side.fits[i] {
                     Some(f) => f.position + lo as f64,
                     None => continue,
                 }
