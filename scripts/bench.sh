@@ -50,20 +50,13 @@ best "maneuverability ik: 1,000,000-row twist CSV -> wheel commands" "$bin" mane
 "$bin" workspace -m data/tarantula.json --constrained --samples 1000000 --quiet -o "$work/cloud.csv"
 best "plot workspace: 1,000,000-point cloud -> PNG" "$bin" plot workspace "$work/cloud.csv" --out "$work/cloud.png"
 
-echo "== tracking: 1280 x 1024 MJPG video, 6 markers in view, whole process, decoding included"
-"$bin" track markers --ids 0-5 --cols 3 --gap-mm 400 -o "$work/wall.svg" --map "$work/wall.json"
+echo "== tracking: 1280 x 1024 MJPG video of the 129-frame walk, 18 markers in view, whole process, decoding included"
+"$bin" track markers --ids 0-17 --cols 6 --gap-mm 200 -o "$work/wall.svg" --map "$work/wall.json"
 "$bin" track render -c data/paper_camera.yml -m "$work/wall.json" -p data/synthetic/path.csv \
   -o "$work/walk.avi" --fourcc MJPG -q
 frames=$(($(wc -l < data/synthetic/path.csv) - 1))
 # wall seconds of one run of a command
-seconds() { local s; s=$(date +%s%N); "$@" >/dev/null; awk -v ns="$(( $(date +%s%N) - s ))" 'BEGIN { printf "%.3f", ns / 1e9 }'; }
-declare -A took
-for windows in 3,23,10 15,15,10; do
-  took[$windows]=$(seconds "$bin" track poses "$work/walk.avi" -c data/paper_camera.yml -m "$work/wall.json" -q \
-    --threshold-px "$windows" -o "$work/poses.csv")
-  awk -v f="$frames" -v t="${took[$windows]}" -v w="$windows" \
-    'BEGIN { printf "track poses (threshold windows %s): %d frames in %.2f s, %.1f frames/s\n", w, f, t, f / t }'
-done
+seconds() { local s; s=$(date +%s%N); "$@" >/dev/null 2>&1; awk -v ns="$(( $(date +%s%N) - s ))" 'BEGIN { printf "%.3f", ns / 1e9 }'; }
 # The peer: the plain OpenCV-Python loop, with OpenCV 5 from pip (in target/bench-venv) unless
 # $PYTHON names an interpreter that imports cv2.
 py=${PYTHON:-}
@@ -74,14 +67,33 @@ if [ -z "$py" ]; then
     python3 -m venv target/bench-venv >&2 && "$py" -m pip install -q opencv-contrib-python-headless numpy >&2 || true
   fi
 fi
+have_py=false
 if "$py" -c "import cv2" 2>/dev/null; then
-  t=$(seconds "$py" scripts/vision_opencv_loop.py "$work/walk.avi" "$work/wall.json" data/paper_camera.yml)
+  have_py=true
   "$py" scripts/vision_opencv_loop.py "$work/walk.avi" "$work/wall.json" data/paper_camera.yml
-  awk -v f="$frames" -v t="$t" -v a="${took[3,23,10]}" -v b="${took[15,15,10]}" \
-    'BEGIN { printf "opencv-python loop, whole process: %.2f s, %.1f frames/s; track poses is %.2fx as fast (default windows), %.2fx (15,15,10)\n", t, f / t, t / a, t / b }'
 else
   echo "no Python with OpenCV: no OpenCV-Python comparison"
 fi
+track=("$bin" track poses "$work/walk.avi" -c data/paper_camera.yml -m "$work/wall.json" -q -o "$work/poses.csv")
+loop=("$py" scripts/vision_opencv_loop.py "$work/walk.avi" "$work/wall.json" data/paper_camera.yml)
+# Paired runs: each round times the default, --corners subpix and the loop back to back (the
+# machine's load changes slowly); the best of 3 rounds of each. On both cores, then pinned to one.
+for cores in 2 1; do
+  pin=(); [ "$cores" = 1 ] && pin=(taskset -c 0)
+  best_e=0; best_s=0; best_l=0
+  for _ in 1 2 3; do
+    e=$(seconds "${pin[@]}" "${track[@]}")
+    s=$(seconds "${pin[@]}" "${track[@]}" --corners subpix)
+    l=0; $have_py && l=$(seconds "${pin[@]}" "${loop[@]}")
+    best_e=$(awk -v a="$best_e" -v b="$e" 'BEGIN { print (a == 0 || b < a) ? b : a }')
+    best_s=$(awk -v a="$best_s" -v b="$s" 'BEGIN { print (a == 0 || b < a) ? b : a }')
+    best_l=$(awk -v a="$best_l" -v b="$l" 'BEGIN { print (a == 0 || b < a) ? b : a }')
+  done
+  awk -v c="$cores" -v f="$frames" -v e="$best_e" -v s="$best_s" -v l="$best_l" -v load="$(cut -d' ' -f1 /proc/loadavg)" 'BEGIN {
+    printf "%d core(s), load %s: track poses %.2f s (%.1f frames/s), --corners subpix %.2f s", c, load, e, f / e, s
+    if (l > 0) printf "; OpenCV-Python loop %.2f s: track poses %.2fx its throughput, subpix %.2fx", l, l / e, l / s
+    printf "\n" }'
+done
 
 echo "== inverse kinematics: Robotics Toolbox for Python's ikine_LM on the chain of benches/ik.rs"
 py=${PYTHON:-python3}

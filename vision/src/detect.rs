@@ -5,6 +5,7 @@
 use super::cv;
 use super::dictionary::Dictionary;
 use super::image::Gray;
+use super::predict::Region;
 use nalgebra::Point2;
 use opencv::core::{Point2f, Ptr, Vector};
 use opencv::prelude::*;
@@ -125,8 +126,8 @@ impl Detector {
     /// A detector for `dict` with OpenCV's parameters except the corner refinement.
     pub fn new(dict: &Dictionary, refinement: Refinement) -> Result<Detector> {
         let what = "detector parameters";
-        // OpenCV 4.6 refines with one fixed window: the scaled one is applied afterwards.
         let mut params = opencv::aruco::DetectorParameters::create().map_err(cv(what))?;
+        // OpenCV 4.6 refines with one fixed window: the scaled one is applied afterwards.
         params.set_corner_refinement_method(opencv::aruco::CORNER_REFINE_NONE);
         params.set_min_marker_distance_rate(min_marker_distance_rate(dict.bits() + 2));
         Ok(Detector {
@@ -153,7 +154,7 @@ impl Detector {
     /// [`same_marker`]; two markers sharing an id are both kept).
     pub fn detect(&self, image: &Gray) -> Result<Vec<Detection>> {
         let m = image.as_mat()?;
-        let mut found = self.detect_raw(&m)?;
+        let mut found = self.detect_raw(&m, &self.params)?;
         if let Refinement::Subpix(max) = self.refinement {
             for d in &mut found {
                 d.corners = subpix(&m, &d.corners, subpix_window(&d.corners, self.cells, max))?;
@@ -162,8 +163,45 @@ impl Detector {
         Ok(found)
     }
 
-    /// The detector's unrefined corners.
-    fn detect_raw(&self, image: &impl opencv::core::ToInputArray) -> Result<Vec<Detection>> {
+    /// Searches one region of an image for its marker, with the same threshold windows as a
+    /// full image: inside the region the candidates are those of the full image, so the
+    /// corners are too. Of several detections of the id, the one nearest the predicted
+    /// corners.
+    pub fn detect_in(&self, image: &Gray, region: &Region) -> Result<Option<Detection>> {
+        let m = image.as_mat()?;
+        let rect = opencv::core::Rect::new(region.x, region.y, region.width, region.height);
+        let roi = m.roi(rect).map_err(cv("search region"))?;
+        let offset = nalgebra::Vector2::new(f64::from(region.x), f64::from(region.y));
+        let distance = |d: &Detection| -> f64 {
+            d.corners
+                .iter()
+                .zip(&region.corners)
+                .map(|(p, q)| (p + offset - q).norm_squared())
+                .sum()
+        };
+        let best = self
+            .detect_raw(&roi, &self.params)?
+            .into_iter()
+            .filter(|d| d.id == region.id)
+            .min_by(|a, b| distance(a).total_cmp(&distance(b)));
+        let Some(mut d) = best else {
+            return Ok(None);
+        };
+        for c in &mut d.corners {
+            *c += offset;
+        }
+        if let Refinement::Subpix(max) = self.refinement {
+            d.corners = subpix(&m, &d.corners, subpix_window(&d.corners, self.cells, max))?;
+        }
+        Ok(Some(d))
+    }
+
+    /// The detector's unrefined corners with these parameters.
+    fn detect_raw(
+        &self,
+        image: &impl opencv::core::ToInputArray,
+        params: &Ptr<opencv::aruco::DetectorParameters>,
+    ) -> Result<Vec<Detection>> {
         let what = "detecting markers";
         let mut corners = Vector::<Vector<Point2f>>::new();
         let mut ids = Vector::<i32>::new();
@@ -173,7 +211,7 @@ impl Detector {
             &self.dictionary,
             &mut corners,
             &mut ids,
-            &self.params,
+            params,
             &mut rejected,
         )
         .map_err(cv(what))?;

@@ -3,15 +3,16 @@
 //! Levenberg–Marquardt), drop markers whose reprojection error stands out, and solve again.
 //! [`track_frames`] runs it over a frame source in parallel, keeping the frame order.
 
-use super::PerThread;
 use super::camera::Camera;
 use super::corners::EdgeOptions;
 use super::detect::{Detection, Detector, Refinement};
 use super::dictionary::Dictionary;
+use super::frames;
 use super::image::{Frame, FrameSource, Gray};
 use super::map_format::MarkerMap;
 use super::marker_corners::{self, Placement};
 use super::pnp::{self, Pair, Pinhole};
+use super::predict;
 use nalgebra::{Isometry3, Point2, Translation3, UnitQuaternion, Vector2};
 use rayon::prelude::*;
 use tarantula::error::{Error, Result};
@@ -51,6 +52,9 @@ pub struct TrackOptions {
     pub threshold_windows: (i32, i32, i32),
     /// A frame whose reprojection RMS exceeds this, px, is [`Status::Rejected`].
     pub max_rms_px: f64,
+    /// Search every this many frames the whole image (and the frames between only where the
+    /// map's markers are predicted); 1: every frame in full.
+    pub full_frame_every: usize,
 }
 
 impl Default for TrackOptions {
@@ -61,9 +65,13 @@ impl Default for TrackOptions {
             min_markers: 1,
             threshold_windows: (3, 23, 10),
             max_rms_px: 2.0,
+            full_frame_every: FULL_FRAME_EVERY,
         }
     }
 }
+
+/// The default [`TrackOptions::full_frame_every`].
+pub const FULL_FRAME_EVERY: usize = 10;
 
 /// Weight of a marker whose edges could not be fitted and whose corners come from
 /// cornerSubPix instead (edge-fitted corners weigh 1): cornerSubPix corners scatter about
@@ -173,6 +181,15 @@ pub struct Observation {
     pub sigma_px: Option<f64>,
 }
 
+/// The last located frames of a sequence (camera -> world), for predicting the next one.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Motion {
+    /// The previous frame's pose, when it has one.
+    pub last: Option<Isometry3<f64>>,
+    /// The one before it, when it has one.
+    pub before: Option<Isometry3<f64>>,
+}
+
 /// Camera, map and settings: everything to locate a frame.
 pub struct Tracker<'a> {
     camera: &'a Camera,
@@ -226,6 +243,57 @@ impl<'a> Tracker<'a> {
         self.solve(image, &detections)
     }
 
+    /// Locates one image searching only the regions where the map's markers appear seen from
+    /// `predicted` (camera -> world; see [`predict::regions`]). Markers outside the map are not
+    /// searched for, so they are not counted as detected.
+    pub fn locate_predicted(
+        &self,
+        detector: &Detector,
+        image: &Gray,
+        predicted: &Isometry3<f64>,
+    ) -> Result<FramePose> {
+        let regions = predict::regions(self.camera, self.map, predicted, image.width, image.height);
+        let mut detections = Vec::with_capacity(regions.len());
+        for r in &regions {
+            if let Some(d) = detector.detect_in(image, r)? {
+                detections.push(d);
+            }
+        }
+        detections.sort_by_key(|d| d.id);
+        self.solve(image, &detections)
+    }
+
+    /// Locates the next frame of a sequence: in the regions predicted by constant velocity
+    /// from the last located frames (`motion`), or in full on the first frame, after a frame
+    /// without pose, and when the prediction finds no pose; then records the frame in
+    /// `motion`.
+    pub fn locate_next(
+        &self,
+        detector: &Detector,
+        image: &Gray,
+        motion: &mut Motion,
+    ) -> Result<FramePose> {
+        let predicted = motion
+            .last
+            .map(|last| predict::extrapolate(&last, motion.before.as_ref()));
+        let predicted_pose = match &predicted {
+            Some(p) => Some(self.locate_predicted(detector, image, p)?),
+            None => None,
+        };
+        let fp = match predicted_pose {
+            Some(fp) if fp.status == Status::Ok => fp,
+            _ => self.locate(detector, image)?,
+        };
+        *motion = match fp.world_from_camera {
+            Some(p) => Motion {
+                last: Some(p),
+                before: motion.last,
+            },
+            None => Motion::default(),
+        };
+        Ok(fp)
+    }
+
     /// The mapped detections' corners (edge-fitted, or cornerSubPix where the edges cannot be
     /// fitted), and the detections left out: unmapped ids, ids seen twice, and markers whose
     /// card reaches the image border.
@@ -234,34 +302,49 @@ impl<'a> Tracker<'a> {
         image: &Gray,
         detections: &[Detection],
     ) -> Result<(Vec<Observation>, Rejections)> {
+        /// What becomes of one detection.
+        enum Fate {
+            Used(Observation),
+            Unmapped,
+            Duplicate,
+            Border,
+        }
+        let edges = match &self.opts.corners {
+            CornerMethod::Edges(e) => Some(e),
+            CornerMethod::Subpix(_) => None,
+        };
+        // the markers are independent: their corners are placed in parallel
+        let fates: Vec<Result<Fate>> = detections
+            .par_iter()
+            .map(|d| {
+                let Some(&Some(marker)) = self.index.get(d.id as usize) else {
+                    return Ok(Fate::Unmapped);
+                };
+                if detections.iter().filter(|o| o.id == d.id).count() > 1 {
+                    return Ok(Fate::Duplicate);
+                }
+                if !clear_of_border(&d.corners, self.cells, image.width, image.height) {
+                    return Ok(Fate::Border);
+                }
+                let p = marker_corners::place(image, self.camera, d, self.cells, edges)?;
+                let fallback = edges.is_some() && p.placement == Placement::Subpix;
+                Ok(Fate::Used(Observation {
+                    marker,
+                    corners: p.ideal,
+                    weight: if fallback { FALLBACK_WEIGHT } else { 1.0 },
+                    sigma_px: p.sigma_px,
+                }))
+            })
+            .collect();
         let mut obs = Vec::with_capacity(detections.len());
         let mut rejected = Rejections::default();
-        for d in detections {
-            let Some(&Some(marker)) = self.index.get(d.id as usize) else {
-                rejected.unmapped += 1;
-                continue;
-            };
-            if detections.iter().filter(|o| o.id == d.id).count() > 1 {
-                rejected.duplicate += 1;
-                continue;
+        for f in fates {
+            match f? {
+                Fate::Used(o) => obs.push(o),
+                Fate::Unmapped => rejected.unmapped += 1,
+                Fate::Duplicate => rejected.duplicate += 1,
+                Fate::Border => rejected.border += 1,
             }
-            if !clear_of_border(&d.corners, self.cells, image.width, image.height) {
-                rejected.border += 1;
-                continue;
-            }
-            let edges = match &self.opts.corners {
-                CornerMethod::Edges(e) => Some(e),
-                CornerMethod::Subpix(_) => None,
-            };
-            let p = marker_corners::place(image, self.camera, d, self.cells, edges)?;
-            let fallback = edges.is_some() && p.placement == Placement::Subpix;
-            let o = Observation {
-                marker,
-                corners: p.ideal,
-                weight: if fallback { FALLBACK_WEIGHT } else { 1.0 },
-                sigma_px: p.sigma_px,
-            };
-            obs.push(o);
         }
         Ok((obs, rejected))
     }
@@ -412,78 +495,12 @@ pub struct TrackedFrame {
     pub pose: FramePose,
 }
 
-/// Frames decoded and processed per parallel batch.
-const BATCH: usize = 32;
-
-/// Runs `work` on every frame of `source` in parallel batches (image files are decoded in
-/// parallel too) and calls `emit` with each result in frame order. `work` gets the frame and
-/// where it comes from (the image file, or the video). Returns the number of frames.
-pub fn process_frames<T: Send>(
-    source: &mut FrameSource,
-    work: &(dyn Fn(&Frame, &str) -> Result<T> + Sync),
-    emit: &mut dyn FnMut(u64, Option<f64>, T) -> Result<()>,
-) -> Result<u64> {
-    let mut count = 0u64;
-    if let Some(files) = source.image_files() {
-        let files = files.to_vec();
-        for (b, chunk) in files.chunks(BATCH).enumerate() {
-            let results: Vec<Result<(u64, T)>> = chunk
-                .par_iter()
-                .enumerate()
-                .map(|(i, path)| {
-                    let index = (b * BATCH + i) as u64;
-                    let frame = Frame {
-                        index,
-                        t_s: None,
-                        image: Gray::read(path)?,
-                    };
-                    Ok((index, work(&frame, path)?))
-                })
-                .collect();
-            for r in results {
-                let (frame, out) = r?;
-                emit(frame, None, out)?;
-                count += 1;
-            }
-        }
-        return Ok(count);
-    }
-    let name = source.name();
-    let mut current = Vec::with_capacity(BATCH);
-    source.read_video(0, BATCH, &mut current)?;
-    if current.is_empty() {
-        return Err(Error::input(
-            tarantula::error::Location::file(&name),
-            "the video has no frames",
-        ));
-    }
-    while !current.is_empty() {
-        let mut next = Vec::with_capacity(BATCH);
-        let next_index = current.last().map_or(0, |f| f.index + 1);
-        let (read, results) = rayon::join(
-            || source.read_video(next_index, BATCH, &mut next),
-            || {
-                current
-                    .par_iter()
-                    .map(|f| work(f, &name).map(|p| (f.index, f.t_s, p)))
-                    .collect::<Vec<_>>()
-            },
-        );
-        for r in results {
-            let (frame, stamp, out) = r?;
-            emit(frame, stamp, out)?;
-            count += 1;
-        }
-        read?;
-        current = next;
-    }
-    Ok(count)
-}
-
-/// Tracks every frame of `source` in parallel (frame order kept), calling `emit` for each
-/// in order. `fps` gives the times (required for images; for a video it overrides the
-/// container's timestamps). `tick` is called once per frame done (progress). Every frame must
-/// have the camera's size.
+/// Tracks every frame of `source`, calling `emit` for each in order. Frames go in chains of
+/// [`TrackOptions::full_frame_every`] consecutive frames, chains in parallel; in a chain the
+/// first frame is searched in full and each next one in the regions its predecessors predict
+/// (see [`Tracker::locate_next`]). `fps` gives the times (required for images; for a video it
+/// overrides the container's timestamps). `tick` is called once per frame done (progress).
+/// Every frame must have the camera's size.
 pub fn track_frames(
     source: &mut FrameSource,
     dictionary: &Dictionary,
@@ -492,18 +509,37 @@ pub fn track_frames(
     tick: &(dyn Fn() + Sync),
     emit: &mut dyn FnMut(TrackedFrame) -> Result<()>,
 ) -> Result<u64> {
-    let detectors = PerThread::new(|| tracker.detector(dictionary))?;
-    let locate = |frame: &Frame, name: &str| -> Result<FramePose> {
-        tracker.check_size(&frame.image, name)?;
-        tick();
-        detectors.with(|d| tracker.locate(d, &frame.image))
+    // detectors are taken for a whole chain and given back, so that the chain's own parallel
+    // work (its markers) never waits for one
+    let idle = std::sync::Mutex::new(Vec::new());
+    let locate = |frames: &[Frame], names: &[&str]| -> Result<Vec<FramePose>> {
+        let spare = idle.lock().map(|mut v| v.pop()).unwrap_or(None);
+        let detector = match spare {
+            Some(d) => d,
+            None => tracker.detector(dictionary)?,
+        };
+        let mut motion = Motion::default();
+        let poses = frames
+            .iter()
+            .zip(names)
+            .map(|(f, name)| {
+                tracker.check_size(&f.image, name)?;
+                tick();
+                tracker.locate_next(&detector, &f.image, &mut motion)
+            })
+            .collect();
+        if let Ok(mut v) = idle.lock() {
+            v.push(detector);
+        }
+        poses
     };
     let time = |index: u64, stamp: Option<f64>| match (fps, stamp) {
         (Some(f), _) => index as f64 / f,
         (None, Some(t)) => t,
         (None, None) => f64::NAN,
     };
-    process_frames(source, &locate, &mut |frame, stamp, pose| {
+    let chain = tracker.opts.full_frame_every.max(1);
+    frames::process_chains(source, chain, &locate, &mut |frame, stamp, pose| {
         emit(TrackedFrame {
             frame,
             t_s: time(frame, stamp),

@@ -8,9 +8,10 @@ use tarantula_vision::PerThread;
 use tarantula_vision::camera::Camera;
 use tarantula_vision::detect::{Detector, mean_side};
 use tarantula_vision::dictionary::{self, Dictionary};
+use tarantula_vision::frames::process_frames;
 use tarantula_vision::image::{FrameSource, write_encoded};
 use tarantula_vision::marker_corners::{self, Placed};
-use tarantula_vision::track::{CornerMethod, process_frames};
+use tarantula_vision::track::CornerMethod;
 
 /// Detect markers and place their corners in images, folders of images or a video.
 ///

@@ -61,6 +61,11 @@ pub struct Args {
     /// e.g. 15,15,10 for 40-60 px markers, is about three times faster).
     #[arg(long, default_value = "3,23,10")]
     threshold_px: String,
+    /// Search the whole image every N frames, and on the first frame and after a frame without
+    /// pose; the frames between are searched only where the map's markers are predicted from
+    /// the poses before them (constant velocity). 1: every frame in full.
+    #[arg(long, default_value_t = track::FULL_FRAME_EVERY, value_name = "N")]
+    full_frame_every: usize,
     /// True camera poses to compare with (frame, x_m..qz: camera -> map, as `track render`
     /// writes them); a second closing line then gives the position and orientation RMS errors.
     #[arg(long)]
@@ -101,6 +106,9 @@ impl TruthErrors {
 }
 
 pub fn run(args: Args) -> Result<()> {
+    if args.full_frame_every == 0 {
+        return Err(usage("--full-frame-every must be at least 1"));
+    }
     if args.fps.is_some_and(|f| !super::calibrate::positive(f)) {
         return Err(usage("--fps must be a positive number"));
     }
@@ -156,6 +164,7 @@ pub fn run(args: Args) -> Result<()> {
         min_markers: args.min_markers,
         threshold_windows: windows,
         max_rms_px: args.max_rms_px,
+        full_frame_every: args.full_frame_every,
     };
     let tracker = Tracker::new(&camera, &map, opts)?;
 

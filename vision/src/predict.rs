@@ -1,0 +1,165 @@
+//! Where each mapped marker should appear in the next frame: the camera pose extrapolated at
+//! constant velocity from the last located frames, every marker's corners projected through
+//! it, and a search region around each marker that faces the camera and falls in the image.
+
+use super::camera::Camera;
+use super::detect::mean_side;
+use super::map_format::MarkerMap;
+use nalgebra::{Isometry3, Point2};
+
+/// Margin of a search region around the predicted marker, in marker sides (each way): room
+/// for the prediction's error (the motion's change between frames) and for the detector's
+/// threshold window.
+pub const SEARCH_MARGIN_SIDES: f64 = 0.5;
+/// ... plus this many pixels.
+pub const SEARCH_MARGIN_PX: f64 = 6.0;
+
+/// The pose of the next frame (camera -> world) at constant velocity: the motion from
+/// `before` to `last` (consecutive frames) repeated; `last` itself without `before`.
+pub fn extrapolate(last: &Isometry3<f64>, before: Option<&Isometry3<f64>>) -> Isometry3<f64> {
+    match before {
+        Some(b) => last * (b.inverse() * last),
+        None => *last,
+    }
+}
+
+/// A rectangle of the image to search for one marker.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Region {
+    /// The marker's id.
+    pub id: u32,
+    /// Left column and top row, px.
+    pub x: i32,
+    /// Top row, px.
+    pub y: i32,
+    /// Width, px.
+    pub width: i32,
+    /// Height, px.
+    pub height: i32,
+    /// The predicted marker's mean side, px.
+    pub side_px: f64,
+    /// Its predicted corners (image pixels, OpenCV order).
+    pub corners: [Point2<f64>; 4],
+}
+
+/// The search regions of every mapped marker seen from `world_from_camera` in a `width` x
+/// `height` image: markers in front of the camera and facing it, their corners' bounding
+/// box grown by [`SEARCH_MARGIN_SIDES`] sides and [`SEARCH_MARGIN_PX`], clipped to the image;
+/// markers whose region leaves no marker-sized part of the image are skipped.
+pub fn regions(
+    camera: &Camera,
+    map: &MarkerMap,
+    world_from_camera: &Isometry3<f64>,
+    width: usize,
+    height: usize,
+) -> Vec<Region> {
+    let eye = world_from_camera.translation.vector;
+    map.markers
+        .iter()
+        .filter_map(|m| {
+            let pose = m.pose();
+            let facing =
+                (eye - pose.translation.vector).dot(&(pose.rotation * nalgebra::Vector3::z()));
+            if facing <= 0.0 {
+                return None;
+            }
+            let world = m.corners();
+            let mut corners = [Point2::origin(); 4];
+            for (c, w) in corners.iter_mut().zip(&world) {
+                *c = camera.project(&world_from_camera.inverse_transform_point(w))?;
+            }
+            let side = mean_side(&corners);
+            let grow = SEARCH_MARGIN_SIDES * side + SEARCH_MARGIN_PX;
+            let (lo, hi) = corners.iter().fold(
+                (
+                    Point2::new(f64::INFINITY, f64::INFINITY),
+                    Point2::new(f64::NEG_INFINITY, f64::NEG_INFINITY),
+                ),
+                |(lo, hi), c| (lo.inf(c), hi.sup(c)),
+            );
+            let x0 = (lo.x - grow).floor().max(0.0);
+            let y0 = (lo.y - grow).floor().max(0.0);
+            let x1 = (hi.x + grow).ceil().min(width as f64);
+            let y1 = (hi.y + grow).ceil().min(height as f64);
+            if !(x1 - x0 >= side && y1 - y0 >= side && side.is_finite()) {
+                return None;
+            }
+            Some(Region {
+                id: m.id,
+                x: x0 as i32,
+                y: y0 as i32,
+                width: (x1 - x0) as i32,
+                height: (y1 - y0) as i32,
+                side_px: side,
+                corners,
+            })
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::map_format;
+    use crate::render;
+    use nalgebra::{Point3, Translation3, UnitQuaternion, Vector3};
+
+    #[test]
+    fn constant_velocity_repeats_the_last_motion() {
+        let a = Isometry3::from_parts(
+            Translation3::new(0.1, 0.2, 3.0),
+            UnitQuaternion::from_euler_angles(0.1, -0.2, 0.3),
+        );
+        let step = Isometry3::from_parts(
+            Translation3::new(0.02, -0.01, 0.005),
+            UnitQuaternion::from_euler_angles(0.01, 0.02, -0.015),
+        );
+        let b = a * step;
+        let c = extrapolate(&b, Some(&a));
+        let want = b * step;
+        assert!((c.translation.vector - want.translation.vector).norm() < 1e-12);
+        assert!(c.rotation.angle_to(&want.rotation) < 1e-12);
+        assert_eq!(extrapolate(&b, None), b);
+    }
+
+    #[test]
+    fn regions_hold_the_markers_in_view_and_only_them() {
+        let camera = render::paper_camera();
+        let wall = Isometry3::from_parts(
+            Translation3::new(0.0, 0.0, 1.0),
+            map_format::facing(-Vector3::y()),
+        );
+        let mut map = map_format::MarkerMap::new("ARUCO_MIP_36H12", 0.0992);
+        map.markers = map_format::grid(0, 3, 2, 0.0992, 0.5, &wall);
+        // looking at the wall's right column from 4.5 m: the left column is out of view
+        let eye = render::look_at(
+            Point3::new(1.2, -4.5, 1.0),
+            Point3::new(1.2, 0.0, 1.0),
+            Vector3::z(),
+        )
+        .unwrap();
+        let found = regions(&camera, &map, &eye, 1280, 1024);
+        let ids: Vec<u32> = found.iter().map(|r| r.id).collect();
+        assert_eq!(ids, [1, 2, 4, 5]);
+        for r in &found {
+            // 99.2 mm at about 4.5 m with f = 2083 px
+            assert!((r.side_px - 0.0992 * 2083.0 / 4.5).abs() < 3.0, "{r:?}");
+            for c in &r.corners {
+                let margin = SEARCH_MARGIN_SIDES * r.side_px;
+                assert!(c.x - f64::from(r.x) >= margin - 1.0, "{r:?}");
+                assert!(f64::from(r.x + r.width) - c.x >= margin - 1.0, "{r:?}");
+                assert!(c.y - f64::from(r.y) >= margin - 1.0);
+                assert!(f64::from(r.y + r.height) - c.y >= margin - 1.0);
+            }
+            assert!(r.x >= 0 && r.y >= 0 && r.x + r.width <= 1280 && r.y + r.height <= 1024);
+        }
+        // from behind the wall nothing faces the camera
+        let behind = render::look_at(
+            Point3::new(0.0, 4.5, 1.0),
+            Point3::new(0.0, 0.0, 1.0),
+            Vector3::z(),
+        )
+        .unwrap();
+        assert!(regions(&camera, &map, &behind, 1280, 1024).is_empty());
+    }
+}
