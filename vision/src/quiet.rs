@@ -1,13 +1,12 @@
-//! Every failure is one line of ours: OpenCV's own log and the messages the C libraries under
-//! it print (libpng's `libpng error: ...`, libjpeg's warnings, FFmpeg's `[mjpeg @ ...]`,
-//! GStreamer's) are not shown.
+//! Every failure is one line of ours: the messages the C libraries under OpenCV print
+//! (libpng's `libpng error: ...`, libjpeg's warnings, FFmpeg's `[mjpeg @ ...]`, GStreamer's)
+//! are not shown (OpenCV's own log is silenced by its log level).
 
-/// Silences OpenCV's log and, on Linux, points the C library's `stderr` stream (which libpng,
-/// libjpeg, FFmpeg and GLib write to) at `/dev/null`. Rust's own messages (`eprintln!`, the
-/// progress bar) write to file descriptor 2 directly and are unaffected. Call it first thing
-/// in `main`, before any other thread starts.
-pub fn silence_libraries() {
-    let _ = opencv::core::set_log_level(opencv::core::LogLevel::LOG_LEVEL_SILENT);
+/// Points the C library's `stderr` stream (which libpng, libjpeg, FFmpeg and GLib write to) at
+/// `/dev/null`, on Linux. Rust's own messages (`eprintln!`, the progress bar) write to file
+/// descriptor 2 directly and are unaffected. Call it first thing in `main`, before any other
+/// thread starts.
+pub fn silence_c_stderr() {
     #[cfg(target_os = "linux")]
     {
         use std::ffi::{c_char, c_void};

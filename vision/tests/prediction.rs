@@ -10,8 +10,9 @@ mod warp;
 
 use nalgebra::{Isometry3, Point3, Vector3};
 use tarantula_vision::dictionary::Dictionary;
+use tarantula_vision::predict;
 use tarantula_vision::render;
-use tarantula_vision::track::{CornerMethod, Motion, Status, TrackOptions, Tracker};
+use tarantula_vision::track::{CornerMethod, FramePose, Motion, Status, TrackOptions, Tracker};
 use tracking::Renderer;
 
 /// 24 views 4.5 m from the wall, sliding 3.5 cm a frame to the right (about 16 px) while the
@@ -40,27 +41,49 @@ fn check(r: Renderer, corners: CornerMethod, position_m: f64, angle_rad: f64) {
     };
     let tracker = Tracker::new(&cam, &map, opts).unwrap();
     let detector = tracker.detector(&dict).unwrap();
-    let mut motion = Motion::default();
-    let mut counts = Vec::new();
-    for (k, image) in frames.iter().enumerate() {
-        let full = tracker.locate(&detector, image).unwrap();
-        let next = tracker.locate_next(&detector, image, &mut motion).unwrap();
-        let at = format!("{r:?}, frame {k}: full {full:?}, predicted {next:?}");
+    let same = |full: &FramePose, other: &FramePose, at: &str| {
         assert_eq!(full.status, Status::Ok, "{at}");
         assert_eq!(
-            (next.status, next.markers, next.fallback, next.rejected),
+            (other.status, other.markers, other.fallback, other.rejected),
             (full.status, full.markers, full.fallback, full.rejected),
             "{at}"
         );
         let (a, b) = (
             full.world_from_camera.unwrap(),
-            next.world_from_camera.unwrap(),
+            other.world_from_camera.unwrap(),
         );
         assert!(
             (a.translation.vector - b.translation.vector).norm() < position_m,
             "{at}"
         );
         assert!(a.rotation.angle_to(&b.rotation) < angle_rad, "{at}");
+    };
+    let mut motion = Motion::default();
+    let mut full_poses = Vec::new();
+    let mut counts = Vec::new();
+    for (k, image) in frames.iter().enumerate() {
+        let full = tracker.locate(&detector, image).unwrap();
+        // the sequence as `track poses` runs it (a frame the prediction misses is searched in
+        // full again) ...
+        let next = tracker.locate_next(&detector, image, &mut motion).unwrap();
+        same(
+            &full,
+            &next,
+            &format!("{r:?}, frame {k}: full {full:?}, sequence {next:?}"),
+        );
+        // ... and the predicted regions alone, from the two frames before
+        if k >= 2 {
+            let predicted = predict::extrapolate(&full_poses[k - 1], Some(&full_poses[k - 2]));
+            let only = tracker
+                .locate_predicted(&detector, image, &predicted)
+                .unwrap();
+            same(
+                &full,
+                &only,
+                &format!("{r:?}, frame {k}: full {full:?}, regions {only:?}"),
+            );
+        }
+        full_poses.push(full.world_from_camera.unwrap());
         counts.push(full.markers);
     }
     // the walk does bring markers into view

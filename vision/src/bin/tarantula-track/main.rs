@@ -66,8 +66,11 @@ impl Corners {
 }
 
 fn main() -> ExitCode {
-    // Every failure is one line of ours: OpenCV's and its decoders' own messages are not printed.
-    tarantula_vision::quiet::silence_libraries();
+    // libpng, FFmpeg and GStreamer print nothing
+    tarantula_vision::quiet::silence_c_stderr();
+    // Every failure is one line of ours: OpenCV's own warnings (decoders, video back ends,
+    // FileStorage) are not printed.
+    let _ = opencv::core::set_log_level(opencv::core::LogLevel::LOG_LEVEL_SILENT);
     let args = match common::parse_args::<Args>() {
         Ok(v) => v,
         Err(code) => return code,
