@@ -1,15 +1,12 @@
 //! One command line for every subcommand: time columns in any unit, values the model refuses,
 //! duplicate JSON keys, 1-based rows, negative list values, exit codes, quoted cells.
 
+#[path = "cli_support/mod.rs"]
+mod cli_support;
+
 use assert_cmd::Command;
-use std::path::{Path, PathBuf};
-
-const MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/tarantula.json");
-const STANCE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/stance.csv");
-
-fn bin() -> Command {
-    Command::cargo_bin("tarantula").unwrap()
-}
+use cli_support::{MODEL, STANCE, bin, drain_stance, fails, runs, write};
+use std::path::Path;
 
 /// `maneuverability SUB` at the configuration theta1 30 deg, b2 0.3 m.
 fn config(sub: &str) -> Command {
@@ -25,32 +22,6 @@ fn config(sub: &str) -> Command {
         "0.3",
     ]);
     c
-}
-
-fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
-    let p = dir.join(name);
-    std::fs::write(&p, text).unwrap();
-    p
-}
-
-/// Runs, expects exit `code`, returns stderr.
-fn fails(cmd: &mut Command, code: i32) -> String {
-    let out = cmd.output().unwrap();
-    let err = String::from_utf8_lossy(&out.stderr).to_string();
-    assert_eq!(out.status.code(), Some(code), "stderr: {err}");
-    assert!(out.stdout.is_empty() || code == 2, "no partial output");
-    err
-}
-
-/// Runs, expects success, returns stdout.
-fn runs(cmd: &mut Command) -> String {
-    let out = cmd.output().unwrap();
-    assert!(
-        out.status.success(),
-        "stderr: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
 }
 
 fn column(table: &str, name: &str) -> Vec<String> {
@@ -519,21 +490,8 @@ fn the_drain_verdict_checks_each_contact_against_its_pavement() {
     let dir = tempfile::tempdir().unwrap();
     // the stance planner's configuration on this drain: every wheel on a pavement
     let row = dir.path().join("row.csv");
-    let plan: serde_json::Value = serde_json::from_str(&runs(
-        bin()
-            .args([
-                "stance",
-                "-m",
-                MODEL,
-                "--drain-m",
-                "1.5,0.4,0.8",
-                "--psi-deg",
-                "10",
-            ])
-            .arg("--row")
-            .arg(&row),
-    ))
-    .unwrap();
+    let plan: serde_json::Value =
+        serde_json::from_str(&runs(drain_stance().arg("--row").arg(&row))).unwrap();
     let height = plan["trunk"]["z_m"].as_f64().unwrap();
     // workspace with every independent joint held there: one sample, which stands
     let text = std::fs::read_to_string(&row).unwrap();

@@ -2,40 +2,10 @@
 //! limits in every command, rates and durations that must be positive, duplicate keys in
 //! every JSON document, `-o/--output` for synth's folder.
 
-use assert_cmd::Command;
-use std::borrow::BorrowMut;
-use std::path::{Path, PathBuf};
+#[path = "cli_support/mod.rs"]
+mod cli_support;
 
-const MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/tarantula.json");
-
-fn bin() -> Command {
-    Command::cargo_bin("tarantula").unwrap()
-}
-
-fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
-    let p = dir.join(name);
-    std::fs::write(&p, text).unwrap();
-    p
-}
-
-/// Runs, expects exit `code`, returns stderr.
-fn fails(mut cmd: impl BorrowMut<Command>, code: i32) -> String {
-    let out = cmd.borrow_mut().output().unwrap();
-    let err = String::from_utf8(out.stderr).unwrap();
-    assert_eq!(out.status.code(), Some(code), "{err}");
-    err
-}
-
-/// Runs, expects success, returns stdout.
-fn runs(mut cmd: impl BorrowMut<Command>) -> String {
-    let out = cmd.borrow_mut().output().unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
-}
+use cli_support::{MODEL, bin, drain_stance, fails, runs, write};
 
 /// The text after the last `: ` of a one-line message (what was wrong, without the place).
 fn what(err: &str) -> &str {
@@ -109,34 +79,10 @@ fn stance_refuses_a_rate_or_duration_that_is_not_positive() {
     let dir = tempfile::tempdir().unwrap();
     // from the drain stance (a whole joint table row, as stance writes it) to itself
     let from = dir.path().join("from.csv");
-    runs(
-        bin()
-            .args([
-                "stance",
-                "-m",
-                MODEL,
-                "--drain-m",
-                "1.5,0.4,0.8",
-                "--psi-deg",
-                "10",
-            ])
-            .arg("--row")
-            .arg(&from),
-    );
+    runs(drain_stance().arg("--row").arg(&from));
     let stance = |flag: &str, value: &str| {
-        let mut c = bin();
-        c.args([
-            "stance",
-            "-m",
-            MODEL,
-            "--drain-m",
-            "1.5,0.4,0.8",
-            "--psi-deg",
-            "10",
-        ])
-        .arg("--from")
-        .arg(&from)
-        .args([flag, value]);
+        let mut c = drain_stance();
+        c.arg("--from").arg(&from).args([flag, value]);
         c
     };
     for (flag, value) in [
