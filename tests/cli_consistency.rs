@@ -491,7 +491,7 @@ fn the_drain_verdict_checks_each_contact_against_its_pavement() {
     // the stance planner's configuration on this drain: every wheel on a pavement
     let row = dir.path().join("row.csv");
     let plan: serde_json::Value =
-        serde_json::from_str(&runs(drain_stance().arg("--row").arg(&row))).unwrap();
+        serde_json::from_str(&runs(drain_stance().arg("--joint-table").arg(&row))).unwrap();
     let height = plan["trunk"]["z_m"].as_f64().unwrap();
     // workspace with every independent joint held there: one sample, which stands
     let text = std::fs::read_to_string(&row).unwrap();

@@ -32,6 +32,7 @@ const UNITLESS: &[&str] = &[
     "ids",
     "kind",
     "joint-column",
+    "joint-table",
     "labels",
     "leg",
     "legs",

@@ -79,7 +79,7 @@ fn stance_refuses_a_rate_or_duration_that_is_not_positive() {
     let dir = tempfile::tempdir().unwrap();
     // from the drain stance (a whole joint table row, as stance writes it) to itself
     let from = dir.path().join("from.csv");
-    runs(drain_stance().arg("--row").arg(&from));
+    runs(drain_stance().arg("--joint-table").arg(&from));
     let stance = |flag: &str, value: &str| {
         let mut c = drain_stance();
         c.arg("--from").arg(&from).args([flag, value]);

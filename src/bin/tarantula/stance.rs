@@ -50,8 +50,9 @@ pub struct Args {
     /// Output JSON; stdout by default.
     #[arg(long, short)]
     output: Option<String>,
-    /// Also write the stance as a joint table row (CSV that `fk` reads).
-    #[arg(long)]
+    /// Also write the stance as a one-row joint table (CSV that `fk` reads; `--row`, its
+    /// former name, still works).
+    #[arg(long = "joint-table", alias = "row", value_name = "FILE")]
     row: Option<String>,
     /// A joint table whose first row is the current configuration (default: none): plan the quintic
     /// reconfiguration from it to the stance.
