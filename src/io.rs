@@ -40,7 +40,7 @@ pub fn open_input(path: Option<&str>) -> Result<Box<dyn Read + Send>> {
 }
 
 /// The size from which a table that [`TableReader::open`] opens shows a progress bar, once a
-/// command asked with [`progress_on_tables`] (16 MiB: some 300,000 rows of pose numbers).
+/// command asked with [`progress_on_tables`] (16 MiB: some 150,000 rows of `workspace` points).
 pub const TABLE_PROGRESS_BYTES: u64 = 1 << 24;
 
 static TABLE_PROGRESS: std::sync::OnceLock<String> = std::sync::OnceLock::new();

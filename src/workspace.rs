@@ -87,8 +87,8 @@ impl DrainCheck {
         })
     }
 
-    /// The placement when the sample stands on the drain: every contact within the tolerance
-    /// of its pavement line, the trunk origin above the lips and at most the drain's depth.
+    /// Whether a placement stands on the drain: every contact within the tolerance of its
+    /// pavement line, the trunk origin above the lips and at most the drain's depth.
     pub fn stands(&self, p: &Placement) -> bool {
         p.distance <= self.tolerance && p.height > 0.0 && p.height <= self.drain.depth
     }
@@ -515,7 +515,8 @@ pub fn sweep(
             summary.height.add(s.height);
             summary.track.add(s.track);
             summary.wheelbase.add(s.wheelbase);
-            if let Some((d, p)) = drain.and_then(|d| Some(d).zip(d.place(&contacts, plan.psi))) {
+            let placed = drain.and_then(|d| Some((d, d.place(&contacts, plan.psi)?)));
+            if let Some((d, p)) = placed {
                 summary.pavement_distance.add(p.distance);
                 if d.stands(&p) {
                     summary.fitting += 1;
