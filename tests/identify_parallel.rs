@@ -17,7 +17,7 @@ use rand_distr::{Distribution, Normal};
 use serde_json::json;
 use tarantula::dh::JointKind;
 use tarantula::fit::{self, FitOptions, KindChoice};
-use tarantula::identify::{self, Axis, Identified, ToolPoint};
+use tarantula::identify::{self, Axis, Identified, SweepSamples, ToolPoint};
 
 /// A simulated chain: standard DH rows (kind, a, alpha, b, theta), base, marker in the last
 /// frame; the tool point is the last frame's origin, home is all zeros.
@@ -57,6 +57,18 @@ impl Chain {
     /// Sweeps (one joint at a time about home 0) with noise `sigma`, fitted; the measured tool
     /// point; and every measured point.
     fn measure(&self, sigma: f64, seed: u64) -> (Vec<Axis>, ToolPoint, Vec<Vector3<f64>>) {
+        let (axes, tool, sweeps, samples) = self.sweep(sigma, seed);
+        let mut all: Vec<Vector3<f64>> = sweeps.into_iter().flat_map(|s| s.points).collect();
+        all.extend(samples);
+        (axes, tool, all)
+    }
+
+    /// [`Chain::measure`] with the sweeps and the tool samples themselves.
+    fn sweep(
+        &self,
+        sigma: f64,
+        seed: u64,
+    ) -> (Vec<Axis>, ToolPoint, Vec<SweepSamples>, Vec<Vector3<f64>>) {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let normal = Normal::new(0.0, sigma.max(f64::MIN_POSITIVE)).unwrap();
         let mut noise = |p: Vector3<f64>| {
@@ -67,7 +79,7 @@ impl Chain {
             }
         };
         let n = self.rows.len();
-        let mut all = Vec::new();
+        let mut sweeps = Vec::new();
         let mut axes = Vec::new();
         for j in 0..n {
             let h = self.half_span(j);
@@ -88,13 +100,18 @@ impl Chain {
             };
             let f = fit::fit_axis(&points, Some(&values), options).unwrap();
             axes.push(Axis::from(&f));
-            all.extend(points);
+            sweeps.push(SweepSamples {
+                joint: j,
+                values,
+                points,
+                rotations: None,
+            });
         }
         let tool: Vec<Vector3<f64>> = (0..10)
             .map(|_| noise(self.point(&vec![0.0; n], &Vector3::zeros())))
             .collect();
-        all.extend(&tool);
-        (axes, ToolPoint::from_samples(&tool).unwrap(), all)
+        let point = ToolPoint::from_samples(&tool).unwrap();
+        (axes, point, sweeps, tool)
     }
 }
 
@@ -205,7 +222,7 @@ fn chains(prpr_deg: &[f64], rrrr_deg: &[f64], per: u64) -> Vec<(String, Chain)> 
 }
 
 /// Joint vectors inside the swept ranges and over the whole joint range (+-180 deg, +-0.3 m).
-fn samples(chain: &Chain, seed: u64) -> [Vec<Vec<f64>>; 2] {
+fn samples_of(chain: &Chain, seed: u64) -> [Vec<Vec<f64>>; 2] {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let n = chain.rows.len();
     let mut draw = |wide: bool| -> Vec<Vec<f64>> {
@@ -265,7 +282,7 @@ fn extracted_chain_is_as_good_as_the_poe_model_of_its_axes() {
     for (k, (name, chain)) in cases.iter().enumerate() {
         let (axes, tool, _) = chain.measure(1e-3, 100 + k as u64);
         let id = identify(chain, &axes, &tool);
-        for (range, qs) in ["swept", "full"].iter().zip(samples(chain, k as u64)) {
+        for (range, qs) in ["swept", "full"].iter().zip(samples_of(chain, k as u64)) {
             let truth = |q: &Vec<f64>| chain.point(q, &Vector3::zeros());
             let e_dh = rms(qs.iter().map(|q| (dh_tool(&id, q) - truth(q)).norm()));
             let e_poe = rms(qs
@@ -289,7 +306,7 @@ fn noise_free_round_trips_of_nearly_parallel_pairs_hold_to_1e_9_m() {
     for (k, (name, chain)) in cases.iter().enumerate() {
         let (axes, tool, _) = chain.measure(0.0, k as u64);
         let id = identify(chain, &axes, &tool);
-        for qs in samples(chain, k as u64) {
+        for qs in samples_of(chain, k as u64) {
             for q in &qs {
                 let err = (dh_tool(&id, q) - chain.point(q, &Vector3::zeros())).norm();
                 assert!(err < 1e-9, "{name}: {err:.3e} m at {q:?}\n{:#?}", id.links);
@@ -368,4 +385,44 @@ fn extract_dh_writes_hayatis_beta_that_fk_runs() {
         );
         assert!((got - want).norm() < 1e-3, "{got} vs {want}");
     }
+}
+
+#[test]
+fn refinement_turns_hayatis_beta() {
+    // With b fixed and beta free in the links written in Hayati's form, the whole-leg
+    // refinement brings the tool closer to the truth than the geometric extraction.
+    let cases = chains(&[0.5, 2.0], &[0.2, 1.0], 3);
+    let (mut geometric, mut refined, mut hayati) = (0.0, 0.0, 0);
+    for (k, (_, chain)) in cases.iter().enumerate() {
+        let (axes, tool, sweeps, samples) = chain.sweep(1e-3, 300 + k as u64);
+        let id = identify(chain, &axes, &tool);
+        if id.leg.joints.iter().all(|j| j.dh().unwrap().beta == 0.0) {
+            continue; // the common normals were within the measured geometry
+        }
+        hayati += 1;
+        let home = vec![0.0; chain.rows.len()];
+        let r = identify::refine(&id.leg, &home, &sweeps, &samples).unwrap();
+        assert!(r.parameters.iter().any(|p| p.name.ends_with(".beta_rad")));
+        let r = Identified {
+            leg: r.leg,
+            ..id.clone()
+        };
+        let [inside, _] = samples_of(chain, k as u64);
+        let truth = |q: &Vec<f64>| chain.point(q, &Vector3::zeros());
+        let g = rms(inside.iter().map(|q| (dh_tool(&id, q) - truth(q)).norm()));
+        let f = rms(inside.iter().map(|q| (dh_tool(&r, q) - truth(q)).norm()));
+        geometric += g * g;
+        refined += f * f;
+    }
+    assert!(
+        hayati >= 8,
+        "{hayati} of {} chains in Hayati's form",
+        cases.len()
+    );
+    assert!(
+        refined <= 0.7 * 0.7 * geometric,
+        "refined {:.3e} m, geometric {:.3e} m",
+        refined.sqrt(),
+        geometric.sqrt()
+    );
 }

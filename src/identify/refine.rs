@@ -1,5 +1,5 @@
 //! Whole-leg refinement: after the geometric extraction, every parameter of the leg (DH link
-//! parameters with the joint zero offsets, base pose, the measured marker's place and, with
+//! parameters with the joint zero offsets, beta in place of b in Hayati's links, base pose, the measured marker's place and, with
 //! orientations, its rotation in the last frame, and the tool point) adjusted to every sample
 //! of every sweep at once by Levenberg–Marquardt on the weighted position (and orientation)
 //! residuals. The covariance comes from the weighted Jacobian's SVD; the directions it does not
@@ -82,7 +82,8 @@ pub struct Refinement {
 #[derive(Debug, Clone)]
 struct Parameterization {
     start: Leg,
-    betas: Vec<f64>,
+    /// Per joint: Hayati's link (beta refined, b fixed at its start) rather than plain DH.
+    hayati: Vec<bool>,
     rotations: bool,
     marker_rotation: UnitQuaternion<f64>,
 }
@@ -103,8 +104,9 @@ impl Parameterization {
             .iter()
             .map(|c| format!("base.{c}"))
             .collect();
-        for j in &self.start.joints {
-            for p in ["a_m", "alpha_rad", "b_m", "theta_rad"] {
+        for (j, &h) in self.start.joints.iter().zip(&self.hayati) {
+            let third = if h { "beta_rad" } else { "b_m" };
+            for p in ["a_m", "alpha_rad", third, "theta_rad"] {
                 v.push(format!("{}.{p}", j.name));
             }
         }
@@ -122,18 +124,24 @@ impl Parameterization {
         v
     }
 
+    /// The standard-DH parameters of a joint of the start leg.
+    fn start_dh(&self, j: &Joint) -> Dh {
+        j.dh().copied().unwrap_or(Dh {
+            a: 0.0,
+            alpha: 0.0,
+            b: 0.0,
+            theta: 0.0,
+            beta: 0.0,
+        })
+    }
+
     /// The start vector: the geometric leg's parameters, a marker place and the tool point.
     fn start_vector(&self, marker: &Vector3<f64>) -> DVector<f64> {
         let mut x = DVector::zeros(self.len());
         for (i, j) in self.start.joints.iter().enumerate() {
-            let d = j.dh().copied().unwrap_or(Dh {
-                a: 0.0,
-                alpha: 0.0,
-                b: 0.0,
-                theta: 0.0,
-                beta: 0.0,
-            });
-            for (k, v) in [d.a, d.alpha, d.b, d.theta].into_iter().enumerate() {
+            let d = self.start_dh(j);
+            let third = if self.hayati[i] { d.beta } else { d.b };
+            for (k, v) in [d.a, d.alpha, third, d.theta].into_iter().enumerate() {
                 x[BASE + 4 * i + k] = v;
             }
         }
@@ -160,12 +168,17 @@ impl Parameterization {
             .enumerate()
             .map(|(i, j)| {
                 let p = |k: usize| x[BASE + 4 * i + k];
+                let (b, beta) = if self.hayati[i] {
+                    (self.start_dh(j).b, p(2))
+                } else {
+                    (p(2), 0.0)
+                };
                 j.relinked(Link::Standard(Dh {
                     a: p(0),
                     alpha: p(1),
-                    b: p(2),
+                    b,
                     theta: p(3),
-                    beta: self.betas[i],
+                    beta,
                 }))
             })
             .collect();
@@ -333,16 +346,18 @@ pub fn refine(
         )));
     }
     let rotations = sweeps.iter().any(|s| s.rotations.is_some());
-    let betas = start
+    // A link with Hayati's beta (nearly parallel axes) keeps b fixed and refines beta: b and
+    // the next joint's offset move along nearly the same line, beta turns what b cannot.
+    let hayati = start
         .joints
         .iter()
-        .map(|j| j.dh().map_or(0.0, |d| d.beta))
+        .map(|j| j.dh().is_some_and(|d| d.beta != 0.0))
         .collect();
     // The marker in the last frame, from the geometric leg: the mean of the points brought
     // into that frame, and likewise its rotation.
     let mut model = Parameterization {
         start: start.clone(),
-        betas,
+        hayati,
         rotations,
         marker_rotation: UnitQuaternion::identity(),
     };
