@@ -580,7 +580,12 @@ pub fn fit_poses(
         let used_rotations: Vec<UnitQuaternion<f64>> = inliers.iter().map(|&i| r[i]).collect();
         match fit.kind {
             JointKind::Revolute => {
-                let start = circle_in(used, &s)?;
+                // The circle fitted above, from the positions alone, is the start.
+                let start = Circle {
+                    centre: fit.point,
+                    normal: fit.direction,
+                    radius: fit.radius.unwrap_or(0.0),
+                };
                 let f = pose::fit(used, &used_rotations, &start)?;
                 fit = AxisFit {
                     orientation_noise: Some(f.rotation_noise),

@@ -158,11 +158,11 @@ impl NormalEquations<8> for PoseProblem<'_> {
     }
 }
 
-/// Refines a circle fitted to `points` with the orientations of the same samples.
+/// Refines `start`, a circle fitted to `points`, with the orientations of the same samples.
 pub fn fit(
     points: &[Vector3<f64>],
     rotations: &[UnitQuaternion<f64>],
-    start: &CircleFit,
+    start: &Circle,
 ) -> Result<PoseCircleFit> {
     let n = points.len();
     if rotations.len() != n {
@@ -175,13 +175,13 @@ pub fn fit(
         .iter()
         .map(|q| *q.to_rotation_matrix().matrix())
         .collect();
-    let u = start.circle.normal;
+    let u = start.normal;
     let v = mats
         .iter()
         .map(|r| r.transpose() * u)
         .sum::<Vector3<f64>>()
         .normalize();
-    let scale = start.circle.radius.max(1e-12);
+    let scale = start.radius.max(1e-12);
     let dof = [
         (2 * n).saturating_sub(6).max(1) as f64,
         (2 * n).saturating_sub(2).max(1) as f64,
@@ -190,7 +190,7 @@ pub fn fit(
         let sp = s[0].max(1e-12 * scale);
         [sp, s[1].max(1e-6 * sp / scale).max(1e-15)]
     };
-    let mut circle = start.circle;
+    let mut circle = *start;
     let mut v = v;
     let first = PoseProblem::new(points, &mats, &circle, &v, [1.0, 1.0]).sums();
     let mut sigma = floors([(first[0] / dof[0]).sqrt(), (first[1] / dof[1]).sqrt()]);

@@ -207,6 +207,8 @@ struct Problem<'a> {
     tool: &'a [Vector3<f64>],
     /// 1 / sigma of positions and orientations.
     weights: [f64; 2],
+    /// Which residual rows are orientations (see [`Problem::rotation_rows`]).
+    is_rotation: Vec<bool>,
     x: DVector<f64>,
 }
 
@@ -259,7 +261,7 @@ impl Problem<'_> {
 
     fn weighted(&self, x: &DVector<f64>) -> DVector<f64> {
         let mut r = self.raw(x);
-        for (v, rot) in r.iter_mut().zip(self.rotation_rows()) {
+        for (v, &rot) in r.iter_mut().zip(&self.is_rotation) {
             *v *= self.weights[usize::from(rot)];
         }
         r
@@ -397,8 +399,10 @@ pub fn refine(
         sweeps,
         tool,
         weights: [1.0, 1.0],
+        is_rotation: Vec::new(),
         x: model.start_vector(&marker),
     };
+    problem.is_rotation = problem.rotation_rows();
     let x0 = problem.x.clone();
     let (mut noise, mut rotation_noise) = (0.0, 0.0);
     for _ in 0..ROUNDS {
@@ -407,9 +411,8 @@ pub fn refine(
         problem = solved;
         // Noise levels from each kind of residual, over its share of the degrees of freedom.
         let r = problem.raw(&problem.x);
-        let flags = problem.rotation_rows();
         let (mut ss, mut m) = ([0.0; 2], [0usize; 2]);
-        for (v, f) in r.iter().zip(&flags) {
+        for (v, f) in r.iter().zip(&problem.is_rotation) {
             ss[usize::from(*f)] += v * v;
             m[usize::from(*f)] += 1;
         }
