@@ -17,7 +17,6 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::f64::consts::{FRAC_PI_2, PI};
 use tarantula::dh::{Joint, JointKind};
-use tarantula::fit::{self, FitOptions, KindChoice};
 use tarantula::fk::{self, Frame};
 use tarantula::identify::{self, Axis, ToolPoint};
 use tarantula::model::Leg;
@@ -124,22 +123,7 @@ fn measure(
         ..Noise::NONE
     };
     let m = synth::measure(leg, &plan, &noise)?;
-    let mut axes = Vec::new();
-    for (s, j) in m.sweeps.iter().zip(&leg.joints) {
-        let kind = match j.kind {
-            JointKind::Revolute => KindChoice::Revolute,
-            JointKind::Prismatic => KindChoice::Prismatic,
-        };
-        let options = FitOptions {
-            kind,
-            robust: false,
-        };
-        axes.push(Axis::from(&fit::fit_axis(
-            &s.points,
-            Some(&s.values),
-            options,
-        )?));
-    }
+    let axes = identify::fitted_axes(leg, &m)?;
     let all: Vec<Vector3<f64>> = m
         .sweeps
         .iter()

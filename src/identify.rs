@@ -786,8 +786,13 @@ pub fn simulated_axes_and_tool(
         ..Noise::NONE
     };
     let m = synth::measure(leg, plan, &noise)?;
-    let axes = m
-        .sweeps
+    let axes = fitted_axes(leg, &m)?;
+    Ok((axes, ToolPoint::from_samples(&m.tool)?))
+}
+
+/// The axes fitted to simulated sweeps of `leg`, each with its joint's kind.
+pub fn fitted_axes(leg: &Leg, m: &synth::Measurements) -> Result<Vec<Axis>> {
+    m.sweeps
         .iter()
         .zip(&leg.joints)
         .map(|(s, j)| {
@@ -801,8 +806,7 @@ pub fn simulated_axes_and_tool(
             };
             fit::fit_axis(&s.points, Some(&s.values), options).map(|f| Axis::from(&f))
         })
-        .collect::<Result<Vec<_>>>()?;
-    Ok((axes, ToolPoint::from_samples(&m.tool)?))
+        .collect()
 }
 
 /// Noise-free round trip: sweeps of `leg` -> fits -> DH -> forward kinematics; the largest

@@ -20,6 +20,55 @@ fn identify_leg(dir: &Path, leg: &str, sigma: &str, seed: &str) -> PathBuf {
     identify_leg_with(dir, leg, sigma, seed, &[])
 }
 
+/// `fit-joint` on every sweep of `leg` in `dir`; the axis files.
+fn fit_sweeps(dir: &Path, leg: &str) -> Vec<PathBuf> {
+    JOINTS
+        .iter()
+        .map(|j| {
+            let out = dir.join(format!("{leg}.{j}.json"));
+            tarantula()
+                .arg("fit-joint")
+                .arg(dir.join(format!("{leg}.{j}.csv")))
+                .arg("-o")
+                .arg(&out)
+                .assert()
+                .success();
+            out
+        })
+        .collect()
+}
+
+/// `extract-dh` on the leg-1 axis files in `dir` with its tool and home tables, `--nominal`,
+/// `--wheel-diff`, `extra` options and, with `refine`, `--refine` on its sweep tables; the
+/// leg document.
+fn extract_with_nominal(
+    dir: &Path,
+    nominal: &str,
+    extra: &[&str],
+    refine: bool,
+) -> serde_json::Value {
+    let file = |j: &str, ext: &str| dir.join(format!("leg1.{j}.{ext}"));
+    let out = dir.join("leg.json");
+    let mut cmd = tarantula();
+    cmd.arg("extract-dh")
+        .args(JOINTS.map(|j| file(j, "json")))
+        .arg("--tool")
+        .arg(file("tool", "csv"))
+        .arg("--home")
+        .arg(file("home", "csv"))
+        .args(["--nominal", nominal])
+        .args(extra)
+        .arg("--wheel-diff")
+        .arg(dir.join("wd.csv"))
+        .arg("-o")
+        .arg(&out);
+    if refine {
+        cmd.arg("--refine").args(JOINTS.map(|j| file(j, "csv")));
+    }
+    cmd.assert().success();
+    json(&out)
+}
+
 /// [`identify_leg`] with more `synth` options.
 fn identify_leg_with(dir: &Path, leg: &str, sigma: &str, seed: &str, synth: &[&str]) -> PathBuf {
     tarantula()
@@ -39,18 +88,7 @@ fn identify_leg_with(dir: &Path, leg: &str, sigma: &str, seed: &str, synth: &[&s
         .arg(dir)
         .assert()
         .success();
-    let mut axes = Vec::new();
-    for j in JOINTS {
-        let out = dir.join(format!("{leg}.{j}.json"));
-        tarantula()
-            .arg("fit-joint")
-            .arg(dir.join(format!("{leg}.{j}.csv")))
-            .arg("-o")
-            .arg(&out)
-            .assert()
-            .success();
-        axes.push(out);
-    }
+    let axes = fit_sweeps(dir, leg);
     let out = dir.join(format!("{leg}.json"));
     tarantula()
         .arg("extract-dh")
@@ -681,26 +719,8 @@ fn extract_dh_refine_brings_the_wheels_closer_to_the_as_built_robot() {
                 .assert()
                 .success();
         }
-        let run = |refine: bool| {
-            let out = d.join("leg.json");
-            let mut cmd = tarantula();
-            cmd.arg("extract-dh")
-                .args(&axes)
-                .arg("--tool")
-                .arg(d.join("leg1.tool.csv"))
-                .arg("--home")
-                .arg(d.join("leg1.home.csv"))
-                .args(["--nominal", as_built, "--base", base.to_str().unwrap()])
-                .arg("--wheel-diff")
-                .arg(d.join("wd.csv"))
-                .arg("-o")
-                .arg(&out);
-            if refine {
-                cmd.arg("--refine").args(&sweeps);
-            }
-            cmd.assert().success();
-            json(&out)
-        };
+        let extra = ["--base", base.to_str().unwrap()];
+        let run = |refine: bool| extract_with_nominal(d, as_built, &extra, refine);
         let g = run(false);
         let r = run(true);
         let wheel =
@@ -803,18 +823,7 @@ fn home_is_a_list_or_a_table_in_synth_and_extract_dh() {
         }
     }
     // extract-dh gives the same leg from the list (with --names) as from the table.
-    let mut axes = Vec::new();
-    for j in JOINTS {
-        let out = list.join(format!("leg1.{j}.json"));
-        tarantula()
-            .arg("fit-joint")
-            .arg(list.join(format!("leg1.{j}.csv")))
-            .arg("-o")
-            .arg(&out)
-            .assert()
-            .success();
-        axes.push(out);
-    }
+    let axes = fit_sweeps(&list, "leg1");
     let extract = |home: &str, extra: &[&str]| -> serde_json::Value {
         let out = tarantula()
             .arg("extract-dh")
@@ -890,34 +899,9 @@ fn extract_dh_refine_finishes_on_the_sweeps_whose_mean_marker_turn_never_settled
     let d = dir.path();
     let extra = ["--sigma-deg", "0.05"];
     identify_leg_with(d, "leg1", "0.001", "2", &extra);
-    let sweeps: Vec<PathBuf> = JOINTS
-        .iter()
-        .map(|j| d.join(format!("leg1.{j}.csv")))
-        .collect();
-    let axes: Vec<PathBuf> = JOINTS
-        .iter()
-        .map(|j| d.join(format!("leg1.{j}.json")))
-        .collect();
     let rms = |refine: bool| {
-        let out = d.join("r.json");
-        let mut cmd = tarantula();
-        cmd.arg("extract-dh")
-            .args(&axes)
-            .arg("--tool")
-            .arg(d.join("leg1.tool.csv"))
-            .arg("--home")
-            .arg(d.join("leg1.home.csv"))
-            .args(["--name", "leg1", "--nominal", MODEL, "--wheel-diff"])
-            .arg(d.join("wd.csv"))
-            .arg("-o")
-            .arg(&out);
-        if refine {
-            cmd.arg("--refine").args(&sweeps);
-        }
-        cmd.assert().success();
-        json(&out)["report"]["wheel_difference"]["rms_m"]
-            .as_f64()
-            .unwrap()
+        let v = extract_with_nominal(d, MODEL, &["--name", "leg1"], refine);
+        v["report"]["wheel_difference"]["rms_m"].as_f64().unwrap()
     };
     let (geometric, refined) = (rms(false), rms(true));
     assert!(refined < geometric, "{refined} vs {geometric}");
