@@ -65,11 +65,18 @@ fn fixture(name: &str) -> String {
 #[test]
 fn workspace_planes_and_3d() {
     let ws = fixture("plot_workspace.csv");
-    for plane in ["xz", "xy", "yz"] {
-        both(
-            &["workspace", &ws, "--plane", plane, "--title", "Leg reach"],
-            &["Leg reach", "(m)", "leg1", "leg4"],
-        );
+    // Each plane labels its own two axes and not the third (where the points land is
+    // tests/plot_geometry.rs's).
+    for (plane, shown, hidden) in [
+        ("xz", ["x (m)", "z (m)"], "y (m)"),
+        ("xy", ["x (m)", "y (m)"], "z (m)"),
+        ("yz", ["y (m)", "z (m)"], "x (m)"),
+    ] {
+        let args = ["workspace", &ws, "--plane", plane, "--title", "Leg reach"];
+        both(&args, &["Leg reach", shown[0], shown[1], "leg1", "leg4"]);
+        let dir = tempfile::tempdir().unwrap();
+        let svg = std::fs::read_to_string(plot(dir.path(), "p.svg", (800, 500), &args)).unwrap();
+        assert!(!svg.contains(hidden), "{plane} labels {hidden}");
     }
     both(
         &[

@@ -77,8 +77,9 @@ impl Bounds {
         0.5 * (self.min + self.max)
     }
 
-    /// The interval widened by `fraction` of its width on each side; an empty or zero-width
-    /// interval becomes a unit-scale one around its value so that it can still be drawn.
+    /// The interval widened by `fraction` of its width on each side; an empty interval, or one
+    /// narrower than 1e-9 of its values (a constant up to rounding, whose ticks would all
+    /// read the same), becomes one of half its magnitude on each side of its value.
     pub fn padded(&self, fraction: f64) -> Bounds {
         if self.max < self.min || self.max.is_nan() || self.min.is_nan() {
             return Bounds {
@@ -87,6 +88,10 @@ impl Bounds {
             };
         }
         let span = self.span();
+        let magnitude = self.min.abs().max(self.max.abs());
+        if span > 0.0 && span <= 1e-9 * magnitude {
+            return Bounds::of([self.mid()]).padded(fraction);
+        }
         let pad = if span > 0.0 {
             span * fraction
         } else {
@@ -413,6 +418,12 @@ mod tests {
         assert!(e.min < e.max);
         let b = Bounds::of([0.0, 10.0]).padded(0.1);
         assert_eq!((b.min, b.max), (-1.0, 11.0));
+        // A constant up to rounding: as wide as an exact constant.
+        let b = Bounds::of([1.0, 1.0 + 4e-16 * 3.0]).padded(0.05);
+        assert!(
+            (b.min - 0.5).abs() < 1e-9 && (b.max - 1.5).abs() < 1e-9,
+            "{b:?}"
+        );
     }
 
     #[test]

@@ -255,6 +255,9 @@ impl legend::Chart for Residuals {
         let n = self.values.iter().map(Vec::len).max().unwrap_or(1);
         let mut yb = Bounds::of(self.values.iter().flatten().copied());
         yb.add(0.0);
+        // Exact fits (all residuals 0 to rounding) get a readable 1 um tall axis, not ticks
+        // of 1e-14 mm that all read 0.00000000.
+        yb.add(yb.min + 1e-3);
         let points = Bounds {
             min: 0.0,
             max: n.saturating_sub(1) as f64,
