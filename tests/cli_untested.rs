@@ -576,3 +576,70 @@ fn ik_ends_quietly_on_a_closed_pipe() {
         assert!((g - w).abs() < 1e-9, "{text}");
     }
 }
+
+/// The numbers of every `name="..."` attribute of the SVG elements `<tag ...>` with `has`.
+fn svg_attr(svg: &str, tag: &str, has: &str, name: &str) -> Vec<Vec<f64>> {
+    svg.split(&format!("<{tag} "))
+        .skip(1)
+        .filter_map(|e| {
+            let e = &e[..e.find('>')?];
+            let at = e.find(&format!("{name}=\""))? + name.len() + 2;
+            e.contains(has).then(|| {
+                e[at..at + e[at..].find('"').unwrap()]
+                    .split([',', ' '])
+                    .filter(|v| !v.is_empty())
+                    .map(|v| v.parse().unwrap())
+                    .collect()
+            })
+        })
+        .collect()
+}
+
+#[test]
+fn drain_floor_z_m_places_the_drain_floor() {
+    let dir = tempfile::tempdir().unwrap();
+    let points = dir.path().join("points.csv");
+    // three points; the lowest at z = -0.3 m
+    let xz = [(-0.5, -0.3), (0.5, 0.2), (0.0, -0.1)];
+    let mut text = String::from("x_m,y_m,z_m\n");
+    for (x, z) in xz {
+        text += &format!("{x},0,{z}\n");
+    }
+    std::fs::write(&points, text).unwrap();
+    let floor = |extra: &[&str]| -> (f64, f64) {
+        let svg = dir.path().join("drain.svg");
+        stdout(
+            tarantula()
+                .args(["plot", "workspace"])
+                .arg(&points)
+                .args(["--drain-m", "1.5,0.4,0.8", "--psi-deg", "10", "-o"])
+                .arg(&svg)
+                .args(extra),
+        );
+        let svg = std::fs::read_to_string(&svg).unwrap();
+        // the pixel positions of the points give the picture's (x, z) -> pixel map
+        let cx = svg_attr(&svg, "circle", "r=", "cx");
+        let cy = svg_attr(&svg, "circle", "r=", "cy");
+        assert_eq!(cx.len(), 3, "{svg}");
+        let to_x =
+            |px: f64| xz[0].0 + (px - cx[0][0]) / (cx[1][0] - cx[0][0]) * (xz[1].0 - xz[0].0);
+        let to_z =
+            |py: f64| xz[0].1 + (py - cy[0][0]) / (cy[1][0] - cy[0][0]) * (xz[1].1 - xz[0].1);
+        // the drain: one black line of 8 points, walls, pavements and the channel's notch
+        let drain = svg_attr(&svg, "polyline", "stroke-width=\"2\"", "points");
+        assert_eq!(drain.len(), 1, "{svg}");
+        let p = &drain[0];
+        assert_eq!(p.len(), 16);
+        // the inner end of the left pavement, (-w/2, floor)
+        (to_x(p[4]), to_z(p[5]))
+    };
+    // 2 px at the picture's scale (about 640 px/m)
+    let tol = 3e-3;
+    let (x, z) = floor(&[]);
+    assert!(
+        (x + 0.2).abs() < tol && (z + 0.3).abs() < tol,
+        "{x} {z}: at the lowest point"
+    );
+    let (x, z) = floor(&["--drain-floor-z-m", "-0.5"]);
+    assert!((x + 0.2).abs() < tol && (z + 0.5).abs() < tol, "{x} {z}");
+}

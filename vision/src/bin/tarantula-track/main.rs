@@ -69,6 +69,12 @@ fn main() -> ExitCode {
     // Every failure is one line of ours: OpenCV's own warnings (decoders, video back ends,
     // FileStorage) are not printed.
     let _ = opencv::core::set_log_level(opencv::core::LogLevel::LOG_LEVEL_SILENT);
+    // FFmpeg's demuxers log through their own logger (e.g. "Duplicate element" for a video with
+    // no frames), which OpenCV leaves at its error level unless this variable sets another.
+    if std::env::var_os("OPENCV_FFMPEG_LOGLEVEL").is_none() {
+        // SAFETY: no other thread runs yet, so none reads the environment meanwhile.
+        unsafe { std::env::set_var("OPENCV_FFMPEG_LOGLEVEL", "-8") };
+    }
     let args = match common::parse_args::<Args>() {
         Ok(v) => v,
         Err(code) => return code,

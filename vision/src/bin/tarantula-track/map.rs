@@ -74,8 +74,6 @@ pub fn run(args: Args) -> Result<()> {
     if !(args.max_rms_px > 0.0 && args.step > 0) {
         return Err(usage("--max-rms-px and --step must be positive"));
     }
-    // OpenCV's own warnings (video back ends probing a file) would break the one-line errors.
-    let _ = opencv::core::set_log_level(opencv::core::LogLevel::LOG_LEVEL_ERROR);
     let dict = Dictionary::load(&args.dictionary)?;
     if let Some(id) = args.origin {
         dict.check_id(id)?;
