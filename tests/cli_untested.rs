@@ -4,6 +4,9 @@
 //! flags `--summary-only`, `--via-velocity zero`, via velocity columns, `--joint-column`,
 //! `--start`, `--centre-m` and `ik | head`, each against a value computed here.
 
+#[path = "identify_support/truth.rs"]
+mod support;
+
 use assert_cmd::Command;
 use std::path::Path;
 
@@ -197,45 +200,18 @@ fn the_outputs_of_one_run_are_written_together_or_not_at_all() {
 
 /// A leg identified from noise-free sweeps into `dir`; the leg document's path.
 fn identified_leg(dir: &Path, leg: &str) -> String {
-    stdout(
-        tarantula()
-            .args([
-                "synth",
-                "-m",
-                MODEL,
-                "--leg",
-                leg,
-                "--sigma-m",
-                "0",
-                "--out-dir",
-            ])
-            .arg(dir),
-    );
-    let mut axes = Vec::new();
-    for j in ["theta1", "b2", "theta3", "theta4"] {
-        let axis = dir.join(format!("{leg}.{j}.json"));
-        stdout(
-            tarantula()
-                .arg("fit-joint")
-                .arg(dir.join(format!("{leg}.{j}.csv")))
-                .arg("-o")
-                .arg(&axis),
-        );
-        axes.push(axis);
-    }
-    let out = dir.join(format!("{leg}.json"));
-    stdout(
-        tarantula()
-            .arg("extract-dh")
-            .args(&axes)
-            .arg("--tool")
-            .arg(dir.join(format!("{leg}.tool.csv")))
-            .arg("--home")
-            .arg(dir.join(format!("{leg}.home.csv")))
-            .args(["--name", leg, "-o"])
-            .arg(&out),
-    );
-    out.to_string_lossy().to_string()
+    let model: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(MODEL).unwrap()).unwrap();
+    let doc = model["legs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|l| l["name"] == leg)
+        .unwrap();
+    support::identify(dir, MODEL, doc, 0.0, 1);
+    dir.join(format!("{leg}.json"))
+        .to_string_lossy()
+        .to_string()
 }
 
 #[test]

@@ -5,6 +5,9 @@
 //! the mean and standard deviation of every figure, and a figure must lie within K = 3
 //! standard deviations of that mean.
 
+#[path = "identify_support/truth.rs"]
+mod support;
+
 use std::path::Path;
 use std::process::Command;
 
@@ -47,52 +50,14 @@ struct Figures {
     stance_m: f64,
 }
 
-/// The README pipeline (synth, fit-joint, extract-dh per leg with `--nominal`, then
-/// `extract-dh --model`) with `synth --sigma-m sigma --seed seed(leg)`, in `dir`.
-fn pipeline(dir: &Path, sigma: &str, seed: impl Fn(usize) -> u64, truth: &[Vec<f64>]) -> Figures {
+/// The README pipeline (synth, fit-joint, extract-dh per leg, then `extract-dh --model` with
+/// `--nominal`) with `synth --sigma-m sigma --seed seed(leg)`, in `dir`.
+fn pipeline(dir: &Path, sigma: f64, seed: impl Fn(usize) -> u64, truth: &[Vec<f64>]) -> Figures {
     let p = |f: &str| dir.join(f).to_string_lossy().to_string();
-    for (l, leg) in LEGS.iter().enumerate() {
-        let seed = seed(l).to_string();
-        let out = p("");
-        run(&[
-            "synth",
-            "--model",
-            MODEL,
-            "--leg",
-            leg,
-            "--sigma-m",
-            sigma,
-            "--seed",
-            &seed,
-            "--out-dir",
-            &out,
-        ]);
-        let mut axes = Vec::new();
-        for j in ["theta1", "b2", "theta3", "theta4"] {
-            let axis = p(&format!("{leg}.{j}.json"));
-            run(&["fit-joint", &p(&format!("{leg}.{j}.csv")), "-o", &axis]);
-            axes.push(axis);
-        }
-        let mut args: Vec<&str> = vec!["extract-dh"];
-        args.extend(axes.iter().map(String::as_str));
-        let (tool, home, doc) = (
-            p(&format!("{leg}.tool.csv")),
-            p(&format!("{leg}.home.csv")),
-            p(&format!("{leg}.json")),
-        );
-        args.extend([
-            "--tool",
-            &tool,
-            "--home",
-            &home,
-            "--name",
-            leg,
-            "--nominal",
-            MODEL,
-            "-o",
-            &doc,
-        ]);
-        run(&args);
+    let model: serde_json::Value =
+        serde_json::from_str(include_str!("../data/tarantula.json")).unwrap();
+    for (l, leg) in model["legs"].as_array().unwrap().iter().enumerate() {
+        support::identify(dir, MODEL, leg, sigma, seed(l));
     }
     let legs: Vec<String> = LEGS.iter().map(|l| p(&format!("{l}.json"))).collect();
     let mut args: Vec<&str> = vec!["extract-dh", "--model"];
@@ -188,7 +153,7 @@ fn readme_identified_model_figures_lie_within_the_noise_spread() {
     let readme_run = {
         let d = dir.path().join("readme");
         std::fs::create_dir(&d).unwrap();
-        pipeline(&d, "0.001", |l| l as u64 + 1, &truth)
+        pipeline(&d, 1e-3, |l| l as u64 + 1, &truth)
     };
     // the Monte Carlo: the same pipeline with seeds 1000 t + leg, on two threads
     let trials: Vec<Figures> = std::thread::scope(|s| {
@@ -201,7 +166,7 @@ fn readme_identified_model_figures_lie_within_the_noise_spread() {
                         .map(|t| {
                             let d = dir.join(format!("trial{t}"));
                             std::fs::create_dir(&d).unwrap();
-                            pipeline(&d, "0.001", |l| 1000 * (t + 1) + l as u64, truth)
+                            pipeline(&d, 1e-3, |l| 1000 * (t + 1) + l as u64, truth)
                         })
                         .collect::<Vec<_>>()
                 })
@@ -281,7 +246,7 @@ fn readme_identified_model_figures_lie_within_the_noise_spread() {
     // Without noise the assembled model is the simulated robot: fk gives its wheels exactly.
     let d = dir.path().join("exact");
     std::fs::create_dir(&d).unwrap();
-    let exact = pipeline(&d, "0", |l| l as u64 + 1, &truth);
+    let exact = pipeline(&d, 0.0, |l| l as u64 + 1, &truth);
     assert!(exact.stance_m < 1e-9, "{exact:?}");
     assert!(exact.rms_m < 1e-9, "{exact:?}");
     assert!((exact.length_m - 0.2855).abs() < 1e-9 && (exact.breadth_m - 0.1696).abs() < 1e-9);
