@@ -234,13 +234,23 @@ impl Scene<'_> {
                     }
                 }
                 Mark::Cloud { xyz, color } => {
+                    // Every point, one ink pixel per occupied 3 px cell (a sample of the rows
+                    // can miss whole legs: rows often cycle through them).
                     let n = xyz[0].len();
-                    let every = n.div_ceil(50_000).max(1);
-                    ink.extend(
-                        (0..n)
-                            .step_by(every)
-                            .map(|r| pixel([xyz[0][r], xyz[1][r], xyz[2][r]])),
-                    );
+                    let (w, h) = area.dim_in_pixel();
+                    let cols = w as usize / 3 + 1;
+                    let mut seen = vec![false; cols * (h as usize / 3 + 1)];
+                    for ((&u, &v), &w3) in xyz[0].iter().zip(xyz[1]).zip(xyz[2]) {
+                        let (x, y) = pixel([u, v, w3]);
+                        if x < 0 || y < 0 || x as u32 >= w || y as u32 >= h {
+                            continue;
+                        }
+                        let cell = y as usize / 3 * cols + x as usize / 3;
+                        if !seen[cell] {
+                            seen[cell] = true;
+                            ink.push((x, y));
+                        }
+                    }
                     if let Some(format) = paint {
                         let pts = (0..n).map(|r| (to([xyz[0][r], xyz[1][r], xyz[2][r]]), color(r)));
                         draw_points(area, pts, n, 2, format)?;
