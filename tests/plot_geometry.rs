@@ -9,7 +9,7 @@ mod svg;
 
 use assert_cmd::Command;
 use std::path::Path;
-use svg::{Axes, attr, elements, svg_of};
+use svg::{Axes, attr, elements, shown, svg_of};
 
 /// Colour of the first series.
 const SERIES: [u8; 3] = [31, 119, 180];
@@ -29,15 +29,6 @@ const POINTS: [[f64; 3]; 9] = [
     [0.0, 2.5, 0.5],
     [0.25, 2.1, 0.1],
 ];
-
-fn shown(plane: &str) -> (usize, usize) {
-    match plane {
-        "xz" => (0, 2),
-        "xy" => (0, 1),
-        "yz" => (1, 2),
-        _ => unreachable!(),
-    }
-}
 
 fn plot(dir: &Path, input: &Path, plane: &str, size: (u32, u32), ext: &str) -> std::path::PathBuf {
     let out = dir.join(format!("{plane}-{}x{}.{ext}", size.0, size.1));

@@ -6,23 +6,13 @@
 #[path = "plot_support/svg.rs"]
 mod svg;
 
-use svg::{Axes, attr, elements, hex, png_of, points, svg_of, texts};
+use svg::{Axes, attr, elements, hex, png_of, points, shown, svg_of, texts};
 
 const SIZES: [&str; 2] = ["900x600", "600x900"];
 /// Sizes for pictures of two charts side by side, each wide enough for three ticks an axis.
 const WIDE_SIZES: [&str; 2] = ["1200x700", "900x1000"];
 const SERIES: [u8; 3] = [31, 119, 180];
 const BLACK: [u8; 3] = [0, 0, 0];
-
-/// Which two coordinates a plane shows.
-fn shown(plane: &str) -> (usize, usize) {
-    match plane {
-        "xy" => (0, 1),
-        "xz" => (0, 2),
-        "yz" => (1, 2),
-        _ => unreachable!(),
-    }
-}
 
 /// Writes `text` to a file in `dir` and returns its path.
 fn file(dir: &tempfile::TempDir, name: &str, text: &str) -> String {

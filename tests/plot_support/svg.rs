@@ -83,6 +83,16 @@ pub fn points(tag: &str) -> Vec<(f64, f64)> {
         .collect()
 }
 
+/// Which two coordinates (0 x, 1 y, 2 z) a plane `xy`, `xz` or `yz` shows.
+pub fn shown(plane: &str) -> (usize, usize) {
+    match plane {
+        "xy" => (0, 1),
+        "xz" => (0, 2),
+        "yz" => (1, 2),
+        _ => panic!("no plane '{plane}'"),
+    }
+}
+
 /// `#RRGGBB` of an RGB colour, as the SVG writes it.
 pub fn hex(c: [u8; 3]) -> String {
     format!("#{:02X}{:02X}{:02X}", c[0], c[1], c[2])
