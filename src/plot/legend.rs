@@ -37,7 +37,7 @@ pub struct Drawn {
 pub trait Chart {
     /// Lays out the chart on `area` with its top `headroom` pixels free of data (only a 2D
     /// chart honours it) and, with `paint`, draws it in that format; returns where its data
-    /// lie.
+    /// lie (the ink may be left out when painting without a headroom: nothing reads it).
     fn chart<DB: Backend>(
         &self,
         area: &DrawingArea<DB, Shift>,

@@ -181,7 +181,8 @@ impl Scene<'_> {
         legend::draw_with_legend(&view, area, &self.entries(), 2, format)
     }
 
-    /// Maps every mark to pixels of the plotting `area` (the ink, returned) and, with
+    /// Maps every mark to pixels of the plotting `area` (the ink, returned; a cloud's only
+    /// with `cloud_ink`, as mapping a large one costs as much as drawing it) and, with
     /// `paint`, draws them.
     fn paint<DB: Backend, CT: CoordTranslate>(
         &self,
@@ -189,6 +190,7 @@ impl Scene<'_> {
         to: &dyn Fn(P3) -> CT::From,
         px: f64,
         paint: Option<Format>,
+        cloud_ink: bool,
     ) -> DrawResult<Vec<(i32, i32)>> {
         let base = area.get_base_pixel();
         let pixel = |p: P3| {
@@ -240,7 +242,8 @@ impl Scene<'_> {
                     let (w, h) = area.dim_in_pixel();
                     let cols = w as usize / 3 + 1;
                     let mut seen = vec![false; cols * (h as usize / 3 + 1)];
-                    for ((&u, &v), &w3) in xyz[0].iter().zip(xyz[1]).zip(xyz[2]) {
+                    let every = if cloud_ink { 1 } else { n.max(1) };
+                    for ((&u, &v), &w3) in xyz[0].iter().zip(xyz[1]).zip(xyz[2]).step_by(every) {
                         let (x, y) = pixel([u, v, w3]);
                         if x < 0 || y < 0 || x as u32 >= w || y as u32 >= h {
                             continue;
@@ -402,7 +405,13 @@ impl legend::Chart for InView<'_, '_> {
                 let [ax, ay, az] = [0, 1, 2].map(|k| Axis::new(names[k], b[k]));
                 let chart = axes::chart3(area, &scene.title, [&ax, &ay, &az], view)?;
                 let pa = chart.plotting_area();
-                let ink = scene.paint(pa, &|p: P3| p3(p[0], p[1], p[2]), px, paint)?;
+                let ink = scene.paint(
+                    pa,
+                    &|p: P3| p3(p[0], p[1], p[2]),
+                    px,
+                    paint,
+                    paint.is_none(),
+                )?;
                 Ok(Drawn {
                     plot: legend::plot_rect(area, pa),
                     ink,
@@ -419,7 +428,13 @@ impl legend::Chart for InView<'_, '_> {
                     headroom,
                 )?;
                 let pa = chart.plotting_area();
-                let ink = scene.paint(pa, &|p: P3| (p[i], p[j]), px, paint)?;
+                let ink = scene.paint(
+                    pa,
+                    &|p: P3| (p[i], p[j]),
+                    px,
+                    paint,
+                    paint.is_none() || headroom > 0,
+                )?;
                 Ok(Drawn {
                     plot: legend::plot_rect(area, pa),
                     ink,
