@@ -181,7 +181,8 @@ impl Scene<'_> {
         legend::draw_with_legend(&view, area, &self.entries(), 2, format)
     }
 
-    /// Maps every mark to pixels of the plotting `area` (the ink, returned) and, with
+    /// Maps every mark to pixels of the plotting `area` (the ink, returned; a cloud's only
+    /// with `cloud_ink`, as mapping a large one costs as much as drawing it) and, with
     /// `paint`, draws them.
     fn paint<DB: Backend, CT: CoordTranslate>(
         &self,
@@ -189,6 +190,7 @@ impl Scene<'_> {
         to: &dyn Fn(P3) -> CT::From,
         px: f64,
         paint: Option<Format>,
+        cloud_ink: bool,
     ) -> DrawResult<Vec<(i32, i32)>> {
         let base = area.get_base_pixel();
         let pixel = |p: P3| {
@@ -234,13 +236,24 @@ impl Scene<'_> {
                     }
                 }
                 Mark::Cloud { xyz, color } => {
+                    // Every point, one ink pixel per occupied 3 px cell (a sample of the rows
+                    // can miss whole legs: rows often cycle through them).
                     let n = xyz[0].len();
-                    let every = n.div_ceil(50_000).max(1);
-                    ink.extend(
-                        (0..n)
-                            .step_by(every)
-                            .map(|r| pixel([xyz[0][r], xyz[1][r], xyz[2][r]])),
-                    );
+                    let (w, h) = area.dim_in_pixel();
+                    let cols = w as usize / 3 + 1;
+                    let mut seen = vec![false; cols * (h as usize / 3 + 1)];
+                    let every = if cloud_ink { 1 } else { n.max(1) };
+                    for ((&u, &v), &w3) in xyz[0].iter().zip(xyz[1]).zip(xyz[2]).step_by(every) {
+                        let (x, y) = pixel([u, v, w3]);
+                        if x < 0 || y < 0 || x as u32 >= w || y as u32 >= h {
+                            continue;
+                        }
+                        let cell = y as usize / 3 * cols + x as usize / 3;
+                        if !seen[cell] {
+                            seen[cell] = true;
+                            ink.push((x, y));
+                        }
+                    }
                     if let Some(format) = paint {
                         let pts = (0..n).map(|r| (to([xyz[0][r], xyz[1][r], xyz[2][r]]), color(r)));
                         draw_points(area, pts, n, 2, format)?;
@@ -392,7 +405,13 @@ impl legend::Chart for InView<'_, '_> {
                 let [ax, ay, az] = [0, 1, 2].map(|k| Axis::new(names[k], b[k]));
                 let chart = axes::chart3(area, &scene.title, [&ax, &ay, &az], view)?;
                 let pa = chart.plotting_area();
-                let ink = scene.paint(pa, &|p: P3| p3(p[0], p[1], p[2]), px, paint)?;
+                let ink = scene.paint(
+                    pa,
+                    &|p: P3| p3(p[0], p[1], p[2]),
+                    px,
+                    paint,
+                    paint.is_none(),
+                )?;
                 Ok(Drawn {
                     plot: legend::plot_rect(area, pa),
                     ink,
@@ -409,7 +428,13 @@ impl legend::Chart for InView<'_, '_> {
                     headroom,
                 )?;
                 let pa = chart.plotting_area();
-                let ink = scene.paint(pa, &|p: P3| (p[i], p[j]), px, paint)?;
+                let ink = scene.paint(
+                    pa,
+                    &|p: P3| (p[i], p[j]),
+                    px,
+                    paint,
+                    paint.is_none() || headroom > 0,
+                )?;
                 Ok(Drawn {
                     plot: legend::plot_rect(area, pa),
                     ink,
