@@ -232,7 +232,8 @@ impl Rprr {
         let mm = rest * self.m;
         let q4 = self.k.dot(&self.m.cross(&mm)).atan2(self.m.dot(&mm));
         let left = turn_about(&self.k, q4).transpose() * rest;
-        let angle = UnitQuaternion::from_matrix(&left).angle();
+        // `left` is a product of rotations: its angle from the trace, no iteration
+        let angle = Rotation3::from_matrix_unchecked(left).angle();
         (q4, angle)
     }
 

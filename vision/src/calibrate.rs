@@ -107,9 +107,12 @@ fn chessboard(
     let size = Size::new(cols as i32, rows as i32);
     let mut corners = Vector::<Point2f>::new();
     // The classic detector refined by cornerSubPix is the more accurate on sharp boards;
-    // the sector-based detector is the fallback for hard views.
-    let flags =
-        opencv::calib3d::CALIB_CB_ADAPTIVE_THRESH | opencv::calib3d::CALIB_CB_NORMALIZE_IMAGE;
+    // the sector-based detector is the fallback for hard views. The fast check gives up on a
+    // view with no board in a fraction of a second (without it the classic search can take
+    // minutes on a noisy view).
+    let flags = opencv::calib3d::CALIB_CB_ADAPTIVE_THRESH
+        | opencv::calib3d::CALIB_CB_NORMALIZE_IMAGE
+        | opencv::calib3d::CALIB_CB_FAST_CHECK;
     let found =
         opencv::calib3d::find_chessboard_corners(m, size, &mut corners, flags).map_err(cv(what))?;
     if found {
