@@ -52,7 +52,7 @@ best "plot workspace: 1,000,000-point cloud -> PNG" "$bin" plot workspace "$work
 
 echo "== tracking: 1280 x 1024 MJPG video of the 129-frame walk, 18 markers in view, whole process, decoding included"
 "$bin" track markers --ids 0-17 --cols 6 --gap-mm 200 -o "$work/wall.svg" --map "$work/wall.json"
-"$bin" track render -c data/paper_camera.yml -m "$work/wall.json" -p data/synthetic/path.csv \
+"$bin" track render -c data/paper_camera.yml --map "$work/wall.json" -p data/synthetic/path.csv \
   -o "$work/walk.avi" --fourcc MJPG -q
 frames=$(($(wc -l < data/synthetic/path.csv) - 1))
 # wall seconds of one run of a command
@@ -74,7 +74,7 @@ if "$py" -c "import cv2" 2>/dev/null; then
 else
   echo "no Python with OpenCV: no OpenCV-Python comparison"
 fi
-track=("$bin" track poses "$work/walk.avi" -c data/paper_camera.yml -m "$work/wall.json" -q -o "$work/poses.csv")
+track=("$bin" track poses "$work/walk.avi" -c data/paper_camera.yml --map "$work/wall.json" -q -o "$work/poses.csv")
 loop=("$py" scripts/vision_opencv_loop.py "$work/walk.avi" "$work/wall.json" data/paper_camera.yml)
 # Paired runs: each round times the default, --corners subpix and the loop back to back (the
 # machine's load changes slowly); the best of 3 rounds of each. On both cores, then pinned to one.
