@@ -232,8 +232,7 @@ impl Rprr {
         let mm = rest * self.m;
         let q4 = self.k.dot(&self.m.cross(&mm)).atan2(self.m.dot(&mm));
         let left = turn_about(&self.k, q4).transpose() * rest;
-        // `left` is a product of rotations: its angle from the trace, no iteration
-        let angle = Rotation3::from_matrix_unchecked(left).angle();
+        let angle = UnitQuaternion::from_matrix(&left).angle();
         (q4, angle)
     }
 
