@@ -140,8 +140,8 @@ pub fn refine(
     let longest_reach = opts.max_reach_side * shortest;
     let mut sides: [Side; 4] = Default::default();
     let mut scratch = LineScratch::default();
-    // The corners each side was last fitted between.
-    let mut fitted_at: [Option<[Point2<f64>; 2]>; 4] = [None; 4];
+    // The corners each side was last fitted between, and how its edges were located.
+    let mut fitted_at: [Option<([Point2<f64>; 2], Locate)>; 4] = [None; 4];
     let mut locate = [Locate::Rise; 4];
     let (mut passes, mut converged) = (0, false);
     for pass in 1..=opts.max_passes.max(1) {
@@ -149,10 +149,12 @@ pub fn refine(
         let mut refitted = false;
         for k in 0..4 {
             let ends = [current[k], current[(k + 1) % 4]];
-            let still = fitted_at[k].is_some_and(|[a, b]| {
-                (a - ends[0]).norm().max((b - ends[1]).norm()) < opts.tolerance_px
+            // The same profiles would give the same edge points again.
+            let still = fitted_at[k].is_some_and(|([a, b], how)| {
+                how == locate[k]
+                    && (a - ends[0]).norm().max((b - ends[1]).norm()) < opts.tolerance_px
             });
-            if still && matches!(locate[k], Locate::Step(_)) {
+            if still {
                 continue;
             }
             let reach = match locate[k] {
@@ -174,7 +176,7 @@ pub fn refine(
                 &mut scratch,
             )?;
             sides[k].line = robust_line(&sides[k].points, &mut scratch)?.0;
-            fitted_at[k] = Some(ends);
+            fitted_at[k] = Some((ends, locate[k]));
             refitted = true;
         }
         let mut moved = 0.0f64;
@@ -348,12 +350,13 @@ fn survey(
     let mut mean = [0.0f64; MAX_SURVEY];
     let gap = ((opts.end_gap * len).max(3.0 * width + 0.5)).min(0.3 * len) / len;
     let samples = ((len * (1.0 - 2.0 * gap)) / 2.0).max(4.0) as usize;
+    let mut profile = [0.0f64; MAX_SURVEY];
     for i in 0..samples {
         let t = gap + (1.0 - 2.0 * gap) * (i as f64 + 0.5) / samples as f64;
         let c = a + (b - a) * t;
-        for (j, v) in mean[..n].iter_mut().enumerate() {
-            let p = c + outward * (j as f64 * STEP - inside);
-            *v += image.sample(p.x, p.y);
+        image.sample_line(c - outward * inside, outward * STEP, &mut profile[..n]);
+        for (m, v) in mean[..n].iter_mut().zip(&profile[..n]) {
+            *m += v;
         }
     }
     let mean = &mut mean[..n];
@@ -429,10 +432,11 @@ fn fit_side(
     for i in 0..samples {
         let t = gap + (1.0 - 2.0 * gap) * (i as f64 + 0.5) / samples as f64;
         let c = a + (b - a) * t;
-        for (j, v) in profile[..n_profile].iter_mut().enumerate() {
-            let p = c + outward * (j as f64 * step - half);
-            *v = image.sample(p.x, p.y);
-        }
+        image.sample_line(
+            c - outward * half,
+            outward * step,
+            &mut profile[..n_profile],
+        );
         let profile = &profile[..n_profile];
         let found = match locate {
             Locate::Rise => edge_profile::steepest_rise(profile, opts.min_contrast),

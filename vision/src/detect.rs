@@ -83,6 +83,22 @@ pub fn subpix(
     }))
 }
 
+/// Adaptive-threshold window for a search region, in the marker's cells: wide enough that
+/// the black border (one cell) falls below its surroundings' mean, narrow enough to stay local.
+const REGION_WINDOW_CELLS: f64 = 2.5;
+
+/// The threshold window (px, odd, at least 3) for a marker about `side_px` across of `cells`
+/// cells (bits + 2): [`REGION_WINDOW_CELLS`] cells.
+pub fn region_window(side_px: f64, cells: usize) -> i32 {
+    let w = (REGION_WINDOW_CELLS * side_px / cells.max(1) as f64).round();
+    let w = if w.is_finite() {
+        w.clamp(3.0, 255.0) as i32
+    } else {
+        3
+    };
+    w | 1
+}
+
 /// OpenCV 4.6's default `minMarkerDistanceRate`.
 const OPENCV_MIN_MARKER_DISTANCE_RATE: f64 = 0.05;
 
@@ -117,6 +133,8 @@ pub fn same_marker(a: &Detection, b: &Detection) -> bool {
 pub struct Detector {
     dictionary: Ptr<opencv::aruco::Dictionary>,
     params: Ptr<opencv::aruco::DetectorParameters>,
+    /// The same parameters with one threshold window, set for each search region.
+    region_params: std::cell::RefCell<Ptr<opencv::aruco::DetectorParameters>>,
     n_markers: usize,
     cells: usize,
     refinement: Refinement,
@@ -130,9 +148,13 @@ impl Detector {
         // OpenCV 4.6 refines with one fixed window: the scaled one is applied afterwards.
         params.set_corner_refinement_method(opencv::aruco::CORNER_REFINE_NONE);
         params.set_min_marker_distance_rate(min_marker_distance_rate(dict.bits() + 2));
+        let mut region_params = opencv::aruco::DetectorParameters::create().map_err(cv(what))?;
+        region_params.set_corner_refinement_method(opencv::aruco::CORNER_REFINE_NONE);
+        region_params.set_min_marker_distance_rate(min_marker_distance_rate(dict.bits() + 2));
         Ok(Detector {
             dictionary: dict.to_opencv()?,
             params,
+            region_params: std::cell::RefCell::new(region_params),
             n_markers: dict.len(),
             cells: dict.bits() + 2,
             refinement,
@@ -163,10 +185,14 @@ impl Detector {
         Ok(found)
     }
 
-    /// Searches one region of an image for its marker, with the same threshold windows as a
-    /// full image: inside the region the candidates are those of the full image, so the
-    /// corners are too. Of several detections of the id, the one nearest the predicted
-    /// corners.
+    /// Searches one region of an image for its marker. Corners left unrefined (for the edge
+    /// fit, which starts from them but does not depend on them) are searched for first with
+    /// one threshold window sized to the predicted marker ([`region_window`]; a third of the
+    /// work of the full image's windows), then, when that does not find it, with the full
+    /// image's windows. `cornerSubPix` ends within its 0.1 px tolerance of where it starts, so
+    /// its corners are searched for with the full image's windows only: inside the region the
+    /// candidates are those of the full image, so the corners are too. Of several detections
+    /// of the id, the one nearest the predicted corners.
     pub fn detect_in(&self, image: &Gray, region: &Region) -> Result<Option<Detection>> {
         let m = image.as_mat()?;
         let rect = opencv::core::Rect::new(region.x, region.y, region.width, region.height);
@@ -179,11 +205,25 @@ impl Detector {
                 .map(|(p, q)| (p + offset - q).norm_squared())
                 .sum()
         };
-        let best = self
-            .detect_raw(&roi, &self.params)?
-            .into_iter()
-            .filter(|d| d.id == region.id)
-            .min_by(|a, b| distance(a).total_cmp(&distance(b)));
+        let nearest = |found: Vec<Detection>| {
+            found
+                .into_iter()
+                .filter(|d| d.id == region.id)
+                .min_by(|a, b| distance(a).total_cmp(&distance(b)))
+        };
+        let one = if self.refinement == Refinement::None {
+            let mut params = self.region_params.borrow_mut();
+            let win = region_window(region.side_px, self.cells);
+            params.set_adaptive_thresh_win_size_min(win);
+            params.set_adaptive_thresh_win_size_max(win);
+            nearest(self.detect_raw(&roi, &params)?)
+        } else {
+            None
+        };
+        let best = match one {
+            Some(d) => Some(d),
+            None => nearest(self.detect_raw(&roi, &self.params)?),
+        };
         let Some(mut d) = best else {
             return Ok(None);
         };

@@ -79,35 +79,54 @@ pub fn process_chains<T: Send>(
             }
         }
     };
+    // Chains go to the thread pool as the reader delivers them (no batch waits for its
+    // slowest chain); their results are emitted in order as they complete. At most
+    // `per_batch` chains are decoded ahead or in work (bounded memory).
     std::thread::scope(|scope| {
-        // one batch decoded ahead of the one being processed
         let (tx, rx) = std::sync::mpsc::sync_channel(per_batch);
         scope.spawn(move || read(source, tx));
-        let mut process = || -> Result<()> {
-            loop {
-                let batch = rx
-                    .iter()
-                    .take(per_batch)
-                    .collect::<Result<Vec<Vec<Frame>>>>()?;
-                if batch.is_empty() {
-                    return Ok(());
+        let (done_tx, done_rx) = std::sync::mpsc::channel::<(usize, Vec<Frame>, Result<Vec<T>>)>();
+        let names = vec![name.as_str(); chain];
+        let names = &names;
+        let run = rayon::in_place_scope(|pool| -> Result<()> {
+            let mut pending = std::collections::BTreeMap::new();
+            let (mut sent, mut next) = (0usize, 0usize);
+            let mut input = rx.iter();
+            let mut reading = true;
+            while reading || next < sent {
+                if reading && sent - next < per_batch {
+                    match input.next() {
+                        Some(frames) => {
+                            let frames: Vec<Frame> = frames?;
+                            let done = done_tx.clone();
+                            let seq = sent;
+                            pool.spawn(move |_| {
+                                let out = work(&frames, &names[..frames.len()]);
+                                let _ = done.send((seq, frames, out));
+                            });
+                            sent += 1;
+                            continue;
+                        }
+                        None => reading = false,
+                    }
+                    continue;
                 }
-                let names = vec![name.as_str(); chain];
-                let results: Vec<Result<Vec<T>>> = batch
-                    .par_iter()
-                    .map(|frames| work(frames, &names[..frames.len()]))
-                    .collect();
-                for (frames, r) in batch.iter().zip(results) {
-                    for (f, out) in frames.iter().zip(r?) {
-                        emit(f.index, f.t_s, out)?;
+                let (seq, frames, out) = done_rx
+                    .recv()
+                    .map_err(|_| Error::input(Location::file(&name), "frame work stopped"))?;
+                pending.insert(seq, (frames, out));
+                while let Some((frames, out)) = pending.remove(&next) {
+                    for (f, r) in frames.iter().zip(out?) {
+                        emit(f.index, f.t_s, r)?;
                         count += 1;
                     }
+                    next += 1;
                 }
             }
-        };
-        let done = process();
+            Ok(())
+        });
         drop(rx); // a reader still decoding stops at its next frame
-        done
+        run
     })?;
     if count == 0 {
         return Err(Error::input(

@@ -2,6 +2,7 @@
 //! video in any container OpenCV's FFmpeg back end reads.
 
 use super::cv;
+use nalgebra::{Point2, Vector2};
 use opencv::core::{Mat, Vector};
 use opencv::prelude::*;
 use opencv::{imgcodecs, videoio};
@@ -28,36 +29,42 @@ impl Gray {
         }
     }
 
-    /// Copies a single-channel 8-bit OpenCV matrix (other types are converted to grey).
+    /// Copies a single-channel 8-bit OpenCV matrix (other types are converted to grey), with
+    /// the colour conversion writing straight into the image.
     pub fn from_mat(m: &Mat) -> Result<Gray> {
         let what = "converting an image";
-        let grey;
-        let m = match m.channels() {
-            1 => m,
-            c => {
-                let code = if c == 4 {
-                    opencv::imgproc::COLOR_BGRA2GRAY
-                } else {
-                    opencv::imgproc::COLOR_BGR2GRAY
-                };
-                let mut g = Mat::default();
-                opencv::imgproc::cvt_color_def(m, &mut g, code).map_err(cv(what))?;
-                grey = g;
-                &grey
-            }
-        };
-        let mut m8 = Mat::default();
-        m.convert_to(&mut m8, opencv::core::CV_8U, 1.0, 0.0)
-            .map_err(cv(what))?;
-        let m8 = if m8.is_continuous() {
-            m8
+        let converted;
+        let m = if m.depth() == opencv::core::CV_8U {
+            m
         } else {
-            m8.try_clone().map_err(cv(what))?
+            let mut m8 = Mat::default();
+            m.convert_to(&mut m8, opencv::core::CV_8U, 1.0, 0.0)
+                .map_err(cv(what))?;
+            converted = m8;
+            &converted
         };
+        let (width, height) = (m.cols().max(0) as usize, m.rows().max(0) as usize);
+        let mut data = vec![0u8; width * height];
+        {
+            let mut grey = Mat::new_rows_cols_with_data_mut(height as i32, width as i32, &mut data)
+                .map_err(cv(what))?;
+            match m.channels() {
+                1 => m.copy_to(&mut grey),
+                c => {
+                    let code = if c == 4 {
+                        opencv::imgproc::COLOR_BGRA2GRAY
+                    } else {
+                        opencv::imgproc::COLOR_BGR2GRAY
+                    };
+                    opencv::imgproc::cvt_color_def(m, &mut grey, code)
+                }
+            }
+            .map_err(cv(what))?;
+        }
         Ok(Gray {
-            width: m8.cols() as usize,
-            height: m8.rows() as usize,
-            data: m8.data_bytes().map_err(cv(what))?.to_vec(),
+            width,
+            height,
+            data,
         })
     }
 
@@ -80,17 +87,51 @@ impl Gray {
         self.data[y * self.width + x]
     }
 
-    /// Bilinear grey level at a sub-pixel position (pixel centres at integers).
+    /// Bilinear grey level at a sub-pixel position (pixel centres at integers); outside the
+    /// image, the nearest edge pixels.
     #[inline]
     pub fn sample(&self, x: f64, y: f64) -> f64 {
-        let (x0, y0) = (x.floor(), y.floor());
-        let (fx, fy) = (x - x0, y - y0);
-        let (xi, yi) = (x0 as isize, y0 as isize);
-        let a = f64::from(self.at(xi, yi));
-        let b = f64::from(self.at(xi + 1, yi));
-        let c = f64::from(self.at(xi, yi + 1));
-        let d = f64::from(self.at(xi + 1, yi + 1));
-        (a * (1.0 - fx) + b * fx) * (1.0 - fy) + (c * (1.0 - fx) + d * fx) * fy
+        let (x0, fx) = floor_split(x);
+        let (y0, fy) = floor_split(y);
+        let w = self.width as isize;
+        if x0 >= 0 && y0 >= 0 && x0 + 1 < w && y0 + 1 < self.height as isize {
+            let i = (y0 * w + x0) as usize;
+            return lerp2(&self.data[i..i + self.width + 2], self.width, fx, fy);
+        }
+        let level = |dx, dy| f64::from(self.at(x0 + dx, y0 + dy));
+        let top = level(0, 0) + (level(1, 0) - level(0, 0)) * fx;
+        let bottom = level(0, 1) + (level(1, 1) - level(0, 1)) * fx;
+        top + (bottom - top) * fy
+    }
+
+    /// Bilinear grey levels ([`Gray::sample`]) at `out.len()` points evenly spaced on a line:
+    /// `start`, `start + step`, ... The image bounds are checked once for the whole line.
+    pub fn sample_line(&self, start: Point2<f64>, step: Vector2<f64>, out: &mut [f64]) {
+        let Some(last) = out.len().checked_sub(1) else {
+            return;
+        };
+        let end = start + step * last as f64;
+        let (xmax, ymax) = (self.width as f64 - 1.0, self.height as f64 - 1.0);
+        let inside = |p: Point2<f64>| p.x >= 0.0 && p.y >= 0.0 && p.x < xmax && p.y < ymax;
+        if inside(start) && inside(end) {
+            // every point lies between the two, inside too: the coordinates are positive, so
+            // truncation rounds them down
+            let w = self.width;
+            for (j, v) in out.iter_mut().enumerate() {
+                let (x, y) = (start.x + step.x * j as f64, start.y + step.y * j as f64);
+                let (x0, y0) = (x as usize, y as usize);
+                let i = y0 * w + x0;
+                *v = match self.data.get(i..i + w + 2) {
+                    Some(quad) => lerp2(quad, w, x - x0 as f64, y - y0 as f64),
+                    None => self.sample(x, y),
+                };
+            }
+        } else {
+            for (j, v) in out.iter_mut().enumerate() {
+                let p = start + step * j as f64;
+                *v = self.sample(p.x, p.y);
+            }
+        }
     }
 
     /// Reads an image file as grey; unreadable or missing files are input errors.
@@ -174,6 +215,30 @@ impl Gray {
     pub fn write(&self, path: &str) -> Result<()> {
         write_encoded(path, &self.to_mat()?)
     }
+}
+
+/// The bilinear interpolation in `quad`, the pixels from one to the one below its right
+/// neighbour (`quad[0]`, `quad[1]`, `quad[width]`, `quad[width + 1]`), at fractions `fx`
+/// right and `fy` down.
+#[inline(always)]
+fn lerp2(quad: &[u8], width: usize, fx: f64, fy: f64) -> f64 {
+    let (a, b) = (f64::from(quad[0]), f64::from(quad[1]));
+    let (c, d) = (f64::from(quad[width]), f64::from(quad[width + 1]));
+    let top = a + (b - a) * fx;
+    let bottom = c + (d - c) * fx;
+    top + (bottom - top) * fy
+}
+
+/// The integer part (rounded down) and the fraction of a coordinate, without a call to the
+/// library's `floor` (the baseline x86-64 instruction set has no rounding instruction): the
+/// truncation of the value shifted positive. Exact for |v| < 2^20 (images are far smaller);
+/// beyond, and for NaN, some far-away pixel whose index the caller clamps.
+#[inline]
+fn floor_split(v: f64) -> (isize, f64) {
+    const SHIFT: f64 = (1u64 << 20) as f64;
+    let shifted = v + SHIFT;
+    let whole = shifted as i64;
+    (whole as isize - (1isize << 20), shifted - whole as f64)
 }
 
 /// Encodes an OpenCV image by `path`'s extension and writes it atomically.

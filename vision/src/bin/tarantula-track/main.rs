@@ -73,6 +73,9 @@ fn main() -> ExitCode {
     // Every failure is one line of ours: OpenCV's own warnings (decoders, video back ends,
     // FileStorage) are not printed.
     let _ = opencv::core::set_log_level(opencv::core::LogLevel::LOG_LEVEL_SILENT);
+    // The frames and markers are processed in parallel on the library's threads: OpenCV's own
+    // threads inside each call would only compete with them.
+    let _ = opencv::core::set_num_threads(1);
     // FFmpeg's demuxers log through their own logger (e.g. "Duplicate element" for a video with
     // no frames), which OpenCV leaves at its error level unless this variable sets another.
     if std::env::var_os("OPENCV_FFMPEG_LOGLEVEL").is_none() {
