@@ -48,6 +48,17 @@ pub fn usage(message: impl Into<String>) -> anyhow::Error {
     anyhow::Error::new(Usage(message.into()))
 }
 
+/// Whether the model's constraints apply: `--constrained` and `--unconstrained` (every
+/// command that reads joints has both, and clap refuses the two together) or, with neither,
+/// the command's `default`.
+pub fn constraints_apply(constrained: bool, unconstrained: bool, default: bool) -> bool {
+    if constrained || unconstrained {
+        constrained
+    } else {
+        default
+    }
+}
+
 /// Parses the command line with the command `cmd` of `T` (e.g. [`command`] with examples):
 /// help and version exit 0, bad usage exits 2 (clap's message). Every subcommand answers
 /// `--version` and takes `-q/--quiet`, and an option's value may start with a minus sign

@@ -1,7 +1,7 @@
 //! `tarantula extract-dh`: fitted joint axes -> DH leg document; identified legs + trunk ->
 //! model; proximal joint centres -> trunk rectangle.
 
-use crate::common::{name_list, usage};
+use crate::common::{constraints_apply, name_list, usage};
 use anyhow::{Context, Result, anyhow};
 use clap::Parser;
 use nalgebra::Vector3;
@@ -76,8 +76,11 @@ pub struct Args {
     #[arg(long)]
     trajectory: Option<String>,
     /// The trajectory gives only the independent joints; the nominal constraints fill the rest.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "unconstrained")]
     constrained: bool,
+    /// The trajectory gives every joint, the nominal constraints not applied (the default).
+    #[arg(long)]
+    unconstrained: bool,
     /// Wheel radius of the output (m); default: the nominal model's, else 0.
     #[arg(long)]
     wheel_radius_m: Option<f64>,
@@ -366,7 +369,12 @@ fn wheel_diff(
         }
         Some(path) => {
             let mut t = TableReader::open(Some(path))?;
-            let cols = JointColumns::bind(&t, nominal, &legs, args.constrained)?;
+            let cols = JointColumns::bind(
+                &t,
+                nominal,
+                &legs,
+                constraints_apply(args.constrained, args.unconstrained, false),
+            )?;
             let time = t.quantity("t", Quantity::Time)?;
             let mut k = 0.0;
             while t.next_record()? {

@@ -1,6 +1,6 @@
 //! `tarantula fk`: joint table -> pose table, streaming.
 
-use crate::common::{ModelArg, name_list, usage};
+use crate::common::{ModelArg, constraints_apply, name_list, usage};
 use anyhow::Result;
 use clap::{Parser, ValueEnum};
 use rayon::prelude::*;
@@ -35,8 +35,11 @@ pub struct Args {
     #[arg(long, value_enum, default_value_t = Frames::Tool)]
     frames: Frames,
     /// Read only the independent joints; the model's constraints fill the coupled ones.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "unconstrained")]
     constrained: bool,
+    /// Read every joint as given, the model's constraints not applied (the default).
+    #[arg(long)]
+    unconstrained: bool,
     /// Pavement inclination psi (deg) for the ground constraint (with --constrained).
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     psi_deg: f64,
@@ -73,12 +76,8 @@ pub enum Limits {
 }
 
 pub fn run(args: Args) -> Result<()> {
-    let (model, legs) = load_legs(
-        &args.model,
-        args.legs.as_deref(),
-        args.constrained,
-        args.psi_deg,
-    )?;
+    let constrained = constraints_apply(args.constrained, args.unconstrained, false);
+    let (model, legs) = load_legs(&args.model, args.legs.as_deref(), constrained, args.psi_deg)?;
     let psi = tarantula::units::deg(args.psi_deg);
     let frame = match args.frame {
         FrameArg::Trunk => Frame::Trunk,
@@ -86,7 +85,7 @@ pub fn run(args: Args) -> Result<()> {
     };
     let mut table = TableReader::open(args.input.as_deref())?;
     table.show_progress(args.quiet, "fk");
-    let columns = JointColumns::bind(&table, &model, &legs, args.constrained)?;
+    let columns = JointColumns::bind(&table, &model, &legs, constrained)?;
     let key = RowKey::find(&table)?;
 
     let mut header: Vec<String> = key.iter().map(|k| k.header().to_string()).collect();

@@ -2,7 +2,7 @@
 //! ICR (`analyze`, `sweep`), body twist <-> wheel commands (`ik`, `fk`), dead reckoning
 //! (`odometry`).
 
-use crate::common::{ModelArg, number_list, usage};
+use crate::common::{ModelArg, constraints_apply, number_list, usage};
 use anyhow::Result;
 use clap::{Parser, Subcommand};
 use rayon::prelude::*;
@@ -57,6 +57,9 @@ struct ConfigArgs {
     /// Any joint by name and unit, e.g. `leg2.b2_mm=300` (repeatable).
     #[arg(long = "joint", value_name = "LEG.JOINT_UNIT=VALUE")]
     joints: Vec<String>,
+    /// Apply the model's constraints: they set the coupled joints (the default).
+    #[arg(long, conflicts_with = "unconstrained")]
+    constrained: bool,
     /// Do not apply the model's constraints: every joint as given (default 0).
     #[arg(long)]
     unconstrained: bool,
@@ -150,6 +153,9 @@ struct SweepArgs {
     /// Output table; stdout by default.
     #[arg(long, short)]
     output: Option<String>,
+    /// Read only the independent joints; the model's constraints set the rest (the default).
+    #[arg(long, conflicts_with = "unconstrained")]
+    constrained: bool,
     /// Read every joint; do not apply the model's constraints.
     #[arg(long)]
     unconstrained: bool,
@@ -184,11 +190,12 @@ struct Setup {
 
 impl Setup {
     fn load(c: &ConfigArgs) -> Result<Setup> {
-        check_psi(c.psi_deg, c.unconstrained)?;
+        let constrained = constraints_apply(c.constrained, c.unconstrained, true);
+        check_psi(c.psi_deg, constrained)?;
         let model = c.model.load()?;
         let psi = deg(c.psi_deg);
         let q = match &c.config {
-            Some(path) => table_row(&model, path, c.row, !c.unconstrained, psi)?,
+            Some(path) => table_row(&model, path, c.row, constrained, psi)?,
             None => config::resolve(
                 &model,
                 &Settings {
@@ -196,7 +203,7 @@ impl Setup {
                     b2: c.b2_m,
                     psi,
                     joints: c.joints.clone(),
-                    constrained: !c.unconstrained,
+                    constrained,
                 },
             )?,
         };
@@ -229,8 +236,8 @@ impl Setup {
 /// trunk's vertical, and the planar wheel model (steering about vertical axes, wheels rolling
 /// in the trunk plane) would give headings and cross-slope speeds off by up to a degree or so
 /// and a factor cos psi, without a word.
-fn check_psi(psi_deg: f64, unconstrained: bool) -> Result<()> {
-    if unconstrained && psi_deg != 0.0 {
+fn check_psi(psi_deg: f64, constrained: bool) -> Result<()> {
+    if !constrained && psi_deg != 0.0 {
         return Err(usage(
             "--psi-deg applies to the ground constraint: drop --unconstrained",
         ));
@@ -688,13 +695,14 @@ fn sweep(a: SweepArgs) -> Result<()> {
     if !(a.rank_tol > 0.0 && a.rank_tol < 1.0) {
         return Err(usage("--rank-tol must be between 0 and 1"));
     }
-    check_psi(a.psi_deg, a.unconstrained)?;
+    let constrained = constraints_apply(a.constrained, a.unconstrained, true);
+    check_psi(a.psi_deg, constrained)?;
     let model = a.model.load()?;
     let psi = deg(a.psi_deg);
     let mut table = TableReader::open(a.input.as_deref())?;
     table.show_progress(a.quiet, "sweep");
     let legs: Vec<usize> = (0..model.legs.len()).collect();
-    let columns = JointColumns::bind(&table, &model, &legs, !a.unconstrained)?;
+    let columns = JointColumns::bind(&table, &model, &legs, constrained)?;
     let key = RowKey::find(&table)?;
     let mut header: Vec<String> = key.iter().map(|k| k.header().to_string()).collect();
     header.extend(["centre_x_m".into(), "centre_y_m".into()]);

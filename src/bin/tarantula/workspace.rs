@@ -1,6 +1,6 @@
 //! `tarantula workspace`: sample the joint space, write the reached contact points and a summary.
 
-use crate::common::{ModelArg, non_negative, number_list, usage};
+use crate::common::{ModelArg, constraints_apply, non_negative, number_list, usage};
 use crate::fk::load_legs;
 use anyhow::Result;
 use rayon::prelude::*;
@@ -34,8 +34,11 @@ pub struct Args {
     #[arg(long, value_name = "JOINT_UNIT=VALUE")]
     fix: Vec<String>,
     /// Sample only the independent joints; the model's constraints (Eq. 4, 5) set the rest.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "unconstrained")]
     constrained: bool,
+    /// Sample every joint, the model's constraints not applied (the default).
+    #[arg(long)]
+    unconstrained: bool,
     /// Pavement inclination psi (deg) for the ground constraint.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     psi_deg: f64,
@@ -65,12 +68,8 @@ pub struct Args {
 const CHUNK: u64 = 1 << 14;
 
 pub fn run(args: Args) -> Result<()> {
-    let (model, legs) = load_legs(
-        &args.model,
-        args.legs.as_deref(),
-        args.constrained,
-        args.psi_deg,
-    )?;
+    let constrained = constraints_apply(args.constrained, args.unconstrained, false);
+    let (model, legs) = load_legs(&args.model, args.legs.as_deref(), constrained, args.psi_deg)?;
     let sampling = match (args.steps, args.samples) {
         (Some(steps), None) => Sampling::Grid { steps },
         (None, Some(samples)) => Sampling::Random {
@@ -82,7 +81,7 @@ pub fn run(args: Args) -> Result<()> {
     let fixed = args
         .fix
         .iter()
-        .map(|f| parse_fix(&model, f, args.constrained))
+        .map(|f| parse_fix(&model, f, constrained))
         .collect::<Result<Vec<_>>>()?;
     let drain = match args.drain_m.as_deref() {
         Some(d) => Some(DrainCheck {
@@ -95,7 +94,7 @@ pub fn run(args: Args) -> Result<()> {
         &model,
         legs,
         fixed,
-        args.constrained,
+        constrained,
         units::deg(args.psi_deg),
         sampling,
     )?;
