@@ -50,10 +50,14 @@ best "maneuverability ik: 1,000,000-row twist CSV -> wheel commands" "$bin" mane
 "$bin" workspace -m data/tarantula.json --constrained --samples 1000000 --quiet -o "$work/cloud.csv"
 best "plot workspace: 1,000,000-point cloud -> PNG" "$bin" plot workspace "$work/cloud.csv" --out "$work/cloud.png"
 
-echo "== tracking: 1280 x 1024 MJPG video of the 129-frame walk, 18 markers in view, whole process, decoding included"
+echo "== tracking: 1280 x 1024 videos of the 129-frame walk, 18 markers in view, whole process, decoding included"
 "$bin" track markers --ids 0-17 --cols 6 --gap-mm 200 -o "$work/wall.svg" --map "$work/wall.json"
+# Motion JPEG (decoded straight to grey) and H.264 (decoded through colour, as any codec but
+# Motion JPEG is)
 "$bin" track render -c data/paper_camera.yml --map "$work/wall.json" -p data/synthetic/path.csv \
   -o "$work/walk.avi" --fourcc MJPG -q
+"$bin" track render -c data/paper_camera.yml --map "$work/wall.json" -p data/synthetic/path.csv \
+  -o "$work/walk.mp4" --fourcc avc1 -q 2>/dev/null || echo "no H.264 encoder: the Motion JPEG video only"
 frames=$(($(wc -l < data/synthetic/path.csv) - 1))
 # wall seconds of one run of a command
 seconds() { local s; s=$(date +%s%N); "$@" >/dev/null 2>&1; awk -v ns="$(( $(date +%s%N) - s ))" 'BEGIN { printf "%.3f", ns / 1e9 }'; }
@@ -74,25 +78,29 @@ if "$py" -c "import cv2" 2>/dev/null; then
 else
   echo "no Python with OpenCV: no OpenCV-Python comparison"
 fi
-track=("$bin" track poses "$work/walk.avi" -c data/paper_camera.yml --map "$work/wall.json" -q -o "$work/poses.csv")
-loop=("$py" scripts/vision_opencv_loop.py "$work/walk.avi" "$work/wall.json" data/paper_camera.yml)
-# Paired runs: each round times the default, --corners subpix and the loop back to back (the
-# machine's load changes slowly); the best of 3 rounds of each. On both cores, then pinned to one.
-for cores in 2 1; do
-  pin=(); [ "$cores" = 1 ] && pin=(taskset -c 0)
-  best_e=0; best_s=0; best_l=0
-  for _ in 1 2 3; do
-    e=$(seconds "${pin[@]}" "${track[@]}")
-    s=$(seconds "${pin[@]}" "${track[@]}" --corners subpix)
-    l=0; $have_py && l=$(seconds "${pin[@]}" "${loop[@]}")
-    best_e=$(awk -v a="$best_e" -v b="$e" 'BEGIN { print (a == 0 || b < a) ? b : a }')
-    best_s=$(awk -v a="$best_s" -v b="$s" 'BEGIN { print (a == 0 || b < a) ? b : a }')
-    best_l=$(awk -v a="$best_l" -v b="$l" 'BEGIN { print (a == 0 || b < a) ? b : a }')
+for video in "$work/walk.avi" "$work/walk.mp4"; do
+  [ -s "$video" ] || continue
+  track=("$bin" track poses "$video" -c data/paper_camera.yml --map "$work/wall.json" -q -o "$work/poses.csv")
+  loop=("$py" scripts/vision_opencv_loop.py "$video" "$work/wall.json" data/paper_camera.yml)
+  echo "${video##*/}:"
+  # Paired runs: each round times the default, --corners subpix and the loop back to back (the
+  # machine's load changes slowly); the best of 5 rounds of each. On both cores, then pinned to one.
+  for cores in 2 1; do
+    pin=(); [ "$cores" = 1 ] && pin=(taskset -c 0)
+    best_e=0; best_s=0; best_l=0
+    for _ in 1 2 3 4 5; do
+      e=$(seconds "${pin[@]}" "${track[@]}")
+      s=$(seconds "${pin[@]}" "${track[@]}" --corners subpix)
+      l=0; $have_py && l=$(seconds "${pin[@]}" "${loop[@]}")
+      best_e=$(awk -v a="$best_e" -v b="$e" 'BEGIN { print (a == 0 || b < a) ? b : a }')
+      best_s=$(awk -v a="$best_s" -v b="$s" 'BEGIN { print (a == 0 || b < a) ? b : a }')
+      best_l=$(awk -v a="$best_l" -v b="$l" 'BEGIN { print (a == 0 || b < a) ? b : a }')
+    done
+    awk -v c="$cores" -v f="$frames" -v e="$best_e" -v s="$best_s" -v l="$best_l" -v load="$(cut -d' ' -f1 /proc/loadavg)" 'BEGIN {
+      printf "  %d core(s), load %s: track poses %.2f s (%.1f frames/s), --corners subpix %.2f s", c, load, e, f / e, s
+      if (l > 0) printf "; OpenCV-Python loop %.2f s: track poses %.2fx its throughput, subpix %.2fx", l, l / e, l / s
+      printf "\n" }'
   done
-  awk -v c="$cores" -v f="$frames" -v e="$best_e" -v s="$best_s" -v l="$best_l" -v load="$(cut -d' ' -f1 /proc/loadavg)" 'BEGIN {
-    printf "%d core(s), load %s: track poses %.2f s (%.1f frames/s), --corners subpix %.2f s", c, load, e, f / e, s
-    if (l > 0) printf "; OpenCV-Python loop %.2f s: track poses %.2fx its throughput, subpix %.2fx", l, l / e, l / s
-    printf "\n" }'
 done
 
 echo "== inverse kinematics: Robotics Toolbox for Python's ikine_LM on the chain of benches/ik.rs"

@@ -4,7 +4,8 @@
 //! while the previous batch is processed (image files are decoded inside their chain, in
 //! parallel).
 
-use super::image::{Frame, FrameSource, Gray};
+use super::frame_source::{Frame, FrameSource};
+use super::image::Gray;
 use rayon::prelude::*;
 use tarantula::error::{Error, Location, Result};
 

@@ -1,11 +1,10 @@
-//! 8-bit grey images and frame sources: an image file, a folder or list of images, or a
-//! video in any container OpenCV's FFmpeg back end reads.
+//! 8-bit grey images: sampling, reading and writing.
 
 use super::cv;
 use nalgebra::{Point2, Vector2};
 use opencv::core::{Mat, Vector};
+use opencv::imgcodecs;
 use opencv::prelude::*;
-use opencv::{imgcodecs, videoio};
 use tarantula::error::{Error, Location, Result};
 
 /// An 8-bit grey image, row-major.
@@ -91,14 +90,15 @@ impl Gray {
     /// image, the nearest edge pixels.
     #[inline]
     pub fn sample(&self, x: f64, y: f64) -> f64 {
-        let (x0, fx) = floor_split(x);
-        let (y0, fy) = floor_split(y);
-        let w = self.width as isize;
-        if x0 >= 0 && y0 >= 0 && x0 + 1 < w && y0 + 1 < self.height as isize {
-            let i = (y0 * w + x0) as usize;
-            return lerp2(&self.data[i..i + self.width + 2], self.width, fx, fy);
+        if self.within(x, y) {
+            if let Some(v) = self.sample_within(x, y) {
+                return v;
+            }
         }
-        let level = |dx, dy| f64::from(self.at(x0 + dx, y0 + dy));
+        let (x0, y0) = (x.floor(), y.floor());
+        let (fx, fy) = (x - x0, y - y0);
+        let (xi, yi) = (x0 as isize, y0 as isize);
+        let level = |dx, dy| f64::from(self.at(xi + dx, yi + dy));
         let top = level(0, 0) + (level(1, 0) - level(0, 0)) * fx;
         let bottom = level(0, 1) + (level(1, 1) - level(0, 1)) * fx;
         top + (bottom - top) * fy
@@ -111,27 +111,40 @@ impl Gray {
             return;
         };
         let end = start + step * last as f64;
-        let (xmax, ymax) = (self.width as f64 - 1.0, self.height as f64 - 1.0);
-        let inside = |p: Point2<f64>| p.x >= 0.0 && p.y >= 0.0 && p.x < xmax && p.y < ymax;
-        if inside(start) && inside(end) {
-            // every point lies between the two, inside too: the coordinates are positive, so
-            // truncation rounds them down
-            let w = self.width;
-            for (j, v) in out.iter_mut().enumerate() {
-                let (x, y) = (start.x + step.x * j as f64, start.y + step.y * j as f64);
-                let (x0, y0) = (x as usize, y as usize);
-                let i = y0 * w + x0;
-                *v = match self.data.get(i..i + w + 2) {
-                    Some(quad) => lerp2(quad, w, x - x0 as f64, y - y0 as f64),
-                    None => self.sample(x, y),
-                };
-            }
-        } else {
-            for (j, v) in out.iter_mut().enumerate() {
-                let p = start + step * j as f64;
-                *v = self.sample(p.x, p.y);
-            }
+        let inside = self.within(start.x, start.y) && self.within(end.x, end.y);
+        for (j, v) in out.iter_mut().enumerate() {
+            let (x, y) = (start.x + step.x * j as f64, start.y + step.y * j as f64);
+            // every point between two inside the image is inside too
+            let fast = if inside {
+                self.sample_within(x, y)
+            } else {
+                None
+            };
+            *v = fast.unwrap_or_else(|| self.sample(x, y));
         }
+    }
+
+    /// Whether a position has its four neighbouring pixels in the image (false for NaN).
+    #[inline(always)]
+    fn within(&self, x: f64, y: f64) -> bool {
+        x >= 0.0 && y >= 0.0 && x < self.width as f64 - 1.0 && y < self.height as f64 - 1.0
+    }
+
+    /// [`Gray::sample`] at a position [`Gray::within`] the image: its coordinates are
+    /// positive, so truncation rounds them down. `None` if the pixels are missing (an image
+    /// whose data is shorter than its size says).
+    #[inline(always)]
+    fn sample_within(&self, x: f64, y: f64) -> Option<f64> {
+        let (x0, y0) = (x as usize, y as usize);
+        let w = self.width;
+        let i = y0 * w + x0;
+        let quad = self.data.get(i..i + w + 2)?;
+        let (fx, fy) = (x - x0 as f64, y - y0 as f64);
+        let (a, b) = (f64::from(quad[0]), f64::from(quad[1]));
+        let (c, d) = (f64::from(quad[w]), f64::from(quad[w + 1]));
+        let top = a + (b - a) * fx;
+        let bottom = c + (d - c) * fx;
+        Some(top + (bottom - top) * fy)
     }
 
     /// Reads an image file as grey; unreadable or missing files are input errors.
@@ -217,30 +230,6 @@ impl Gray {
     }
 }
 
-/// The bilinear interpolation in `quad`, the pixels from one to the one below its right
-/// neighbour (`quad[0]`, `quad[1]`, `quad[width]`, `quad[width + 1]`), at fractions `fx`
-/// right and `fy` down.
-#[inline(always)]
-fn lerp2(quad: &[u8], width: usize, fx: f64, fy: f64) -> f64 {
-    let (a, b) = (f64::from(quad[0]), f64::from(quad[1]));
-    let (c, d) = (f64::from(quad[width]), f64::from(quad[width + 1]));
-    let top = a + (b - a) * fx;
-    let bottom = c + (d - c) * fx;
-    top + (bottom - top) * fy
-}
-
-/// The integer part (rounded down) and the fraction of a coordinate, without a call to the
-/// library's `floor` (the baseline x86-64 instruction set has no rounding instruction): the
-/// truncation of the value shifted positive. Exact for |v| < 2^20 (images are far smaller);
-/// beyond, and for NaN, some far-away pixel whose index the caller clamps.
-#[inline]
-fn floor_split(v: f64) -> (isize, f64) {
-    const SHIFT: f64 = (1u64 << 20) as f64;
-    let shifted = v + SHIFT;
-    let whole = shifted as i64;
-    (whole as isize - (1isize << 20), shifted - whole as f64)
-}
-
 /// Encodes an OpenCV image by `path`'s extension and writes it atomically.
 pub fn write_encoded(path: &str, m: &Mat) -> Result<()> {
     use std::io::Write;
@@ -267,324 +256,38 @@ pub fn write_encoded(path: &str, m: &Mat) -> Result<()> {
     out.commit()
 }
 
-/// Image file extensions taken from a folder.
-const IMAGE_EXTENSIONS: [&str; 8] = ["png", "jpg", "jpeg", "bmp", "tif", "tiff", "pgm", "ppm"];
+#[cfg(test)]
+mod tests {
+    use super::*;
 
-/// Where frames come from.
-pub enum FrameSource {
-    /// Image files, in order.
-    Images(Vec<String>),
-    /// A video being decoded; `name` is its path.
-    Video {
-        /// The path, for messages.
-        name: String,
-        /// The open capture.
-        capture: videoio::VideoCapture,
-        /// Frame count the container announces (may be 0 or wrong).
-        announced: u64,
-        /// Frames per second the container announces (0 if unknown).
-        fps: f64,
-        /// Last time stamp read, ms.
-        last_ms: f64,
-    },
-}
-
-/// One decoded frame.
-pub struct Frame {
-    /// 0-based frame index.
-    pub index: u64,
-    /// Time stamp from the video, in seconds, when it has one.
-    pub t_s: Option<f64>,
-    /// The image.
-    pub image: Gray,
-}
-
-impl FrameSource {
-    /// Opens a folder of images (sorted by name), a list of image files, or one video file.
-    pub fn open(inputs: &[String]) -> Result<FrameSource> {
-        let [single] = inputs else {
-            if inputs.is_empty() {
-                return Err(Error::input(
-                    Location::default(),
-                    "no input images or video",
-                ));
-            }
-            if let Some(folder) = inputs.iter().find(|p| std::path::Path::new(p).is_dir()) {
-                return Err(Error::input(
-                    Location::file(folder),
-                    "is a folder among several inputs: give the folder alone, or image files",
-                ));
-            }
-            return Ok(FrameSource::Images(inputs.to_vec()));
-        };
-        let path = std::path::Path::new(single);
-        if path.is_dir() {
-            let mut files: Vec<String> = std::fs::read_dir(path)
-                .map_err(|e| Error::io(single, e))?
-                .filter_map(|e| e.ok().map(|e| e.path()))
-                .filter(|p| {
-                    p.extension().is_some_and(|e| {
-                        IMAGE_EXTENSIONS
-                            .contains(&e.to_string_lossy().to_ascii_lowercase().as_str())
-                    })
-                })
-                .map(|p| p.to_string_lossy().to_string())
-                .collect();
-            files.sort();
-            if files.is_empty() {
-                return Err(Error::input(
-                    Location::file(single),
-                    "folder holds no images",
-                ));
-            }
-            return Ok(FrameSource::Images(files));
+    #[test]
+    fn a_line_of_samples_equals_the_samples_one_by_one() {
+        let (w, h) = (17, 11);
+        let mut g = Gray::filled(w, h, 0);
+        for (i, v) in g.data.iter_mut().enumerate() {
+            *v = ((i * 37) % 251) as u8;
         }
-        if !path.is_file() {
-            return Err(Error::input(
-                Location::file(single),
-                "no such file or folder",
-            ));
-        }
-        let is_image = path.extension().is_some_and(|e| {
-            IMAGE_EXTENSIONS.contains(&e.to_string_lossy().to_ascii_lowercase().as_str())
-        });
-        if is_image {
-            return Ok(FrameSource::Images(vec![single.clone()]));
-        }
-        let capture = videoio::VideoCapture::from_file(single, videoio::CAP_ANY)
-            .ok()
-            .filter(|c| c.is_opened().unwrap_or(false))
-            .ok_or_else(|| Error::input(Location::file(single), "cannot open the video"))?;
-        let announced = capture
-            .get(videoio::CAP_PROP_FRAME_COUNT)
-            .unwrap_or(0.0)
-            .max(0.0) as u64;
-        let fps = capture.get(videoio::CAP_PROP_FPS).unwrap_or(0.0);
-        Ok(FrameSource::Video {
-            name: single.clone(),
-            capture,
-            announced,
-            last_ms: f64::NEG_INFINITY,
-            fps: if fps.is_finite() && fps > 0.0 {
-                fps
-            } else {
-                0.0
-            },
-        })
-    }
-
-    /// Number of frames, exact for images, as announced for a video.
-    pub fn len_hint(&self) -> u64 {
-        match self {
-            FrameSource::Images(f) => f.len() as u64,
-            FrameSource::Video { announced, .. } => *announced,
-        }
-    }
-
-    /// Whether frames are image files (which can be decoded in parallel).
-    pub fn image_files(&self) -> Option<&[String]> {
-        match self {
-            FrameSource::Images(f) => Some(f),
-            FrameSource::Video { .. } => None,
-        }
-    }
-
-    /// Decodes the next video frame into `batch` (up to `max` frames); the first index is
-    /// `next`. Returns how many were read. Only for videos.
-    pub fn read_video(&mut self, next: u64, max: usize, batch: &mut Vec<Frame>) -> Result<usize> {
-        let FrameSource::Video {
-            name,
-            capture,
-            fps,
-            last_ms,
-            ..
-        } = self
-        else {
-            return Ok(0);
-        };
-        let mut m = Mat::default();
-        let mut n = 0;
-        while n < max {
-            let ok = capture.read(&mut m).map_err(cv(name))?;
-            if !ok || m.empty() {
-                break;
-            }
-            let index = next + n as u64;
-            let ms = capture.get(videoio::CAP_PROP_POS_MSEC).unwrap_or(f64::NAN);
-            // Some decoders report no or non-increasing stamps (B-frames): use the rate then.
-            let stamp =
-                (ms.is_finite() && (ms > *last_ms || index == 0) && ms >= 0.0).then_some(ms);
-            let t_s = match stamp {
-                Some(ms) => {
-                    *last_ms = ms;
-                    Some(ms / 1000.0)
-                }
-                None if *fps > 0.0 => Some(index as f64 / *fps),
-                None => None,
-            };
-            batch.push(Frame {
-                index,
-                t_s,
-                image: Gray::from_mat(&m)?,
-            });
-            n += 1;
-        }
-        Ok(n)
-    }
-
-    /// The name of the source, for messages.
-    pub fn name(&self) -> String {
-        match self {
-            FrameSource::Images(f) if f.len() == 1 => f[0].clone(),
-            FrameSource::Images(f) => format!("{} images", f.len()),
-            FrameSource::Video { name, .. } => name.clone(),
-        }
-    }
-}
-
-/// Video file extensions recognised as video outputs.
-const VIDEO_EXTENSIONS: [&str; 6] = ["avi", "mkv", "mp4", "mov", "webm", "m4v"];
-
-/// Whether a path names a video (by its extension).
-pub fn is_video_path(path: &str) -> bool {
-    std::path::Path::new(path).extension().is_some_and(|e| {
-        VIDEO_EXTENSIONS.contains(&e.to_string_lossy().to_ascii_lowercase().as_str())
-    })
-}
-
-/// Where rendered frames go: a folder of PNG files or a video, both built under a temporary
-/// name and moved into place by [`FrameSink::commit`] (nothing is left on failure).
-pub enum FrameSink {
-    /// PNG files `frame_000000.png`, ... in a folder.
-    Folder {
-        /// The folder being filled.
-        tmp: tempfile::TempDir,
-        /// The final folder.
-        target: std::path::PathBuf,
-    },
-    /// A grey video.
-    Video {
-        /// The open writer.
-        writer: videoio::VideoWriter,
-        /// The file being written.
-        tmp: tempfile::TempPath,
-        /// The final file.
-        target: std::path::PathBuf,
-    },
-}
-
-impl FrameSink {
-    /// A sink for `path`: a video when the extension is a video's (codec `fourcc`, e.g.
-    /// `FFV1` lossless, `MJPG`, `mp4v`), else a folder, which must not exist or be empty.
-    pub fn create(path: &str, size: (u32, u32), fps: f64, fourcc: &str) -> Result<FrameSink> {
-        let target = std::path::PathBuf::from(path);
-        let parent = match target.parent() {
-            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-            _ => std::path::PathBuf::from("."),
-        };
-        let loc = || Location::file(path);
-        if is_video_path(path) {
-            let ext = target
-                .extension()
-                .map(|e| e.to_string_lossy().to_string())
-                .unwrap_or_default();
-            let tmp = tempfile::Builder::new()
-                .prefix(".frames.")
-                .suffix(&format!(".tmp.{ext}"))
-                .tempfile_in(&parent)
-                .map_err(|e| Error::io(path, e))?
-                .into_temp_path();
-            let code: Vec<char> = fourcc.chars().collect();
-            let [a, b, c, d] = code[..] else {
-                return Err(Error::input(
-                    loc().at_field("fourcc"),
-                    format!("'{fourcc}': expected 4 characters"),
-                ));
-            };
-            let fcc = videoio::VideoWriter::fourcc(a, b, c, d).map_err(cv("video codec"))?;
-            let writer = videoio::VideoWriter::new(
-                tmp.to_string_lossy().to_string(),
-                fcc,
-                fps,
-                opencv::core::Size::new(size.0 as i32, size.1 as i32),
-                false,
-            )
-            .ok()
-            .filter(|w| w.is_opened().unwrap_or(false))
-            .ok_or_else(|| {
-                Error::input(
-                    loc(),
-                    format!("cannot write a '{ext}' video with codec '{fourcc}'"),
-                )
-            })?;
-            return Ok(FrameSink::Video {
-                writer,
-                tmp,
-                target,
-            });
-        }
-        if target.exists() {
-            let empty = std::fs::read_dir(&target)
-                .map(|mut d| d.next().is_none())
-                .unwrap_or(false);
-            if !empty {
-                return Err(Error::input(loc(), "output folder exists and is not empty"));
+        // inside, along the last column and row, and leaving the image on both sides
+        for (start, step) in [
+            (Point2::new(2.3, 1.7), Vector2::new(0.25, 0.4)),
+            (Point2::new(15.2, 0.5), Vector2::new(0.1, 0.5)),
+            (Point2::new(0.5, 9.9), Vector2::new(0.6, 0.001)),
+            (Point2::new(-1.5, -2.25), Vector2::new(0.75, 0.5)),
+            (Point2::new(16.5, 10.5), Vector2::new(-0.5, -0.3)),
+        ] {
+            let mut line = [0.0; 21];
+            g.sample_line(start, step, &mut line);
+            for (j, v) in line.iter().enumerate() {
+                let p = start + step * j as f64;
+                assert_eq!(*v, g.sample(p.x, p.y), "{start} + {j} x {step}");
             }
         }
-        let tmp = tempfile::Builder::new()
-            .prefix(".frames.")
-            .tempdir_in(&parent)
-            .map_err(|e| Error::io(path, e))?;
-        Ok(FrameSink::Folder { tmp, target })
-    }
-
-    /// The file name of frame `index` inside a folder sink.
-    pub fn frame_name(index: u64) -> String {
-        format!("frame_{index:06}.png")
-    }
-
-    /// Adds a file (e.g. the true poses) inside a folder sink: its path to write to.
-    pub fn folder_path(&self, name: &str) -> Option<std::path::PathBuf> {
-        match self {
-            FrameSink::Folder { tmp, .. } => Some(tmp.path().join(name)),
-            FrameSink::Video { .. } => None,
-        }
-    }
-
-    /// Appends frame `index` (frames must come in order for a video).
-    pub fn write(&mut self, index: u64, image: &Gray) -> Result<()> {
-        match self {
-            FrameSink::Folder { tmp, .. } => {
-                let p = tmp.path().join(Self::frame_name(index));
-                let bytes = image.encode(".png")?;
-                std::fs::write(&p, bytes).map_err(|e| Error::io(p.to_string_lossy(), e))
-            }
-            FrameSink::Video { writer, .. } => writer
-                .write(&image.to_mat()?)
-                .map_err(cv("writing a video frame")),
-        }
-    }
-
-    /// Finishes and moves the output into place.
-    pub fn commit(self) -> Result<()> {
-        match self {
-            FrameSink::Folder { tmp, target } => {
-                let name = target.to_string_lossy().to_string();
-                if target.exists() {
-                    std::fs::remove_dir(&target).map_err(|e| Error::io(&name, e))?;
-                }
-                let kept = tmp.keep();
-                std::fs::rename(&kept, &target).map_err(|e| Error::io(&name, e))
-            }
-            FrameSink::Video {
-                mut writer,
-                tmp,
-                target,
-            } => {
-                writer.release().map_err(cv("closing the video"))?;
-                tmp.persist(&target)
-                    .map_err(|e| Error::io(target.to_string_lossy(), e.error))
-            }
-        }
+        // a sample is the bilinear blend of its four pixels
+        let (a, b, c, d) = (g.at(3, 4), g.at(4, 4), g.at(3, 5), g.at(4, 5));
+        let want = f64::from(a) * 0.7 * 0.2
+            + f64::from(b) * 0.3 * 0.2
+            + f64::from(c) * 0.7 * 0.8
+            + f64::from(d) * 0.3 * 0.8;
+        assert!((g.sample(3.3, 4.8) - want).abs() < 1e-9);
     }
 }

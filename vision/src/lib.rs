@@ -15,6 +15,8 @@ pub mod corners;
 pub mod detect;
 pub mod dictionary;
 mod edge_profile;
+pub mod frame_sink;
+pub mod frame_source;
 pub mod frames;
 pub mod image;
 pub mod map;

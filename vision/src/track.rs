@@ -5,10 +5,11 @@
 
 use super::camera::Camera;
 use super::corners::EdgeOptions;
-use super::detect::{Detection, Detector, Refinement};
+use super::detect::{Detection, Detector, Detectors, Refinement};
 use super::dictionary::Dictionary;
+use super::frame_source::{Frame, FrameSource};
 use super::frames;
-use super::image::{Frame, FrameSource, Gray};
+use super::image::Gray;
 use super::map_format::MarkerMap;
 use super::marker_corners::{self, Placement};
 use super::pnp::{self, Pair, Pinhole};
@@ -230,6 +231,11 @@ impl<'a> Tracker<'a> {
         Ok(Detector::new(dictionary, self.refinement())?.with_threshold_windows(min, max, step))
     }
 
+    /// Detectors for these settings, for parallel work.
+    pub fn detectors(&self, dictionary: &Dictionary) -> Detectors {
+        Detectors::new(dictionary, self.refinement(), self.opts.threshold_windows)
+    }
+
     /// Checks that an image (named `name` in the message) has the camera's size, when the
     /// camera file gives one.
     pub fn check_size(&self, image: &Gray, name: &str) -> Result<()> {
@@ -245,20 +251,20 @@ impl<'a> Tracker<'a> {
 
     /// Locates one image searching only the regions where the map's markers appear seen from
     /// `predicted` (camera -> world; see [`predict::regions`]). Markers outside the map are not
-    /// searched for, so they are not counted as detected.
+    /// searched for, so they are not counted as detected. The regions are searched in
+    /// parallel.
     pub fn locate_predicted(
         &self,
-        detector: &Detector,
+        detectors: &Detectors,
         image: &Gray,
         predicted: &Isometry3<f64>,
     ) -> Result<FramePose> {
         let regions = predict::regions(self.camera, self.map, predicted, image.width, image.height);
-        let mut detections = Vec::with_capacity(regions.len());
-        for r in &regions {
-            if let Some(d) = detector.detect_in(image, r)? {
-                detections.push(d);
-            }
-        }
+        let found: Vec<Option<Detection>> = regions
+            .par_iter()
+            .map(|r| detectors.with(|d| d.detect_in(image, r)))
+            .collect::<Result<_>>()?;
+        let mut detections: Vec<Detection> = found.into_iter().flatten().collect();
         detections.sort_by_key(|d| d.id);
         self.solve(image, &detections)
     }
@@ -269,7 +275,7 @@ impl<'a> Tracker<'a> {
     /// `motion`.
     pub fn locate_next(
         &self,
-        detector: &Detector,
+        detectors: &Detectors,
         image: &Gray,
         motion: &mut Motion,
     ) -> Result<FramePose> {
@@ -277,12 +283,12 @@ impl<'a> Tracker<'a> {
             .last
             .map(|last| predict::extrapolate(&last, motion.before.as_ref()));
         let predicted_pose = match &predicted {
-            Some(p) => Some(self.locate_predicted(detector, image, p)?),
+            Some(p) => Some(self.locate_predicted(detectors, image, p)?),
             None => None,
         };
         let fp = match predicted_pose {
             Some(fp) if fp.status == Status::Ok => fp,
-            _ => self.locate(detector, image)?,
+            _ => detectors.with(|d| self.locate(d, image))?,
         };
         *motion = match fp.world_from_camera {
             Some(p) => Motion {
@@ -509,29 +515,18 @@ pub fn track_frames(
     tick: &(dyn Fn() + Sync),
     emit: &mut dyn FnMut(TrackedFrame) -> Result<()>,
 ) -> Result<u64> {
-    // detectors are taken for a whole chain and given back, so that the chain's own parallel
-    // work (its markers) never waits for one
-    let idle = std::sync::Mutex::new(Vec::new());
+    let detectors = tracker.detectors(dictionary);
     let locate = |frames: &[Frame], names: &[&str]| -> Result<Vec<FramePose>> {
-        let spare = idle.lock().map(|mut v| v.pop()).unwrap_or(None);
-        let detector = match spare {
-            Some(d) => d,
-            None => tracker.detector(dictionary)?,
-        };
         let mut motion = Motion::default();
-        let poses = frames
+        frames
             .iter()
             .zip(names)
             .map(|(f, name)| {
                 tracker.check_size(&f.image, name)?;
                 tick();
-                tracker.locate_next(&detector, &f.image, &mut motion)
+                tracker.locate_next(&detectors, &f.image, &mut motion)
             })
-            .collect();
-        if let Ok(mut v) = idle.lock() {
-            v.push(detector);
-        }
-        poses
+            .collect()
     };
     let time = |index: u64, stamp: Option<f64>| match (fps, stamp) {
         (Some(f), _) => index as f64 / f,

@@ -41,6 +41,7 @@ fn check(r: Renderer, corners: CornerMethod, position_m: f64, angle_rad: f64) {
     };
     let tracker = Tracker::new(&cam, &map, opts).unwrap();
     let detector = tracker.detector(&dict).unwrap();
+    let detectors = tracker.detectors(&dict);
     let same = |full: &FramePose, other: &FramePose, at: &str| {
         assert_eq!(full.status, Status::Ok, "{at}");
         assert_eq!(
@@ -65,7 +66,7 @@ fn check(r: Renderer, corners: CornerMethod, position_m: f64, angle_rad: f64) {
         let full = tracker.locate(&detector, image).unwrap();
         // the sequence as `track poses` runs it (a frame the prediction misses is searched in
         // full again) ...
-        let next = tracker.locate_next(&detector, image, &mut motion).unwrap();
+        let next = tracker.locate_next(&detectors, image, &mut motion).unwrap();
         same(
             &full,
             &next,
@@ -75,7 +76,7 @@ fn check(r: Renderer, corners: CornerMethod, position_m: f64, angle_rad: f64) {
         if k >= 2 {
             let predicted = predict::extrapolate(&full_poses[k - 1], Some(&full_poses[k - 2]));
             let only = tracker
-                .locate_predicted(&detector, image, &predicted)
+                .locate_predicted(&detectors, image, &predicted)
                 .unwrap();
             same(
                 &full,

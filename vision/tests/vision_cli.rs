@@ -495,7 +495,7 @@ fn bad_input_is_refused_with_one_message_and_no_output() {
     std::fs::write(&empty, "").unwrap();
     run(&["poses", s(&empty), "-c", CAMERA, "-m", &map], "empty.avi");
     let zero = d.join("zero.mkv");
-    tarantula_vision::image::FrameSink::create(s(&zero), (64, 48), 40.0, "FFV1")
+    tarantula_vision::frame_sink::FrameSink::create(s(&zero), (64, 48), 40.0, "FFV1")
         .unwrap()
         .commit()
         .unwrap();

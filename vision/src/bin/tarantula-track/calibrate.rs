@@ -8,7 +8,8 @@ use tarantula::io::{TableWriter, progress};
 use tarantula_vision::PerThread;
 use tarantula_vision::calibrate::{self, Board, BoardDetector, CalibrateOptions, ViewStatus};
 use tarantula_vision::dictionary::Dictionary;
-use tarantula_vision::image::{FrameSource, Gray};
+use tarantula_vision::frame_source::FrameSource;
+use tarantula_vision::image::Gray;
 
 /// Calibrate a camera from images (a folder or files) or a video of a chessboard or a
 /// ChArUco board.

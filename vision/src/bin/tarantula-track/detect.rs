@@ -8,8 +8,9 @@ use tarantula_vision::PerThread;
 use tarantula_vision::camera::Camera;
 use tarantula_vision::detect::{Detector, mean_side};
 use tarantula_vision::dictionary::{self, Dictionary};
+use tarantula_vision::frame_source::FrameSource;
 use tarantula_vision::frames::process_frames;
-use tarantula_vision::image::{FrameSource, write_encoded};
+use tarantula_vision::image::write_encoded;
 use tarantula_vision::marker_corners::{self, Placed};
 use tarantula_vision::track::CornerMethod;
 
@@ -68,7 +69,9 @@ pub fn run(args: Args) -> Result<()> {
     }
     let mut source = FrameSource::open(&args.input)?;
     let bar = progress(source.len_hint(), args.quiet, "detecting");
-    let work = |frame: &tarantula_vision::image::Frame, name: &str| -> tarantula::Result<Found> {
+    let work = |frame: &tarantula_vision::frame_source::Frame,
+                name: &str|
+     -> tarantula::Result<Found> {
         let image = &frame.image;
         let cam = match &camera {
             Some(c) => {

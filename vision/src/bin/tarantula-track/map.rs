@@ -12,7 +12,8 @@ use tarantula_vision::PerThread;
 use tarantula_vision::camera::Camera;
 use tarantula_vision::detect::Detector;
 use tarantula_vision::dictionary::{self, Dictionary};
-use tarantula_vision::image::{FrameSource, Gray};
+use tarantula_vision::frame_source::FrameSource;
+use tarantula_vision::image::Gray;
 use tarantula_vision::map::{self, Issue, Observation, Settings};
 
 /// Build a map of markers (all of one size) from overlapping views.

@@ -7,7 +7,7 @@ use clap::Parser;
 use tarantula::io::{TableWriter, pose_headers, progress, read_json};
 use tarantula_vision::camera::Camera;
 use tarantula_vision::dictionary::Dictionary;
-use tarantula_vision::image::FrameSource;
+use tarantula_vision::frame_source::FrameSource;
 use tarantula_vision::map_format::MarkerMap;
 use tarantula_vision::track::{self, TrackOptions, Tracker};
 

@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use tarantula::io::{TableWriter, pose_headers, progress};
 use tarantula_vision::camera::Camera;
 use tarantula_vision::dictionary::Dictionary;
-use tarantula_vision::image::FrameSink;
+use tarantula_vision::frame_sink::FrameSink;
 use tarantula_vision::map_format::MarkerMap;
 use tarantula_vision::render::{self, Pattern, RayGrid, RenderOptions, Scene, Target};
 use tarantula_vision::track::read_poses;
