@@ -147,7 +147,9 @@ impl Gray {
         Some(top + (bottom - top) * fy)
     }
 
-    /// Reads an image file as grey; unreadable or missing files are input errors.
+    /// Reads an image file as grey; unreadable or missing files are input errors. An 8-bit
+    /// grey PNG (what `track render` writes, and mono cameras) is decoded by the `png` crate,
+    /// four times faster than OpenCV's libpng; every other file by OpenCV.
     pub fn read(path: &str) -> Result<Gray> {
         let p = std::path::Path::new(path);
         if !p.is_file() {
@@ -157,6 +159,9 @@ impl Gray {
                 "no such image file"
             };
             return Err(Error::input(Location::file(path), what));
+        }
+        if let Some(g) = read_grey_png(p) {
+            return Ok(g);
         }
         let m = imgcodecs::imread(path, imgcodecs::IMREAD_GRAYSCALE).map_err(cv(path))?;
         if m.empty() {
@@ -254,6 +259,36 @@ pub fn write_encoded(path: &str, m: &Mat) -> Result<()> {
     out.write_all(buf.as_slice())
         .map_err(|e| Error::io(path, e))?;
     out.commit()
+}
+
+/// An 8-bit grey PNG file decoded as it is; `None` for any other file or PNG (colour, other
+/// depths, or not decodable), which OpenCV then reads (and reports on).
+fn read_grey_png(path: &std::path::Path) -> Option<Gray> {
+    let is_png = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    if !is_png {
+        return None;
+    }
+    let file = std::io::BufReader::new(std::fs::File::open(path).ok()?);
+    let mut decoder = png::Decoder::new(file);
+    decoder.set_transformations(png::Transformations::IDENTITY);
+    let mut reader = decoder.read_info().ok()?;
+    let info = reader.info();
+    if info.color_type != png::ColorType::Grayscale || info.bit_depth != png::BitDepth::Eight {
+        return None;
+    }
+    let (width, height) = (info.width as usize, info.height as usize);
+    let mut data = vec![0u8; reader.output_buffer_size()];
+    let frame = reader.next_frame(&mut data).ok()?;
+    if frame.line_size != width || data.len() != width * height {
+        return None;
+    }
+    Some(Gray {
+        width,
+        height,
+        data,
+    })
 }
 
 #[cfg(test)]

@@ -116,3 +116,23 @@ fn motion_jpeg_decodes_straight_to_the_grey_of_the_colour_path() {
 fn other_codecs_decode_through_colour() {
     check("FFV1", "v.mkv", false);
 }
+
+#[test]
+fn grey_png_files_read_as_opencv_reads_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let g = frame(2);
+    let grey = dir.path().join("grey.png");
+    tarantula_vision::image::write_encoded(grey.to_str().unwrap(), &g.to_mat().unwrap()).unwrap();
+    let read = Gray::read(grey.to_str().unwrap()).unwrap();
+    assert_eq!(read, g);
+    // a colour PNG (OpenCV's own reading) gives the same grey
+    let mut bgr = opencv::core::Mat::default();
+    imgproc::cvt_color_def(&g.to_mat().unwrap(), &mut bgr, imgproc::COLOR_GRAY2BGR).unwrap();
+    let colour = dir.path().join("colour.png");
+    tarantula_vision::image::write_encoded(colour.to_str().unwrap(), &bgr).unwrap();
+    assert_eq!(Gray::read(colour.to_str().unwrap()).unwrap(), g);
+    // a file named .png that is no PNG is refused by OpenCV's reading, in one line
+    let fake = dir.path().join("fake.png");
+    std::fs::write(&fake, b"not an image").unwrap();
+    assert!(Gray::read(fake.to_str().unwrap()).is_err());
+}
