@@ -50,14 +50,16 @@ best "maneuverability ik: 1,000,000-row twist CSV -> wheel commands" "$bin" mane
 "$bin" workspace -m data/tarantula.json --constrained --samples 1000000 --quiet -o "$work/cloud.csv"
 best "plot workspace: 1,000,000-point cloud -> PNG" "$bin" plot workspace "$work/cloud.csv" --out "$work/cloud.png"
 
-echo "== tracking: 1280 x 1024 videos of the 129-frame walk, 18 markers in view, whole process, decoding included"
+echo "== tracking: the 129-frame walk at 1280 x 1024, 18 markers in view, whole process, decoding included"
 "$bin" track markers --ids 0-17 --cols 6 --gap-mm 200 -o "$work/wall.svg" --map "$work/wall.json"
-# Motion JPEG (decoded straight to grey) and H.264 (decoded through colour, as any codec but
-# Motion JPEG is)
+# Motion JPEG (decoded straight to grey), H.264 (decoded through colour, as any codec but
+# Motion JPEG is) and a folder of grey PNG files
 "$bin" track render -c data/paper_camera.yml --map "$work/wall.json" -p data/synthetic/path.csv \
   -o "$work/walk.avi" --fourcc MJPG -q
 "$bin" track render -c data/paper_camera.yml --map "$work/wall.json" -p data/synthetic/path.csv \
-  -o "$work/walk.mp4" --fourcc avc1 -q 2>/dev/null || echo "no H.264 encoder: the Motion JPEG video only"
+  -o "$work/walk.mp4" --fourcc avc1 -q 2>/dev/null || echo "no H.264 encoder: no H.264 video"
+"$bin" track render -c data/paper_camera.yml --map "$work/wall.json" -p data/synthetic/path.csv \
+  -o "$work/walk-png" -q
 frames=$(($(wc -l < data/synthetic/path.csv) - 1))
 # wall seconds of one run of a command
 seconds() { local s; s=$(date +%s%N); "$@" >/dev/null 2>&1; awk -v ns="$(( $(date +%s%N) - s ))" 'BEGIN { printf "%.3f", ns / 1e9 }'; }
@@ -78,10 +80,15 @@ if "$py" -c "import cv2" 2>/dev/null; then
 else
   echo "no Python with OpenCV: no OpenCV-Python comparison"
 fi
-for video in "$work/walk.avi" "$work/walk.mp4"; do
-  [ -s "$video" ] || continue
+for video in "$work/walk.avi" "$work/walk.mp4" "$work/walk-png"; do
+  [ -e "$video" ] || continue
   track=("$bin" track poses "$video" -c data/paper_camera.yml --map "$work/wall.json" -q -o "$work/poses.csv")
-  loop=("$py" scripts/vision_opencv_loop.py "$video" "$work/wall.json" data/paper_camera.yml)
+  frames_in=$video
+  if [ -d "$video" ]; then
+    track+=(--fps 30)
+    frames_in="$video/frame_%06d.png" # OpenCV reads an image sequence by its pattern
+  fi
+  loop=("$py" scripts/vision_opencv_loop.py "$frames_in" "$work/wall.json" data/paper_camera.yml)
   echo "${video##*/}:"
   # Paired runs: each round times the default, --corners subpix and the loop back to back (the
   # machine's load changes slowly); the best of 5 rounds of each. On both cores, then pinned to one.
