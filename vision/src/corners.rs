@@ -116,9 +116,8 @@ struct Survey {
 
 /// Refines the corners of one marker (pixel corners from the detector, OpenCV order;
 /// `cells` across it, bits + 2): the sides are fitted again around the current corners until
-/// the corners stop moving. The first pass places the edges at the steepest rise of every
-/// other profile (the detector's corners may be a pixel off); the next by the area under the
-/// profiles,
+/// the corners stop moving. The first pass places the edges at their profiles' steepest
+/// rise (the detector's corners may be a pixel off); the next by the area under the profiles,
 /// which also measures the edge width; where it is wider than the pixels make it, each
 /// side's mean profile is surveyed once for the blur and the card's outer edge, and later
 /// passes fit each profile with a blurred step plus the inner edge of the border and the
@@ -430,10 +429,7 @@ fn fit_side(
     }
     let widths = &mut scratch.values;
     widths.clear();
-    // The steepest rise only brings the edges within the area's reach, and the area's passes
-    // do not depend on where it leaves them: every other profile is enough for it.
-    let stride = if locate == Locate::Rise { 2 } else { 1 };
-    for i in (0..samples).step_by(stride) {
+    for i in 0..samples {
         let t = gap + (1.0 - 2.0 * gap) * (i as f64 + 0.5) / samples as f64;
         let c = a + (b - a) * t;
         image.sample_line(
@@ -484,7 +480,7 @@ fn fit_side(
         side.points
             .push((c + outward * (position * step - half), e.contrast));
     }
-    if side.points.len() < samples.div_ceil(stride) / 2 || side.points.len() < 4 {
+    if side.points.len() < samples / 2 || side.points.len() < 4 {
         return None;
     }
     side.width_px = match locate {
