@@ -50,16 +50,7 @@ best "maneuverability ik: 1,000,000-row twist CSV -> wheel commands" "$bin" mane
 "$bin" workspace -m data/tarantula.json --constrained --samples 1000000 --quiet -o "$work/cloud.csv"
 best "plot workspace: 1,000,000-point cloud -> PNG" "$bin" plot workspace "$work/cloud.csv" --out "$work/cloud.png"
 
-echo "== tracking: the 129-frame walk at 1280 x 1024, 18 markers in view, whole process, decoding included"
-"$bin" track markers --ids 0-17 --cols 6 --gap-mm 200 -o "$work/wall.svg" --map "$work/wall.json"
-# Motion JPEG (decoded straight to grey), H.264 (decoded through colour, as any codec but
-# Motion JPEG is) and a folder of grey PNG files
-"$bin" track render -c data/paper_camera.yml --map "$work/wall.json" -p data/synthetic/path.csv \
-  -o "$work/walk.avi" --fourcc MJPG -q
-"$bin" track render -c data/paper_camera.yml --map "$work/wall.json" -p data/synthetic/path.csv \
-  -o "$work/walk.mp4" --fourcc avc1 -q 2>/dev/null || echo "no H.264 encoder: no H.264 video"
-"$bin" track render -c data/paper_camera.yml --map "$work/wall.json" -p data/synthetic/path.csv \
-  -o "$work/walk-png" -q
+echo "== tracking: the 129-frame walk at 1280 x 1024 past a wall of 18, then 10, markers (all in view), whole process, decoding included"
 frames=$(($(wc -l < data/synthetic/path.csv) - 1))
 # wall seconds of one run of a command
 seconds() { local s; s=$(date +%s%N); "$@" >/dev/null 2>&1; awk -v ns="$(( $(date +%s%N) - s ))" 'BEGIN { printf "%.3f", ns / 1e9 }'; }
@@ -76,37 +67,50 @@ fi
 have_py=false
 if "$py" -c "import cv2" 2>/dev/null; then
   have_py=true
-  "$py" scripts/vision_opencv_loop.py "$work/walk.avi" "$work/wall.json" data/paper_camera.yml
+  "$py" -c "import cv2; print('the peer: OpenCV-Python', cv2.__version__)"
 else
   echo "no Python with OpenCV: no OpenCV-Python comparison"
 fi
-for video in "$work/walk.avi" "$work/walk.mp4" "$work/walk-png"; do
-  [ -e "$video" ] || continue
-  track=("$bin" track poses "$video" -c data/paper_camera.yml --map "$work/wall.json" -q -o "$work/poses.csv")
-  frames_in=$video
-  if [ -d "$video" ]; then
-    track+=(--fps 30)
-    frames_in="$video/frame_%06d.png" # OpenCV reads an image sequence by its pattern
-  fi
-  loop=("$py" scripts/vision_opencv_loop.py "$frames_in" "$work/wall.json" data/paper_camera.yml)
-  echo "${video##*/}:"
-  # Paired runs: each round times the default, --corners subpix and the loop back to back (the
-  # machine's load changes slowly); the best of 5 rounds of each. On both cores, then pinned to one.
-  for cores in 2 1; do
-    pin=(); [ "$cores" = 1 ] && pin=(taskset -c 0)
-    best_e=0; best_s=0; best_l=0
-    for _ in 1 2 3 4 5; do
-      e=$(seconds "${pin[@]}" "${track[@]}")
-      s=$(seconds "${pin[@]}" "${track[@]}" --corners subpix)
-      l=0; $have_py && l=$(seconds "${pin[@]}" "${loop[@]}")
-      best_e=$(awk -v a="$best_e" -v b="$e" 'BEGIN { print (a == 0 || b < a) ? b : a }')
-      best_s=$(awk -v a="$best_s" -v b="$s" 'BEGIN { print (a == 0 || b < a) ? b : a }')
-      best_l=$(awk -v a="$best_l" -v b="$l" 'BEGIN { print (a == 0 || b < a) ? b : a }')
+for wall in "18 0-17 6" "10 0-9 5"; do
+  read -r markers ids cols <<< "$wall"
+  "$bin" track markers --ids "$ids" --cols "$cols" --gap-mm 200 -o "$work/wall.svg" --map "$work/wall.json"
+  # Motion JPEG (decoded straight to grey), H.264 (decoded through colour, as any codec but
+  # Motion JPEG is) and a folder of grey PNG files
+  "$bin" track render -c data/paper_camera.yml --map "$work/wall.json" -p data/synthetic/path.csv \
+    -o "$work/walk.avi" --fourcc MJPG -q
+  "$bin" track render -c data/paper_camera.yml --map "$work/wall.json" -p data/synthetic/path.csv \
+    -o "$work/walk.mp4" --fourcc avc1 -q 2>/dev/null || echo "no H.264 encoder: no H.264 video"
+  rm -rf "$work/walk-png"
+  "$bin" track render -c data/paper_camera.yml --map "$work/wall.json" -p data/synthetic/path.csv \
+    -o "$work/walk-png" -q
+  for video in "$work/walk.avi" "$work/walk.mp4" "$work/walk-png"; do
+    [ -e "$video" ] || continue
+    track=("$bin" track poses "$video" -c data/paper_camera.yml --map "$work/wall.json" -q -o "$work/poses.csv")
+    frames_in=$video
+    if [ -d "$video" ]; then
+      track+=(--fps 30)
+      frames_in="$video/frame_%06d.png" # OpenCV reads an image sequence by its pattern
+    fi
+    loop=("$py" scripts/vision_opencv_loop.py "$frames_in" "$work/wall.json" data/paper_camera.yml)
+    echo "$markers markers, ${video##*/}:"
+    # Paired runs: each round times the default, --corners subpix and the loop back to back (the
+    # machine's load changes slowly); the best of 5 rounds of each. On both cores, then pinned to one.
+    for cores in 2 1; do
+      pin=(); [ "$cores" = 1 ] && pin=(taskset -c 0)
+      best_e=0; best_s=0; best_l=0
+      for _ in 1 2 3 4 5; do
+        e=$(seconds "${pin[@]}" "${track[@]}")
+        s=$(seconds "${pin[@]}" "${track[@]}" --corners subpix)
+        l=0; $have_py && l=$(seconds "${pin[@]}" "${loop[@]}")
+        best_e=$(awk -v a="$best_e" -v b="$e" 'BEGIN { print (a == 0 || b < a) ? b : a }')
+        best_s=$(awk -v a="$best_s" -v b="$s" 'BEGIN { print (a == 0 || b < a) ? b : a }')
+        best_l=$(awk -v a="$best_l" -v b="$l" 'BEGIN { print (a == 0 || b < a) ? b : a }')
+      done
+      awk -v c="$cores" -v f="$frames" -v e="$best_e" -v s="$best_s" -v l="$best_l" -v load="$(cut -d' ' -f1 /proc/loadavg)" 'BEGIN {
+        printf "  %d core(s), load %s: track poses %.2f s (%.1f frames/s), --corners subpix %.2f s", c, load, e, f / e, s
+        if (l > 0) printf "; OpenCV-Python loop %.2f s: track poses %.2fx its throughput, subpix %.2fx", l, l / e, l / s
+        printf "\n" }'
     done
-    awk -v c="$cores" -v f="$frames" -v e="$best_e" -v s="$best_s" -v l="$best_l" -v load="$(cut -d' ' -f1 /proc/loadavg)" 'BEGIN {
-      printf "  %d core(s), load %s: track poses %.2f s (%.1f frames/s), --corners subpix %.2f s", c, load, e, f / e, s
-      if (l > 0) printf "; OpenCV-Python loop %.2f s: track poses %.2fx its throughput, subpix %.2fx", l, l / e, l / s
-      printf "\n" }'
   done
 done
 
