@@ -4,25 +4,8 @@
 #[path = "cli_support/mod.rs"]
 mod cli_support;
 
-use assert_cmd::Command;
-use cli_support::{MODEL, STANCE, bin, drain_stance, fails, runs, write};
+use cli_support::{MODEL, STANCE, bin, config, drain_stance, fails, runs, write};
 use std::path::Path;
-
-/// `maneuverability SUB` at the configuration theta1 30 deg, b2 0.3 m.
-fn config(sub: &str) -> Command {
-    let mut c = bin();
-    c.args([
-        "maneuverability",
-        sub,
-        "-m",
-        MODEL,
-        "--theta1-deg",
-        "30",
-        "--b2-m",
-        "0.3",
-    ]);
-    c
-}
 
 fn column(table: &str, name: &str) -> Vec<String> {
     let mut lines = table.lines();

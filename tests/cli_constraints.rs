@@ -6,7 +6,7 @@
 #[path = "cli_support/mod.rs"]
 mod cli_support;
 
-use cli_support::{MODEL, STANCE, bin, fails, runs, write};
+use cli_support::{MODEL, STANCE, bin, config, fails, runs, write};
 
 /// Leg 1 with every joint given (theta3 is one the constraints set).
 const LEG1_ALL: &str =
@@ -65,18 +65,8 @@ fn workspace_samples_every_joint_unless_constrained() {
 #[test]
 fn maneuverability_applies_the_constraints_unless_unconstrained() {
     let analyze = |flags: &[&str]| {
-        let mut c = bin();
-        c.args([
-            "maneuverability",
-            "analyze",
-            "-m",
-            MODEL,
-            "--theta1-deg",
-            "30",
-            "--b2-m",
-            "0.3",
-        ])
-        .args(flags);
+        let mut c = config("analyze");
+        c.args(flags);
         c
     };
     let default = runs(analyze(&[]));

@@ -39,6 +39,22 @@ pub fn runs(mut cmd: impl BorrowMut<Command>) -> String {
     String::from_utf8(out.stdout).unwrap()
 }
 
+/// `maneuverability SUB` at the configuration theta1 30 deg, b2 0.3 m.
+pub fn config(sub: &str) -> Command {
+    let mut c = bin();
+    c.args([
+        "maneuverability",
+        sub,
+        "-m",
+        MODEL,
+        "--theta1-deg",
+        "30",
+        "--b2-m",
+        "0.3",
+    ]);
+    c
+}
+
 /// `stance` on the paper's drain (walls 1.5 m apart, a 0.4 m channel, 0.8 m deep) at psi
 /// 10 deg, to be given more arguments.
 pub fn drain_stance() -> Command {

@@ -304,16 +304,21 @@ impl Detectors {
         }
     }
 
+    /// A new detector with the pool's settings.
+    pub fn make(&self) -> Result<Detector> {
+        let (min, max, step) = self.windows;
+        Ok(
+            Detector::new(&self.dictionary, self.refinement)?
+                .with_threshold_windows(min, max, step),
+        )
+    }
+
     /// Runs `f` with a detector of the pool.
     pub fn with<T>(&self, f: impl FnOnce(&Detector) -> Result<T>) -> Result<T> {
         let spare = self.idle.lock().map(|mut v| v.pop()).unwrap_or(None);
         let detector = match spare {
             Some(d) => d,
-            None => {
-                let (min, max, step) = self.windows;
-                Detector::new(&self.dictionary, self.refinement)?
-                    .with_threshold_windows(min, max, step)
-            }
+            None => self.make()?,
         };
         let out = f(&detector);
         if let Ok(mut v) = self.idle.lock() {

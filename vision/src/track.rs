@@ -227,8 +227,7 @@ impl<'a> Tracker<'a> {
 
     /// A detector for these settings.
     pub fn detector(&self, dictionary: &Dictionary) -> Result<Detector> {
-        let (min, max, step) = self.opts.threshold_windows;
-        Ok(Detector::new(dictionary, self.refinement())?.with_threshold_windows(min, max, step))
+        self.detectors(dictionary).make()
     }
 
     /// Detectors for these settings, for parallel work.
