@@ -278,56 +278,6 @@ impl Detector {
     }
 }
 
-/// Detectors for parallel work (a [`Detector`] is not shareable between threads): each task
-/// borrows one, made on first need, and gives it back, so that there are at most as many as
-/// tasks run at once.
-pub struct Detectors {
-    dictionary: Dictionary,
-    refinement: Refinement,
-    windows: (i32, i32, i32),
-    idle: std::sync::Mutex<Vec<Detector>>,
-}
-
-impl Detectors {
-    /// Detectors for `dictionary` with this refinement and these threshold windows (see
-    /// [`Detector::with_threshold_windows`]).
-    pub fn new(
-        dictionary: &Dictionary,
-        refinement: Refinement,
-        windows: (i32, i32, i32),
-    ) -> Detectors {
-        Detectors {
-            dictionary: dictionary.clone(),
-            refinement,
-            windows,
-            idle: std::sync::Mutex::new(Vec::new()),
-        }
-    }
-
-    /// A new detector with the pool's settings.
-    pub fn make(&self) -> Result<Detector> {
-        let (min, max, step) = self.windows;
-        Ok(
-            Detector::new(&self.dictionary, self.refinement)?
-                .with_threshold_windows(min, max, step),
-        )
-    }
-
-    /// Runs `f` with a detector of the pool.
-    pub fn with<T>(&self, f: impl FnOnce(&Detector) -> Result<T>) -> Result<T> {
-        let spare = self.idle.lock().map(|mut v| v.pop()).unwrap_or(None);
-        let detector = match spare {
-            Some(d) => d,
-            None => self.make()?,
-        };
-        let out = f(&detector);
-        if let Ok(mut v) = self.idle.lock() {
-            v.push(detector);
-        }
-        out
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -37,27 +37,43 @@ pub(crate) fn cv(what: &str) -> impl FnOnce(opencv::Error) -> Error + '_ {
     move |e| Error::geometry(format!("{what}: OpenCV: {}", e.message))
 }
 
-/// One value per rayon worker thread (plus one for other threads), for OpenCV objects that
-/// may move between threads but not be shared.
-pub struct PerThread<T>(Vec<std::sync::Mutex<T>>);
+/// Values for parallel work, for OpenCV objects that may move between threads but not be
+/// shared: each task takes one and gives it back, so that there are at most as many as tasks
+/// run at once, and a task may run nested parallel work (which may take values too) while it
+/// holds one.
+pub struct Pool<'a, T> {
+    make: Box<dyn Fn() -> tarantula::Result<T> + Send + Sync + 'a>,
+    idle: std::sync::Mutex<Vec<T>>,
+}
 
-impl<T: Send> PerThread<T> {
-    /// Builds one value per thread with `make`.
-    pub fn new(mut make: impl FnMut() -> tarantula::Result<T>) -> tarantula::Result<PerThread<T>> {
-        (0..rayon::current_num_threads() + 1)
-            .map(|_| make().map(std::sync::Mutex::new))
-            .collect::<tarantula::Result<Vec<_>>>()
-            .map(PerThread)
+impl<'a, T> Pool<'a, T> {
+    /// A pool whose values `make` builds, one at once (so that a failure shows here), the
+    /// others when needed.
+    pub fn new(
+        make: impl Fn() -> tarantula::Result<T> + Send + Sync + 'a,
+    ) -> tarantula::Result<Pool<'a, T>> {
+        let first = make()?;
+        Ok(Pool {
+            make: Box::new(make),
+            idle: std::sync::Mutex::new(vec![first]),
+        })
     }
 
-    /// Runs `f` with this thread's value.
-    pub fn with<R>(&self, f: impl FnOnce(&mut T) -> R) -> R {
-        let last = self.0.len() - 1;
-        let slot = rayon::current_thread_index().map_or(last, |i| i.min(last));
-        let mut guard = match self.0[slot].lock() {
-            Ok(g) => g,
-            Err(poisoned) => poisoned.into_inner(),
+    /// Runs `f` with a value of the pool.
+    pub fn with<R>(&self, f: impl FnOnce(&mut T) -> tarantula::Result<R>) -> tarantula::Result<R> {
+        let spare = match self.idle.lock() {
+            Ok(mut v) => v.pop(),
+            Err(poisoned) => poisoned.into_inner().pop(),
         };
-        f(&mut guard)
+        let mut value = match spare {
+            Some(v) => v,
+            None => (self.make)()?,
+        };
+        let out = f(&mut value);
+        match self.idle.lock() {
+            Ok(mut v) => v.push(value),
+            Err(poisoned) => poisoned.into_inner().push(value),
+        }
+        out
     }
 }

@@ -3,9 +3,10 @@
 //! Levenberg–Marquardt), drop markers whose reprojection error stands out, and solve again.
 //! [`track_frames`] runs it over a frame source in parallel, keeping the frame order.
 
+use super::Pool;
 use super::camera::Camera;
 use super::corners::EdgeOptions;
-use super::detect::{Detection, Detector, Detectors, Refinement};
+use super::detect::{Detection, Detector, Refinement};
 use super::dictionary::Dictionary;
 use super::frame_source::{Frame, FrameSource};
 use super::frames;
@@ -227,12 +228,13 @@ impl<'a> Tracker<'a> {
 
     /// A detector for these settings.
     pub fn detector(&self, dictionary: &Dictionary) -> Result<Detector> {
-        self.detectors(dictionary).make()
+        let (min, max, step) = self.opts.threshold_windows;
+        Ok(Detector::new(dictionary, self.refinement())?.with_threshold_windows(min, max, step))
     }
 
     /// Detectors for these settings, for parallel work.
-    pub fn detectors(&self, dictionary: &Dictionary) -> Detectors {
-        Detectors::new(dictionary, self.refinement(), self.opts.threshold_windows)
+    pub fn detectors<'b>(&'b self, dictionary: &'b Dictionary) -> Result<Pool<'b, Detector>> {
+        Pool::new(move || self.detector(dictionary))
     }
 
     /// Checks that an image (named `name` in the message) has the camera's size, when the
@@ -254,7 +256,7 @@ impl<'a> Tracker<'a> {
     /// parallel.
     pub fn locate_predicted(
         &self,
-        detectors: &Detectors,
+        detectors: &Pool<Detector>,
         image: &Gray,
         predicted: &Isometry3<f64>,
     ) -> Result<FramePose> {
@@ -274,7 +276,7 @@ impl<'a> Tracker<'a> {
     /// `motion`.
     pub fn locate_next(
         &self,
-        detectors: &Detectors,
+        detectors: &Pool<Detector>,
         image: &Gray,
         motion: &mut Motion,
     ) -> Result<FramePose> {
@@ -514,7 +516,7 @@ pub fn track_frames(
     tick: &(dyn Fn() + Sync),
     emit: &mut dyn FnMut(TrackedFrame) -> Result<()>,
 ) -> Result<u64> {
-    let detectors = tracker.detectors(dictionary);
+    let detectors = tracker.detectors(dictionary)?;
     let locate = |frames: &[Frame], names: &[&str]| -> Result<Vec<FramePose>> {
         let mut motion = Motion::default();
         frames

@@ -41,7 +41,7 @@ fn check(r: Renderer, corners: CornerMethod, position_m: f64, angle_rad: f64) {
     };
     let tracker = Tracker::new(&cam, &map, opts).unwrap();
     let detector = tracker.detector(&dict).unwrap();
-    let detectors = tracker.detectors(&dict);
+    let detectors = tracker.detectors(&dict).unwrap();
     let same = |full: &FramePose, other: &FramePose, at: &str| {
         assert_eq!(full.status, Status::Ok, "{at}");
         assert_eq!(

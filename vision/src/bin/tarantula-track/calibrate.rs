@@ -5,7 +5,7 @@ use anyhow::Result;
 use clap::Parser;
 use rayon::prelude::*;
 use tarantula::io::{TableWriter, progress};
-use tarantula_vision::PerThread;
+use tarantula_vision::Pool;
 use tarantula_vision::calibrate::{self, Board, BoardDetector, CalibrateOptions, ViewStatus};
 use tarantula_vision::dictionary::Dictionary;
 use tarantula_vision::frame_source::FrameSource;
@@ -112,7 +112,7 @@ pub fn run(args: Args) -> Result<()> {
         (None, None) => return Err(usage("give --chessboard or --charuco")),
     };
     let mut source = FrameSource::open(&args.input)?;
-    let detectors = PerThread::new(|| BoardDetector::new(&board))?;
+    let detectors = Pool::new(|| BoardDetector::new(&board))?;
     let total = match source.image_files() {
         Some(files) => files.len() as u64,
         None => source.len_hint().div_ceil(args.step),

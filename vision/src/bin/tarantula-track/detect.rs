@@ -4,7 +4,7 @@ use crate::Corners;
 use anyhow::Result;
 use clap::Parser;
 use tarantula::io::{TableWriter, progress};
-use tarantula_vision::PerThread;
+use tarantula_vision::Pool;
 use tarantula_vision::camera::Camera;
 use tarantula_vision::detect::{Detector, mean_side};
 use tarantula_vision::dictionary::{self, Dictionary};
@@ -62,7 +62,7 @@ pub fn run(args: Args) -> Result<()> {
         CornerMethod::Subpix(_) => None,
     };
     let refinement = method.refinement();
-    let detectors = PerThread::new(|| Detector::new(&dict, refinement))?;
+    let detectors = Pool::new(|| Detector::new(&dict, refinement))?;
     let cells = dict.bits() + 2;
     if let Some(dir) = &args.overlay {
         std::fs::create_dir_all(dir).map_err(|e| tarantula::error::Error::io(dir.as_str(), e))?;

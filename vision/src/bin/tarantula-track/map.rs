@@ -8,7 +8,7 @@ use rayon::prelude::*;
 use std::io::Write;
 use tarantula::error::{Error, Location};
 use tarantula::io::{self, Output, TableWriter};
-use tarantula_vision::PerThread;
+use tarantula_vision::Pool;
 use tarantula_vision::camera::Camera;
 use tarantula_vision::detect::Detector;
 use tarantula_vision::dictionary::{self, Dictionary};
@@ -101,7 +101,7 @@ pub fn run(args: Args) -> Result<()> {
     let mut sources = Vec::new();
     let mut seen: Vec<(Vec<Observation>, usize)> = Vec::new();
     // One detector per worker thread, built once (OpenCV objects are not shared).
-    let detectors = PerThread::new(|| Detector::new(&dict, refinement))?;
+    let detectors = Pool::new(|| Detector::new(&dict, refinement))?;
     let detect_all = |items: Vec<(usize, Gray, String)>| -> tarantula::Result<Vec<_>> {
         items
             .into_par_iter()
