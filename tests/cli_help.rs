@@ -1,6 +1,7 @@
-//! Help and discoverability: examples at the end of every `--help`, track's subcommands in
-//! `tarantula help track`, `--version` everywhere, completions and man pages of the whole
-//! tree (track's subcommands included), which end quietly on a closed pipe.
+//! Help and discoverability: track's subcommands in `tarantula help track`, `--version`
+//! everywhere, completions and man pages of the whole tree (track's subcommands included),
+//! which end quietly on a closed pipe. (The examples ending every `--help` page are checked by
+//! tests/cli_help_options.rs.)
 
 use assert_cmd::Command;
 
@@ -19,37 +20,6 @@ fn stdout(args: &[&str]) -> String {
 }
 
 const TRACK: [&str; 6] = ["markers", "calibrate", "map", "poses", "path", "render"];
-
-#[test]
-fn every_help_ends_with_examples() {
-    let subcommands = [
-        vec!["fk"],
-        vec!["workspace"],
-        vec!["quintic"],
-        vec!["fit-joint"],
-        vec!["extract-dh"],
-        vec!["synth"],
-        vec!["maneuverability"],
-        vec!["maneuverability", "analyze"],
-        vec!["maneuverability", "ik"],
-        vec!["maneuverability", "fk"],
-        vec!["maneuverability", "odometry"],
-        vec!["maneuverability", "sweep"],
-        vec!["plot"],
-        vec!["completions"],
-        vec!["man"],
-    ];
-    for s in subcommands {
-        let help = stdout(&[&s[..], &["--help"]].concat());
-        let tail = help.rsplit("Examples:\n").next().unwrap();
-        assert!(help.contains("Examples:\n"), "{s:?}");
-        let examples: Vec<&str> = tail.lines().filter(|l| !l.trim().is_empty()).collect();
-        assert!((1..=3).contains(&examples.len()), "{s:?}: {examples:?}");
-        for e in examples {
-            assert!(e.trim_start().starts_with("tarantula "), "{s:?}: {e}");
-        }
-    }
-}
 
 #[test]
 fn help_track_lists_and_explains_its_subcommands() {

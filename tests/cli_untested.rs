@@ -6,6 +6,8 @@
 
 #[path = "identify_support/truth.rs"]
 mod support;
+#[path = "plot_support/svg.rs"]
+mod svg;
 
 use assert_cmd::Command;
 use std::path::Path;
@@ -553,24 +555,6 @@ fn ik_ends_quietly_on_a_closed_pipe() {
     }
 }
 
-/// The numbers of every `name="..."` attribute of the SVG elements `<tag ...>` with `has`.
-fn svg_attr(svg: &str, tag: &str, has: &str, name: &str) -> Vec<Vec<f64>> {
-    svg.split(&format!("<{tag} "))
-        .skip(1)
-        .filter_map(|e| {
-            let e = &e[..e.find('>')?];
-            let at = e.find(&format!("{name}=\""))? + name.len() + 2;
-            e.contains(has).then(|| {
-                e[at..at + e[at..].find('"').unwrap()]
-                    .split([',', ' '])
-                    .filter(|v| !v.is_empty())
-                    .map(|v| v.parse().unwrap())
-                    .collect()
-            })
-        })
-        .collect()
-}
-
 #[test]
 fn drain_floor_z_m_places_the_drain_floor() {
     let dir = tempfile::tempdir().unwrap();
@@ -594,20 +578,25 @@ fn drain_floor_z_m_places_the_drain_floor() {
         );
         let svg = std::fs::read_to_string(&svg).unwrap();
         // the pixel positions of the points give the picture's (x, z) -> pixel map
-        let cx = svg_attr(&svg, "circle", "r=", "cx");
-        let cy = svg_attr(&svg, "circle", "r=", "cy");
-        assert_eq!(cx.len(), 3, "{svg}");
-        let to_x =
-            |px: f64| xz[0].0 + (px - cx[0][0]) / (cx[1][0] - cx[0][0]) * (xz[1].0 - xz[0].0);
-        let to_z =
-            |py: f64| xz[0].1 + (py - cy[0][0]) / (cy[1][0] - cy[0][0]) * (xz[1].1 - xz[0].1);
+        let c: Vec<(f64, f64)> = svg::elements(&svg, "circle")
+            .iter()
+            .filter(|e| e.contains("r="))
+            .filter_map(|e| Some((svg::attr(e, "cx")?, svg::attr(e, "cy")?)))
+            .collect();
+        assert_eq!(c.len(), 3, "{svg}");
+        let to_x = |px: f64| xz[0].0 + (px - c[0].0) / (c[1].0 - c[0].0) * (xz[1].0 - xz[0].0);
+        let to_z = |py: f64| xz[0].1 + (py - c[0].1) / (c[1].1 - c[0].1) * (xz[1].1 - xz[0].1);
         // the drain: one black line of 8 points, walls, pavements and the channel's notch
-        let drain = svg_attr(&svg, "polyline", "stroke-width=\"2\"", "points");
+        let drain: Vec<Vec<(f64, f64)>> = svg::elements(&svg, "polyline")
+            .into_iter()
+            .filter(|e| e.contains("stroke-width=\"2\""))
+            .map(svg::points)
+            .collect();
         assert_eq!(drain.len(), 1, "{svg}");
         let p = &drain[0];
-        assert_eq!(p.len(), 16);
+        assert_eq!(p.len(), 8);
         // the inner end of the left pavement, (-w/2, floor)
-        (to_x(p[4]), to_z(p[5]))
+        (to_x(p[2].0), to_z(p[2].1))
     };
     // 2 px at the picture's scale (about 640 px/m)
     let tol = 3e-3;

@@ -702,23 +702,7 @@ fn extract_dh_refine_brings_the_wheels_closer_to_the_as_built_robot() {
             .arg(d)
             .assert()
             .success();
-        let sweeps: Vec<PathBuf> = JOINTS
-            .iter()
-            .map(|j| d.join(format!("leg1.{j}.csv")))
-            .collect();
-        let axes: Vec<PathBuf> = JOINTS
-            .iter()
-            .map(|j| d.join(format!("leg1.{j}.json")))
-            .collect();
-        for (s, a) in sweeps.iter().zip(&axes) {
-            tarantula()
-                .arg("fit-joint")
-                .arg(s)
-                .arg("-o")
-                .arg(a)
-                .assert()
-                .success();
-        }
+        fit_sweeps(d, "leg1");
         let extra = ["--base", base.to_str().unwrap()];
         let run = |refine: bool| extract_with_nominal(d, as_built, &extra, refine);
         let g = run(false);

@@ -50,12 +50,13 @@ fn check_svg(path: &Path, size: (u32, u32), texts: &[&str]) {
 }
 
 /// Both formats of one plot: PNG inked, SVG with the texts.
-fn both(args: &[&str], texts: &[&str]) {
+fn both(args: &[&str], texts: &[&str]) -> String {
     let dir = tempfile::tempdir().unwrap();
     let png = plot(dir.path(), "a.png", (640, 480), args);
     check_png(&png, (640, 480), 0.03);
     let svg = plot(dir.path(), "a.svg", (800, 500), args);
     check_svg(&svg, (800, 500), texts);
+    std::fs::read_to_string(&svg).unwrap()
 }
 
 fn fixture(name: &str) -> String {
@@ -73,9 +74,7 @@ fn workspace_planes_and_3d() {
         ("yz", ["y (m)", "z (m)"], "x (m)"),
     ] {
         let args = ["workspace", &ws, "--plane", plane, "--title", "Leg reach"];
-        both(&args, &["Leg reach", shown[0], shown[1], "leg1", "leg4"]);
-        let dir = tempfile::tempdir().unwrap();
-        let svg = std::fs::read_to_string(plot(dir.path(), "p.svg", (800, 500), &args)).unwrap();
+        let svg = both(&args, &["Leg reach", shown[0], shown[1], "leg1", "leg4"]);
         assert!(!svg.contains(hidden), "{plane} labels {hidden}");
     }
     both(

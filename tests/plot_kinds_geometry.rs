@@ -71,14 +71,20 @@ fn inked(img: &image::RgbImage, at: (f64, f64), colour: [u8; 3], r: i64) -> bool
     })
 }
 
-/// Asserts the PNG of `args` has `colour` near every point of `at`.
-fn png_has(args: &[&str], stdin: &str, at: &[(f64, f64)], colour: [u8; 3], what: &str) {
+/// Points of a picture (px) that must be inked in a colour.
+type InkCheck<'a> = (&'a [(f64, f64)], [u8; 3]);
+
+/// Asserts the PNG of `args` (rendered once) has each check's colour near every one of the
+/// check's points.
+fn png_has(args: &[&str], stdin: &str, checks: &[InkCheck], what: &str) {
     let img = png_of(args, stdin);
-    for p in at {
-        assert!(
-            inked(&img, *p, colour, 2),
-            "{what}: PNG has no {colour:?} near {p:?}"
-        );
+    for (at, colour) in checks {
+        for p in *at {
+            assert!(
+                inked(&img, *p, *colour, 2),
+                "{what}: PNG has no {colour:?} near {p:?}"
+            );
+        }
     }
 }
 
@@ -125,8 +131,12 @@ fn path_vertices_start_and_end_in_every_plane() {
                 .filter(|w| (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1) > 30.0)
                 .map(|w| (0.5 * (w[0].0 + w[1].0), 0.5 * (w[0].1 + w[1].1)))
                 .collect();
-            png_has(&args, &csv, &mids, SERIES, &what);
-            png_has(&args, &csv, &expected[..1], [44, 160, 44], &what);
+            png_has(
+                &args,
+                &csv,
+                &[(&mids, SERIES), (&expected[..1], [44, 160, 44])],
+                &what,
+            );
         }
     }
 }
@@ -170,8 +180,7 @@ fn pose_frames_and_wheels_in_every_plane() {
             // The trunk through the legs' frame-0 origins, closed.
             let trunk = vec![px(&legs[0][0]), px(&legs[1][0]), px(&legs[0][0])];
             same(&what, &polylines(&svg, SERIES, 3.0)[0], &trunk, 1.0);
-            png_has(&args, &csv, &wheels, BLACK, &what);
-            png_has(&args, &csv, &joints, SERIES, &what);
+            png_has(&args, &csv, &[(&wheels, BLACK), (&joints, SERIES)], &what);
         }
     }
 }
@@ -225,7 +234,7 @@ fn wheels_contacts_headings_and_icr() {
                 w.0
             );
         }
-        png_has(&args, "", &[icr], BLACK, &what);
+        png_has(&args, "", &[(&[icr], BLACK)], &what);
     }
 }
 
@@ -282,7 +291,7 @@ fn marker_squares_in_every_plane() {
                 .map(|s| axes.pixel(s[0][i], s[0][j]))
                 .collect();
             same(&what, &circles(&svg, SERIES, 3.0), &first, 1.0);
-            png_has(&args, "", &first, SERIES, &what);
+            png_has(&args, "", &[(&first, SERIES)], &what);
             // The ids written near their markers' centres.
             for (k, s) in squares.iter().enumerate() {
                 let c = [0, 1, 2].map(|a| s.iter().map(|p| p[a]).sum::<f64>() / 4.0);
@@ -365,7 +374,7 @@ fn joint_fit_circle_points_and_residuals() {
             .map(|(k, o)| res.pixel(k as f64, 1e3 * o.abs()))
             .collect();
         same(&what, &dots[12..24], &expected, 1.0);
-        png_has(&args, "", &expected, SERIES, &what);
+        png_has(&args, "", &[(&expected, SERIES)], &what);
     }
 }
 
@@ -414,7 +423,7 @@ fn trajectory_curves_at_their_values_in_their_panels() {
         let b: Vec<(f64, f64)> = ts.iter().map(|t| axes.pixel(*t, 20.0 * t.sin())).collect();
         same(&what, &polylines(&svg, SERIES, 2.0)[0], &a, 1.0);
         same(&what, &polylines(&svg, [214, 39, 40], 2.0)[0], &b, 1.0);
-        png_has(&args, &csv, &a[1..40], SERIES, &what);
+        png_has(&args, &csv, &[(&a[1..40], SERIES)], &what);
     }
     // A wheel-position table: x, y and z each in its own panel.
     let mut csv = String::from("t_s,leg1.x_m,leg1.y_m,leg1.z_m\n");
@@ -582,6 +591,6 @@ fn stance_contacts_profile_and_trunk() {
             &[axes.pixel(x - half, z), axes.pixel(x + half, z)],
             1.0,
         );
-        png_has(&args, "", &contacts, [200, 30, 30], &what);
+        png_has(&args, "", &[(&contacts, [200, 30, 30])], &what);
     }
 }

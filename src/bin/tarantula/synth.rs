@@ -208,8 +208,12 @@ pub fn run(args: Args) -> Result<()> {
             }
             w.integer(i64::from(s.outlier[k]))?;
             w.end_row()?;
-            bar.inc(1);
+            // the bar advances by blocks of rows, not by reading the clock at every row
+            if (k + 1) % 4096 == 0 {
+                bar.inc(4096);
+            }
         }
+        bar.inc((s.values.len() % 4096) as u64);
         outputs.add(w.close()?);
     }
     let mut w = TableWriter::create(Some(&path("tool")))?;
