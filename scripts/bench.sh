@@ -52,6 +52,8 @@ best "plot workspace: 1,000,000-point cloud -> PNG" "$bin" plot workspace "$work
 
 echo "== tracking: the 129-frame walk at 1280 x 1024 past a wall of 18, then 10, markers (all in view), whole process, decoding included"
 frames=$(($(wc -l < data/synthetic/path.csv) - 1))
+# the smaller of two times, 0 meaning none yet
+least() { awk -v a="$1" -v b="$2" 'BEGIN { print (a == 0 || b < a) ? b : a }'; }
 # wall seconds of one run of a command
 seconds() { local s; s=$(date +%s%N); "$@" >/dev/null 2>&1; awk -v ns="$(( $(date +%s%N) - s ))" 'BEGIN { printf "%.3f", ns / 1e9 }'; }
 # The peer: the plain OpenCV-Python loop, with OpenCV 5 from pip (in target/bench-venv) unless
@@ -102,9 +104,7 @@ for wall in "18 0-17 6" "10 0-9 5"; do
         e=$(seconds "${pin[@]}" "${track[@]}")
         s=$(seconds "${pin[@]}" "${track[@]}" --corners subpix)
         l=0; $have_py && l=$(seconds "${pin[@]}" "${loop[@]}")
-        best_e=$(awk -v a="$best_e" -v b="$e" 'BEGIN { print (a == 0 || b < a) ? b : a }')
-        best_s=$(awk -v a="$best_s" -v b="$s" 'BEGIN { print (a == 0 || b < a) ? b : a }')
-        best_l=$(awk -v a="$best_l" -v b="$l" 'BEGIN { print (a == 0 || b < a) ? b : a }')
+        best_e=$(least "$best_e" "$e"); best_s=$(least "$best_s" "$s"); best_l=$(least "$best_l" "$l")
       done
       awk -v c="$cores" -v f="$frames" -v e="$best_e" -v s="$best_s" -v l="$best_l" -v load="$(cut -d' ' -f1 /proc/loadavg)" 'BEGIN {
         printf "  %d core(s), load %s: track poses %.2f s (%.1f frames/s), --corners subpix %.2f s", c, load, e, f / e, s

@@ -24,3 +24,17 @@ pub fn silence_c_stderr() {
         }
     }
 }
+
+/// Silences everything under the tool that prints: the C libraries' `stderr`
+/// ([`silence_c_stderr`]), OpenCV's own log (decoders, video back ends, FileStorage) and
+/// FFmpeg's demuxers, which log through their own logger (e.g. "Duplicate element" for a
+/// video with no frames) at OpenCV's error level unless `OPENCV_FFMPEG_LOGLEVEL` sets another.
+/// Call it first thing in `main`, before any other thread starts.
+pub fn silence() {
+    silence_c_stderr();
+    let _ = opencv::core::set_log_level(opencv::core::LogLevel::LOG_LEVEL_SILENT);
+    if std::env::var_os("OPENCV_FFMPEG_LOGLEVEL").is_none() {
+        // SAFETY: called before other threads exist, so none reads the environment meanwhile.
+        unsafe { std::env::set_var("OPENCV_FFMPEG_LOGLEVEL", "-8") };
+    }
+}

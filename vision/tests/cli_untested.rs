@@ -70,8 +70,8 @@ fn camera_with_focal(dir: &Path, f: f64) -> String {
 fn calibrate_names_why_each_view_was_left_out() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let render = |camera: &str, poses: &Path, out: &Path| {
-        run(&mut track(&[
+    let render = |camera: &str, poses: &Path, out: &Path, extra: &[&str]| {
+        run(track(&[
             "render",
             "-c",
             camera,
@@ -84,13 +84,15 @@ fn calibrate_names_why_each_view_was_left_out() {
             "-o",
             s(out),
             "-q",
-        ]))
+        ])
+        .args(extra))
     };
     let views = d.join("views");
     render(
         CAMERA,
         Path::new(data!("synthetic/chessboard_views.csv")),
         &views,
+        &[],
     );
     // one view by a camera whose focal length is 20 % longer: it cannot fit the others' camera
     let first: Vec<&str> = include_str!("../../data/synthetic/chessboard_views.csv")
@@ -99,28 +101,13 @@ fn calibrate_names_why_each_view_was_left_out() {
         .collect();
     let one = d.join("one.csv");
     std::fs::write(&one, first.join("\n") + "\n").unwrap();
-    render(&camera_with_focal(d, 2500.0), &one, &d.join("odd"));
+    render(&camera_with_focal(d, 2500.0), &one, &d.join("odd"), &[]);
     std::fs::copy(d.join("odd/frame_000000.png"), views.join("odd.png")).unwrap();
     // one with the board behind the camera, and a photograph of another size
     let away = d.join("away.csv");
     std::fs::write(&away, "frame,x_m,y_m,z_m,qw,qx,qy,qz\n0,0,0,1,1,0,0,0\n").unwrap();
     // (without noise: OpenCV's chessboard search takes minutes on a noisy empty image)
-    run(&mut track(&[
-        "render",
-        "-c",
-        CAMERA,
-        "--chessboard",
-        "9x6",
-        "--square-mm",
-        "7.8",
-        "-p",
-        s(&away),
-        "-o",
-        s(&d.join("away")),
-        "--noise",
-        "0",
-        "-q",
-    ]));
+    render(CAMERA, &away, &d.join("away"), &["--noise", "0"]);
     std::fs::copy(d.join("away/frame_000000.png"), views.join("empty.png")).unwrap();
     std::fs::copy(data!("real/img_00.jpg"), views.join("small.jpg")).unwrap();
     let calibrate = |extra: &[&str]| {
@@ -204,11 +191,11 @@ fn a_video_with_no_frames_is_refused_in_one_line() {
         .unwrap()
         .commit()
         .unwrap();
-    let (map, walk) = (dir.path().join("map.json"), walk(dir.path()));
+    let (map, wall) = (dir.path().join("map.json"), wall(dir.path()));
     for (args, out) in [
         (vec!["map", s(&video), "--camera", CAMERA, "-o"], &map),
         (
-            vec!["poses", s(&video), "-c", CAMERA, "-m", &walk.1, "-o"],
+            vec!["poses", s(&video), "-c", CAMERA, "-m", &wall, "-o"],
             &dir.path().join("p.csv"),
         ),
     ] {
@@ -225,9 +212,8 @@ fn a_video_with_no_frames_is_refused_in_one_line() {
     }
 }
 
-/// The first 12 frames of the synthetic walk, rendered into `dir` with the 3 x 2 wall of
-/// markers 0.5 m apart: (video, map, truth).
-fn walk(dir: &Path) -> (String, String, String) {
+/// The 3 x 2 wall of markers 0.5 m apart, its map written into `dir`: the map's path.
+fn wall(dir: &Path) -> String {
     let map = dir.join("wall.json");
     run(
         track(&["markers", "--ids", "0-5", "--cols", "3", "--gap-mm", "400"]).args([
@@ -237,6 +223,13 @@ fn walk(dir: &Path) -> (String, String, String) {
             s(&map),
         ]),
     );
+    s(&map).to_string()
+}
+
+/// The first 12 frames of the synthetic walk, rendered into `dir` with the [`wall`]:
+/// (video, map, truth).
+fn walk(dir: &Path) -> (String, String, String) {
+    let map = wall(dir);
     let path: Vec<&str> = include_str!("../../data/synthetic/path.csv")
         .lines()
         .take(13)
@@ -249,7 +242,7 @@ fn walk(dir: &Path) -> (String, String, String) {
         "-c",
         CAMERA,
         "-m",
-        s(&map),
+        &map,
         "-p",
         s(&poses),
         "-o",
@@ -258,7 +251,7 @@ fn walk(dir: &Path) -> (String, String, String) {
     ]));
     (
         s(&video).to_string(),
-        s(&map).to_string(),
+        map,
         s(&dir.join("walk.truth.csv")).to_string(),
     )
 }

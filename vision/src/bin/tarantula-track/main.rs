@@ -68,20 +68,11 @@ impl Corners {
 }
 
 fn main() -> ExitCode {
-    // libpng, FFmpeg and GStreamer print nothing
-    tarantula_vision::quiet::silence_c_stderr();
-    // Every failure is one line of ours: OpenCV's own warnings (decoders, video back ends,
-    // FileStorage) are not printed.
-    let _ = opencv::core::set_log_level(opencv::core::LogLevel::LOG_LEVEL_SILENT);
+    // every failure is one line of ours
+    tarantula_vision::quiet::silence();
     // The frames and markers are processed in parallel on the library's threads: OpenCV's own
     // threads inside each call would only compete with them.
     let _ = opencv::core::set_num_threads(1);
-    // FFmpeg's demuxers log through their own logger (e.g. "Duplicate element" for a video with
-    // no frames), which OpenCV leaves at its error level unless this variable sets another.
-    if std::env::var_os("OPENCV_FFMPEG_LOGLEVEL").is_none() {
-        // SAFETY: no other thread runs yet, so none reads the environment meanwhile.
-        unsafe { std::env::set_var("OPENCV_FFMPEG_LOGLEVEL", "-8") };
-    }
     let args = match common::parse_command::<Args>(examples::add_track(common::command::<Args>())) {
         Ok(v) => v,
         Err(code) => return code,
