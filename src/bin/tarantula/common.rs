@@ -67,29 +67,12 @@ pub fn parse_command<T: clap::FromArgMatches>(cmd: clap::Command) -> Result<T, E
     cli_spec::print_if_asked(&cmd);
     let args = join_negative_values(std::env::args_os().collect());
     cmd.try_get_matches_from(args)
-        .and_then(|m| {
-            QUIET.store(quiet_in(&m), std::sync::atomic::Ordering::Relaxed);
-            T::from_arg_matches(&m)
-        })
+        .and_then(|m| T::from_arg_matches(&m))
         .map_err(|e| {
             let code = if e.use_stderr() { 2 } else { 0 };
             let _ = e.print();
             ExitCode::from(code)
         })
-}
-
-/// Whether the command line asked for quiet (`-q` at any level), for glue that has no field
-/// of its own for it.
-static QUIET: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
-
-/// Whether `-q/--quiet` was given (see [`parse_command`]).
-pub fn quiet() -> bool {
-    QUIET.load(std::sync::atomic::Ordering::Relaxed)
-}
-
-fn quiet_in(m: &clap::ArgMatches) -> bool {
-    matches!(m.try_get_one::<bool>("quiet"), Ok(Some(true)))
-        || m.subcommand().is_some_and(|(_, sub)| quiet_in(sub))
 }
 
 /// The clap command of `T` as the program parses it: `--version` on every subcommand, and

@@ -21,6 +21,9 @@ use tarantula::plot::{self, Figure, Size};
 pub struct Args {
     #[command(subcommand)]
     kind: Kind,
+    /// No progress bar.
+    #[arg(long, short, global = true)]
+    quiet: bool,
 }
 
 /// Options every plot takes.
@@ -119,7 +122,7 @@ enum Kind {
 const KINDS: &str = "workspace, pose, trajectory, comparison, path, wheels, map, joint-fit, stance";
 
 pub fn run(args: Args) -> Result<()> {
-    tarantula::io::progress_on_tables("plot: reading", crate::common::quiet());
+    tarantula::io::progress_on_tables("plot: reading", args.quiet);
     match args.kind {
         Kind::Workspace(a) => workspace(a),
         Kind::Pose(a) => pose(a),
