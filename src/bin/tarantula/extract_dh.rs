@@ -123,7 +123,7 @@ fn run_leg(args: &Args, nominal: Option<&Model>) -> Result<()> {
     let kinds: Vec<_> = axes.iter().map(|a| a.kind).collect();
     let (home_names, home) = match &args.home {
         Some(text) => {
-            let h = crate::home::parse(text, &kinds)?;
+            let h = crate::home::parse(text, &kinds, None)?;
             (h.names, h.values)
         }
         None => (None, vec![0.0; n]),

@@ -19,9 +19,12 @@ pub struct Home {
     pub values: Vec<f64>,
 }
 
+/// The leg a home table's columns must name, in order: its name and its joints' names.
+pub type Expected<'a> = (&'a str, &'a [String]);
+
 /// Parses `--home` for joints of `kinds`: a list when every item is a number, else a table
-/// file (`-` is stdin).
-pub fn parse(text: &str, kinds: &[JointKind]) -> Result<Home> {
+/// file (`-` is stdin) whose columns, with `expected`, must name that leg's joints in order.
+pub fn parse(text: &str, kinds: &[JointKind], expected: Option<Expected>) -> Result<Home> {
     let list = number_list(text);
     let Ok(list) = list else {
         if text != "-" && !std::path::Path::new(text).exists() {
@@ -30,7 +33,7 @@ pub fn parse(text: &str, kinds: &[JointKind]) -> Result<Home> {
                 "--home takes the home values in joint order (deg for a revolute joint, m for a prismatic one) or a one-row joint table; '{text}' is neither: '{bad}' is not a finite number and there is no such file"
             )));
         }
-        return read_table(text, kinds);
+        return read_table(text, kinds, expected);
     };
     if list.len() != kinds.len() {
         return Err(usage(format!(
@@ -55,7 +58,7 @@ pub fn parse(text: &str, kinds: &[JointKind]) -> Result<Home> {
 
 /// Reads the one-row home table: joint names from the headers, values in SI, checked against
 /// the joint kinds.
-fn read_table(path: &str, kinds: &[JointKind]) -> Result<Home> {
+fn read_table(path: &str, kinds: &[JointKind], expected: Option<Expected>) -> Result<Home> {
     let mut t = TableReader::open(Some(path))?;
     let headers = t.headers().to_vec();
     let at = |h: &str| Location::file(t.name()).at_line(1).at_field(h.to_string());
@@ -94,6 +97,17 @@ fn read_table(path: &str, kinds: &[JointKind]) -> Result<Home> {
         }
         names.push(base.to_string());
         cols.push(t.require_quantity(base, q)?);
+    }
+    if let Some((leg, joints)) = expected {
+        for ((name, j), i) in names.iter().zip(joints).zip(1..) {
+            if name != j {
+                return Err(Error::input(
+                    at(&headers[i - 1]),
+                    format!("column {i} names joint '{name}', joint {i} of leg '{leg}' is '{j}'"),
+                )
+                .into());
+            }
+        }
     }
     if !t.next_record()? {
         return Err(Error::input(Location::file(t.name()), "no row of home values").into());

@@ -131,22 +131,8 @@ pub fn run(args: Args) -> Result<()> {
             .collect(),
         Some(text) => {
             let kinds: Vec<_> = leg.joints.iter().map(|j| j.kind).collect();
-            let h = crate::home::parse(text, &kinds)?;
-            for ((name, j), i) in h.names.iter().flatten().zip(&leg.joints).zip(1..) {
-                if *name != j.name {
-                    return Err(tarantula::error::Error::input(
-                        tarantula::error::Location::file(text)
-                            .at_line(1)
-                            .at_field(name.clone()),
-                        format!(
-                            "column {i} names joint '{name}', joint {i} of leg '{}' is '{}'",
-                            leg.name, j.name
-                        ),
-                    )
-                    .into());
-                }
-            }
-            h.values
+            let joints: Vec<String> = leg.joints.iter().map(|j| j.name.clone()).collect();
+            crate::home::parse(text, &kinds, Some((&leg.name, &joints)))?.values
         }
     };
     let plan = Plan {
