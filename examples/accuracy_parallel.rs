@@ -20,7 +20,7 @@ use tarantula::dh::{Joint, JointKind};
 use tarantula::fk::{self, Frame};
 use tarantula::identify::{self, Axis, ToolPoint};
 use tarantula::model::Leg;
-use tarantula::synth::{self, Noise, Plan};
+use tarantula::synth::{self, Noise};
 
 const CHAINS: u64 = 20;
 
@@ -105,19 +105,8 @@ fn measure(
     sigma: f64,
     seed: u64,
 ) -> Result<(Vec<Axis>, ToolPoint, f64), Box<dyn std::error::Error>> {
-    let plan = Plan {
-        home: vec![0.0; leg.joints.len()],
-        spans: leg
-            .joints
-            .iter()
-            .map(|j| synth::default_span(j.kind))
-            .collect(),
-        points: 50,
-        marker: Vector3::new(0.05, 0.03, 0.02),
-        frame: Frame::Trunk,
-        tool_samples: 10,
-        seed,
-    };
+    // (the joints are unbounded: home 0)
+    let plan = identify::test_plan(leg, 50, seed);
     let noise = Noise {
         sigma,
         ..Noise::NONE
