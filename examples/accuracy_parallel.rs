@@ -12,7 +12,11 @@
 //!
 //! Run: `cargo run --release --example accuracy_parallel`.
 
-use nalgebra::{Isometry3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3};
+#[path = "../tests/identify_support/poe.rs"]
+mod poe;
+
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use poe::{diameter, poe};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::f64::consts::{FRAC_PI_2, PI};
@@ -119,28 +123,7 @@ fn measure(
         .flat_map(|s| s.points.iter().copied())
         .chain(m.tool.iter().copied())
         .collect();
-    let mut extent: f64 = 0.0;
-    for (i, p) in all.iter().enumerate() {
-        for q in &all[i + 1..] {
-            extent = extent.max((p - q).norm());
-        }
-    }
-    Ok((axes, ToolPoint::from_samples(&m.tool)?, extent))
-}
-
-/// The tool point by the product of exponentials of the fitted axes (home 0).
-fn poe(axes: &[Axis], tool: &Vector3<f64>, q: &[f64]) -> Vector3<f64> {
-    let mut p = *tool;
-    for (a, &qi) in axes.iter().zip(q).rev() {
-        p = match a.kind {
-            JointKind::Revolute => {
-                let r = Rotation3::from_axis_angle(&Unit::new_normalize(a.direction), qi);
-                a.point + r * (p - a.point)
-            }
-            JointKind::Prismatic => p + a.direction * qi,
-        };
-    }
-    p
+    Ok((axes, ToolPoint::from_samples(&m.tool)?, diameter(&all)))
 }
 
 /// 200 joint vectors inside the swept ranges and 200 over +-180 deg / +-0.3 m.

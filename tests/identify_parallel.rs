@@ -7,10 +7,13 @@
 //!   1.05x of its error), inside the swept range and over the whole joint range;
 //! - noise-free, the round trip reproduces the truth to 1e-9 m for pairs down to 0.001 deg.
 
+#[path = "identify_support/poe.rs"]
+mod poe;
+use poe::{diameter, poe};
 #[path = "identify_support/truth.rs"]
 mod truth;
 
-use nalgebra::{Matrix4, Rotation3, Unit, Vector3, Vector4};
+use nalgebra::{Matrix4, Vector3, Vector4};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
@@ -113,33 +116,6 @@ impl Chain {
         let point = ToolPoint::from_samples(&tool).unwrap();
         (axes, point, sweeps, tool)
     }
-}
-
-/// The diameter of a point set.
-fn diameter(points: &[Vector3<f64>]) -> f64 {
-    let mut d: f64 = 0.0;
-    for (i, p) in points.iter().enumerate() {
-        for q in &points[i + 1..] {
-            d = d.max((p - q).norm());
-        }
-    }
-    d
-}
-
-/// The product-of-exponentials position of the tool point for joint values `q` (home 0): the
-/// screws of the fitted axes applied from the last joint to the first.
-fn poe(axes: &[Axis], tool: &Vector3<f64>, q: &[f64]) -> Vector3<f64> {
-    let mut p = *tool;
-    for (a, &qi) in axes.iter().zip(q).rev() {
-        p = match a.kind {
-            JointKind::Revolute => {
-                let r = Rotation3::from_axis_angle(&Unit::new_normalize(a.direction), qi);
-                a.point + r * (p - a.point)
-            }
-            JointKind::Prismatic => p + a.direction * qi,
-        };
-    }
-    p
 }
 
 /// The identified leg's tool point by its DH parameters (with beta) as 4x4 matrix products
