@@ -2,20 +2,12 @@
 //! and exits 130 or 143; `-o` naming a symbolic link writes through it.
 #![cfg(unix)]
 
+#[path = "cli_support/mod.rs"]
+mod cli_support;
+
+use cli_support::{MODEL, STANCE, entries};
 use std::path::Path;
 use std::process::{Command, Stdio};
-
-const MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/tarantula.json");
-const STANCE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/stance.csv");
-
-fn entries(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
-        .collect();
-    v.sort();
-    v
-}
 
 /// Starts a long workspace run into `dir/big.csv`, waits until its temporary file exists, sends
 /// `signal`, and returns the exit status.

@@ -5,7 +5,7 @@
 #[path = "cli_support/mod.rs"]
 mod cli_support;
 
-use cli_support::{MODEL, bin, drain_stance, fails, runs, write};
+use cli_support::{MODEL, bin, drain_stance, entries, fails, runs, write};
 
 /// The text after the last `: ` of a one-line message (what was wrong, without the place).
 fn what(err: &str) -> &str {
@@ -166,11 +166,7 @@ fn synth_writes_into_its_output_folder_under_o_and_out_dir() {
                 .arg(flag)
                 .arg(&out),
         );
-        let mut names: Vec<String> = std::fs::read_dir(&out)
-            .unwrap()
-            .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
-            .collect();
-        names.sort();
+        let names = entries(&out);
         let theta1 = std::fs::read_to_string(out.join("leg2.theta1.csv")).unwrap();
         listings.push((names, theta1));
     }

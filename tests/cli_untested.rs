@@ -9,27 +9,12 @@ mod support;
 #[path = "plot_support/svg.rs"]
 mod svg;
 
+#[path = "cli_support/mod.rs"]
+mod cli_support;
+
 use assert_cmd::Command;
+use cli_support::{MODEL, bin, entries, runs};
 use std::path::Path;
-
-const MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/tarantula.json");
-const BIN: &str = env!("CARGO_BIN_EXE_tarantula");
-
-fn tarantula() -> Command {
-    Command::new(BIN)
-}
-
-/// Runs a command that must succeed; its stdout.
-fn stdout(cmd: &mut Command) -> String {
-    let out = cmd.output().unwrap();
-    assert!(
-        out.status.success(),
-        "{:?}: {}",
-        out.status,
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
-}
 
 /// Runs a command that must fail with `code`; its stderr.
 fn fails(cmd: &mut Command, code: i32) -> String {
@@ -68,16 +53,6 @@ fn column(text: &str, name: &str) -> Vec<f64> {
     rows.iter().map(|r| r[i]).collect()
 }
 
-/// Names in a folder, sorted.
-fn entries(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
-        .collect();
-    v.sort();
-    v
-}
-
 #[test]
 fn a_failed_run_leaves_the_existing_output_as_it_was() {
     let dir = tempfile::tempdir().unwrap();
@@ -88,7 +63,7 @@ fn a_failed_run_leaves_the_existing_output_as_it_was() {
     input += &"10,0.1,-10,0\n".repeat(39_999);
     input += "10,oops,-10,0\n";
     let err = fails(
-        tarantula()
+        bin()
             .args(["fk", "-m", MODEL, "--legs", "leg1", "-o"])
             .arg(&out)
             .write_stdin(input),
@@ -131,7 +106,7 @@ fn the_outputs_of_one_run_are_written_together_or_not_at_all() {
     let d = dir.path();
     std::fs::create_dir(d.join("summary.json")).unwrap();
     none_written(
-        tarantula()
+        bin()
             .args([
                 "workspace",
                 "-m",
@@ -160,7 +135,7 @@ fn the_outputs_of_one_run_are_written_together_or_not_at_all() {
         "leg1.tool.csv",
     ];
     none_written(
-        tarantula()
+        bin()
             .args(["synth", "-m", MODEL, "--leg", "leg1", "--out-dir"])
             .arg(d),
         d,
@@ -168,8 +143,8 @@ fn the_outputs_of_one_run_are_written_together_or_not_at_all() {
     );
     // the same run with a writable folder writes all six
     std::fs::remove_dir(d.join("leg1.home.csv")).unwrap();
-    stdout(
-        tarantula()
+    runs(
+        bin()
             .args(["synth", "-m", MODEL, "--leg", "leg1", "--out-dir"])
             .arg(d),
     );
@@ -186,7 +161,7 @@ fn the_outputs_of_one_run_are_written_together_or_not_at_all() {
         .collect();
     std::fs::create_dir(d.join("report.json")).unwrap();
     none_written(
-        tarantula()
+        bin()
             .args(["extract-dh", "--model"])
             .args(&legs)
             .args(["--nominal", MODEL, "--wheel-diff"])
@@ -229,7 +204,7 @@ fn messages_name_the_line_after_comment_blank_and_crlf_lines() {
         // the line the bad cell is on, counted here
         let line = text.lines().position(|l| l.starts_with("x,")).unwrap() + 1;
         let err = fails(
-            tarantula()
+            bin()
                 .args(["fk", "-m", MODEL, "--legs", "leg1"])
                 .write_stdin(text.clone()),
             1,
@@ -241,14 +216,14 @@ fn messages_name_the_line_after_comment_blank_and_crlf_lines() {
     }
     // a short row and a duplicate column after comments
     let err = fails(
-        tarantula()
+        bin()
             .args(["fk", "-m", MODEL, "--legs", "leg1"])
             .write_stdin(format!("{header}\n# c\n\n0,0\n")),
         1,
     );
     assert!(err.contains("line 4: row has 2 fields"), "{err}");
     let err = fails(
-        tarantula()
+        bin()
             .args(["fk", "-m", MODEL, "--legs", "leg1"])
             .write_stdin("# c\n# d\nleg1.theta1_deg,leg1.theta1_deg\n"),
         1,
@@ -282,8 +257,8 @@ fn quintic_via_points_off_the_sample_grid_get_no_extra_row() {
         text += &format!("{}.{:03},{}\n", k / 1000, k % 1000, 10 * i);
     }
     std::fs::write(&via, text).unwrap();
-    let out = stdout(
-        tarantula()
+    let out = runs(
+        bin()
             .args(["quintic", "--via"])
             .arg(&via)
             .args(["--rate-hz", "100"]),
@@ -307,7 +282,7 @@ fn via_velocity_zero_and_velocity_columns_shape_the_segments() {
     let via = dir.path().join("via.csv");
     std::fs::write(&via, "t_s,leg1.theta1_deg\n0,0\n2,40\n4,100\n").unwrap();
     let run = |mode: &str| {
-        stdout(tarantula().args(["quintic", "--via"]).arg(&via).args([
+        runs(bin().args(["quintic", "--via"]).arg(&via).args([
             "--rate-hz",
             "4",
             "--via-velocity",
@@ -363,16 +338,16 @@ fn summary_only_writes_the_summary_of_the_points_it_does_not_write() {
     let dir = tempfile::tempdir().unwrap();
     let d = |f: &str| dir.path().join(f);
     let args = ["workspace", "-m", MODEL, "--samples", "3000", "--seed", "5"];
-    stdout(
-        tarantula()
+    runs(
+        bin()
             .args(args)
             .arg("-o")
             .arg(d("points.csv"))
             .arg("--summary")
             .arg(d("full.json")),
     );
-    let printed = stdout(
-        tarantula()
+    let printed = runs(
+        bin()
             .args(args)
             .arg("--summary-only")
             .arg("--summary")
@@ -424,12 +399,7 @@ fn joint_column_chooses_the_values_that_sign_the_axis() {
         );
     }
     let direction = |extra: &[&str]| -> Vec<f64> {
-        let out = stdout(
-            tarantula()
-                .arg("fit-joint")
-                .args(extra)
-                .write_stdin(text.clone()),
-        );
+        let out = runs(bin().arg("fit-joint").args(extra).write_stdin(text.clone()));
         let v: serde_json::Value = serde_json::from_str(&out).unwrap();
         serde_json::from_value(v["direction"].clone()).unwrap()
     };
@@ -445,8 +415,8 @@ fn odometry_start_pose_places_and_turns_the_path() {
     // 0.1 m/s forward (base y) for 2 s, and a quarter turn in place over the next 2 s
     let twists = "t_s,vx_m_s,vy_m_s,omega_deg_s\n0,0,0.1,0\n2,0,0,45\n4,0,0,0\n";
     let run = |start: &str| {
-        stdout(
-            tarantula()
+        runs(
+            bin()
                 .args(["maneuverability", "odometry", "-m", MODEL])
                 .args(["--theta1-deg", "30", "--b2-m", "0.2"])
                 .arg(format!("--start={start}"))
@@ -476,15 +446,15 @@ fn odometry_start_pose_places_and_turns_the_path() {
 #[test]
 fn centre_m_turns_the_wheels_about_the_given_point() {
     let config = ["--theta1-deg", "30", "--b2-m", "0.2"];
-    let report = stdout(
-        tarantula()
+    let report = runs(
+        bin()
             .args(["maneuverability", "analyze", "-m", MODEL])
             .args(config),
     );
     let report: serde_json::Value = serde_json::from_str(&report).unwrap();
     let (c, omega) = ([1.0, 0.5], 30f64.to_radians());
-    let out = stdout(
-        tarantula()
+    let out = runs(
+        bin()
             .args(["maneuverability", "ik", "-m", MODEL])
             .args(config)
             .arg("--centre-m=1,0.5")
@@ -511,8 +481,8 @@ fn centre_m_turns_the_wheels_about_the_given_point() {
 #[cfg(unix)]
 #[test]
 fn ik_ends_quietly_on_a_closed_pipe() {
-    let poses = stdout(
-        tarantula()
+    let poses = runs(
+        bin()
             .args(["fk", "-m", MODEL, "--legs", "leg1"])
             .write_stdin(
                 "leg1.theta1_deg,leg1.b2_m,leg1.theta3_deg,leg1.theta4_deg\n".to_string()
@@ -525,7 +495,8 @@ fn ik_ends_quietly_on_a_closed_pipe() {
     let out = std::process::Command::new("bash")
         .arg("-c")
         .arg(format!(
-            "set -o pipefail; '{BIN}' ik -m '{MODEL}' --legs leg1 '{}' | head -n 2",
+            "set -o pipefail; '{}' ik -m '{MODEL}' --legs leg1 '{}' | head -n 2",
+            env!("CARGO_BIN_EXE_tarantula"),
             file.display()
         ))
         .output()
@@ -568,8 +539,8 @@ fn drain_floor_z_m_places_the_drain_floor() {
     std::fs::write(&points, text).unwrap();
     let floor = |extra: &[&str]| -> (f64, f64) {
         let svg = dir.path().join("drain.svg");
-        stdout(
-            tarantula()
+        runs(
+            bin()
                 .args(["plot", "workspace"])
                 .arg(&points)
                 .args(["--drain-m", "1.5,0.4,0.8", "--psi-deg", "10", "-o"])

@@ -19,6 +19,16 @@ pub fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
     p
 }
 
+/// Names in a folder, sorted.
+pub fn entries(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .collect();
+    v.sort();
+    v
+}
+
 /// Runs, expects exit `code` and no partial output (unless a usage error), returns stderr.
 pub fn fails(mut cmd: impl BorrowMut<Command>, code: i32) -> String {
     let out = cmd.borrow_mut().output().unwrap();
