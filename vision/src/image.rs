@@ -1,11 +1,10 @@
-//! 8-bit grey images: sampling, reading and writing.
+//! 8-bit grey images: sampling, OpenCV matrices and drawn overlays (files: `image_file`).
 
 use super::cv;
 use nalgebra::{Point2, Vector2};
 use opencv::core::{Mat, Vector};
-use opencv::imgcodecs;
 use opencv::prelude::*;
-use tarantula::error::{Error, Location, Result};
+use tarantula::error::Result;
 
 /// An 8-bit grey image, row-major.
 #[derive(Debug, Clone, PartialEq)]
@@ -147,32 +146,6 @@ impl Gray {
         Some(top + (bottom - top) * fy)
     }
 
-    /// Reads an image file as grey; unreadable or missing files are input errors. An 8-bit
-    /// grey PNG (what `track render` writes, and mono cameras) is decoded by the `png` crate,
-    /// four times faster than OpenCV's libpng; every other file by OpenCV.
-    pub fn read(path: &str) -> Result<Gray> {
-        let p = std::path::Path::new(path);
-        if !p.is_file() {
-            let what = if p.is_dir() {
-                "is a folder, expected an image file"
-            } else {
-                "no such image file"
-            };
-            return Err(Error::input(Location::file(path), what));
-        }
-        if let Some(g) = read_grey_png(p) {
-            return Ok(g);
-        }
-        let m = imgcodecs::imread(path, imgcodecs::IMREAD_GRAYSCALE).map_err(cv(path))?;
-        if m.empty() {
-            return Err(Error::input(
-                Location::file(path),
-                "cannot read the image (not an image format OpenCV decodes)",
-            ));
-        }
-        Gray::from_mat(&m)
-    }
-
     /// The image in colour with markers drawn on it: each marker's outline (green), its first
     /// corner (red circle) and its id.
     pub fn overlay(&self, markers: &[(u32, [nalgebra::Point2<f64>; 4])]) -> Result<Mat> {
@@ -220,75 +193,13 @@ impl Gray {
         }
         Ok(m)
     }
-
-    /// Encodes the image as PNG (or whatever `ext`, e.g. `.png`, names).
-    pub fn encode(&self, ext: &str) -> Result<Vec<u8>> {
-        let mut buf = Vector::<u8>::new();
-        imgcodecs::imencode(ext, &self.to_mat()?, &mut buf, &Vector::new())
-            .map_err(cv("encoding an image"))?;
-        Ok(buf.to_vec())
-    }
-
-    /// Writes the image atomically; the format follows the extension (`.png`, `.jpg`, ...).
-    pub fn write(&self, path: &str) -> Result<()> {
-        write_encoded(path, &self.to_mat()?)
-    }
 }
 
-/// Encodes an OpenCV image by `path`'s extension and writes it atomically.
-pub fn write_encoded(path: &str, m: &Mat) -> Result<()> {
-    use std::io::Write;
-    let ext = std::path::Path::new(path)
-        .extension()
-        .map(|e| format!(".{}", e.to_string_lossy()))
-        .ok_or_else(|| {
-            Error::input(
-                Location::file(path),
-                "no file extension to pick the image format",
-            )
-        })?;
-    let mut buf = Vector::<u8>::new();
-    let ok = imgcodecs::imencode(&ext, m, &mut buf, &Vector::new()).unwrap_or(false);
-    if !ok {
-        return Err(Error::input(
-            Location::file(path),
-            format!("cannot encode an image as '{ext}'"),
-        ));
-    }
-    let mut out = tarantula::io::Output::create(Some(path))?;
-    out.write_all(buf.as_slice())
-        .map_err(|e| Error::io(path, e))?;
-    out.commit()
-}
-
-/// An 8-bit grey PNG file decoded as it is; `None` for any other file or PNG (colour, other
-/// depths, or not decodable), which OpenCV then reads (and reports on).
-fn read_grey_png(path: &std::path::Path) -> Option<Gray> {
-    let is_png = path
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
-    if !is_png {
-        return None;
-    }
-    let file = std::io::BufReader::new(std::fs::File::open(path).ok()?);
-    let mut decoder = png::Decoder::new(file);
-    decoder.set_transformations(png::Transformations::IDENTITY);
-    let mut reader = decoder.read_info().ok()?;
-    let info = reader.info();
-    if info.color_type != png::ColorType::Grayscale || info.bit_depth != png::BitDepth::Eight {
-        return None;
-    }
-    let (width, height) = (info.width as usize, info.height as usize);
-    let mut data = vec![0u8; reader.output_buffer_size()];
-    let frame = reader.next_frame(&mut data).ok()?;
-    if frame.line_size != width || data.len() != width * height {
-        return None;
-    }
-    Some(Gray {
-        width,
-        height,
-        data,
-    })
+/// OpenCV's BGR to grey (`COLOR_BGR2GRAY`): 0.299 R + 0.587 G + 0.114 B in its 14-bit fixed
+/// point, so that the grey of a colour frame is OpenCV's to the level.
+#[inline]
+pub fn bgr_to_grey(b: u8, g: u8, r: u8) -> u8 {
+    ((u32::from(b) * 1868 + u32::from(g) * 9617 + u32::from(r) * 4899 + (1 << 13)) >> 14) as u8
 }
 
 #[cfg(test)]

@@ -19,6 +19,7 @@ pub mod frame_sink;
 pub mod frame_source;
 pub mod frames;
 pub mod image;
+pub mod image_file;
 pub mod map;
 pub mod map_format;
 pub mod marker_corners;
@@ -29,6 +30,7 @@ pub mod predict;
 pub mod quiet;
 pub mod render;
 pub mod track;
+pub mod video_decode;
 
 use tarantula::error::Error;
 

@@ -1,6 +1,6 @@
-//! Every failure is one line of ours: the messages the C libraries under OpenCV print
+//! Every failure is one line of ours: the messages the C libraries under the tool print
 //! (libpng's `libpng error: ...`, libjpeg's warnings, FFmpeg's `[mjpeg @ ...]`, GStreamer's)
-//! are not shown (OpenCV's own log is silenced by its log level).
+//! are not shown (OpenCV's and FFmpeg's own logs are silenced by their log levels).
 
 /// Points the C library's `stderr` stream (which libpng, libjpeg, FFmpeg and GLib write to) at
 /// `/dev/null`, on Linux. Rust's own messages (`eprintln!`, the progress bar) write to file
@@ -26,15 +26,11 @@ pub fn silence_c_stderr() {
 }
 
 /// Silences everything under the tool that prints: the C libraries' `stderr`
-/// ([`silence_c_stderr`]), OpenCV's own log (decoders, video back ends, FileStorage) and
-/// FFmpeg's demuxers, which log through their own logger (e.g. "Duplicate element" for a
-/// video with no frames) at OpenCV's error level unless `OPENCV_FFMPEG_LOGLEVEL` sets another.
+/// ([`silence_c_stderr`]), OpenCV's own log (FileStorage, the detectors) and FFmpeg's log
+/// (demuxers and decoders, e.g. "Duplicate element" for a video with no frames).
 /// Call it first thing in `main`, before any other thread starts.
 pub fn silence() {
     silence_c_stderr();
     let _ = opencv::core::set_log_level(opencv::core::LogLevel::LOG_LEVEL_SILENT);
-    if std::env::var_os("OPENCV_FFMPEG_LOGLEVEL").is_none() {
-        // SAFETY: called before other threads exist, so none reads the environment meanwhile.
-        unsafe { std::env::set_var("OPENCV_FFMPEG_LOGLEVEL", "-8") };
-    }
+    ffmpeg_next::util::log::set_level(ffmpeg_next::util::log::Level::Quiet);
 }

@@ -1,6 +1,7 @@
-//! Video frames decode to the grey images OpenCV's own colour path gives: a Motion JPEG
-//! video's images straight to grey (luminance only), other codecs through BGR, with the same
-//! time stamps either way.
+//! Video frames decode to the grey images OpenCV's own colour path gives (decoded to BGR,
+//! converted to grey), with the same time stamps, whether the codec's frames are full-range
+//! (Motion JPEG), limited-range (MPEG-4, H.264) or grey (FFV1); image files read as OpenCV
+//! reads them.
 
 use opencv::prelude::*;
 use opencv::{imgproc, videoio};
@@ -33,7 +34,7 @@ fn write(path: &std::path::Path, fourcc: &str, n: usize) {
     sink.commit().unwrap();
 }
 
-fn read(path: &std::path::Path) -> (bool, Vec<Frame>) {
+fn read(path: &std::path::Path) -> Vec<Frame> {
     let mut source = FrameSource::open(&[path.to_str().unwrap().to_string()]).unwrap();
     let mut frames = Vec::new();
     while source
@@ -41,7 +42,7 @@ fn read(path: &std::path::Path) -> (bool, Vec<Frame>) {
         .unwrap()
         > 0
     {}
-    (source.decodes_jpeg_to_grey(), frames)
+    frames
 }
 
 /// The frames as OpenCV decodes them (BGR), converted to grey, and their time stamps (s).
@@ -59,12 +60,11 @@ fn opencv_frames(path: &std::path::Path) -> Vec<(Gray, f64)> {
     out
 }
 
-fn check(fourcc: &str, file: &str, jpeg: bool) {
+fn check(fourcc: &str, file: &str) {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join(file);
     write(&path, fourcc, 7);
-    let (straight, frames) = read(&path);
-    assert_eq!(straight, jpeg, "{fourcc}");
+    let frames = read(&path);
     let reference = opencv_frames(&path);
     assert_eq!(frames.len(), 7);
     assert_eq!(reference.len(), 7);
@@ -108,31 +108,67 @@ fn check(fourcc: &str, file: &str, jpeg: bool) {
 }
 
 #[test]
-fn motion_jpeg_decodes_straight_to_the_grey_of_the_colour_path() {
-    check("MJPG", "v.avi", true);
+fn full_range_motion_jpeg_gives_the_grey_of_the_colour_path() {
+    check("MJPG", "v.avi");
 }
 
 #[test]
-fn other_codecs_decode_through_colour() {
-    check("FFV1", "v.mkv", false);
+fn limited_range_mpeg4_gives_the_grey_of_the_colour_path() {
+    check("mp4v", "v.mp4");
 }
 
 #[test]
-fn grey_png_files_read_as_opencv_reads_them() {
+fn grey_ffv1_gives_the_grey_of_the_colour_path() {
+    check("FFV1", "v.mkv");
+}
+
+#[test]
+fn image_files_read_as_opencv_reads_them() {
     let dir = tempfile::tempdir().unwrap();
     let g = frame(2);
-    let grey = dir.path().join("grey.png");
-    tarantula_vision::image::write_encoded(grey.to_str().unwrap(), &g.to_mat().unwrap()).unwrap();
-    let read = Gray::read(grey.to_str().unwrap()).unwrap();
-    assert_eq!(read, g);
-    // a colour PNG (OpenCV's own reading) gives the same grey
     let mut bgr = opencv::core::Mat::default();
     imgproc::cvt_color_def(&g.to_mat().unwrap(), &mut bgr, imgproc::COLOR_GRAY2BGR).unwrap();
-    let colour = dir.path().join("colour.png");
-    tarantula_vision::image::write_encoded(colour.to_str().unwrap(), &bgr).unwrap();
-    assert_eq!(Gray::read(colour.to_str().unwrap()).unwrap(), g);
-    // a file named .png that is no PNG is refused by OpenCV's reading, in one line
-    let fake = dir.path().join("fake.png");
-    std::fs::write(&fake, b"not an image").unwrap();
-    assert!(Gray::read(fake.to_str().unwrap()).is_err());
+    // a colour image of every hue: OpenCV's own reading is the truth
+    let mut hues = opencv::core::Mat::default();
+    let mut hsv = bgr.clone();
+    for (i, p) in hsv
+        .data_bytes_mut()
+        .unwrap()
+        .chunks_exact_mut(3)
+        .enumerate()
+    {
+        p.copy_from_slice(&[(i % 180) as u8, (i / 7 % 256) as u8, p[2]]);
+    }
+    imgproc::cvt_color_def(&hsv, &mut hues, imgproc::COLOR_HSV2BGR).unwrap();
+    for ext in ["png", "jpg", "bmp", "tif"] {
+        for (what, m) in [
+            ("grey", g.to_mat().unwrap()),
+            ("colour", bgr.clone()),
+            ("hues", hues.clone()),
+        ] {
+            let path = dir.path().join(format!("{what}.{ext}"));
+            let path = path.to_str().unwrap();
+            let params = opencv::core::Vector::<i32>::new();
+            assert!(opencv::imgcodecs::imwrite(path, &m, &params).unwrap());
+            let ours = Gray::read(path).unwrap();
+            let theirs = Gray::from_mat(
+                &opencv::imgcodecs::imread(path, opencv::imgcodecs::IMREAD_GRAYSCALE).unwrap(),
+            )
+            .unwrap();
+            assert_eq!((ours.width, ours.height), (theirs.width, theirs.height));
+            let max = ours
+                .data
+                .iter()
+                .zip(&theirs.data)
+                .map(|(a, b)| a.abs_diff(*b))
+                .max()
+                .unwrap();
+            // decoders round a level their own way here and there (JPEG's IDCT, libpng's
+            // colour weighting)
+            assert!(max <= 1, "{what}.{ext}: max difference {max}");
+            if ext != "jpg" && what == "grey" {
+                assert_eq!(ours, g, "{what}.{ext}");
+            }
+        }
+    }
 }

@@ -10,7 +10,7 @@ use tarantula_vision::detect::{Detector, mean_side};
 use tarantula_vision::dictionary::{self, Dictionary};
 use tarantula_vision::frame_source::FrameSource;
 use tarantula_vision::frames::process_frames;
-use tarantula_vision::image::write_encoded;
+use tarantula_vision::image_file::write_mat;
 use tarantula_vision::marker_corners::{self, Placed};
 use tarantula_vision::track::CornerMethod;
 
@@ -92,7 +92,7 @@ pub fn run(args: Args) -> Result<()> {
                 .map_or("frame".into(), |s| s.to_string_lossy().to_string());
             let path = std::path::Path::new(dir).join(format!("{stem}_{:06}.png", frame.index));
             let corners: Vec<_> = markers.iter().map(|(id, _, c)| (*id, *c)).collect();
-            write_encoded(&path.to_string_lossy(), &image.overlay(&corners)?)?;
+            write_mat(&path.to_string_lossy(), &image.overlay(&corners)?)?;
         }
         bar.inc(1);
         Ok(Found {

@@ -1,0 +1,303 @@
+//! Video decoding to grey frames with FFmpeg's own libraries: a decoded frame's luminance
+//! plane is the grey image (expanded to full range where the video is in the limited range),
+//! with no colour conversion to BGR and back; frames in other pixel formats (RGB, 10-bit,
+//! palettes) are converted to BGR by FFmpeg's scaler and to grey with OpenCV's weights.
+//! The grey, the time stamps, the frame rate and the announced frame count are those
+//! OpenCV's `VideoCapture` gives for the same file.
+
+use super::image::{Gray, bgr_to_grey};
+use ff::format::Pixel;
+use ffmpeg_next as ff;
+use tarantula::error::{Error, Location, Result};
+
+/// An open video: its container, its best video stream's decoder, and where decoding stands.
+pub struct VideoReader {
+    name: String,
+    input: ff::format::context::Input,
+    decoder: ff::decoder::Video,
+    stream: usize,
+    /// Seconds per time-stamp tick.
+    time_base: f64,
+    /// The stream's first time stamp (ticks), subtracted as OpenCV does.
+    start: i64,
+    announced: u64,
+    fps: f64,
+    packet: ff::Packet,
+    frame: ff::frame::Video,
+    /// The scaler to BGR for frames without a luminance plane, made on first use.
+    to_bgr: Option<(Scaler, ff::frame::Video)>,
+    flushed: bool,
+}
+
+/// FFmpeg's scaler, which may move between threads with the reader that owns it.
+struct Scaler(ff::software::scaling::Context);
+
+// SAFETY: an SwsContext holds no thread-local state; it is used by one thread at a time (the
+// reader's owner, through `&mut`), so moving it to another thread is sound.
+unsafe impl Send for Scaler {}
+
+/// Limited-range luminance (16-235) to the grey of the full-range BGR that FFmpeg's scaler
+/// makes of it (what OpenCV decodes to), level by level: measured once on a ramp of every
+/// level with neutral chroma, since the scaler's fixed point rounds its own way. `None` if
+/// the scaler cannot be made (frames then go through BGR one by one).
+fn limited_to_full() -> Option<&'static [u8; 256]> {
+    static LUT: std::sync::OnceLock<Option<[u8; 256]>> = std::sync::OnceLock::new();
+    LUT.get_or_init(|| {
+        let mut ramp = ff::frame::Video::new(Pixel::YUV420P, 256, 2);
+        for plane in 0..3 {
+            let stride = ramp.stride(plane);
+            let data = ramp.data_mut(plane);
+            for (i, v) in data.iter_mut().enumerate() {
+                *v = if plane == 0 { (i % stride) as u8 } else { 128 };
+            }
+        }
+        let mut scaler = ff::software::scaling::Context::get(
+            Pixel::YUV420P,
+            256,
+            2,
+            Pixel::BGR24,
+            256,
+            2,
+            ff::software::scaling::Flags::BICUBIC,
+        )
+        .ok()?;
+        let mut bgr = ff::frame::Video::empty();
+        scaler.run(&ramp, &mut bgr).ok()?;
+        let row = bgr.data(0).get(..3 * 256)?;
+        let mut lut = [0u8; 256];
+        for (l, p) in lut.iter_mut().zip(row.chunks_exact(3)) {
+            *l = bgr_to_grey(p[0], p[1], p[2]);
+        }
+        Some(lut)
+    })
+    .as_ref()
+}
+
+impl VideoReader {
+    /// Opens `path`'s best video stream for decoding; `None` when FFmpeg cannot open it or it
+    /// has no decodable video stream.
+    pub fn open(path: &str) -> Option<VideoReader> {
+        let input = ff::format::input(path).ok()?;
+        let stream = input.streams().best(ff::media::Type::Video)?;
+        let index = stream.index();
+        let tb = stream.time_base();
+        let time_base = f64::from(tb);
+        let rate = |r: ff::Rational| {
+            let f = f64::from(r);
+            (r.denominator() != 0 && f.is_finite() && f > 0.0).then_some(f)
+        };
+        let fps = rate(stream.avg_frame_rate())
+            .or_else(|| rate(stream.rate()))
+            .unwrap_or(0.0);
+        let start = match stream.start_time() {
+            ff::ffi::AV_NOPTS_VALUE => 0,
+            t => t,
+        };
+        // As OpenCV counts: the container's count, else its duration at the frame rate.
+        let announced = match stream.frames() {
+            n if n > 0 => n as u64,
+            _ => {
+                let mut seconds = input.duration() as f64 / f64::from(ff::ffi::AV_TIME_BASE);
+                if (seconds.is_nan() || seconds <= 1e-6) && stream.duration() > 0 {
+                    seconds = stream.duration() as f64 * time_base;
+                }
+                let n = (seconds * fps).round();
+                if n.is_finite() && n > 0.0 {
+                    n as u64
+                } else {
+                    0
+                }
+            }
+        };
+        let mut context = ff::codec::context::Context::from_parameters(stream.parameters()).ok()?;
+        let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+        context.set_threading(ff::threading::Config {
+            kind: ff::threading::Type::Frame,
+            count: threads,
+            ..Default::default()
+        });
+        let decoder = context.decoder().video().ok()?;
+        Some(VideoReader {
+            name: path.to_string(),
+            input,
+            decoder,
+            stream: index,
+            time_base,
+            start,
+            announced,
+            fps,
+            packet: ff::Packet::empty(),
+            frame: ff::frame::Video::empty(),
+            to_bgr: None,
+            flushed: false,
+        })
+    }
+
+    /// The number of frames the container announces (0 if it does not say).
+    pub fn announced(&self) -> u64 {
+        self.announced
+    }
+
+    /// The frame rate the container announces (0 if it does not say).
+    pub fn fps(&self) -> f64 {
+        self.fps
+    }
+
+    /// The next frame in display order and its time stamp (ms from the stream's start, when
+    /// it has one); `None` at the end. A packet that does not decode is skipped, and a
+    /// damaged or cut container ends the video there, as OpenCV's reading does.
+    pub fn next_frame(&mut self) -> Result<Option<(Gray, Option<f64>)>> {
+        loop {
+            match self.decoder.receive_frame(&mut self.frame) {
+                Ok(()) => {
+                    let ms = self
+                        .frame
+                        .timestamp()
+                        .map(|t| (t.saturating_sub(self.start)) as f64 * self.time_base * 1000.0);
+                    return Ok(Some((self.grey()?, ms)));
+                }
+                Err(ff::Error::Eof) => return Ok(None),
+                // More packets needed (or a frame that failed to decode: go on).
+                Err(_) => {}
+            }
+            if self.flushed {
+                return Ok(None);
+            }
+            loop {
+                match self.packet.read(&mut self.input) {
+                    Ok(()) if self.packet.stream() == self.stream => {
+                        // A corrupt packet is skipped, as OpenCV's reading skips it.
+                        let _ = self.decoder.send_packet(&self.packet);
+                        break;
+                    }
+                    Ok(()) => {}
+                    Err(_) => {
+                        self.flushed = true;
+                        let _ = self.decoder.send_eof();
+                        break;
+                    }
+                }
+            }
+        }
+    }
+
+    /// The decoded frame as grey.
+    fn grey(&mut self) -> Result<Gray> {
+        let f = &self.frame;
+        let (width, height) = (f.width() as usize, f.height() as usize);
+        let full = matches!(f.color_range(), ff::color::Range::JPEG);
+        // The luminance plane and whether it is full-range already.
+        let luma = match f.format() {
+            Pixel::GRAY8 => Some(true),
+            Pixel::YUVJ420P
+            | Pixel::YUVJ422P
+            | Pixel::YUVJ444P
+            | Pixel::YUVJ440P
+            | Pixel::YUVJ411P => Some(true),
+            Pixel::YUV420P
+            | Pixel::YUV422P
+            | Pixel::YUV444P
+            | Pixel::YUV440P
+            | Pixel::YUV411P
+            | Pixel::YUV410P
+            | Pixel::NV12
+            | Pixel::NV21
+            | Pixel::NV16
+            | Pixel::YUVA420P => Some(full),
+            _ => None,
+        };
+        // SAFETY: reads one field of the frame FFmpeg owns and just filled.
+        let linesize = unsafe { (*f.as_ptr()).linesize[0] };
+        let lut = match luma {
+            Some(false) => limited_to_full().map(Some),
+            Some(true) => Some(None),
+            None => None,
+        };
+        if let Some(lut) = lut.filter(|_| linesize > 0 && f.planes() > 0) {
+            let (stride, plane) = (linesize as usize, f.data(0));
+            let mut data = vec![0u8; width * height];
+            for (row, out) in data.chunks_exact_mut(width.max(1)).enumerate() {
+                let src = plane
+                    .get(row * stride..row * stride + width)
+                    .ok_or_else(|| broken(&self.name))?;
+                match lut {
+                    None => out.copy_from_slice(src),
+                    Some(lut) => {
+                        for (o, &y) in out.iter_mut().zip(src) {
+                            *o = lut[usize::from(y)];
+                        }
+                    }
+                }
+            }
+            return Ok(Gray {
+                width,
+                height,
+                data,
+            });
+        }
+        self.grey_through_bgr()
+    }
+
+    /// A frame without a luminance plane: converted to BGR by FFmpeg's scaler (as OpenCV
+    /// decodes every frame), then to grey with OpenCV's weights.
+    fn grey_through_bgr(&mut self) -> Result<Gray> {
+        let f = &self.frame;
+        let (width, height) = (f.width(), f.height());
+        let stale = self.to_bgr.as_ref().is_none_or(|(s, _)| {
+            let i = s.0.input();
+            (i.format, i.width, i.height) != (f.format(), width, height)
+        });
+        if stale {
+            let scaler = ff::software::scaling::Context::get(
+                f.format(),
+                width,
+                height,
+                Pixel::BGR24,
+                width,
+                height,
+                ff::software::scaling::Flags::BICUBIC,
+            )
+            .map_err(|e| {
+                Error::input(
+                    Location::file(self.name.as_str()),
+                    format!(
+                        "frames in pixel format {:?} cannot be converted: {e}",
+                        f.format()
+                    ),
+                )
+            })?;
+            self.to_bgr = Some((Scaler(scaler), ff::frame::Video::empty()));
+        }
+        let Some((scaler, bgr)) = self.to_bgr.as_mut() else {
+            return Err(broken(&self.name));
+        };
+        scaler
+            .0
+            .run(&self.frame, bgr)
+            .map_err(|_| broken(&self.name))?;
+        let (w, h, stride) = (width as usize, height as usize, bgr.stride(0));
+        let plane = bgr.data(0);
+        let mut data = vec![0u8; w * h];
+        for (row, out) in data.chunks_exact_mut(w.max(1)).enumerate() {
+            let src = plane
+                .get(row * stride..row * stride + 3 * w)
+                .ok_or_else(|| broken(&self.name))?;
+            for (o, p) in out.iter_mut().zip(src.chunks_exact(3)) {
+                *o = bgr_to_grey(p[0], p[1], p[2]);
+            }
+        }
+        Ok(Gray {
+            width: w,
+            height: h,
+            data,
+        })
+    }
+}
+
+/// The error for a decoded frame whose planes are shorter than its size says.
+fn broken(name: &str) -> Error {
+    Error::input(
+        Location::file(name),
+        "a decoded frame is smaller than its size says",
+    )
+}
