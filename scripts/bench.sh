@@ -56,6 +56,7 @@ frames=$(($(wc -l < data/synthetic/path.csv) - 1))
 least() { awk -v a="$1" -v b="$2" 'BEGIN { print (a == 0 || b < a) ? b : a }'; }
 # wall seconds of one run of a command
 seconds() { local s; s=$(date +%s%N); "$@" >/dev/null 2>&1; awk -v ns="$(( $(date +%s%N) - s ))" 'BEGIN { printf "%.3f", ns / 1e9 }'; }
+echo "   the start of a process alone (tarantula track --version): $(seconds "$bin" track --version) s"
 # The peer: the plain OpenCV-Python loop, with OpenCV 5 from pip (in target/bench-venv) unless
 # $PYTHON names an interpreter that imports cv2.
 py=${PYTHON:-}
@@ -76,22 +77,40 @@ fi
 for wall in "18 0-17 6" "10 0-9 5"; do
   read -r markers ids cols <<< "$wall"
   "$bin" track markers --ids "$ids" --cols "$cols" --gap-mm 200 -o "$work/wall.svg" --map "$work/wall.json"
-  # Motion JPEG (decoded straight to grey), H.264 (decoded through colour, as any codec but
-  # Motion JPEG is) and a folder of grey PNG files
+  # Motion JPEG and H.264 videos, a folder of grey PNG files, its first 24 frames (a short run:
+  # the start of the process weighs more), and, made from it by OpenCV when the peer's Python
+  # is there, folders of colour PNG files and of JPEG files (quality 95)
   "$bin" track render -c data/paper_camera.yml --map "$work/wall.json" -p data/synthetic/path.csv \
     -o "$work/walk.avi" --fourcc MJPG -q
   "$bin" track render -c data/paper_camera.yml --map "$work/wall.json" -p data/synthetic/path.csv \
     -o "$work/walk.mp4" --fourcc avc1 -q 2>/dev/null || echo "no H.264 encoder: no H.264 video"
-  rm -rf "$work/walk-png"
+  rm -rf "$work/walk-png" "$work/walk-png24" "$work/walk-colour" "$work/walk-jpeg"
   "$bin" track render -c data/paper_camera.yml --map "$work/wall.json" -p data/synthetic/path.csv \
     -o "$work/walk-png" -q
-  for video in "$work/walk.avi" "$work/walk.mp4" "$work/walk-png"; do
+  mkdir -p "$work/walk-png24"
+  for k in $(seq 0 23); do cp "$work/walk-png/$(printf 'frame_%06d.png' "$k")" "$work/walk-png24/"; done
+  if $have_py; then
+    "$py" - "$work/walk-png" "$work/walk-colour" "$work/walk-jpeg" <<'PY'
+import cv2, os, sys
+grey, colour, jpeg = sys.argv[1:]
+os.makedirs(colour); os.makedirs(jpeg)
+for name in sorted(os.listdir(grey)):
+    if name.endswith(".png"):
+        bgr = cv2.cvtColor(cv2.imread(os.path.join(grey, name), cv2.IMREAD_GRAYSCALE), cv2.COLOR_GRAY2BGR)
+        cv2.imwrite(os.path.join(colour, name), bgr)
+        cv2.imwrite(os.path.join(jpeg, name[:-4] + ".jpg"), bgr, [cv2.IMWRITE_JPEG_QUALITY, 95])
+PY
+  fi
+  for video in "$work/walk.avi" "$work/walk.mp4" "$work/walk-png" "$work/walk-png24" "$work/walk-colour" "$work/walk-jpeg"; do
     [ -e "$video" ] || continue
     track=("$bin" track poses "$video" -c data/paper_camera.yml --map "$work/wall.json" -q -o "$work/poses.csv")
     frames_in=$video
+    n=$frames
     if [ -d "$video" ]; then
       track+=(--fps 30)
-      frames_in="$video/frame_%06d.png" # OpenCV reads an image sequence by its pattern
+      ext=png; [ "${video##*/}" = walk-jpeg ] && ext=jpg
+      frames_in="$video/frame_%06d.$ext" # OpenCV reads an image sequence by its pattern
+      n=$(find "$video" -name "frame_*" | wc -l)
     fi
     loop=("$py" scripts/vision_opencv_loop.py "$frames_in" "$work/wall.json" data/paper_camera.yml)
     echo "$markers markers, ${video##*/}:"
@@ -106,7 +125,7 @@ for wall in "18 0-17 6" "10 0-9 5"; do
         l=0; $have_py && l=$(seconds "${pin[@]}" "${loop[@]}")
         best_e=$(least "$best_e" "$e"); best_s=$(least "$best_s" "$s"); best_l=$(least "$best_l" "$l")
       done
-      awk -v c="$cores" -v f="$frames" -v e="$best_e" -v s="$best_s" -v l="$best_l" -v load="$(cut -d' ' -f1 /proc/loadavg)" 'BEGIN {
+      awk -v c="$cores" -v f="$n" -v e="$best_e" -v s="$best_s" -v l="$best_l" -v load="$(cut -d' ' -f1 /proc/loadavg)" 'BEGIN {
         printf "  %d core(s), load %s: track poses %.2f s (%.1f frames/s), --corners subpix %.2f s", c, load, e, f / e, s
         if (l > 0) printf "; OpenCV-Python loop %.2f s: track poses %.2fx its throughput, subpix %.2fx", l, l / e, l / s
         printf "\n" }'
