@@ -1,9 +1,7 @@
 //! Where rendered frames go: a folder of PNG files or a video, written atomically.
 
-use super::cv;
 use super::image::Gray;
-use opencv::prelude::*;
-use opencv::videoio;
+use super::video_encode::VideoEncoder;
 use tarantula::error::{Error, Location, Result};
 
 /// Video file extensions recognised as video outputs.
@@ -29,7 +27,7 @@ pub enum FrameSink {
     /// A grey video.
     Video {
         /// The open writer.
-        writer: videoio::VideoWriter,
+        writer: VideoEncoder,
         /// The file being written.
         tmp: tempfile::TempPath,
         /// The final file.
@@ -58,29 +56,7 @@ impl FrameSink {
                 .tempfile_in(&parent)
                 .map_err(|e| Error::io(path, e))?
                 .into_temp_path();
-            let code: Vec<char> = fourcc.chars().collect();
-            let [a, b, c, d] = code[..] else {
-                return Err(Error::input(
-                    loc().at_field("fourcc"),
-                    format!("'{fourcc}': expected 4 characters"),
-                ));
-            };
-            let fcc = videoio::VideoWriter::fourcc(a, b, c, d).map_err(cv("video codec"))?;
-            let writer = videoio::VideoWriter::new(
-                tmp.to_string_lossy().to_string(),
-                fcc,
-                fps,
-                opencv::core::Size::new(size.0 as i32, size.1 as i32),
-                false,
-            )
-            .ok()
-            .filter(|w| w.is_opened().unwrap_or(false))
-            .ok_or_else(|| {
-                Error::input(
-                    loc(),
-                    format!("cannot write a '{ext}' video with codec '{fourcc}'"),
-                )
-            })?;
+            let writer = VideoEncoder::create(&tmp, path, size, fps, fourcc)?;
             return Ok(FrameSink::Video {
                 writer,
                 tmp,
@@ -123,9 +99,7 @@ impl FrameSink {
                 let bytes = image.encode(".png")?;
                 std::fs::write(&p, bytes).map_err(|e| Error::io(p.to_string_lossy(), e))
             }
-            FrameSink::Video { writer, .. } => writer
-                .write(&image.to_mat()?)
-                .map_err(cv("writing a video frame")),
+            FrameSink::Video { writer, .. } => writer.write(image),
         }
     }
 
@@ -141,11 +115,11 @@ impl FrameSink {
                 std::fs::rename(&kept, &target).map_err(|e| Error::io(&name, e))
             }
             FrameSink::Video {
-                mut writer,
+                writer,
                 tmp,
                 target,
             } => {
-                writer.release().map_err(cv("closing the video"))?;
+                writer.finish()?;
                 tmp.persist(&target)
                     .map_err(|e| Error::io(target.to_string_lossy(), e.error))
             }

@@ -29,6 +29,7 @@ pub mod predict;
 pub mod quiet;
 pub mod render;
 pub mod track;
+pub mod video_encode;
 
 use tarantula::error::Error;
 

@@ -33,6 +33,7 @@ pub fn silence_c_stderr() {
 pub fn silence() {
     silence_c_stderr();
     let _ = opencv::core::set_log_level(opencv::core::LogLevel::LOG_LEVEL_SILENT);
+    ffmpeg_next::util::log::set_level(ffmpeg_next::util::log::Level::Quiet);
     if std::env::var_os("OPENCV_FFMPEG_LOGLEVEL").is_none() {
         // SAFETY: called before other threads exist, so none reads the environment meanwhile.
         unsafe { std::env::set_var("OPENCV_FFMPEG_LOGLEVEL", "-8") };
