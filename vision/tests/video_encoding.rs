@@ -126,21 +126,24 @@ fn round_trip(
         .collect()
 }
 
-/// Checks a lossy codec: every frame's mean error below `mean`, its largest below `max`.
-fn lossy(fourcc: &str, file: &str, mean: f64, max: u8) {
-    let errors = round_trip(fourcc, file, (320, 240), (320, 240), 25.0);
-    let worst = errors
-        .iter()
-        .fold((0.0f64, 0u8), |w, e| (w.0.max(e.0), w.1.max(e.1)));
-    eprintln!(
-        "{fourcc} in {file}: worst frame mean error {:.3}, max {}",
-        worst.0, worst.1
-    );
-    for (k, (m, x)) in errors.into_iter().enumerate() {
-        assert!(
-            m < mean && x <= max,
-            "{fourcc} in {file}: frame {k}: mean error {m:.3}, max {x}"
+/// Checks lossy codecs (code, file): every frame's mean error below `mean`, its largest at most
+/// `max`.
+fn lossy(codes: &[(&str, &str)], mean: f64, max: u8) {
+    for &(fourcc, file) in codes {
+        let errors = round_trip(fourcc, file, (320, 240), (320, 240), 25.0);
+        let worst = errors
+            .iter()
+            .fold((0.0f64, 0u8), |w, e| (w.0.max(e.0), w.1.max(e.1)));
+        eprintln!(
+            "{fourcc} in {file}: worst frame mean error {:.3}, max {}",
+            worst.0, worst.1
         );
+        for (k, (m, x)) in errors.into_iter().enumerate() {
+            assert!(
+                m < mean && x <= max,
+                "{fourcc} in {file}: frame {k}: mean error {m:.3}, max {x}"
+            );
+        }
     }
 }
 
@@ -161,17 +164,18 @@ fn ffv1_is_bit_exact_at_any_size_and_rate() {
 
 #[test]
 fn motion_jpeg_keeps_the_grey_levels_within_a_few() {
-    lossy("MJPG", "v.avi", 0.5, 20);
-    lossy("MJPG", "v.mkv", 0.5, 20);
+    lossy(&[("MJPG", "v.avi"), ("MJPG", "v.mkv")], 0.5, 20);
 }
 
 #[test]
 fn mpeg4_part_2_under_each_of_its_codes() {
-    lossy("mp4v", "v.mp4", 1.0, 12);
-    lossy("MP4V", "v.m4v", 1.0, 12);
-    lossy("FMP4", "v.avi", 1.0, 12);
-    lossy("XVID", "v.avi", 1.0, 12);
-    lossy("DIVX", "v.mkv", 1.0, 12);
+    let codes = ["mp4v", "MP4V", "FMP4", "XVID", "DIVX"];
+    lossy(&codes.map(|c| (c, "v.avi")), 1.0, 12);
+    lossy(
+        &[("mp4v", "v.mp4"), ("MP4V", "v.m4v"), ("DIVX", "v.mkv")],
+        1.0,
+        12,
+    );
 }
 
 #[test]
@@ -180,11 +184,13 @@ fn h264_under_each_of_its_codes() {
         eprintln!("note: this FFmpeg has no H.264 encoder; H.264 not tested");
         return;
     }
-    lossy("avc1", "v.mp4", 1.0, 12);
-    lossy("H264", "v.mkv", 1.0, 12);
-    lossy("h264", "v.avi", 1.0, 12);
-    lossy("X264", "v.avi", 1.0, 12);
-    lossy("x264", "v.mov", 1.0, 12);
+    let codes = ["avc1", "H264", "h264", "X264", "x264"];
+    lossy(&codes.map(|c| (c, "v.avi")), 1.0, 12);
+    lossy(
+        &[("avc1", "v.mp4"), ("H264", "v.mkv"), ("x264", "v.mov")],
+        1.0,
+        12,
+    );
 }
 
 #[test]
