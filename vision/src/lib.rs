@@ -31,6 +31,7 @@ pub mod quiet;
 pub mod render;
 pub mod track;
 pub mod video_decode;
+pub mod video_encode;
 
 use tarantula::error::Error;
 
