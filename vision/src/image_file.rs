@@ -176,7 +176,9 @@ fn read_png(bytes: &[u8]) -> std::result::Result<Gray, png::DecodingError> {
 }
 
 /// A JPEG's luminance (its Y channel: no chroma upsampling, no colour conversion).
-fn read_jpeg(bytes: &[u8]) -> std::result::Result<Gray, zune_jpeg::errors::DecodeErrors> {
+pub(crate) fn read_jpeg(
+    bytes: &[u8],
+) -> std::result::Result<Gray, zune_jpeg::errors::DecodeErrors> {
     use zune_core::{bytestream::ZCursor, colorspace::ColorSpace, options::DecoderOptions};
     let options = DecoderOptions::default().jpeg_set_out_colorspace(ColorSpace::Luma);
     let mut decoder = zune_jpeg::JpegDecoder::new_with_options(ZCursor::new(bytes), options);

@@ -1,7 +1,9 @@
 //! Video decoding to grey frames with FFmpeg's own libraries: a decoded frame's luminance
 //! plane is the grey image (expanded to full range where the video is in the limited range),
 //! with no colour conversion to BGR and back; frames in other pixel formats (RGB, 10-bit,
-//! palettes) are converted to BGR by FFmpeg's scaler and to grey with OpenCV's weights.
+//! palettes) are converted to BGR by FFmpeg's scaler and to grey with OpenCV's weights. A
+//! Motion JPEG video's images have their luminance alone decoded (`zune-jpeg`, half of
+//! FFmpeg's work, which decodes the colour too), FFmpeg decoding any image that will not.
 //! The grey, the time stamps, the frame rate and the announced frame count are those
 //! OpenCV's `VideoCapture` gives for the same file.
 
@@ -27,6 +29,8 @@ pub struct VideoReader {
     /// The scaler to BGR for frames without a luminance plane, made on first use.
     to_bgr: Option<(Scaler, ff::frame::Video)>,
     flushed: bool,
+    /// Whether the stream is Motion JPEG (its packets are JPEG images).
+    jpeg: bool,
 }
 
 /// FFmpeg's scaler, which may move between threads with the reader that owns it.
@@ -109,13 +113,18 @@ impl VideoReader {
                 }
             }
         };
+        let jpeg = stream.parameters().id() == ff::codec::Id::MJPEG;
         let mut context = ff::codec::context::Context::from_parameters(stream.parameters()).ok()?;
-        let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-        context.set_threading(ff::threading::Config {
-            kind: ff::threading::Type::Frame,
-            count: threads,
-            ..Default::default()
-        });
+        // Frames in flight on other threads; a Motion JPEG decoder is kept on this one, so
+        // that an image it decodes comes out in its turn.
+        if !jpeg {
+            let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+            context.set_threading(ff::threading::Config {
+                kind: ff::threading::Type::Frame,
+                count: threads,
+                ..Default::default()
+            });
+        }
         let decoder = context.decoder().video().ok()?;
         Some(VideoReader {
             name: path.to_string(),
@@ -130,6 +139,7 @@ impl VideoReader {
             frame: ff::frame::Video::empty(),
             to_bgr: None,
             flushed: false,
+            jpeg,
         })
     }
 
@@ -150,10 +160,7 @@ impl VideoReader {
         loop {
             match self.decoder.receive_frame(&mut self.frame) {
                 Ok(()) => {
-                    let ms = self
-                        .frame
-                        .timestamp()
-                        .map(|t| (t.saturating_sub(self.start)) as f64 * self.time_base * 1000.0);
+                    let ms = self.frame.timestamp().map(|t| self.ms(t));
                     return Ok(Some((self.grey()?, ms)));
                 }
                 Err(ff::Error::Eof) => return Ok(None),
@@ -166,6 +173,10 @@ impl VideoReader {
             loop {
                 match self.packet.read(&mut self.input) {
                     Ok(()) if self.packet.stream() == self.stream => {
+                        if let Some(image) = self.jpeg_luminance() {
+                            let ms = self.packet.pts().or(self.packet.dts()).map(|t| self.ms(t));
+                            return Ok(Some((image, ms)));
+                        }
                         // A corrupt packet is skipped, as OpenCV's reading skips it.
                         let _ = self.decoder.send_packet(&self.packet);
                         break;
@@ -179,6 +190,24 @@ impl VideoReader {
                 }
             }
         }
+    }
+
+    /// Milliseconds from the stream's start of time stamp `t`.
+    fn ms(&self, t: i64) -> f64 {
+        t.saturating_sub(self.start) as f64 * self.time_base * 1000.0
+    }
+
+    /// A Motion JPEG packet's luminance, when it decodes to the stream's size.
+    fn jpeg_luminance(&self) -> Option<Gray> {
+        if !self.jpeg {
+            return None;
+        }
+        let image = super::image_file::read_jpeg(self.packet.data()?).ok()?;
+        let size = (
+            self.decoder.width() as usize,
+            self.decoder.height() as usize,
+        );
+        ((image.width, image.height) == size).then_some(image)
     }
 
     /// The decoded frame as grey.
