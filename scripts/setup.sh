@@ -16,6 +16,8 @@ if [ ! -c /dev/null ]; then
 fi
 
 packages=(pkg-config clang libclang-dev libopencv-dev libopencv-contrib-dev liburdfdom-tools)
+# FFmpeg's libraries, which tarantula-track decodes and writes videos with
+packages+=(libavcodec-dev libavformat-dev libavutil-dev libswscale-dev)
 missing=()
 # the scripts (demo, README and demo checks) use python3 and its standard library only
 packages+=(python3)
@@ -25,7 +27,7 @@ done
 if [ ${#missing[@]} -gt 0 ]; then
   # the package manager's own output goes to a log, shown only when it fails
   log=$(mktemp "${TMPDIR:-/tmp}/tarantula-setup.XXXXXX.log")
-  echo "setup: installing ${missing[*]} with apt-get: OpenCV 4.6 with contrib (aruco) and clang for tarantula-track's OpenCV bindings, and what the scripts and tests use (log: $log)" >&2
+  echo "setup: installing ${missing[*]} with apt-get: OpenCV 4.6 with contrib (aruco), FFmpeg and clang for tarantula-track's bindings, and what the scripts and tests use (log: $log)" >&2
   if ! { $sudo apt-get update && DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y --no-install-recommends "${missing[@]}"; } \
       > "$log" 2>&1 < /dev/null; then
     cat "$log" >&2
