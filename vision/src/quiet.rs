@@ -27,8 +27,9 @@ pub fn silence_c_stderr() {
 
 /// Silences everything under the tool that prints: the C libraries' `stderr`
 /// ([`silence_c_stderr`]), OpenCV's own log (decoders, video back ends, FileStorage) and
-/// FFmpeg's demuxers, which log through their own logger (e.g. "Duplicate element" for a
-/// video with no frames) at OpenCV's error level unless `OPENCV_FFMPEG_LOGLEVEL` sets another.
+/// FFmpeg's logger (its encoders, muxers and demuxers, e.g. "Duplicate element" for a video
+/// with no frames): quiet here, and quiet through `OPENCV_FFMPEG_LOGLEVEL` (unless set) for
+/// when OpenCV's video back end sets the level itself.
 /// Call it first thing in `main`, before any other thread starts.
 pub fn silence() {
     silence_c_stderr();

@@ -60,12 +60,9 @@ fn codec_for(container: &format::Output, fourcc: [u8; 4]) -> Option<(codec::Id, 
         if id == ffi::AVCodecID::AV_CODEC_ID_NONE {
             return None;
         }
-        let stored = match ffi::av_codec_get_id(own, tag) == id {
-            true => tag,
-            false => match ffi::av_codec_get_tag(own, id) {
-                0 => tag,
-                theirs => theirs,
-            },
+        let stored = match ffi::av_codec_get_tag(own, id) {
+            theirs if theirs != 0 && ffi::av_codec_get_id(own, tag) != id => theirs,
+            _ => tag,
         };
         Some((codec::Id::from(id), stored))
     }
@@ -82,6 +79,56 @@ fn pixel_format(id: codec::Id) -> (format::Pixel, f64) {
         Id::HUFFYUV => (format::Pixel::YUV422P, 1.0),
         _ => (format::Pixel::YUV420P, 1.0),
     }
+}
+
+/// Sets an encoder up as OpenCV 4.6's writer does (codec `id`, frames of `size`, `fps` frames
+/// a second stated as `rate`, tag `tag`, global headers when the container wants them): the
+/// options to open it with.
+fn opencv_settings(
+    video: &mut encoder::video::Video,
+    id: codec::Id,
+    size: (u32, u32),
+    fps: f64,
+    rate: Rational,
+    tag: u32,
+    global_header: bool,
+) -> Dictionary<'static> {
+    let (pixel, bit_rate_factor) = pixel_format(id);
+    video.set_width(size.0);
+    video.set_height(size.1);
+    video.set_format(pixel);
+    video.set_time_base(rate.invert());
+    // OpenCV's rates: b = factor * fps * width * height (at most i32::MAX / 2), stated as
+    // 1.5 b and then raised by b / 2; H.264 is encoded at constant quality (CRF 23) instead.
+    let b = (bit_rate_factor * fps * f64::from(size.0) * f64::from(size.1))
+        .min(f64::from(i32::MAX) / 2.0);
+    let h264 = id == codec::Id::H264;
+    let stated = if h264 {
+        0
+    } else {
+        let b = (b + 0.5) as i64;
+        (b + b / 2).min(i64::from(i32::MAX))
+    };
+    let bit_rate = (stated + (b / 2.0) as i64).min(i64::from(i32::MAX));
+    video.set_bit_rate(bit_rate as usize);
+    video.set_tolerance(bit_rate as usize);
+    // SAFETY: plain fields of the encoder's context, which is allocated and not yet open.
+    unsafe {
+        let c = video.as_mut_ptr();
+        (*c).codec_tag = tag;
+        // one key frame in twelve at most, quantiser from 3; the H.264 encoder's own
+        // defaults for both
+        (*c).gop_size = if h264 { -1 } else { 12 };
+        (*c).qmin = if h264 { -1 } else { 3 };
+        if global_header {
+            (*c).flags |= ffi::AV_CODEC_FLAG_GLOBAL_HEADER as i32;
+        }
+    }
+    let mut options = Dictionary::new();
+    if h264 {
+        options.set("crf", "23");
+    }
+    options
 }
 
 /// Frames per second as OpenCV's writer states them: `rate / base` with `base` the smallest
@@ -167,11 +214,12 @@ impl VideoEncoder {
             format::output(path).map_err(|e| ffmpeg_error(name, "opening the video", e))?;
         let (id, tag) = codec_for(&output.format(), code).ok_or_else(unsupported)?;
         let codec = encoder::find(id).ok_or_else(unsupported)?;
-        let (pixel, bit_rate_factor) = pixel_format(id);
+        let pixel = pixel_format(id).0;
         let even = pixel != format::Pixel::GRAY8;
-        let coded = match even {
-            true => (size.0 & !1, size.1 & !1),
-            false => size,
+        let coded = if even {
+            (size.0 & !1, size.1 & !1)
+        } else {
+            size
         };
         if coded.0 == 0 || coded.1 == 0 {
             return Err(Error::input(
@@ -184,46 +232,11 @@ impl VideoEncoder {
             .flags()
             .contains(format::Flags::GLOBAL_HEADER);
         let time_base = rate.invert();
-
         let mut video = codec::context::Context::new_with_codec(codec)
             .encoder()
             .video()
             .map_err(|_| unsupported())?;
-        video.set_width(coded.0);
-        video.set_height(coded.1);
-        video.set_format(pixel);
-        video.set_time_base(time_base);
-        // OpenCV's rates: b = factor * fps * width * height (at most i32::MAX / 2), stated as
-        // 1.5 b and then raised by b / 2; H.264 is encoded at constant quality (CRF 23) instead.
-        let b = (bit_rate_factor * fps * f64::from(coded.0) * f64::from(coded.1))
-            .min(f64::from(i32::MAX) / 2.0);
-        let h264 = id == codec::Id::H264;
-        let stated = match h264 {
-            true => 0,
-            false => {
-                let b = (b + 0.5) as i64;
-                (b + b / 2).min(i64::from(i32::MAX))
-            }
-        };
-        let bit_rate = (stated + (b / 2.0) as i64).min(i64::from(i32::MAX));
-        video.set_bit_rate(bit_rate as usize);
-        video.set_tolerance(bit_rate as usize);
-        let mut options = Dictionary::new();
-        // SAFETY: plain fields of the encoder's context, which is allocated and not yet open.
-        unsafe {
-            let c = video.as_mut_ptr();
-            (*c).codec_tag = tag;
-            // one key frame in twelve at most, quantiser from 3; the H.264 encoder's own
-            // defaults for both
-            (*c).gop_size = if h264 { -1 } else { 12 };
-            (*c).qmin = if h264 { -1 } else { 3 };
-            if global_header {
-                (*c).flags |= ffi::AV_CODEC_FLAG_GLOBAL_HEADER as i32;
-            }
-        }
-        if h264 {
-            options.set("crf", "23");
-        }
+        let options = opencv_settings(&mut video, id, coded, fps, rate, tag, global_header);
         let encoder = video.open_with(options).map_err(|_| unsupported())?;
         {
             let mut stream = output.add_stream(codec).map_err(|_| unsupported())?;
@@ -237,22 +250,21 @@ impl VideoEncoder {
             None => time_base,
         };
         let picture = frame::Video::new(pixel, coded.0, coded.1);
-        let convert = match even {
-            true => {
-                let grey = frame::Video::new(format::Pixel::GRAY8, coded.0, coded.1);
-                let scaler = scaling::Context::get(
-                    format::Pixel::GRAY8,
-                    coded.0,
-                    coded.1,
-                    pixel,
-                    coded.0,
-                    coded.1,
-                    scaling::Flags::BICUBIC,
-                )
-                .map_err(|e| ffmpeg_error(name, "grey to YUV", e))?;
-                Some((scaler, grey))
-            }
-            false => None,
+        let convert = if even {
+            let grey = frame::Video::new(format::Pixel::GRAY8, coded.0, coded.1);
+            let scaler = scaling::Context::get(
+                format::Pixel::GRAY8,
+                coded.0,
+                coded.1,
+                pixel,
+                coded.0,
+                coded.1,
+                scaling::Flags::BICUBIC,
+            )
+            .map_err(|e| ffmpeg_error(name, "grey to YUV", e))?;
+            Some((scaler, grey))
+        } else {
+            None
         };
         Ok(VideoEncoder {
             output,
