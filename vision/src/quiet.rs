@@ -27,7 +27,7 @@ pub fn silence_c_stderr() {
 
 /// Silences everything under the tool that prints: the C libraries' `stderr`
 /// ([`silence_c_stderr`]), OpenCV's own log (FileStorage, the detectors) and FFmpeg's log
-/// (demuxers and decoders, e.g. "Duplicate element" for a video with no frames).
+/// (demuxers, decoders, encoders and muxers, e.g. "Duplicate element" for a video with no frames).
 /// Call it first thing in `main`, before any other thread starts.
 pub fn silence() {
     silence_c_stderr();
