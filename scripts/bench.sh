@@ -56,7 +56,7 @@ frames=$(($(wc -l < data/synthetic/path.csv) - 1))
 least() { awk -v a="$1" -v b="$2" 'BEGIN { print (a == 0 || b < a) ? b : a }'; }
 # wall seconds of one run of a command
 seconds() { local s; s=$(date +%s%N); "$@" >/dev/null 2>&1; awk -v ns="$(( $(date +%s%N) - s ))" 'BEGIN { printf "%.3f", ns / 1e9 }'; }
-echo "   the start of a process alone (tarantula track --version): $(seconds "$bin" track --version) s"
+echo "   the start of a process alone (tarantula track poses --help): $(seconds "$bin" track poses --help) s"
 # The peer: the plain OpenCV-Python loop, with OpenCV 5 from pip (in target/bench-venv) unless
 # $PYTHON names an interpreter that imports cv2.
 py=${PYTHON:-}
