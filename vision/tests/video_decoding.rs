@@ -60,14 +60,13 @@ fn opencv_frames(path: &std::path::Path) -> Vec<(Gray, f64)> {
     out
 }
 
-fn check(fourcc: &str, file: &str) {
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join(file);
-    write(&path, fourcc, 7);
-    let frames = read(&path);
-    let reference = opencv_frames(&path);
-    assert_eq!(frames.len(), 7);
-    assert_eq!(reference.len(), 7);
+/// The video's frames, asserted to be OpenCV's colour path's grey within a level (mean under
+/// 0.05) with its time stamps, `n` of them.
+fn agrees_with_opencv(path: &std::path::Path, fourcc: &str, n: usize) -> Vec<Frame> {
+    let frames = read(path);
+    let reference = opencv_frames(path);
+    assert_eq!(frames.len(), n);
+    assert_eq!(reference.len(), n);
     for (f, (g, t)) in frames.iter().zip(&reference) {
         assert_eq!((f.image.width, f.image.height), (g.width, g.height));
         let diffs: Vec<i32> = f
@@ -91,6 +90,14 @@ fn check(fourcc: &str, file: &str) {
             f.index
         );
     }
+    frames
+}
+
+fn check(fourcc: &str, file: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join(file);
+    write(&path, fourcc, 7);
+    let frames = agrees_with_opencv(&path, fourcc, 7);
     // and the frames are the ones written, up to the codec's loss
     let written = frame(3);
     let err = frames[3]
@@ -120,6 +127,35 @@ fn limited_range_mpeg4_gives_the_grey_of_the_colour_path() {
 #[test]
 fn grey_ffv1_gives_the_grey_of_the_colour_path() {
     check("FFV1", "v.mkv");
+}
+
+#[test]
+fn colour_ffv1_goes_through_the_scaler_to_the_grey_of_the_colour_path() {
+    // FFV1 keeps colour frames as BGR0: no luminance plane to take
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("colour.mkv");
+    let fourcc = videoio::VideoWriter::fourcc('F', 'F', 'V', '1').unwrap();
+    let size = opencv::core::Size::new(320, 240);
+    let mut writer =
+        videoio::VideoWriter::new(path.to_str().unwrap(), fourcc, 25.0, size, true).unwrap();
+    for k in 0..5 {
+        let grey = frame(k).to_mat().unwrap();
+        let mut bgr = opencv::core::Mat::default();
+        imgproc::cvt_color_def(&grey, &mut bgr, imgproc::COLOR_GRAY2BGR).unwrap();
+        // a different hue in every pixel, the grey ramp as the value
+        for (i, p) in bgr
+            .data_bytes_mut()
+            .unwrap()
+            .chunks_exact_mut(3)
+            .enumerate()
+        {
+            p[0] = p[0].wrapping_add((i * 7 % 97) as u8);
+            p[2] = p[2].saturating_sub((i * 3 % 61) as u8);
+        }
+        writer.write(&bgr).unwrap();
+    }
+    writer.release().unwrap();
+    agrees_with_opencv(&path, "colour FFV1", 5);
 }
 
 #[test]
