@@ -1,5 +1,6 @@
 //! Video decoding to grey frames with FFmpeg's own libraries: a decoded frame's luminance
-//! plane is the grey image (expanded to full range where the video is in the limited range),
+//! plane is the grey image (expanded to full range where the video is in the limited range,
+//! as FFmpeg's scaler expands it),
 //! with no colour conversion to BGR and back; frames in other pixel formats (RGB, 10-bit,
 //! palettes) are converted to BGR by FFmpeg's scaler and to grey with OpenCV's weights. A
 //! Motion JPEG video's images have their luminance alone decoded (`zune-jpeg`, half of
@@ -40,41 +41,15 @@ struct Scaler(ff::software::scaling::Context);
 // reader's owner, through `&mut`), so moving it to another thread is sound.
 unsafe impl Send for Scaler {}
 
-/// Limited-range luminance (16-235) to the grey of the full-range BGR that FFmpeg's scaler
-/// makes of it (what OpenCV decodes to), level by level: measured once on a ramp of every
-/// level with neutral chroma, since the scaler's fixed point rounds its own way. `None` if
-/// the scaler cannot be made (frames then go through BGR one by one).
-fn limited_to_full() -> Option<&'static [u8; 256]> {
-    static LUT: std::sync::OnceLock<Option<[u8; 256]>> = std::sync::OnceLock::new();
-    LUT.get_or_init(|| {
-        let mut ramp = ff::frame::Video::new(Pixel::YUV420P, 256, 2);
-        for plane in 0..3 {
-            let stride = ramp.stride(plane);
-            let data = ramp.data_mut(plane);
-            for (i, v) in data.iter_mut().enumerate() {
-                *v = if plane == 0 { (i % stride) as u8 } else { 128 };
-            }
-        }
-        let mut scaler = ff::software::scaling::Context::get(
-            Pixel::YUV420P,
-            256,
-            2,
-            Pixel::BGR24,
-            256,
-            2,
-            ff::software::scaling::Flags::BICUBIC,
-        )
-        .ok()?;
-        let mut bgr = ff::frame::Video::empty();
-        scaler.run(&ramp, &mut bgr).ok()?;
-        let row = bgr.data(0).get(..3 * 256)?;
-        let mut lut = [0u8; 256];
-        for (l, p) in lut.iter_mut().zip(row.chunks_exact(3)) {
-            *l = bgr_to_grey(p[0], p[1], p[2]);
-        }
-        Some(lut)
-    })
-    .as_ref()
+/// A limited-range luminance level (16-235) as the grey of the full-range BGR that FFmpeg's
+/// scaler makes of it (what OpenCV decodes to): floor((y - 16) 255 / 219), clamped, as the
+/// scaler's fixed point gives it for every level (a rounded scale is a level off at 108 of
+/// them). In 16-bit arithmetic, x + floor(x 10774 / 65536) is that floor for every x = y - 16
+/// in 0..=239, so that the loop over a frame vectorises.
+#[inline]
+fn limited_to_full(y: u8) -> u8 {
+    let x = u16::from(y.saturating_sub(16));
+    (x + ((u32::from(x) * 10774) >> 16) as u16).min(255) as u8
 }
 
 impl VideoReader {
@@ -237,24 +212,18 @@ impl VideoReader {
         };
         // SAFETY: reads one field of the frame FFmpeg owns and just filled.
         let linesize = unsafe { (*f.as_ptr()).linesize[0] };
-        let lut = match luma {
-            Some(false) => limited_to_full().map(Some),
-            Some(true) => Some(None),
-            None => None,
-        };
-        if let Some(lut) = lut.filter(|_| linesize > 0 && f.planes() > 0) {
+        if let Some(full_range) = luma.filter(|_| linesize > 0 && f.planes() > 0) {
             let (stride, plane) = (linesize as usize, f.data(0));
             let mut data = vec![0u8; width * height];
             for (row, out) in data.chunks_exact_mut(width.max(1)).enumerate() {
                 let src = plane
                     .get(row * stride..row * stride + width)
                     .ok_or_else(|| broken(&self.name))?;
-                match lut {
-                    None => out.copy_from_slice(src),
-                    Some(lut) => {
-                        for (o, &y) in out.iter_mut().zip(src) {
-                            *o = lut[usize::from(y)];
-                        }
+                if full_range {
+                    out.copy_from_slice(src);
+                } else {
+                    for (o, &y) in out.iter_mut().zip(src) {
+                        *o = limited_to_full(y);
                     }
                 }
             }
@@ -329,4 +298,37 @@ fn broken(name: &str) -> Error {
         Location::file(name),
         "a decoded frame is smaller than its size says",
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn limited_range_levels_expand_as_ffmpegs_scaler_expands_them() {
+        // a ramp of every level with neutral chroma, through the scaler to BGR, to grey
+        let mut ramp = ff::frame::Video::new(Pixel::YUV420P, 256, 2);
+        for plane in 0..3 {
+            let stride = ramp.stride(plane);
+            for (i, v) in ramp.data_mut(plane).iter_mut().enumerate() {
+                *v = if plane == 0 { (i % stride) as u8 } else { 128 };
+            }
+        }
+        let mut scaler = ff::software::scaling::Context::get(
+            Pixel::YUV420P,
+            256,
+            2,
+            Pixel::BGR24,
+            256,
+            2,
+            ff::software::scaling::Flags::BICUBIC,
+        )
+        .unwrap();
+        let mut bgr = ff::frame::Video::empty();
+        scaler.run(&ramp, &mut bgr).unwrap();
+        for (y, p) in bgr.data(0)[..3 * 256].chunks_exact(3).enumerate() {
+            let theirs = bgr_to_grey(p[0], p[1], p[2]);
+            assert_eq!(limited_to_full(y as u8), theirs, "level {y}");
+        }
+    }
 }
