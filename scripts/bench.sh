@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Benchmarks: the library's criterion benchmarks, then whole commands on large generated inputs.
-# Prints one line per figure. `scripts/bench.sh --quick` skips the criterion part.
+# Prints one line per figure. `scripts/bench.sh --quick` skips the criterion part,
+# `--tracking` runs the tracking comparison alone.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
@@ -10,7 +11,7 @@ trap 'rm -rf "$work"' EXIT
 
 echo "machine: $(nproc) cores, $(uname -m), $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
 
-if [ "${1:-}" != "--quick" ]; then
+if [ "${1:-}" != "--quick" ] && [ "${1:-}" != "--tracking" ]; then
   for b in benches/*.rs vision/benches/*.rs; do
     name=$(basename "$b" .rs)
     echo "== criterion: $name"
@@ -33,6 +34,7 @@ best() {
   awk -v l="$label" -v ns="$best" 'BEGIN { printf "%-58s %6.3f s\n", l, ns / 1e9 }'
 }
 
+if [ "${1:-}" != "--tracking" ]; then
 echo "== commands (best of 3)"
 "$bin" quintic -j leg1.theta1_deg=0:90 -j leg1.b2_m=0:0.48 -j leg1.theta3_deg=0:-90 -j leg1.theta4_deg=0:360 \
   --duration-s 10 --rate-hz 99999.99 -o "$work/q.csv"
@@ -49,6 +51,8 @@ awk 'BEGIN { print "t_s,vx_m_s,vy_m_s,omega_deg_s"; for (i = 0; i < 1000000; i++
 best "maneuverability ik: 1,000,000-row twist CSV -> wheel commands" "$bin" maneuverability ik -m data/tarantula.json --theta1-deg 30 --b2-m 0.2 "$work/twist.csv" -o "$work/wheels.csv"
 "$bin" workspace -m data/tarantula.json --constrained --samples 1000000 --quiet -o "$work/cloud.csv"
 best "plot workspace: 1,000,000-point cloud -> PNG" "$bin" plot workspace "$work/cloud.csv" --out "$work/cloud.png"
+
+fi
 
 echo "== tracking: the 129-frame walk at 1280 x 1024 past a wall of 18, then 10, markers (all in view), whole process, decoding included"
 frames=$(($(wc -l < data/synthetic/path.csv) - 1))
@@ -77,13 +81,15 @@ fi
 for wall in "18 0-17 6" "10 0-9 5"; do
   read -r markers ids cols <<< "$wall"
   "$bin" track markers --ids "$ids" --cols "$cols" --gap-mm 200 -o "$work/wall.svg" --map "$work/wall.json"
-  # Motion JPEG and H.264 videos, a folder of grey PNG files, its first 24 frames (a short run:
+  # Motion JPEG, H.264 and MPEG-4 part 2 videos, a folder of grey PNG files, its first 24 frames (a short run:
   # the start of the process weighs more), and, made from it by OpenCV when the peer's Python
   # is there, folders of colour PNG files and of JPEG files (quality 95)
   "$bin" track render -c data/paper_camera.yml --map "$work/wall.json" -p data/synthetic/path.csv \
     -o "$work/walk.avi" --fourcc MJPG -q
   "$bin" track render -c data/paper_camera.yml --map "$work/wall.json" -p data/synthetic/path.csv \
     -o "$work/walk.mp4" --fourcc avc1 -q 2>/dev/null || echo "no H.264 encoder: no H.264 video"
+  "$bin" track render -c data/paper_camera.yml --map "$work/wall.json" -p data/synthetic/path.csv \
+    -o "$work/walk-mpeg4.mp4" --fourcc mp4v -q
   rm -rf "$work/walk-png" "$work/walk-png24" "$work/walk-colour" "$work/walk-jpeg"
   "$bin" track render -c data/paper_camera.yml --map "$work/wall.json" -p data/synthetic/path.csv \
     -o "$work/walk-png" -q
@@ -101,7 +107,7 @@ for name in sorted(os.listdir(grey)):
         cv2.imwrite(os.path.join(jpeg, name[:-4] + ".jpg"), bgr, [cv2.IMWRITE_JPEG_QUALITY, 95])
 PY
   fi
-  for video in "$work/walk.avi" "$work/walk.mp4" "$work/walk-png" "$work/walk-png24" "$work/walk-colour" "$work/walk-jpeg"; do
+  for video in "$work/walk.avi" "$work/walk.mp4" "$work/walk-mpeg4.mp4" "$work/walk-png" "$work/walk-png24" "$work/walk-colour" "$work/walk-jpeg"; do
     [ -e "$video" ] || continue
     track=("$bin" track poses "$video" -c data/paper_camera.yml --map "$work/wall.json" -q -o "$work/poses.csv")
     frames_in=$video
