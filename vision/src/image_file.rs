@@ -162,11 +162,7 @@ fn read_png(bytes: &[u8]) -> std::result::Result<Gray, png::DecodingError> {
     data.truncate(width * height * channels);
     let data = match frame.color_type {
         png::ColorType::Grayscale => data,
-        png::ColorType::GrayscaleAlpha => data.chunks_exact(2).map(|p| p[0]).collect(),
-        _ => data
-            .chunks_exact(channels)
-            .map(|p| bgr_to_grey(p[2], p[1], p[0]))
-            .collect(),
+        _ => interleaved_to_grey(&data, channels),
     };
     Ok(Gray {
         width,
@@ -206,11 +202,11 @@ fn grey_of(image: DynamicImage) -> Gray {
     let (width, height) = (image.width() as usize, image.height() as usize);
     let data = match image {
         DynamicImage::ImageLuma8(g) => g.into_raw(),
-        DynamicImage::ImageLumaA8(g) => g.into_raw().chunks_exact(2).map(|p| p[0]).collect(),
+        DynamicImage::ImageLumaA8(g) => interleaved_to_grey(g.as_raw(), 2),
         DynamicImage::ImageLuma16(g) => g.into_raw().iter().map(|&v| (v >> 8) as u8).collect(),
-        DynamicImage::ImageRgb8(c) => rgb_to_grey(c.as_raw(), 3),
-        DynamicImage::ImageRgba8(c) => rgb_to_grey(c.as_raw(), 4),
-        other => rgb_to_grey(other.to_rgb8().as_raw(), 3),
+        DynamicImage::ImageRgb8(c) => interleaved_to_grey(c.as_raw(), 3),
+        DynamicImage::ImageRgba8(c) => interleaved_to_grey(c.as_raw(), 4),
+        other => interleaved_to_grey(other.to_rgb8().as_raw(), 3),
     };
     Gray {
         width,
@@ -219,12 +215,16 @@ fn grey_of(image: DynamicImage) -> Gray {
     }
 }
 
-/// Interleaved RGB(A) pixels with `channels` samples each as grey.
-fn rgb_to_grey(pixels: &[u8], channels: usize) -> Vec<u8> {
-    pixels
-        .chunks_exact(channels)
-        .map(|p| bgr_to_grey(p[2], p[1], p[0]))
-        .collect()
+/// Interleaved 8-bit pixels with `channels` samples each (grey, grey + alpha, RGB, RGBA) as
+/// grey: alpha ignored, colour weighted as OpenCV weighs it.
+fn interleaved_to_grey(pixels: &[u8], channels: usize) -> Vec<u8> {
+    match channels {
+        1 | 2 => pixels.iter().step_by(channels).copied().collect(),
+        _ => pixels
+            .chunks_exact(channels)
+            .map(|p| bgr_to_grey(p[2], p[1], p[0]))
+            .collect(),
+    }
 }
 
 #[cfg(test)]

@@ -213,12 +213,7 @@ impl VideoReader {
         // SAFETY: reads one field of the frame FFmpeg owns and just filled.
         let linesize = unsafe { (*f.as_ptr()).linesize[0] };
         if let Some(full_range) = luma.filter(|_| linesize > 0 && f.planes() > 0) {
-            let (stride, plane) = (linesize as usize, f.data(0));
-            let mut data = vec![0u8; width * height];
-            for (row, out) in data.chunks_exact_mut(width.max(1)).enumerate() {
-                let src = plane
-                    .get(row * stride..row * stride + width)
-                    .ok_or_else(|| broken(&self.name))?;
+            let rows = |src: &[u8], out: &mut [u8]| {
                 if full_range {
                     out.copy_from_slice(src);
                 } else {
@@ -226,12 +221,9 @@ impl VideoReader {
                         *o = limited_to_full(y);
                     }
                 }
-            }
-            return Ok(Gray {
-                width,
-                height,
-                data,
-            });
+            };
+            return grey_from_rows(f.data(0), linesize as usize, (width, height), 1, rows)
+                .ok_or_else(|| broken(&self.name));
         }
         self.grey_through_bgr()
     }
@@ -273,23 +265,38 @@ impl VideoReader {
             .0
             .run(&self.frame, bgr)
             .map_err(|_| broken(&self.name))?;
-        let (w, h, stride) = (width as usize, height as usize, bgr.stride(0));
-        let plane = bgr.data(0);
-        let mut data = vec![0u8; w * h];
-        for (row, out) in data.chunks_exact_mut(w.max(1)).enumerate() {
-            let src = plane
-                .get(row * stride..row * stride + 3 * w)
-                .ok_or_else(|| broken(&self.name))?;
+        let rows = |src: &[u8], out: &mut [u8]| {
             for (o, p) in out.iter_mut().zip(src.chunks_exact(3)) {
                 *o = bgr_to_grey(p[0], p[1], p[2]);
             }
-        }
-        Ok(Gray {
-            width: w,
-            height: h,
-            data,
-        })
+        };
+        let size = (width as usize, height as usize);
+        grey_from_rows(bgr.data(0), bgr.stride(0), size, 3, rows).ok_or_else(|| broken(&self.name))
     }
+}
+
+/// A `width x height` grey image from the rows of an 8-bit plane (`stride` bytes apart,
+/// `samples` bytes a pixel), each row made by `convert(source row, grey row)`; `None` when
+/// the plane is shorter than that.
+fn grey_from_rows(
+    plane: &[u8],
+    stride: usize,
+    (width, height): (usize, usize),
+    samples: usize,
+    convert: impl Fn(&[u8], &mut [u8]),
+) -> Option<Gray> {
+    let mut data = vec![0u8; width * height];
+    for (row, out) in data.chunks_exact_mut(width.max(1)).enumerate() {
+        convert(
+            plane.get(row * stride..row * stride + samples * width)?,
+            out,
+        );
+    }
+    Some(Gray {
+        width,
+        height,
+        data,
+    })
 }
 
 /// The error for a decoded frame whose planes are shorter than its size says.
