@@ -34,10 +34,13 @@ pub(crate) fn area_edge(profile: &[f64], min_contrast: f64) -> Option<Edge> {
     }
     let f = |v: f64| (v - dark) / contrast;
     let (mut area, mut spread) = (0.0, 0.0);
-    for w in profile.windows(2) {
-        let (a, b) = (f(w[0]), f(w[1]));
+    // each sample normalised once (a division), the trapezoids from neighbouring pairs
+    let mut a = f(profile[0]);
+    for &v in &profile[1..] {
+        let b = f(v);
         area += 0.5 * (a + b);
         spread += 0.5 * (a * (1.0 - a) + b * (1.0 - b));
+        a = b;
     }
     let position = (n - 1) as f64 - area;
     (position > 0.0 && position < (n - 1) as f64).then_some(Edge {

@@ -97,36 +97,55 @@ impl Gray {
         let (x0, y0) = (x.floor(), y.floor());
         let (fx, fy) = (x - x0, y - y0);
         let (xi, yi) = (x0 as isize, y0 as isize);
-        let level = |dx, dy| f64::from(self.at(xi + dx, yi + dy));
-        let top = level(0, 0) + (level(1, 0) - level(0, 0)) * fx;
-        let bottom = level(0, 1) + (level(1, 1) - level(0, 1)) * fx;
-        top + (bottom - top) * fy
+        let level = |dx, dy| self.at(xi + dx, yi + dy);
+        bilinear([level(0, 0), level(1, 0), level(0, 1), level(1, 1)], fx, fy)
     }
 
     /// Bilinear grey levels ([`Gray::sample`]) at `out.len()` points evenly spaced on a line:
-    /// `start`, `start + step`, ... The image bounds are checked once for the whole line.
+    /// `start`, `start + step`, ... The image bounds are checked once for the whole line: the
+    /// profiles of the edge fit, this toolkit's hottest loop.
     pub fn sample_line(&self, start: Point2<f64>, step: Vector2<f64>, out: &mut [f64]) {
         let Some(last) = out.len().checked_sub(1) else {
             return;
         };
         let end = start + step * last as f64;
-        let inside = self.within(start.x, start.y) && self.within(end.x, end.y);
-        for (j, v) in out.iter_mut().enumerate() {
-            let (x, y) = (start.x + step.x * j as f64, start.y + step.y * j as f64);
-            // every point between two inside the image is inside too
-            let fast = if inside {
-                self.sample_within(x, y)
-            } else {
-                None
+        let inside = self.within(start.x, start.y)
+            && self.within(end.x, end.y)
+            && self.data.len() >= self.width * self.height;
+        // j as f64, counted in floating point (exact), which is cheaper than converting
+        let mut j = 0.0;
+        for v in out.iter_mut() {
+            let (x, y) = (start.x + step.x * j, start.y + step.y * j);
+            j += 1.0;
+            if !inside {
+                *v = self.sample(x, y);
+                continue;
+            }
+            // x = start.x + step.x j is monotonic in j, so every point between the two ends
+            // is within the image too: 0 <= x < width - 1 < 2^31, and likewise y.
+            // SAFETY: x and y are finite and within i32's range.
+            let (x0, y0) = unsafe { (x.to_int_unchecked::<i32>(), y.to_int_unchecked::<i32>()) };
+            let (w, i) = (self.width, y0 as usize * self.width + x0 as usize);
+            // SAFETY: x0 <= width - 2 and y0 <= height - 2, so i + width + 1 < width * height,
+            // which the data holds.
+            let quad = unsafe {
+                [
+                    *self.data.get_unchecked(i),
+                    *self.data.get_unchecked(i + 1),
+                    *self.data.get_unchecked(i + w),
+                    *self.data.get_unchecked(i + w + 1),
+                ]
             };
-            *v = fast.unwrap_or_else(|| self.sample(x, y));
+            *v = bilinear(quad, x - f64::from(x0), y - f64::from(y0));
         }
     }
 
-    /// Whether a position has its four neighbouring pixels in the image (false for NaN).
+    /// Whether a position has its four neighbouring pixels in the image (false for NaN), in
+    /// an image narrower and lower than 2^31 pixels.
     #[inline(always)]
     fn within(&self, x: f64, y: f64) -> bool {
-        x >= 0.0 && y >= 0.0 && x < self.width as f64 - 1.0 && y < self.height as f64 - 1.0
+        let limit = |n: usize| n.min(i32::MAX as usize) as f64 - 1.0;
+        x >= 0.0 && y >= 0.0 && x < limit(self.width) && y < limit(self.height)
     }
 
     /// [`Gray::sample`] at a position [`Gray::within`] the image: its coordinates are
@@ -134,16 +153,12 @@ impl Gray {
     /// whose data is shorter than its size says).
     #[inline(always)]
     fn sample_within(&self, x: f64, y: f64) -> Option<f64> {
-        let (x0, y0) = (x as usize, y as usize);
+        let (x0, y0) = (x as i32, y as i32);
         let w = self.width;
-        let i = y0 * w + x0;
+        let i = y0 as usize * w + x0 as usize;
         let quad = self.data.get(i..i + w + 2)?;
-        let (fx, fy) = (x - x0 as f64, y - y0 as f64);
-        let (a, b) = (f64::from(quad[0]), f64::from(quad[1]));
-        let (c, d) = (f64::from(quad[w]), f64::from(quad[w + 1]));
-        let top = a + (b - a) * fx;
-        let bottom = c + (d - c) * fx;
-        Some(top + (bottom - top) * fy)
+        let quad = [quad[0], quad[1], quad[w], quad[w + 1]];
+        Some(bilinear(quad, x - f64::from(x0), y - f64::from(y0)))
     }
 
     /// The image in colour with markers drawn on it: each marker's outline (green), its first
@@ -200,6 +215,16 @@ impl Gray {
 #[inline]
 pub fn bgr_to_grey(b: u8, g: u8, r: u8) -> u8 {
     ((u32::from(b) * 1868 + u32::from(g) * 9617 + u32::from(r) * 4899 + (1 << 13)) >> 14) as u8
+}
+
+/// The bilinear blend of four neighbouring pixels (top left, top right, bottom left, bottom
+/// right) at fractions `fx`, `fy` from the top left one.
+#[inline(always)]
+fn bilinear([a, b, c, d]: [u8; 4], fx: f64, fy: f64) -> f64 {
+    let (a, b, c, d) = (f64::from(a), f64::from(b), f64::from(c), f64::from(d));
+    let top = a + (b - a) * fx;
+    let bottom = c + (d - c) * fx;
+    top + (bottom - top) * fy
 }
 
 #[cfg(test)]
