@@ -81,10 +81,12 @@ pub fn process_chains<T: Send>(
         }
     };
     // Chains go to the thread pool as the reader delivers them (no batch waits for its
-    // slowest chain); their results are emitted in order as they complete. At most
-    // `per_batch` chains are decoded ahead or in work (bounded memory).
+    // slowest chain); their results are emitted in order as they complete. One chain more
+    // than the threads is in work or waiting to be emitted, and one is decoded ahead: the
+    // fewer frames in flight, the sooner their freed buffers are reused (fresh pages fault).
+    let in_work = rayon::current_num_threads() + 1;
     std::thread::scope(|scope| {
-        let (tx, rx) = std::sync::mpsc::sync_channel(per_batch);
+        let (tx, rx) = std::sync::mpsc::sync_channel(1);
         scope.spawn(move || read(source, tx));
         let (done_tx, done_rx) = std::sync::mpsc::channel::<(usize, Vec<Frame>, Result<Vec<T>>)>();
         let names = vec![name.as_str(); chain];
@@ -95,7 +97,7 @@ pub fn process_chains<T: Send>(
             let mut input = rx.iter();
             let mut reading = true;
             while reading || next < sent {
-                if reading && sent - next < per_batch {
+                if reading && sent - next < in_work {
                     match input.next() {
                         Some(frames) => {
                             let frames: Vec<Frame> = frames?;

@@ -25,6 +25,7 @@ pub mod map_format;
 pub mod marker_corners;
 pub mod marker_mapper;
 pub mod markers;
+pub mod memory;
 pub mod pnp;
 pub mod predict;
 pub mod quiet;

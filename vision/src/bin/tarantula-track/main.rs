@@ -70,6 +70,8 @@ impl Corners {
 fn main() -> ExitCode {
     // every failure is one line of ours
     tarantula_vision::quiet::silence();
+    // frames are decoded into fresh buffers: let them reuse the freed ones' pages
+    tarantula_vision::memory::keep_freed_memory();
     // The frames and markers are processed in parallel on the library's threads: OpenCV's own
     // threads inside each call would only compete with them.
     let _ = opencv::core::set_num_threads(1);
