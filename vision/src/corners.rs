@@ -91,6 +91,8 @@ const MAX_PROFILE: usize = 65;
 const RISE_REACH_CELLS: f64 = 1.2;
 /// Most samples of a side's mean profile (40 px).
 const MAX_SURVEY: usize = 161;
+/// Samples added at each end of an area profile, for recentring (see [`recentred`]).
+const RECENTRE_SAMPLES: usize = 2;
 
 /// How the edges of a side are located on a pass.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -421,7 +423,13 @@ fn fit_side(
     };
     let n_profile = ((2.0 * reach / step) as usize + 1).min(MAX_PROFILE);
     let half = (n_profile / 2) as f64 * step;
-    let mut profile = [0.0f64; MAX_PROFILE];
+    // area profiles reach further by the shifts of their recentred windows
+    let extra = if locate == Locate::Area {
+        RECENTRE_SAMPLES
+    } else {
+        0
+    };
+    let mut sampled = [0.0f64; MAX_PROFILE + 2 * RECENTRE_SAMPLES];
     side.points.clear();
     if matches!(locate, Locate::Step(_)) && side.fits.len() != samples {
         side.fits.clear();
@@ -432,12 +440,13 @@ fn fit_side(
     for i in 0..samples {
         let t = gap + (1.0 - 2.0 * gap) * (i as f64 + 0.5) / samples as f64;
         let c = a + (b - a) * t;
+        let sampled = &mut sampled[..n_profile + 2 * extra];
         image.sample_line(
-            c - outward * half,
+            c - outward * (half + extra as f64 * step),
             outward * step,
-            &mut profile[..n_profile],
+            sampled,
         );
-        let profile = &profile[..n_profile];
+        let profile = &sampled[extra..extra + n_profile];
         let found = match locate {
             Locate::Rise => edge_profile::steepest_rise(profile, opts.min_contrast),
             _ => edge_profile::area_edge(profile, opts.min_contrast),
@@ -449,7 +458,7 @@ fn fit_side(
             Locate::Rise => e.position,
             Locate::Area => {
                 widths.push(e.width * step);
-                e.position
+                recentred(sampled, n_profile, &e, opts.min_contrast)
             }
             Locate::Step(s) => {
                 // The samples within the window of the profile's middle, where the edge
@@ -489,6 +498,31 @@ fn fit_side(
         Locate::Step(s) => s.sigma_px,
     };
     Some(())
+}
+
+/// The area position of a profile of `n` samples centred on the edge `e` that the middle
+/// window of `sampled` (the profile, with as many samples more on each side) found: between
+/// the positions of the two windows whole samples apart on either side of it, interpolated;
+/// in samples from the middle window's start. A window off the edge's centre misplaces it by
+/// about a seventh of the offset (the blur reaches one end's level more than the other's);
+/// centred, each pass leaves a fiftieth, and the corners settle in half the passes.
+fn recentred(sampled: &[f64], n: usize, e: &edge_profile::Edge, min_contrast: f64) -> f64 {
+    let extra = (sampled.len() - n) / 2;
+    if extra == 0 {
+        return e.position;
+    }
+    let reach = extra as f64;
+    let shift = (e.position - (n - 1) as f64 / 2.0).clamp(-reach, reach);
+    let k = shift.floor().min(reach - 1.0);
+    let t = shift - k;
+    let at = |k: f64| {
+        let from = (reach + k) as usize;
+        edge_profile::area_position(&sampled[from..from + n], min_contrast).map(|p| p + k)
+    };
+    match (at(k), at(k + 1.0)) {
+        (Some(a), Some(b)) => (1.0 - t) * a + t * b,
+        _ => e.position,
+    }
 }
 
 /// Weighted total-least-squares line through points.

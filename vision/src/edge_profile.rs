@@ -25,7 +25,7 @@ pub(crate) struct Edge {
 /// still within the blur).
 pub(crate) fn area_edge(profile: &[f64], min_contrast: f64) -> Option<Edge> {
     let n = profile.len();
-    let q = (n / 6).max(1);
+    let q = level_samples(n);
     let dark = profile[..q].iter().sum::<f64>() / q as f64;
     let bright = profile[n - q..].iter().sum::<f64>() / q as f64;
     let contrast = bright - dark;
@@ -49,6 +49,29 @@ pub(crate) fn area_edge(profile: &[f64], min_contrast: f64) -> Option<Edge> {
         contrast,
         width: spread * std::f64::consts::PI.sqrt(),
     })
+}
+
+/// Samples at each end of a profile of `n` that give its dark and bright levels.
+fn level_samples(n: usize) -> usize {
+    (n / 6).max(1)
+}
+
+/// The edge position in a profile as [`area_edge`] gives it (to rounding), from plain sums
+/// of the samples (no level, width or division per sample); `None` when the contrast is
+/// below `min_contrast`.
+pub(crate) fn area_position(profile: &[f64], min_contrast: f64) -> Option<f64> {
+    let n = profile.len();
+    if n < 2 {
+        return None;
+    }
+    let q = level_samples(n);
+    let dark = profile[..q].iter().sum::<f64>() / q as f64;
+    let contrast = profile[n - q..].iter().sum::<f64>() / q as f64 - dark;
+    if contrast < min_contrast {
+        return None;
+    }
+    let trapezoids = profile.iter().sum::<f64>() - 0.5 * (profile[0] + profile[n - 1]);
+    Some((n - 1) as f64 - (trapezoids - dark * (n - 1) as f64) / contrast)
 }
 
 /// The edge in a profile by its steepest rise, for profiles not yet centred on it (the
@@ -372,6 +395,18 @@ mod tests {
         assert!((fit.position * 0.5 - edge).abs() < 1e-4, "{fit:?}");
         assert!((fit.sigma * 0.5 - sigma).abs() < 1e-4, "{fit:?}");
         assert!((fit.outer.unwrap() * 0.5 - margin).abs() < 1e-3, "{fit:?}");
+    }
+
+    #[test]
+    fn the_plain_sums_place_the_edge_as_the_area_does() {
+        let v = profile(7.0, 0.9, 20.0, 20.0, 29);
+        for from in 0..=8 {
+            let window = &v[from..from + 21];
+            let area = area_edge(window, 20.0).unwrap().position;
+            let plain = area_position(window, 20.0).unwrap();
+            assert!((area - plain).abs() < 1e-12, "{from}: {area} {plain}");
+        }
+        assert!(area_position(&v[..21], 1e3).is_none(), "contrast");
     }
 
     #[test]
