@@ -80,10 +80,10 @@ impl Refined {
 /// phase while the neighbouring edges stay out of the profile, and closer than a Gaussian
 /// model where the pixels' box and the interpolation shape the edge.
 const FIT_MIN_WIDTH_PX: f64 = 1.0;
-/// Profile step along the normal for the steepest rise and the area, px.
+/// Profile step along the normal for the area, px.
 const AREA_STEP: f64 = 0.25;
-/// Profile step along the normal for the step fits, px (the bilinear interpolation between
-/// pixels adds nothing a finer step would see to the fit).
+/// Profile step along the normal for the steepest rise and the step fits, px (the bilinear
+/// interpolation between pixels adds nothing a finer step would see to the fit).
 const STEP: f64 = 0.5;
 /// Most profile samples (reach up to 8 px).
 const MAX_PROFILE: usize = 65;
@@ -418,8 +418,9 @@ fn fit_side(
     }
     let samples = side.samples;
     let step = match locate {
-        Locate::Rise | Locate::Area => AREA_STEP,
-        Locate::Step(_) => STEP,
+        // the steepest rise only seeds the area passes, which take in half a pixel of error
+        Locate::Rise | Locate::Step(_) => STEP,
+        Locate::Area => AREA_STEP,
     };
     let n_profile = ((2.0 * reach / step) as usize + 1).min(MAX_PROFILE);
     let half = (n_profile / 2) as f64 * step;
