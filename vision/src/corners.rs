@@ -506,7 +506,8 @@ fn fit_side(
 /// the positions of the two windows whole samples apart on either side of it, interpolated;
 /// in samples from the middle window's start. A window off the edge's centre misplaces it by
 /// about a seventh of the offset (the blur reaches one end's level more than the other's);
-/// centred, each pass leaves a fiftieth, and the corners settle in half the passes.
+/// centred, each pass leaves a fiftieth, and the corners settle in fewer passes (4.1
+/// instead of 5.9 on the 18-marker bench walk).
 fn recentred(sampled: &[f64], n: usize, e: &edge_profile::Edge, min_contrast: f64) -> f64 {
     let extra = (sampled.len() - n) / 2;
     if extra == 0 {

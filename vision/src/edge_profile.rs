@@ -25,13 +25,7 @@ pub(crate) struct Edge {
 /// still within the blur).
 pub(crate) fn area_edge(profile: &[f64], min_contrast: f64) -> Option<Edge> {
     let n = profile.len();
-    let q = level_samples(n);
-    let dark = profile[..q].iter().sum::<f64>() / q as f64;
-    let bright = profile[n - q..].iter().sum::<f64>() / q as f64;
-    let contrast = bright - dark;
-    if contrast < min_contrast {
-        return None;
-    }
+    let (dark, contrast) = levels(profile, min_contrast)?;
     let f = |v: f64| (v - dark) / contrast;
     let (mut area, mut spread) = (0.0, 0.0);
     // each sample normalised once (a division), the trapezoids from neighbouring pairs
@@ -51,9 +45,18 @@ pub(crate) fn area_edge(profile: &[f64], min_contrast: f64) -> Option<Edge> {
     })
 }
 
-/// Samples at each end of a profile of `n` that give its dark and bright levels.
-fn level_samples(n: usize) -> usize {
-    (n / 6).max(1)
+/// A profile's dark level and its contrast (bright minus dark), the means of its first and
+/// last sixths; `None` when the contrast is below `min_contrast`.
+fn levels(profile: &[f64], min_contrast: f64) -> Option<(f64, f64)> {
+    let n = profile.len();
+    let q = (n / 6).max(1);
+    let dark = profile[..q].iter().sum::<f64>() / q as f64;
+    let bright = profile[n - q..].iter().sum::<f64>() / q as f64;
+    let contrast = bright - dark;
+    if contrast < min_contrast {
+        return None;
+    }
+    Some((dark, contrast))
 }
 
 /// The edge position in a profile as [`area_edge`] gives it (to rounding), from plain sums
@@ -64,12 +67,7 @@ pub(crate) fn area_position(profile: &[f64], min_contrast: f64) -> Option<f64> {
     if n < 2 {
         return None;
     }
-    let q = level_samples(n);
-    let dark = profile[..q].iter().sum::<f64>() / q as f64;
-    let contrast = profile[n - q..].iter().sum::<f64>() / q as f64 - dark;
-    if contrast < min_contrast {
-        return None;
-    }
+    let (dark, contrast) = levels(profile, min_contrast)?;
     let trapezoids = profile.iter().sum::<f64>() - 0.5 * (profile[0] + profile[n - 1]);
     Some((n - 1) as f64 - (trapezoids - dark * (n - 1) as f64) / contrast)
 }

@@ -82,8 +82,9 @@ pub fn process_chains<T: Send>(
     };
     // Chains go to the thread pool as the reader delivers them (no batch waits for its
     // slowest chain); their results are emitted in order as they complete. One chain more
-    // than the threads is in work or waiting to be emitted, and one is decoded ahead: the
-    // fewer frames in flight, the sooner their freed buffers are reused (fresh pages fault).
+    // than the threads is in work or waiting to be emitted, one waits decoded and one is
+    // being decoded: the fewer frames in flight, the sooner their freed buffers are reused
+    // (fresh pages fault).
     let in_work = rayon::current_num_threads() + 1;
     std::thread::scope(|scope| {
         let (tx, rx) = std::sync::mpsc::sync_channel(1);
