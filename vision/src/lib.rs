@@ -22,6 +22,7 @@ pub mod image;
 pub mod image_file;
 pub mod map;
 pub mod map_format;
+pub mod marker_code;
 pub mod marker_corners;
 pub mod marker_mapper;
 pub mod markers;

@@ -41,6 +41,16 @@ pub struct Placed {
 }
 
 impl Placed {
+    /// Edge-fitted corners.
+    pub fn edges(r: &corners::Refined) -> Placed {
+        Placed {
+            ideal: r.ideal,
+            placement: Placement::Edges,
+            residual_px: Some(r.residual_px),
+            sigma_px: Some(r.corner_sigma_px()),
+        }
+    }
+
     /// The corners in pixels of the (distorted) image.
     pub fn pixels(&self, camera: &Camera) -> [Point2<f64>; 4] {
         self.ideal.map(|p| {
@@ -74,12 +84,7 @@ pub fn place(
     };
     let refined = corners::refine(image, camera, &d.corners, cells, opts);
     Ok(match refined {
-        Some(r) => Placed {
-            ideal: r.ideal,
-            placement: Placement::Edges,
-            residual_px: Some(r.residual_px),
-            sigma_px: Some(r.corner_sigma_px()),
-        },
+        Some(r) => Placed::edges(&r),
         None => {
             let win = detect::subpix_window(&d.corners, cells, 5);
             subpix(detect::subpix(&image.as_mat()?, &d.corners, win)?)

@@ -5,14 +5,15 @@
 
 use super::Pool;
 use super::camera::Camera;
-use super::corners::EdgeOptions;
+use super::corners::{self, EdgeOptions};
 use super::detect::{Detection, Detector, Refinement};
 use super::dictionary::Dictionary;
 use super::frame_source::{Frame, FrameSource};
 use super::frames;
 use super::image::Gray;
 use super::map_format::MarkerMap;
-use super::marker_corners::{self, Placement};
+use super::marker_code;
+use super::marker_corners::{self, Placed, Placement};
 use super::pnp::{self, Pair, Pinhole};
 use super::predict;
 use nalgebra::{Isometry3, Point2, Translation3, UnitQuaternion, Vector2};
@@ -183,6 +184,31 @@ pub struct Observation {
     pub sigma_px: Option<f64>,
 }
 
+/// A marker found in a frame, before its corners join the pose.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Candidate {
+    /// Found by the detector; its corners are placed next.
+    Detected(Detection),
+    /// Followed where the map and the predicted pose put it: its edges fitted from the
+    /// predicted corners and its code read back there ([`Tracker::follow`]).
+    Followed {
+        /// The marker's id.
+        id: u32,
+        /// Its corners.
+        placed: Placed,
+    },
+}
+
+impl Candidate {
+    /// The marker's id.
+    pub fn id(&self) -> u32 {
+        match self {
+            Candidate::Detected(d) => d.id,
+            Candidate::Followed { id, .. } => *id,
+        }
+    }
+}
+
 /// The last located frames of a sequence (camera -> world), for predicting the next one.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Motion {
@@ -199,13 +225,15 @@ pub struct Tracker<'a> {
     index: Vec<Option<usize>>,
     opts: TrackOptions,
     pinhole: Pinhole,
+    dictionary: Dictionary,
     cells: usize,
 }
 
 impl<'a> Tracker<'a> {
     /// A tracker for a camera and a map.
     pub fn new(camera: &'a Camera, map: &'a MarkerMap, opts: TrackOptions) -> Result<Tracker<'a>> {
-        let cells = Dictionary::load(&map.dictionary)?.bits() + 2;
+        let dictionary = Dictionary::load(&map.dictionary)?;
+        let cells = dictionary.bits() + 2;
         Ok(Tracker {
             camera,
             map,
@@ -217,6 +245,7 @@ impl<'a> Tracker<'a> {
                 cx: camera.cx,
                 cy: camera.cy,
             },
+            dictionary,
             cells,
         })
     }
@@ -251,9 +280,10 @@ impl<'a> Tracker<'a> {
     }
 
     /// Locates one image searching only the regions where the map's markers appear seen from
-    /// `predicted` (camera -> world; see [`predict::regions`]). Markers outside the map are not
-    /// searched for, so they are not counted as detected. The regions are searched in
-    /// parallel.
+    /// `predicted` (camera -> world; see [`predict::regions`]): each marker is first followed
+    /// from its predicted corners ([`Tracker::follow`]), and where that fails, searched for
+    /// by the detector in its region. Markers outside the map are not searched for, so they
+    /// are not counted as detected. The regions are searched in parallel.
     pub fn locate_predicted(
         &self,
         detectors: &Pool<Detector>,
@@ -261,13 +291,39 @@ impl<'a> Tracker<'a> {
         predicted: &Isometry3<f64>,
     ) -> Result<FramePose> {
         let regions = predict::regions(self.camera, self.map, predicted, image.width, image.height);
-        let found: Vec<Option<Detection>> = regions
+        let found: Vec<Option<Candidate>> = regions
             .par_iter()
-            .map(|r| detectors.with(|d| d.detect_in(image, r)))
+            .map(|r| match self.follow(image, r) {
+                Some(placed) => Ok(Some(Candidate::Followed { id: r.id, placed })),
+                None => Ok(detectors
+                    .with(|d| d.detect_in(image, r))?
+                    .map(Candidate::Detected)),
+            })
             .collect::<Result<_>>()?;
-        let mut detections: Vec<Detection> = found.into_iter().flatten().collect();
-        detections.sort_by_key(|d| d.id);
-        self.solve(image, &detections)
+        let mut candidates: Vec<Candidate> = found.into_iter().flatten().collect();
+        candidates.sort_by_key(Candidate::id);
+        self.solve_candidates(image, &candidates)
+    }
+
+    /// A marker's corners found without the detector, where a search region predicts it:
+    /// its sides are edge-fitted from the predicted corners (as from a detector's), and the
+    /// marker is taken when the fit succeeds and its cells show the region's marker at the
+    /// fitted corners ([`marker_code::shows_marker`]). `None` when either fails (then the
+    /// detector searches the region), and always for cornerSubPix corners.
+    pub fn follow(&self, image: &Gray, region: &predict::Region) -> Option<Placed> {
+        let CornerMethod::Edges(opts) = &self.opts.corners else {
+            return None;
+        };
+        let r = corners::refine(image, self.camera, &region.corners, self.cells, opts)?;
+        marker_code::shows_marker(
+            image,
+            self.camera,
+            &r.ideal,
+            &self.dictionary,
+            region.id,
+            opts.min_contrast,
+        )
+        .then(|| Placed::edges(&r))
     }
 
     /// Locates the next frame of a sequence: in the regions predicted by constant velocity
@@ -301,13 +357,13 @@ impl<'a> Tracker<'a> {
         Ok(fp)
     }
 
-    /// The mapped detections' corners (edge-fitted, or cornerSubPix where the edges cannot be
-    /// fitted), and the detections left out: unmapped ids, ids seen twice, and markers whose
-    /// card reaches the image border.
+    /// The mapped candidates' corners (a detection's edge-fitted, or cornerSubPix where the
+    /// edges cannot be fitted; a followed marker's as placed), and the candidates left out:
+    /// unmapped ids, ids seen twice, and markers whose card reaches the image border.
     pub fn observations(
         &self,
         image: &Gray,
-        detections: &[Detection],
+        candidates: &[Candidate],
     ) -> Result<(Vec<Observation>, Rejections)> {
         /// What becomes of one detection.
         enum Fate {
@@ -321,19 +377,29 @@ impl<'a> Tracker<'a> {
             CornerMethod::Subpix(_) => None,
         };
         // the markers are independent: their corners are placed in parallel
-        let fates: Vec<Result<Fate>> = detections
+        let fates: Vec<Result<Fate>> = candidates
             .par_iter()
-            .map(|d| {
-                let Some(&Some(marker)) = self.index.get(d.id as usize) else {
+            .map(|c| {
+                let id = c.id();
+                let Some(&Some(marker)) = self.index.get(id as usize) else {
                     return Ok(Fate::Unmapped);
                 };
-                if detections.iter().filter(|o| o.id == d.id).count() > 1 {
+                if candidates.iter().filter(|o| o.id() == id).count() > 1 {
                     return Ok(Fate::Duplicate);
                 }
-                if !clear_of_border(&d.corners, self.cells, image.width, image.height) {
+                let pixels = match c {
+                    Candidate::Detected(d) => d.corners,
+                    Candidate::Followed { placed, .. } => placed.pixels(self.camera),
+                };
+                if !clear_of_border(&pixels, self.cells, image.width, image.height) {
                     return Ok(Fate::Border);
                 }
-                let p = marker_corners::place(image, self.camera, d, self.cells, edges)?;
+                let p = match c {
+                    Candidate::Detected(d) => {
+                        marker_corners::place(image, self.camera, d, self.cells, edges)?
+                    }
+                    Candidate::Followed { placed, .. } => *placed,
+                };
                 let fallback = edges.is_some() && p.placement == Placement::Subpix;
                 Ok(Fate::Used(Observation {
                     marker,
@@ -343,7 +409,7 @@ impl<'a> Tracker<'a> {
                 }))
             })
             .collect();
-        let mut obs = Vec::with_capacity(detections.len());
+        let mut obs = Vec::with_capacity(candidates.len());
         let mut rejected = Rejections::default();
         for f in fates {
             match f? {
@@ -363,8 +429,19 @@ impl<'a> Tracker<'a> {
     /// it; if it misfits that pose by more than T and 3x the others' RMS it is dropped, and
     /// so on. A frame whose RMS exceeds `max_rms_px` is rejected.
     pub fn solve(&self, image: &Gray, detections: &[Detection]) -> Result<FramePose> {
-        let (mut obs, mut rejected) = self.observations(image, detections)?;
-        let detected = detections.len();
+        let candidates: Vec<Candidate> = detections
+            .iter()
+            .cloned()
+            .map(Candidate::Detected)
+            .collect();
+        self.solve_candidates(image, &candidates)
+    }
+
+    /// The pose from markers found in `image` ([`Tracker::solve`] for detected and followed
+    /// markers alike; both count as detected).
+    pub fn solve_candidates(&self, image: &Gray, candidates: &[Candidate]) -> Result<FramePose> {
+        let (mut obs, mut rejected) = self.observations(image, candidates)?;
+        let detected = candidates.len();
         let min = self.opts.min_markers.max(1);
         if obs.len() < min {
             return Ok(FramePose::lost(detected, rejected));

@@ -8,11 +8,14 @@ mod tracking;
 #[path = "support/warp.rs"]
 mod warp;
 
-use nalgebra::{Isometry3, Point3, Vector3};
+use nalgebra::{Isometry3, Point2, Point3, Vector3};
 use tarantula_vision::dictionary::Dictionary;
+use tarantula_vision::marker_corners::{self, Placed, Placement};
 use tarantula_vision::predict;
 use tarantula_vision::render;
-use tarantula_vision::track::{CornerMethod, FramePose, Motion, Status, TrackOptions, Tracker};
+use tarantula_vision::track::{
+    CornerMethod, FramePose, Motion, Status, TrackOptions, Tracker, clear_of_border,
+};
 use tracking::Renderer;
 
 /// 24 views 4.5 m from the wall, sliding 3.5 cm a frame to the right (about 16 px) while the
@@ -105,5 +108,111 @@ fn predicted_regions_find_what_full_frames_find_edges() {
 fn predicted_regions_find_what_full_frames_find_subpix() {
     for r in [Renderer::Library, Renderer::Warp] {
         check(r, CornerMethod::Subpix(5), 1e-5, 2e-6);
+    }
+}
+
+/// Corners from two starts of the edge fit that are the same, px: under blur the fit's survey
+/// of the blur is taken where the passes have got to, so its end depends on the start by a
+/// few hundredths of a pixel, under the corners' own error.
+const SAME_PX: f64 = 0.05;
+
+/// A marker followed from its predicted corners has the corners the detector's corners lead
+/// to (within [`SAME_PX`], and as close to the truth); followed from corners a few pixels off
+/// it has them too, or is not taken (the detector then searches its region); a region
+/// predicting another marker's id is never taken.
+fn check_follow(r: Renderer, blur_px: f64) {
+    let poses = walk();
+    let frames = tracking::frames(r, &poses, blur_px, 2.0, 21);
+    let map = tracking::wall();
+    let cam = tracking::camera(r);
+    let dict = Dictionary::load(&map.dictionary).unwrap();
+    let tracker = Tracker::new(&cam, &map, TrackOptions::default()).unwrap();
+    let detector = tracker.detector(&dict).unwrap();
+    let edges = match TrackOptions::default().corners {
+        CornerMethod::Edges(e) => e,
+        CornerMethod::Subpix(_) => unreachable!(),
+    };
+    let cells = dict.bits() + 2;
+    let (mut followed, mut declined) = (0, 0);
+    // the corners' summed distances from the truth: from the detector's corners, followed
+    let mut errors = (0.0, 0.0);
+    for (k, (image, pose)) in frames.iter().zip(&poses).enumerate().step_by(5) {
+        let detections = detector.detect(image).unwrap();
+        for region in predict::regions(&cam, &map, pose, image.width, image.height) {
+            let at = format!("{r:?}, blur {blur_px}, frame {k}, marker {}", region.id);
+            let Some(d) = detections.iter().find(|d| d.id == region.id) else {
+                continue;
+            };
+            if !clear_of_border(&d.corners, cells, image.width, image.height) {
+                continue;
+            }
+            let want = marker_corners::place(image, &cam, d, cells, Some(&edges)).unwrap();
+            assert_eq!(want.placement, Placement::Edges, "{at}");
+            let close = |p: &Placed| {
+                p.ideal
+                    .iter()
+                    .zip(&want.ideal)
+                    .map(|(a, b)| (a - b).norm())
+                    .fold(0.0, f64::max)
+            };
+            let got = tracker.follow(image, &region).expect(&at);
+            assert!(close(&got) < SAME_PX, "{at}: {}", close(&got));
+            let truth = map
+                .markers
+                .iter()
+                .find(|m| m.id == region.id)
+                .unwrap()
+                .corners()
+                .map(|w| {
+                    let c = pose.inverse_transform_point(&w);
+                    Point2::new(cam.fx * c.x / c.z + cam.cx, cam.fy * c.y / c.z + cam.cy)
+                });
+            let error = |p: &Placed| -> f64 {
+                p.ideal
+                    .iter()
+                    .zip(&truth)
+                    .map(|(a, b)| (a - b).norm())
+                    .sum()
+            };
+            errors.0 += error(&want);
+            errors.1 += error(&got);
+            for shift in [0.7, 1.5, 3.0, 5.0, 8.0] {
+                let mut off = region;
+                for c in &mut off.corners {
+                    c.x += shift;
+                    c.y -= 0.5 * shift;
+                }
+                match tracker.follow(image, &off) {
+                    Some(p) => {
+                        assert!(close(&p) < SAME_PX, "{at}, shift {shift}: {}", close(&p));
+                        followed += 1;
+                    }
+                    None => {
+                        assert!(shift > 1.5, "{at}, shift {shift}: not followed");
+                        declined += 1;
+                    }
+                }
+            }
+            let other = map.markers.iter().find(|m| m.id != region.id).unwrap().id;
+            let wrong = predict::Region {
+                id: other,
+                ..region
+            };
+            assert!(tracker.follow(image, &wrong).is_none(), "{at}: as {other}");
+        }
+    }
+    assert!(followed > 20 && declined > 20, "{followed} {declined}");
+    assert!(
+        errors.1 <= 1.05 * errors.0,
+        "{r:?}, blur {blur_px}: {errors:?}"
+    );
+}
+
+#[test]
+fn a_followed_marker_has_the_detected_markers_corners() {
+    for r in [Renderer::Library, Renderer::Warp] {
+        for blur in [0.8, 1.6] {
+            check_follow(r, blur);
+        }
     }
 }
