@@ -147,7 +147,7 @@ pub struct FramePose {
     pub markers: usize,
     /// Of them, markers whose corners are cornerSubPix's (edges not fitted).
     pub fallback: usize,
-    /// Markers the detector found.
+    /// Markers found: by the detector, or followed where the prediction put them.
     pub detected: usize,
     /// Detected markers left out, by reason (`detected = markers + rejected.total()`).
     pub rejected: Rejections,
