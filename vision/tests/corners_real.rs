@@ -11,6 +11,7 @@ use tarantula_vision::calibrate::{self, Board, BoardDetector};
 use tarantula_vision::detect::{self, Detector, Refinement};
 use tarantula_vision::dictionary::Dictionary;
 use tarantula_vision::image::Gray;
+use tarantula_vision::marker_code;
 use tarantula_vision::marker_corners::{self, Placement};
 
 #[test]
@@ -157,4 +158,63 @@ fn every_marker_on_the_tutorial_photos_is_edge_fitted() {
             "{file}: {fallback} of {markers} by cornerSubPix"
         );
     }
+}
+
+/// On every real photograph, each marker OpenCV's detector finds reads back its own code at
+/// its edge-fitted corners (what following a predicted marker takes it by) and not the next
+/// id's; and fitted from corners a pixel off, as a prediction may be, it has the same corners.
+#[test]
+fn every_marker_on_the_real_photos_reads_back_its_code() {
+    let mut checked = 0;
+    for (file, dict) in [
+        ("data/real/choriginal.jpg", "DICT_6X6_250"),
+        ("data/real/chocclusion_original.jpg", "DICT_6X6_250"),
+        ("data/real/gboriginal.png", "data/real/tutorial_dict.yml"),
+        ("data/real/img_00.jpg", "DICT_6X6_250"),
+        ("data/real/img_01.jpg", "DICT_6X6_250"),
+        ("data/real/img_02.jpg", "DICT_6X6_250"),
+        ("data/real/img_03.jpg", "DICT_6X6_250"),
+    ] {
+        let dict = Dictionary::load(dict).unwrap();
+        let img = Gray::read(file).unwrap();
+        let cam = tarantula_vision::camera::Camera::pinhole(
+            img.width as u32,
+            img.height as u32,
+            1.0,
+            1.0,
+            0.0,
+            0.0,
+        );
+        let edges = tarantula_vision::corners::EdgeOptions::default();
+        let cells = dict.bits() + 2;
+        let found = Detector::new(&dict, Refinement::None)
+            .unwrap()
+            .detect(&img)
+            .unwrap();
+        for d in &found {
+            let at = format!("{file}, marker {}", d.id);
+            let placed = marker_corners::place(&img, &cam, d, cells, Some(&edges)).unwrap();
+            assert_eq!(placed.placement, Placement::Edges, "{at}");
+            let reads = |corners: &[nalgebra::Point2<f64>; 4], id: u32| {
+                marker_code::shows_marker(&img, &cam, corners, &dict, id, edges.min_contrast)
+            };
+            assert!(reads(&placed.ideal, d.id), "{at}");
+            let other = (d.id + 1) % dict.len() as u32;
+            assert!(!reads(&placed.ideal, other), "{at}: read as {other}");
+            let off = d.corners.map(|c| c + nalgebra::Vector2::new(0.8, -0.4));
+            let again =
+                tarantula_vision::corners::refine(&img, &cam, &off, cells, &edges).expect(&at);
+            let moved = again
+                .ideal
+                .iter()
+                .zip(&placed.ideal)
+                .map(|(a, b)| (a - b).norm())
+                .fold(0.0, f64::max);
+            assert!(moved < 0.05, "{at}: {moved} px");
+            assert!(reads(&again.ideal, d.id), "{at}");
+            checked += 1;
+        }
+    }
+    // 17 + 13 + 35 tutorial markers and 67 on the ChArUco photos: 132 when measured
+    assert!(checked >= 100, "{checked} markers");
 }
