@@ -3,7 +3,8 @@
 //! true poses, under blur and noise, on frames from two independent image formations: the
 //! library's renderer (with mild distortion) and the tests' homography warp (pinhole). The
 //! plain OpenCV loop (cornerSubPix corners with the marker-scaled window, weighted PnP)
-//! beside edge-fitted corners. `-- FRAMES` sets the frames per condition (30).
+//! beside edge-fitted corners, and the corners themselves against their true projections.
+//! `-- FRAMES` sets the frames per condition (30).
 
 #[path = "../tests/support/tracking.rs"]
 mod tracking;
@@ -20,7 +21,7 @@ fn main() {
         .unwrap_or(30);
     let poses = tracking::views(n, 5);
     println!(
-        "renderer  blur_px  noise  method  frames  lost  markers  position_rms_mm  orientation_rms_deg  reprojection_rms_px"
+        "renderer  blur_px  noise  method  frames  lost  markers  position_rms_mm  orientation_rms_deg  reprojection_rms_px  corner_rms_px  corner_bias_px"
     );
     for renderer in [Renderer::Library, Renderer::Warp] {
         for (blur, noise) in [
@@ -46,14 +47,16 @@ fn main() {
                     },
                 );
                 println!(
-                    "{:<9} {blur:>7.1} {noise:>6.1}  {name:<6} {:>7} {:>5} {:>8.1} {:>16.2} {:>20.4} {:>20.3}",
+                    "{:<9} {blur:>7.1} {noise:>6.1}  {name:<6} {:>7} {:>5} {:>8.1} {:>16.2} {:>20.4} {:>20.3} {:>14.3} {:>15.4}",
                     format!("{renderer:?}").to_lowercase(),
                     s.frames,
                     s.lost,
                     s.markers,
                     s.position_mm,
                     s.orientation_deg,
-                    s.reprojection_px
+                    s.reprojection_px,
+                    s.corner_rms_px,
+                    s.corner_bias_px
                 );
             }
         }

@@ -376,16 +376,17 @@ fn tracks_rendered_video_against_the_truth_and_keeps_lost_frames() {
 
 /// The README's tracking bounds (accuracy table and `track poses`), on the same views imaged
 /// by the library's renderer and by the tests' homography warp: position and orientation
-/// RMS against the truth, every frame located, every marker used.
+/// RMS against the truth, every frame located, every marker used, the corners unbiased.
 #[test]
 fn tracking_meets_the_readme_bounds_on_two_independent_renderers() {
     use tracking::Renderer;
     let poses = tracking::views(12, 5);
     for r in [Renderer::Library, Renderer::Warp] {
-        for (blur, noise, mm, deg) in [
-            (0.8, 2.0, 1.0, 0.015),
-            (1.2, 2.0, 2.0, 0.025),
-            (1.6, 2.0, 3.0, 0.035),
+        // ... and the corners' RMS distance from their true projections, px
+        for (blur, noise, mm, deg, px) in [
+            (0.8, 2.0, 1.0, 0.015, 0.03),
+            (1.2, 2.0, 2.0, 0.025, 0.045),
+            (1.6, 2.0, 3.0, 0.035, 0.065),
         ] {
             let frames = tracking::frames(r, &poses, blur, noise, 11);
             let s = tracking::score(r, &poses, &frames, Default::default());
@@ -394,6 +395,9 @@ fn tracking_meets_the_readme_bounds_on_two_independent_renderers() {
             assert!(s.markers >= 5.0, "{at}");
             assert!(s.position_mm <= mm, "{at}");
             assert!(s.orientation_deg <= deg, "{at}");
+            // no bias in or out: a scale error of the whole map as seen
+            assert!(s.corner_rms_px <= px, "{at}");
+            assert!(s.corner_bias_px.abs() <= 0.005, "{at}");
         }
     }
 }

@@ -5,7 +5,7 @@
 #![allow(dead_code)]
 
 use super::warp;
-use nalgebra::{Isometry3, Point3, Vector3};
+use nalgebra::{Isometry3, Point3, Vector2, Vector3};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -14,7 +14,7 @@ use tarantula_vision::dictionary::Dictionary;
 use tarantula_vision::image::Gray;
 use tarantula_vision::map_format::{self, MarkerMap};
 use tarantula_vision::render::{self, RayGrid, RenderOptions, Scene};
-use tarantula_vision::track::{TrackOptions, Tracker};
+use tarantula_vision::track::{Candidate, TrackOptions, Tracker};
 
 /// Which image formation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -135,6 +135,11 @@ pub struct Score {
     pub position_mm: f64,
     pub orientation_deg: f64,
     pub reprojection_px: f64,
+    /// RMS distance of the used markers' corners (ideal px) from their true projections.
+    pub corner_rms_px: f64,
+    /// Their mean offset from the true corners along the marker's diagonal, outward
+    /// positive, px.
+    pub corner_bias_px: f64,
 }
 
 /// Tracks `frames` (seen from `truth`) with `opts` and scores them against the truth.
@@ -145,8 +150,10 @@ pub fn score(r: Renderer, truth: &[Isometry3<f64>], frames: &[Gray], opts: Track
     let tracker = Tracker::new(&cam, &map, opts).unwrap();
     let detector = tracker.detector(&dict).unwrap();
     let (mut sp, mut so, mut sr, mut n, mut lost, mut markers) = (0.0, 0.0, 0.0, 0, 0, 0);
+    let (mut corner_sq, mut bias, mut corners) = (0.0, 0.0, 0usize);
     for (t, img) in truth.iter().zip(frames) {
-        let fp = tracker.locate(&detector, img).unwrap();
+        let detections = detector.detect(img).unwrap();
+        let fp = tracker.solve(img, &detections).unwrap();
         let Some(est) = fp.world_from_camera else {
             lost += 1;
             continue;
@@ -156,8 +163,24 @@ pub fn score(r: Renderer, truth: &[Isometry3<f64>], frames: &[Gray], opts: Track
         sr += fp.rms_px * fp.rms_px;
         markers += fp.markers;
         n += 1;
+        let candidates: Vec<Candidate> = detections.into_iter().map(Candidate::Detected).collect();
+        let (obs, _) = tracker.observations(img, &candidates).unwrap();
+        for o in &obs {
+            let ideal = map.markers[o.marker].corners().map(|w| {
+                let c = t.inverse_transform_point(&w);
+                nalgebra::Point2::new(cam.fx * c.x / c.z + cam.cx, cam.fy * c.y / c.z + cam.cy)
+            });
+            let centre = ideal.iter().fold(Vector2::zeros(), |s, p| s + p.coords) / 4.0;
+            for (got, want) in o.corners.iter().zip(&ideal) {
+                let d = got - want;
+                corner_sq += d.norm_squared();
+                bias += d.dot(&(want.coords - centre).normalize());
+                corners += 1;
+            }
+        }
     }
     let k = n.max(1) as f64;
+    let c = corners.max(1) as f64;
     Score {
         frames: frames.len(),
         lost,
@@ -165,5 +188,7 @@ pub fn score(r: Renderer, truth: &[Isometry3<f64>], frames: &[Gray], opts: Track
         position_mm: (sp / k).sqrt() * 1000.0,
         orientation_deg: (so / k).sqrt().to_degrees(),
         reprojection_px: (sr / k).sqrt(),
+        corner_rms_px: (corner_sq / c).sqrt(),
+        corner_bias_px: bias / c,
     }
 }
