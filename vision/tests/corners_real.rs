@@ -8,7 +8,8 @@
 use opencv::core::{Mat, Point2d, Point3d, Vector};
 use opencv::prelude::*;
 use tarantula_vision::calibrate::{self, Board, BoardDetector};
-use tarantula_vision::detect::{self, Detector, Refinement};
+use tarantula_vision::camera::Camera;
+use tarantula_vision::detect::{self, Detection, Detector, Refinement};
 use tarantula_vision::dictionary::Dictionary;
 use tarantula_vision::image::Gray;
 use tarantula_vision::marker_code;
@@ -113,6 +114,19 @@ fn edge_corners_on_the_charuco_photos_against_the_board_model() {
     );
 }
 
+/// A photograph, its dictionary, a camera whose ideal pixels are the image's (no camera file,
+/// as `track detect` runs) and OpenCV's detections of its markers.
+fn photo(file: &str, dict: &str) -> (Dictionary, Gray, Camera, Vec<Detection>) {
+    let dict = Dictionary::load(dict).unwrap();
+    let img = Gray::read(file).unwrap();
+    let cam = Camera::pinhole(img.width as u32, img.height as u32, 1.0, 1.0, 0.0, 0.0);
+    let found = Detector::new(&dict, Refinement::None)
+        .unwrap()
+        .detect(&img)
+        .unwrap();
+    (dict, img, cam, found)
+}
+
 /// Every marker OpenCV's detector finds on the tutorial photographs gets edge-fitted corners
 /// (none falls back to cornerSubPix), without a camera file as `track detect` runs.
 #[test]
@@ -126,20 +140,7 @@ fn every_marker_on_the_tutorial_photos_is_edge_fitted() {
             35,
         ),
     ] {
-        let dict = Dictionary::load(dict).unwrap();
-        let img = Gray::read(file).unwrap();
-        let cam = tarantula_vision::camera::Camera::pinhole(
-            img.width as u32,
-            img.height as u32,
-            1.0,
-            1.0,
-            0.0,
-            0.0,
-        );
-        let found = Detector::new(&dict, Refinement::None)
-            .unwrap()
-            .detect(&img)
-            .unwrap();
+        let (dict, img, cam, found) = photo(file, dict);
         assert_eq!(found.len(), markers, "{file}");
         let placements: Vec<Placement> = found
             .iter()
@@ -175,22 +176,9 @@ fn every_marker_on_the_real_photos_reads_back_its_code() {
         ("data/real/img_02.jpg", "DICT_6X6_250"),
         ("data/real/img_03.jpg", "DICT_6X6_250"),
     ] {
-        let dict = Dictionary::load(dict).unwrap();
-        let img = Gray::read(file).unwrap();
-        let cam = tarantula_vision::camera::Camera::pinhole(
-            img.width as u32,
-            img.height as u32,
-            1.0,
-            1.0,
-            0.0,
-            0.0,
-        );
+        let (dict, img, cam, found) = photo(file, dict);
         let edges = tarantula_vision::corners::EdgeOptions::default();
         let cells = dict.bits() + 2;
-        let found = Detector::new(&dict, Refinement::None)
-            .unwrap()
-            .detect(&img)
-            .unwrap();
         for d in &found {
             let at = format!("{file}, marker {}", d.id);
             let placed = marker_corners::place(&img, &cam, d, cells, Some(&edges)).unwrap();
