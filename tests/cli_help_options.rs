@@ -29,6 +29,7 @@ const UNITLESS: &[&str] = &[
     "frame",
     "frames",
     "from",
+    "full-frame-every",
     "ids",
     "kind",
     "joint-column",
@@ -185,7 +186,8 @@ fn names_a_unit(o: &Opt) -> bool {
     let lower = o.text.to_lowercase();
     suffixed
         || o.text
-            .split(|c: char| !(c.is_alphanumeric() || c == '/'))
+            // an apostrophe joins ("map's" is no seconds)
+            .split(|c: char| !(c.is_alphanumeric() || c == '/' || c == '\''))
             .any(|w| UNITS.contains(&w))
         || ["grey level", "dots per inch", "frames per second"]
             .iter()

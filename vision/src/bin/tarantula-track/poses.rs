@@ -62,8 +62,9 @@ pub struct Args {
     #[arg(long, default_value = "3,23,10")]
     threshold_px: String,
     /// Search the whole image every N frames, and on the first frame and after a frame without
-    /// pose; the frames between are searched only where the map's markers are predicted from
-    /// the poses before them (constant velocity). 1: every frame in full.
+    /// pose; on the frames between, each mapped marker is followed where the poses before
+    /// predict it (constant velocity): its edges fitted there and its code read back, else
+    /// searched for in a region around it. 1: every frame in full.
     #[arg(long, default_value_t = track::FULL_FRAME_EVERY, value_name = "N")]
     full_frame_every: usize,
     /// True camera poses to compare with (frame, x_m..qz: camera -> map, as `track render`
