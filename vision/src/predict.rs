@@ -42,6 +42,45 @@ pub struct Region {
     pub corners: [Point2<f64>; 4],
 }
 
+impl Region {
+    /// The search region of marker `id` predicted at `corners` in a `width` x `height`
+    /// image: their bounding box grown by [`SEARCH_MARGIN_SIDES`] sides and
+    /// [`SEARCH_MARGIN_PX`], clipped to the image; `None` when that leaves no marker-sized
+    /// part of the image.
+    pub fn around(
+        id: u32,
+        corners: [Point2<f64>; 4],
+        width: usize,
+        height: usize,
+    ) -> Option<Region> {
+        let side = mean_side(&corners);
+        let grow = SEARCH_MARGIN_SIDES * side + SEARCH_MARGIN_PX;
+        let (lo, hi) = corners.iter().fold(
+            (
+                Point2::new(f64::INFINITY, f64::INFINITY),
+                Point2::new(f64::NEG_INFINITY, f64::NEG_INFINITY),
+            ),
+            |(lo, hi), c| (lo.inf(c), hi.sup(c)),
+        );
+        let x0 = (lo.x - grow).floor().max(0.0);
+        let y0 = (lo.y - grow).floor().max(0.0);
+        let x1 = (hi.x + grow).ceil().min(width as f64);
+        let y1 = (hi.y + grow).ceil().min(height as f64);
+        if !(x1 - x0 >= side && y1 - y0 >= side && side.is_finite()) {
+            return None;
+        }
+        Some(Region {
+            id,
+            x: x0 as i32,
+            y: y0 as i32,
+            width: (x1 - x0) as i32,
+            height: (y1 - y0) as i32,
+            side_px: side,
+            corners,
+        })
+    }
+}
+
 /// The search regions of every mapped marker seen from `world_from_camera` in a `width` x
 /// `height` image: markers in front of the camera and facing it, their corners' bounding
 /// box grown by [`SEARCH_MARGIN_SIDES`] sides and [`SEARCH_MARGIN_PX`], clipped to the image;
@@ -68,31 +107,7 @@ pub fn regions(
             for (c, w) in corners.iter_mut().zip(&world) {
                 *c = camera.project(&world_from_camera.inverse_transform_point(w))?;
             }
-            let side = mean_side(&corners);
-            let grow = SEARCH_MARGIN_SIDES * side + SEARCH_MARGIN_PX;
-            let (lo, hi) = corners.iter().fold(
-                (
-                    Point2::new(f64::INFINITY, f64::INFINITY),
-                    Point2::new(f64::NEG_INFINITY, f64::NEG_INFINITY),
-                ),
-                |(lo, hi), c| (lo.inf(c), hi.sup(c)),
-            );
-            let x0 = (lo.x - grow).floor().max(0.0);
-            let y0 = (lo.y - grow).floor().max(0.0);
-            let x1 = (hi.x + grow).ceil().min(width as f64);
-            let y1 = (hi.y + grow).ceil().min(height as f64);
-            if !(x1 - x0 >= side && y1 - y0 >= side && side.is_finite()) {
-                return None;
-            }
-            Some(Region {
-                id: m.id,
-                x: x0 as i32,
-                y: y0 as i32,
-                width: (x1 - x0) as i32,
-                height: (y1 - y0) as i32,
-                side_px: side,
-                corners,
-            })
+            Region::around(m.id, corners, width, height)
         })
         .collect()
 }

@@ -73,6 +73,10 @@ impl Default for TrackOptions {
     }
 }
 
+/// Most markers tried in turn, largest first, to place a predicted frame before the others
+/// (see [`Tracker::locate_predicted`]).
+const ANCHORS: usize = 3;
+
 /// The default [`TrackOptions::full_frame_every`].
 pub const FULL_FRAME_EVERY: usize = 10;
 
@@ -280,29 +284,142 @@ impl<'a> Tracker<'a> {
     }
 
     /// Locates one image searching only the regions where the map's markers appear seen from
-    /// `predicted` (camera -> world; see [`predict::regions`]): each marker is first followed
-    /// from its predicted corners ([`Tracker::follow`]), and where that fails, searched for
-    /// by the detector in its region. Markers outside the map are not searched for, so they
-    /// are not counted as detected. The regions are searched in parallel.
+    /// `predicted` (camera -> world; see [`predict::regions`]). A prediction's error is mostly
+    /// the camera's own motion, common to every marker, so one marker is placed first: the
+    /// largest predicted one whose card lies in the image, followed from its predicted
+    /// corners ([`Tracker::follow`]) or else found by the detector in its region (the next
+    /// largest in turn, [`ANCHORS`] at most). Its offset from its prediction moves the
+    /// others' predictions, and they are followed from there; where some are followed and
+    /// others not, the pose of those followed predicts the others again; a marker still not
+    /// followed is searched for by the detector in its region. When no marker is placed
+    /// first, or fewer than three quarters of the markers predicted with their cards in the
+    /// image are found, the frame is left lost (nothing detected) for the caller to search
+    /// in full.
+    /// Markers outside the map are not searched for, so they are not counted as detected.
+    /// The regions are searched in parallel.
     pub fn locate_predicted(
         &self,
         detectors: &Pool<Detector>,
         image: &Gray,
         predicted: &Isometry3<f64>,
     ) -> Result<FramePose> {
-        let regions = predict::regions(self.camera, self.map, predicted, image.width, image.height);
-        let found: Vec<Option<Candidate>> = regions
+        let (width, height) = (image.width, image.height);
+        let mut regions = predict::regions(self.camera, self.map, predicted, width, height);
+        let mut found: Vec<Option<Candidate>> = vec![None; regions.len()];
+        // the largest predicted markers whose cards lie in the image, a few at most
+        let mut order: Vec<usize> = (0..regions.len())
+            .filter(|&i| clear_of_border(&regions[i].corners, self.cells, width, height))
+            .collect();
+        order.sort_by(|&a, &b| regions[b].side_px.total_cmp(&regions[a].side_px));
+        // (a detector's corners may be a few pixels off, their mean less: that marker is
+        // then followed from its prediction moved by it, like the others)
+        let mut probe = None;
+        let mut anchor = None;
+        for &k in order.iter().take(ANCHORS) {
+            if let Some(placed) = self.follow(image, &regions[k]) {
+                anchor = Some((k, placed.pixels(self.camera)));
+                found[k] = Some(Candidate::Followed {
+                    id: regions[k].id,
+                    placed,
+                });
+                break;
+            }
+            if let Some(d) = detectors.with(|det| det.detect_in(image, &regions[k]))? {
+                anchor = Some((k, d.corners));
+                probe = Some(d);
+                break;
+            }
+        }
+        let Some((k, anchor)) = anchor else {
+            return Ok(FramePose::lost(0, Rejections::default()));
+        };
+        let shift = anchor
+            .iter()
+            .zip(&regions[k].corners)
+            .fold(Vector2::zeros(), |s, (a, b)| s + (a - b))
+            / 4.0;
+        for r in &mut regions {
+            let moved = r.corners.map(|c| c + shift);
+            *r = predict::Region::around(r.id, moved, width, height).unwrap_or(predict::Region {
+                corners: moved,
+                ..*r
+            });
+        }
+        self.follow_missing(image, &regions, &mut found);
+        if found[k].is_none() {
+            found[k] = probe.map(Candidate::Detected);
+        }
+        let taken: Vec<Observation> = found
+            .iter()
+            .filter_map(|c| {
+                let Some(Candidate::Followed { id, placed }) = c else {
+                    return None;
+                };
+                let marker = (*self.index.get(*id as usize)?)?;
+                clear_of_border(&placed.pixels(self.camera), self.cells, width, height).then_some(
+                    Observation {
+                        marker,
+                        corners: placed.ideal,
+                        weight: 1.0,
+                        sigma_px: placed.sigma_px,
+                    },
+                )
+            })
+            .collect();
+        // (no pose from them, e.g. too oblique a single marker: the detector searches)
+        let refreshed = (found.iter().any(Option::is_none) && !taken.is_empty())
+            .then(|| self.pnp(&taken).ok())
+            .flatten();
+        if let Some(camera_from_world) = refreshed {
+            let again = predict::regions(
+                self.camera,
+                self.map,
+                &camera_from_world.inverse(),
+                width,
+                height,
+            );
+            for r in &mut regions {
+                if let Some(q) = again.iter().find(|q| q.id == r.id) {
+                    *r = *q;
+                }
+            }
+            self.follow_missing(image, &regions, &mut found);
+        }
+        let detected: Vec<Option<Candidate>> = regions
             .par_iter()
-            .map(|r| match self.follow(image, r) {
-                Some(placed) => Ok(Some(Candidate::Followed { id: r.id, placed })),
+            .zip(found)
+            .map(|(r, f)| match f {
+                Some(c) => Ok(Some(c)),
                 None => Ok(detectors
                     .with(|d| d.detect_in(image, r))?
                     .map(Candidate::Detected)),
             })
             .collect::<Result<_>>()?;
-        let mut candidates: Vec<Candidate> = found.into_iter().flatten().collect();
+        let mut candidates: Vec<Candidate> = detected.into_iter().flatten().collect();
+        // most of the markers predicted in the image not found: the prediction is off
+        if 4 * candidates.len() < 3 * order.len() {
+            return Ok(FramePose::lost(0, Rejections::default()));
+        }
         candidates.sort_by_key(Candidate::id);
         self.solve_candidates(image, &candidates)
+    }
+
+    /// Follows, in parallel, the markers of `regions` not found yet.
+    fn follow_missing(
+        &self,
+        image: &Gray,
+        regions: &[predict::Region],
+        found: &mut [Option<Candidate>],
+    ) {
+        found
+            .par_iter_mut()
+            .zip(regions)
+            .filter(|(f, _)| f.is_none())
+            .for_each(|(f, r)| {
+                *f = self
+                    .follow(image, r)
+                    .map(|placed| Candidate::Followed { id: r.id, placed });
+            });
     }
 
     /// A marker's corners found without the detector, where a search region predicts it:
@@ -328,8 +445,8 @@ impl<'a> Tracker<'a> {
 
     /// Locates the next frame of a sequence: in the regions predicted by constant velocity
     /// from the last located frames (`motion`), or in full on the first frame, after a frame
-    /// without pose, and when the prediction finds no pose; then records the frame in
-    /// `motion`.
+    /// without pose, and when the prediction finds no pose, or leaves a marker out as an
+    /// outlier or with cornerSubPix corners; then records the frame in `motion`.
     pub fn locate_next(
         &self,
         detectors: &Pool<Detector>,
@@ -344,7 +461,13 @@ impl<'a> Tracker<'a> {
             None => None,
         };
         let fp = match predicted_pose {
-            Some(fp) if fp.status == Status::Ok => fp,
+            // a marker whose edges could not be fitted where a region's detection put its
+            // corners, or that misfits the others, may have been found off there (a region
+            // is thresholded near its edge otherwise than the full image): the full image is
+            // searched then
+            Some(fp) if fp.status == Status::Ok && fp.fallback == 0 && fp.rejected.outlier == 0 => {
+                fp
+            }
             _ => detectors.with(|d| self.locate(d, image))?,
         };
         *motion = match fp.world_from_camera {

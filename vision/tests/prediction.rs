@@ -8,13 +8,16 @@ mod tracking;
 #[path = "support/warp.rs"]
 mod warp;
 
-use nalgebra::{Isometry3, Point2, Point3, Vector3};
+use nalgebra::{Isometry3, Point2, Point3, UnitQuaternion, Vector3};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
 use tarantula_vision::dictionary::Dictionary;
 use tarantula_vision::marker_corners::{self, Placed, Placement};
 use tarantula_vision::predict;
 use tarantula_vision::render;
 use tarantula_vision::track::{
-    CornerMethod, FramePose, Motion, Status, TrackOptions, Tracker, clear_of_border,
+    CornerMethod, FramePose, Motion, Rejections, Status, TrackOptions, Tracker, clear_of_border,
 };
 use tracking::Renderer;
 
@@ -32,9 +35,33 @@ fn walk() -> Vec<Isometry3<f64>> {
         .collect()
 }
 
-fn check(r: Renderer, corners: CornerMethod, position_m: f64, angle_rad: f64) {
-    let poses = walk();
-    let frames = tracking::frames(r, &poses, 0.8, 2.0, 9);
+/// The walk with the camera shaken every frame: a random turn of 0.15 deg RMS about each
+/// axis (about 5 px in the image, some 13 px off the constant-velocity prediction).
+fn shaken_walk() -> Vec<Isometry3<f64>> {
+    let mut rng = ChaCha8Rng::seed_from_u64(17);
+    let turn = Normal::new(0.0, 0.15f64.to_radians()).unwrap();
+    walk()
+        .into_iter()
+        .map(|p| {
+            let shake = Vector3::new(
+                turn.sample(&mut rng),
+                turn.sample(&mut rng),
+                turn.sample(&mut rng),
+            );
+            p * UnitQuaternion::from_scaled_axis(shake)
+        })
+        .collect()
+}
+
+fn check(
+    r: Renderer,
+    corners: CornerMethod,
+    poses: &[Isometry3<f64>],
+    position_m: f64,
+    angle_rad: f64,
+    most_deferred: usize,
+) {
+    let frames = tracking::frames(r, poses, 0.8, 2.0, 9);
     let map = tracking::wall();
     let cam = tracking::camera(r);
     let dict = Dictionary::load(&map.dictionary).unwrap();
@@ -47,9 +74,15 @@ fn check(r: Renderer, corners: CornerMethod, position_m: f64, angle_rad: f64) {
     let detectors = tracker.detectors(&dict).unwrap();
     let same = |full: &FramePose, other: &FramePose, at: &str| {
         assert_eq!(full.status, Status::Ok, "{at}");
+        // (the regions may find a marker whose card the image border cuts, and the full
+        // search not: both leave it out)
+        let border = Rejections {
+            border: full.rejected.border.max(other.rejected.border),
+            ..full.rejected
+        };
         assert_eq!(
             (other.status, other.markers, other.fallback, other.rejected),
-            (full.status, full.markers, full.fallback, full.rejected),
+            (full.status, full.markers, full.fallback, border),
             "{at}"
         );
         let (a, b) = (
@@ -65,6 +98,7 @@ fn check(r: Renderer, corners: CornerMethod, position_m: f64, angle_rad: f64) {
     let mut motion = Motion::default();
     let mut full_poses = Vec::new();
     let mut counts = Vec::new();
+    let mut deferred = 0;
     for (k, image) in frames.iter().enumerate() {
         let full = tracker.locate(&detector, image).unwrap();
         // the sequence as `track poses` runs it (a frame the prediction misses is searched in
@@ -81,11 +115,18 @@ fn check(r: Renderer, corners: CornerMethod, position_m: f64, angle_rad: f64) {
             let only = tracker
                 .locate_predicted(&detectors, image, &predicted)
                 .unwrap();
-            same(
-                &full,
-                &only,
-                &format!("{r:?}, frame {k}: full {full:?}, regions {only:?}"),
-            );
+            // a prediction too far off to place any marker, or regions that leave a marker
+            // out as an outlier, leave the frame to the full search (as the sequence above
+            // does)
+            if (only.status == Status::Lost && only.detected == 0) || only.rejected.outlier > 0 {
+                deferred += 1;
+            } else {
+                same(
+                    &full,
+                    &only,
+                    &format!("{r:?}, frame {k}: full {full:?}, regions {only:?}"),
+                );
+            }
         }
         full_poses.push(full.world_from_camera.unwrap());
         counts.push(full.markers);
@@ -95,19 +136,29 @@ fn check(r: Renderer, corners: CornerMethod, position_m: f64, angle_rad: f64) {
         counts[0] < 6 && counts.last() == Some(&6),
         "{r:?}: {counts:?}"
     );
+    assert!(
+        deferred <= most_deferred,
+        "{r:?}: {deferred} frames left to the full search"
+    );
 }
 
 #[test]
 fn predicted_regions_find_what_full_frames_find_edges() {
     for r in [Renderer::Library, Renderer::Warp] {
-        check(r, CornerMethod::Edges(Default::default()), 1e-5, 2e-6);
+        let edges = || CornerMethod::Edges(Default::default());
+        check(r, edges(), &walk(), 1e-5, 2e-6, 0);
+        check(r, edges(), &shaken_walk(), 1e-5, 2e-6, 6);
     }
 }
 
 #[test]
 fn predicted_regions_find_what_full_frames_find_subpix() {
     for r in [Renderer::Library, Renderer::Warp] {
-        check(r, CornerMethod::Subpix(5), 1e-5, 2e-6);
+        check(r, CornerMethod::Subpix(5), &walk(), 1e-5, 2e-6, 0);
+        // shaken, a marker may lie near the edge of its region, which is thresholded there
+        // otherwise than the full image: cornerSubPix starts elsewhere (2.4 mm, 0.03 deg
+        // apart at most when measured; the plain loop's own error is 7-15 mm RMS)
+        check(r, CornerMethod::Subpix(5), &shaken_walk(), 5e-3, 1e-3, 6);
     }
 }
 
