@@ -1,7 +1,8 @@
-//! Tracking a sequence by searching only the predicted marker regions gives the markers and
-//! poses of full-frame detection on every frame: a walk past the wall, with a wobble of the
-//! view direction (not constant velocity) and a column of markers entering the view, imaged by
-//! two independent image formations.
+//! Tracking a sequence by following the predicted markers and searching only their regions
+//! gives the markers and poses of full-frame detection on every frame: a walk past the wall,
+//! with a wobble of the view direction (not constant velocity) and a column of markers
+//! entering the view, smooth and with the camera shaken every frame, imaged by two
+//! independent image formations.
 
 #[path = "support/tracking.rs"]
 mod tracking;
