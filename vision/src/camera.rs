@@ -139,6 +139,15 @@ impl Camera {
         Point2::new(self.fx * n.x + self.cx, self.fy * n.y + self.cy)
     }
 
+    /// The pixel of the image where an ideal pixel lies: the inverse of [`Camera::ideal`]
+    /// (distortion applied).
+    pub fn from_ideal(&self, ideal: Point2<f64>) -> Point2<f64> {
+        self.to_pixel(Vector2::new(
+            (ideal.x - self.cx) / self.fx,
+            (ideal.y - self.cy) / self.fy,
+        ))
+    }
+
     /// The camera matrix as a 3x3 OpenCV matrix.
     pub fn matrix_mat(&self) -> Result<Mat> {
         Mat::from_slice_2d(&[

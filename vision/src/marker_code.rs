@@ -39,11 +39,7 @@ pub fn shows_marker(
         let d = READ_AT * cell;
         let mut sum = 0.0;
         for (du, dv) in [(-d, -d), (d, -d), (-d, d), (d, d)] {
-            let p = to_image.map(u0 + du, v0 + dv);
-            let q = camera.to_pixel(Vector2::new(
-                (p.x - camera.cx) / camera.fx,
-                (p.y - camera.cy) / camera.fy,
-            ));
+            let q = camera.from_ideal(to_image.map(u0 + du, v0 + dv));
             sum += image.sample(q.x, q.y);
         }
         sum / 4.0
@@ -192,12 +188,8 @@ mod tests {
             &mut rng,
         )
         .unwrap();
-        let ideal = map.markers[0].corners().map(|p| {
-            Point2::new(
-                camera.fx * p.x / p.z + camera.cx,
-                camera.fy * p.y / p.z + camera.cy,
-            )
-        });
+        let pinhole = crate::pnp::Pinhole::of(&camera);
+        let ideal = map.markers[0].corners().map(|p| pinhole.project(&p));
         (image, ideal, camera)
     }
 

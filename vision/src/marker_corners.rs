@@ -5,7 +5,7 @@ use super::camera::Camera;
 use super::corners::{self, EdgeOptions};
 use super::detect::{self, Detection};
 use super::image::Gray;
-use nalgebra::{Point2, Vector2};
+use nalgebra::Point2;
 use tarantula::error::Result;
 
 /// How a marker's corners were placed.
@@ -53,12 +53,7 @@ impl Placed {
 
     /// The corners in pixels of the (distorted) image.
     pub fn pixels(&self, camera: &Camera) -> [Point2<f64>; 4] {
-        self.ideal.map(|p| {
-            camera.to_pixel(Vector2::new(
-                (p.x - camera.cx) / camera.fx,
-                (p.y - camera.cy) / camera.fy,
-            ))
-        })
+        self.ideal.map(|p| camera.from_ideal(p))
     }
 }
 

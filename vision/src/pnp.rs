@@ -24,6 +24,16 @@ pub struct Pinhole {
 }
 
 impl Pinhole {
+    /// A camera's matrix alone: where its ideal pixels are.
+    pub fn of(camera: &super::camera::Camera) -> Pinhole {
+        Pinhole {
+            fx: camera.fx,
+            fy: camera.fy,
+            cx: camera.cx,
+            cy: camera.cy,
+        }
+    }
+
     /// Pixel of a point in camera coordinates (no check of its depth).
     #[inline]
     pub fn project(&self, p: &Point3<f64>) -> Point2<f64> {

@@ -243,12 +243,7 @@ impl<'a> Tracker<'a> {
             map,
             index: map.index(),
             opts,
-            pinhole: Pinhole {
-                fx: camera.fx,
-                fy: camera.fy,
-                cx: camera.cx,
-                cy: camera.cy,
-            },
+            pinhole: Pinhole::of(camera),
             dictionary,
             cells,
         })
@@ -349,23 +344,13 @@ impl<'a> Tracker<'a> {
         if found[k].is_none() {
             found[k] = probe.map(Candidate::Detected);
         }
-        let taken: Vec<Observation> = found
+        let followed: Vec<Candidate> = found
             .iter()
-            .filter_map(|c| {
-                let Some(Candidate::Followed { id, placed }) = c else {
-                    return None;
-                };
-                let marker = (*self.index.get(*id as usize)?)?;
-                clear_of_border(&placed.pixels(self.camera), self.cells, width, height).then_some(
-                    Observation {
-                        marker,
-                        corners: placed.ideal,
-                        weight: 1.0,
-                        sigma_px: placed.sigma_px,
-                    },
-                )
-            })
+            .flatten()
+            .filter(|c| matches!(c, Candidate::Followed { .. }))
+            .cloned()
             .collect();
+        let (taken, _) = self.observations(image, &followed)?;
         // (no pose from them, e.g. too oblique a single marker: the detector searches)
         let refreshed = (found.iter().any(Option::is_none) && !taken.is_empty())
             .then(|| self.pnp(&taken).ok())
@@ -563,8 +548,18 @@ impl<'a> Tracker<'a> {
     /// The pose from markers found in `image` ([`Tracker::solve`] for detected and followed
     /// markers alike; both count as detected).
     pub fn solve_candidates(&self, image: &Gray, candidates: &[Candidate]) -> Result<FramePose> {
-        let (mut obs, mut rejected) = self.observations(image, candidates)?;
-        let detected = candidates.len();
+        let (obs, rejected) = self.observations(image, candidates)?;
+        self.solve_observations(obs, rejected, candidates.len())
+    }
+
+    /// The pose from a frame's observations ([`Tracker::observations`] of its `detected`
+    /// candidates, `rejected` those left out), as [`Tracker::solve`] finds it.
+    pub fn solve_observations(
+        &self,
+        mut obs: Vec<Observation>,
+        mut rejected: Rejections,
+        detected: usize,
+    ) -> Result<FramePose> {
         let min = self.opts.min_markers.max(1);
         if obs.len() < min {
             return Ok(FramePose::lost(detected, rejected));

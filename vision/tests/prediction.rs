@@ -9,12 +9,13 @@ mod tracking;
 #[path = "support/warp.rs"]
 mod warp;
 
-use nalgebra::{Isometry3, Point2, Point3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 use tarantula_vision::dictionary::Dictionary;
 use tarantula_vision::marker_corners::{self, Placed, Placement};
+use tarantula_vision::pnp::Pinhole;
 use tarantula_vision::predict;
 use tarantula_vision::render;
 use tarantula_vision::track::{
@@ -215,10 +216,7 @@ fn check_follow(r: Renderer, blur_px: f64) {
                 .find(|m| m.id == region.id)
                 .unwrap()
                 .corners()
-                .map(|w| {
-                    let c = pose.inverse_transform_point(&w);
-                    Point2::new(cam.fx * c.x / c.z + cam.cx, cam.fy * c.y / c.z + cam.cy)
-                });
+                .map(|w| Pinhole::of(&cam).project(&pose.inverse_transform_point(&w)));
             let error = |p: &Placed| -> f64 {
                 p.ideal
                     .iter()

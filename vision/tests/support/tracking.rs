@@ -13,6 +13,7 @@ use tarantula_vision::camera::Camera;
 use tarantula_vision::dictionary::Dictionary;
 use tarantula_vision::image::Gray;
 use tarantula_vision::map_format::{self, MarkerMap};
+use tarantula_vision::pnp::Pinhole;
 use tarantula_vision::render::{self, RayGrid, RenderOptions, Scene};
 use tarantula_vision::track::{Candidate, TrackOptions, Tracker};
 
@@ -149,11 +150,20 @@ pub fn score(r: Renderer, truth: &[Isometry3<f64>], frames: &[Gray], opts: Track
     let dict = Dictionary::load(&map.dictionary).unwrap();
     let tracker = Tracker::new(&cam, &map, opts).unwrap();
     let detector = tracker.detector(&dict).unwrap();
+    let pinhole = Pinhole::of(&cam);
     let (mut sp, mut so, mut sr, mut n, mut lost, mut markers) = (0.0, 0.0, 0.0, 0, 0, 0);
     let (mut corner_sq, mut bias, mut corners) = (0.0, 0.0, 0usize);
     for (t, img) in truth.iter().zip(frames) {
-        let detections = detector.detect(img).unwrap();
-        let fp = tracker.solve(img, &detections).unwrap();
+        let candidates: Vec<Candidate> = detector
+            .detect(img)
+            .unwrap()
+            .into_iter()
+            .map(Candidate::Detected)
+            .collect();
+        let (obs, rejected) = tracker.observations(img, &candidates).unwrap();
+        let fp = tracker
+            .solve_observations(obs.clone(), rejected, candidates.len())
+            .unwrap();
         let Some(est) = fp.world_from_camera else {
             lost += 1;
             continue;
@@ -163,13 +173,10 @@ pub fn score(r: Renderer, truth: &[Isometry3<f64>], frames: &[Gray], opts: Track
         sr += fp.rms_px * fp.rms_px;
         markers += fp.markers;
         n += 1;
-        let candidates: Vec<Candidate> = detections.into_iter().map(Candidate::Detected).collect();
-        let (obs, _) = tracker.observations(img, &candidates).unwrap();
         for o in &obs {
-            let ideal = map.markers[o.marker].corners().map(|w| {
-                let c = t.inverse_transform_point(&w);
-                nalgebra::Point2::new(cam.fx * c.x / c.z + cam.cx, cam.fy * c.y / c.z + cam.cy)
-            });
+            let ideal = map.markers[o.marker]
+                .corners()
+                .map(|w| pinhole.project(&t.inverse_transform_point(&w)));
             let centre = ideal.iter().fold(Vector2::zeros(), |s, p| s + p.coords) / 4.0;
             for (got, want) in o.corners.iter().zip(&ideal) {
                 let d = got - want;
