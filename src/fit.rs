@@ -14,7 +14,10 @@ use rayon::prelude::*;
 mod compressed;
 mod pose;
 mod robust;
+mod stats;
 mod table;
+pub mod verdict;
+pub use stats::{chi2_lower, chi2_quantile_upper, chi2_upper};
 pub use table::{SweepTable, read_sweep};
 
 /// Above this direction uncertainty the axis is reported unidentifiable.
@@ -494,6 +497,19 @@ pub struct AxisFit {
     pub rejected: Vec<usize>,
     /// What fixed the sign: the joint values or the order of the points.
     pub sign_from: &'static str,
+    /// Each used sample's angle about the axis from the orientations (rad, signed with the
+    /// direction), when a revolute axis was fitted to poses.
+    pub motion: Option<Vec<f64>>,
+    /// Degrees of freedom of the position noise estimate `noise`.
+    pub noise_dof: f64,
+    /// Degrees of freedom of `orientation_noise` (0 without orientations).
+    pub orientation_noise_dof: f64,
+    /// Each used sample's squared residual in units of the estimated noise (its position, and
+    /// its orientation when fitted), in input order of the used samples.
+    pub sample_chi2: Vec<f64>,
+    /// Degrees of freedom of one sample's `sample_chi2`: 2 across a circle or a line, 3 more
+    /// with an orientation.
+    pub sample_dof: f64,
 }
 
 /// Fits a joint axis to the points of a one-joint sweep. `values` (same length, joint values in
@@ -506,14 +522,29 @@ pub fn fit_axis(
     fit_poses(points, None, values, options)
 }
 
-/// [`fit_axis`] of samples that may also carry the marker's orientation: a revolute axis is
-/// then fitted to positions and orientations together (see the `pose` module), a prismatic
-/// one to the positions (its orientations do not change), and the orientation noise is
-/// reported either way. Outliers are found from the positions.
+/// [`fit_axis`] of samples that may also carry the marker's orientation. With orientations, a
+/// revolute axis is fitted rotations first (see the `pose` module): the orientations decide
+/// whether the joint turns at all (`Auto`), fix the axis, its sense and every sample's angle,
+/// and the positions then place the axis; a prismatic joint's orientations, which must not
+/// turn, give their noise. With `robust`, a sample is an outlier when its position or its
+/// orientation is. The spans of the positions' arc, of the orientations and of the joint
+/// values must agree within their noise, else the fit is refused with the three spans.
 pub fn fit_poses(
     points: &[Vector3<f64>],
     rotations: Option<&[UnitQuaternion<f64>]>,
     values: Option<&[f64]>,
+    options: FitOptions,
+) -> Result<AxisFit> {
+    fit_poses_with(points, rotations, values, None, options)
+}
+
+/// [`fit_poses`] with the unit of the joint values known: `Some(Angle)` makes their span
+/// comparable with the fitted arc (in rad).
+fn fit_poses_with(
+    points: &[Vector3<f64>],
+    rotations: Option<&[UnitQuaternion<f64>]>,
+    values: Option<&[f64]>,
+    quantity: Option<crate::units::Quantity>,
     options: FitOptions,
 ) -> Result<AxisFit> {
     if let Some(r) = rotations {
@@ -542,77 +573,121 @@ pub fn fit_poses(
             "a joint axis needs at least 3 points for a line (4 for a circle), found {n}"
         )));
     }
-    check_not_coincident(n, &all)?;
-    // Outlier rejection first (with a circle model for auto: a line is a large circle too).
-    let model_kind = match options.kind {
-        KindChoice::Prismatic => JointKind::Prismatic,
-        _ => JointKind::Revolute,
-    };
-    let inliers: Vec<usize> = if options.robust {
-        match robust::inliers(points, model_kind) {
-            Err(_) if options.kind == KindChoice::Auto => {
-                robust::inliers(points, JointKind::Prismatic)?
-            }
-            r => r?,
-        }
-    } else {
-        (0..n).collect()
-    };
-    let used: Vec<Vector3<f64>> = if options.robust {
-        inliers.iter().map(|&i| points[i]).collect()
-    } else {
-        Vec::new()
-    };
-    let used: &[Vector3<f64>] = if options.robust { &used } else { points };
-    let s = if options.robust { spread(used) } else { all };
-    let (mut fit, kind_reason) = match options.kind {
-        KindChoice::Revolute => (
-            fit_circle_axis(used, &s)?,
-            "asked for (--kind revolute)".to_string(),
-        ),
-        KindChoice::Prismatic => (
-            fit_line_axis(used, &s)?,
-            "asked for (--kind prismatic)".to_string(),
-        ),
-        KindChoice::Auto => decide_kind(used, &s)?,
-    };
-    if let Some(r) = rotations {
-        let used_rotations: Vec<UnitQuaternion<f64>> = inliers.iter().map(|&i| r[i]).collect();
-        match fit.kind {
-            JointKind::Revolute => {
-                // The circle fitted above, from the positions alone, is the start.
-                let start = Circle {
-                    centre: fit.point,
-                    normal: fit.direction,
-                    radius: fit.radius.unwrap_or(0.0),
-                };
-                let f = pose::fit(used, &used_rotations, &start)?;
-                fit = AxisFit {
-                    orientation_noise: Some(f.rotation_noise),
-                    ..axis_of_circle(used, &s, &f.circle)
-                };
-            }
-            JointKind::Prismatic => {
-                fit.orientation_noise = Some(pose::constant_rotation_noise(&used_rotations));
-            }
-        }
-    }
     // Joint values that do not vary cannot order the points.
     let values = values.filter(|v| v.iter().any(|x| *x != v[0]));
-    let used_values: Option<Vec<f64>> =
-        values.map(|v| inliers.iter().map(|&i| v[i]).collect::<Vec<_>>());
-    orient(&mut fit, used, used_values.as_deref());
-    if fit.kind == JointKind::Revolute && to_deg(fit.direction_sigma) > MAX_DIRECTION_SIGMA_DEG {
-        return Err(Error::geometry(format!(
-            "the {} points do not determine the axis: they extend {:.4e} m, the fitted arc spans {:.3} deg of a {:.4e} m radius, direction uncertainty {:.2} deg, position uncertainty {:.4e} m (noise {:.3e} m); sweep the joint over a larger arc",
-            used.len(),
-            extent(used, &s),
-            to_deg(fit.span),
-            fit.radius.unwrap_or(0.0),
-            to_deg(fit.direction_sigma),
-            fit.position_sigma,
-            fit.noise
-        )));
+    let angles_given = values.filter(|_| quantity == Some(crate::units::Quantity::Angle));
+    let order = order_of(n, values);
+    let mut inliers: Vec<usize> = (0..n).collect();
+    let (mut fit, kind_reason) = match rotations {
+        Some(r) => {
+            let turning = pose::turning(r, &order);
+            let kind = kind_from_rotations(&turning, options.kind, points, values, quantity)?;
+            match kind {
+                JointKind::Revolute => {
+                    let (f, used) = fit_revolute_poses(points, r, options.robust)?;
+                    inliers = used;
+                    let reason = match options.kind {
+                        KindChoice::Auto => format!(
+                            "the orientations turn {:.3} deg about one axis (noise {:.3} deg, p = {:.2e} that still ones spread as far): revolute",
+                            to_deg(turning.span),
+                            to_deg(turning.noise),
+                            turning.p_still
+                        ),
+                        _ => "asked for (--kind revolute)".to_string(),
+                    };
+                    (f, reason)
+                }
+                JointKind::Prismatic => {
+                    check_not_coincident(n, &all)?;
+                    if options.robust {
+                        let by_points = robust::inliers(points, JointKind::Prismatic)?;
+                        let by_rotations = robust::still_inliers(r);
+                        inliers.retain(|i| {
+                            by_points.binary_search(i).is_ok()
+                                && by_rotations.binary_search(i).is_ok()
+                        });
+                    }
+                    let used: Vec<Vector3<f64>> = inliers.iter().map(|&i| points[i]).collect();
+                    let mut f = fit_line_axis(&used, &spread(&used))?;
+                    let used_rotations: Vec<_> = inliers.iter().map(|&i| r[i]).collect();
+                    let (noise, squares) = pose::constant_rotation(&used_rotations);
+                    f.orientation_noise = Some(noise);
+                    f.orientation_noise_dof = (3 * used_rotations.len().saturating_sub(1)) as f64;
+                    let w = 1.0 / (noise * noise).max(1e-300);
+                    for (c, e) in f.sample_chi2.iter_mut().zip(squares) {
+                        *c += e * w;
+                    }
+                    f.sample_dof += 3.0;
+                    let reason = match options.kind {
+                        KindChoice::Auto => format!(
+                            "the orientations do not turn ({:.3} deg, noise {:.3} deg): prismatic",
+                            to_deg(turning.span),
+                            to_deg(turning.noise)
+                        ),
+                        _ => "asked for (--kind prismatic)".to_string(),
+                    };
+                    (f, reason)
+                }
+            }
+        }
+        None => {
+            match options.kind {
+                KindChoice::Revolute => check_circle_points(n, &all)?,
+                _ => check_not_coincident(n, &all)?,
+            }
+            // Outlier rejection first (with a circle model for auto: a line is a large circle too).
+            let model_kind = match options.kind {
+                KindChoice::Prismatic => JointKind::Prismatic,
+                _ => JointKind::Revolute,
+            };
+            if options.robust {
+                inliers = match robust::inliers(points, model_kind) {
+                    Err(_) if options.kind == KindChoice::Auto => {
+                        robust::inliers(points, JointKind::Prismatic)?
+                    }
+                    r => r?,
+                };
+            }
+            let used: Vec<Vector3<f64>> = inliers.iter().map(|&i| points[i]).collect();
+            let s = spread(&used);
+            match options.kind {
+                KindChoice::Revolute => (
+                    fit_circle_axis(&used, &s)?,
+                    "asked for (--kind revolute)".to_string(),
+                ),
+                KindChoice::Prismatic => (
+                    fit_line_axis(&used, &s)?,
+                    "asked for (--kind prismatic)".to_string(),
+                ),
+                KindChoice::Auto => decide_kind(&used, &s)?,
+            }
+        }
+    };
+    let used: Vec<Vector3<f64>> = inliers.iter().map(|&i| points[i]).collect();
+    let s = spread(&used);
+    let used_values: Option<Vec<f64>> = values.map(|v| inliers.iter().map(|&i| v[i]).collect());
+    orient(&mut fit, &used, used_values.as_deref());
+    if fit.kind == JointKind::Revolute {
+        let ext = extent(&used, &s);
+        let r = fit.radius.unwrap_or(0.0);
+        if to_deg(fit.direction_sigma) > MAX_DIRECTION_SIGMA_DEG {
+            return Err(Error::geometry(format!(
+                "the {} points do not determine the axis: they extend {:.4e} m, the fitted arc spans {:.3} deg of a {:.4e} m radius, direction uncertainty {:.2} deg, position uncertainty {:.4e} m (noise {:.3e} m); sweep the joint over a larger arc",
+                used.len(),
+                ext,
+                to_deg(fit.span),
+                r,
+                to_deg(fit.direction_sigma),
+                fit.position_sigma,
+                fit.noise
+            )));
+        }
+        if r > MAX_RADIUS_PER_EXTENT * ext {
+            return Err(Error::geometry(format!(
+                "the fitted circle has radius {r:.4e} m for points extending {ext:.4e} m (more than {MAX_RADIUS_PER_EXTENT} times): too flat to place the axis; sweep the joint over a larger arc"
+            )));
+        }
+        check_spans(&fit, &used, used_values.as_deref(), angles_given.is_some())?;
     }
     let mut in_set = vec![false; n];
     for &i in &inliers {
@@ -627,6 +702,192 @@ pub fn fit_poses(
         (None, false) => "point order",
     };
     Ok(fit)
+}
+
+/// The sample indices in the order of `values` (input order without them).
+fn order_of(n: usize, values: Option<&[f64]>) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..n).collect();
+    if let Some(v) = values {
+        order.sort_by(|&a, &b| v[a].total_cmp(&v[b]));
+    }
+    order
+}
+
+/// Angles unwrapped along `order` (each within half a turn of the one before), in sample order.
+pub(crate) fn unwrap_in_order(angles: &[f64], order: &[usize]) -> Vec<f64> {
+    let mut out = angles.to_vec();
+    let mut prev: Option<f64> = None;
+    for &i in order {
+        let a = match prev {
+            None => angles[i],
+            Some(p) => p + crate::units::wrap_pi(angles[i] - p),
+        };
+        out[i] = a;
+        prev = Some(a);
+    }
+    out
+}
+
+/// The kind the orientations decide or must agree with: a revolute joint turns its marker, a
+/// prismatic one does not.
+fn kind_from_rotations(
+    turning: &pose::Turning,
+    choice: KindChoice,
+    points: &[Vector3<f64>],
+    values: Option<&[f64]>,
+    quantity: Option<crate::units::Quantity>,
+) -> Result<JointKind> {
+    let turn = format!(
+        "the orientations turn {:.3} deg about one axis (noise {:.3} deg per axis)",
+        to_deg(turning.span),
+        to_deg(turning.noise)
+    );
+    let joint = match (values, quantity) {
+        (Some(v), Some(q)) => {
+            let (lo, hi) = v
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| (l.min(x), h.max(x)));
+            match q {
+                crate::units::Quantity::Angle => format!(" while the joint column spans {:.3} deg", to_deg(hi - lo)),
+                crate::units::Quantity::Length => format!(" while the joint column spans {:.4e} m", hi - lo),
+                _ => String::new(),
+            }
+        }
+        _ => String::new(),
+    };
+    match choice {
+        KindChoice::Auto => Ok(if turning.turns() {
+            JointKind::Revolute
+        } else {
+            JointKind::Prismatic
+        }),
+        KindChoice::Revolute if !turning.turns() => {
+            let s = spread(points);
+            Err(Error::geometry(format!(
+                "{turn}{joint}, and the marker moves {:.4e} m: the joint did not turn the marker (a stuck joint, or the wrong sweep)",
+                extent(points, &s)
+            )))
+        }
+        KindChoice::Prismatic if turning.turns() => Err(Error::geometry(format!(
+            "{turn}{joint}: a revolute joint's motion, not a prismatic one's (is the joint column's unit right?)"
+        ))),
+        KindChoice::Revolute => Ok(JointKind::Revolute),
+        KindChoice::Prismatic => Ok(JointKind::Prismatic),
+    }
+}
+
+/// The revolute pose fit of every sample, or with `robust` of the samples whose position and
+/// orientation both agree with the fit (see [`robust::pose_inliers`]); the used indices.
+fn fit_revolute_poses(
+    points: &[Vector3<f64>],
+    rotations: &[UnitQuaternion<f64>],
+    robust: bool,
+) -> Result<(AxisFit, Vec<usize>)> {
+    let n = points.len();
+    let (f, used) = if robust {
+        robust::pose_inliers(points, rotations)?
+    } else {
+        ((pose::fit(points, rotations))?, (0..n).collect())
+    };
+    let pts: Vec<Vector3<f64>> = used.iter().map(|&i| points[i]).collect();
+    let mut axis = axis_of_circle(&pts, &spread(&pts), &f.circle);
+    axis.orientation_noise = Some(f.rotation_noise);
+    axis.motion = Some(f.angles.clone());
+    [axis.noise_dof, axis.orientation_noise_dof] = f.dof;
+    let w = [f.circle.noise, f.rotation_noise].map(|s| 1.0 / (s * s).max(1e-300));
+    axis.sample_chi2 = f
+        .position_residuals
+        .iter()
+        .zip(&f.rotation_residuals)
+        .map(|(p, r)| p.norm_squared() * w[0] + r.norm_squared() * w[1])
+        .collect();
+    axis.sample_dof = 6.0;
+    Ok((axis, used))
+}
+
+/// Refuses a revolute fit whose spans disagree: the positions' arc about the fitted axis, the
+/// orientations' angles (when fitted) and the joint values (when an angle), each pair by the
+/// slope of one on the other, which must be 1 within 20 % and 5 sigma of its noise.
+fn check_spans(
+    fit: &AxisFit,
+    points: &[Vector3<f64>],
+    values: Option<&[f64]>,
+    values_are_angles: bool,
+) -> Result<()> {
+    let n = points.len();
+    let order = order_of(n, values);
+    let arc = unwrap_in_order(&position_angles(fit, points), &order);
+    let r = fit.radius.unwrap_or(0.0).max(1e-300);
+    let arc_noise = fit.noise / r;
+    let spans = |name: &str, x: &[f64]| format!("{name} {:.3} deg", to_deg(span_of(x)));
+    let joint = values.filter(|_| values_are_angles);
+    let mut text = vec![spans("the positions' arc spans", &arc)];
+    if let Some(m) = &fit.motion {
+        text.push(spans("the orientations turn", m));
+    }
+    if let Some(v) = joint {
+        text.push(spans("the joint column spans", v));
+    }
+    let refuse = |what: &str, slope: f64, sigma: f64| {
+        Error::geometry(format!(
+            "{what} disagree ({}; slope {slope:.4} where 1 +- {:.4} is expected): the joint column's unit, the sweep or the marker is not what it should be",
+            text.join(", "),
+            5.0 * sigma
+        ))
+    };
+    let bad = |slope: f64, sigma: f64| !((slope - 1.0).abs() <= 0.2 + 5.0 * sigma);
+    match (&fit.motion, joint) {
+        (Some(m), Some(v)) => {
+            let (slope, sx) = slope_of(v, m);
+            let sigma = fit.orientation_noise.unwrap_or(0.0) / sx;
+            if bad(slope, sigma) {
+                return Err(refuse("the orientations and the joint column", slope, sigma));
+            }
+        }
+        (None, Some(v)) => {
+            let (slope, sx) = slope_of(v, &arc);
+            if bad(slope, arc_noise / sx) {
+                return Err(refuse("the positions' arc and the joint column", slope, arc_noise / sx));
+            }
+        }
+        _ => {}
+    }
+    if let Some(m) = &fit.motion {
+        let (slope, sx) = slope_of(m, &arc);
+        if bad(slope, arc_noise / sx) {
+            return Err(refuse("the positions' arc and the orientations", slope, arc_noise / sx));
+        }
+    }
+    Ok(())
+}
+
+/// The least-squares slope of `y` on `x` and sqrt(sum (x - mean)^2).
+fn slope_of(x: &[f64], y: &[f64]) -> (f64, f64) {
+    let n = x.len().max(1) as f64;
+    let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
+    let sxx: f64 = x.iter().map(|a| (a - mx).powi(2)).sum();
+    let sxy: f64 = x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
+    (sxy / sxx.max(1e-300), sxx.sqrt().max(1e-300))
+}
+
+fn span_of(x: &[f64]) -> f64 {
+    let (lo, hi) = x
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &a| (l.min(a), h.max(a)));
+    (hi - lo).max(0.0)
+}
+
+/// Each point's angle about the fitted axis (right-handed about its direction), not unwrapped.
+fn position_angles(fit: &AxisFit, points: &[Vector3<f64>]) -> Vec<f64> {
+    let u = any_perpendicular(&fit.direction);
+    let w = fit.direction.cross(&u);
+    points
+        .iter()
+        .map(|p| {
+            let d = p - fit.point;
+            d.dot(&w).atan2(d.dot(&u))
+        })
+        .collect()
 }
 
 /// The kind a sweep table's joint column decides: its unit (an angle: revolute, a length:
@@ -667,10 +928,11 @@ pub fn kind_from_table(
 /// orientations, when it has them, fitted with the positions (see [`fit_poses`]).
 pub fn fit_sweep(table: &SweepTable, options: FitOptions) -> Result<AxisFit> {
     let (kind, reason) = kind_from_table(table, options.kind)?;
-    let mut fit = fit_poses(
+    let mut fit = fit_poses_with(
         &table.points,
         table.rotations.as_deref(),
         table.values.as_deref(),
+        table.values_quantity,
         FitOptions { kind, ..options },
     )?;
     if let Some(r) = reason {
@@ -679,13 +941,51 @@ pub fn fit_sweep(table: &SweepTable, options: FitOptions) -> Result<AxisFit> {
     Ok(fit)
 }
 
+/// The `tarantula-joint-axis/1` document of `fit`, the axis of the sweep `table` read from
+/// `source`, with its `checks`: what fixed the sign names the joint column, the span of that
+/// column is given in its unit, and the rows skipped as lost are counted.
+pub fn sweep_document(
+    table: &SweepTable,
+    fit: &AxisFit,
+    source: &str,
+    checks: &verdict::Verdict,
+) -> serde_json::Value {
+    let sign_from = match &table.values_header {
+        Some(h) if fit.sign_from == "joint values" => format!("{} column '{h}'", fit.sign_from),
+        Some(h) => format!("{} (column '{h}')", fit.sign_from),
+        None => fit.sign_from.to_string(),
+    };
+    let mut doc = fit.to_json(source, &sign_from, &table.lines, checks);
+    if let Some(v) = &table.values {
+        match table.values_quantity {
+            Some(crate::units::Quantity::Angle) => doc["joint_span_deg"] = to_deg(span_of(v)).into(),
+            Some(crate::units::Quantity::Length) => doc["joint_span_m"] = span_of(v).into(),
+            _ => {}
+        }
+    }
+    doc["lost_rows"] = table.lost.into();
+    doc
+}
+
 /// Format tag of a fitted joint axis document.
 pub const AXIS_FORMAT: &str = "tarantula-joint-axis/1";
 
 impl AxisFit {
     /// The fit as a `tarantula-joint-axis/1` document; `source` names the input, `sign_from`
-    /// says what fixed the sign, `rejected` lists the rejected points by input line.
-    pub fn to_json(&self, source: &str, sign_from: &str, rejected: &[u64]) -> serde_json::Value {
+    /// says what fixed the sign, `lines` gives each input sample's line (the rejected rows are
+    /// listed by it), `checks` is the fit's [`verdict::check`].
+    pub fn to_json(
+        &self,
+        source: &str,
+        sign_from: &str,
+        lines: &[u64],
+        checks: &verdict::Verdict,
+    ) -> serde_json::Value {
+        let rejected: Vec<u64> = self
+            .rejected
+            .iter()
+            .map(|&i| lines.get(i).copied().unwrap_or(i as u64 + 1))
+            .collect();
         let v = |x: &Vector3<f64>| vec![x.x, x.y, x.z];
         let mut doc = serde_json::json!({
             "format": AXIS_FORMAT,
@@ -704,6 +1004,9 @@ impl AxisFit {
                 put("radius_m", self.radius.unwrap_or(0.0).into());
                 put("radius_sigma_m", self.radius_sigma.unwrap_or(0.0).into());
                 put("arc_span_deg", to_deg(self.span).into());
+                if let Some(m) = &self.motion {
+                    put("rotation_span_deg", to_deg(span_of(m)).into());
+                }
             }
             JointKind::Prismatic => put("stroke_m", self.span.into()),
         }
@@ -728,7 +1031,8 @@ impl AxisFit {
             put("orientation_noise_sigma_deg", to_deg(r).into());
         }
         put("sign_from", sign_from.into());
-        put("rejected_lines", rejected.to_vec().into());
+        put("rejected_lines", rejected.into());
+        put("checks", checks.to_json(lines));
         doc
     }
 }
@@ -776,6 +1080,17 @@ fn axis_of_circle(points: &[Vector3<f64>], s: &Spread, f: &CircleFit) -> AxisFit
         orientation_noise: None,
         rejected: Vec::new(),
         sign_from: "point order",
+        motion: None,
+        noise_dof: (2 * points.len()).saturating_sub(6).max(1) as f64,
+        orientation_noise_dof: 0.0,
+        sample_chi2: points
+            .iter()
+            .map(|p| {
+                let (a, b) = c.residuals(p);
+                (a * a + b * b) / (f.noise * f.noise).max(1e-300)
+            })
+            .collect(),
+        sample_dof: 2.0,
     }
 }
 
@@ -864,7 +1179,8 @@ fn fit_line_axis(points: &[Vector3<f64>], s: &Spread) -> Result<AxisFit> {
         )
         .reduce(|| (0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1));
     let (rms, max) = residual_stats(points.iter().map(|p| line_distance(&c, &dir, p)));
-    let noise2 = rss / (2 * n).saturating_sub(4).max(1) as f64;
+    let noise_dof = (2 * n).saturating_sub(4).max(1) as f64;
+    let noise2 = rss / noise_dof;
     Ok(AxisFit {
         kind: JointKind::Prismatic,
         kind_reason: String::new(),
@@ -886,6 +1202,14 @@ fn fit_line_axis(points: &[Vector3<f64>], s: &Spread) -> Result<AxisFit> {
         orientation_noise: None,
         rejected: Vec::new(),
         sign_from: "point order",
+        motion: None,
+        noise_dof,
+        orientation_noise_dof: 0.0,
+        sample_chi2: points
+            .iter()
+            .map(|p| line_distance(&c, &dir, p).powi(2) / noise2.max(1e-300))
+            .collect(),
+        sample_dof: 2.0,
     })
 }
 
@@ -908,28 +1232,18 @@ fn residual_stats(d: impl Iterator<Item = f64>) -> (f64, f64) {
 /// Signs the direction so that the joint value increases with the motion (right-hand rule for
 /// a revolute joint), from the least-squares slope over all points; sets the span.
 fn orient(fit: &mut AxisFit, points: &[Vector3<f64>], values: Option<&[f64]>) {
-    let mut order: Vec<usize> = (0..points.len()).collect();
-    if let Some(v) = values {
-        order.sort_by(|&a, &b| v[a].total_cmp(&v[b]));
-    }
+    let order = order_of(points.len(), values);
     let key = |k: usize, i: usize| values.map_or(k as f64, |v| v[i]);
     // Position of each point along the motion: unwrapped angle or distance along the line.
     let mut pos = Vec::with_capacity(points.len());
     match fit.kind {
         JointKind::Revolute => {
-            let u = any_perpendicular(&fit.direction);
-            let w = fit.direction.cross(&u);
-            let mut prev: Option<f64> = None;
-            for &i in &order {
-                let d = points[i] - fit.point;
-                let a = d.dot(&w).atan2(d.dot(&u));
-                let a = match prev {
-                    None => a,
-                    Some(p) => p + crate::units::wrap_pi(a - p),
-                };
-                prev = Some(a);
-                pos.push(a);
-            }
+            let angles = match &fit.motion {
+                Some(m) => m.clone(),
+                None => position_angles(fit, points),
+            };
+            let unwrapped = unwrap_in_order(&angles, &order);
+            pos.extend(order.iter().map(|&i| unwrapped[i]));
         }
         JointKind::Prismatic => {
             for &i in &order {
@@ -950,6 +1264,9 @@ fn orient(fit: &mut AxisFit, points: &[Vector3<f64>], values: Option<&[f64]>) {
         .sum();
     if slope < 0.0 {
         fit.direction = -fit.direction;
+        if let Some(m) = &mut fit.motion {
+            m.iter_mut().for_each(|a| *a = -*a);
+        }
     }
     let (lo, hi) = pos
         .iter()

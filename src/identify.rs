@@ -87,6 +87,10 @@ const AXIS_DIAGNOSTICS: &[&str] = &[
     "sign_from",
     "rejected_lines",
     "orientation_noise_sigma_deg",
+    "rotation_span_deg",
+    "joint_span_deg",
+    "joint_span_m",
+    "checks",
     "lost_rows",
 ];
 

@@ -23,6 +23,8 @@ pub struct Noise {
     pub outlier_sigma: f64,
     /// Standard deviation of the orientation noise, a small rotation per axis (rad).
     pub rotation_sigma: f64,
+    /// Standard deviation of an outlier's extra rotation per axis (rad).
+    pub outlier_rotation_sigma: f64,
 }
 
 impl Noise {
@@ -32,6 +34,7 @@ impl Noise {
         outlier_fraction: 0.0,
         outlier_sigma: 0.0,
         rotation_sigma: 0.0,
+        outlier_rotation_sigma: 0.0,
     };
 
     /// Adds noise to a point; returns whether it was made an outlier.
@@ -47,13 +50,21 @@ impl Noise {
     }
 
     /// A measured orientation: `r` turned by a Gaussian rotation vector of `rotation_sigma`
-    /// per axis.
-    pub fn rotate(&self, r: &UnitQuaternion<f64>, rng: &mut ChaCha8Rng) -> UnitQuaternion<f64> {
+    /// per axis, and of `outlier_rotation_sigma` more for an `outlier`.
+    pub fn rotate(
+        &self,
+        r: &UnitQuaternion<f64>,
+        outlier: bool,
+        rng: &mut ChaCha8Rng,
+    ) -> UnitQuaternion<f64> {
+        let mut r = *r;
         if self.rotation_sigma > 0.0 {
-            UnitQuaternion::from_scaled_axis(self.rotation_sigma * gaussian3(rng)) * r
-        } else {
-            *r
+            r = UnitQuaternion::from_scaled_axis(self.rotation_sigma * gaussian3(rng)) * r;
         }
+        if outlier && self.outlier_rotation_sigma > 0.0 {
+            r = UnitQuaternion::from_scaled_axis(self.outlier_rotation_sigma * gaussian3(rng)) * r;
+        }
+        r
     }
 }
 
@@ -202,8 +213,9 @@ pub fn measure(leg: &Leg, plan: &Plan, noise: &Noise) -> Result<Measurements> {
             let mut p = (pose * marker).coords;
             let f = *first.get_or_insert(p);
             moved = moved.max((p - f).norm());
-            outlier.push(noise.apply(&mut p, &mut rng));
-            rotations.push(noise.rotate(&pose.rotation, &mut rotation_rng));
+            let bad = noise.apply(&mut p, &mut rng);
+            outlier.push(bad);
+            rotations.push(noise.rotate(&pose.rotation, bad, &mut rotation_rng));
             values.push(q[j]);
             points.push(p);
         }

@@ -84,14 +84,16 @@ fn noisy_lines_are_prismatic_at_the_stated_rate() {
     assert!(rev + refused <= 12, "{rev} circles, {refused} refused");
 }
 
+/// A sweep table of `points` whose joint column `header` moves by `step` (SI) a row.
 fn table(
     points: Vec<Vector3<f64>>,
     header: &str,
     quantity: tarantula::units::Quantity,
+    step: f64,
 ) -> SweepTable {
     let n = points.len();
     SweepTable {
-        values: Some((0..n).map(|i| i as f64).collect()),
+        values: Some((0..n).map(|i| i as f64 * step).collect()),
         values_header: Some(header.to_string()),
         values_quantity: Some(quantity),
         lines: (0..n as u64).map(|k| k + 2).collect(),
@@ -106,20 +108,22 @@ fn the_joint_columns_unit_decides_and_a_conflict_is_an_error() {
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     // An arc so flat that the F-test would take it for a line, named an angle: revolute.
     let pts = arc(50, 0.5, 20.0, 3e-3, &mut rng);
-    let f = fit::fit_sweep(&table(pts.clone(), "q_deg", Quantity::Angle), AUTO).unwrap();
+    // The joint column follows the arc (20 deg over the 49 steps).
+    let step = 20f64.to_radians() / 49.0;
+    let f = fit::fit_sweep(&table(pts.clone(), "q_deg", Quantity::Angle, step), AUTO).unwrap();
     assert_eq!(f.kind, JointKind::Revolute);
     assert!(
         f.kind_reason.contains("'q_deg' is an angle"),
         "{}",
         f.kind_reason
     );
-    let f = fit::fit_sweep(&table(pts.clone(), "q_mm", Quantity::Length), AUTO).unwrap();
+    let f = fit::fit_sweep(&table(pts.clone(), "q_mm", Quantity::Length, 1e-3), AUTO).unwrap();
     assert_eq!(f.kind, JointKind::Prismatic);
     let forced = FitOptions {
         kind: KindChoice::Prismatic,
         robust: false,
     };
-    let e = fit::fit_sweep(&table(pts, "q_deg", Quantity::Angle), forced)
+    let e = fit::fit_sweep(&table(pts, "q_deg", Quantity::Angle, step), forced)
         .unwrap_err()
         .to_string();
     assert!(e.contains("conflicts with the joint column 'q_deg'"), "{e}");

@@ -85,7 +85,9 @@ fn trial(truth: &Leg, sigma: f64, sigma_deg: Option<f64>, seed: u64) -> [f64; 3]
     acc
 }
 
-fn check(sigma: f64, sigma_deg: Option<f64>, trials: u64) {
+/// `gain` bounds refined / geometric wheel error: with orientations the pose fits already use the
+/// rotations, which leaves the refinement less to gain.
+fn check(sigma: f64, sigma_deg: Option<f64>, trials: u64, gain: f64) {
     let model = as_built();
     for leg in [&model.legs[0], &model.legs[2]] {
         let mut acc = [0.0; 3];
@@ -98,7 +100,7 @@ fn check(sigma: f64, sigma_deg: Option<f64>, trials: u64) {
         let [geo, refined, predicted] = acc;
         let ratio = (refined / geo).sqrt();
         assert!(
-            ratio <= 0.7,
+            ratio <= gain,
             "{} at {sigma} m: refined / geometric = {ratio}",
             leg.name
         );
@@ -113,15 +115,15 @@ fn check(sigma: f64, sigma_deg: Option<f64>, trials: u64) {
 
 #[test]
 fn refinement_beats_the_geometric_extraction_at_1_mm() {
-    check(1e-3, None, 12);
+    check(1e-3, None, 12, 0.7);
 }
 
 #[test]
 fn refinement_beats_the_geometric_extraction_at_3_mm() {
-    check(3e-3, None, 12);
+    check(3e-3, None, 12, 0.7);
 }
 
 #[test]
 fn refinement_with_orientations() {
-    check(1e-3, Some(0.05), 8);
+    check(1e-3, Some(0.05), 8, 0.8);
 }

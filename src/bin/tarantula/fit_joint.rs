@@ -1,10 +1,13 @@
 //! `tarantula fit-joint`: point table of a one-joint sweep -> joint axis JSON.
 
+use crate::common::positive;
 use anyhow::Result;
 use clap::{Parser, ValueEnum};
 use tarantula::error::{Error, Location};
+use tarantula::fit::verdict::{self, StatedNoise};
 use tarantula::fit::{self, FitOptions, KindChoice};
 use tarantula::io::{progress, write_json};
+use tarantula::units::deg;
 
 /// Fit the axis of one joint to the points a marker traced while only that joint moved.
 ///
@@ -12,6 +15,10 @@ use tarantula::io::{progress, write_json};
 /// column (`q_deg`, `q_m`, ... or the one named by --joint-column) that orders the points for
 /// the axis sign, and optionally the orientation `qw,qx,qy,qz` (a `track poses` table as it is:
 /// rows whose `status` is `lost` are skipped), fitted with the positions unless --points-only.
+/// Outliers (rows whose position or orientation disagrees with the fit) are rejected unless
+/// --no-robust. The fit checks itself: its residuals against the noise stated with --sigma-m
+/// and --sigma-deg (chi-square), its largest residual against its own noise, the share of rows
+/// rejected; each failed check is a warning on stderr, and `checks` in the document.
 /// Output: a `tarantula-joint-axis/1` JSON document.
 #[derive(Parser)]
 pub struct Args {
@@ -24,9 +31,22 @@ pub struct Args {
     /// unit when there is one, else a circle-against-line F-test (level 1e-3).
     #[arg(long, value_enum, default_value_t = Kind::Auto)]
     kind: Kind,
-    /// Reject outliers (least median of squares, then a 3.5-sigma cut) and list them.
-    #[arg(long)]
+    /// Reject outliers (least median of squares, then a chi-square cut at level 0.002) and list
+    /// them: the default.
+    #[arg(long, overrides_with = "no_robust")]
     robust: bool,
+    /// Fit every row, outliers included (a row beyond the fit's noise is then a warning).
+    #[arg(long)]
+    no_robust: bool,
+    /// The position noise per coordinate (1 sigma, m), to test the residuals against.
+    #[arg(long, value_name = "M")]
+    sigma_m: Option<f64>,
+    /// The orientation noise per axis (1 sigma, deg), to test the residuals against.
+    #[arg(long, value_name = "DEG")]
+    sigma_deg: Option<f64>,
+    /// Refuse (exit 1, no output) a fit that fails a check, instead of warning.
+    #[arg(long)]
+    strict: bool,
     /// Base name of the joint value column (any angle or length unit), which must then exist;
     /// by default `q_<unit>` if present, else `t_s`.
     #[arg(long)]
@@ -47,6 +67,13 @@ enum Kind {
 }
 
 pub fn run(args: Args) -> Result<()> {
+    let stated = StatedNoise {
+        position_m: args.sigma_m.map(|s| positive("--sigma-m", s)).transpose()?,
+        orientation_rad: args
+            .sigma_deg
+            .map(|s| positive("--sigma-deg", s).map(deg))
+            .transpose()?,
+    };
     let bar = progress(0, args.quiet, "reading points");
     let mut sweep = fit::read_sweep(args.input.as_deref(), args.joint_column.as_deref(), &bar)?;
     if args.points_only {
@@ -59,21 +86,22 @@ pub fn run(args: Args) -> Result<()> {
             Kind::Revolute => KindChoice::Revolute,
             Kind::Prismatic => KindChoice::Prismatic,
         },
-        robust: args.robust,
+        robust: !args.no_robust,
     };
     let name = tarantula::io::display_name(args.input.as_deref(), "<stdin>");
-    let fit = fit::fit_sweep(&sweep, options)
-        .map_err(|e| Error::input(Location::file(&name), e.to_string()))?;
-    let sign_from = match &sweep.values_header {
-        Some(h) if fit.sign_from == "joint values" => format!("{} column '{h}'", fit.sign_from),
-        Some(h) => format!("{} (column '{h}')", fit.sign_from),
-        None => fit.sign_from.to_string(),
-    };
-    let rejected: Vec<u64> = fit.rejected.iter().map(|&i| sweep.lines[i]).collect();
-    if !rejected.is_empty() && !args.quiet {
+    let fail = |e: String| Error::input(Location::file(&name), e);
+    let fit = fit::fit_sweep(&sweep, options).map_err(|e| fail(e.to_string()))?;
+    let checks = verdict::check(&fit, stated, &sweep.lines);
+    if args.strict && !checks.ok() {
+        return Err(fail(checks.warnings.join("; ")).into());
+    }
+    for w in &checks.warnings {
+        eprintln!("tarantula: warning: {name}: {w}");
+    }
+    if !fit.rejected.is_empty() && !args.quiet {
         eprintln!(
             "tarantula: rejected {} of {} points as outliers",
-            rejected.len(),
+            fit.rejected.len(),
             fit.n_points
         );
     }
@@ -83,8 +111,9 @@ pub fn run(args: Args) -> Result<()> {
             sweep.lost
         );
     }
-    let mut doc = fit.to_json(&name, &sign_from, &rejected);
-    doc["lost_rows"] = sweep.lost.into();
-    write_json(args.output.as_deref(), &doc)?;
+    write_json(
+        args.output.as_deref(),
+        &fit::sweep_document(&sweep, &fit, &name, &checks),
+    )?;
     Ok(())
 }

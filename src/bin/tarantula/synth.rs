@@ -57,6 +57,9 @@ pub struct Args {
     /// Outlier displacement sigma per coordinate (m).
     #[arg(long, default_value_t = 0.05)]
     outlier_sigma_m: f64,
+    /// Outlier extra rotation sigma per axis (deg), with --sigma-deg.
+    #[arg(long, default_value_t = 0.0)]
+    outlier_sigma_deg: f64,
     /// Measurements of the tool point at home.
     #[arg(long, default_value_t = 10)]
     tool_samples: usize,
@@ -87,6 +90,7 @@ pub fn run(args: Args) -> Result<()> {
     for (flag, v) in [
         ("--sigma-m", args.sigma_m),
         ("--outlier-sigma-m", args.outlier_sigma_m),
+        ("--outlier-sigma-deg", args.outlier_sigma_deg),
         ("--sigma-deg", args.sigma_deg.unwrap_or(0.0)),
     ] {
         if !(v.is_finite() && v >= 0.0) {
@@ -160,6 +164,7 @@ pub fn run(args: Args) -> Result<()> {
         outlier_fraction: args.outliers,
         outlier_sigma: args.outlier_sigma_m,
         rotation_sigma: units::deg(args.sigma_deg.unwrap_or(0.0)),
+        outlier_rotation_sigma: units::deg(args.outlier_sigma_deg),
     };
     let m = synth::measure(leg, &plan, &noise)?;
     std::fs::create_dir_all(&args.out_dir)
