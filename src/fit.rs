@@ -17,6 +17,7 @@ mod robust;
 mod stats;
 mod table;
 pub mod verdict;
+pub use robust::REJECT_LEVEL;
 pub use stats::{chi2_lower, chi2_quantile_upper, chi2_upper};
 pub use table::{SweepTable, read_sweep};
 
@@ -504,11 +505,12 @@ pub struct AxisFit {
     pub noise_dof: f64,
     /// Degrees of freedom of `orientation_noise` (0 without orientations).
     pub orientation_noise_dof: f64,
-    /// Each used sample's squared residual in units of the estimated noise (its position, and
-    /// its orientation when fitted), in input order of the used samples.
-    pub sample_chi2: Vec<f64>,
-    /// Degrees of freedom of one sample's `sample_chi2`: 2 across a circle or a line, 3 more
-    /// with an orientation.
+    /// Every sample's residual (rejected ones included, input order) in units of the estimated
+    /// noise: its position's distance from the fitted circle or line, and its orientation's
+    /// from the fitted one (0 without orientations).
+    pub residuals: Vec<[f64; 2]>,
+    /// Degrees of freedom of one sample's squared residuals: 2 across a circle or a line, 3
+    /// more with an orientation.
     pub sample_dof: f64,
 }
 
@@ -580,7 +582,17 @@ fn fit_poses_with(
     let mut inliers: Vec<usize> = (0..n).collect();
     let (mut fit, kind_reason) = match rotations {
         Some(r) => {
-            let turning = pose::turning(r, &order);
+            // Whether the marker turns, judged without the orientations far from the rest (a
+            // still marker's outliers would make it turn).
+            let turning = if options.robust {
+                let keep = robust::still_inliers(r);
+                let kept: Vec<_> = keep.iter().map(|&i| r[i]).collect();
+                let kept_values: Option<Vec<f64>> =
+                    values.map(|v| keep.iter().map(|&i| v[i]).collect());
+                pose::turning(&kept, &order_of(keep.len(), kept_values.as_deref()))
+            } else {
+                pose::turning(r, &order)
+            };
             let kind = kind_from_rotations(&turning, options.kind, points, values, quantity)?;
             match kind {
                 JointKind::Revolute => {
@@ -610,14 +622,20 @@ fn fit_poses_with(
                     let used: Vec<Vector3<f64>> = inliers.iter().map(|&i| points[i]).collect();
                     let mut f = fit_line_axis(&used, &spread(&used))?;
                     let used_rotations: Vec<_> = inliers.iter().map(|&i| r[i]).collect();
-                    let (noise, squares) = pose::constant_rotation(&used_rotations);
+                    let (noise, mean) = pose::constant_rotation(&used_rotations);
                     f.orientation_noise = Some(noise);
                     f.orientation_noise_dof = (3 * used_rotations.len().saturating_sub(1)) as f64;
-                    let w = 1.0 / (noise * noise).max(1e-300);
-                    for (c, e) in f.sample_chi2.iter_mut().zip(squares) {
-                        *c += e * w;
-                    }
-                    f.sample_dof += 3.0;
+                    f.residuals = points
+                        .iter()
+                        .zip(r)
+                        .map(|(p, q)| {
+                            [
+                                line_distance(&f.point, &f.direction, p) / f.noise.max(1e-300),
+                                (q * mean.inverse()).scaled_axis().norm() / noise.max(1e-300),
+                            ]
+                        })
+                        .collect();
+                    f.sample_dof = 5.0;
                     let reason = match options.kind {
                         KindChoice::Auto => format!(
                             "the orientations do not turn ({:.3} deg, noise {:.3} deg): prismatic",
@@ -663,6 +681,9 @@ fn fit_poses_with(
             }
         }
     };
+    if rotations.is_none() {
+        fit.residuals = points.iter().map(|p| [fit.distance(p), 0.0]).collect();
+    }
     let used: Vec<Vector3<f64>> = inliers.iter().map(|&i| points[i]).collect();
     let s = spread(&used);
     let used_values: Option<Vec<f64>> = values.map(|v| inliers.iter().map(|&i| v[i]).collect());
@@ -794,13 +815,7 @@ fn fit_revolute_poses(
     axis.orientation_noise = Some(f.rotation_noise);
     axis.motion = Some(f.angles.clone());
     [axis.noise_dof, axis.orientation_noise_dof] = f.dof;
-    let w = [f.circle.noise, f.rotation_noise].map(|s| 1.0 / (s * s).max(1e-300));
-    axis.sample_chi2 = f
-        .position_residuals
-        .iter()
-        .zip(&f.rotation_residuals)
-        .map(|(p, r)| p.norm_squared() * w[0] + r.norm_squared() * w[1])
-        .collect();
+    axis.residuals = f.normalised_residuals(points, rotations);
     axis.sample_dof = 6.0;
     Ok((axis, used))
 }
@@ -1037,6 +1052,22 @@ impl AxisFit {
     }
 }
 
+impl AxisFit {
+    /// A point's orthogonal distance from the fitted circle or line in units of the noise.
+    fn distance(&self, p: &Vector3<f64>) -> f64 {
+        let d = match self.radius {
+            Some(r) => Circle {
+                centre: self.point,
+                normal: self.direction,
+                radius: r,
+            }
+            .distance(p),
+            None => line_distance(&self.point, &self.direction, p),
+        };
+        d / self.noise.max(1e-300)
+    }
+}
+
 fn plane_of(points: &[Vector3<f64>], s: &Spread) -> Plane {
     Plane {
         normal: s.axis(2),
@@ -1083,13 +1114,7 @@ fn axis_of_circle(points: &[Vector3<f64>], s: &Spread, f: &CircleFit) -> AxisFit
         motion: None,
         noise_dof: (2 * points.len()).saturating_sub(6).max(1) as f64,
         orientation_noise_dof: 0.0,
-        sample_chi2: points
-            .iter()
-            .map(|p| {
-                let (a, b) = c.residuals(p);
-                (a * a + b * b) / (f.noise * f.noise).max(1e-300)
-            })
-            .collect(),
+        residuals: Vec::new(),
         sample_dof: 2.0,
     }
 }
@@ -1205,10 +1230,7 @@ fn fit_line_axis(points: &[Vector3<f64>], s: &Spread) -> Result<AxisFit> {
         motion: None,
         noise_dof,
         orientation_noise_dof: 0.0,
-        sample_chi2: points
-            .iter()
-            .map(|p| line_distance(&c, &dir, p).powi(2) / noise2.max(1e-300))
-            .collect(),
+        residuals: Vec::new(),
         sample_dof: 2.0,
     })
 }

@@ -482,6 +482,26 @@ pub fn fit(points: &[Vector3<f64>], rotations: &[UnitQuaternion<f64>]) -> Result
     })
 }
 
+impl PoseAxisFit {
+    /// Every sample's position and orientation residual, at its best angle under this fit,
+    /// each in units of its estimated noise.
+    pub fn normalised_residuals(
+        &self,
+        points: &[Vector3<f64>],
+        rotations: &[UnitQuaternion<f64>],
+    ) -> Vec<[f64; 2]> {
+        let w = [1.0 / self.circle.noise, 1.0 / self.rotation_noise];
+        points
+            .par_iter()
+            .zip(rotations)
+            .map(|(p, r)| {
+                let (ep, er) = self.state.residual_of(p, r, w);
+                [ep.norm() * w[0], er.norm() * w[1]]
+            })
+            .collect()
+    }
+}
+
 /// The covariance of (centre 3, normal tilt 2 about the fitted normal, radius) from the
 /// inverse of the reduced normal matrix of the weighted fit, through the map from the global
 /// parameters (tilt, point, offset) to the circle.
@@ -515,25 +535,26 @@ fn circle_covariance(data: &Samples<'_>, s: &State, w: [f64; 2]) -> Matrix6<f64>
 
 /// The orientation noise per axis of samples that should all have one orientation (a
 /// prismatic joint's): the RMS rotation from their mean over 3 (n - 1) degrees of freedom;
-/// and each sample's squared rotation from that mean (rad^2).
-pub fn constant_rotation(rotations: &[UnitQuaternion<f64>]) -> (f64, Vec<f64>) {
+/// and that mean.
+pub fn constant_rotation(rotations: &[UnitQuaternion<f64>]) -> (f64, UnitQuaternion<f64>) {
     let n = rotations.len();
-    if n < 2 {
-        return (0.0, vec![0.0; n]);
-    }
-    let r0 = rotations[0];
+    let Some(&r0) = rotations.first() else {
+        return (0.0, UnitQuaternion::identity());
+    };
     let mean_vec = rotations
         .iter()
         .map(|r| (r * r0.inverse()).scaled_axis())
         .sum::<Vector3<f64>>()
         / n as f64;
     let mean = UnitQuaternion::from_scaled_axis(mean_vec) * r0;
-    let squares: Vec<f64> = rotations
+    if n < 2 {
+        return (0.0, mean);
+    }
+    let ss: f64 = rotations
         .iter()
         .map(|r| (r * mean.inverse()).scaled_axis().norm_squared())
-        .collect();
-    let ss: f64 = squares.iter().sum();
-    ((ss / (3 * (n - 1)) as f64).sqrt(), squares)
+        .sum();
+    ((ss / (3 * (n - 1)) as f64).sqrt(), mean)
 }
 
 /// How the orientations of a sweep turn about their principal axis (see [`rotation_start`]).

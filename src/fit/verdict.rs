@@ -155,7 +155,7 @@ pub fn check(fit: &AxisFit, stated: StatedNoise, lines: &[u64]) -> Verdict {
         test("orientation", stated.orientation_rad, r, fit.orientation_noise_dof, "deg", to_deg(1.0));
     }
     let mut rejected = fit.rejected.iter().peekable();
-    let used = (0..fit.n_points).filter(|i| {
+    let used = fit.residuals.iter().enumerate().filter(|(i, _)| {
         if rejected.peek() == Some(&i) {
             rejected.next();
             false
@@ -163,10 +163,10 @@ pub fn check(fit: &AxisFit, stated: StatedNoise, lines: &[u64]) -> Verdict {
             true
         }
     });
-    let n = fit.sample_chi2.len();
-    if let Some((sample, &chi2)) = used
-        .zip(&fit.sample_chi2)
-        .max_by(|a, b| a.1.total_cmp(b.1))
+    let n = fit.n_points - fit.rejected.len();
+    if let Some((sample, chi2)) = used
+        .map(|(i, [p, r])| (i, p * p + r * r))
+        .max_by(|a, b| a.1.total_cmp(&b.1))
     {
         let single = chi2_upper(chi2, fit.sample_dof);
         let p_value = -(n as f64 * (-single).ln_1p()).exp_m1();

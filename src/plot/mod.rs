@@ -9,6 +9,7 @@ pub mod axes;
 pub mod comparison;
 pub mod data;
 pub mod dense;
+pub mod fit_report;
 pub mod joint_fit;
 pub mod legend;
 pub mod map;

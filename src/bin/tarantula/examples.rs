@@ -64,6 +64,10 @@ const EXAMPLES: &[(&[&str], &str)] = &[
         "tarantula plot map map.json --poses poses.csv -o map.png",
     ),
     (
+        &["plot", "fit-report"],
+        "tarantula plot fit-report leg1.theta1.csv leg1.b2.csv leg1.theta3.csv leg1.theta4.csv --sigma-m 0.001 -o report.png",
+    ),
+    (
         &["plot", "joint-fit"],
         "tarantula plot joint-fit --fit leg1.theta1.csv,leg1.theta1.json --fit leg1.b2.csv,leg1.b2.json --labels theta1,b2 -o fits.png",
     ),

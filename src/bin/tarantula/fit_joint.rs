@@ -38,10 +38,12 @@ pub struct Args {
     /// Fit every row, outliers included (a row beyond the fit's noise is then a warning).
     #[arg(long)]
     no_robust: bool,
-    /// The position noise per coordinate (1 sigma, m), to test the residuals against.
+    /// The position noise per coordinate (1 sigma, m), to test the residuals against (default:
+    /// none stated, no test).
     #[arg(long, value_name = "M")]
     sigma_m: Option<f64>,
-    /// The orientation noise per axis (1 sigma, deg), to test the residuals against.
+    /// The orientation noise per axis (1 sigma, deg), to test the residuals against (default:
+    /// none stated, no test).
     #[arg(long, value_name = "DEG")]
     sigma_deg: Option<f64>,
     /// Refuse (exit 1, no output) a fit that fails a check, instead of warning.

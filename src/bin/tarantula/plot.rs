@@ -1,10 +1,11 @@
 //! `tarantula plot <kind>`: pictures of the files the other subcommands write.
 
-use crate::common::{name_list, number_list, usage};
+use crate::common::{name_list, number_list, positive, usage};
 use anyhow::Result;
 use clap::{Parser, Subcommand};
 use tarantula::plot::axes::View;
 use tarantula::plot::comparison::Comparison;
+use tarantula::plot::fit_report::FitReport;
 use tarantula::plot::joint_fit::{AxisDoc, FORMAT as AXIS_FORMAT, JointFit, JointFits};
 use tarantula::plot::map::MapPlot;
 use tarantula::plot::path::{PathPlot, Track, read_segments};
@@ -115,11 +116,15 @@ enum Kind {
     JointFit(JointFitArgs),
     /// A planned stance (Fig. 2) from `stance`: the cross-section, the robot, its clearance.
     Stance(StanceArgs),
+    /// The identification report: each sweep's residuals against its noise, rejected rows,
+    /// verdicts.
+    FitReport(FitReportArgs),
     #[command(external_subcommand)]
     Unknown(Vec<String>),
 }
 
-const KINDS: &str = "workspace, pose, trajectory, comparison, path, wheels, map, joint-fit, stance";
+const KINDS: &str =
+    "workspace, pose, trajectory, comparison, path, wheels, map, joint-fit, stance, fit-report";
 
 pub fn run(args: Args) -> Result<()> {
     tarantula::io::progress_on_tables("plot: reading", args.quiet);
@@ -133,6 +138,7 @@ pub fn run(args: Args) -> Result<()> {
         Kind::Map(a) => map(a),
         Kind::JointFit(a) => joint_fit(a),
         Kind::Stance(a) => stance(a),
+        Kind::FitReport(a) => fit_report(a),
         Kind::Unknown(words) => {
             let kind = words.first().map_or("", String::as_str);
             anyhow::bail!("unknown plot kind '{kind}' (kinds are: {KINDS})")
@@ -493,6 +499,37 @@ fn joint_fit(a: JointFitArgs) -> Result<()> {
         projection: a.plane.projection(&a.view),
     };
     a.common.render(&figure)
+}
+
+#[derive(clap::Args)]
+struct FitReportArgs {
+    /// Sweep tables (as `fit-joint` reads them), one panel each.
+    #[arg(required = true)]
+    sweeps: Vec<String>,
+    #[command(flatten)]
+    common: Common,
+    /// Fit every row, outliers included (as `fit-joint --no-robust`).
+    #[arg(long)]
+    no_robust: bool,
+    /// The position noise per coordinate (1 sigma, m) to test against (default: none stated).
+    #[arg(long, value_name = "M")]
+    sigma_m: Option<f64>,
+    /// The orientation noise per axis (1 sigma, deg) to test against (default: none stated).
+    #[arg(long, value_name = "DEG")]
+    sigma_deg: Option<f64>,
+}
+
+fn fit_report(a: FitReportArgs) -> Result<()> {
+    let stated = tarantula::fit::verdict::StatedNoise {
+        position_m: a.sigma_m.map(|s| positive("--sigma-m", s)).transpose()?,
+        orientation_rad: a
+            .sigma_deg
+            .map(|s| positive("--sigma-deg", s).map(tarantula::units::deg))
+            .transpose()?,
+    };
+    let mut report = FitReport::read(&a.sweeps, stated, !a.no_robust)?;
+    report.title = a.common.title("Identification: residuals of every sweep".to_string());
+    a.common.render(&report)
 }
 
 #[derive(clap::Args)]
