@@ -32,9 +32,23 @@ use serde_json::Value;
 
 mod construct;
 mod refine;
+mod sweeps;
 use construct::{Decision, construct};
 pub use construct::{EXTENT_FACTOR, extent};
-pub use refine::{Combination, Parameter, Refinement, SweepSamples, refine};
+pub use refine::{
+    CUT, Check, Combination, NEARLY_PARALLEL_DEG, Parameter, Refinement, SweepSamples, refine,
+};
+pub use sweeps::{SPAN_RATIO, SweepInput, refine_sweeps};
+
+/// The input lines a `tarantula-joint-axis/1` document lists as rejected by `fit-joint`
+/// (`rejected_lines`; none when absent).
+pub fn axis_rejected_lines(value: &Value) -> Vec<u64> {
+    value
+        .get("rejected_lines")
+        .and_then(Value::as_array)
+        .map(|a| a.iter().filter_map(Value::as_u64).collect())
+        .unwrap_or_default()
+}
 
 /// How many fitted sigmas make two axes "the same" in direction or position.
 pub const SIGMAS: f64 = 3.0;

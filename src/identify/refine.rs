@@ -5,11 +5,11 @@
 //! residuals. The covariance comes from the weighted Jacobian's SVD; the directions it does not
 //! constrain (one-joint-at-a-time sweeps leave some) are named instead of given a sigma.
 
-use crate::dh::{Dh, Joint, Link};
+use crate::dh::{Dh, Joint, JointKind, Link};
 use crate::error::{Error, Result};
 use crate::fk::{self, Frame};
 use crate::model::Leg;
-use crate::units::to_deg;
+use crate::units::{to_deg, wrap_pi};
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
 use nalgebra::storage::Owned;
 use nalgebra::{DMatrix, DVector, Dyn, Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
@@ -20,6 +20,13 @@ use rayon::prelude::*;
 pub const UNIDENTIFIABLE: f64 = 1e-6;
 /// Rounds of re-estimating the noise levels.
 const ROUNDS: usize = 4;
+/// The outlier cut in noise sigmas of a 3-component residual's norm: sqrt of the chi-square
+/// (3 dof) quantile a good sample exceeds with probability 0.2 %.
+pub const CUT: f64 = 3.846_494;
+/// The median of the norm of a 3-component residual, in sigmas per component (Maxwell).
+const MAXWELL_MEDIAN: f64 = 1.538_172;
+/// At most this many rounds of rejecting outliers and solving again.
+const OUTLIER_ROUNDS: usize = 10;
 
 /// One sweep: joint `joint` moved through `values` (SI), the others at home.
 #[derive(Debug, Clone, PartialEq)]
@@ -73,6 +80,20 @@ pub struct Refinement {
     pub noise: f64,
     /// Orientation noise per axis estimated from the residuals (rad), with orientations.
     pub rotation_noise: Option<f64>,
+    /// Per sweep, then for the tool samples, the indices of the samples rejected as outliers.
+    pub rejected: Vec<Vec<usize>>,
+    /// How many samples there were in all (sweeps and tool).
+    pub samples: usize,
+    /// The extent of the measured geometry (m) the refined offsets are bounded by.
+    pub extent: f64,
+    /// Per joint: whether its link was refined in Hayati's form, and why in that form.
+    pub forms: Vec<(bool, String)>,
+    /// The self-checks of the refinement.
+    pub checks: Vec<Check>,
+    /// Per sweep, then for the tool samples, the input line of each sample (for the report).
+    lines: Option<Vec<Vec<u64>>>,
+    /// Per sweep, then for the tool samples, how many samples.
+    sizes: Vec<usize>,
     covariance: DMatrix<f64>,
     model: Parameterization,
     x: DVector<f64>,
@@ -209,6 +230,10 @@ struct Problem<'a> {
     weights: [f64; 2],
     /// Which residual rows are orientations (see [`Problem::rotation_rows`]).
     is_rotation: Vec<bool>,
+    /// The sample of each residual row (sweep samples in order, then the tool samples).
+    row_sample: Vec<usize>,
+    /// Which samples take part (the others are outliers, their rows weighted 0).
+    active: Vec<bool>,
     x: DVector<f64>,
 }
 
@@ -244,27 +269,118 @@ impl Problem<'_> {
         DVector::from_vec(r)
     }
 
-    /// Which rows are orientations.
-    fn rotation_rows(&self) -> Vec<bool> {
+    /// Which rows are orientations, and the sample of each row.
+    fn rotation_rows(&self) -> (Vec<bool>, Vec<usize>) {
         let mut v = Vec::with_capacity(self.rows());
+        let mut at = Vec::with_capacity(self.rows());
+        let mut k = 0;
         for s in self.sweeps {
             for _ in &s.values {
                 v.extend([false; 3]);
                 if s.rotations.is_some() {
                     v.extend([true; 3]);
                 }
+                at.resize(v.len(), k);
+                k += 1;
             }
         }
-        v.extend(std::iter::repeat_n(false, 3 * self.tool.len()));
-        v
+        for _ in self.tool {
+            v.extend([false; 3]);
+            at.resize(v.len(), k);
+            k += 1;
+        }
+        (v, at)
+    }
+
+    fn samples(&self) -> usize {
+        self.sweeps.iter().map(|s| s.points.len()).sum::<usize>() + self.tool.len()
     }
 
     fn weighted(&self, x: &DVector<f64>) -> DVector<f64> {
         let mut r = self.raw(x);
-        for (v, &rot) in r.iter_mut().zip(&self.is_rotation) {
-            *v *= self.weights[usize::from(rot)];
+        for ((v, &rot), &k) in r.iter_mut().zip(&self.is_rotation).zip(&self.row_sample) {
+            *v *= if self.active[k] {
+                self.weights[usize::from(rot)]
+            } else {
+                0.0
+            };
         }
         r
+    }
+
+    /// Per sample the norm of its position residual and of its rotation residual (0 without).
+    fn sample_norms(&self) -> Vec<[f64; 2]> {
+        let r = self.raw(&self.x);
+        let mut out = vec![[0.0; 2]; self.samples()];
+        for ((v, &rot), &k) in r.iter().zip(&self.is_rotation).zip(&self.row_sample) {
+            out[k][usize::from(rot)] += v * v;
+        }
+        for o in &mut out {
+            *o = [o[0].sqrt(), o[1].sqrt()];
+        }
+        out
+    }
+
+    /// Least squares on the active samples, the noise levels re-estimated from their
+    /// residuals over their share of the degrees of freedom (the weights set to them).
+    fn solve(mut self) -> (Self, [f64; 2]) {
+        let rotations = self.is_rotation.iter().any(|&r| r);
+        let mut noise = [0.0; 2];
+        for _ in 0..ROUNDS {
+            let solver = LevenbergMarquardt::new().with_ftol(1e-14).with_xtol(1e-14);
+            let (solved, _) = solver.minimize(self);
+            self = solved;
+            let r = self.raw(&self.x);
+            let (mut ss, mut m) = ([0.0; 2], [0usize; 2]);
+            for ((v, f), &k) in r.iter().zip(&self.is_rotation).zip(&self.row_sample) {
+                if self.active[k] {
+                    ss[usize::from(*f)] += v * v;
+                    m[usize::from(*f)] += 1;
+                }
+            }
+            let rank = identifiable_rank(&self.weighted_jacobian(&self.x));
+            let share = 1.0 - rank as f64 / (m[0] + m[1]).max(1) as f64;
+            let sigma = |k: usize| (ss[k] / (m[k] as f64 * share).max(1.0)).sqrt();
+            let (p, o) = (sigma(0).max(1e-15), sigma(1).max(1e-15));
+            let settled = (p - noise[0]).abs() <= 1e-3 * p && (o - noise[1]).abs() <= 1e-3 * o;
+            noise = [p, o];
+            self.weights = [1.0 / p, if rotations { 1.0 / o } else { 1.0 }];
+            if settled {
+                break;
+            }
+        }
+        (self, noise)
+    }
+
+    /// [`Problem::solve`], then outliers out and solved again until the set of outliers
+    /// settles: a sample is an outlier when its position residual or its rotation residual
+    /// is beyond [`CUT`] times the noise, the first cut from the median residual norms (an
+    /// outlier does not inflate it), the later ones from the noise of the inliers.
+    fn solve_robust(self) -> (Self, [f64; 2]) {
+        let (mut p, mut noise) = self.solve();
+        let mut scale = {
+            let norms = p.sample_norms();
+            let median = |k: usize| {
+                let mut v: Vec<f64> = norms.iter().map(|n| n[k]).filter(|&v| v > 0.0).collect();
+                v.sort_by(f64::total_cmp);
+                (v.get(v.len() / 2).copied().unwrap_or(0.0) / MAXWELL_MEDIAN).max(1e-15)
+            };
+            [median(0), median(1)]
+        };
+        for _ in 0..OUTLIER_ROUNDS {
+            let active: Vec<bool> = p
+                .sample_norms()
+                .iter()
+                .map(|n| n[0] <= CUT * scale[0] && n[1] <= CUT * scale[1])
+                .collect();
+            if active == p.active || active.iter().filter(|&&a| a).count() * 2 < active.len() {
+                break;
+            }
+            p.active = active;
+            (p, noise) = p.solve();
+            scale = noise;
+        }
+        (p, noise)
     }
 
     fn weighted_jacobian(&self, x: &DVector<f64>) -> DMatrix<f64> {
@@ -350,10 +466,20 @@ pub fn refine(
     let rotations = sweeps.iter().any(|s| s.rotations.is_some());
     // A link with Hayati's beta (nearly parallel axes) keeps b fixed and refines beta: b and
     // the next joint's offset move along nearly the same line, beta turns what b cannot.
-    let hayati = start
+    let hayati: Vec<bool> = start
         .joints
         .iter()
         .map(|j| j.dh().is_some_and(|d| d.beta != 0.0))
+        .collect();
+    let mut why: Vec<String> = hayati
+        .iter()
+        .map(|&h| {
+            if h {
+                "Hayati's form from the geometric extraction".to_string()
+            } else {
+                "standard DH".to_string()
+            }
+        })
         .collect();
     // The marker in the last frame, from the geometric leg: the mean of the points brought
     // into that frame, and likewise its rotation.
@@ -393,68 +519,420 @@ pub fn refine(
     if rotations {
         model.marker_rotation = nearest_rotation(&rot_sum);
     }
-    let mut problem = Problem {
+    let extent = measured_extent(start, home, sweeps, tool);
+    let x_start = model.start_vector(&marker);
+    let (mut x, mut noise, mut active) = fit(&model, home, sweeps, tool, x_start.clone());
+    let mut x0 = x_start;
+    // Links refined in standard DH whose axes are nearly parallel, or whose refined a or b
+    // left the measured geometry: refined again in Hayati's form (bounded offsets).
+    let (_, refined) = model.legs(&x);
+    let redo = hayati_candidates(&refined, home, &model.hayati, extent);
+    if !redo.is_empty() {
+        let (mut geometric, mut from) = (start.clone(), refined);
+        for (k, reason) in &redo {
+            geometric = hayati_form(&geometric, home, *k);
+            from = hayati_form(&from, home, *k);
+            model.hayati[*k] = true;
+            why[*k] = format!("Hayati's form: {reason}");
+        }
+        model.start = geometric;
+        x0 = model.start_vector(&marker);
+        let mut xh = x0.clone();
+        xh.rows_mut(0, BASE).copy_from(&x.rows(0, BASE));
+        let m = BASE + 4 * model.joints();
+        xh.rows_mut(m, x.len() - m)
+            .copy_from(&x.rows(m, x.len() - m));
+        for (i, j) in from.joints.iter().enumerate() {
+            let d = model.start_dh(j);
+            let third = if model.hayati[i] { d.beta } else { d.b };
+            for (k, v) in [d.a, d.alpha, third, d.theta].into_iter().enumerate() {
+                xh[BASE + 4 * i + k] = v;
+            }
+        }
+        (x, noise, active) = fit(&model, home, sweeps, tool, xh);
+    }
+    let problem = Problem {
         model: &model,
         home,
         sweeps,
         tool,
-        weights: [1.0, 1.0],
+        weights: [1.0 / noise[0], if rotations { 1.0 / noise[1] } else { 1.0 }],
         is_rotation: Vec::new(),
-        x: model.start_vector(&marker),
+        row_sample: Vec::new(),
+        active: active.clone(),
+        x: x.clone(),
     };
-    problem.is_rotation = problem.rotation_rows();
-    let x0 = problem.x.clone();
-    let (mut noise, mut rotation_noise) = (0.0, 0.0);
-    for _ in 0..ROUNDS {
-        let solver = LevenbergMarquardt::new().with_ftol(1e-14).with_xtol(1e-14);
-        let (solved, _) = solver.minimize(problem);
-        problem = solved;
-        // Noise levels from each kind of residual, over its share of the degrees of freedom.
-        let r = problem.raw(&problem.x);
-        let (mut ss, mut m) = ([0.0; 2], [0usize; 2]);
-        for (v, f) in r.iter().zip(&problem.is_rotation) {
-            ss[usize::from(*f)] += v * v;
-            m[usize::from(*f)] += 1;
-        }
-        let rank = identifiable_rank(&problem.weighted_jacobian(&problem.x));
-        let share = 1.0 - rank as f64 / (m[0] + m[1]).max(1) as f64;
-        let sigma = |k: usize| (ss[k] / (m[k] as f64 * share).max(1.0)).sqrt();
-        let (p, o) = (sigma(0).max(1e-15), sigma(1).max(1e-15));
-        let settled = (p - noise).abs() <= 1e-3 * p && (o - rotation_noise).abs() <= 1e-3 * o;
-        (noise, rotation_noise) = (p, o);
-        problem.weights = [1.0 / p, if rotations { 1.0 / o } else { 1.0 }];
-        if settled {
-            break;
-        }
-    }
+    let (is_rotation, row_sample) = problem.rotation_rows();
+    let problem = Problem {
+        is_rotation,
+        row_sample,
+        ..problem
+    };
     let j = problem.weighted_jacobian(&problem.x);
-    let (covariance, unidentifiable, free) = covariance(&j, &model.names());
     let names = model.names();
+    let (covariance, unidentifiable, free) = covariance(&j, &names);
     let parameters = names
         .iter()
         .enumerate()
         .map(|(k, name)| Parameter {
             name: name.clone(),
             start: x0[k],
-            value: problem.x[k],
+            value: x[k],
             sigma: (!free[k]).then(|| covariance[(k, k)].max(0.0).sqrt()),
         })
         .collect();
-    let x = problem.x.clone();
     let (sweep_rms, sweep_rotation_rms) = per_sweep(&problem);
+    let mut rejected = Vec::new();
+    let mut at = 0;
+    let sizes: Vec<usize> = sweeps
+        .iter()
+        .map(|s| s.points.len())
+        .chain([tool.len()])
+        .collect();
+    for &len in &sizes {
+        rejected.push((0..len).filter(|&k| !active[at + k]).collect());
+        at += len;
+    }
+    let checks = chi_square_checks(&problem, noise);
     let (_, leg) = model.legs(&x);
+    let forms = model
+        .hayati
+        .iter()
+        .zip(why)
+        .map(|(&h, why)| (h, why))
+        .collect();
     Ok(Refinement {
         leg,
         parameters,
         unidentifiable,
         sweep_rms,
         sweep_rotation_rms,
-        noise,
-        rotation_noise: rotations.then_some(rotation_noise),
+        noise: noise[0],
+        rotation_noise: rotations.then_some(noise[1]),
+        rejected,
+        samples: active.len(),
+        extent,
+        forms,
+        checks,
+        lines: None,
+        sizes,
         covariance,
         model,
         x,
     })
+}
+
+/// The robust least squares of [`Problem::solve_robust`] from `x0`: the solution, the noise
+/// levels and which samples are inliers.
+fn fit(
+    model: &Parameterization,
+    home: &[f64],
+    sweeps: &[SweepSamples],
+    tool: &[Vector3<f64>],
+    x0: DVector<f64>,
+) -> (DVector<f64>, [f64; 2], Vec<bool>) {
+    let mut problem = Problem {
+        model,
+        home,
+        sweeps,
+        tool,
+        weights: [1.0, 1.0],
+        is_rotation: Vec::new(),
+        row_sample: Vec::new(),
+        active: Vec::new(),
+        x: x0,
+    };
+    (problem.is_rotation, problem.row_sample) = problem.rotation_rows();
+    problem.active = vec![true; problem.samples()];
+    let (p, noise) = problem.solve_robust();
+    (p.x, noise, p.active)
+}
+
+/// Successive revolute axes within this angle of parallel are refined in Hayati's form.
+pub const NEARLY_PARALLEL_DEG: f64 = 5.0;
+
+/// The extent of the measured geometry, as [`super::extent`] has it: the largest distance
+/// between the axis points (the foot on each axis of its sweep's mean point, where a
+/// circle's centre lies; the mean point itself for a prismatic axis) and the tool point.
+fn measured_extent(leg: &Leg, home: &[f64], sweeps: &[SweepSamples], tool: &[Vector3<f64>]) -> f64 {
+    let mut frames = Vec::new();
+    fk::frames(leg, home, Frame::Trunk, &mut frames);
+    let mut points: Vec<Vector3<f64>> = sweeps
+        .iter()
+        .filter(|s| !s.points.is_empty())
+        .map(|s| {
+            let c = s.points.iter().sum::<Vector3<f64>>() / s.points.len() as f64;
+            let f = &frames[s.joint];
+            let (o, z) = (f.translation.vector, f.rotation * Vector3::z());
+            match leg.joints[s.joint].kind {
+                JointKind::Revolute => o + (c - o).dot(&z) * z,
+                JointKind::Prismatic => c,
+            }
+        })
+        .collect();
+    points.push(if tool.is_empty() {
+        fk::tool_pose(leg, home, Frame::Trunk).translation.vector
+    } else {
+        tool.iter().sum::<Vector3<f64>>() / tool.len() as f64
+    });
+    let mut e: f64 = 0.0;
+    for (i, p) in points.iter().enumerate() {
+        for q in &points[i + 1..] {
+            e = e.max((p - q).norm());
+        }
+    }
+    e
+}
+
+/// The links of `leg` (refined in standard DH) to refine in Hayati's form, with the reason:
+/// a revolute joint followed by a revolute joint whose axis is within
+/// [`NEARLY_PARALLEL_DEG`] of parallel, or within 45 deg with a refined |a| or |b| (its own or
+/// the next joint's) beyond [`super::EXTENT_FACTOR`] times the extent.
+fn hayati_candidates(
+    leg: &Leg,
+    home: &[f64],
+    hayati: &[bool],
+    extent: f64,
+) -> Vec<(usize, String)> {
+    let mut frames = Vec::new();
+    fk::frames(leg, home, Frame::Trunk, &mut frames);
+    let n = leg.joints.len();
+    let bound = super::EXTENT_FACTOR * extent;
+    let mut out = Vec::new();
+    for k in 0..n.saturating_sub(1) {
+        let (j, next) = (&leg.joints[k], &leg.joints[k + 1]);
+        if hayati[k] || j.kind != JointKind::Revolute || next.kind != JointKind::Revolute {
+            continue;
+        }
+        let (u, v) = (
+            frames[k].rotation * Vector3::z(),
+            frames[k + 1].rotation * Vector3::z(),
+        );
+        let angle = u.cross(&v).norm().atan2(u.dot(&v).abs());
+        let (d, dn) = (model_dh(j), model_dh(next));
+        let far = [("a", d.a), ("b", d.b), ("next b", dn.b)]
+            .into_iter()
+            .find(|(_, v)| v.abs() > bound);
+        if to_deg(angle) < NEARLY_PARALLEL_DEG {
+            out.push((
+                k,
+                format!(
+                    "axes {} and {} are {:.3} deg from parallel (below {NEARLY_PARALLEL_DEG} deg)",
+                    k + 1,
+                    k + 2,
+                    to_deg(angle)
+                ),
+            ));
+        } else if let (Some((what, v)), true) = (far, angle < std::f64::consts::FRAC_PI_4) {
+            out.push((
+                k,
+                format!(
+                    "axes {} and {} are {:.3} deg from parallel and the standard-DH refinement put {what} at {v:.4} m, beyond {} x the extent {extent:.4} m",
+                    k + 1,
+                    k + 2,
+                    to_deg(angle),
+                    super::EXTENT_FACTOR
+                ),
+            ));
+        }
+    }
+    out
+}
+
+fn model_dh(j: &Joint) -> Dh {
+    j.dh().copied().unwrap_or(Dh {
+        a: 0.0,
+        alpha: 0.0,
+        b: 0.0,
+        theta: 0.0,
+        beta: 0.0,
+    })
+}
+
+/// `leg` with the link of revolute joint `k` in Hayati's form (b = 0: the origin where axis
+/// k + 2 crosses the plane through frame k's origin normal to axis k + 1, x toward it and
+/// the tilt in beta; x reversed when that keeps theta within +-90 deg), and the next joint's
+/// b and theta taking up the moved frame: the forward kinematics is unchanged.
+fn hayati_form(leg: &Leg, home: &[f64], k: usize) -> Leg {
+    let mut frames = Vec::new();
+    fk::frames(leg, home, Frame::Trunk, &mut frames);
+    let (f0, f1) = (frames[k], frames[k + 1]);
+    // Axis k + 2 in the frame before joint k.
+    let local = f0.inverse() * f1;
+    let p = local.translation.vector;
+    let zn = local.rotation * Vector3::z();
+    let o = p - (p.z / zn.z) * zn;
+    let d = model_dh(&leg.joints[k]);
+    let (mut normal, mut a) = if o.norm() > 1e-12 {
+        (o / o.norm(), o.norm())
+    } else {
+        // Through the origin: x kept.
+        (
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), d.theta + home[k]) * Vector3::x(),
+            0.0,
+        )
+    };
+    let mut theta = wrap_pi(normal.y.atan2(normal.x) - home[k]);
+    if theta.abs() > std::f64::consts::FRAC_PI_2 {
+        normal = -normal;
+        a = -a;
+        theta = wrap_pi(theta + std::f64::consts::PI);
+    }
+    let y = Vector3::z().cross(&normal);
+    let (zx, zy, zz) = (zn.dot(&normal), zn.dot(&y), zn.z);
+    let alpha = (-zy).atan2(zz);
+    let beta = zx.atan2(zy.hypot(zz));
+    let mut joints = leg.joints.clone();
+    joints[k] = joints[k].relinked(Link::Standard(Dh {
+        a,
+        alpha,
+        b: 0.0,
+        theta,
+        beta,
+    }));
+    let moved = Leg::new(leg.name.clone(), *leg.base(), *leg.tool(), joints.clone());
+    fk::frames(&moved, home, Frame::Trunk, &mut frames);
+    // The new frame is the old one screwed along their common z.
+    let screw = f1.inverse() * frames[k + 1];
+    let shift = screw.translation.vector.z;
+    let x = screw.rotation * Vector3::x();
+    let turn = x.y.atan2(x.x);
+    let dn = model_dh(&joints[k + 1]);
+    let next_theta = match joints[k + 1].kind {
+        JointKind::Revolute => wrap_pi(dn.theta - turn),
+        JointKind::Prismatic => dn.theta - turn,
+    };
+    joints[k + 1] = joints[k + 1].relinked(Link::Standard(Dh {
+        b: dn.b - shift,
+        theta: next_theta,
+        ..dn
+    }));
+    Leg::new(leg.name.clone(), *leg.base(), *leg.tool(), joints)
+}
+
+/// Wilson–Hilferty's upper tail of the chi-square distribution with `k` degrees of freedom.
+fn chi_square_tail(x: f64, k: f64) -> f64 {
+    if k <= 0.0 {
+        return 1.0;
+    }
+    let h = 2.0 / (9.0 * k);
+    let z = ((x / k).cbrt() - (1.0 - h)) / h.sqrt();
+    0.5 * libm_erfc(z / std::f64::consts::SQRT_2)
+}
+
+/// The complementary error function (Numerical Recipes' erfcc, relative error below 1.2e-7).
+fn libm_erfc(x: f64) -> f64 {
+    let z = x.abs();
+    let t = 1.0 / (1.0 + 0.5 * z);
+    let r = t
+        * (-z * z - 1.265_512_23
+            + t * (1.000_023_68
+                + t * (0.374_091_96
+                    + t * (0.096_784_18
+                        + t * (-0.186_288_06
+                            + t * (0.278_868_07
+                                + t * (-1.135_203_98
+                                    + t * (1.488_515_87
+                                        + t * (-0.822_152_23 + t * 0.170_872_77)))))))))
+            .exp();
+    if x >= 0.0 { r } else { 2.0 - r }
+}
+
+/// Below this p a sweep's residuals are named as beyond the noise of all sweeps.
+pub const CHI_SQUARE_P: f64 = 1e-6;
+/// A sweep with more than this share of its samples rejected as outliers is named.
+const REJECTED_SHARE: f64 = 0.2;
+
+/// One self-check of the refinement.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Check {
+    /// What was checked, e.g. `sweep 2 positions`.
+    pub subject: String,
+    /// Whether it passed.
+    pub ok: bool,
+    /// One line: the figures, and what a failure may mean.
+    pub detail: String,
+}
+
+/// Per sweep, the chi-square of its inliers' position (and rotation) residuals against the
+/// noise estimated from all sweeps, and its share of outliers.
+fn chi_square_checks(p: &Problem<'_>, noise: [f64; 2]) -> Vec<Check> {
+    let r = p.raw(&p.x);
+    let rank = identifiable_rank(&p.weighted_jacobian(&p.x));
+    let rows = p.row_sample.iter().filter(|&&k| p.active[k]).count().max(1);
+    let share = 1.0 - rank as f64 / rows as f64;
+    let mut checks = Vec::new();
+    let mut at = 0; // row
+    let mut sample = 0;
+    for (i, s) in p.sweeps.iter().enumerate() {
+        let (mut ss, mut n, mut out) = ([0.0; 2], 0usize, 0usize);
+        for _ in &s.values {
+            let per = if s.rotations.is_some() { 6 } else { 3 };
+            if p.active[sample] {
+                ss[0] += r.rows(at, 3).norm_squared();
+                if per == 6 {
+                    ss[1] += r.rows(at + 3, 3).norm_squared();
+                }
+                n += 1;
+            } else {
+                out += 1;
+            }
+            at += per;
+            sample += 1;
+        }
+        let name = format!(
+            "sweep {} (joint {})",
+            i + 1,
+            p.model.start.joints[s.joint].name
+        );
+        let total = s.values.len().max(1);
+        let bad = out as f64 > REJECTED_SHARE * total as f64;
+        checks.push(Check {
+            subject: format!("{name} outliers"),
+            ok: !bad,
+            detail: format!(
+                "{name}: {out} of {total} samples rejected as outliers{}",
+                if bad {
+                    format!(
+                        ", more than {:.0} %: a bad sweep, a wrong model or a wrong unit",
+                        100.0 * REJECTED_SHARE
+                    )
+                } else {
+                    String::new()
+                }
+            ),
+        });
+        let kinds: &[(usize, &str, f64, &str)] = if s.rotations.is_some() {
+            &[
+                (0, "positions", 1e3, "mm"),
+                (1, "rotations", 180.0 / std::f64::consts::PI, "deg"),
+            ]
+        } else {
+            &[(0, "positions", 1e3, "mm")]
+        };
+        for &(k, what, scale, unit) in kinds {
+            let dof = 3.0 * n as f64 * share;
+            let x = ss[k] / (noise[k] * noise[k]);
+            let pv = chi_square_tail(x, dof);
+            let rms = (ss[k] / (3.0 * n.max(1) as f64)).sqrt();
+            let ok = pv >= CHI_SQUARE_P;
+            checks.push(Check {
+                subject: format!("{name} {what}"),
+                ok,
+                detail: format!(
+                    "{name} {what}: RMS {:.4} {unit} per component against the noise {:.4} {unit} of all sweeps, chi-square {x:.1} on {dof:.1} dof, p = {pv:.2e}{}",
+                    rms * scale,
+                    noise[k] * scale,
+                    if ok {
+                        String::new()
+                    } else {
+                        format!(" below {CHI_SQUARE_P:e}: far beyond the other sweeps (a bad sweep, a wrong model or a wrong unit)")
+                    }
+                ),
+            });
+        }
+    }
+    checks
 }
 
 /// The rotation nearest to `m` in the Frobenius norm (`U V^T` of its SVD, a reflection turned
@@ -556,18 +1034,88 @@ impl Refinement {
         &jw * &self.covariance * jw.transpose()
     }
 
+    /// Gives the input line of every sample (per sweep, then the tool samples), so that the
+    /// report and [`Refinement::outlier_summary`] name the rejected samples by their lines.
+    pub fn set_lines(&mut self, lines: Vec<Vec<u64>>) {
+        self.lines = Some(lines);
+    }
+
+    /// The rejected samples of group `g` (a sweep, or the tool samples after the last) by
+    /// input line when known, else by 1-based sample number.
+    fn rejected_numbers(&self, g: usize) -> Vec<u64> {
+        self.rejected[g]
+            .iter()
+            .map(|&k| match &self.lines {
+                Some(l) => l[g].get(k).copied().unwrap_or(k as u64 + 1),
+                None => k as u64 + 1,
+            })
+            .collect()
+    }
+
+    /// How many samples were rejected as outliers in all.
+    pub fn rejected_count(&self) -> usize {
+        self.rejected.iter().map(Vec::len).sum()
+    }
+
+    /// One line naming the rejected samples, e.g. `refinement rejected 3 of 204 samples as
+    /// outliers (sweep 2: lines 5, 9; tool: lines 3)`; `None` when there are none.
+    pub fn outlier_summary(&self) -> Option<String> {
+        let n = self.rejected_count();
+        if n == 0 {
+            return None;
+        }
+        let what = if self.lines.is_some() {
+            "lines"
+        } else {
+            "samples"
+        };
+        let last = self.rejected.len() - 1;
+        let parts: Vec<String> = (0..self.rejected.len())
+            .filter(|&g| !self.rejected[g].is_empty())
+            .map(|g| {
+                let name = if g == last {
+                    "tool".to_string()
+                } else {
+                    format!("sweep {}", g + 1)
+                };
+                let list: Vec<String> = self
+                    .rejected_numbers(g)
+                    .iter()
+                    .map(u64::to_string)
+                    .collect();
+                format!("{name}: {what} {}", list.join(", "))
+            })
+            .collect();
+        Some(format!(
+            "refinement rejected {n} of {} samples as outliers ({})",
+            self.samples,
+            parts.join("; ")
+        ))
+    }
+
+    /// The checks that failed, one line each.
+    pub fn warnings(&self) -> Vec<String> {
+        self.checks
+            .iter()
+            .filter(|c| !c.ok)
+            .map(|c| c.detail.clone())
+            .collect()
+    }
+
     /// The report of the refinement as JSON.
     pub fn to_json(&self) -> serde_json::Value {
         let params: Vec<_> = self
             .parameters
             .iter()
             .map(|p| {
-                serde_json::json!({
-                    "name": p.name,
-                    "geometric": p.start,
-                    "refined": p.value,
-                    "sigma": p.sigma,
-                })
+                // The unit is the name's: `theta1.a_m`, `base.rx_rad`.
+                let unit = p.name.rsplit('_').next().unwrap_or("si");
+                let mut o = serde_json::Map::new();
+                o.insert("name".into(), p.name.clone().into());
+                o.insert(format!("geometric_{unit}"), p.start.into());
+                o.insert(format!("refined_{unit}"), p.value.into());
+                o.insert(format!("sigma_{unit}"), p.sigma.into());
+                serde_json::Value::Object(o)
             })
             .collect();
         let combos: Vec<_> = self
@@ -584,13 +1132,65 @@ impl Refinement {
             })
             .collect();
         let n = self.sweep_rms.len() - 1;
+        let key = if self.lines.is_some() {
+            "rejected_lines"
+        } else {
+            "rejected_samples"
+        };
+        let outliers: Vec<_> = (0..n)
+            .map(|g| {
+                serde_json::json!({
+                    "sweep": g + 1,
+                    key: self.rejected_numbers(g),
+                    "samples": self.sizes[g],
+                })
+            })
+            .collect();
+        let forms: Vec<_> = self
+            .model
+            .start
+            .joints
+            .iter()
+            .zip(&self.forms)
+            .map(|(j, (h, why))| {
+                serde_json::json!({
+                    "joint": j.name,
+                    "form": if *h { "hayati" } else { "standard" },
+                    "why": why,
+                })
+            })
+            .collect();
+        let checks: Vec<_> = self
+            .checks
+            .iter()
+            .map(|c| {
+                serde_json::json!({
+                    "check": c.subject,
+                    "verdict": if c.ok { "ok" } else { "warning" },
+                    "detail": c.detail,
+                })
+            })
+            .collect();
         serde_json::json!({
-            "method": "Levenberg-Marquardt on every sample of every sweep and the tool samples; covariance from the SVD of the weighted Jacobian",
+            "method": "Levenberg-Marquardt on every sample of every sweep and the tool samples, outliers rejected and solved again until they settle; covariance from the SVD of the weighted Jacobian",
             "noise_sigma_m": self.noise,
             "orientation_noise_sigma_deg": self.rotation_noise.map(to_deg),
             "sweep_rms_m": self.sweep_rms[..n].to_vec(),
             "sweep_orientation_rms_deg": self.sweep_rotation_rms.iter().map(|r| r.map(to_deg)).collect::<Vec<_>>(),
             "tool_rms_m": self.sweep_rms[n],
+            "outliers": {
+                "rule": format!("a sample whose position residual or rotation residual (3 components each) exceeds {CUT:.3} noise sigmas (chi-square, 3 dof, 0.2 %); the first cut from the median residual norm / {MAXWELL_MEDIAN}, then from the inliers' noise, until the set settles"),
+                "rejected": self.rejected_count(),
+                "samples": self.samples,
+                "sweeps": outliers,
+                format!("tool_{key}"): self.rejected_numbers(n),
+            },
+            "extent_m": self.extent,
+            "links": forms,
+            "checks": {
+                "verdict": if self.checks.iter().all(|c| c.ok) { "ok" } else { "warnings" },
+                "list": checks,
+            },
             "parameters": params,
             "unidentifiable": combos,
             "note": format!("parameters in SI (m, rad); base and marker rotations are increments (rotation vectors); a parameter in an unidentifiable combination (singular value below {UNIDENTIFIABLE} of the largest) has no sigma"),

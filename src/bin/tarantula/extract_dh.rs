@@ -10,7 +10,7 @@ use tarantula::error::{Error, Location};
 use tarantula::fk::{self, Frame};
 use tarantula::identify::{self, Axis, ToolPoint};
 use tarantula::io::{Outputs, TableReader, TableWriter, json_output, read_json, write_json};
-use tarantula::joint_table::{JointColumns, joint_quantity};
+use tarantula::joint_table::JointColumns;
 use tarantula::model::{self, Leg, Model};
 use tarantula::units::{self, Quantity};
 
@@ -434,8 +434,9 @@ fn wheel_diff(
     Ok((stats, w.close()?))
 }
 
-/// Reads the sweep tables of --refine (joint values required, kinds as the axes') and the
-/// tool samples, and refines the geometric leg on them.
+/// Reads the sweep tables of --refine, the rows fit-joint rejected (from the axis files) and
+/// the tool samples, and refines the geometric leg on them; prints the outliers and the
+/// failed checks.
 fn refine_leg(args: &Args, axes: &[Axis], leg: &Leg, home: &[f64]) -> Result<identify::Refinement> {
     if args.refine.len() != axes.len() {
         return Err(usage(format!(
@@ -445,35 +446,27 @@ fn refine_leg(args: &Args, axes: &[Axis], leg: &Leg, home: &[f64]) -> Result<ide
         )));
     }
     let hidden = indicatif::ProgressBar::hidden();
-    let mut sweeps = Vec::new();
-    for (i, (path, axis)) in args.refine.iter().zip(axes).enumerate() {
-        let t = tarantula::fit::read_sweep(Some(path), None, &hidden)?;
-        let want = joint_quantity(axis.kind);
-        let values = match t.values {
-            Some(v) if t.values_quantity == Some(want) => v,
-            _ => return Err(Error::input(
-                Location::file(path),
-                format!(
-                    "the refinement needs the joint values: a column q_<{} unit> (axis {} is {})",
-                    want.name(),
-                    i + 1,
-                    axis.kind.name()
-                ),
-            )
-            .into()),
-        };
-        sweeps.push(identify::SweepSamples {
-            joint: i,
-            values,
-            points: t.points,
-            rotations: t.rotations,
+    let mut inputs = Vec::new();
+    for (path, axis_file) in args.refine.iter().zip(&args.inputs) {
+        inputs.push(identify::SweepInput {
+            name: path.clone(),
+            axis_name: axis_file.clone(),
+            table: tarantula::fit::read_sweep(Some(path), None, &hidden)?,
+            rejected_lines: identify::axis_rejected_lines(&read_json(Some(axis_file))?),
         });
     }
     let tool = match &args.tool {
-        Some(path) => read_points(path)?,
-        None => Vec::new(),
+        Some(path) => tarantula::fit::read_sweep(Some(path), None, &hidden)?,
+        None => Default::default(),
     };
-    Ok(identify::refine(leg, home, &sweeps, &tool)?)
+    let r = identify::refine_sweeps(leg, axes, home, &inputs, &tool)?;
+    if let Some(line) = r.outlier_summary() {
+        eprintln!("tarantula: {line}");
+    }
+    for w in r.warnings() {
+        eprintln!("tarantula: warning: {w}");
+    }
+    Ok(r)
 }
 
 fn read_axis(path: &str) -> Result<Axis> {
