@@ -28,6 +28,29 @@ const MAXWELL_MEDIAN: f64 = 1.538_172;
 /// At most this many rounds of rejecting outliers and solving again.
 const OUTLIER_ROUNDS: usize = 10;
 
+/// How the refinement treats its samples.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RefineOptions {
+    /// Reject the samples whose residual is beyond [`CUT`] noise sigmas and solve again
+    /// (default); `false` keeps every sample (plain least squares).
+    pub reject: bool,
+    /// The position noise per coordinate (m) the user states: the weights, the outlier cut
+    /// and the chi-square tests use it; `None` estimates it from the residuals.
+    pub noise_m: Option<f64>,
+    /// The orientation noise per axis (rad) the user states, likewise.
+    pub rotation_noise_rad: Option<f64>,
+}
+
+impl Default for RefineOptions {
+    fn default() -> Self {
+        RefineOptions {
+            reject: true,
+            noise_m: None,
+            rotation_noise_rad: None,
+        }
+    }
+}
+
 /// One sweep: joint `joint` moved through `values` (SI), the others at home.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SweepSamples {
@@ -94,9 +117,26 @@ pub struct Refinement {
     lines: Option<Vec<Vec<u64>>>,
     /// Per sweep, then for the tool samples, how many samples.
     sizes: Vec<usize>,
+    /// Per sweep, the index of its joint.
+    sweep_joints: Vec<usize>,
+    /// Per sweep, where it came from, when known.
+    sources: Option<Vec<SweepSource>>,
+    /// The options it ran with.
+    options: RefineOptions,
     covariance: DMatrix<f64>,
     model: Parameterization,
     x: DVector<f64>,
+}
+
+/// Where a sweep of the refinement came from, for the report.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SweepSource {
+    /// The sweep table.
+    pub file: String,
+    /// The axis document given at its position.
+    pub axis_file: String,
+    /// The input lines `fit-joint` rejected (left out before the refinement).
+    pub fit_joint_rejected_lines: Vec<u64>,
 }
 
 /// How the parameter vector maps to legs.
@@ -234,6 +274,8 @@ struct Problem<'a> {
     row_sample: Vec<usize>,
     /// Which samples take part (the others are outliers, their rows weighted 0).
     active: Vec<bool>,
+    /// The noise levels the user stated (positions, orientations).
+    stated: [Option<f64>; 2],
     x: DVector<f64>,
 }
 
@@ -342,9 +384,12 @@ impl Problem<'_> {
             let share = 1.0 - rank as f64 / (m[0] + m[1]).max(1) as f64;
             let sigma = |k: usize| (ss[k] / (m[k] as f64 * share).max(1.0)).sqrt();
             let (p, o) = (sigma(0).max(1e-15), sigma(1).max(1e-15));
-            let settled = (p - noise[0]).abs() <= 1e-3 * p && (o - noise[1]).abs() <= 1e-3 * o;
+            // The weights: the stated noise where given, else the estimate.
+            let (wp, wo) = (self.stated[0].unwrap_or(p), self.stated[1].unwrap_or(o));
+            let settled = (wp - 1.0 / self.weights[0]).abs() <= 1e-3 * wp
+                && (!rotations || (wo - 1.0 / self.weights[1]).abs() <= 1e-3 * wo);
             noise = [p, o];
-            self.weights = [1.0 / p, if rotations { 1.0 / o } else { 1.0 }];
+            self.weights = [1.0 / wp, if rotations { 1.0 / wo } else { 1.0 }];
             if settled {
                 break;
             }
@@ -356,8 +401,14 @@ impl Problem<'_> {
     /// settles: a sample is an outlier when its position residual or its rotation residual
     /// is beyond [`CUT`] times the noise, the first cut from the median residual norms (an
     /// outlier does not inflate it), the later ones from the noise of the inliers.
-    fn solve_robust(self) -> (Self, [f64; 2]) {
+    fn solve_robust(self, reject: bool) -> (Self, [f64; 2]) {
         let (mut p, mut noise) = self.solve();
+        if !reject {
+            return (p, noise);
+        }
+        let stated = p.stated;
+        let cut_scale =
+            |noise: [f64; 2]| [stated[0].unwrap_or(noise[0]), stated[1].unwrap_or(noise[1])];
         let mut scale = {
             let norms = p.sample_norms();
             let median = |k: usize| {
@@ -365,7 +416,7 @@ impl Problem<'_> {
                 v.sort_by(f64::total_cmp);
                 (v.get(v.len() / 2).copied().unwrap_or(0.0) / MAXWELL_MEDIAN).max(1e-15)
             };
-            [median(0), median(1)]
+            cut_scale([median(0), median(1)])
         };
         for _ in 0..OUTLIER_ROUNDS {
             let active: Vec<bool> = p
@@ -378,7 +429,7 @@ impl Problem<'_> {
             }
             p.active = active;
             (p, noise) = p.solve();
-            scale = noise;
+            scale = cut_scale(noise);
         }
         (p, noise)
     }
@@ -425,13 +476,36 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_> {
 
 /// Refines `start` (a standard-DH leg from [`super::identify_leg`], base in the measurement
 /// frame, tool at the tool point) on the sweeps, the home values they were taken at and the
-/// tool point samples.
+/// tool point samples, with the default options (outliers rejected, noise estimated).
 pub fn refine(
     start: &Leg,
     home: &[f64],
     sweeps: &[SweepSamples],
     tool: &[Vector3<f64>],
 ) -> Result<Refinement> {
+    refine_with(start, home, sweeps, tool, &RefineOptions::default())
+}
+
+/// [`refine`] with `options`.
+pub fn refine_with(
+    start: &Leg,
+    home: &[f64],
+    sweeps: &[SweepSamples],
+    tool: &[Vector3<f64>],
+    options: &RefineOptions,
+) -> Result<Refinement> {
+    let stated = [options.noise_m, options.rotation_noise_rad];
+    for (v, what) in stated
+        .iter()
+        .zip(["position noise (m)", "orientation noise (rad)"])
+    {
+        if v.is_some_and(|v| !(v.is_finite() && v > 0.0)) {
+            return Err(Error::geometry(format!(
+                "the stated {what} must be positive, found {}",
+                v.unwrap_or_default()
+            )));
+        }
+    }
     let n = start.joints.len();
     if home.len() != n {
         return Err(Error::geometry(format!(
@@ -521,7 +595,7 @@ pub fn refine(
     }
     let extent = measured_extent(start, home, sweeps, tool);
     let x_start = model.start_vector(&marker);
-    let (mut x, mut noise, mut active) = fit(&model, home, sweeps, tool, x_start.clone());
+    let (mut x, mut noise, mut active) = fit(&model, home, sweeps, tool, x_start.clone(), options);
     let mut x0 = x_start;
     // Links refined in standard DH whose axes are nearly parallel, or whose refined a or b
     // left the measured geometry: refined again in Hayati's form (bounded offsets).
@@ -549,17 +623,25 @@ pub fn refine(
                 xh[BASE + 4 * i + k] = v;
             }
         }
-        (x, noise, active) = fit(&model, home, sweeps, tool, xh);
+        (x, noise, active) = fit(&model, home, sweeps, tool, xh, options);
     }
     let problem = Problem {
         model: &model,
         home,
         sweeps,
         tool,
-        weights: [1.0 / noise[0], if rotations { 1.0 / noise[1] } else { 1.0 }],
+        weights: [
+            1.0 / stated[0].unwrap_or(noise[0]),
+            if rotations {
+                1.0 / stated[1].unwrap_or(noise[1])
+            } else {
+                1.0
+            },
+        ],
         is_rotation: Vec::new(),
         row_sample: Vec::new(),
         active: active.clone(),
+        stated,
         x: x.clone(),
     };
     let (is_rotation, row_sample) = problem.rotation_rows();
@@ -616,6 +698,9 @@ pub fn refine(
         checks,
         lines: None,
         sizes,
+        sweep_joints: sweeps.iter().map(|s| s.joint).collect(),
+        sources: None,
+        options: *options,
         covariance,
         model,
         x,
@@ -630,21 +715,27 @@ fn fit(
     sweeps: &[SweepSamples],
     tool: &[Vector3<f64>],
     x0: DVector<f64>,
+    options: &RefineOptions,
 ) -> (DVector<f64>, [f64; 2], Vec<bool>) {
+    let stated = [options.noise_m, options.rotation_noise_rad];
     let mut problem = Problem {
         model,
         home,
         sweeps,
         tool,
-        weights: [1.0, 1.0],
+        weights: [
+            1.0 / stated[0].unwrap_or(1.0),
+            1.0 / stated[1].unwrap_or(1.0),
+        ],
         is_rotation: Vec::new(),
         row_sample: Vec::new(),
         active: Vec::new(),
+        stated,
         x: x0,
     };
     (problem.is_rotation, problem.row_sample) = problem.rotation_rows();
     problem.active = vec![true; problem.samples()];
-    let (p, noise) = problem.solve_robust();
+    let (p, noise) = problem.solve_robust(options.reject);
     (p.x, noise, p.active)
 }
 
@@ -846,24 +937,96 @@ const REJECTED_SHARE: f64 = 0.2;
 /// One self-check of the refinement.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Check {
-    /// What was checked, e.g. `sweep 2 positions`.
+    /// What was checked, e.g. `sweep 2 (joint b2) positions`, `refinement rotations`.
     pub subject: String,
+    /// The sweep it is about (0-based), `None` for the whole refinement.
+    pub sweep: Option<usize>,
     /// Whether it passed.
     pub ok: bool,
     /// One line: the figures, and what a failure may mean.
     pub detail: String,
+    /// The chi-square statistic and its degrees of freedom, for a chi-square test.
+    pub chi_square: Option<(f64, f64)>,
+    /// Its p value (the upper tail; the lower one for a stated noise larger than the
+    /// residuals show).
+    pub p: Option<f64>,
+}
+
+/// The noise the sweeps' own axis fits estimate, pooled over the sweeps, with the degrees of
+/// freedom of the pool, for positions and orientations (`None` where no sweep has them).
+fn sweep_fit_noise(p: &Problem<'_>) -> [Option<(f64, f64)>; 2] {
+    let mut at = 0;
+    let (mut ss, mut dof) = ([0.0; 2], [0.0; 2]);
+    for s in p.sweeps {
+        let keep: Vec<usize> = (0..s.values.len()).filter(|&k| p.active[at + k]).collect();
+        at += s.values.len();
+        let kind = match p.model.start.joints[s.joint].kind {
+            JointKind::Revolute => crate::fit::KindChoice::Revolute,
+            JointKind::Prismatic => crate::fit::KindChoice::Prismatic,
+        };
+        let points: Vec<_> = keep.iter().map(|&k| s.points[k]).collect();
+        let values: Vec<_> = keep.iter().map(|&k| s.values[k]).collect();
+        let rots: Option<Vec<_>> = s
+            .rotations
+            .as_ref()
+            .map(|r| keep.iter().map(|&k| r[k]).collect());
+        let options = crate::fit::FitOptions {
+            kind,
+            robust: false,
+        };
+        let Ok(f) = crate::fit::fit_poses(&points, rots.as_deref(), Some(&values), options) else {
+            continue;
+        };
+        let n = keep.len() as f64;
+        // A circle (or line) has 6 (or 4) parameters in the positions, the orientations 3.
+        let d = (3.0 * n - 6.0).max(0.0);
+        if f.noise.is_finite() && d > 0.0 {
+            ss[0] += f.noise * f.noise * d;
+            dof[0] += d;
+        }
+        if let Some(o) = f.orientation_noise.filter(|o| o.is_finite()) {
+            let d = (3.0 * n - 3.0).max(0.0);
+            ss[1] += o * o * d;
+            dof[1] += d;
+        }
+    }
+    [0, 1].map(|k| (dof[k] > 0.0).then(|| ((ss[k] / dof[k]).sqrt(), dof[k])))
+}
+
+/// The upper tail of the standard normal distribution.
+fn normal_tail(z: f64) -> f64 {
+    0.5 * libm_erfc(z / std::f64::consts::SQRT_2)
 }
 
 /// Per sweep, the chi-square of its inliers' position (and rotation) residuals against the
-/// noise estimated from all sweeps, and its share of outliers.
+/// stated noise, else the noise estimated from all sweeps, and its share of outliers; for the
+/// whole refinement, the chi-square of every inlier against the stated noise, else the
+/// refinement's noise against the noise the sweeps' own axis fits show (sweeps that do not
+/// fit one chain).
 fn chi_square_checks(p: &Problem<'_>, noise: [f64; 2]) -> Vec<Check> {
+    let reference = [
+        p.stated[0].unwrap_or(noise[0]),
+        p.stated[1].unwrap_or(noise[1]),
+    ];
     let r = p.raw(&p.x);
     let rank = identifiable_rank(&p.weighted_jacobian(&p.x));
     let rows = p.row_sample.iter().filter(|&&k| p.active[k]).count().max(1);
     let share = 1.0 - rank as f64 / rows as f64;
+    let kinds_rot: [(usize, &str, f64, &str); 2] = [
+        (0, "positions", 1e3, "mm"),
+        (1, "rotations", 180.0 / std::f64::consts::PI, "deg"),
+    ];
+    let against = |k: usize| {
+        if p.stated[k].is_some() {
+            "the stated noise"
+        } else {
+            "the noise of all sweeps"
+        }
+    };
     let mut checks = Vec::new();
     let mut at = 0; // row
     let mut sample = 0;
+    let mut total = ([0.0; 2], [0usize; 2]);
     for (i, s) in p.sweeps.iter().enumerate() {
         let (mut ss, mut n, mut out) = ([0.0; 2], 0usize, 0usize);
         for _ in &s.values {
@@ -880,18 +1043,25 @@ fn chi_square_checks(p: &Problem<'_>, noise: [f64; 2]) -> Vec<Check> {
             at += per;
             sample += 1;
         }
+        total.0[0] += ss[0];
+        total.1[0] += 3 * n;
+        if s.rotations.is_some() {
+            total.0[1] += ss[1];
+            total.1[1] += 3 * n;
+        }
         let name = format!(
             "sweep {} (joint {})",
             i + 1,
             p.model.start.joints[s.joint].name
         );
-        let total = s.values.len().max(1);
-        let bad = out as f64 > REJECTED_SHARE * total as f64;
+        let count = s.values.len().max(1);
+        let bad = out as f64 > REJECTED_SHARE * count as f64;
         checks.push(Check {
             subject: format!("{name} outliers"),
+            sweep: Some(i),
             ok: !bad,
             detail: format!(
-                "{name}: {out} of {total} samples rejected as outliers{}",
+                "{name}: {out} of {count} samples rejected as outliers{}",
                 if bad {
                     format!(
                         ", more than {:.0} %: a bad sweep, a wrong model or a wrong unit",
@@ -901,34 +1071,100 @@ fn chi_square_checks(p: &Problem<'_>, noise: [f64; 2]) -> Vec<Check> {
                     String::new()
                 }
             ),
+            chi_square: None,
+            p: None,
         });
-        let kinds: &[(usize, &str, f64, &str)] = if s.rotations.is_some() {
-            &[
-                (0, "positions", 1e3, "mm"),
-                (1, "rotations", 180.0 / std::f64::consts::PI, "deg"),
-            ]
+        let kinds = if s.rotations.is_some() {
+            &kinds_rot[..]
         } else {
-            &[(0, "positions", 1e3, "mm")]
+            &kinds_rot[..1]
         };
         for &(k, what, scale, unit) in kinds {
             let dof = 3.0 * n as f64 * share;
-            let x = ss[k] / (noise[k] * noise[k]);
+            let x = ss[k] / (reference[k] * reference[k]);
             let pv = chi_square_tail(x, dof);
             let rms = (ss[k] / (3.0 * n.max(1) as f64)).sqrt();
             let ok = pv >= CHI_SQUARE_P;
             checks.push(Check {
                 subject: format!("{name} {what}"),
+                sweep: Some(i),
                 ok,
                 detail: format!(
-                    "{name} {what}: RMS {:.4} {unit} per component against the noise {:.4} {unit} of all sweeps, chi-square {x:.1} on {dof:.1} dof, p = {pv:.2e}{}",
+                    "{name} {what}: RMS {:.4} {unit} per component against {} {:.4} {unit}, chi-square {x:.1} on {dof:.1} dof, p = {pv:.2e}{}",
                     rms * scale,
-                    noise[k] * scale,
+                    against(k),
+                    reference[k] * scale,
                     if ok {
                         String::new()
+                    } else if p.stated[k].is_some() {
+                        format!(" below {CHI_SQUARE_P:e}: beyond the stated noise (outliers left in, a bad sweep, a wrong model or a wrong unit)")
                     } else {
                         format!(" below {CHI_SQUARE_P:e}: far beyond the other sweeps (a bad sweep, a wrong model or a wrong unit)")
                     }
                 ),
+                chi_square: Some((x, dof)),
+                p: Some(pv),
+            });
+        }
+    }
+    // The whole refinement.
+    let pooled = sweep_fit_noise(p);
+    for &(k, what, scale, unit) in &kinds_rot {
+        let m = total.1[k];
+        if m == 0 {
+            continue;
+        }
+        let dof = m as f64 * share;
+        let rms = (total.0[k] / m as f64).sqrt();
+        if let Some(sigma) = p.stated[k] {
+            let x = total.0[k] / (sigma * sigma);
+            let upper = chi_square_tail(x, dof);
+            let lower = 1.0 - upper;
+            let ok = upper >= CHI_SQUARE_P && lower >= CHI_SQUARE_P;
+            checks.push(Check {
+                subject: format!("refinement {what}"),
+                sweep: None,
+                ok,
+                detail: format!(
+                    "refinement {what}: RMS {:.4} {unit} per component against the stated noise {:.4} {unit}, chi-square {x:.1} on {dof:.1} dof, p = {:.2e}{}",
+                    rms * scale,
+                    sigma * scale,
+                    upper.min(lower),
+                    if upper < CHI_SQUARE_P {
+                        format!(" below {CHI_SQUARE_P:e}: the residuals are beyond the stated noise (outliers left in, a bad sweep, a wrong model or the noise understated)")
+                    } else if lower < CHI_SQUARE_P {
+                        format!(" below {CHI_SQUARE_P:e}: the residuals are well within the stated noise (the noise overstated; the sigmas are too large)")
+                    } else {
+                        String::new()
+                    }
+                ),
+                chi_square: Some((x, dof)),
+                p: Some(upper.min(lower)),
+            });
+        } else if let Some((own, own_dof)) = pooled[k] {
+            // The variance ratio of the refinement (one chain) over the sweeps' own fits (one
+            // axis each, free): its logarithm is normal with variance 2/d1 + 2/d2.
+            let est = noise[k];
+            let ratio = (est * est) / (own * own).max(1e-300);
+            let z = ratio.ln() / (2.0 / dof.max(1.0) + 2.0 / own_dof).sqrt();
+            let pv = normal_tail(z);
+            let ok = pv >= CHI_SQUARE_P;
+            checks.push(Check {
+                subject: format!("refinement {what}"),
+                sweep: None,
+                ok,
+                detail: format!(
+                    "refinement {what}: noise {:.4} {unit} per component, the sweeps' own axis fits {:.4} {unit}, variance ratio {ratio:.3} on {dof:.1} and {own_dof:.1} dof, p = {pv:.2e}{}",
+                    est * scale,
+                    own * scale,
+                    if ok {
+                        String::new()
+                    } else {
+                        format!(" below {CHI_SQUARE_P:e}: the sweeps do not fit one chain (wrong home values, a sweep of another joint or leg, a wrong model or a wrong unit)")
+                    }
+                ),
+                chi_square: Some((ratio * dof, dof)),
+                p: Some(pv),
             });
         }
     }
@@ -1038,6 +1274,26 @@ impl Refinement {
     /// report and [`Refinement::outlier_summary`] name the rejected samples by their lines.
     pub fn set_lines(&mut self, lines: Vec<Vec<u64>>) {
         self.lines = Some(lines);
+    }
+
+    /// Gives where each sweep came from (the report names the files and the rows
+    /// `fit-joint` rejected).
+    pub fn set_sources(&mut self, sources: Vec<SweepSource>) {
+        self.sources = Some(sources);
+    }
+
+    /// `ok` when every check passed, else the failed checks' lines.
+    fn verdict(checks: &[&Check]) -> serde_json::Value {
+        let bad: Vec<&str> = checks
+            .iter()
+            .filter(|c| !c.ok)
+            .map(|c| c.detail.as_str())
+            .collect();
+        if bad.is_empty() {
+            "ok".into()
+        } else {
+            bad.into()
+        }
     }
 
     /// The rejected samples of group `g` (a sweep, or the tool samples after the last) by
@@ -1160,26 +1416,62 @@ impl Refinement {
                 })
             })
             .collect();
-        let checks: Vec<_> = self
-            .checks
-            .iter()
-            .map(|c| {
+
+        let check_json = |c: &Check| {
+            serde_json::json!({
+                "check": c.subject,
+                "verdict": if c.ok { "ok" } else { "warning" },
+                "chi_square": c.chi_square.map(|v| v.0),
+                "dof": c.chi_square.map(|v| v.1),
+                "p": c.p,
+                "detail": c.detail,
+            })
+        };
+        let per_sweep: Vec<_> = (0..n)
+            .map(|g| {
+                let mine: Vec<&Check> = self.checks.iter().filter(|c| c.sweep == Some(g)).collect();
+                let source = self.sources.as_ref().and_then(|s| s.get(g));
                 serde_json::json!({
-                    "check": c.subject,
-                    "verdict": if c.ok { "ok" } else { "warning" },
-                    "detail": c.detail,
+                    "sweep": g + 1,
+                    "joint": self.model.start.joints[self.sweep_joints[g]].name,
+                    "file": source.map(|s| s.file.clone()),
+                    "axis_file": source.map(|s| s.axis_file.clone()),
+                    "samples": self.sizes[g],
+                    "fit_joint_rejected_lines": source.map(|s| s.fit_joint_rejected_lines.clone()).unwrap_or_default(),
+                    key: self.rejected_numbers(g),
+                    "rms_m": self.sweep_rms[g],
+                    "orientation_rms_deg": self.sweep_rotation_rms[g].map(to_deg),
+                    "checks": mine.iter().map(|c| check_json(c)).collect::<Vec<_>>(),
+                    "verdict": Self::verdict(&mine),
                 })
             })
             .collect();
+        let whole: Vec<&Check> = self.checks.iter().filter(|c| c.sweep.is_none()).collect();
+        let all: Vec<&Check> = self.checks.iter().collect();
+        let method = if self.options.reject {
+            "Levenberg-Marquardt on every sample of every sweep and the tool samples, outliers rejected and solved again until they settle; covariance from the SVD of the weighted Jacobian"
+        } else {
+            "Levenberg-Marquardt on every sample of every sweep and the tool samples, every sample kept (--keep-outliers); covariance from the SVD of the weighted Jacobian"
+        };
         serde_json::json!({
-            "method": "Levenberg-Marquardt on every sample of every sweep and the tool samples, outliers rejected and solved again until they settle; covariance from the SVD of the weighted Jacobian",
+            "method": method,
+            "verdict": Self::verdict(&all),
+            "reject_outliers": self.options.reject,
+            "stated_noise_sigma_m": self.options.noise_m,
+            "stated_orientation_noise_sigma_deg": self.options.rotation_noise_rad.map(to_deg),
             "noise_sigma_m": self.noise,
             "orientation_noise_sigma_deg": self.rotation_noise.map(to_deg),
             "sweep_rms_m": self.sweep_rms[..n].to_vec(),
             "sweep_orientation_rms_deg": self.sweep_rotation_rms.iter().map(|r| r.map(to_deg)).collect::<Vec<_>>(),
             "tool_rms_m": self.sweep_rms[n],
             "outliers": {
-                "rule": format!("a sample whose position residual or rotation residual (3 components each) exceeds {CUT:.3} noise sigmas (chi-square, 3 dof, 0.2 %); the first cut from the median residual norm / {MAXWELL_MEDIAN}, then from the inliers' noise, until the set settles"),
+                "rule": if !self.options.reject {
+                    "none rejected: every sample kept (--keep-outliers)".to_string()
+                } else if self.options.noise_m.is_some() {
+                    format!("a sample whose position residual or rotation residual (3 components each) exceeds {CUT:.3} noise sigmas (chi-square, 3 dof, 0.2 %) of the stated noise (the estimated one for rotations when only positions' is stated), until the set settles")
+                } else {
+                    format!("a sample whose position residual or rotation residual (3 components each) exceeds {CUT:.3} noise sigmas (chi-square, 3 dof, 0.2 %); the first cut from the median residual norm / {MAXWELL_MEDIAN}, then from the inliers' noise, until the set settles")
+                },
                 "rejected": self.rejected_count(),
                 "samples": self.samples,
                 "sweeps": outliers,
@@ -1187,9 +1479,14 @@ impl Refinement {
             },
             "extent_m": self.extent,
             "links": forms,
+            "sweeps": per_sweep,
+            "whole": {
+                "checks": whole.iter().map(|c| check_json(c)).collect::<Vec<_>>(),
+                "verdict": Self::verdict(&whole),
+            },
             "checks": {
                 "verdict": if self.checks.iter().all(|c| c.ok) { "ok" } else { "warnings" },
-                "list": checks,
+                "list": all.iter().map(|c| check_json(c)).collect::<Vec<_>>(),
             },
             "parameters": params,
             "unidentifiable": combos,

@@ -2,7 +2,7 @@
 //! table checked against the axis given at its position (does its moving joint turn about
 //! that axis, by as much as its joint column says?) before [`super::refine`] runs on them.
 
-use super::{Axis, Refinement, SweepSamples, refine};
+use super::{Axis, RefineOptions, Refinement, SweepSamples, SweepSource, refine_with};
 use crate::dh::JointKind;
 use crate::error::{Error, Location, Result};
 use crate::fit::{self, FitOptions, KindChoice, SweepTable, any_perpendicular};
@@ -156,6 +156,7 @@ pub fn refine_sweeps(
     home: &[f64],
     inputs: &[SweepInput],
     tool: &SweepTable,
+    options: &RefineOptions,
 ) -> Result<Refinement> {
     if inputs.len() != axes.len() {
         return Err(Error::geometry(format!(
@@ -257,7 +258,22 @@ pub fn refine_sweeps(
     }
     let (tool_samples, tool_lines, _) = kept(tool, &[]);
     lines.push(tool_lines);
-    let mut r = refine(leg, home, &sweeps, &tool_samples.points)?;
+    let mut r = refine_with(leg, home, &sweeps, &tool_samples.points, options)?;
     r.set_lines(lines);
+    r.set_sources(
+        inputs
+            .iter()
+            .map(|i| SweepSource {
+                file: i.name.clone(),
+                axis_file: i.axis_name.clone(),
+                fit_joint_rejected_lines: i
+                    .rejected_lines
+                    .iter()
+                    .copied()
+                    .filter(|l| i.table.lines.contains(l))
+                    .collect(),
+            })
+            .collect(),
+    );
     Ok(r)
 }

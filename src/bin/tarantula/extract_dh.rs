@@ -56,6 +56,18 @@ pub struct Args {
     /// combinations and the residual per sweep (default: the geometric identification alone).
     #[arg(long, num_args = 1..)]
     refine: Vec<String>,
+    /// With --refine: keep every sample (plain least squares) instead of rejecting the
+    /// samples whose position or rotation residual is beyond 3.85 noise sigmas (the default;
+    /// the rows fit-joint rejected are left out either way).
+    #[arg(long)]
+    keep_outliers: bool,
+    /// With --refine: the position noise per coordinate (m) of the sweeps, for the weights,
+    /// the outlier cut and the chi-square tests (default: estimated from the residuals).
+    #[arg(long)]
+    noise_sigma_m: Option<f64>,
+    /// With --refine: the orientation noise per axis (deg) likewise (default: estimated).
+    #[arg(long)]
+    orientation_noise_sigma_deg: Option<f64>,
     /// The trunk (reference) frame in the measurement frame, as a transform JSON
     /// (`translation_m` and `rotation`/`rpy_deg`/`quaternion`): the leg's base is expressed in it
     /// (default: the measurement frame).
@@ -147,6 +159,15 @@ fn run_leg(args: &Args, nominal: Option<&Model>) -> Result<()> {
             sigma: axes[n - 1].position_sigma,
         },
     };
+    if args.refine.is_empty()
+        && (args.keep_outliers
+            || args.noise_sigma_m.is_some()
+            || args.orientation_noise_sigma_deg.is_some())
+    {
+        return Err(usage(
+            "--keep-outliers, --noise-sigma-m and --orientation-noise-sigma-deg apply with --refine",
+        ));
+    }
     let mut id = identify::identify_leg(&args.name, &names, &axes, &tool, &home)?;
     let refinement = if args.refine.is_empty() {
         None
@@ -459,7 +480,7 @@ fn refine_leg(args: &Args, axes: &[Axis], leg: &Leg, home: &[f64]) -> Result<ide
         Some(path) => tarantula::fit::read_sweep(Some(path), None, &hidden)?,
         None => Default::default(),
     };
-    let r = identify::refine_sweeps(leg, axes, home, &inputs, &tool)?;
+    let r = identify::refine_sweeps(leg, axes, home, &inputs, &tool, &refine_options(args)?)?;
     if let Some(line) = r.outlier_summary() {
         eprintln!("tarantula: {line}");
     }
@@ -467,6 +488,25 @@ fn refine_leg(args: &Args, axes: &[Axis], leg: &Leg, home: &[f64]) -> Result<ide
         eprintln!("tarantula: warning: {w}");
     }
     Ok(r)
+}
+
+/// The refinement's options from --keep-outliers and the stated noise levels.
+fn refine_options(args: &Args) -> Result<identify::RefineOptions> {
+    let positive = |v: Option<f64>, flag: &str| match v {
+        Some(x) if !(x.is_finite() && x > 0.0) => Err(usage(format!(
+            "--{flag} must be a positive number, found {x}"
+        ))),
+        _ => Ok(v),
+    };
+    Ok(identify::RefineOptions {
+        reject: !args.keep_outliers,
+        noise_m: positive(args.noise_sigma_m, "noise-sigma-m")?,
+        rotation_noise_rad: positive(
+            args.orientation_noise_sigma_deg,
+            "orientation-noise-sigma-deg",
+        )?
+        .map(f64::to_radians),
+    })
 }
 
 fn read_axis(path: &str) -> Result<Axis> {
