@@ -36,8 +36,8 @@ mod sweeps;
 use construct::{Decision, construct};
 pub use construct::{EXTENT_FACTOR, extent};
 pub use refine::{
-    CHI_SQUARE_P, CUT, Check, Combination, NEARLY_PARALLEL_DEG, Parameter, RefineOptions,
-    Refinement, SweepSamples, SweepSource, refine, refine_with,
+    CHI_SQUARE_P, CUT_P_MAX, Check, Combination, FALSE_REJECTIONS, NEARLY_PARALLEL_DEG, Parameter,
+    RefineOptions, Refinement, SweepSamples, SweepSource, outlier_cut, refine, refine_with,
 };
 pub use sweeps::{SPAN_RATIO, SweepInput, refine_sweeps};
 

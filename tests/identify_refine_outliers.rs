@@ -16,7 +16,7 @@ use std::path::{Path, PathBuf};
 use tarantula::dh::JointKind;
 use tarantula::fit::{self, FitOptions, KindChoice};
 use tarantula::fk::{self, Frame};
-use tarantula::identify::{self, SweepSamples, ToolPoint};
+use tarantula::identify::{self, RefineOptions, SweepSamples, ToolPoint};
 
 /// One joint of the truth: kind, a point on its axis and its direction at home (all zero).
 struct Screw {
@@ -209,6 +209,16 @@ fn fit_joints(dir: &Path, tables: &[PathBuf], robust: bool) -> Vec<PathBuf> {
 
 /// extract-dh with --refine on `sweeps` given in that order: (exit code, leg document, stderr).
 fn extract(dir: &Path, axes: &[PathBuf], sweeps: &[PathBuf]) -> (i32, Option<Value>, String) {
+    extract_with(dir, axes, sweeps, &[])
+}
+
+/// [`extract`] with more options.
+fn extract_with(
+    dir: &Path,
+    axes: &[PathBuf],
+    sweeps: &[PathBuf],
+    more: &[&str],
+) -> (i32, Option<Value>, String) {
     let out = dir.join("leg.json");
     let _ = std::fs::remove_file(&out);
     let o = truth::tarantula()
@@ -220,6 +230,7 @@ fn extract(dir: &Path, axes: &[PathBuf], sweeps: &[PathBuf]) -> (i32, Option<Val
         .arg(dir.join("home.csv"))
         .arg("-o")
         .arg(&out)
+        .args(more)
         .arg("--refine")
         .args(sweeps)
         .output()
@@ -363,7 +374,7 @@ fn fitted(
 
 #[test]
 fn nearly_parallel_axes_refine_to_bounded_offsets() {
-    // 48 seeds at 0.1, 0.3 and 1 deg between axes 3 and 4: every refined |a|, |b| within
+    // 50 seeds at 0.1, 0.3 and 1 deg between axes 3 and 4: every refined |a|, |b| within
     // 2x the extent of the measured geometry, and the refined tool no worse than the
     // geometric extraction's.
     let names: Vec<String> = COLUMNS.iter().map(|s| s.to_string()).collect();
@@ -374,7 +385,7 @@ fn nearly_parallel_axes_refine_to_bounded_offsets() {
         sigma_deg: 0.1,
         outliers: 0.0,
     };
-    for seed in 0..48u64 {
+    for seed in 0..50u64 {
         let tilt = [0.1, 0.3, 1.0][seed as usize % 3];
         let t = truth(tilt);
         let (axes, tool, sweeps, samples) = fitted(&t, noise, 1000 + seed);
@@ -400,6 +411,11 @@ fn nearly_parallel_axes_refine_to_bounded_offsets() {
             refined += (at(&r.leg) - t.tool_at(&q)).norm_squared();
         }
     }
+    eprintln!(
+        "nearly parallel: largest |a|, |b| {worst:.3} extents; tool RMS refined {:.3} mm, geometric {:.3} mm",
+        1e3 * (refined / 2500.0).sqrt(),
+        1e3 * (geometric / 2500.0).sqrt()
+    );
     assert!(
         refined <= geometric,
         "refined {} vs geometric {} (largest |a|, |b| {worst} extents)",
@@ -449,4 +465,313 @@ fn swapped_sweeps_and_degrees_labelled_radians_are_refused() {
     let (code, _, err) = extract(d, &axes, &files);
     assert_eq!(code, 1, "{err}");
     assert!(err.contains("sweep 1") && err.contains("q_rad"), "{err}");
+}
+
+/// The robust whole-chain reference: the samples that are not outliers (known here) fitted
+/// axis by axis, the leg extracted and refined by plain least squares on them alone.
+fn inliers_reference(t: &Truth, sweeps: &[Sweep], tool: &[Vector3<f64>]) -> f64 {
+    let names: Vec<String> = COLUMNS.iter().map(|s| s.to_string()).collect();
+    let keep = |s: &Sweep| -> Vec<usize> { (0..s.0.len()).filter(|&k| !s.3[k]).collect() };
+    let mut axes = Vec::new();
+    let mut samples = Vec::new();
+    for (j, s) in sweeps.iter().enumerate() {
+        let k = keep(s);
+        let values: Vec<f64> = k.iter().map(|&i| s.0[i]).collect();
+        let points: Vec<Vector3<f64>> = k.iter().map(|&i| s.1[i]).collect();
+        let rots: Vec<UnitQuaternion<f64>> = k.iter().map(|&i| s.2[i]).collect();
+        let kind = match t.joints[j].kind {
+            JointKind::Revolute => KindChoice::Revolute,
+            JointKind::Prismatic => KindChoice::Prismatic,
+        };
+        let options = FitOptions {
+            kind,
+            robust: false,
+        };
+        axes.push(identify::Axis::from(
+            &fit::fit_poses(&points, Some(&rots), Some(&values), options).unwrap(),
+        ));
+        samples.push(SweepSamples {
+            joint: j,
+            values,
+            points,
+            rotations: Some(rots),
+        });
+    }
+    let home = vec![0.0; 4];
+    let point = ToolPoint::from_samples(tool).unwrap();
+    let geo = identify::identify_leg("leg", &names, &axes, &point, &home).unwrap();
+    let plain = RefineOptions {
+        reject: false,
+        ..RefineOptions::default()
+    };
+    let r = identify::refine_with(&geo.leg, &home, &samples, tool, &plain).unwrap();
+    let qs = configurations(t, 200);
+    let ss: f64 = qs
+        .iter()
+        .map(|q| {
+            (fk::tool_pose(&r.leg, q, Frame::Trunk).translation.vector - t.tool_at(q))
+                .norm_squared()
+        })
+        .sum();
+    (ss / qs.len() as f64).sqrt()
+}
+
+/// The refinement's rejected lines of sweep `j` in a leg document.
+fn refinement_rejected(doc: &Value, j: usize) -> Vec<u64> {
+    doc["report"]["refinement"]["sweeps"][j]["rejected_lines"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|l| l.as_u64().unwrap())
+        .collect()
+}
+
+#[test]
+fn default_options_reject_outliers_through_the_chain() {
+    // 3 mm, 0.2 deg, 5 % gross outliers (50-200 mm, 5-30 deg, in position, rotation or
+    // both); fit-joint and extract-dh --refine with their default options. The refined tool
+    // is within 1.2x of the whole-chain least squares of the true inliers, every outlier is
+    // named in the document, and the sweeps' verdicts are ok.
+    let t = truth(20.0);
+    let (mut got, mut reference) = (0.0, 0.0);
+    let noise = Noise {
+        sigma_m: 3e-3,
+        sigma_deg: 0.2,
+        outliers: 0.05,
+    };
+    let mut injected = 0;
+    for seed in 11..=14 {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        let (sweeps, tool) = simulate(&t, 60, noise, seed);
+        let files = write(d, &t, &sweeps, &tool);
+        let axes = fit_joints(d, &files, false);
+        let (code, doc, err) = extract(d, &axes, &files);
+        assert_eq!(code, 0, "{err}");
+        let doc = doc.unwrap();
+        let e = tool_error(&t, &doc);
+        let r = inliers_reference(&t, &sweeps, &tool);
+        got += e * e;
+        reference += r * r;
+        let refinement = &doc["report"]["refinement"];
+        assert_eq!(refinement["reject_outliers"], true);
+        for (j, s) in sweeps.iter().enumerate() {
+            let entry = &refinement["sweeps"][j];
+            let mut out: Vec<u64> = entry["fit_joint_rejected_lines"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|l| l.as_u64().unwrap())
+                .collect();
+            out.extend(refinement_rejected(&doc, j));
+            for (k, &bad) in s.3.iter().enumerate() {
+                if bad {
+                    injected += 1;
+                    assert!(
+                        out.contains(&(k as u64 + 2)),
+                        "seed {seed} sweep {} line {} kept: {entry}",
+                        j + 1,
+                        k + 2
+                    );
+                }
+            }
+            assert_eq!(entry["verdict"], "ok", "seed {seed}: {entry}");
+        }
+        assert!(err.contains("refinement rejected"), "{err}");
+        assert!(!err.contains("warning"), "seed {seed}: {err}");
+    }
+    assert!(injected > 20, "{injected} outliers");
+    let ratio = (got / reference).sqrt();
+    eprintln!(
+        "5 % outliers ({injected}): refined {:.3} mm, inliers' reference {:.3} mm, ratio {ratio:.4}",
+        1e3 * (got / 4.0).sqrt(),
+        1e3 * (reference / 4.0).sqrt()
+    );
+    assert!(
+        ratio <= 1.2,
+        "refined {:.2} mm / reference {:.2} mm = {ratio}",
+        1e3 * (got / 4.0).sqrt(),
+        1e3 * (reference / 4.0).sqrt()
+    );
+}
+
+#[test]
+fn clean_sweeps_lose_almost_nothing_to_the_rejection() {
+    // Clean 3 mm / 0.2 deg sweeps: at most 1 % of the samples rejected, the refined tool
+    // within 1.02x of the plain least squares (--keep-outliers), and every check ok.
+    let t = truth(20.0);
+    let (mut robust, mut plain) = (0.0, 0.0);
+    let (mut rejected, mut samples) = (0, 0);
+    let noise = Noise {
+        sigma_m: 3e-3,
+        sigma_deg: 0.2,
+        outliers: 0.0,
+    };
+    for seed in 21..=24 {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        let (sweeps, tool) = simulate(&t, 60, noise, seed);
+        let files = write(d, &t, &sweeps, &tool);
+        let axes = fit_joints(d, &files, false);
+        let (code, doc, err) = extract(d, &axes, &files);
+        assert_eq!(code, 0, "{err}");
+        let doc = doc.unwrap();
+        let refinement = &doc["report"]["refinement"];
+        assert_eq!(refinement["verdict"], "ok", "seed {seed}: {err}");
+        rejected += refinement["outliers"]["rejected"].as_u64().unwrap();
+        samples += refinement["outliers"]["samples"].as_u64().unwrap();
+        let e = tool_error(&t, &doc);
+        robust += e * e;
+        let (code, doc, err) = extract_with(d, &axes, &files, &["--keep-outliers"]);
+        assert_eq!(code, 0, "{err}");
+        let doc = doc.unwrap();
+        assert_eq!(doc["report"]["refinement"]["outliers"]["rejected"], 0);
+        let e = tool_error(&t, &doc);
+        plain += e * e;
+    }
+    assert!(
+        rejected as f64 <= 0.01 * samples as f64,
+        "{rejected} of {samples} clean samples rejected"
+    );
+    let ratio = (robust / plain).sqrt();
+    eprintln!(
+        "clean: {rejected} of {samples} samples rejected, refined {:.3} mm, --keep-outliers {:.3} mm, ratio {ratio:.4}",
+        1e3 * (robust / 4.0).sqrt(),
+        1e3 * (plain / 4.0).sqrt()
+    );
+    assert!(ratio <= 1.02, "default / --keep-outliers = {ratio}");
+}
+
+#[test]
+fn chi_square_checks_name_the_bad_sweep_and_a_misstated_noise() {
+    let t = truth(20.0);
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let noise = Noise {
+        sigma_m: 3e-3,
+        sigma_deg: 0.2,
+        outliers: 0.0,
+    };
+    let (mut sweeps, tool) = simulate(&t, 50, noise, 31);
+    // Sweep 2 (the prismatic joint) measured with 4x the noise of the others.
+    let (noisy, _) = simulate(
+        &t,
+        50,
+        Noise {
+            sigma_m: 12e-3,
+            sigma_deg: 0.8,
+            outliers: 0.0,
+        },
+        32,
+    );
+    sweeps[1] = noisy[1].clone();
+    let files = write(d, &t, &sweeps, &tool);
+    let axes = fit_joints(d, &files, false);
+    let (code, doc, err) = extract(d, &axes, &files);
+    assert_eq!(code, 0, "{err}");
+    let doc = doc.unwrap();
+    let warnings: Vec<&str> = err.lines().filter(|l| l.contains("warning")).collect();
+    assert!(
+        warnings.iter().any(|l| l.contains("sweep 2 (joint q2)")),
+        "{err}"
+    );
+    assert!(
+        warnings
+            .iter()
+            .all(|l| !l.contains("sweep 1") && !l.contains("sweep 3")),
+        "{err}"
+    );
+    let refinement = &doc["report"]["refinement"];
+    assert_ne!(refinement["sweeps"][1]["verdict"], "ok");
+    assert_eq!(refinement["sweeps"][0]["verdict"], "ok");
+    assert_ne!(refinement["verdict"], "ok");
+
+    // The clean sweeps: ok with the estimated noise and with the true noise stated; a stated
+    // noise 3x too small (or 3x too large) is named for the whole refinement.
+    let (sweeps, tool) = simulate(&t, 50, noise, 33);
+    let files = write(d, &t, &sweeps, &tool);
+    let axes = fit_joints(d, &files, false);
+    for (stated, ok) in [
+        (None, true),
+        (Some("0.003"), true),
+        (Some("0.001"), false),
+        (Some("0.009"), false),
+    ] {
+        let mut more = vec!["--orientation-noise-sigma-deg", "0.2"];
+        if let Some(s) = stated {
+            more.extend(["--noise-sigma-m", s]);
+        }
+        let (code, doc, err) = extract_with(d, &axes, &files, &more);
+        assert_eq!(code, 0, "{err}");
+        let doc = doc.unwrap();
+        let whole = &doc["report"]["refinement"]["whole"];
+        assert_eq!(whole["verdict"] == "ok", ok, "stated {stated:?}: {whole}");
+        assert_eq!(
+            err.contains("warning: refinement positions"),
+            !ok,
+            "stated {stated:?}: {err}"
+        );
+    }
+
+    // Sweep 4 taken with joint 3 at 0.2 rad while the home table says 0: every sweep fits
+    // its own axis, but not one chain.
+    let (mut sweeps, tool) = simulate(&t, 50, noise, 34);
+    let mut rng = ChaCha8Rng::seed_from_u64(35);
+    let (lo, hi) = t.ranges[3];
+    for k in 0..50 {
+        let q = [0.0, 0.0, 0.2, lo + (hi - lo) * k as f64 / 49.0];
+        let pose = t.motion(&q) * t.marker;
+        sweeps[3].1[k] = pose.translation.vector + 3e-3 * gauss(&mut rng);
+        sweeps[3].2[k] =
+            pose.rotation * UnitQuaternion::from_scaled_axis(gauss(&mut rng) * 0.2f64.to_radians());
+    }
+    let files = write(d, &t, &sweeps, &tool);
+    let axes = fit_joints(d, &files, false);
+    let (code, doc, err) = extract(d, &axes, &files);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("warning: refinement"), "{err}");
+    assert_ne!(
+        doc.unwrap()["report"]["refinement"]["whole"]["verdict"],
+        "ok"
+    );
+}
+
+#[test]
+fn bad_refinement_options_and_tables_are_one_line_errors() {
+    let t = truth(20.0);
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let noise = Noise {
+        sigma_m: 3e-3,
+        sigma_deg: 0.2,
+        outliers: 0.0,
+    };
+    let (sweeps, tool) = simulate(&t, 20, noise, 41);
+    let files = write(d, &t, &sweeps, &tool);
+    let axes = fit_joints(d, &files, false);
+    for bad in [
+        ["--noise-sigma-m", "-1"],
+        ["--orientation-noise-sigma-deg", "0"],
+    ] {
+        let (code, _, err) = extract_with(d, &axes, &files, &bad);
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains(bad[0]), "{err}");
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+    }
+    // --keep-outliers without --refine.
+    let o = truth::tarantula()
+        .arg("extract-dh")
+        .args(&axes)
+        .arg("--keep-outliers")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    // A sweep table cut to its header and two rows: an error naming the sweep, not a panic.
+    let text = std::fs::read_to_string(&files[2]).unwrap();
+    let short: Vec<&str> = text.lines().take(3).collect();
+    std::fs::write(&files[2], short.join("\n") + "\n").unwrap();
+    let (code, _, err) = extract(d, &axes, &files);
+    assert_eq!(code, 1, "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(!err.contains("panicked"), "{err}");
 }

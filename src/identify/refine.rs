@@ -20,9 +20,37 @@ use rayon::prelude::*;
 pub const UNIDENTIFIABLE: f64 = 1e-6;
 /// Rounds of re-estimating the noise levels.
 const ROUNDS: usize = 4;
-/// The outlier cut in noise sigmas of a 3-component residual's norm: sqrt of the chi-square
-/// (3 dof) quantile a good sample exceeds with probability 0.2 %.
-pub const CUT: f64 = 3.846_494;
+/// The share of the data sets of good samples in which one good sample is rejected: each
+/// sample's position and rotation residuals are cut where a good one exceeds the cut with
+/// probability this over the number of tests (at most [`CUT_P_MAX`]).
+pub const FALSE_REJECTIONS: f64 = 0.1;
+/// The largest per-test probability of the cut (3.85 sigmas), for small data sets.
+pub const CUT_P_MAX: f64 = 0.002;
+
+/// The upper tail of the chi-square distribution with 3 degrees of freedom.
+fn chi_square_3_tail(x: f64) -> f64 {
+    let x = x.max(0.0);
+    libm_erfc((x / 2.0).sqrt()) + (2.0 * x / std::f64::consts::PI).sqrt() * (-x / 2.0).exp()
+}
+
+/// The outlier cut (in noise sigmas of a 3-component residual's norm) for `tests` residuals
+/// and its per-test probability: the square root of the chi-square (3 dof) quantile a good
+/// residual exceeds with probability [`FALSE_REJECTIONS`] / `tests` (at most
+/// [`CUT_P_MAX`]).
+pub fn outlier_cut(tests: usize) -> (f64, f64) {
+    let p = (FALSE_REJECTIONS / tests.max(1) as f64).min(CUT_P_MAX);
+    let (mut lo, mut hi) = (0.0f64, 400.0f64);
+    for _ in 0..100 {
+        let m = 0.5 * (lo + hi);
+        if chi_square_3_tail(m) > p {
+            lo = m;
+        } else {
+            hi = m;
+        }
+    }
+    (lo.sqrt(), p)
+}
+
 /// The median of the norm of a 3-component residual, in sigmas per component (Maxwell).
 const MAXWELL_MEDIAN: f64 = 1.538_172;
 /// At most this many rounds of rejecting outliers and solving again.
@@ -31,7 +59,7 @@ const OUTLIER_ROUNDS: usize = 10;
 /// How the refinement treats its samples.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RefineOptions {
-    /// Reject the samples whose residual is beyond [`CUT`] noise sigmas and solve again
+    /// Reject the samples whose residual is beyond [`outlier_cut`] noise sigmas and solve again
     /// (default); `false` keeps every sample (plain least squares).
     pub reject: bool,
     /// The position noise per coordinate (m) the user states: the weights, the outlier cut
@@ -123,6 +151,8 @@ pub struct Refinement {
     sources: Option<Vec<SweepSource>>,
     /// The options it ran with.
     options: RefineOptions,
+    /// The outlier cut (sigmas), its per-test probability and the number of tests.
+    cut: (f64, f64, usize),
     covariance: DMatrix<f64>,
     model: Parameterization,
     x: DVector<f64>,
@@ -311,6 +341,29 @@ impl Problem<'_> {
         DVector::from_vec(r)
     }
 
+    /// How many samples per sweep, then of the tool.
+    fn group_sizes(&self) -> Vec<usize> {
+        self.sweeps
+            .iter()
+            .map(|s| s.points.len())
+            .chain([self.tool.len()])
+            .collect()
+    }
+
+    /// The outlier cut of these samples and its per-test probability (see [`outlier_cut`]):
+    /// a position test per sample, and a rotation test per sample with orientations.
+    fn cut(&self) -> (f64, f64, usize) {
+        let rotations: usize = self
+            .sweeps
+            .iter()
+            .filter(|s| s.rotations.is_some())
+            .map(|s| s.points.len())
+            .sum();
+        let tests = self.samples() + rotations;
+        let (c, p) = outlier_cut(tests);
+        (c, p, tests)
+    }
+
     /// Which rows are orientations, and the sample of each row.
     fn rotation_rows(&self) -> (Vec<bool>, Vec<usize>) {
         let mut v = Vec::with_capacity(self.rows());
@@ -399,7 +452,7 @@ impl Problem<'_> {
 
     /// [`Problem::solve`], then outliers out and solved again until the set of outliers
     /// settles: a sample is an outlier when its position residual or its rotation residual
-    /// is beyond [`CUT`] times the noise, the first cut from the median residual norms (an
+    /// is beyond [`outlier_cut`] times the noise, the first cut from the median residual norms (an
     /// outlier does not inflate it), the later ones from the noise of the inliers.
     fn solve_robust(self, reject: bool) -> (Self, [f64; 2]) {
         let (mut p, mut noise) = self.solve();
@@ -407,6 +460,7 @@ impl Problem<'_> {
             return (p, noise);
         }
         let stated = p.stated;
+        let (cut, _, _) = p.cut();
         let cut_scale =
             |noise: [f64; 2]| [stated[0].unwrap_or(noise[0]), stated[1].unwrap_or(noise[1])];
         let mut scale = {
@@ -419,11 +473,22 @@ impl Problem<'_> {
             cut_scale([median(0), median(1)])
         };
         for _ in 0..OUTLIER_ROUNDS {
-            let active: Vec<bool> = p
+            let mut active: Vec<bool> = p
                 .sample_norms()
                 .iter()
-                .map(|n| n[0] <= CUT * scale[0] && n[1] <= CUT * scale[1])
+                .map(|n| n[0] <= cut * scale[0] && n[1] <= cut * scale[1])
                 .collect();
+            // A sweep (or the tool samples) losing more than half its samples is kept whole:
+            // that is a bad sweep or a wrong model, for the chi-square checks to name, not
+            // outliers.
+            let mut at = 0;
+            for len in p.group_sizes() {
+                let group = &mut active[at..at + len];
+                if group.iter().filter(|&&a| !a).count() * 2 > len {
+                    group.fill(true);
+                }
+                at += len;
+            }
             if active == p.active || active.iter().filter(|&&a| a).count() * 2 < active.len() {
                 break;
             }
@@ -701,6 +766,7 @@ pub fn refine_with(
         sweep_joints: sweeps.iter().map(|s| s.joint).collect(),
         sources: None,
         options: *options,
+        cut: problem.cut(),
         covariance,
         model,
         x,
@@ -1465,12 +1531,21 @@ impl Refinement {
             "sweep_orientation_rms_deg": self.sweep_rotation_rms.iter().map(|r| r.map(to_deg)).collect::<Vec<_>>(),
             "tool_rms_m": self.sweep_rms[n],
             "outliers": {
+                "cut_sigmas": self.options.reject.then_some(self.cut.0),
                 "rule": if !self.options.reject {
                     "none rejected: every sample kept (--keep-outliers)".to_string()
-                } else if self.options.noise_m.is_some() {
-                    format!("a sample whose position residual or rotation residual (3 components each) exceeds {CUT:.3} noise sigmas (chi-square, 3 dof, 0.2 %) of the stated noise (the estimated one for rotations when only positions' is stated), until the set settles")
                 } else {
-                    format!("a sample whose position residual or rotation residual (3 components each) exceeds {CUT:.3} noise sigmas (chi-square, 3 dof, 0.2 %); the first cut from the median residual norm / {MAXWELL_MEDIAN}, then from the inliers' noise, until the set settles")
+                    format!(
+                        "a sample whose position residual or rotation residual (3 components each) exceeds {:.3} noise sigmas (chi-square, 3 dof: a good residual beyond it with probability {:.2e}, {FALSE_REJECTIONS} over the {} tests, at most {CUT_P_MAX}){}, until the set settles; a sweep that would lose more than half its samples is kept whole",
+                        self.cut.0,
+                        self.cut.1,
+                        self.cut.2,
+                        if self.options.noise_m.is_some() {
+                            " against the stated noise".to_string()
+                        } else {
+                            format!("; the first cut from the median residual norm / {MAXWELL_MEDIAN}, then from the inliers' noise")
+                        }
+                    )
                 },
                 "rejected": self.rejected_count(),
                 "samples": self.samples,
@@ -1499,6 +1574,14 @@ impl Refinement {
 mod tests {
     use super::*;
     use rand::{RngExt, SeedableRng};
+
+    #[test]
+    fn the_outlier_cut_is_the_chi_square_quantile() {
+        // sqrt of the chi-square (3 dof) quantiles at 0.2 % and 0.05 % (tables).
+        assert!((outlier_cut(10).0 - 3.846_494).abs() < 1e-4);
+        assert!((outlier_cut(200).0 - 4.210_700).abs() < 1e-4);
+        assert!(outlier_cut(2000).0 > outlier_cut(200).0);
+    }
 
     #[test]
     fn nearest_rotation_of_a_sum_of_noisy_rotations_is_their_mean() {

@@ -27,6 +27,8 @@ pub struct SweepInput {
 /// The ratio of the motion the points show to the joint column's outside which the column is
 /// taken for one in another unit than its header says.
 pub const SPAN_RATIO: f64 = 2.0;
+/// The fewest samples a sweep may have.
+pub const MIN_SAMPLES: usize = 4;
 /// Smallest angle (rad) by which a sweep's own axis fit may differ from the given axis before
 /// the sweep is taken for another joint's.
 const AXIS_ANGLE_FLOOR: f64 = 0.035;
@@ -183,7 +185,25 @@ pub fn refine_sweeps(
                 ),
             ));
         }
-        let (mut s, l, _) = kept(&input.table, &input.rejected_lines);
+        let (mut s, l, dropped) = kept(&input.table, &input.rejected_lines);
+        if s.values.len() < MIN_SAMPLES {
+            return Err(Error::input(
+                Location::file(&input.name),
+                format!(
+                    "sweep {}: {} samples{}, the refinement needs at least {MIN_SAMPLES} per sweep",
+                    i + 1,
+                    s.values.len(),
+                    if dropped > 0 {
+                        format!(
+                            " left after the {dropped} rows fit-joint rejected ({})",
+                            input.axis_name
+                        )
+                    } else {
+                        String::new()
+                    }
+                ),
+            ));
+        }
         s.joint = i;
         sweeps.push(s);
         lines.push(l);

@@ -57,7 +57,8 @@ pub struct Args {
     #[arg(long, num_args = 1..)]
     refine: Vec<String>,
     /// With --refine: keep every sample (plain least squares) instead of rejecting the
-    /// samples whose position or rotation residual is beyond 3.85 noise sigmas (the default;
+    /// samples whose position or rotation residual is beyond the chi-square cut (4.5 noise sigmas for
+    /// 250 samples with orientations) (the default;
     /// the rows fit-joint rejected are left out either way).
     #[arg(long)]
     keep_outliers: bool,
