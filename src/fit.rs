@@ -17,6 +17,7 @@ mod robust;
 mod stats;
 mod table;
 pub mod verdict;
+pub use pose::nearest_rotation;
 pub use robust::REJECT_LEVEL;
 pub use stats::{chi2_lower, chi2_quantile_upper, chi2_upper};
 pub use table::{SweepTable, read_sweep};
@@ -687,6 +688,12 @@ fn fit_poses_with(
     let used: Vec<Vector3<f64>> = inliers.iter().map(|&i| points[i]).collect();
     let s = spread(&used);
     let used_values: Option<Vec<f64>> = values.map(|v| inliers.iter().map(|&i| v[i]).collect());
+    // The orientations' angles unwrapped in joint order, so that a sweep of more than half a
+    // turn keeps its span.
+    if let Some(m) = fit.motion.take() {
+        let order = order_of(m.len(), used_values.as_deref());
+        fit.motion = Some(unwrap_in_order(&m, &order));
+    }
     orient(&mut fit, &used, used_values.as_deref());
     if fit.kind == JointKind::Revolute {
         let ext = extent(&used, &s);

@@ -10,7 +10,7 @@ use tarantula::error::{Error, Location};
 use tarantula::fk::{self, Frame};
 use tarantula::identify::{self, Axis, ToolPoint};
 use tarantula::io::{Outputs, TableReader, TableWriter, json_output, read_json, write_json};
-use tarantula::joint_table::{JointColumns, joint_quantity};
+use tarantula::joint_table::JointColumns;
 use tarantula::model::{self, Leg, Model};
 use tarantula::units::{self, Quantity};
 
@@ -56,6 +56,19 @@ pub struct Args {
     /// combinations and the residual per sweep (default: the geometric identification alone).
     #[arg(long, num_args = 1..)]
     refine: Vec<String>,
+    /// With --refine: keep every sample (plain least squares) instead of rejecting the
+    /// samples whose position or rotation residual is beyond the chi-square cut (4.5 noise sigmas for
+    /// 250 samples with orientations) (the default;
+    /// the rows fit-joint rejected are left out either way).
+    #[arg(long)]
+    keep_outliers: bool,
+    /// With --refine: the position noise per coordinate (m) of the sweeps, for the weights,
+    /// the outlier cut and the chi-square tests (default: estimated from the residuals).
+    #[arg(long)]
+    noise_sigma_m: Option<f64>,
+    /// With --refine: the orientation noise per axis (deg) likewise (default: estimated).
+    #[arg(long)]
+    orientation_noise_sigma_deg: Option<f64>,
     /// The trunk (reference) frame in the measurement frame, as a transform JSON
     /// (`translation_m` and `rotation`/`rpy_deg`/`quaternion`): the leg's base is expressed in it
     /// (default: the measurement frame).
@@ -147,6 +160,15 @@ fn run_leg(args: &Args, nominal: Option<&Model>) -> Result<()> {
             sigma: axes[n - 1].position_sigma,
         },
     };
+    if args.refine.is_empty()
+        && (args.keep_outliers
+            || args.noise_sigma_m.is_some()
+            || args.orientation_noise_sigma_deg.is_some())
+    {
+        return Err(usage(
+            "--keep-outliers, --noise-sigma-m and --orientation-noise-sigma-deg apply with --refine",
+        ));
+    }
     let mut id = identify::identify_leg(&args.name, &names, &axes, &tool, &home)?;
     let refinement = if args.refine.is_empty() {
         None
@@ -434,8 +456,9 @@ fn wheel_diff(
     Ok((stats, w.close()?))
 }
 
-/// Reads the sweep tables of --refine (joint values required, kinds as the axes') and the
-/// tool samples, and refines the geometric leg on them.
+/// Reads the sweep tables of --refine, the rows fit-joint rejected (from the axis files) and
+/// the tool samples, and refines the geometric leg on them; prints the outliers and the
+/// failed checks.
 fn refine_leg(args: &Args, axes: &[Axis], leg: &Leg, home: &[f64]) -> Result<identify::Refinement> {
     if args.refine.len() != axes.len() {
         return Err(usage(format!(
@@ -445,35 +468,46 @@ fn refine_leg(args: &Args, axes: &[Axis], leg: &Leg, home: &[f64]) -> Result<ide
         )));
     }
     let hidden = indicatif::ProgressBar::hidden();
-    let mut sweeps = Vec::new();
-    for (i, (path, axis)) in args.refine.iter().zip(axes).enumerate() {
-        let t = tarantula::fit::read_sweep(Some(path), None, &hidden)?;
-        let want = joint_quantity(axis.kind);
-        let values = match t.values {
-            Some(v) if t.values_quantity == Some(want) => v,
-            _ => return Err(Error::input(
-                Location::file(path),
-                format!(
-                    "the refinement needs the joint values: a column q_<{} unit> (axis {} is {})",
-                    want.name(),
-                    i + 1,
-                    axis.kind.name()
-                ),
-            )
-            .into()),
-        };
-        sweeps.push(identify::SweepSamples {
-            joint: i,
-            values,
-            points: t.points,
-            rotations: t.rotations,
+    let mut inputs = Vec::new();
+    for (path, axis_file) in args.refine.iter().zip(&args.inputs) {
+        inputs.push(identify::SweepInput {
+            name: path.clone(),
+            axis_name: axis_file.clone(),
+            table: tarantula::fit::read_sweep(Some(path), None, &hidden)?,
+            rejected_lines: identify::axis_rejected_lines(&read_json(Some(axis_file))?),
         });
     }
     let tool = match &args.tool {
-        Some(path) => read_points(path)?,
-        None => Vec::new(),
+        Some(path) => tarantula::fit::read_sweep(Some(path), None, &hidden)?,
+        None => Default::default(),
     };
-    Ok(identify::refine(leg, home, &sweeps, &tool)?)
+    let r = identify::refine_sweeps(leg, axes, home, &inputs, &tool, &refine_options(args)?)?;
+    if let Some(line) = r.outlier_summary() {
+        eprintln!("tarantula: {line}");
+    }
+    for w in r.warnings() {
+        eprintln!("tarantula: warning: {w}");
+    }
+    Ok(r)
+}
+
+/// The refinement's options from --keep-outliers and the stated noise levels.
+fn refine_options(args: &Args) -> Result<identify::RefineOptions> {
+    let positive = |v: Option<f64>, flag: &str| match v {
+        Some(x) if !(x.is_finite() && x > 0.0) => Err(usage(format!(
+            "--{flag} must be a positive number, found {x}"
+        ))),
+        _ => Ok(v),
+    };
+    Ok(identify::RefineOptions {
+        reject: !args.keep_outliers,
+        noise_m: positive(args.noise_sigma_m, "noise-sigma-m")?,
+        rotation_noise_rad: positive(
+            args.orientation_noise_sigma_deg,
+            "orientation-noise-sigma-deg",
+        )?
+        .map(f64::to_radians),
+    })
 }
 
 fn read_axis(path: &str) -> Result<Axis> {
