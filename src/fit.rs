@@ -774,10 +774,16 @@ fn kind_from_rotations(
         (Some(v), Some(q)) => {
             let (lo, hi) = v
                 .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| (l.min(x), h.max(x)));
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| {
+                    (l.min(x), h.max(x))
+                });
             match q {
-                crate::units::Quantity::Angle => format!(" while the joint column spans {:.3} deg", to_deg(hi - lo)),
-                crate::units::Quantity::Length => format!(" while the joint column spans {:.4e} m", hi - lo),
+                crate::units::Quantity::Angle => {
+                    format!(" while the joint column spans {:.3} deg", to_deg(hi - lo))
+                }
+                crate::units::Quantity::Length => {
+                    format!(" while the joint column spans {:.4e} m", hi - lo)
+                }
                 _ => String::new(),
             }
         }
@@ -863,13 +869,21 @@ fn check_spans(
             let (slope, sx) = slope_of(v, m);
             let sigma = fit.orientation_noise.unwrap_or(0.0) / sx;
             if bad(slope, sigma) {
-                return Err(refuse("the orientations and the joint column", slope, sigma));
+                return Err(refuse(
+                    "the orientations and the joint column",
+                    slope,
+                    sigma,
+                ));
             }
         }
         (None, Some(v)) => {
             let (slope, sx) = slope_of(v, &arc);
             if bad(slope, arc_noise / sx) {
-                return Err(refuse("the positions' arc and the joint column", slope, arc_noise / sx));
+                return Err(refuse(
+                    "the positions' arc and the joint column",
+                    slope,
+                    arc_noise / sx,
+                ));
             }
         }
         _ => {}
@@ -877,7 +891,11 @@ fn check_spans(
     if let Some(m) = &fit.motion {
         let (slope, sx) = slope_of(m, &arc);
         if bad(slope, arc_noise / sx) {
-            return Err(refuse("the positions' arc and the orientations", slope, arc_noise / sx));
+            return Err(refuse(
+                "the positions' arc and the orientations",
+                slope,
+                arc_noise / sx,
+            ));
         }
     }
     Ok(())
@@ -895,7 +913,9 @@ fn slope_of(x: &[f64], y: &[f64]) -> (f64, f64) {
 fn span_of(x: &[f64]) -> f64 {
     let (lo, hi) = x
         .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &a| (l.min(a), h.max(a)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &a| {
+            (l.min(a), h.max(a))
+        });
     (hi - lo).max(0.0)
 }
 
@@ -980,7 +1000,9 @@ pub fn sweep_document(
     let mut doc = fit.to_json(source, &sign_from, &table.lines, checks);
     if let Some(v) = &table.values {
         match table.values_quantity {
-            Some(crate::units::Quantity::Angle) => doc["joint_span_deg"] = to_deg(span_of(v)).into(),
+            Some(crate::units::Quantity::Angle) => {
+                doc["joint_span_deg"] = to_deg(span_of(v)).into()
+            }
             Some(crate::units::Quantity::Length) => doc["joint_span_m"] = span_of(v).into(),
             _ => {}
         }

@@ -41,6 +41,28 @@ pub use refine::{
 };
 pub use sweeps::{SPAN_RATIO, SweepInput, refine_sweeps};
 
+/// What `fit-joint` found about the axis of `joint` in the document `value` read from `file`:
+/// its verdict (`ok`, `warn`, or `unchecked` for a document without `checks`), its warnings and
+/// the rows it rejected, as an entry of a leg report's `axes`.
+pub fn axis_checks(file: &str, joint: &str, value: &Value) -> Value {
+    let checks = value.get("checks");
+    let verdict = checks
+        .and_then(|c| c.get("verdict"))
+        .and_then(Value::as_str)
+        .unwrap_or("unchecked");
+    let warnings = checks
+        .and_then(|c| c.get("warnings"))
+        .cloned()
+        .unwrap_or_else(|| Value::Array(Vec::new()));
+    serde_json::json!({
+        "file": file,
+        "joint": joint,
+        "verdict": verdict,
+        "warnings": warnings,
+        "rejected_lines": axis_rejected_lines(value),
+    })
+}
+
 /// The input lines a `tarantula-joint-axis/1` document lists as rejected by `fit-joint`
 /// (`rejected_lines`; none when absent).
 pub fn axis_rejected_lines(value: &Value) -> Vec<u64> {

@@ -74,12 +74,23 @@ fn case(
 /// the largest singular value of the summed rotation matrices, signed by the joint values.
 fn rotations_only_axis(c: &Case) -> Vector3<f64> {
     let rots = c.table.rotations.as_ref().unwrap();
-    let sum: Matrix3<f64> = rots.iter().map(|q| q.to_rotation_matrix().into_inner()).sum();
+    let sum: Matrix3<f64> = rots
+        .iter()
+        .map(|q| q.to_rotation_matrix().into_inner())
+        .sum();
     let svd = sum.svd(true, false);
-    let u = svd.u.unwrap().column(svd.singular_values.imax()).into_owned();
+    let u = svd
+        .u
+        .unwrap()
+        .column(svd.singular_values.imax())
+        .into_owned();
     // Sense: the turn from the first to the last pose about u is positive.
     let rel = rots[rots.len() - 1] * rots[0].inverse();
-    if rel.scaled_axis().dot(&u) >= 0.0 { u } else { -u }
+    if rel.scaled_axis().dot(&u) >= 0.0 {
+        u
+    } else {
+        -u
+    }
 }
 
 const AUTO: FitOptions = FitOptions {
@@ -110,10 +121,16 @@ fn short_sweeps_near_the_axis_keep_the_sense_of_the_rotation() {
                 floor2 += rotations_only_axis(&c).angle(&c.axis).powi(2);
                 // The arc is the sweep's, not a circle's worth.
                 let span_fit = f.span.to_degrees();
-                assert!((span_fit - span).abs() < 0.2 * span + 3.0, "arc {span_fit} for {span}");
+                assert!(
+                    (span_fit - span).abs() < 0.2 * span + 3.0,
+                    "arc {span_fit} for {span}"
+                );
                 // The radius within 5 of its stated sigmas.
                 let (r, rs) = (f.radius.unwrap(), f.radius_sigma.unwrap());
-                assert!((r - offset).abs() < 5.0 * rs, "radius {r} +- {rs} for {offset}");
+                assert!(
+                    (r - offset).abs() < 5.0 * rs,
+                    "radius {r} +- {rs} for {offset}"
+                );
                 z2 += ((r - offset) / rs).powi(2);
                 zd2 += (f.direction.angle(&c.axis) / f.direction_sigma).powi(2);
             }
@@ -129,8 +146,14 @@ fn short_sweeps_near_the_axis_keep_the_sense_of_the_rotation() {
     let (zr, zd) = ((z2 / ok).sqrt(), (zd2 / ok).sqrt());
     eprintln!("direction {err} floor {floor} radius z {zr} direction z {zd}");
     assert!((0.8..1.25).contains(&zr), "radius error / sigma RMS {zr}");
-    assert!((0.8..1.25).contains(&zd), "direction error / sigma RMS {zd}");
-    assert!(err <= 1.2 * floor, "direction error {err} against the rotations' {floor}");
+    assert!(
+        (0.8..1.25).contains(&zd),
+        "direction error / sigma RMS {zd}"
+    );
+    assert!(
+        err <= 1.2 * floor,
+        "direction error {err} against the rotations' {floor}"
+    );
 }
 
 #[test]
@@ -157,7 +180,10 @@ fn joint_columns_that_contradict_the_rotations_are_refused() {
         v.iter_mut().for_each(|x| *x = x.to_degrees());
     }
     let e = fit::fit_sweep(&c.table, AUTO).unwrap_err().to_string();
-    assert!(e.contains("joint column") && e.contains("orientations turn"), "{e}");
+    assert!(
+        e.contains("joint column") && e.contains("orientations turn"),
+        "{e}"
+    );
     // A stuck joint: the column moves 60 deg, the marker and its orientation do not.
     let mut c = case(&mut rng, 20, 60.0, 0.04, 0.002, 0.1);
     let p0 = c.table.points[0];
@@ -188,7 +214,10 @@ fn rotation_outliers_are_rejected() {
         let mut bad = c.table.clone();
         let rots = bad.rotations.as_mut().unwrap();
         for k in [3, 12] {
-            rots[k] = rots[k] * UnitQuaternion::from_scaled_axis(gauss(&mut rng).normalize() * 10f64.to_radians());
+            rots[k] = rots[k]
+                * UnitQuaternion::from_scaled_axis(
+                    gauss(&mut rng).normalize() * 10f64.to_radians(),
+                );
         }
         bad.points[7] += Vector3::new(0.1, 0.0, 0.0);
         let f = fit::fit_sweep(&bad, AUTO).unwrap();
@@ -198,5 +227,10 @@ fn rotation_outliers_are_rejected() {
         assert!(f.rejected.len() <= 4, "{:?}", f.rejected);
         with += f.direction.angle(&c.axis).powi(2);
     }
-    assert!(with.sqrt() < 1.3 * clean.sqrt(), "{} vs {}", with.sqrt(), clean.sqrt());
+    assert!(
+        with.sqrt() < 1.3 * clean.sqrt(),
+        "{} vs {}",
+        with.sqrt(),
+        clean.sqrt()
+    );
 }

@@ -35,9 +35,8 @@ fn sweep(seed: u64, n: usize, outlier: Option<usize>) -> String {
         if outlier == Some(k) {
             p += 80.0 * radial.cross(&axis);
         }
-        let q = UnitQuaternion::from_scaled_axis(SIGMA_DEG.to_radians() * noise[2 * k + 1])
-            * turn
-            * r0;
+        let q =
+            UnitQuaternion::from_scaled_axis(SIGMA_DEG.to_radians() * noise[2 * k + 1]) * turn * r0;
         let enc = a + rng.random_range(-1e-4..1e-4);
         writeln!(
             out,
@@ -116,9 +115,18 @@ fn true_noise_stated_passes_and_wrong_noise_is_named() {
             too_small += 1;
         }
     }
-    assert!(quiet >= trials - 1, "{quiet} of {trials} good sweeps passed quietly");
-    assert!(too_large >= trials - 1, "{too_large} of {trials} understated noises named");
-    assert!(too_small >= trials - 1, "{too_small} of {trials} overstated noises named");
+    assert!(
+        quiet >= trials - 1,
+        "{quiet} of {trials} good sweeps passed quietly"
+    );
+    assert!(
+        too_large >= trials - 1,
+        "{too_large} of {trials} understated noises named"
+    );
+    assert!(
+        too_small >= trials - 1,
+        "{too_small} of {trials} overstated noises named"
+    );
 }
 
 #[test]
@@ -154,5 +162,76 @@ fn stated_noise_must_be_a_positive_number() {
         assert_eq!(code, 2, "--sigma-m {bad}: {err}");
         let (code, err, _) = fit(dir.path(), &csv, &["--sigma-deg", bad]);
         assert_eq!(code, 2, "--sigma-deg {bad}: {err}");
+    }
+}
+
+#[test]
+fn extract_dh_carries_each_axis_verdict_into_the_leg_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let model = concat!(env!("CARGO_MANIFEST_DIR"), "/data/tarantula.json");
+    let run = |args: &[&str]| {
+        Command::cargo_bin("tarantula")
+            .unwrap()
+            .current_dir(d)
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    let o = run(&[
+        "synth",
+        "--model",
+        model,
+        "--leg",
+        "leg1",
+        "--sigma-m",
+        "0.001",
+        "--outliers",
+        "0.1",
+        "--outlier-sigma-m",
+        "0.1",
+        "--seed",
+        "3",
+        "-o",
+        ".",
+    ]);
+    assert!(o.status.success());
+    let joints = ["theta1", "b2", "theta3", "theta4"];
+    for j in joints {
+        // theta1 keeps its outliers: its axis warns
+        let robust: &[&str] = if j == "theta1" { &["--no-robust"] } else { &[] };
+        let (csv, json) = (format!("leg1.{j}.csv"), format!("leg1.{j}.json"));
+        let mut args = vec!["fit-joint", csv.as_str(), "-o", json.as_str()];
+        args.extend(robust);
+        assert!(run(&args).status.success());
+    }
+    let mut args = vec!["extract-dh"];
+    let files: Vec<String> = joints.iter().map(|j| format!("leg1.{j}.json")).collect();
+    args.extend(files.iter().map(String::as_str));
+    args.extend([
+        "--tool",
+        "leg1.tool.csv",
+        "--home",
+        "leg1.home.csv",
+        "-o",
+        "leg.json",
+    ]);
+    let o = run(&args);
+    assert!(o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("leg1.theta1.json (joint theta1): fit-joint warned"),
+        "{err}"
+    );
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("leg.json")).unwrap()).unwrap();
+    let axes = &doc["report"]["axes"];
+    assert_eq!(axes[0]["verdict"], "warn", "{axes}");
+    for k in 1..4 {
+        assert_eq!(axes[k]["verdict"], "ok", "{axes}");
+        assert!(
+            !axes[k]["rejected_lines"].as_array().unwrap().is_empty(),
+            "{axes}"
+        );
     }
 }

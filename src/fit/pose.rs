@@ -16,9 +16,7 @@
 
 use super::{Circle, CircleFit, any_perpendicular};
 use crate::error::{Error, Result};
-use nalgebra::{
-    Matrix3, Matrix6, Rotation3, SMatrix, SVector, Unit, UnitQuaternion, Vector3,
-};
+use nalgebra::{Matrix3, Matrix6, Rotation3, SMatrix, SVector, Unit, UnitQuaternion, Vector3};
 use rayon::prelude::*;
 
 type Vector9 = SVector<f64, 9>;
@@ -129,8 +127,7 @@ impl State {
     fn moved(&self, d: &Vector9, angle_steps: &[f64]) -> State {
         let [t1, t2] = self.tangents();
         let tilt = Rotation3::from_scaled_axis(d[0] * t1 + d[1] * t2);
-        let reference =
-            UnitQuaternion::from_scaled_axis(d[7] * t1 + d[8] * t2) * self.reference;
+        let reference = UnitQuaternion::from_scaled_axis(d[7] * t1 + d[8] * t2) * self.reference;
         State {
             axis: tilt * self.axis,
             point: self.point + d[2] * t1 + d[3] * t2,
@@ -165,13 +162,7 @@ struct Rows {
     a: SVector<f64, 6>,
 }
 
-fn rows(
-    s: &State,
-    p: &Vector3<f64>,
-    r: &UnitQuaternion<f64>,
-    angle: f64,
-    w: [f64; 2],
-) -> Rows {
+fn rows(s: &State, p: &Vector3<f64>, r: &UnitQuaternion<f64>, angle: f64, w: [f64; 2]) -> Rows {
     let u = s.u();
     let [t1, t2] = s.tangents();
     let turn = s.turn(angle);
@@ -187,7 +178,8 @@ fn rows(
     let d_tilt = -rb.cross_matrix() + rot * s.offset.cross_matrix();
     let eta_tilt = Matrix3::identity() - rot;
     for (k, t) in [t1, t2].iter().enumerate() {
-        g.fixed_view_mut::<3, 1>(0, k).copy_from(&(w[0] * d_tilt * t));
+        g.fixed_view_mut::<3, 1>(0, k)
+            .copy_from(&(w[0] * d_tilt * t));
         g.fixed_view_mut::<3, 1>(3, k)
             .copy_from(&(w[1] * d_er * (eta_tilt * t)));
         g.fixed_view_mut::<3, 1>(0, 2 + k).copy_from(&(w[0] * t));
@@ -336,7 +328,10 @@ pub(super) fn rotation_start(rotations: &[UnitQuaternion<f64>]) -> Result<State>
             "the {n} orientations have no principal axis"
         )));
     };
-    let u = uu.column(svd.singular_values.imax()).into_owned().normalize();
+    let u = uu
+        .column(svd.singular_values.imax())
+        .into_owned()
+        .normalize();
     let t1 = any_perpendicular(&u);
     let axis = Rotation3::from_basis_unchecked(&[t1, u.cross(&t1), u]);
     let mut s = State {
@@ -440,7 +435,10 @@ pub fn fit(points: &[Vector3<f64>], rotations: &[UnitQuaternion<f64>]) -> Result
     let sigmas = |sums: [f64; 2], prev: Option<[f64; 2]>| {
         let [dof_p, dof_r] = dofs(prev);
         let sp = (sums[0] / dof_p).sqrt().max(1e-12 * scale);
-        [sp, (sums[1] / dof_r).sqrt().max(1e-9 * sp / scale).max(1e-15)]
+        [
+            sp,
+            (sums[1] / dof_r).sqrt().max(1e-9 * sp / scale).max(1e-15),
+        ]
     };
     let mut sigma = sigmas(data.sums(&s), None);
     for _ in 0..ROUNDS {
@@ -592,7 +590,11 @@ pub fn turning(rotations: &[UnitQuaternion<f64>], order: &[usize]) -> Turning {
     let ss: f64 = rotations
         .iter()
         .zip(&s.angles)
-        .map(|(r, &a)| ((s.turn(a) * s.reference).inverse() * r).scaled_axis().norm_squared())
+        .map(|(r, &a)| {
+            ((s.turn(a) * s.reference).inverse() * r)
+                .scaled_axis()
+                .norm_squared()
+        })
         .sum();
     let noise = (ss / (2 * n).saturating_sub(5).max(1) as f64).sqrt();
     let angles = super::unwrap_in_order(&s.angles, order);
@@ -600,7 +602,9 @@ pub fn turning(rotations: &[UnitQuaternion<f64>], order: &[usize]) -> Turning {
     let spread: f64 = angles.iter().map(|a| (a - mean).powi(2)).sum();
     let (lo, hi) = angles
         .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &a| (l.min(a), h.max(a)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &a| {
+            (l.min(a), h.max(a))
+        });
     let p_still = if noise > 0.0 {
         super::stats::chi2_upper(spread / (noise * noise), n.saturating_sub(1).max(1) as f64)
     } else if spread > 0.0 {

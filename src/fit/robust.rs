@@ -326,7 +326,11 @@ pub fn pose_inliers(
 }
 
 /// The rotation left of `r` after the best turn of `reference` about `u` (rad).
-fn turn_residual(u: &Vector3<f64>, reference: &UnitQuaternion<f64>, r: &UnitQuaternion<f64>) -> f64 {
+fn turn_residual(
+    u: &Vector3<f64>,
+    reference: &UnitQuaternion<f64>,
+    r: &UnitQuaternion<f64>,
+) -> f64 {
     let t1 = super::any_perpendicular(u);
     let t2 = u.cross(&t1);
     let w = (r * reference.inverse()) * t1;

@@ -92,7 +92,10 @@ mod tests {
             let one = libm::erfc((x / 2.0f64).sqrt());
             assert!((chi2_upper(x, 1.0) / one - 1.0).abs() < 1e-10, "k 1, x {x}");
             let four = (-x / 2.0f64).exp() * (1.0 + x / 2.0);
-            assert!((chi2_upper(x, 4.0) / four - 1.0).abs() < 1e-10, "k 4, x {x}");
+            assert!(
+                (chi2_upper(x, 4.0) / four - 1.0).abs() < 1e-10,
+                "k 4, x {x}"
+            );
         }
         // k = 3: the 0.2 % quantile is 14.796 (tables).
         assert!((chi2_quantile_upper(0.002, 3.0) - 14.796).abs() < 1e-3);

@@ -120,7 +120,12 @@ fn line_of(lines: &[u64], sample: usize) -> u64 {
 /// names rows in the warnings.
 pub fn check(fit: &AxisFit, stated: StatedNoise, lines: &[u64]) -> Verdict {
     let mut v = Verdict::default();
-    let mut test = |residuals: &'static str, stated: Option<f64>, estimated: f64, dof: f64, unit: &str, k: f64| {
+    let mut test = |residuals: &'static str,
+                    stated: Option<f64>,
+                    estimated: f64,
+                    dof: f64,
+                    unit: &str,
+                    k: f64| {
         let Some(sigma) = stated else { return };
         let statistic = dof * (estimated / sigma).powi(2);
         let t = NoiseTest {
@@ -150,9 +155,23 @@ pub fn check(fit: &AxisFit, stated: StatedNoise, lines: &[u64]) -> Verdict {
         }
         v.noise_tests.push(t);
     };
-    test("position", stated.position_m, fit.noise, fit.noise_dof, "m", 1.0);
+    test(
+        "position",
+        stated.position_m,
+        fit.noise,
+        fit.noise_dof,
+        "m",
+        1.0,
+    );
     if let Some(r) = fit.orientation_noise {
-        test("orientation", stated.orientation_rad, r, fit.orientation_noise_dof, "deg", to_deg(1.0));
+        test(
+            "orientation",
+            stated.orientation_rad,
+            r,
+            fit.orientation_noise_dof,
+            "deg",
+            to_deg(1.0),
+        );
     }
     let mut rejected = fit.rejected.iter().peekable();
     let used = fit.residuals.iter().enumerate().filter(|(i, _)| {

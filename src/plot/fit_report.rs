@@ -137,7 +137,10 @@ fn draw_sweep<DB: Backend>(s: &SweepPanel, area: &DrawingArea<DB, Shift>) -> Dra
     )?;
     let grey = RGBColor(150, 150, 150);
     let (x0, x1) = (xb.min, xb.max);
-    chart.draw_series(LineSeries::new([(x0, s.cut), (x1, s.cut)], grey.stroke_width(1)))?;
+    chart.draw_series(LineSeries::new(
+        [(x0, s.cut), (x1, s.cut)],
+        grey.stroke_width(1),
+    ))?;
     let kept = |i: &usize| !s.rejected[*i];
     let at = |v: &[f64], i: usize| (s.lines[i], v[i].min(top));
     let idx = 0..s.lines.len();

@@ -127,10 +127,16 @@ fn run_leg(args: &Args, nominal: Option<&Model>) -> Result<()> {
     if args.report.is_some() || !args.trunk.is_empty() {
         return Err(usage("--report and --trunk apply with --model"));
     }
+    let documents = args
+        .inputs
+        .iter()
+        .map(|f| read_json::<serde_json::Value>(Some(f)).map_err(anyhow::Error::from))
+        .collect::<Result<Vec<_>>>()?;
     let axes = args
         .inputs
         .iter()
-        .map(|f| read_axis(f))
+        .zip(&documents)
+        .map(|(f, d)| axis_of(f, d.clone()))
         .collect::<Result<Vec<_>>>()?;
     let n = axes.len();
     let kinds: Vec<_> = axes.iter().map(|a| a.kind).collect();
@@ -196,6 +202,23 @@ fn run_leg(args: &Args, nominal: Option<&Model>) -> Result<()> {
             "measurement frame".into()
         },
     );
+    let checks: Vec<serde_json::Value> = args
+        .inputs
+        .iter()
+        .zip(&names)
+        .zip(&documents)
+        .map(|((f, j), d)| identify::axis_checks(f, j, d))
+        .collect();
+    for c in &checks {
+        if let Some(first) = c["warnings"].get(0).and_then(|w| w.as_str()) {
+            eprintln!(
+                "tarantula: warning: {} (joint {}): fit-joint warned: {first}",
+                c["file"].as_str().unwrap_or("?"),
+                c["joint"].as_str().unwrap_or("?")
+            );
+        }
+    }
+    extra.insert("axes".into(), checks.into());
     if let Some(r) = &refinement {
         extra.insert("refinement".into(), r.to_json());
     }
@@ -511,8 +534,13 @@ fn refine_options(args: &Args) -> Result<identify::RefineOptions> {
 }
 
 fn read_axis(path: &str) -> Result<Axis> {
+    axis_of(path, read_json(Some(path))?)
+}
+
+/// The axis of the document `value` read from `path`.
+fn axis_of(path: &str, value: serde_json::Value) -> Result<Axis> {
     let name = tarantula::io::display_name(Some(path), "<stdin>");
-    Ok(Axis::from_json(&name, read_json(Some(path))?)?)
+    Ok(Axis::from_json(&name, value)?)
 }
 
 /// Reads a point table (`x_<unit>,y_<unit>,z_<unit>`).

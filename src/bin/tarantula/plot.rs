@@ -528,7 +528,9 @@ fn fit_report(a: FitReportArgs) -> Result<()> {
             .transpose()?,
     };
     let mut report = FitReport::read(&a.sweeps, stated, !a.no_robust)?;
-    report.title = a.common.title("Identification: residuals of every sweep".to_string());
+    report.title = a
+        .common
+        .title("Identification: residuals of every sweep".to_string());
     a.common.render(&report)
 }
 
