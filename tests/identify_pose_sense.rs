@@ -144,7 +144,7 @@ fn short_sweeps_near_the_axis_keep_the_sense_of_the_rotation() {
     // direction error / sigma (two components: RMS sqrt 2 / sqrt 2 with the RMS-angle sigma).
     let ok = (trials - refused) as f64;
     let (zr, zd) = ((z2 / ok).sqrt(), (zd2 / ok).sqrt());
-    eprintln!("direction {err} floor {floor} radius z {zr} direction z {zd}");
+    eprintln!("{trials} fits, {reversed} reversed, {refused} refused; direction {err} floor {floor} radius z {zr} direction z {zd}");
     assert!((0.8..1.25).contains(&zr), "radius error / sigma RMS {zr}");
     assert!(
         (0.8..1.25).contains(&zd),
