@@ -339,6 +339,11 @@ impl TableReader {
         }
     }
 
+    /// The fields of the current record as bytes, blanks around them trimmed (no UTF-8 check).
+    pub fn cells(&self) -> impl Iterator<Item = &[u8]> {
+        self.record.iter().map(<[u8]>::trim_ascii)
+    }
+
     /// The raw text of a field of the current record.
     pub fn text(&self, index: usize) -> Result<&str> {
         field_text(&self.name, &self.headers, &self.record, self.line, index)

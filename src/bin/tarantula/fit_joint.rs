@@ -10,8 +10,10 @@ use tarantula::io::{progress, write_json};
 ///
 /// Input: CSV with `x_<unit>,y_<unit>,z_<unit>` (m, mm, cm), optionally `t_s` and a joint value
 /// column (`q_deg`, `q_m`, ... or the one named by --joint-column) that orders the points for
-/// the axis sign, and optionally the orientation `qw,qx,qy,qz` (a `track poses` table as it is:
-/// rows whose `status` is `lost` are skipped), fitted with the positions unless --points-only.
+/// the axis sign, and optionally the orientation `qw,qx,qy,qz` or a rotation matrix
+/// `r11,r12,...,r33` (a `track poses` table as it is: rows whose `status` is `lost` are
+/// skipped), fitted with the positions unless --points-only. Rows that repeat an earlier row in
+/// every column are refused unless --allow-duplicates.
 /// Output: a `tarantula-joint-axis/1` JSON document.
 #[derive(Parser)]
 pub struct Args {
@@ -31,9 +33,13 @@ pub struct Args {
     /// by default `q_<unit>` if present, else `t_s`.
     #[arg(long)]
     joint_column: Option<String>,
-    /// Ignore the table's orientations (`qw,qx,qy,qz`) and fit the positions alone.
+    /// Ignore the table's orientations (`qw,qx,qy,qz` or `r11..r33`) and fit the positions alone.
     #[arg(long)]
     points_only: bool,
+    /// Fit a table in which rows repeat earlier rows in every column (by default an error
+    /// naming the first such row: the same log given twice shrinks the sigmas by sqrt 2).
+    #[arg(long)]
+    allow_duplicates: bool,
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
@@ -48,7 +54,12 @@ enum Kind {
 
 pub fn run(args: Args) -> Result<()> {
     let bar = progress(0, args.quiet, "reading points");
-    let mut sweep = fit::read_sweep(args.input.as_deref(), args.joint_column.as_deref(), &bar)?;
+    let mut sweep = fit::SweepTable::read(
+        args.input.as_deref(),
+        args.joint_column.as_deref(),
+        &bar,
+        args.allow_duplicates,
+    )?;
     if args.points_only {
         sweep.rotations = None;
     }
