@@ -9,6 +9,8 @@ use crate::io::{Column, Row, TableReader};
 use crate::model::Model;
 use crate::units::{self, Quantity};
 
+pub mod home;
+
 /// The unit quantity of a joint's variable.
 pub fn joint_quantity(kind: JointKind) -> Quantity {
     match kind {

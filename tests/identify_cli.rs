@@ -871,7 +871,7 @@ fn home_is_a_list_or_a_table_in_synth_and_extract_dh() {
         ],
         "",
         1,
-        &["'stroke'", "joint 2 of leg 'leg1' is 'b2'"],
+        &["'stroke' is no joint of leg 'leg1'", "its joints: theta1, b2"],
     );
 }
 

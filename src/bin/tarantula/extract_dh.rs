@@ -10,6 +10,7 @@ use tarantula::error::{Error, Location};
 use tarantula::fk::{self, Frame};
 use tarantula::identify::{self, Axis, ToolPoint};
 use tarantula::io::{Outputs, TableReader, TableWriter, json_output, read_json, write_json};
+use tarantula::joint_table::home::HomeJoints;
 use tarantula::joint_table::{JointColumns, joint_quantity};
 use tarantula::model::{self, Leg, Model};
 use tarantula::units::{self, Quantity};
@@ -121,24 +122,37 @@ fn run_leg(args: &Args, nominal: Option<&Model>) -> Result<()> {
         .collect::<Result<Vec<_>>>()?;
     let n = axes.len();
     let kinds: Vec<_> = axes.iter().map(|a| a.kind).collect();
-    let (home_names, home) = match &args.home {
-        Some(text) => {
-            let h = crate::home::parse(text, &kinds, None)?;
-            (h.names, h.values)
-        }
-        None => (None, vec![0.0; n]),
+    // The joint names: --names, else the nominal leg's, else a home table's columns in order.
+    let nominal_leg = nominal.map(|nom| nominal_leg(args, nom)).transpose()?;
+    let (leg_name, known) = match (&args.names, nominal_leg) {
+        (Some(s), _) => (args.name.as_str(), Some(name_list(s))),
+        (None, Some(l)) if l.joints.len() == n => (
+            l.name.as_str(),
+            Some(l.joints.iter().map(|j| j.name.clone()).collect()),
+        ),
+        _ => (args.name.as_str(), None),
     };
-    let names = match (&args.names, home_names) {
-        (Some(s), _) => name_list(s),
-        (None, Some(h)) => h,
-        (None, None) => (1..=n).map(|i| format!("q{i}")).collect(),
-    };
-    if names.len() != n {
+    if let Some(names) = known.as_ref().filter(|k| k.len() != n) {
         return Err(usage(format!(
             "{} joint names for {n} axis files",
             names.len()
         )));
     }
+    let (home_names, home) = match &args.home {
+        Some(text) => {
+            let joints = HomeJoints {
+                leg: leg_name,
+                kinds: &kinds,
+                names: known.as_deref(),
+            };
+            let h = crate::home::parse(text, joints)?;
+            (Some(h.names).filter(|n| !n.is_empty()), h.values)
+        }
+        None => (None, vec![0.0; n]),
+    };
+    let names = known
+        .or(home_names)
+        .unwrap_or_else(|| (1..=n).map(|i| format!("q{i}")).collect());
     let tool = match &args.tool {
         Some(path) => ToolPoint::from_samples(&read_points(path)?)
             .map_err(|e| Error::input(Location::file(path), e.to_string()))?,
@@ -180,23 +194,7 @@ fn run_leg(args: &Args, nominal: Option<&Model>) -> Result<()> {
     let mut wheel_radius = args.wheel_radius_m.unwrap_or(0.0);
     // the leg document and its wheel table together, or neither
     let mut outputs = Outputs::new();
-    if let Some(nom) = nominal {
-        let nl = match &args.nominal_leg {
-            Some(l) => l.as_str(),
-            None if nom.legs.len() == 1 => nom.legs[0].name.as_str(),
-            None => args.name.as_str(),
-        };
-        let li = nom.leg_index(nl).ok_or_else(|| {
-            anyhow!(
-                "the nominal model has no leg '{nl}' (its legs: {}); choose one with --nominal-leg",
-                nom.legs
-                    .iter()
-                    .map(|l| l.name.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            )
-        })?;
-        let nleg = &nom.legs[li];
+    if let (Some(nom), Some(nleg)) = (nominal, nominal_leg) {
         copy_limits(&mut id.leg, nleg)?;
         wheel_radius = args.wheel_radius_m.unwrap_or(nom.wheel_radius);
         extra.insert(
@@ -216,6 +214,27 @@ fn run_leg(args: &Args, nominal: Option<&Model>) -> Result<()> {
     outputs.add(json_output(args.output.as_deref(), &doc)?);
     outputs.commit()?;
     Ok(())
+}
+
+/// The leg of the nominal model a single leg is compared with: --nominal-leg, else the
+/// model's only leg, else the leg named --name.
+fn nominal_leg<'a>(args: &Args, nom: &'a Model) -> Result<&'a Leg> {
+    let nl = match &args.nominal_leg {
+        Some(l) => l.as_str(),
+        None if nom.legs.len() == 1 => nom.legs[0].name.as_str(),
+        None => args.name.as_str(),
+    };
+    let li = nom.leg_index(nl).ok_or_else(|| {
+        anyhow!(
+            "the nominal model has no leg '{nl}' (its legs: {}); choose one with --nominal-leg",
+            nom.legs
+                .iter()
+                .map(|l| l.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        )
+    })?;
+    Ok(&nom.legs[li])
 }
 
 fn run_model(args: &Args, nominal: Option<&Model>) -> Result<()> {

@@ -132,7 +132,12 @@ pub fn run(args: Args) -> Result<()> {
         Some(text) => {
             let kinds: Vec<_> = leg.joints.iter().map(|j| j.kind).collect();
             let joints: Vec<String> = leg.joints.iter().map(|j| j.name.clone()).collect();
-            crate::home::parse(text, &kinds, Some((&leg.name, &joints)))?.values
+            let joints = tarantula::joint_table::home::HomeJoints {
+                leg: &leg.name,
+                kinds: &kinds,
+                names: Some(&joints),
+            };
+            crate::home::parse(text, joints)?.values
         }
     };
     let plan = Plan {
