@@ -182,8 +182,8 @@ fn rotation_matrix_columns_must_be_whole_and_rotations() {
     };
     // A scaled row (line 5) and a mirrored one (line 7: a column negated, det -1).
     let mut scaled = rows.clone();
-    for k in 0..3 {
-        let c = col(R[k]);
+    for r in &R[..3] {
+        let c = col(r);
         let v: f64 = scaled[3][c].parse().unwrap();
         scaled[3][c] = format!("{:e}", v * 1.01);
     }
