@@ -297,7 +297,12 @@ fn fit_joint_bad_inputs() {
             &["--kind", "revolute"],
             "collinear",
         ),
-        ("x_m,y_m,z_m\n1,1,1\n1,1,1\n1,1,1\n", &[], "coincide"),
+        // (rows that repeat each other are refused first, unless allowed)
+        (
+            "x_m,y_m,z_m\n1,1,1\n1,1,1\n1,1,1\n",
+            &["--allow-duplicates"],
+            "coincide",
+        ),
         ("x_m,y_m,z_m\n1,2,3\n1,NaN,3\n", &[], "line 3, 'y_m'"),
         ("x_furlong,y_m,z_m\n1,2,3\n", &[], "unknown unit 'furlong'"),
     ];
