@@ -876,7 +876,10 @@ fn home_is_a_list_or_a_table_in_synth_and_extract_dh() {
         ],
         "",
         1,
-        &["'stroke' is no joint of leg 'leg1'", "its joints: theta1, b2"],
+        &[
+            "'stroke' is no joint of leg 'leg1'",
+            "its joints: theta1, b2",
+        ],
     );
 }
 

@@ -117,7 +117,10 @@ pub fn read_home(path: &str, joints: HomeJoints) -> Result<Home> {
     if !t.next_record()? {
         return Err(Error::input(Location::file(&name), "no row of home values"));
     }
-    let values = cols.iter().map(|c| t.value(c)).collect::<Result<Vec<_>>>()?;
+    let values = cols
+        .iter()
+        .map(|c| t.value(c))
+        .collect::<Result<Vec<_>>>()?;
     if t.next_record()? {
         return Err(Error::input(
             Location::file(&name).at_line(t.line()),
@@ -185,7 +188,9 @@ mod tests {
     const KINDS: [JointKind; 4] = [Revolute, Prismatic, Revolute, Revolute];
 
     fn names() -> Vec<String> {
-        ["theta1", "b2", "theta3", "theta4"].map(String::from).to_vec()
+        ["theta1", "b2", "theta3", "theta4"]
+            .map(String::from)
+            .to_vec()
     }
 
     fn read(text: &str, named: bool) -> Result<Home> {
@@ -206,7 +211,10 @@ mod tests {
     #[test]
     fn columns_are_matched_by_name_in_any_order() {
         let want = vec![units::deg(30.0), 0.25, units::deg(-20.0), units::deg(90.0)];
-        let ordered = read("theta1_deg,b2_m,theta3_deg,theta4_deg\n30,0.25,-20,90\n", true);
+        let ordered = read(
+            "theta1_deg,b2_m,theta3_deg,theta4_deg\n30,0.25,-20,90\n",
+            true,
+        );
         assert_eq!(ordered.unwrap().values, want);
         let h = read(
             "theta4_deg,leg1.theta3_deg,b2_mm,theta1_deg\n90,-20,250,30\n",
