@@ -452,3 +452,28 @@ fn home_tables_are_matched_to_the_joints_by_name() {
         "{err}"
     );
 }
+
+#[test]
+fn duplicated_rows_are_found_across_the_parallel_readers_chunks_and_blanks() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    synth(d, &["--points", "8000", "--leg", "leg1"]);
+    let text = std::fs::read_to_string(d.join("leg1.theta3.csv")).unwrap();
+    // large enough for the parallel reader to split it into chunks
+    assert!(text.len() > 600_000, "{}", text.len());
+    let (head, body) = text.split_once('\n').unwrap();
+    let rows: Vec<&str> = body.lines().collect();
+    // Row 7000 (line 7002), far into a later chunk, given again with blanks around its cells
+    // before the last row (line 8002).
+    let spaced = rows[7000].replace(',', " , ");
+    let mut lines: Vec<String> = rows.iter().map(|r| r.to_string()).collect();
+    lines.insert(rows.len() - 1, format!(" {spaced}\t"));
+    let p = d.join("spaced.csv");
+    std::fs::write(&p, format!("{head}\n{}\n", lines.join("\n"))).unwrap();
+    let err = fails(bin().arg("fit-joint").arg(&p), 1);
+    assert!(
+        err.contains("line 8001") && err.contains("repeats line 7002 ") && err.contains("1 row"),
+        "{err}"
+    );
+    fit(&p, &["--allow-duplicates"]);
+}

@@ -382,11 +382,9 @@ impl SweepTable {
         let plain = !bytes[..header_end].contains(&b'"');
         if plain {
             let body = &bytes[(header_end + 1).min(bytes.len())..];
-            let bounds = chunk_bounds(body);
-            if let Some(t) = parse_plain(body, &bounds, &cols) {
+            if let Some((t, rows)) = parse_plain(body, &cols, !allow_duplicates) {
                 bar.set_position(t.points.len() as u64);
-                if !allow_duplicates {
-                    let (starts, hashes) = duplicates::plain_rows(body, &bounds);
+                if let Some((starts, hashes)) = rows {
                     let same = |i: usize, j: usize| {
                         duplicates::plain_cells(body, starts[i])
                             .eq(duplicates::plain_cells(body, starts[j]))
@@ -407,8 +405,8 @@ impl SweepTable {
         let mut values = Vec::new();
         let mut rotations = Vec::new();
         let mut cells = [0.0; 9];
-        // With the duplicate check: each measured row's hash, and its cells one after the
-        // other (each after its length) from `starts[k]` in `arena`, to compare equal hashes.
+        // With the duplicate check: each measured row's cells one after the other (each after
+        // its length) from `starts[k]` in `arena`, and their hash.
         let (mut hashes, mut starts, mut arena) = (Vec::new(), Vec::new(), Vec::new());
         while table.next_record()? {
             if let Some(s) = cols.status {
@@ -435,12 +433,10 @@ impl SweepTable {
             }
             out.lines.push(table.line());
             if !allow_duplicates {
-                hashes.push(duplicates::hash_cells(table.cells()));
-                starts.push(arena.len());
-                for c in table.cells() {
-                    arena.extend_from_slice(&c.len().to_le_bytes());
-                    arena.extend_from_slice(c);
-                }
+                let start = arena.len();
+                duplicates::push_cells(&mut arena, table.cells());
+                hashes.push(duplicates::hash_bytes(&arena[start..]));
+                starts.push(start);
             }
             if out.points.len() % 65536 == 0 {
                 bar.set_position(out.points.len() as u64);
@@ -512,10 +508,18 @@ fn chunk_bounds(body: &[u8]) -> Vec<usize> {
     bounds
 }
 
-/// Parses the rows of a plain numeric CSV in parallel chunks; `None` on anything unexpected
-/// (quotes, comments, CR, a short row, a bad cell, a status word: the streaming reader then
-/// reads or reports it).
-fn parse_plain(body: &[u8], bounds: &[usize], cols: &SweepColumns) -> Option<SweepTable> {
+/// The start of every row in a plain body and the hash of its line ([`duplicates::line_hash`]).
+type RowHashes = (Vec<usize>, Vec<u64>);
+
+/// Parses the rows of a plain numeric CSV in parallel chunks, with `hash` each row's start
+/// and hash too; `None` on anything unexpected (quotes, comments, CR, a short row, a bad
+/// cell, a status word: the streaming reader then reads or reports it).
+fn parse_plain(
+    body: &[u8],
+    cols: &SweepColumns,
+    hash: bool,
+) -> Option<(SweepTable, Option<RowHashes>)> {
+    let bounds = chunk_bounds(body);
     // (field index, slot, unit factor)
     let mut wanted: Vec<(usize, usize, f64)> = cols
         .xyz
@@ -538,15 +542,24 @@ fn parse_plain(body: &[u8], bounds: &[usize], cols: &SweepColumns) -> Option<Swe
         // Any status word sends the table to the streaming reader.
         wanted.push((s, PlainRow::default().len(), 1.0));
     }
-    let parts: Option<Vec<Vec<PlainRow>>> = bounds
+    let parts: Option<Vec<ChunkRows>> = bounds
         .windows(2)
         .collect::<Vec<_>>()
         .par_iter()
-        .map(|w| parse_chunk(&body[w[0]..w[1]], &wanted, cols.fields))
+        .map(|w| parse_chunk(&body[w[0]..w[1]], &wanted, cols.fields, hash))
         .collect();
     let parts = parts?;
-    let rows = || parts.iter().flatten();
-    let n = parts.iter().map(Vec::len).sum::<usize>() as u64;
+    let rows = || parts.iter().flat_map(|p| &p.rows);
+    let n = parts.iter().map(|p| p.rows.len()).sum::<usize>() as u64;
+    let hashes = hash.then(|| {
+        let mut starts = Vec::with_capacity(n as usize);
+        let mut hashes = Vec::with_capacity(n as usize);
+        for (p, w) in parts.iter().zip(bounds.windows(2)) {
+            starts.extend(p.starts.iter().map(|&s| w[0] + s));
+            hashes.extend_from_slice(&p.hashes);
+        }
+        (starts, hashes)
+    });
     let rotations = match &cols.orientation {
         // a bad orientation: the streaming reader names its line
         Some(o) => Some(
@@ -556,7 +569,7 @@ fn parse_plain(body: &[u8], bounds: &[usize], cols: &SweepColumns) -> Option<Swe
         ),
         None => None,
     };
-    Some(SweepTable {
+    let table = SweepTable {
         points: rows().map(|v| Vector3::new(v[0], v[1], v[2])).collect(),
         values: cols.key.as_ref().map(|_| rows().map(|v| v[3]).collect()),
         values_header: cols.key.as_ref().map(|c| c.header.clone()),
@@ -564,16 +577,29 @@ fn parse_plain(body: &[u8], bounds: &[usize], cols: &SweepColumns) -> Option<Swe
         rotations,
         lost: 0,
         lines: (0..n).map(|k| k + 2).collect(),
-    })
+    };
+    Some((table, hashes))
 }
 
-/// One chunk of whole lines: the wanted fields (field index, slot, unit factor) of each row.
+/// The rows of one chunk, and (when asked) where each starts in the chunk and its hash.
+struct ChunkRows {
+    rows: Vec<PlainRow>,
+    starts: Vec<usize>,
+    hashes: Vec<u64>,
+}
+
+/// One chunk of whole lines: the wanted fields (field index, slot, unit factor) of each row,
+/// with `hash` each row's start and hash.
 fn parse_chunk(
     chunk: &[u8],
     wanted: &[(usize, usize, f64)],
     fields: usize,
-) -> Option<Vec<PlainRow>> {
+    hash: bool,
+) -> Option<ChunkRows> {
     let mut out = Vec::with_capacity(chunk.len() / 32);
+    let (mut starts, mut hashes) = (Vec::new(), Vec::new());
+    // where the current line starts, and whether it has a blank
+    let (mut line_start, mut blank) = (0usize, false);
     let (mut start, mut field) = (0usize, 0usize);
     let mut row: PlainRow = [0.0; 13];
     // A last line without its newline ends at the end of the chunk.
@@ -600,11 +626,23 @@ fn parse_chunk(
                     }
                     out.push(row);
                     field = 0;
+                    if hash {
+                        let line = &chunk[line_start..i.min(chunk.len())];
+                        starts.push(line_start);
+                        hashes.push(duplicates::line_hash(line, blank));
+                    }
+                    line_start = i + 1;
+                    blank = false;
                 }
             }
             b'"' | b'#' | b'\r' => return None,
+            b' ' | b'\t' | b'\x0c' => blank = true,
             _ => {}
         }
     }
-    Some(out)
+    Some(ChunkRows {
+        rows: out,
+        starts,
+        hashes,
+    })
 }

@@ -3,7 +3,6 @@
 //! hashes compared cell by cell, so a hash collision is never taken for a duplicate.
 
 use rayon::prelude::*;
-use std::hash::Hasher;
 
 /// The rows that repeat an earlier row.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -16,14 +15,50 @@ pub struct Repeats {
     pub count: usize,
 }
 
-/// The hash of a row from its cells (trimmed of blanks by the caller).
-pub fn hash_cells<'a>(cells: impl Iterator<Item = &'a [u8]>) -> u64 {
-    let mut h = std::hash::DefaultHasher::new();
-    for c in cells {
-        h.write_usize(c.len());
-        h.write(c);
+/// A fast 64-bit hash of `bytes` (word at a time, then mixed). Not meant to resist chosen
+/// input: rows of equal hashes are compared in full, a collision costs one comparison.
+pub fn hash_bytes(bytes: &[u8]) -> u64 {
+    const K: u64 = 0x517c_c1b7_2722_0a95;
+    let step = |h: u64, w: u64| (h.rotate_left(5) ^ w).wrapping_mul(K);
+    let mut h = bytes.len() as u64;
+    let mut words = bytes.chunks_exact(8);
+    for w in &mut words {
+        h = step(h, u64::from_le_bytes(w.try_into().unwrap_or([0; 8])));
     }
-    h.finish()
+    let rest = words.remainder();
+    if !rest.is_empty() {
+        let mut w = [0u8; 8];
+        w[..rest.len()].copy_from_slice(rest);
+        h = step(h, u64::from_le_bytes(w));
+    }
+    h ^= h >> 33;
+    h = h.wrapping_mul(0xff51_afd7_ed55_8ccd);
+    h ^ (h >> 33)
+}
+
+/// A row's cells (trimmed of blanks by the caller) appended to `out`, each after its length:
+/// equal rows give equal bytes, and cells are never run together.
+pub fn push_cells<'a>(out: &mut Vec<u8>, cells: impl Iterator<Item = &'a [u8]>) {
+    for c in cells {
+        out.extend_from_slice(&c.len().to_le_bytes());
+        out.extend_from_slice(c);
+    }
+}
+
+/// The hash of a line of a plain CSV body (no quotes, no line end) that two lines with the
+/// same trimmed cells share: the hash of its bytes without ASCII blanks; `blank` says whether
+/// it has any.
+pub fn line_hash(line: &[u8], blank: bool) -> u64 {
+    if blank {
+        let kept: Vec<u8> = line
+            .iter()
+            .copied()
+            .filter(|b| !b.is_ascii_whitespace())
+            .collect();
+        hash_bytes(&kept)
+    } else {
+        hash_bytes(line)
+    }
 }
 
 /// The repeated rows among rows whose hashes are `hashes`; `same(i, j)` says whether rows i
@@ -71,35 +106,6 @@ pub fn plain_cells(body: &[u8], start: usize) -> impl Iterator<Item = &[u8]> {
         .map(<[u8]>::trim_ascii)
 }
 
-/// The start of every line of a plain CSV body (each line one row, the last one with or
-/// without its newline) and its hash, chunk by chunk in parallel; `bounds` split the body at
-/// line starts.
-pub fn plain_rows(body: &[u8], bounds: &[usize]) -> (Vec<usize>, Vec<u64>) {
-    let parts: Vec<(Vec<usize>, Vec<u64>)> = bounds
-        .par_windows(2)
-        .map(|w| {
-            let (mut starts, mut hashes) = (Vec::new(), Vec::new());
-            let mut p = w[0];
-            while p < w[1] {
-                starts.push(p);
-                hashes.push(hash_cells(plain_cells(body, p)));
-                p = body[p..w[1]]
-                    .iter()
-                    .position(|&b| b == b'\n')
-                    .map_or(w[1], |e| p + e + 1);
-            }
-            (starts, hashes)
-        })
-        .collect();
-    let mut starts = Vec::with_capacity(parts.iter().map(|p| p.0.len()).sum());
-    let mut hashes = Vec::with_capacity(starts.capacity());
-    for (s, h) in parts {
-        starts.extend(s);
-        hashes.extend(h);
-    }
-    (starts, hashes)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -112,7 +118,11 @@ mod tests {
         };
         let hashes: Vec<u64> = rows
             .iter()
-            .map(|r| hash_cells(cells(r).iter().map(|c| c.as_bytes())))
+            .map(|r| {
+                let mut bytes = Vec::new();
+                push_cells(&mut bytes, cells(r).iter().map(|c| c.as_bytes()));
+                hash_bytes(&bytes)
+            })
             .collect();
         find(&hashes, |i, j| cells(rows[i]) == cells(rows[j]))
     }
@@ -143,12 +153,13 @@ mod tests {
     }
 
     #[test]
-    fn plain_rows_split_lines_at_any_chunk_bounds() {
+    fn lines_with_the_same_trimmed_cells_hash_alike() {
         let body = b"1,2\n3,4\n1, 2\n5,6";
-        let (starts, hashes) = plain_rows(body, &[0, 8, body.len()]);
-        assert_eq!(starts, [0, 4, 8, 13]);
-        assert_eq!(hashes[0], hashes[2]);
+        let h = |a: usize, b: usize| line_hash(&body[a..b], body[a..b].contains(&b' '));
+        assert_eq!(h(0, 3), h(8, 12));
+        assert_ne!(h(0, 3), h(4, 7));
         let cells: Vec<&[u8]> = plain_cells(body, 8).collect();
         assert_eq!(cells, [&b"1"[..], b"2"]);
+        assert_eq!(plain_cells(body, 13).collect::<Vec<_>>(), [&b"5"[..], b"6"]);
     }
 }
