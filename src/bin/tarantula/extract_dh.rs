@@ -41,11 +41,14 @@ pub struct Args {
     #[arg(long)]
     tool: Option<String>,
     /// The home values the other joints were locked at during each sweep: a one-row joint
-    /// table (`theta1_deg,b2_m,...`, its column names name the joints) or a list in joint
-    /// order (deg for revolute, m for prismatic joints). Default: all zero.
+    /// table (`theta1_deg,b2_m,...`: its columns are matched to the joints by name, in any
+    /// order, when --names or --nominal name the joints; else taken in joint order, naming
+    /// them) or a list in joint order (deg for revolute, m for prismatic joints). Default: all
+    /// zero.
     #[arg(long, allow_hyphen_values = true)]
     home: Option<String>,
-    /// Joint names, comma-separated (default: from --home, else q1, q2, ...).
+    /// Joint names, comma-separated (default: the --nominal leg's, else from a --home table,
+    /// else q1, q2, ...).
     #[arg(long)]
     names: Option<String>,
     /// Leg name.

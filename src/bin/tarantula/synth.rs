@@ -37,7 +37,8 @@ pub struct Args {
     #[arg(long, default_value_t = 50)]
     points: usize,
     /// Home values: comma-separated in joint order (deg for revolute, m for prismatic joints),
-    /// or a one-row joint table naming the joints (`synth` writes one, `<leg>.home.csv`).
+    /// or a one-row joint table whose columns name the joints, in any order (`synth` writes one,
+    /// `<leg>.home.csv`).
     /// Default: 0 clamped into the limits.
     #[arg(long, allow_hyphen_values = true)]
     home: Option<String>,
