@@ -39,6 +39,32 @@ struct Case {
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
+    // `-- poses refinement` runs only those sections (of kinds, robust, poses, refinement).
+    let only: Vec<String> = std::env::args().skip(1).collect();
+    if !only.is_empty() {
+        let mut ok = true;
+        for section in &only {
+            ok &= match section.as_str() {
+                "kinds" => kind_decision(),
+                "robust" => robust(),
+                "poses" => poses(),
+                "refinement" => refinement(&Model::load(concat!(
+                    env!("CARGO_MANIFEST_DIR"),
+                    "/data/tarantula-identified.json"
+                ))?)?,
+                other => return Err(format!("unknown section '{other}'").into()),
+            };
+        }
+        println!(
+            "{}",
+            if ok {
+                "all figures within bounds"
+            } else {
+                "SOME FIGURES OUT OF BOUNDS"
+            }
+        );
+        std::process::exit(if ok { 0 } else { 1 });
+    }
     let options = FitOptions {
         kind: KindChoice::Revolute,
         robust: false,

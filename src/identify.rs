@@ -178,9 +178,9 @@ impl Axis {
             .opt_quantity("along_sigma", Quantity::Length)?
             .unwrap_or(0.0);
         for (key, v) in [
-            ("direction_sigma", direction_sigma),
-            ("position_sigma", position_sigma),
-            ("along_sigma", along_sigma),
+            ("direction_sigma_deg", direction_sigma),
+            ("position_sigma_m", position_sigma),
+            ("along_sigma_m", along_sigma),
         ] {
             if v < 0.0 {
                 return Err(f.error(key, "an uncertainty must not be negative"));

@@ -297,7 +297,12 @@ fn fit_joint_bad_inputs() {
             &["--kind", "revolute"],
             "collinear",
         ),
-        ("x_m,y_m,z_m\n1,1,1\n1,1,1\n1,1,1\n", &[], "coincide"),
+        // (rows that repeat each other are refused first, unless allowed)
+        (
+            "x_m,y_m,z_m\n1,1,1\n1,1,1\n1,1,1\n",
+            &["--allow-duplicates"],
+            "coincide",
+        ),
         ("x_m,y_m,z_m\n1,2,3\n1,NaN,3\n", &[], "line 3, 'y_m'"),
         ("x_furlong,y_m,z_m\n1,2,3\n", &[], "unknown unit 'furlong'"),
     ];
@@ -637,7 +642,12 @@ fn synth_and_extract_dh_refuse_what_they_cannot_honour() {
     );
     doc["position_sigma_m"] = (-0.001).into();
     std::fs::write(&axis, doc.to_string()).unwrap();
-    fails(&["extract-dh", a], "", 1, &["'position_sigma'", "negative"]);
+    fails(
+        &["extract-dh", a],
+        "",
+        1,
+        &["'position_sigma_m'", "negative"],
+    );
 }
 
 #[test]
@@ -871,7 +881,10 @@ fn home_is_a_list_or_a_table_in_synth_and_extract_dh() {
         ],
         "",
         1,
-        &["'stroke'", "joint 2 of leg 'leg1' is 'b2'"],
+        &[
+            "'stroke' is no joint of leg 'leg1'",
+            "its joints: theta1, b2",
+        ],
     );
 }
 

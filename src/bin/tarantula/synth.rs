@@ -37,7 +37,8 @@ pub struct Args {
     #[arg(long, default_value_t = 50)]
     points: usize,
     /// Home values: comma-separated in joint order (deg for revolute, m for prismatic joints),
-    /// or a one-row joint table naming the joints (`synth` writes one, `<leg>.home.csv`).
+    /// or a one-row joint table whose columns name the joints, in any order (`synth` writes one,
+    /// `<leg>.home.csv`).
     /// Default: 0 clamped into the limits.
     #[arg(long, allow_hyphen_values = true)]
     home: Option<String>,
@@ -136,7 +137,12 @@ pub fn run(args: Args) -> Result<()> {
         Some(text) => {
             let kinds: Vec<_> = leg.joints.iter().map(|j| j.kind).collect();
             let joints: Vec<String> = leg.joints.iter().map(|j| j.name.clone()).collect();
-            crate::home::parse(text, &kinds, Some((&leg.name, &joints)))?.values
+            let joints = tarantula::joint_table::home::HomeJoints {
+                leg: &leg.name,
+                kinds: &kinds,
+                names: Some(&joints),
+            };
+            crate::home::parse(text, joints)?.values
         }
     };
     let plan = Plan {
