@@ -863,7 +863,13 @@ fn check_spans(
             5.0 * sigma
         ))
     };
-    let bad = |slope: f64, sigma: f64| !((slope - 1.0).abs() <= 0.2 + 5.0 * sigma);
+    // (a NaN slope or sigma is bad too)
+    let bad = |slope: f64, sigma: f64| {
+        !matches!(
+            (slope - 1.0).abs().partial_cmp(&(0.2 + 5.0 * sigma)),
+            Some(std::cmp::Ordering::Less | std::cmp::Ordering::Equal)
+        )
+    };
     match (&fit.motion, joint) {
         (Some(m), Some(v)) => {
             let (slope, sx) = slope_of(v, m);

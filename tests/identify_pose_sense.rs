@@ -216,10 +216,8 @@ fn rotation_outliers_are_rejected() {
         let mut bad = c.table.clone();
         let rots = bad.rotations.as_mut().unwrap();
         for k in [3, 12] {
-            rots[k] = rots[k]
-                * UnitQuaternion::from_scaled_axis(
-                    gauss(&mut rng).normalize() * 10f64.to_radians(),
-                );
+            rots[k] *=
+                UnitQuaternion::from_scaled_axis(gauss(&mut rng).normalize() * 10f64.to_radians());
         }
         bad.points[7] += Vector3::new(0.1, 0.0, 0.0);
         let f = fit::fit_sweep(&bad, AUTO).unwrap();
