@@ -39,6 +39,8 @@ fits=()
 for l in 1 2 3 4; do for j in theta1 b2 theta3 theta4; do fits+=(--fit "$ident/leg$l.$j.csv,$ident/leg$l.$j.json"); done; done
 tarantula plot joint-fit "${fits[@]}" --trunk-axes "$ident/leg1.theta1.json,$ident/leg2.theta1.json,$ident/leg3.theta1.json,$ident/leg4.theta1.json" \
   --plane 3d --title "Fig. 14: fitted joint axes of the four legs and the trunk rectangle" --out "$out/fig14-joint-fits.png"
+tarantula plot fit-report "$ident"/leg1.{theta1,b2,theta3,theta4}.csv --sigma-m 0.001 \
+  --title "Identification report: leg 1's sweeps against 1 mm noise" --out "$out/identification-report-leg1.png"
 tarantula plot comparison "$out/fig15-wheel-diff.csv" --title "Fig. 15: identified vs CAD wheel positions" --out "$out/fig15-identified-vs-cad.png"
 # Identified DH next to the paper's Table 4, the truth of this simulation.
 python3 - "$ident" > "$out/identified-dh-vs-table4.csv" <<'PY'
