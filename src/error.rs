@@ -81,6 +81,98 @@ pub fn clip_list(names: &[String]) -> String {
     text
 }
 
+/// The longest message [`one_line`] gives whole, in characters; a longer one keeps its start
+/// and its end.
+pub const MESSAGE_CHARS: usize = 1000;
+
+/// `message` as it is shown to a user: on one line, every value in it quoted at most as
+/// [`clip`] quotes it, whatever built the message. A quoted span (`'...'`, opened by a quote
+/// after a character that is not a letter or digit, closed by one before such a character)
+/// or a word (between blanks, without trailing punctuation) longer than [`QUOTED_CHARS`]
+/// keeps its start and its length; control characters (a newline in a quoted cell) are
+/// written as escapes (`\n`); a message still longer than [`MESSAGE_CHARS`] keeps its start
+/// and its end around the count of characters left out.
+pub fn one_line(message: &str) -> String {
+    // ASCII bytes never occur inside a UTF-8 sequence, so the byte scan cuts on characters;
+    // non-ASCII bytes count as letters.
+    let b = message.as_bytes();
+    let letter = |i: usize| b[i].is_ascii_alphanumeric() || b[i] >= 0x80;
+    let mut out = String::with_capacity(message.len().min(4 * MESSAGE_CHARS));
+    // past a quote that found no closing one, no later quote finds one either
+    let mut unclosed = false;
+    let mut i = 0;
+    while i < b.len() {
+        if b[i] == b'\'' && !unclosed && (i == 0 || !letter(i - 1)) {
+            let close =
+                (i + 1..b.len()).find(|&j| b[j] == b'\'' && (j + 1 == b.len() || !letter(j + 1)));
+            match close {
+                Some(j) => {
+                    out.push('\'');
+                    out.push_str(&cut(&message[i + 1..j]));
+                    out.push('\'');
+                    i = j + 1;
+                    continue;
+                }
+                None => unclosed = true,
+            }
+        }
+        if b[i].is_ascii_whitespace() {
+            out.push(b[i] as char);
+            i += 1;
+            continue;
+        }
+        // a word: up to a blank or a quote that may open a span
+        let start = i;
+        i += 1;
+        while i < b.len()
+            && !b[i].is_ascii_whitespace()
+            && !(b[i] == b'\'' && !unclosed && !letter(i - 1))
+        {
+            i += 1;
+        }
+        let word = &message[start..i];
+        let core = word.trim_end_matches([':', ',', ';', '.', ')', ']']);
+        out.push_str(&cut(core));
+        out.push_str(&word[core.len()..]);
+    }
+    let total = out.chars().count();
+    if total > MESSAGE_CHARS {
+        let (head, tail) = (MESSAGE_CHARS * 6 / 10, MESSAGE_CHARS * 3 / 10);
+        let start: String = out.chars().take(head).collect();
+        let end: String = out.chars().skip(total - tail).collect();
+        out = format!(
+            "{start} ... ({} characters left out) ... {end}",
+            total - head - tail
+        );
+    }
+    if out.chars().any(char::is_control) {
+        out = out
+            .chars()
+            .map(|c| {
+                if c.is_control() {
+                    c.escape_default().to_string()
+                } else {
+                    c.to_string()
+                }
+            })
+            .collect();
+    }
+    out
+}
+
+/// `text` cut as [`clip`] cuts it, unless it is already (its start and its length).
+fn cut(text: &str) -> std::borrow::Cow<'_, str> {
+    let already = text
+        .strip_suffix(" bytes)")
+        .and_then(|t| t.rsplit_once("... ("))
+        .is_some_and(|(start, n)| {
+            !n.is_empty()
+                && n.bytes().all(|c| c.is_ascii_digit())
+                && start.chars().count() <= QUOTED_CHARS
+        });
+    if already { text.into() } else { clip(text) }
+}
+
 /// Errors of the library. `Input` and `Geometry` are the user's data; `Io` is the system.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
@@ -135,3 +227,54 @@ impl Error {
 
 /// Result with the library's error.
 pub type Result<T> = std::result::Result<T, Error>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_line_keeps_short_messages() {
+        let m = "data/x.csv, line 2, 'leg1.b2_m': the model's joint 'b2' doesn't take 'x y'";
+        assert_eq!(one_line(m), m);
+    }
+
+    #[test]
+    fn one_line_cuts_long_values() {
+        let long = "x".repeat(500);
+        let m = one_line(&format!("unknown leg '{long}' (legs are: leg1)"));
+        assert_eq!(
+            m,
+            format!(
+                "unknown leg '{}... (500 bytes)' (legs are: leg1)",
+                &long[..100]
+            )
+        );
+        let spaced = "a b ".repeat(100);
+        let m = one_line(&format!("found '{spaced}' here"));
+        assert!(m.ends_with("... (400 bytes)' here"), "{m}");
+        // a value already cut keeps the length it gives
+        assert_eq!(
+            one_line(&format!("found '{}'", clip(&long))),
+            format!("found '{}'", clip(&long))
+        );
+        let m = one_line(&format!("{long}: No such file"));
+        assert_eq!(m, format!("{}... (500 bytes): No such file", &long[..100]));
+        let m = one_line(&"ab, ".repeat(100_000));
+        assert!(m.chars().count() < MESSAGE_CHARS + 50, "{m}");
+        assert!(m.contains("characters left out"));
+    }
+
+    #[test]
+    fn one_line_escapes_control_characters() {
+        assert_eq!(one_line("found '1\n2'\r"), "found '1\\n2'\\r");
+    }
+
+    #[test]
+    fn one_line_survives_unclosed_and_many_quotes() {
+        let m = one_line(&" 'a".repeat(100_000));
+        assert!(m.len() < 2 * MESSAGE_CHARS);
+        assert_eq!(one_line("it's 'open"), "it's 'open");
+        assert_eq!(one_line("'"), "'");
+        assert_eq!(one_line("é'ü'"), "é'ü'");
+    }
+}

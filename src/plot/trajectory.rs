@@ -81,7 +81,7 @@ fn time_column(table: &TableReader) -> Result<(Column, String)> {
         Location::file(table.name()).at_line(1).at_field("t_s"),
         format!(
             "missing time column 't_<unit>' or 'frame'; columns are: {}",
-            table.headers().join(",")
+            crate::error::clip_list(table.headers())
         ),
     ))
 }

@@ -25,6 +25,8 @@ pub fn to_json(cmd: &clap::Command) -> Value {
                 "long_help": text(a.get_long_help()),
                 "value_names": a.get_value_names().map(|v| v.iter().map(|n| n.as_str()).collect::<Vec<_>>()),
                 "takes_value": a.get_action().takes_values(),
+                "number": a.get_action().takes_values()
+                    && a.get_value_parser().type_id() == std::any::TypeId::of::<f64>(),
                 "repeated": matches!(a.get_action(), clap::ArgAction::Append | clap::ArgAction::Count),
                 "positional": a.is_positional(),
                 "required": a.is_required_set(),

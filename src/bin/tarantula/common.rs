@@ -66,19 +66,90 @@ pub fn constraints_apply(constrained: bool, unconstrained: bool, default: bool) 
 pub fn parse_command<T: clap::FromArgMatches>(cmd: clap::Command) -> Result<T, ExitCode> {
     cli_spec::print_if_asked(&cmd);
     let args = join_negative_values(std::env::args_os().collect());
+    let path = command_path(&cmd, &args);
     cmd.try_get_matches_from(args)
         .and_then(|m| T::from_arg_matches(&m))
         .map_err(|e| {
-            let code = if e.use_stderr() { 2 } else { 0 };
-            let _ = e.print();
-            ExitCode::from(code)
+            if !e.use_stderr()
+                || e.kind() == clap::error::ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+            {
+                // help, version, or the help of a command given without its subcommand
+                let _ = e.print();
+                return ExitCode::from(if e.use_stderr() { 2 } else { 0 });
+            }
+            eprintln!("{}", clap_message(&e, &path));
+            ExitCode::from(2)
         })
 }
 
-/// The clap command of `T` as the program parses it: `--version` on every subcommand, and
-/// `-q/--quiet` on every subcommand that has no flag of its own by that name.
+/// The names of the command and subcommands that `args` call (`tarantula plot pose`): the
+/// words that name a subcommand of the one before, options skipped.
+fn command_path(cmd: &clap::Command, args: &[std::ffi::OsString]) -> String {
+    let mut path = vec![cmd.get_bin_name().unwrap_or(cmd.get_name()).to_string()];
+    let mut cmd = cmd;
+    for word in args.iter().skip(1).filter_map(|a| a.to_str()) {
+        if word.starts_with('-') {
+            continue;
+        }
+        let Some(sub) = cmd.find_subcommand(word) else {
+            break;
+        };
+        path.push(sub.get_name().to_string());
+        cmd = sub;
+    }
+    path.join(" ")
+}
+
+/// A clap usage error on one line, as the toolkit's other messages: its lines joined, the
+/// usage synopsis left out and the `--help` of the `command` named, every value cut as
+/// [`tarantula::error::one_line`] cuts it.
+fn clap_message(e: &clap::Error, command: &str) -> String {
+    let text = e.render().to_string();
+    let mut message = String::new();
+    let mut usage = false;
+    for line in text.lines().map(str::trim) {
+        usage = line.starts_with("Usage:") || (usage && !line.is_empty());
+        if usage || line.is_empty() || line.starts_with("For more information") {
+            continue;
+        }
+        let line = line.strip_prefix("error: ").unwrap_or(line);
+        if !message.is_empty() {
+            message.push_str(if message.ends_with(':') { " " } else { "; " });
+        }
+        message.push_str(line);
+    }
+    let name = command.split(' ').next().unwrap_or(command);
+    tarantula::error::one_line(&format!("{name}: {message} (see '{command} --help')"))
+}
+
+/// A finite number: clap's value parser of every option that takes one (`nan`, `inf` and
+/// `1e400`, which `f64` parsing takes, are refused).
+pub fn finite_number(text: &str) -> Result<f64, String> {
+    match text.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        Ok(_) => Err("expected a finite number".into()),
+        Err(_) => Err("expected a number".into()),
+    }
+}
+
+/// `cmd` with [`finite_number`] as the value parser of every option of it and its
+/// subcommands that takes an `f64`.
+pub fn finite_numbers(cmd: clap::Command) -> clap::Command {
+    cmd.mut_args(|a| {
+        if a.get_value_parser().type_id() == std::any::TypeId::of::<f64>() {
+            a.value_parser(finite_number)
+        } else {
+            a
+        }
+    })
+    .mut_subcommands(finite_numbers)
+}
+
+/// The clap command of `T` as the program parses it: `--version` on every subcommand,
+/// `-q/--quiet` on every subcommand that has no flag of its own by that name, and only finite
+/// numbers for options that take a number ([`finite_numbers`]).
 pub fn command<T: clap::CommandFactory>() -> clap::Command {
-    T::command().propagate_version(true).arg(
+    finite_numbers(T::command()).propagate_version(true).arg(
         clap::Arg::new("quiet")
             .short('q')
             .long("quiet")
@@ -125,7 +196,8 @@ pub fn join_negative_values(args: Vec<std::ffi::OsString>) -> Vec<std::ffi::OsSt
 }
 
 /// Maps a subcommand's result to the process exit status: 0 ok (or a closed output pipe),
-/// 1 bad input or failure, 2 bad usage. Prints the error on one line.
+/// 1 bad input or failure, 2 bad usage. Prints the error on one line, every value in it cut
+/// to about 100 characters ([`tarantula::error::one_line`]).
 pub fn exit_code(result: anyhow::Result<()>) -> ExitCode {
     let Err(e) = result else {
         return ExitCode::SUCCESS;
@@ -144,7 +216,7 @@ pub fn exit_code(result: anyhow::Result<()>) -> ExitCode {
         .map(|c| c.to_string())
         .collect::<Vec<_>>()
         .join(": ");
-    eprintln!("tarantula: {message}");
+    eprintln!("tarantula: {}", tarantula::error::one_line(&message));
     if e.downcast_ref::<Usage>().is_some() {
         ExitCode::from(2)
     } else {

@@ -289,14 +289,13 @@ fn table_row(model: &Model, path: &str, row: u64, constrained: bool, psi: f64) -
     Ok(q)
 }
 
-/// Comma-separated finite numbers.
+/// Comma-separated finite numbers given to `flag`: a usage error otherwise.
 fn numbers(text: &str, flag: &str) -> Result<Vec<f64>> {
     number_list(text).map_err(|s| {
-        Error::input(
-            Location::default().at_field(flag),
-            format!("expected a finite number, found '{}'", s.trim()),
-        )
-        .into()
+        usage(format!(
+            "{flag}: expected a finite number, found '{}'",
+            s.trim()
+        ))
     })
 }
 
@@ -306,11 +305,9 @@ fn list(text: &str, n: usize, flag: &str) -> Result<Vec<f64>> {
     match v.len() {
         1 => Ok(vec![v[0]; n]),
         k if k == n => Ok(v),
-        k => Err(Error::input(
-            Location::default().at_field(flag),
-            format!("{k} values for {n} wheels: give one value for all or one per wheel"),
-        )
-        .into()),
+        k => Err(usage(format!(
+            "{flag}: {k} values for {n} wheels: give one value for all or one per wheel"
+        ))),
     }
 }
 
@@ -318,11 +315,10 @@ fn list(text: &str, n: usize, flag: &str) -> Result<Vec<f64>> {
 fn tuple(text: &str, n: usize, flag: &str, what: &str) -> Result<Vec<f64>> {
     let v = numbers(text, flag)?;
     if v.len() != n {
-        return Err(Error::input(
-            Location::default().at_field(flag),
-            format!("expected {what}, found {} numbers", v.len()),
-        )
-        .into());
+        return Err(usage(format!(
+            "{flag}: expected {what}, found {} numbers",
+            v.len()
+        )));
     }
     Ok(v)
 }

@@ -167,8 +167,9 @@ fn from_joint_specs(specs: &[String], duration: f64) -> Result<(Vec<f64>, Vec<Jo
         let (name, values) = spec
             .split_once('=')
             .ok_or_else(|| bad("expected NAME_UNIT=Q0:QF[:V0:VF[:A0:AF]]"))?;
-        position_unit(name, || {
-            Location::default().at_field(format!("--joint {name}"))
+        position_unit(name, Location::default).map_err(|e| match e {
+            Error::Input { message, .. } => bad(&format!("'{name}': {message}")),
+            other => other.into(),
         })?;
         if let Some(p) = paths.iter().find(|p| same_joint(&p.header, name)) {
             return Err(bad(&format!("joint given twice (also as {})", p.header)));

@@ -1,0 +1,227 @@
+//! The command line against hostile values: every option that takes a number refuses
+//! non-finite ones, mistakes on the command line exit 2, and every message is one line that
+//! quotes at most about 100 characters of any value, however long the value or path.
+
+mod cli_support;
+
+use cli_support::{MODEL, STANCE, bin};
+use serde_json::Value;
+
+/// Runs `args`, expects exit `code`, returns stderr after checking it is one line.
+fn one_line(args: &[&str], code: i32) -> String {
+    let out = bin().args(args).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    let shown: String = err.chars().take(600).collect();
+    assert_eq!(out.status.code(), Some(code), "{args:.200?}: {shown}");
+    assert!(
+        err.ends_with('\n') && err.trim_end_matches('\n').lines().count() == 1,
+        "{args:.200?}: not one line: {shown:?}"
+    );
+    err
+}
+
+/// The options that take a number of every subcommand: (subcommand path, long name).
+fn number_options() -> Vec<(Vec<String>, String)> {
+    let out = bin().arg("--cli-spec-json").output().unwrap();
+    assert!(out.status.success());
+    let tree: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let mut found = Vec::new();
+    let mut todo = vec![(Vec::<String>::new(), &tree)];
+    while let Some((path, cmd)) = todo.pop() {
+        for a in cmd["args"].as_array().into_iter().flatten() {
+            if a["number"] == true && a["positional"] == false {
+                let long = a["long"].as_str().expect("a number option has a long name");
+                found.push((path.clone(), long.to_string()));
+            }
+        }
+        for sub in cmd["subcommands"].as_array().into_iter().flatten() {
+            let mut p = path.clone();
+            p.push(sub["name"].as_str().unwrap().to_string());
+            todo.push((p, sub));
+        }
+    }
+    found
+}
+
+#[test]
+fn every_number_option_refuses_non_finite_values() {
+    let options = number_options();
+    // the tree is walked, not listed: a few of the options it must find
+    for (path, long) in [
+        ("fk", "psi-deg"),
+        ("workspace", "psi-deg"),
+        ("quintic", "rate-hz"),
+    ] {
+        assert!(
+            options.iter().any(|(p, l)| p == &[path] && l == long),
+            "{path} --{long} not found among {options:?}"
+        );
+    }
+    assert!(options.len() >= 30, "{options:?}");
+    for (path, long) in &options {
+        for value in ["nan", "inf", "-inf", "1e400", "NaN", "infinity"] {
+            let mut args: Vec<&str> = path.iter().map(String::as_str).collect();
+            let word = format!("--{long}={value}");
+            args.push(&word);
+            let err = one_line(&args, 2);
+            assert!(
+                err.contains(&format!("--{long}")) && err.contains(value),
+                "{path:?} --{long} {value}: the message names neither: {err}"
+            );
+        }
+    }
+}
+
+#[test]
+fn workspace_refuses_a_non_finite_psi_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    for value in ["nan", "inf", "1e400"] {
+        let w = dir.path().join("w.csv");
+        let s = dir.path().join("s.json");
+        let err = one_line(
+            &[
+                "workspace",
+                "-m",
+                MODEL,
+                "--constrained",
+                "--psi-deg",
+                value,
+                "--samples",
+                "1000",
+                "-o",
+                w.to_str().unwrap(),
+                "--summary",
+                s.to_str().unwrap(),
+            ],
+            2,
+        );
+        assert!(err.contains("--psi-deg"), "{err}");
+        assert!(!w.exists() && !s.exists());
+    }
+}
+
+#[test]
+fn command_line_mistakes_exit_2() {
+    let analyze = ["maneuverability", "analyze", "-m", MODEL];
+    for extra in [
+        ["--icr-m", "abc,0"],
+        ["--icr-m", "1"],
+        ["--icr-m", "nan,0"],
+        ["--heading-deg", "nan"],
+        ["--heading-deg", "1,2"],
+        ["--steer-deg", "x"],
+    ] {
+        let args: Vec<&str> = analyze.iter().chain(&extra).copied().collect();
+        let err = one_line(&args, 2);
+        assert!(err.contains(extra[0]), "{err}");
+    }
+    let err = one_line(&["quintic", "-j", "a=0:1", "--duration-s", "1"], 2);
+    assert!(err.contains("--joint") && err.contains("'a'"), "{err}");
+    for value in ["nan", "inf", "1e400"] {
+        let err = one_line(
+            &[
+                "fk",
+                "-m",
+                MODEL,
+                "--constrained",
+                "--psi-deg",
+                value,
+                STANCE,
+            ],
+            2,
+        );
+        assert!(err.contains("--psi-deg"), "{err}");
+        assert!(!err.contains("stance.csv"), "blames the table: {err}");
+    }
+}
+
+/// Checks that a message of a run with a long value stays short and says how long it was.
+fn short(err: &str, long: usize) {
+    assert!(err.len() < 600, "{} bytes: {:.300}", err.len(), err);
+    assert!(
+        err.contains(&format!("({long} bytes)")),
+        "does not give the length {long}: {err}"
+    );
+}
+
+#[test]
+fn long_values_are_cut_in_messages() {
+    let long = "x".repeat(100_000);
+    let err = one_line(&["fk", "-m", MODEL, "--legs", &long, STANCE], 2);
+    short(&err, long.len());
+    let spec = format!("leg1.theta1_deg=0:{long}");
+    let err = one_line(&["quintic", "-j", &spec, "--duration-s", "1"], 2);
+    short(&err, long.len());
+    let icr = format!("{long},0");
+    let err = one_line(
+        &["maneuverability", "analyze", "-m", MODEL, "--icr-m", &icr],
+        2,
+    );
+    short(&err, long.len());
+    // clap's own messages too
+    let err = one_line(&["quintic", "-j", "a_deg=0:1", "--duration-s", &long], 2);
+    short(&err, long.len());
+    let flag = format!("--{long}");
+    let err = one_line(&["fk", &flag], 2);
+    short(&err, flag.len());
+}
+
+#[test]
+fn long_headers_and_paths_are_cut_in_messages() {
+    let dir = tempfile::tempdir().unwrap();
+    let header: Vec<String> = (0..100_000).map(|i| format!("c{i}_m")).collect();
+    let header = header.join(",");
+    let table = dir.path().join("wide.csv");
+    std::fs::write(&table, format!("{header}\n")).unwrap();
+    let png = dir.path().join("p.png");
+    let err = one_line(
+        &[
+            "plot",
+            "trajectory",
+            table.to_str().unwrap(),
+            "-o",
+            png.to_str().unwrap(),
+        ],
+        1,
+    );
+    short(&err, header.len());
+    // a path of 5,000 characters that does not exist
+    let path = format!("{}/{}.csv", dir.path().display(), "d/".repeat(2500));
+    let err = one_line(&["fk", "-m", MODEL, &path], 1);
+    short(&err, path.len());
+    let err = one_line(&["fk", "-m", &path, STANCE], 1);
+    short(&err, path.len());
+}
+
+#[test]
+fn a_cell_holding_a_newline_gives_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let table = dir.path().join("nl.csv");
+    std::fs::write(
+        &table,
+        "t_s,leg1.theta1_deg,leg1.b2_m,leg1.theta4_deg,leg2.b2_m,leg2.theta4_deg,leg3.b2_m,leg3.theta4_deg,leg4.b2_m,leg4.theta4_deg\n0,\"1\n2\",0,0,0,0,0,0,0,0\n",
+    )
+    .unwrap();
+    let err = one_line(
+        &["fk", "-m", MODEL, "--constrained", table.to_str().unwrap()],
+        1,
+    );
+    assert!(err.contains("1\\n2"), "{err}");
+}
+
+#[test]
+fn usage_errors_are_one_line() {
+    for args in [
+        &["fk", "--bogus"][..],
+        &["quintic", "-j", "a_deg=0:1"],
+        &["fk", "-m", MODEL, "--constrained", "--unconstrained"],
+        &["bogus"],
+        &["fk", "--psi-deg"],
+    ] {
+        let err = one_line(args, 2);
+        assert!(err.starts_with("tarantula: "), "{err}");
+    }
+    // help and version are unchanged, on stdout
+    let out = bin().args(["fk", "--help"]).output().unwrap();
+    assert!(out.status.success() && String::from_utf8_lossy(&out.stdout).lines().count() > 10);
+}
