@@ -218,14 +218,6 @@ fn bad_configurations_exit_1() {
         &mut man(&["analyze", "-m", MODEL, "--theta1-deg", "-10"]),
         &["leg1.theta1", "outside the joint limits"],
     );
-    fails(
-        &mut man(&["analyze", "-m", MODEL, "--heading-deg", "1,2,3"]),
-        &["--heading-deg", "3 values for 4 wheels"],
-    );
-    fails(
-        &mut man(&["analyze", "-m", MODEL, "--beta-deg", "NaN"]),
-        &["--beta-deg", "finite number"],
-    );
 }
 
 #[test]
@@ -306,6 +298,25 @@ fn usage_errors_exit_2() {
     ])
     .assert()
     .code(2);
+    // the values of an option are a mistake on the command line
+    for (args, needles) in [
+        (
+            ["--heading-deg", "1,2,3"],
+            ["--heading-deg", "3 values for 4 wheels"],
+        ),
+        (["--beta-deg", "NaN"], ["--beta-deg", "finite number"]),
+    ] {
+        let out = man(&["analyze", "-m", MODEL, args[0], args[1]])
+            .assert()
+            .code(2)
+            .get_output()
+            .clone();
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(err.lines().count(), 1, "{err}");
+        for n in needles {
+            assert!(err.contains(n), "'{n}' not in: {err}");
+        }
+    }
     man(&["ik", "-m", MODEL, "--max-speed-m-s", "0"])
         .write_stdin("vx_m_s,vy_m_s,omega_deg_s\n0,1,0\n")
         .assert()
