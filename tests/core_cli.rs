@@ -423,7 +423,7 @@ fn bad_usage_and_names() {
     fails(bin().args(["quintic", "-j", "a_deg=0:1"]), 2);
     let err = fails(
         bin().args(["quintic", "-j", "a_furlong=0:1", "--duration-s", "1"]),
-        1,
+        2,
     );
     assert!(err.contains("a_furlong"), "{err}");
     fails(
