@@ -736,6 +736,19 @@ fn live() -> std::sync::MutexGuard<'static, Vec<std::path::PathBuf>> {
     LIVE.lock().unwrap_or_else(|e| e.into_inner())
 }
 
+/// Removes the temporary output files not yet in place, unless another thread holds the
+/// list (the process is ending: see [`crate::oom`]).
+pub(crate) fn remove_live_files() {
+    let list = match LIVE.try_lock() {
+        Ok(list) => list,
+        Err(std::sync::TryLockError::Poisoned(e)) => e.into_inner(),
+        Err(std::sync::TryLockError::WouldBlock) => return,
+    };
+    for p in list.iter() {
+        let _ = std::fs::remove_file(p);
+    }
+}
+
 /// A temporary file's entry in [`LIVE`], for as long as the file may exist.
 struct Live(std::path::PathBuf);
 

@@ -15,6 +15,7 @@ pub mod ik;
 pub mod io;
 pub mod joint_table;
 pub mod model;
+pub mod oom;
 pub mod path;
 pub mod plot;
 pub mod stance;

@@ -225,3 +225,38 @@ fn usage_errors_are_one_line() {
     let out = bin().args(["fk", "--help"]).output().unwrap();
     assert!(out.status.success() && String::from_utf8_lossy(&out.stdout).lines().count() > 10);
 }
+
+/// Out of memory (an address-space limit far below what `fk` needs for a chunk of rows) ends
+/// with one line and exit 1, leaving no temporary output file.
+#[cfg(target_os = "linux")]
+#[test]
+fn out_of_memory_is_one_line_and_leaves_no_temporary_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let stance = std::fs::read_to_string(STANCE).unwrap();
+    let mut lines = stance.lines();
+    let header = lines.next().unwrap();
+    let row = lines.next().unwrap();
+    let mut table = format!("{header}\n");
+    for _ in 0..40_000 {
+        table.push_str(row);
+        table.push('\n');
+    }
+    let input = dir.path().join("in.csv");
+    std::fs::write(&input, table).unwrap();
+    let output = dir.path().join("out.csv");
+    let out = std::process::Command::new("sh")
+        .args(["-c", "ulimit -v 50000 && exec \"$0\" \"$@\""])
+        .arg(assert_cmd::cargo::cargo_bin("tarantula"))
+        .args(["fk", "--constrained", "-m", MODEL])
+        .arg(&input)
+        .arg("-o")
+        .arg(&output)
+        .env("RAYON_NUM_THREADS", "2")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.starts_with("tarantula: out of memory"), "{err}");
+    assert_eq!(cli_support::entries(dir.path()), ["in.csv"]);
+}

@@ -35,6 +35,10 @@ fn full_command() -> clap::Command {
 }
 use std::process::ExitCode;
 
+/// Out of memory ends with one line, exit 1 and no temporary file left.
+#[global_allocator]
+static ALLOC: tarantula::oom::ExitOnOom = tarantula::oom::ExitOnOom;
+
 /// Kinematics, calibration and vision tracking of legged-wheeled robots.
 ///
 /// Subcommands read and write CSV tables (units in column names, `-` for stdin/stdout) and
