@@ -57,9 +57,9 @@ pub fn out_of_memory(bytes: usize) -> ! {
     }
     let mut line = [0u8; 160];
     let mut w = std::io::Cursor::new(&mut line[..]);
-    let _ = write!(
+    let _ = writeln!(
         w,
-        "tarantula: out of memory (an allocation of {bytes} bytes failed): give the command more memory or a smaller input\n"
+        "tarantula: out of memory (an allocation of {bytes} bytes failed): give the command more memory or a smaller input"
     );
     let end = w.position() as usize;
     let mut err = std::io::stderr();
