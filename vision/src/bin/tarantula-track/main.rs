@@ -22,6 +22,10 @@ use clap::{Parser, Subcommand, ValueEnum};
 use std::process::ExitCode;
 use tarantula_vision::track::CornerMethod;
 
+/// Out of memory ends with one line, exit 1 and no temporary file left.
+#[global_allocator]
+static ALLOC: tarantula::oom::ExitOnOom = tarantula::oom::ExitOnOom;
+
 /// Camera calibration, ArUco marker maps and per-frame camera pose tracking.
 #[derive(Parser)]
 #[command(name = "tarantula track", bin_name = "tarantula track", version)]
