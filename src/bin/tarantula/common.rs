@@ -288,6 +288,32 @@ fn is_executable(path: &std::path::Path) -> bool {
     }
 }
 
+/// `--sigma-m` and `--sigma-deg`: the measurement noise a fit's residuals are tested against.
+#[derive(clap::Args)]
+pub struct StatedNoiseArgs {
+    /// The position noise per coordinate (1 sigma, m), to test the residuals against (default:
+    /// none stated, no test).
+    #[arg(long, value_name = "M")]
+    pub sigma_m: Option<f64>,
+    /// The orientation noise per axis (1 sigma, deg), to test the residuals against (default:
+    /// none stated, no test).
+    #[arg(long, value_name = "DEG")]
+    pub sigma_deg: Option<f64>,
+}
+
+impl StatedNoiseArgs {
+    /// The stated noise (a usage error unless each given value is positive).
+    pub fn stated(&self) -> anyhow::Result<tarantula::fit::verdict::StatedNoise> {
+        Ok(tarantula::fit::verdict::StatedNoise {
+            position_m: self.sigma_m.map(|s| positive("--sigma-m", s)).transpose()?,
+            orientation_rad: self
+                .sigma_deg
+                .map(|s| positive("--sigma-deg", s).map(tarantula::units::deg))
+                .transpose()?,
+        })
+    }
+}
+
 /// `--model` and, for a URDF model, `--tool-links`: the options of every subcommand that reads
 /// a robot model.
 #[derive(clap::Args)]

@@ -1,13 +1,12 @@
 //! `tarantula fit-joint`: point table of a one-joint sweep -> joint axis JSON.
 
-use crate::common::positive;
+use crate::common::StatedNoiseArgs;
 use anyhow::Result;
 use clap::{Parser, ValueEnum};
 use tarantula::error::{Error, Location};
-use tarantula::fit::verdict::{self, StatedNoise};
+use tarantula::fit::verdict;
 use tarantula::fit::{self, FitOptions, KindChoice};
 use tarantula::io::{progress, write_json};
-use tarantula::units::deg;
 
 /// Fit the axis of one joint to the points a marker traced while only that joint moved.
 ///
@@ -40,14 +39,8 @@ pub struct Args {
     /// Fit every row, outliers included (a row beyond the fit's noise is then a warning).
     #[arg(long)]
     no_robust: bool,
-    /// The position noise per coordinate (1 sigma, m), to test the residuals against (default:
-    /// none stated, no test).
-    #[arg(long, value_name = "M")]
-    sigma_m: Option<f64>,
-    /// The orientation noise per axis (1 sigma, deg), to test the residuals against (default:
-    /// none stated, no test).
-    #[arg(long, value_name = "DEG")]
-    sigma_deg: Option<f64>,
+    #[command(flatten)]
+    noise: StatedNoiseArgs,
     /// Refuse (exit 1, no output) a fit that fails a check, instead of warning.
     #[arg(long)]
     strict: bool,
@@ -75,13 +68,7 @@ enum Kind {
 }
 
 pub fn run(args: Args) -> Result<()> {
-    let stated = StatedNoise {
-        position_m: args.sigma_m.map(|s| positive("--sigma-m", s)).transpose()?,
-        orientation_rad: args
-            .sigma_deg
-            .map(|s| positive("--sigma-deg", s).map(deg))
-            .transpose()?,
-    };
+    let stated = args.noise.stated()?;
     let bar = progress(0, args.quiet, "reading points");
     let mut sweep = fit::SweepTable::read(
         args.input.as_deref(),

@@ -1,6 +1,6 @@
 //! `tarantula plot <kind>`: pictures of the files the other subcommands write.
 
-use crate::common::{name_list, number_list, positive, usage};
+use crate::common::{name_list, number_list, usage};
 use anyhow::Result;
 use clap::{Parser, Subcommand};
 use tarantula::plot::axes::View;
@@ -511,23 +511,12 @@ struct FitReportArgs {
     /// Fit every row, outliers included (as `fit-joint --no-robust`).
     #[arg(long)]
     no_robust: bool,
-    /// The position noise per coordinate (1 sigma, m) to test against (default: none stated).
-    #[arg(long, value_name = "M")]
-    sigma_m: Option<f64>,
-    /// The orientation noise per axis (1 sigma, deg) to test against (default: none stated).
-    #[arg(long, value_name = "DEG")]
-    sigma_deg: Option<f64>,
+    #[command(flatten)]
+    noise: crate::common::StatedNoiseArgs,
 }
 
 fn fit_report(a: FitReportArgs) -> Result<()> {
-    let stated = tarantula::fit::verdict::StatedNoise {
-        position_m: a.sigma_m.map(|s| positive("--sigma-m", s)).transpose()?,
-        orientation_rad: a
-            .sigma_deg
-            .map(|s| positive("--sigma-deg", s).map(tarantula::units::deg))
-            .transpose()?,
-    };
-    let mut report = FitReport::read(&a.sweeps, stated, !a.no_robust)?;
+    let mut report = FitReport::read(&a.sweeps, a.noise.stated()?, !a.no_robust)?;
     report.title = a
         .common
         .title("Identification: residuals of every sweep".to_string());
