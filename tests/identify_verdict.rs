@@ -235,3 +235,40 @@ fn extract_dh_carries_each_axis_verdict_into_the_leg_report() {
         );
     }
 }
+
+#[test]
+fn the_fit_report_marks_the_rejected_row_and_names_the_outlier_left_in() {
+    use tarantula::fit::verdict::StatedNoise;
+    use tarantula::plot::fit_report::FitReport;
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("sweep.csv");
+    std::fs::write(&path, sweep(42, 20, Some(7))).unwrap();
+    let paths = [path.to_string_lossy().into_owned()];
+    let robust = FitReport::read(&paths, StatedNoise::default(), true).unwrap();
+    let s = &robust.sweeps[0];
+    let rejected: Vec<usize> = (0..s.rejected.len()).filter(|&i| s.rejected[i]).collect();
+    assert_eq!(rejected, vec![7]);
+    assert_eq!(s.verdict, "ok");
+    // the outlier's residual is far beyond the cut, every kept row's within it
+    assert!(s.position[7] > 10.0 * s.cut, "{}", s.position[7]);
+    assert!((0..20).filter(|&i| i != 7).all(|i| s.position[i] < s.cut));
+    assert!(s.orientation.is_some());
+    let kept = FitReport::read(&paths, StatedNoise::default(), false).unwrap();
+    assert!(
+        kept.sweeps[0].verdict.starts_with("WARN line 9:"),
+        "{}",
+        kept.sweeps[0].verdict
+    );
+    // and the command draws it
+    let png = dir.path().join("report.png");
+    let o = Command::cargo_bin("tarantula")
+        .unwrap()
+        .args(["plot", "fit-report"])
+        .arg(&path)
+        .arg("-o")
+        .arg(&png)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(std::fs::metadata(&png).unwrap().len() > 1000);
+}
