@@ -744,10 +744,19 @@ fn live() -> std::sync::MutexGuard<'static, Vec<std::path::PathBuf>> {
 /// Removes the temporary output files not yet in place, unless another thread holds the
 /// list (the process is ending: see [`crate::oom`]).
 pub(crate) fn remove_live_files() {
-    let list = match LIVE.try_lock() {
-        Ok(list) => list,
-        Err(std::sync::TryLockError::Poisoned(e)) => e.into_inner(),
-        Err(std::sync::TryLockError::WouldBlock) => return,
+    // Another thread holding the list lets it go within microseconds; this one, never: wait a
+    // bounded while.
+    let mut tries = 0;
+    let list = loop {
+        match LIVE.try_lock() {
+            Ok(list) => break list,
+            Err(std::sync::TryLockError::Poisoned(e)) => break e.into_inner(),
+            Err(std::sync::TryLockError::WouldBlock) if tries < 200 => {
+                tries += 1;
+                std::thread::sleep(std::time::Duration::from_millis(1));
+            }
+            Err(std::sync::TryLockError::WouldBlock) => return,
+        }
     };
     for p in list.iter() {
         let _ = std::fs::remove_file(p);
@@ -766,9 +775,12 @@ impl Live {
     ) -> std::result::Result<(tempfile::NamedTempFile, Live), E> {
         handle_interrupts();
         let mut list = live();
+        // Room for the entry first, so that running out of memory cannot come between the
+        // file's creation and its entry.
+        list.reserve(1);
         let tmp = create()?;
-        list.push(tmp.path().to_path_buf());
         let entry = Live(tmp.path().to_path_buf());
+        list.push(entry.0.clone());
         Ok((tmp, entry))
     }
 }
