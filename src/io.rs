@@ -779,16 +779,22 @@ impl Drop for Live {
     }
 }
 
-/// Installs (once) what Ctrl-C (SIGINT) and SIGTERM do: remove the temporary output files not
-/// yet in place, clear a progress line on a terminal, and exit with 128 + the signal number
-/// (130, 143), as a shell reports a process killed by it. Output files and progress bars
-/// install it; a program may call it at its start.
+/// Installs (once) what Ctrl-C (SIGINT), SIGTERM, a closed terminal or dropped ssh session
+/// (SIGHUP) and SIGQUIT do: remove the temporary output files not yet in place, clear a
+/// progress line on a terminal, and exit with 128 + the signal number (130, 143, 129, 131), as
+/// a shell reports a process killed by it. A signal ignored when the program started (`nohup`,
+/// a background job of a script) stays ignored. Output files and progress bars install it; a
+/// program may call it at its start.
 pub fn handle_interrupts() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     #[cfg(unix)]
     ONCE.call_once(|| {
-        use signal_hook::consts::{SIGINT, SIGTERM};
-        let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM]) else {
+        use signal_hook::consts::{SIGHUP, SIGINT, SIGQUIT, SIGTERM};
+        let wanted: Vec<i32> = [SIGINT, SIGTERM, SIGHUP, SIGQUIT]
+            .into_iter()
+            .filter(|&s| !ignored(s))
+            .collect();
+        let Ok(mut signals) = signal_hook::iterator::Signals::new(wanted) else {
             return;
         };
         std::thread::spawn(move || {
@@ -804,6 +810,16 @@ pub fn handle_interrupts() {
             }
         });
     });
+}
+
+/// True when `signal` is ignored (`SIG_IGN`), as `nohup` leaves SIGHUP for the program it runs.
+#[cfg(unix)]
+fn ignored(signal: i32) -> bool {
+    // SAFETY: a null new action only reads the current one into `old`, a plain C struct.
+    unsafe {
+        let mut old: libc::sigaction = std::mem::zeroed();
+        libc::sigaction(signal, std::ptr::null(), &mut old) == 0 && old.sa_sigaction == libc::SIG_IGN
+    }
 }
 
 /// The file a path names: the target of a symbolic link (followed through chains of links,

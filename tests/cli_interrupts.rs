@@ -1,5 +1,6 @@
-//! Interrupts and output paths: Ctrl-C (SIGINT) or SIGTERM leaves no temporary file behind
-//! and exits 130 or 143; `-o` naming a symbolic link writes through it.
+//! Interrupts and output paths: Ctrl-C (SIGINT), SIGTERM, a closed terminal (SIGHUP) or
+//! SIGQUIT leaves no temporary file behind and exits 128 + the signal (130, 143, 129, 131);
+//! `-o` naming a symbolic link writes through it.
 #![cfg(unix)]
 
 #[path = "cli_support/mod.rs"]
@@ -12,7 +13,14 @@ use std::process::{Command, Stdio};
 /// Starts a long workspace run into `dir/big.csv`, waits until its temporary file exists, sends
 /// `signal`, and returns the exit status.
 fn interrupted(dir: &Path, signal: &str) -> Option<i32> {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_tarantula"))
+    let child = Command::new(env!("CARGO_BIN_EXE_tarantula"));
+    started_and_signalled(child, dir, signal).wait().unwrap().code()
+}
+
+/// Runs `cmd` (tarantula, or a program that runs it) as a long workspace run into
+/// `dir/big.csv`, waits until its temporary file exists and sends `signal`.
+fn started_and_signalled(mut cmd: Command, dir: &Path, signal: &str) -> std::process::Child {
+    let mut child = cmd
         .args(["workspace", "-m", MODEL, "--samples", "900000000", "-o"])
         .arg(dir.join("big.csv"))
         .stderr(Stdio::null())
@@ -35,16 +43,32 @@ fn interrupted(dir: &Path, signal: &str) -> Option<i32> {
         .status()
         .unwrap();
     assert!(killed.success());
-    child.wait().unwrap().code()
+    child
 }
 
 #[test]
 fn an_interrupt_removes_the_temporary_output() {
-    for (signal, code) in [("INT", 130), ("TERM", 143)] {
+    for (signal, code) in [("INT", 130), ("TERM", 143), ("HUP", 129), ("QUIT", 131)] {
         let dir = tempfile::tempdir().unwrap();
         assert_eq!(interrupted(dir.path(), signal), Some(code), "SIG{signal}");
         assert_eq!(entries(dir.path()), Vec::<String>::new(), "SIG{signal}");
     }
+}
+
+#[test]
+fn a_hangup_ignored_by_nohup_stays_ignored() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut nohup = Command::new("nohup");
+    nohup.arg(env!("CARGO_BIN_EXE_tarantula"));
+    let mut child = started_and_signalled(nohup, dir.path(), "HUP");
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    assert_eq!(child.try_wait().unwrap(), None, "a SIGHUP under nohup ended the run");
+    Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert_eq!(child.wait().unwrap().code(), Some(143));
+    assert_eq!(entries(dir.path()), Vec::<String>::new());
 }
 
 #[test]
