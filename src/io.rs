@@ -22,10 +22,10 @@ pub fn display_name(path: Option<&str>, stdio: &str) -> String {
 /// Opens `path` for reading, `-` or `None` being standard input.
 pub fn open_input(path: Option<&str>) -> Result<Box<dyn Read + Send>> {
     match path {
-        None | Some("-") => Ok(Box::new(std::io::BufReader::with_capacity(
-            1 << 16,
-            std::io::stdin(),
-        ))),
+        None | Some("-") => refuse_gzip(
+            "<stdin>",
+            std::io::BufReader::with_capacity(1 << 16, std::io::stdin()),
+        ),
         Some(p) => {
             if std::fs::metadata(p).is_ok_and(|m| m.is_dir()) {
                 return Err(Error::input(
@@ -34,9 +34,35 @@ pub fn open_input(path: Option<&str>) -> Result<Box<dyn Read + Send>> {
                 ));
             }
             let f = std::fs::File::open(p).map_err(|e| Error::io(p, e))?;
-            Ok(Box::new(std::io::BufReader::with_capacity(1 << 16, f)))
+            refuse_gzip(p, std::io::BufReader::with_capacity(1 << 16, f))
         }
     }
+}
+
+/// The first two bytes of a gzip stream (RFC 1952).
+const GZIP_MAGIC: [u8; 2] = [0x1f, 0x8b];
+
+/// `input` as it was, unless it starts as a gzip stream: then an error naming `name` that says
+/// to decompress it first (reading it would take a decompressor the toolkit does not carry).
+fn refuse_gzip(name: &str, mut input: impl Read + Send + 'static) -> Result<Box<dyn Read + Send>> {
+    let mut head = [0u8; 2];
+    let mut n = 0;
+    while n < head.len() {
+        match input.read(&mut head[n..]) {
+            Ok(0) => break,
+            Ok(k) => n += k,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(Error::io(name, e)),
+        }
+    }
+    if n == head.len() && head == GZIP_MAGIC {
+        let file = if name == "<stdin>" { "FILE" } else { name };
+        return Err(Error::input(
+            Location::file(name),
+            format!("gzip-compressed: decompress it first (e.g. zcat {file} | tarantula ...)"),
+        ));
+    }
+    Ok(Box::new(std::io::Cursor::new(head[..n].to_vec()).chain(input)))
 }
 
 /// The size from which a table that [`TableReader::open`] opens shows a progress bar, once a

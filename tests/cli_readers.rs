@@ -173,3 +173,62 @@ fn synth_writes_into_its_output_folder_under_o_and_out_dir() {
     assert!(listings[0].0.contains(&"leg2.home.csv".to_string()));
     assert!(listings.windows(2).all(|w| w[0] == w[1]));
 }
+
+/// `leg1.theta1_deg,leg1.b2_m,leg1.theta3_deg,leg1.theta4_deg` / `30,0.2,-30,0`, gzip-compressed.
+const GZIP_JOINTS: [u8; 65] = [
+    31, 139, 8, 0, 0, 0, 0, 0, 0, 3, 203, 73, 77, 55, 212, 43, 201, 72, 45, 73, 52, 140, 79, 73,
+    77, 215, 201, 1, 241, 147, 140, 226, 115, 33, 44, 176, 140, 49, 66, 6, 204, 55, 1, 241, 185,
+    140, 13, 116, 12, 244, 140, 116, 116, 65, 52, 23, 0, 190, 66, 250, 7, 71, 0, 0, 0,
+];
+
+#[test]
+fn a_gzip_compressed_input_is_named_as_such() {
+    let dir = tempfile::tempdir().unwrap();
+    let table = dir.path().join("joints.csv.gz");
+    std::fs::write(&table, GZIP_JOINTS).unwrap();
+    let model = dir.path().join("model.json.gz");
+    std::fs::write(&model, GZIP_JOINTS).unwrap();
+    let axis = dir.path().join("axis.json.gz");
+    std::fs::write(&axis, GZIP_JOINTS).unwrap();
+    let sweep = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/plot_sweep_revolute.csv");
+    let fit = format!("{sweep},{}", axis.display());
+    let cases: Vec<(String, assert_cmd::Command)> = vec![
+        (table.display().to_string(), {
+            let mut c = bin();
+            c.args(["fk", "-m", MODEL, "--legs", "leg1"]).arg(&table);
+            c
+        }),
+        ("<stdin>".to_string(), {
+            let mut c = bin();
+            c.args(["fk", "-m", MODEL, "--legs", "leg1"])
+                .write_stdin(GZIP_JOINTS.to_vec());
+            c
+        }),
+        (model.display().to_string(), {
+            let mut c = bin();
+            c.args(["fk", "--legs", "leg1", "-m"])
+                .arg(&model)
+                .arg(&table);
+            c
+        }),
+        (axis.display().to_string(), {
+            let mut c = bin();
+            c.args(["plot", "joint-fit", "--fit", &fit, "-o"])
+                .arg(dir.path().join("fit.png"));
+            c
+        }),
+    ];
+    for (name, cmd) in cases {
+        let err = fails(cmd, 1);
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(
+            err.contains(&format!("{name}: gzip-compressed: decompress it first")),
+            "{err}"
+        );
+        assert!(err.contains("zcat"), "{err}");
+    }
+    assert_eq!(
+        entries(dir.path()),
+        ["axis.json.gz", "joints.csv.gz", "model.json.gz"]
+    );
+}

@@ -109,7 +109,9 @@ pub fn read_document<T: serde::de::DeserializeOwned>(path: &str, format: &str) -
     struct Kind {
         format: Option<String>,
     }
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let mut text = String::new();
+    std::io::Read::read_to_string(&mut crate::io::open_input(Some(path))?, &mut text)
+        .map_err(|e| Error::io(path, e))?;
     let kind: Kind = crate::io::parse_json(path, &text)?;
     if kind.format.as_deref() != Some(format) {
         return Err(Error::input(
