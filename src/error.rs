@@ -184,6 +184,15 @@ pub enum Error {
         /// What was found and what was expected.
         message: String,
     },
+    /// A mistake on the command line found by the library (an output that is one of the
+    /// inputs): exit status 2, as for the other usage errors.
+    #[error("{location}: {message}")]
+    Usage {
+        /// The argument at fault.
+        location: Location,
+        /// What is wrong with it.
+        message: String,
+    },
     /// Input that is well-formed but geometrically degenerate for the asked computation.
     #[error("{0}")]
     Geometry(String),
@@ -201,6 +210,14 @@ impl Error {
     /// A bad-input error at `location`.
     pub fn input(location: Location, message: impl Into<String>) -> Self {
         Error::Input {
+            location,
+            message: message.into(),
+        }
+    }
+
+    /// A command-line mistake about `location`.
+    pub fn usage(location: Location, message: impl Into<String>) -> Self {
+        Error::Usage {
             location,
             message: message.into(),
         }

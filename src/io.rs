@@ -34,6 +34,10 @@ pub fn open_input(path: Option<&str>) -> Result<Box<dyn Read + Send>> {
                 ));
             }
             let f = std::fs::File::open(p).map_err(|e| Error::io(p, e))?;
+            #[cfg(unix)]
+            if let Ok(m) = f.metadata() {
+                identity::opened_input(p, &m)?;
+            }
             refuse_gzip(p, std::io::BufReader::with_capacity(1 << 16, f))
         }
     }
@@ -62,7 +66,9 @@ fn refuse_gzip(name: &str, mut input: impl Read + Send + 'static) -> Result<Box<
             format!("gzip-compressed: decompress it first (e.g. zcat {file} | tarantula ...)"),
         ));
     }
-    Ok(Box::new(std::io::Cursor::new(head[..n].to_vec()).chain(input)))
+    Ok(Box::new(
+        std::io::Cursor::new(head[..n].to_vec()).chain(input),
+    ))
 }
 
 /// The size from which a table that [`TableReader::open`] opens shows a progress bar, once a
@@ -757,6 +763,9 @@ enum Target {
         writer: BufWriter<tempfile::NamedTempFile>,
         path: std::path::PathBuf,
         _live: Live,
+        /// The file it replaces, if any, held as an output (see [`identity`]).
+        #[cfg(unix)]
+        _claim: Option<identity::Claim>,
     },
 }
 
@@ -844,7 +853,70 @@ fn ignored(signal: i32) -> bool {
     // SAFETY: a null new action only reads the current one into `old`, a plain C struct.
     unsafe {
         let mut old: libc::sigaction = std::mem::zeroed();
-        libc::sigaction(signal, std::ptr::null(), &mut old) == 0 && old.sa_sigaction == libc::SIG_IGN
+        libc::sigaction(signal, std::ptr::null(), &mut old) == 0
+            && old.sa_sigaction == libc::SIG_IGN
+    }
+}
+
+/// Which files are inputs and which existing files outputs will replace, by device and inode
+/// (a hard link or a symbolic link names the same file by another path): an output may not be
+/// one of the inputs, whichever of the two a command opens first.
+#[cfg(unix)]
+mod identity {
+    use crate::error::{Error, Location, Result};
+    use std::os::unix::fs::MetadataExt;
+    use std::sync::Mutex;
+
+    type Files = Mutex<Vec<((u64, u64), String)>>;
+
+    /// The files opened for reading, with the names they were given.
+    static INPUTS: Files = Mutex::new(Vec::new());
+    /// The existing files that outputs not yet moved into place will replace.
+    static OUTPUTS: Files = Mutex::new(Vec::new());
+
+    fn lock(files: &Files) -> std::sync::MutexGuard<'_, Vec<((u64, u64), String)>> {
+        files.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    fn same(output: &str, input: &str) -> Error {
+        Error::usage(
+            Location::file(output),
+            format!("the same file as the input '{input}': write the output to another file"),
+        )
+    }
+
+    /// Records the input `name`, unless it is a file an output will replace.
+    pub fn opened_input(name: &str, m: &std::fs::Metadata) -> Result<()> {
+        let id = (m.dev(), m.ino());
+        if let Some((_, output)) = lock(&OUTPUTS).iter().find(|(o, _)| *o == id) {
+            return Err(same(output, name));
+        }
+        lock(&INPUTS).push((id, name.to_string()));
+        Ok(())
+    }
+
+    /// An output `name` that replaces the existing file `m`, until dropped; an error if that
+    /// file is one of the inputs.
+    pub struct Claim((u64, u64));
+
+    impl Claim {
+        pub fn new(name: &str, m: &std::fs::Metadata) -> Result<Claim> {
+            let id = (m.dev(), m.ino());
+            if let Some((_, input)) = lock(&INPUTS).iter().find(|(i, _)| *i == id) {
+                return Err(same(name, input));
+            }
+            lock(&OUTPUTS).push((id, name.to_string()));
+            Ok(Claim(id))
+        }
+    }
+
+    impl Drop for Claim {
+        fn drop(&mut self) {
+            let mut outputs = lock(&OUTPUTS);
+            if let Some(i) = outputs.iter().position(|(o, _)| *o == self.0) {
+                outputs.remove(i);
+            }
+        }
     }
 }
 
@@ -889,6 +961,27 @@ impl Output {
             Some(p) => {
                 // through a symbolic link to its file, not replacing the link with a file
                 let path = link_target(Path::new(p));
+                // the file replaced: none yet, or a loop of links refused as an input is
+                let existing = match std::fs::metadata(&path) {
+                    Ok(m) => Some(m),
+                    Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
+                    Err(e) => return Err(Error::io(p, e)),
+                };
+                #[cfg(unix)]
+                let claim = match &existing {
+                    Some(m) => Some(identity::Claim::new(p, m)?),
+                    None => None,
+                };
+                #[cfg(unix)]
+                if let Some(m) = &existing {
+                    use std::os::unix::fs::PermissionsExt;
+                    if m.permissions().mode() & 0o200 == 0 {
+                        return Err(Error::input(
+                            Location::file(p),
+                            "is read-only: remove it first to write a new one there",
+                        ));
+                    }
+                }
                 let dir = match path.parent() {
                     Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
                     _ => std::path::PathBuf::from("."),
@@ -915,10 +1008,21 @@ impl Output {
                 }
                 let (tmp, live) = Live::create(|| builder.tempfile_in(&dir))
                     .map_err(|e| Error::io(p, std::io::Error::from(e.kind())))?;
+                #[cfg(unix)]
+                if let Some(m) = &existing {
+                    // a file replaced keeps its mode (set after creation: no umask applies)
+                    use std::os::unix::fs::PermissionsExt;
+                    let mode = std::fs::Permissions::from_mode(m.permissions().mode() & 0o777);
+                    tmp.as_file()
+                        .set_permissions(mode)
+                        .map_err(|e| Error::io(p, e))?;
+                }
                 Target::File {
                     writer: BufWriter::with_capacity(1 << 16, tmp),
                     path,
                     _live: live,
+                    #[cfg(unix)]
+                    _claim: claim,
                 }
             }
         };

@@ -190,7 +190,10 @@ fn a_gzip_compressed_input_is_named_as_such() {
     std::fs::write(&model, GZIP_JOINTS).unwrap();
     let axis = dir.path().join("axis.json.gz");
     std::fs::write(&axis, GZIP_JOINTS).unwrap();
-    let sweep = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/plot_sweep_revolute.csv");
+    let sweep = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/fixtures/plot_sweep_revolute.csv"
+    );
     let fit = format!("{sweep},{}", axis.display());
     let cases: Vec<(String, assert_cmd::Command)> = vec![
         (table.display().to_string(), {

@@ -217,7 +217,14 @@ pub fn exit_code(result: anyhow::Result<()>) -> ExitCode {
         .collect::<Vec<_>>()
         .join(": ");
     eprintln!("tarantula: {}", tarantula::error::one_line(&message));
-    if e.downcast_ref::<Usage>().is_some() {
+    let usage = e.downcast_ref::<Usage>().is_some()
+        || e.chain().any(|c| {
+            matches!(
+                c.downcast_ref::<tarantula::Error>(),
+                Some(tarantula::Error::Usage { .. })
+            )
+        });
+    if usage {
         ExitCode::from(2)
     } else {
         ExitCode::from(1)
