@@ -22,10 +22,26 @@ pub fn display_name(path: Option<&str>, stdio: &str) -> String {
 /// Opens `path` for reading, `-` or `None` being standard input.
 pub fn open_input(path: Option<&str>) -> Result<Box<dyn Read + Send>> {
     match path {
-        None | Some("-") => refuse_gzip(
-            "<stdin>",
-            std::io::BufReader::with_capacity(1 << 16, std::io::stdin()),
-        ),
+        None | Some("-") => {
+            #[cfg(unix)]
+            {
+                // stdin redirected from a file (`< o.csv -o o.csv`) is that file as an input
+                use std::os::fd::AsFd;
+                let file = std::io::stdin()
+                    .as_fd()
+                    .try_clone_to_owned()
+                    .map(std::fs::File::from);
+                if let Ok(m) = file.and_then(|f| f.metadata()) {
+                    if m.is_file() {
+                        identity::opened_input("<stdin>", &m)?;
+                    }
+                }
+            }
+            refuse_gzip(
+                "<stdin>",
+                std::io::BufReader::with_capacity(1 << 16, std::io::stdin()),
+            )
+        }
         Some(p) => {
             if std::fs::metadata(p).is_ok_and(|m| m.is_dir()) {
                 return Err(Error::input(

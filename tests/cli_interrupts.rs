@@ -201,6 +201,25 @@ fn an_output_that_is_an_input_is_refused() {
                 .is_symlink()
         );
     }
+    // and standard input redirected from the output file
+    let out = dir.path().join("stance.csv");
+    let run = Command::new(env!("CARGO_BIN_EXE_tarantula"))
+        .args(["fk", "--constrained", "-m"])
+        .arg(&model)
+        .arg("-o")
+        .arg(&out)
+        .stdin(std::fs::File::open(&input).unwrap())
+        .output()
+        .unwrap();
+    let (code, err) = refused(run, dir.path(), &names);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains(&format!(
+            "{}: the same file as the input '<stdin>'",
+            out.display()
+        )),
+        "{err}"
+    );
     assert_eq!(std::fs::read_to_string(&input).unwrap(), before);
 }
 
