@@ -1659,4 +1659,22 @@ mod tests {
         let e = t.value(&x).unwrap_err().to_string();
         assert!(e.contains("t.csv, line 3, 'x_m'"), "{e}");
     }
+
+    #[cfg(unix)]
+    #[test]
+    fn an_input_opened_after_the_output_that_replaces_it_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("both.csv");
+        std::fs::write(&path, "x_m\n1\n").unwrap();
+        let p = path.to_str().unwrap();
+        let out = Output::create(Some(p)).unwrap();
+        let e = open_input(Some(p)).err().unwrap();
+        assert!(matches!(e, Error::Usage { .. }), "{e}");
+        assert!(e.to_string().contains("the same file as the input"), "{e}");
+        // once the output is gone, the file is an input like any other
+        drop(out);
+        assert!(open_input(Some(p)).is_ok());
+        let e = Output::create(Some(p)).err().unwrap();
+        assert!(matches!(e, Error::Usage { .. }), "{e}");
+    }
 }
