@@ -22,10 +22,26 @@ pub fn display_name(path: Option<&str>, stdio: &str) -> String {
 /// Opens `path` for reading, `-` or `None` being standard input.
 pub fn open_input(path: Option<&str>) -> Result<Box<dyn Read + Send>> {
     match path {
-        None | Some("-") => Ok(Box::new(std::io::BufReader::with_capacity(
-            1 << 16,
-            std::io::stdin(),
-        ))),
+        None | Some("-") => {
+            #[cfg(unix)]
+            {
+                // stdin redirected from a file (`< o.csv -o o.csv`) is that file as an input
+                use std::os::fd::AsFd;
+                let file = std::io::stdin()
+                    .as_fd()
+                    .try_clone_to_owned()
+                    .map(std::fs::File::from);
+                if let Ok(m) = file.and_then(|f| f.metadata()) {
+                    if m.is_file() {
+                        identity::opened_input("<stdin>", &m)?;
+                    }
+                }
+            }
+            refuse_gzip(
+                "<stdin>",
+                std::io::BufReader::with_capacity(1 << 16, std::io::stdin()),
+            )
+        }
         Some(p) => {
             if std::fs::metadata(p).is_ok_and(|m| m.is_dir()) {
                 return Err(Error::input(
@@ -34,9 +50,41 @@ pub fn open_input(path: Option<&str>) -> Result<Box<dyn Read + Send>> {
                 ));
             }
             let f = std::fs::File::open(p).map_err(|e| Error::io(p, e))?;
-            Ok(Box::new(std::io::BufReader::with_capacity(1 << 16, f)))
+            #[cfg(unix)]
+            if let Ok(m) = f.metadata() {
+                identity::opened_input(p, &m)?;
+            }
+            refuse_gzip(p, std::io::BufReader::with_capacity(1 << 16, f))
         }
     }
+}
+
+/// The first two bytes of a gzip stream (RFC 1952).
+const GZIP_MAGIC: [u8; 2] = [0x1f, 0x8b];
+
+/// `input` as it was, unless it starts as a gzip stream: then an error naming `name` that says
+/// to decompress it first (reading it would take a decompressor the toolkit does not carry).
+fn refuse_gzip(name: &str, mut input: impl Read + Send + 'static) -> Result<Box<dyn Read + Send>> {
+    let mut head = [0u8; 2];
+    let mut n = 0;
+    while n < head.len() {
+        match input.read(&mut head[n..]) {
+            Ok(0) => break,
+            Ok(k) => n += k,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(Error::io(name, e)),
+        }
+    }
+    if n == head.len() && head == GZIP_MAGIC {
+        let file = if name == "<stdin>" { "FILE" } else { name };
+        return Err(Error::input(
+            Location::file(name),
+            format!("gzip-compressed: decompress it first (e.g. zcat {file} | tarantula ...)"),
+        ));
+    }
+    Ok(Box::new(
+        std::io::Cursor::new(head[..n].to_vec()).chain(input),
+    ))
 }
 
 /// The size from which a table that [`TableReader::open`] opens shows a progress bar, once a
@@ -731,6 +779,9 @@ enum Target {
         writer: BufWriter<tempfile::NamedTempFile>,
         path: std::path::PathBuf,
         _live: Live,
+        /// The file it replaces, if any, held as an output (see [`identity`]).
+        #[cfg(unix)]
+        _claim: Option<identity::Claim>,
     },
 }
 
@@ -791,16 +842,22 @@ impl Drop for Live {
     }
 }
 
-/// Installs (once) what Ctrl-C (SIGINT) and SIGTERM do: remove the temporary output files not
-/// yet in place, clear a progress line on a terminal, and exit with 128 + the signal number
-/// (130, 143), as a shell reports a process killed by it. Output files and progress bars
-/// install it; a program may call it at its start.
+/// Installs (once) what Ctrl-C (SIGINT), SIGTERM, a closed terminal or dropped ssh session
+/// (SIGHUP) and SIGQUIT do: remove the temporary output files not yet in place, clear a
+/// progress line on a terminal, and exit with 128 + the signal number (130, 143, 129, 131), as
+/// a shell reports a process killed by it. A signal ignored when the program started (`nohup`,
+/// a background job of a script) stays ignored. Output files and progress bars install it; a
+/// program may call it at its start.
 pub fn handle_interrupts() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     #[cfg(unix)]
     ONCE.call_once(|| {
-        use signal_hook::consts::{SIGINT, SIGTERM};
-        let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM]) else {
+        use signal_hook::consts::{SIGHUP, SIGINT, SIGQUIT, SIGTERM};
+        let wanted: Vec<i32> = [SIGINT, SIGTERM, SIGHUP, SIGQUIT]
+            .into_iter()
+            .filter(|&s| !ignored(s))
+            .collect();
+        let Ok(mut signals) = signal_hook::iterator::Signals::new(wanted) else {
             return;
         };
         std::thread::spawn(move || {
@@ -816,6 +873,79 @@ pub fn handle_interrupts() {
             }
         });
     });
+}
+
+/// True when `signal` is ignored (`SIG_IGN`), as `nohup` leaves SIGHUP for the program it runs.
+#[cfg(unix)]
+fn ignored(signal: i32) -> bool {
+    // SAFETY: a null new action only reads the current one into `old`, a plain C struct.
+    unsafe {
+        let mut old: libc::sigaction = std::mem::zeroed();
+        libc::sigaction(signal, std::ptr::null(), &mut old) == 0
+            && old.sa_sigaction == libc::SIG_IGN
+    }
+}
+
+/// Which files are inputs and which existing files outputs will replace, by device and inode
+/// (a hard link or a symbolic link names the same file by another path): an output may not be
+/// one of the inputs, whichever of the two a command opens first.
+#[cfg(unix)]
+mod identity {
+    use crate::error::{Error, Location, Result};
+    use std::os::unix::fs::MetadataExt;
+    use std::sync::Mutex;
+
+    type Files = Mutex<Vec<((u64, u64), String)>>;
+
+    /// The files opened for reading, with the names they were given.
+    static INPUTS: Files = Mutex::new(Vec::new());
+    /// The existing files that outputs not yet moved into place will replace.
+    static OUTPUTS: Files = Mutex::new(Vec::new());
+
+    fn lock(files: &Files) -> std::sync::MutexGuard<'_, Vec<((u64, u64), String)>> {
+        files.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    fn same(output: &str, input: &str) -> Error {
+        Error::usage(
+            Location::file(output),
+            format!("the same file as the input '{input}': write the output to another file"),
+        )
+    }
+
+    /// Records the input `name`, unless it is a file an output will replace.
+    pub fn opened_input(name: &str, m: &std::fs::Metadata) -> Result<()> {
+        let id = (m.dev(), m.ino());
+        if let Some((_, output)) = lock(&OUTPUTS).iter().find(|(o, _)| *o == id) {
+            return Err(same(output, name));
+        }
+        lock(&INPUTS).push((id, name.to_string()));
+        Ok(())
+    }
+
+    /// An output `name` that replaces the existing file `m`, until dropped; an error if that
+    /// file is one of the inputs.
+    pub struct Claim((u64, u64));
+
+    impl Claim {
+        pub fn new(name: &str, m: &std::fs::Metadata) -> Result<Claim> {
+            let id = (m.dev(), m.ino());
+            if let Some((_, input)) = lock(&INPUTS).iter().find(|(i, _)| *i == id) {
+                return Err(same(name, input));
+            }
+            lock(&OUTPUTS).push((id, name.to_string()));
+            Ok(Claim(id))
+        }
+    }
+
+    impl Drop for Claim {
+        fn drop(&mut self) {
+            let mut outputs = lock(&OUTPUTS);
+            if let Some(i) = outputs.iter().position(|(o, _)| *o == self.0) {
+                outputs.remove(i);
+            }
+        }
+    }
 }
 
 /// The file a path names: the target of a symbolic link (followed through chains of links,
@@ -859,6 +989,27 @@ impl Output {
             Some(p) => {
                 // through a symbolic link to its file, not replacing the link with a file
                 let path = link_target(Path::new(p));
+                // the file replaced: none yet, or a loop of links refused as an input is
+                let existing = match std::fs::metadata(&path) {
+                    Ok(m) => Some(m),
+                    Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
+                    Err(e) => return Err(Error::io(p, e)),
+                };
+                #[cfg(unix)]
+                let claim = match &existing {
+                    Some(m) => Some(identity::Claim::new(p, m)?),
+                    None => None,
+                };
+                #[cfg(unix)]
+                if let Some(m) = &existing {
+                    use std::os::unix::fs::PermissionsExt;
+                    if m.permissions().mode() & 0o200 == 0 {
+                        return Err(Error::input(
+                            Location::file(p),
+                            "is read-only: remove it first to write a new one there",
+                        ));
+                    }
+                }
                 let dir = match path.parent() {
                     Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
                     _ => std::path::PathBuf::from("."),
@@ -885,10 +1036,21 @@ impl Output {
                 }
                 let (tmp, live) = Live::create(|| builder.tempfile_in(&dir))
                     .map_err(|e| Error::io(p, std::io::Error::from(e.kind())))?;
+                #[cfg(unix)]
+                if let Some(m) = &existing {
+                    // a file replaced keeps its mode (set after creation: no umask applies)
+                    use std::os::unix::fs::PermissionsExt;
+                    let mode = std::fs::Permissions::from_mode(m.permissions().mode() & 0o777);
+                    tmp.as_file()
+                        .set_permissions(mode)
+                        .map_err(|e| Error::io(p, e))?;
+                }
                 Target::File {
                     writer: BufWriter::with_capacity(1 << 16, tmp),
                     path,
                     _live: live,
+                    #[cfg(unix)]
+                    _claim: claim,
                 }
             }
         };
@@ -1508,5 +1670,23 @@ mod tests {
         t.next_record().unwrap();
         let e = t.value(&x).unwrap_err().to_string();
         assert!(e.contains("t.csv, line 3, 'x_m'"), "{e}");
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn an_input_opened_after_the_output_that_replaces_it_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("both.csv");
+        std::fs::write(&path, "x_m\n1\n").unwrap();
+        let p = path.to_str().unwrap();
+        let out = Output::create(Some(p)).unwrap();
+        let e = open_input(Some(p)).err().unwrap();
+        assert!(matches!(e, Error::Usage { .. }), "{e}");
+        assert!(e.to_string().contains("the same file as the input"), "{e}");
+        // once the output is gone, the file is an input like any other
+        drop(out);
+        assert!(open_input(Some(p)).is_ok());
+        let e = Output::create(Some(p)).err().unwrap();
+        assert!(matches!(e, Error::Usage { .. }), "{e}");
     }
 }
