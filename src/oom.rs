@@ -48,12 +48,21 @@ unsafe impl GlobalAlloc for ExitOnOom {
 
 /// Ends the process after an allocation of `bytes` failed: clears a progress line on a
 /// terminal, writes one line (built without allocating), removes the temporary output files
-/// not yet in place and exits with status 1. A second failure meanwhile (removing a file with
-/// a long path allocates) exits at once.
+/// not yet in place and exits with status 1. A second failure in the same thread meanwhile
+/// (removing a file with a long path allocates) exits at once; one in another thread waits for
+/// the first to end the process, so that its files are removed.
 pub fn out_of_memory(bytes: usize) -> ! {
     static ENDING: AtomicBool = AtomicBool::new(false);
-    if ENDING.swap(true, Ordering::SeqCst) {
+    thread_local! {
+        static HERE: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+    }
+    if HERE.with(|h| h.replace(true)) {
         std::process::exit(1);
+    }
+    if ENDING.swap(true, Ordering::SeqCst) {
+        loop {
+            std::thread::sleep(std::time::Duration::from_secs(1));
+        }
     }
     let mut line = [0u8; 160];
     let mut w = std::io::Cursor::new(&mut line[..]);
