@@ -67,11 +67,13 @@ pub struct Args {
     #[arg(long)]
     keep_outliers: bool,
     /// With --refine: the position noise per coordinate (m) of the sweeps, for the weights,
-    /// the outlier cut and the chi-square tests (default: estimated from the residuals).
-    #[arg(long)]
+    /// the outlier cut and the chi-square tests (default: estimated from the residuals);
+    /// `--sigma-m` as in `fit-joint` and `synth`.
+    #[arg(long, visible_alias = "sigma-m")]
     noise_sigma_m: Option<f64>,
-    /// With --refine: the orientation noise per axis (deg) likewise (default: estimated).
-    #[arg(long)]
+    /// With --refine: the orientation noise per axis (deg) likewise (default: estimated);
+    /// `--sigma-deg` as in `fit-joint` and `synth`.
+    #[arg(long, visible_alias = "sigma-deg")]
     orientation_noise_sigma_deg: Option<f64>,
     /// The trunk (reference) frame in the measurement frame, as a transform JSON
     /// (`translation_m` and `rotation`/`rpy_deg`/`quaternion`): the leg's base is expressed in it
