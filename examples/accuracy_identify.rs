@@ -48,22 +48,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 "kinds" => kind_decision(),
                 "robust" => robust(),
                 "poses" => poses(),
-                "refinement" => refinement(&Model::load(concat!(
-                    env!("CARGO_MANIFEST_DIR"),
-                    "/data/tarantula-identified.json"
-                ))?)?,
+                "refinement" => refinement(&identified()?)?,
                 other => return Err(format!("unknown section '{other}'").into()),
             };
         }
-        println!(
-            "{}",
-            if ok {
-                "all figures within bounds"
-            } else {
-                "SOME FIGURES OUT OF BOUNDS"
-            }
-        );
-        std::process::exit(if ok { 0 } else { 1 });
+        finish(ok);
     }
     let options = FitOptions {
         kind: KindChoice::Revolute,
@@ -200,11 +189,21 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     ok &= kind_decision();
     ok &= robust();
     ok &= poses();
-    ok &= refinement(&Model::load(concat!(
+    ok &= refinement(&identified()?)?;
+    println!();
+    finish(ok);
+}
+
+/// The as-built robot of Table 4, whose sweeps the refinement section simulates.
+fn identified() -> Result<Model, Box<dyn std::error::Error>> {
+    Ok(Model::load(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/data/tarantula-identified.json"
-    ))?)?;
-    println!();
+    ))?)
+}
+
+/// Prints the verdict over every figure and exits 1 when one is out of bounds.
+fn finish(ok: bool) -> ! {
     println!(
         "{}",
         if ok {
@@ -213,10 +212,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "SOME FIGURES OUT OF BOUNDS"
         }
     );
-    if !ok {
-        std::process::exit(1);
-    }
-    Ok(())
+    std::process::exit(if ok { 0 } else { 1 });
 }
 
 fn gauss(rng: &mut ChaCha8Rng) -> Vector3<f64> {

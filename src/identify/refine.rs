@@ -201,22 +201,11 @@ impl Parameterization {
         v
     }
 
-    /// The standard-DH parameters of a joint of the start leg.
-    fn start_dh(&self, j: &Joint) -> Dh {
-        j.dh().copied().unwrap_or(Dh {
-            a: 0.0,
-            alpha: 0.0,
-            b: 0.0,
-            theta: 0.0,
-            beta: 0.0,
-        })
-    }
-
     /// The start vector: the geometric leg's parameters, a marker place and the tool point.
     fn start_vector(&self, marker: &Vector3<f64>) -> DVector<f64> {
         let mut x = DVector::zeros(self.len());
         for (i, j) in self.start.joints.iter().enumerate() {
-            let d = self.start_dh(j);
+            let d = model_dh(j);
             let third = if self.hayati[i] { d.beta } else { d.b };
             for (k, v) in [d.a, d.alpha, third, d.theta].into_iter().enumerate() {
                 x[BASE + 4 * i + k] = v;
@@ -246,7 +235,7 @@ impl Parameterization {
             .map(|(i, j)| {
                 let p = |k: usize| x[BASE + 4 * i + k];
                 let (b, beta) = if self.hayati[i] {
-                    (self.start_dh(j).b, p(2))
+                    (model_dh(j).b, p(2))
                 } else {
                     (p(2), 0.0)
                 };
@@ -668,7 +657,7 @@ pub fn refine_with(
         xh.rows_mut(m, x.len() - m)
             .copy_from(&x.rows(m, x.len() - m));
         for (i, j) in from.joints.iter().enumerate() {
-            let d = model.start_dh(j);
+            let d = model_dh(j);
             let third = if model.hayati[i] { d.beta } else { d.b };
             for (k, v) in [d.a, d.alpha, third, d.theta].into_iter().enumerate() {
                 xh[BASE + 4 * i + k] = v;
@@ -882,6 +871,7 @@ fn hayati_candidates(
     out
 }
 
+/// The standard-DH parameters of a joint (zero for a joint in another form).
 fn model_dh(j: &Joint) -> Dh {
     j.dh().copied().unwrap_or(Dh {
         a: 0.0,
