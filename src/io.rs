@@ -8,6 +8,7 @@ use crate::error::{Error, Location, Result, clip, clip_list};
 use crate::units::{self, Quantity, Unit};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
+use std::collections::HashMap;
 use std::io::{BufWriter, Read, Write};
 use std::path::Path;
 
@@ -118,6 +119,10 @@ pub struct TableReader {
     name: String,
     reader: csv::Reader<Recent<Box<dyn Read + Send>>>,
     headers: Vec<String>,
+    /// Column index by header, so that finding a column does not scan the header row.
+    index: HashMap<String, usize>,
+    /// Column indices in the order of their headers, for the columns `base_<unit>` of a base.
+    sorted: Vec<usize>,
     /// Line of the header row (after any comment or blank lines).
     header_line: u64,
     record: csv::ByteRecord,
@@ -187,6 +192,7 @@ impl TableReader {
         if headers.is_empty() || headers.iter().all(|h| h.is_empty()) {
             return Err(Error::input(loc, "empty input: expected a CSV header row"));
         }
+        let mut index = HashMap::with_capacity(headers.len());
         for (i, h) in headers.iter().enumerate() {
             if h.is_empty() {
                 return Err(Error::input(
@@ -194,17 +200,21 @@ impl TableReader {
                     format!("column {} has an empty name", i + 1),
                 ));
             }
-            if headers[..i].contains(h) {
+            if index.insert(h.clone(), i).is_some() {
                 return Err(Error::input(
                     loc.clone().at_field(h.clone()),
                     "duplicate column",
                 ));
             }
         }
+        let mut sorted: Vec<usize> = (0..headers.len()).collect();
+        sorted.sort_unstable_by(|&a, &b| headers[a].cmp(&headers[b]));
         Ok(TableReader {
             name,
             reader,
             headers,
+            index,
+            sorted,
             record: csv::ByteRecord::new(),
             line: header_line,
             header_line,
@@ -225,35 +235,48 @@ impl TableReader {
 
     /// Index of the column with exactly this header.
     pub fn find(&self, header: &str) -> Option<usize> {
-        self.headers.iter().position(|h| h == header)
+        self.index.get(header).copied()
+    }
+
+    /// A unitless column with exactly this header, if the table has one.
+    pub fn column(&self, header: &str) -> Option<Column> {
+        self.find(header).map(|index| Column {
+            index,
+            header: header.to_string(),
+            unit: None,
+        })
     }
 
     /// A unitless column with exactly this header, or an error naming it.
     pub fn require(&self, header: &str) -> Result<Column> {
-        self.find(header)
-            .map(|index| Column {
-                index,
-                header: header.to_string(),
-                unit: None,
-            })
-            .ok_or_else(|| {
-                Error::input(
-                    Location::file(&self.name)
-                        .at_line(self.header_line)
-                        .at_field(header),
-                    format!("missing column (columns are: {})", clip_list(&self.headers)),
-                )
-            })
+        self.column(header).ok_or_else(|| {
+            Error::input(
+                Location::file(&self.name)
+                    .at_line(self.header_line)
+                    .at_field(header),
+                format!("missing column (columns are: {})", clip_list(&self.headers)),
+            )
+        })
     }
 
     /// The column `base_<unit>` whose unit measures `quantity`, if the table has one.
     /// A column `base_<unit>` of another quantity or of an unknown unit is an error.
     pub fn quantity(&self, base: &str, quantity: Quantity) -> Result<Option<Column>> {
         let mut found = None;
-        for (index, h) in self.headers.iter().enumerate() {
-            let Some(rest) = h.strip_prefix(base).and_then(|r| r.strip_prefix('_')) else {
-                continue;
-            };
+        // the headers `base_...` are a run of the sorted headers; taken in column order
+        let prefix = format!("{base}_");
+        let start = self
+            .sorted
+            .partition_point(|&i| self.headers[i].as_str() < prefix.as_str());
+        let mut candidates: Vec<usize> = self.sorted[start..]
+            .iter()
+            .copied()
+            .take_while(|&i| self.headers[i].starts_with(&prefix))
+            .collect();
+        candidates.sort_unstable();
+        for index in candidates {
+            let h = &self.headers[index];
+            let rest = &h[prefix.len()..];
             let loc = || {
                 Location::file(&self.name)
                     .at_line(self.header_line)
@@ -1588,6 +1611,26 @@ pub fn three_digits(v: f64) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Numbers in documents are read to the last bit, as `str::parse` reads them (serde_json's
+    /// default parser is one ulp off on some, e.g. the first below).
+    #[test]
+    fn json_numbers_read_to_the_last_bit() {
+        for text in [
+            "-1.1641229593076585",
+            "0.1",
+            "2.2250738585072014e-308",
+            "1e23",
+            "0.3",
+        ] {
+            let v: Vec<f64> = parse_json("t.json", &format!("[{text}]")).unwrap();
+            assert_eq!(
+                v[0].to_bits(),
+                text.parse::<f64>().unwrap().to_bits(),
+                "{text}"
+            );
+        }
+    }
 
     fn table(text: &str) -> Result<TableReader> {
         TableReader::from_reader(

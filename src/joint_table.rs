@@ -26,8 +26,11 @@ pub fn joint_default_unit(model: &Model, joint: usize) -> units::Unit {
 
 /// The column header a joint is written under by default (`leg1.theta1_deg`, `leg1.b2_m`).
 pub fn joint_header(model: &Model, joint: usize) -> String {
-    let name = &model.joint_names()[joint];
-    format!("{name}_{}", joint_default_unit(model, joint).suffix)
+    format!(
+        "{}_{}",
+        model.joint_name(joint),
+        joint_default_unit(model, joint).suffix
+    )
 }
 
 /// Converts a joint value from SI to the unit [`joint_header`] names.

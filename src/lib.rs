@@ -18,6 +18,7 @@ pub mod model;
 pub mod oom;
 pub mod path;
 pub mod plot;
+pub mod rotation;
 pub mod stance;
 pub mod synth;
 pub mod trajectory;

@@ -4,6 +4,10 @@
 //! interval, so the conditioning does not depend on the duration (a raw 6x6 solve in `t` is
 //! ill-conditioned for T = 1e-3 s or 1e3 s).
 
+pub mod plan;
+
+pub use plan::{JointPath, Overshoot, Plan, ViaVelocity, from_joint_specs, from_via_table};
+
 use crate::error::{Error, Result};
 
 /// Position, velocity and acceleration of a joint at a boundary (any consistent units).

@@ -260,3 +260,230 @@ fn out_of_memory_is_one_line_and_leaves_no_temporary_file() {
     assert!(err.starts_with("tarantula: out of memory"), "{err}");
     assert_eq!(cli_support::entries(dir.path()), ["in.csv"]);
 }
+
+/// Generators refuse an output over `--max-rows` before writing anything, and write exactly
+/// the rows they announced when allowed.
+#[test]
+fn generators_refuse_outputs_over_the_row_limit() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o.csv");
+    let o = out.to_str().unwrap();
+    // 10^18 rows by default
+    let err = one_line(
+        &[
+            "quintic",
+            "-j",
+            "a_deg=0:1",
+            "--duration-s",
+            "1e6",
+            "--rate-hz",
+            "1e12",
+            "-o",
+            o,
+        ],
+        2,
+    );
+    assert!(err.contains("--max-rows"), "{err}");
+    assert!(!out.exists());
+    // 1 s at 100 Hz is 101 rows (both ends): 100 is refused, 101 written in full
+    let q = [
+        "quintic",
+        "-j",
+        "a_deg=0:1",
+        "--duration-s",
+        "1",
+        "--rate-hz",
+        "100",
+        "-o",
+        o,
+    ];
+    let err = one_line(&[&q[..], &["--max-rows", "100"]].concat(), 2);
+    assert!(err.contains("101 rows"), "{err}");
+    assert!(!out.exists());
+    assert!(
+        bin()
+            .args(q)
+            .args(["--max-rows", "101"])
+            .output()
+            .unwrap()
+            .status
+            .success()
+    );
+    assert_eq!(std::fs::read_to_string(&out).unwrap().lines().count(), 102);
+    std::fs::remove_file(&out).unwrap();
+    // workspace: one row per leg and sample (4 legs)
+    let w = ["workspace", "-m", MODEL, "--samples", "26", "-o", o];
+    let err = one_line(&[&w[..], &["--max-rows", "100"]].concat(), 2);
+    assert!(err.contains("104 rows"), "{err}");
+    assert!(!out.exists());
+    // synth: one row per point of each joint's sweep and per tool sample
+    let d = dir.path().join("sweeps");
+    let s = [
+        "synth",
+        "-m",
+        MODEL,
+        "--points",
+        "20",
+        "--tool-samples",
+        "5",
+        "-o",
+        d.to_str().unwrap(),
+    ];
+    let err = one_line(&[&s[..], &["--max-rows", "84"]].concat(), 2);
+    assert!(err.contains("85 rows"), "{err}");
+    assert!(!d.exists());
+    assert!(
+        bin()
+            .args(s)
+            .args(["--max-rows", "85", "-q"])
+            .output()
+            .unwrap()
+            .status
+            .success()
+    );
+}
+
+/// Runs `args` with at most `seconds` of CPU time (the shell's `ulimit -t`): a bound that
+/// separates work growing linearly from work growing with the square of the size by more
+/// than ten times on any machine, not a timing.
+fn runs_within_cpu(args: &[&str], seconds: u32) -> std::process::Output {
+    let exe = assert_cmd::cargo::cargo_bin("tarantula");
+    let out = std::process::Command::new("sh")
+        .arg("-c")
+        .arg(format!("ulimit -t {seconds}; exec \"$0\" \"$@\""))
+        .arg(exe)
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{:.200?}: {:?} {}",
+        args,
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+            .chars()
+            .take(400)
+            .collect::<String>()
+    );
+    out
+}
+
+/// A via table of 200,000 joints (quadratic column binding took minutes) and a model of
+/// 20,000 legs bound to a table of its 80,000 joints (quadratic name lookups took hours) are
+/// read in time proportional to their size, and give the right numbers.
+#[test]
+fn wide_tables_and_large_models_cost_what_their_size_does() {
+    let dir = tempfile::tempdir().unwrap();
+    let n = 200_000;
+    let mut via = String::from("t_s");
+    for j in 0..n {
+        via.push_str(&format!(",j{j}_deg"));
+    }
+    via.push('\n');
+    for t in 0..2 {
+        via.push_str(&t.to_string());
+        for j in 0..n {
+            via.push_str(&format!(",{}", t * (j % 7)));
+        }
+        via.push('\n');
+    }
+    let via_path = dir.path().join("via.csv");
+    std::fs::write(&via_path, via).unwrap();
+    let out = runs_within_cpu(
+        &[
+            "quintic",
+            "--via",
+            via_path.to_str().unwrap(),
+            "--rate-hz",
+            "2",
+            "-q",
+        ],
+        60,
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    // t = 0, 0.5, 1: the rest-to-rest quintic is at half way at mid-time
+    assert_eq!(rows.len(), 3);
+    for j in [0usize, 6, 199_999] {
+        let end = (j % 7) as f64;
+        assert_eq!(rows[2][1 + 3 * j], end);
+        assert!((rows[1][1 + 3 * j] - 0.5 * end).abs() < 1e-12 * end.max(1.0));
+    }
+
+    // the nominal model's first leg, 20,000 times under other names
+    let nominal: Value = serde_json::from_str(&std::fs::read_to_string(MODEL).unwrap()).unwrap();
+    let legs = 20_000;
+    let leg = &nominal["legs"][0];
+    let mut model = nominal.clone();
+    model["constraints"] = Value::Array(vec![]);
+    model["legs"] = Value::Array(
+        (0..legs)
+            .map(|i| {
+                let mut l = leg.clone();
+                l["name"] = Value::from(format!("leg{i}"));
+                l
+            })
+            .collect(),
+    );
+    let model_path = dir.path().join("big.json");
+    std::fs::write(&model_path, model.to_string()).unwrap();
+    let joints = ["theta1_deg", "b2_m", "theta3_deg", "theta4_deg"];
+    let values = ["30", "0.2", "-40", "10"];
+    let mut header = Vec::new();
+    let mut row = Vec::new();
+    for i in 0..legs {
+        for (j, v) in joints.iter().zip(values) {
+            header.push(format!("leg{i}.{j}"));
+            row.push(v);
+        }
+    }
+    let table = dir.path().join("q.csv");
+    std::fs::write(&table, format!("{}\n{}\n", header.join(","), row.join(","))).unwrap();
+    let out = runs_within_cpu(
+        &[
+            "fk",
+            "-m",
+            model_path.to_str().unwrap(),
+            table.to_str().unwrap(),
+            "--unconstrained",
+            "-q",
+        ],
+        60,
+    );
+    // every leg is the nominal leg1 at the same joints: the same pose as fk on the nominal
+    // model's leg1
+    let big = String::from_utf8(out.stdout).unwrap();
+    let one = cli_support::runs(
+        bin()
+            .args(["fk", "-m", MODEL, "--legs", "leg1", "--unconstrained"])
+            .write_stdin(format!(
+                "{}\n{}\n",
+                joints.map(|j| format!("leg1.{j}")).join(","),
+                values.join(",")
+            )),
+    );
+    let pose = |text: &str, col: usize| -> Vec<f64> {
+        text.lines()
+            .nth(1)
+            .unwrap()
+            .split(',')
+            .skip(col)
+            .take(7)
+            .map(|x| x.parse().unwrap())
+            .collect()
+    };
+    let reference = pose(&one, 0);
+    let big_header: Vec<&str> = big.lines().next().unwrap().split(',').collect();
+    assert_eq!(big_header.len(), 7 * legs);
+    for i in [0, 1, 12_345, legs - 1] {
+        let at = big_header
+            .iter()
+            .position(|h| *h == format!("leg{i}.x_m"))
+            .unwrap();
+        assert_eq!(pose(&big, at), reference, "leg{i}");
+    }
+}

@@ -4,7 +4,7 @@
 use crate::error::{Error, Location, Result};
 use crate::io::{Column, TableReader, canonical_quaternion, display_name, open_input};
 use crate::units::{self, Quantity};
-use nalgebra::{Matrix3, Quaternion, Rotation3, UnitQuaternion, Vector3};
+use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 use rayon::prelude::*;
 
 mod duplicates;
@@ -328,11 +328,7 @@ fn matrix_rotation(m: &[f64]) -> std::result::Result<UnitQuaternion<f64>, String
             "r11..r33 has determinant {det:.6}: a reflection, not a rotation"
         ));
     }
-    // The matrix's own quaternion (normalised) starts the iteration to the nearest rotation.
-    let start = UnitQuaternion::from_quaternion(
-        UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r)).into_inner(),
-    );
-    let nearest = Rotation3::from_matrix_eps(&r, f64::EPSILON, 16, start.to_rotation_matrix());
+    let nearest = crate::rotation::nearest(&r);
     let [w, x, y, z] = canonical_quaternion(&UnitQuaternion::from_rotation_matrix(&nearest));
     Ok(UnitQuaternion::new_unchecked(Quaternion::new(w, x, y, z)))
 }

@@ -1,12 +1,12 @@
 //! The model file (`tarantula-model/1`) and the leg document (`tarantula-leg/1`): reading with
 //! errors that name the key, and writing each leg back in the form it was given.
 
-use super::{Constraint, Coupling, LEG_FORMAT, Leg, MODEL_FORMAT, Model, Trunk};
+use super::{Constraint, Coupling, LEG_FORMAT, Layout, Leg, MODEL_FORMAT, Model, Trunk};
 use crate::dh::{Convention, Dh, Joint, JointKind, Link, Mdh};
 use crate::document::Fields;
 use crate::error::{Error, Location, Result};
 use crate::units::{self, Quantity};
-use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
 use serde_json::{Value, json};
 
 impl Model {
@@ -90,10 +90,11 @@ impl Model {
             return Err(f.error("legs", "a model needs at least one leg"));
         }
         let mut legs = Vec::new();
+        let mut leg_names = std::collections::HashSet::new();
         for (i, v) in leg_values.into_iter().enumerate() {
             let mut lf = Fields::new(file, format!("legs[{i}]"), v)?;
             let name = lf.string("name")?;
-            if legs.iter().any(|l: &Leg| l.name == name) {
+            if !leg_names.insert(name.clone()) {
                 return Err(lf.error("name", format!("duplicate leg name '{name}'")));
             }
             let leg = parse_leg_fields(&mut lf, name, convention)?;
@@ -101,6 +102,7 @@ impl Model {
             legs.push(leg);
         }
         let raw_constraints = f.opt_array("constraints")?.unwrap_or_default();
+        let layout = Layout::new(&legs);
         let mut model = Model {
             name,
             notes,
@@ -109,6 +111,7 @@ impl Model {
             legs,
             constraints: vec![],
             coupling: Coupling::default(),
+            layout,
         };
         for (i, v) in raw_constraints.into_iter().enumerate() {
             let c = model.parse_constraint(file, i, v)?;
@@ -422,7 +425,7 @@ pub fn parse_transform(file: &str, path: &str, v: Value) -> Result<Isometry3<f64
             ));
         }
         // Re-orthonormalise the few ulps a printed matrix loses.
-        UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix(&r))
+        UnitQuaternion::from_rotation_matrix(&crate::rotation::nearest(&r))
     } else if let Some(a) = rpy {
         if a.len() != 3 {
             return Err(f.error("rpy_deg", format!("expected 3 angles, found {}", a.len())));

@@ -18,6 +18,7 @@ pub use tables::{check_table, dependence_text, write_dh_table};
 
 use crate::dh::Joint;
 use crate::error::{Error, Location, Result};
+use std::collections::HashMap;
 
 /// Format tag of a model document.
 pub const MODEL_FORMAT: &str = "tarantula-model/1";
@@ -62,6 +63,44 @@ pub struct Model {
     /// Coupling constraints, as given.
     pub constraints: Vec<Constraint>,
     coupling: Coupling,
+    layout: Layout,
+}
+
+/// Where each leg's joints sit in the global joint order, and the names looked up, so that
+/// finding a joint or a leg costs the same for a model of four legs as for one of a million.
+#[derive(Debug, Clone, PartialEq, Default)]
+struct Layout {
+    /// Global index of each leg's first joint, and the joint count at the end.
+    offsets: Vec<usize>,
+    /// Global index by full joint name `leg.joint`.
+    joints: HashMap<String, usize>,
+    /// Leg index by name.
+    legs: HashMap<String, usize>,
+}
+
+impl Layout {
+    fn new(legs: &[Leg]) -> Self {
+        let mut offsets = Vec::with_capacity(legs.len() + 1);
+        let mut joints = HashMap::new();
+        let mut names = HashMap::with_capacity(legs.len());
+        let mut next = 0;
+        for (i, l) in legs.iter().enumerate() {
+            offsets.push(next);
+            names.entry(l.name.clone()).or_insert(i);
+            for j in &l.joints {
+                joints
+                    .entry(format!("{}.{}", l.name, j.name))
+                    .or_insert(next);
+                next += 1;
+            }
+        }
+        offsets.push(next);
+        Layout {
+            offsets,
+            joints,
+            legs: names,
+        }
+    }
 }
 
 /// The constraints solved for the independent joints: `q = M q_ind + psi p + c`, stored sparse.
@@ -99,7 +138,9 @@ impl Model {
             legs,
             constraints,
             coupling: Coupling::default(),
+            layout: Layout::default(),
         };
+        model.layout = Layout::new(&model.legs);
         model.coupling = model.solve_constraints("<model>")?;
         Ok(model)
     }
@@ -169,7 +210,7 @@ impl Model {
 
     /// Number of joints over all legs.
     pub fn joint_count(&self) -> usize {
-        self.legs.iter().map(|l| l.joints.len()).sum()
+        self.layout.offsets.last().copied().unwrap_or(0)
     }
 
     /// Global indices of every joint of the given legs, leg by leg.
@@ -184,7 +225,7 @@ impl Model {
 
     /// Global index of a leg's first joint.
     pub fn leg_offset(&self, leg: usize) -> usize {
-        self.legs[..leg].iter().map(|l| l.joints.len()).sum()
+        self.layout.offsets[leg]
     }
 
     /// The joint at a global index.
@@ -201,14 +242,14 @@ impl Model {
 
     /// The leg of the joint at a global index and its index in that leg.
     fn locate(&self, index: usize) -> (usize, usize) {
-        let mut i = index;
-        for (leg, l) in self.legs.iter().enumerate() {
-            if i < l.joints.len() {
-                return (leg, i);
-            }
-            i -= l.joints.len();
-        }
-        panic!("joint index {index} out of range")
+        assert!(
+            index < self.joint_count(),
+            "joint index {index} out of range"
+        );
+        // the last leg whose first joint is at or before `index` (legs without joints are
+        // skipped: their offset equals the next leg's)
+        let leg = self.layout.offsets.partition_point(|&o| o <= index) - 1;
+        (leg, index - self.layout.offsets[leg])
     }
 
     /// Full joint names `leg.joint`, in global order. A single-leg model also answers to the
@@ -231,21 +272,15 @@ impl Model {
             None if self.legs.len() == 1 => (None, name),
             None => return None,
         };
-        let mut offset = 0;
-        for l in &self.legs {
-            if leg.is_none_or(|n| n == l.name) {
-                if let Some(i) = l.joints.iter().position(|j| j.name == joint) {
-                    return Some(offset + i);
-                }
-            }
-            offset += l.joints.len();
+        match leg {
+            Some(_) => self.layout.joints.get(name).copied(),
+            None => self.legs[0].joints.iter().position(|j| j.name == joint),
         }
-        None
     }
 
     /// Index of a leg by name.
     pub fn leg_index(&self, name: &str) -> Option<usize> {
-        self.legs.iter().position(|l| l.name == name)
+        self.layout.legs.get(name).copied()
     }
 
     /// Whether a joint is set by a constraint rather than given.

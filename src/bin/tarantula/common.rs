@@ -352,3 +352,33 @@ pub fn load_model(
     }
     Ok(tarantula::model::Model::load_with_notes(path, &tools)?)
 }
+
+/// The most rows a generator (quintic, synth, workspace) writes unless `--max-rows` allows
+/// more: 10^8 rows of a four-leg robot are about 40 GB of CSV.
+pub const DEFAULT_MAX_ROWS: u64 = 100_000_000;
+
+/// `--max-rows`: an output larger than this is refused before anything is written.
+#[derive(clap::Args)]
+pub struct MaxRowsArg {
+    /// The most rows to write; a larger output is refused before it starts.
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_ROWS)]
+    pub max_rows: u64,
+}
+
+impl MaxRowsArg {
+    /// A usage error when `rows` (what `what` would write) is over the limit.
+    pub fn check(&self, rows: u64, what: &str) -> anyhow::Result<()> {
+        if rows > self.max_rows {
+            let rows = if rows == u64::MAX {
+                "more than 1.8e19".to_string()
+            } else {
+                rows.to_string()
+            };
+            return Err(usage(format!(
+                "{what} would write {rows} rows, over the limit of {} (--max-rows raises it)",
+                self.max_rows
+            )));
+        }
+        Ok(())
+    }
+}

@@ -1,6 +1,6 @@
 //! `tarantula synth`: simulated one-joint-at-a-time sweeps of a model's leg (Algorithm 1).
 
-use crate::common::{ModelArg, number_list, usage};
+use crate::common::{MaxRowsArg, ModelArg, number_list, usage};
 use anyhow::{Context, Result};
 use clap::Parser;
 use nalgebra::Vector3;
@@ -70,6 +70,8 @@ pub struct Args {
     /// Random seed.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    #[command(flatten)]
+    max_rows: MaxRowsArg,
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
@@ -124,6 +126,12 @@ pub fn run(args: Args) -> Result<()> {
             args.tool_samples
         )));
     }
+    args.max_rows.check(
+        (leg.joints.len() as u64)
+            .saturating_mul(args.points as u64)
+            .saturating_add(args.tool_samples as u64),
+        "synth",
+    )?;
     let marker = parse_list(&args.marker_m, "--marker-m")?;
     if marker.len() != 3 {
         return Err(usage("--marker-m takes three numbers x,y,z"));

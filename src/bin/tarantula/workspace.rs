@@ -1,6 +1,6 @@
 //! `tarantula workspace`: sample the joint space, write the reached contact points and a summary.
 
-use crate::common::{ModelArg, constraints_apply, non_negative, number_list, usage};
+use crate::common::{MaxRowsArg, ModelArg, constraints_apply, non_negative, number_list, usage};
 use crate::fk::load_legs;
 use anyhow::Result;
 use rayon::prelude::*;
@@ -59,6 +59,8 @@ pub struct Args {
     /// Write no point table, only the summary.
     #[arg(long, requires = "summary")]
     summary_only: bool,
+    #[command(flatten)]
+    max_rows: MaxRowsArg,
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
@@ -109,6 +111,8 @@ pub fn run(args: Args) -> Result<()> {
     let mut out = if args.summary_only {
         None
     } else {
+        args.max_rows
+            .check(total.saturating_mul(plan.legs.len() as u64), "workspace")?;
         Some(TableWriter::create(args.output.as_deref())?)
     };
     if let Some(out) = out.as_mut() {
