@@ -106,10 +106,31 @@ fn chessboard(
     let what = "finding the chessboard";
     let size = Size::new(cols as i32, rows as i32);
     let mut corners = Vector::<Point2f>::new();
+    // OpenCV's fast check first, at full size and, for images 640 px across or more, at half
+    // size too: a board passes both, while a frame of markers, whose cells look like squares
+    // at full size only, is given up in a fraction of a second (the searches below take
+    // minutes and hundreds of MB on it).
+    let missing = || Ok(Err(format!("no {cols}x{rows} chessboard found")));
+    if !opencv::calib3d::check_chessboard(m, size).map_err(cv(what))? {
+        return missing();
+    }
+    if m.cols() >= 640 {
+        let mut half = Mat::default();
+        opencv::imgproc::resize(
+            m,
+            &mut half,
+            Size::new(m.cols() / 2, m.rows() / 2),
+            0.0,
+            0.0,
+            opencv::imgproc::INTER_AREA,
+        )
+        .map_err(cv(what))?;
+        if !opencv::calib3d::check_chessboard(&half, size).map_err(cv(what))? {
+            return missing();
+        }
+    }
     // The classic detector refined by cornerSubPix is the more accurate on sharp boards;
-    // the sector-based detector is the fallback for hard views. The fast check gives up on a
-    // view with no board in a fraction of a second (without it the classic search can take
-    // minutes on a noisy view).
+    // the sector-based detector is the fallback for hard views.
     let flags = opencv::calib3d::CALIB_CB_ADAPTIVE_THRESH
         | opencv::calib3d::CALIB_CB_NORMALIZE_IMAGE
         | opencv::calib3d::CALIB_CB_FAST_CHECK;

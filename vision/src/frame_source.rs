@@ -20,6 +20,8 @@ pub enum FrameSource {
         reader: Box<VideoReader>,
         /// Last time stamp read, ms.
         last_ms: f64,
+        /// Frames decoded so far.
+        decoded: u64,
     },
 }
 
@@ -86,12 +88,15 @@ impl FrameSource {
         if is_image {
             return Ok(FrameSource::Images(vec![single.clone()]));
         }
-        let reader = VideoReader::open(single)
+        // a compressed file is named as such (FFmpeg would only say it cannot open it)
+        drop(tarantula::io::open_input(Some(single))?);
+        let reader = VideoReader::open(single)?
             .ok_or_else(|| Error::input(Location::file(single), "cannot open the video"))?;
         Ok(FrameSource::Video {
             name: single.clone(),
             reader: Box::new(reader),
             last_ms: f64::NEG_INFINITY,
+            decoded: 0,
         })
     }
 
@@ -115,7 +120,10 @@ impl FrameSource {
     /// `next`. Returns how many were read. Only for videos.
     pub fn read_video(&mut self, next: u64, max: usize, batch: &mut Vec<Frame>) -> Result<usize> {
         let FrameSource::Video {
-            reader, last_ms, ..
+            reader,
+            last_ms,
+            decoded,
+            ..
         } = self
         else {
             return Ok(0);
@@ -141,7 +149,25 @@ impl FrameSource {
             batch.push(Frame { index, t_s, image });
             n += 1;
         }
+        *decoded += n as u64;
         Ok(n)
+    }
+
+    /// For a video read to its end whose container announced more frames than decoded, the
+    /// warning every command that reads videos gives (both counts, and the likely cause).
+    pub fn shortfall(&self) -> Option<String> {
+        match self {
+            FrameSource::Video {
+                name,
+                reader,
+                decoded,
+                ..
+            } if reader.announced() > *decoded => Some(format!(
+                "{name}: the container announces {} frames but {decoded} decode (cut or damaged file?)",
+                reader.announced()
+            )),
+            _ => None,
+        }
     }
 
     /// The name of the source, for messages.

@@ -4,7 +4,28 @@ use super::cv;
 use nalgebra::{Point2, Vector2};
 use opencv::core::{Mat, Vector};
 use opencv::prelude::*;
-use tarantula::error::Result;
+use tarantula::error::{Error, Location, Result};
+
+/// The largest image or video frame read, in pixels: 2^27 (134 megapixels, 16384 x 8192,
+/// 128 MiB of grey), above any camera's frame, half FFmpeg's own bound on a frame and an
+/// eighth of OpenCV's (2^30). Larger sizes are refused from the file's header, before
+/// anything is decoded: a small file may declare a huge image (a decompression bomb).
+pub const MAX_PIXELS: u64 = 1 << 27;
+
+/// An error naming `name` when an image of `width x height` pixels is over [`MAX_PIXELS`].
+pub fn check_pixels(name: &str, width: u64, height: u64) -> Result<()> {
+    let pixels = width.saturating_mul(height);
+    if pixels > MAX_PIXELS {
+        return Err(Error::input(
+            Location::file(name),
+            format!(
+                "the image is {width} x {height} px ({pixels} pixels), over the limit of \
+                 {MAX_PIXELS} (2^27)"
+            ),
+        ));
+    }
+    Ok(())
+}
 
 /// An 8-bit grey image, row-major.
 #[derive(Debug, Clone, PartialEq)]

@@ -2,7 +2,7 @@
 //! weights, so that the grey is the one `cv::imread(..., IMREAD_GRAYSCALE)` gives, to a
 //! level), and grey or colour images written by their file extension, atomically.
 
-use super::image::{Gray, bgr_to_grey};
+use super::image::{Gray, bgr_to_grey, check_pixels};
 use image::{DynamicImage, ExtendedColorType, ImageFormat};
 use tarantula::error::{Error, Location, Result};
 
@@ -14,7 +14,8 @@ impl Gray {
     /// decoded by the `png` crate straight into the grey image (for a grey PNG, what
     /// `track render` writes and mono cameras give, with no copy), a JPEG's luminance alone
     /// by `zune-jpeg` (as OpenCV's grey reading decodes it), any other format by the `image`
-    /// crate; the format is told by the file's contents, not its name.
+    /// crate; the format is told by the file's contents, not its name. An image over
+    /// [`super::image::MAX_PIXELS`] is refused from its header.
     pub fn read(path: &str) -> Result<Gray> {
         let p = std::path::Path::new(path);
         if !p.is_file() {
@@ -28,7 +29,16 @@ impl Gray {
         let unreadable = |e: &dyn std::fmt::Display| {
             Error::input(Location::file(path), format!("cannot read the image: {e}"))
         };
-        let bytes = std::fs::read(p).map_err(|e| Error::io(path, e))?;
+        let mut bytes = Vec::new();
+        // through the toolkit's input: a gzip-compressed file is named as such
+        std::io::Read::read_to_end(&mut tarantula::io::open_input(Some(path))?, &mut bytes)
+            .map_err(|e| Error::io(path, e))?;
+        let (width, height) = image::ImageReader::new(std::io::Cursor::new(&bytes))
+            .with_guessed_format()
+            .map_err(|e| unreadable(&e))?
+            .into_dimensions()
+            .map_err(|e| unreadable(&e))?;
+        check_pixels(path, width.into(), height.into())?;
         if bytes.starts_with(b"\x89PNG\r\n\x1a\n") {
             return read_png(&bytes).map_err(|e| unreadable(&e));
         }

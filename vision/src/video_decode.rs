@@ -54,10 +54,15 @@ fn limited_to_full(y: u8) -> u8 {
 
 impl VideoReader {
     /// Opens `path`'s best video stream for decoding; `None` when FFmpeg cannot open it or it
-    /// has no decodable video stream.
-    pub fn open(path: &str) -> Option<VideoReader> {
-        let input = ff::format::input(path).ok()?;
-        let stream = input.streams().best(ff::media::Type::Video)?;
+    /// has no decodable video stream, an error when its frames are over
+    /// [`super::image::MAX_PIXELS`].
+    pub fn open(path: &str) -> Result<Option<VideoReader>> {
+        let Ok(input) = ff::format::input(path) else {
+            return Ok(None);
+        };
+        let Some(stream) = input.streams().best(ff::media::Type::Video) else {
+            return Ok(None);
+        };
         let index = stream.index();
         let tb = stream.time_base();
         let time_base = f64::from(tb);
@@ -89,7 +94,10 @@ impl VideoReader {
             }
         };
         let jpeg = stream.parameters().id() == ff::codec::Id::MJPEG;
-        let mut context = ff::codec::context::Context::from_parameters(stream.parameters()).ok()?;
+        let Ok(mut context) = ff::codec::context::Context::from_parameters(stream.parameters())
+        else {
+            return Ok(None);
+        };
         // Frames in flight on other threads; a Motion JPEG decoder is kept on this one, so
         // that an image it decodes comes out in its turn.
         if !jpeg {
@@ -100,8 +108,11 @@ impl VideoReader {
                 ..Default::default()
             });
         }
-        let decoder = context.decoder().video().ok()?;
-        Some(VideoReader {
+        let Ok(decoder) = context.decoder().video() else {
+            return Ok(None);
+        };
+        super::image::check_pixels(path, decoder.width().into(), decoder.height().into())?;
+        Ok(Some(VideoReader {
             name: path.to_string(),
             input,
             decoder,
@@ -115,7 +126,7 @@ impl VideoReader {
             to_bgr: None,
             flushed: false,
             jpeg,
-        })
+        }))
     }
 
     /// The number of frames the container announces (0 if it does not say).

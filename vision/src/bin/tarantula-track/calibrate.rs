@@ -156,6 +156,7 @@ pub fn run(args: Args) -> Result<()> {
             if next == 0 {
                 anyhow::bail!("{}: the video has no frames", source.name());
             }
+            crate::warn_shortfall(&source);
             all
         }
     };

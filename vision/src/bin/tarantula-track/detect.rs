@@ -138,6 +138,7 @@ pub fn run(args: Args) -> Result<()> {
     })?;
     bar.finish_and_clear();
     out.finish()?;
+    crate::warn_shortfall(&source);
     if !args.quiet {
         eprintln!(
             "tarantula: {n} frames, {n_markers} markers ({n_subpix} with cornerSubPix corners)"

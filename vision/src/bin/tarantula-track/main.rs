@@ -71,6 +71,14 @@ impl Corners {
     }
 }
 
+/// Warns of a video that decodes fewer frames than its container announces (every command
+/// that reads videos, once its frames are read).
+fn warn_shortfall(source: &tarantula_vision::frame_source::FrameSource) {
+    if let Some(warning) = source.shortfall() {
+        eprintln!("tarantula: warning: {warning}");
+    }
+}
+
 fn main() -> ExitCode {
     // every failure is one line of ours
     tarantula_vision::quiet::silence();

@@ -140,6 +140,7 @@ pub fn run(args: Args) -> Result<()> {
         if next == 0 {
             return Err(Error::input(Location::file(name), "the video has no frames").into());
         }
+        crate::warn_shortfall(&source);
     }
     bar.finish_and_clear();
     let mut observations = Vec::new();
@@ -198,10 +199,8 @@ pub fn run(args: Args) -> Result<()> {
         }
         None => None,
     };
-    let json = serde_json::to_string_pretty(&doc)? + "\n";
-    let mut out = Output::create(args.output.as_deref())?;
-    out.write_all(json.as_bytes())
-        .map_err(|e| Error::io(out.name().to_string(), e))?;
+    // keys sorted (through a JSON value) and numbers as every document writes them
+    let out = io::json_output(args.output.as_deref(), &serde_json::to_value(&doc)?)?;
     for p in pending {
         p.commit()?;
     }

@@ -230,13 +230,7 @@ pub fn run(args: Args) -> Result<()> {
     )?;
     bar.finish_and_clear();
     out.finish()?;
-    let announced = source.len_hint();
-    if source.image_files().is_none() && announced > n {
-        eprintln!(
-            "tarantula: warning: {}: the container announces {announced} frames but {n} decode (cut or damaged file?)",
-            source.name()
-        );
-    }
+    crate::warn_shortfall(&source);
     if !args.quiet {
         eprintln!(
             "tarantula: {n} frames, {} located, {lost} lost, {bad} rejected (RMS over {} px); \

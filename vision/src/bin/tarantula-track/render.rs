@@ -69,6 +69,10 @@ pub struct Args {
     /// White card margin around each marker, in marker cells.
     #[arg(long, default_value_t = 1.0)]
     margin_cells: f64,
+    /// Refuse pose tables of more rows than this (each row is a frame: some 1.3 MB of
+    /// pixels at 1280 x 1024).
+    #[arg(long, default_value_t = 100_000)]
+    max_rows: u64,
     /// Seed of the noise (frames are reproducible).
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -117,9 +121,18 @@ pub fn run(args: Args) -> Result<()> {
         }
         (None, None) => return Err(usage("give --map or --chessboard")),
     };
+    tarantula_vision::image::check_pixels(&args.camera, size.0.into(), size.1.into())?;
     let poses = read_poses(Some(&args.poses))?;
     if poses.is_empty() {
         anyhow::bail!("{}: the pose table has no poses", args.poses);
+    }
+    if poses.len() as u64 > args.max_rows {
+        anyhow::bail!(
+            "{}: {} poses, more frames than --max-rows ({}): raise --max-rows to render them all",
+            args.poses,
+            poses.len(),
+            args.max_rows
+        );
     }
     let opts = RenderOptions {
         exposure: args.exposure,
