@@ -9,9 +9,9 @@ mod tracking;
 mod warp;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use tarantula_vision::corners::{self, EdgeOptions};
-use tarantula_vision::detect::{self, Detector, Refinement};
-use tarantula_vision::dictionary::Dictionary;
+use tarantula_vision::markers::corners::{self, EdgeOptions};
+use tarantula_vision::markers::detect::{self, Detector, Refinement};
+use tarantula_vision::markers::dictionary::Dictionary;
 use tracking::Renderer;
 
 fn bench(c: &mut Criterion) {

@@ -5,13 +5,13 @@
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use nalgebra::{Isometry3, Point3, Vector3};
 use rand::SeedableRng;
-use tarantula_vision::dictionary::Dictionary;
-use tarantula_vision::frame_sink::FrameSink;
-use tarantula_vision::frame_source::FrameSource;
 use tarantula_vision::image::Gray;
-use tarantula_vision::map_format::{self, MarkerMap};
+use tarantula_vision::map::marker_map::{self, MarkerMap};
+use tarantula_vision::markers::dictionary::Dictionary;
 use tarantula_vision::render::{self, RayGrid, RenderOptions, Scene};
 use tarantula_vision::track::{TrackOptions, Tracker, track_frames};
+use tarantula_vision::video::sink::FrameSink;
+use tarantula_vision::video::source::FrameSource;
 
 const FRAMES: u64 = 40;
 
@@ -19,10 +19,10 @@ fn scene() -> (MarkerMap, Vec<Gray>) {
     let camera = render::paper_camera();
     let wall = Isometry3::from_parts(
         nalgebra::Translation3::new(0.0, 0.0, 1.0),
-        map_format::facing(-Vector3::y()),
+        marker_map::facing(-Vector3::y()),
     );
     let mut map = MarkerMap::new("ARUCO_MIP_36H12", 0.0992);
-    map.markers = map_format::grid(0, 3, 2, 0.0992, 0.5, &wall);
+    map.markers = marker_map::grid(0, 3, 2, 0.0992, 0.5, &wall);
     let dict = Dictionary::load("ARUCO_MIP_36H12").unwrap();
     let scene = Scene::from_map(&map, dict, 1.0).unwrap();
     let rays = RayGrid::new(&camera).unwrap();

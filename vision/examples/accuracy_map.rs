@@ -8,11 +8,11 @@ mod scene;
 use rand::SeedableRng;
 use scene::*;
 use tarantula_vision::camera::Camera;
-use tarantula_vision::corners::EdgeOptions;
-use tarantula_vision::detect::{Detector, Refinement};
-use tarantula_vision::dictionary::Dictionary;
-use tarantula_vision::map::{self, Settings};
-use tarantula_vision::map_format::{MapMarker, MarkerMap};
+use tarantula_vision::map::builder::{self, Settings};
+use tarantula_vision::map::marker_map::{MapMarker, MarkerMap};
+use tarantula_vision::markers::corners::EdgeOptions;
+use tarantula_vision::markers::detect::{Detector, Refinement};
+use tarantula_vision::markers::dictionary::Dictionary;
 use tarantula_vision::render::{self, RayGrid, RenderOptions, Scene};
 use tarantula_vision::track::CornerMethod;
 
@@ -23,7 +23,7 @@ fn rendered(
     cams: &[nalgebra::Isometry3<f64>],
     method: &CornerMethod,
     settings: &Settings,
-) -> (map::MarkerMap, usize) {
+) -> (builder::MarkerMap, usize) {
     let camera = Camera::pinhole(1280, 1024, FOCAL, FOCAL, 639.5, 511.5)
         .with_distortion(&[-0.05, 0.02, 0.0, 0.0, 0.0])
         .expect("camera");
@@ -54,12 +54,13 @@ fn rendered(
         )
         .expect("render");
         let detections = detector.detect(&image).expect("detect");
-        let (o, subpix) = map::observe(&image, view, &detections, &camera, method, dict.bits() + 2)
-            .expect("observe");
+        let (o, subpix) =
+            builder::observe(&image, view, &detections, &camera, method, dict.bits() + 2)
+                .expect("observe");
         obs.extend(o);
         fallback += subpix;
     }
-    (map::build(&obs, settings).expect("map"), fallback)
+    (builder::build(&obs, settings).expect("map"), fallback)
 }
 
 fn main() {
@@ -85,7 +86,7 @@ fn main() {
             let truth = three_boards();
             let cams = views(&truth, 60, 100 + seed);
             let obs = observe(&truth, &cams, sigma, 200 + seed);
-            let m = map::build(&obs, &settings).expect("map");
+            let m = builder::build(&obs, &settings).expect("map");
             let (rms, missing) = corner_rms(&truth, &m);
             assert!(missing.is_empty());
             println!(

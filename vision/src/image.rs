@@ -1,6 +1,6 @@
-//! 8-bit grey images: sampling, OpenCV matrices and drawn overlays (files: `image_file`).
+//! 8-bit grey images: sampling, OpenCV matrices and drawn overlays (files: `video::image_file`).
 
-use super::cv;
+use crate::cv;
 use nalgebra::{Point2, Vector2};
 use opencv::core::{Mat, Vector};
 use opencv::prelude::*;

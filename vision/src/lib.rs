@@ -1,6 +1,7 @@
-//! Monocular vision: ArUco dictionaries, camera model, marker detection with edge-fitted
-//! corners, marker maps, per-frame camera pose, camera calibration, printable markers and
-//! synthetic scenes with known truth.
+//! Monocular vision: the camera (model, files, calibration, PnP), ArUco markers
+//! (dictionaries, detection, prediction, edge-fitted corners), marker maps (the document, its
+//! forms, the builder), frames in and out (image files, videos), per-frame camera pose
+//! (`track`) and synthetic scenes with known truth (`render`).
 //!
 //! Conventions: images are 8-bit grey ([`image::Gray`]); pixel coordinates have their origin
 //! at the centre of the top-left pixel (OpenCV's); a marker's corners are in OpenCV's order
@@ -8,32 +9,15 @@
 //! the right, y up and z out of the printed face; a pose `world_from_camera` maps camera
 //! coordinates (x right, y down, z forward) into the map frame.
 
-pub mod calibrate;
 pub mod camera;
-pub mod camera_info;
-pub mod corners;
-pub mod detect;
-pub mod dictionary;
-mod edge_profile;
-pub mod frame_sink;
-pub mod frame_source;
-pub mod frames;
 pub mod image;
-pub mod image_file;
 pub mod map;
-pub mod map_format;
-pub mod marker_code;
-pub mod marker_corners;
-pub mod marker_mapper;
 pub mod markers;
 pub mod memory;
-pub mod pnp;
-pub mod predict;
 pub mod quiet;
 pub mod render;
 pub mod track;
-pub mod video_decode;
-pub mod video_encode;
+pub mod video;
 
 use tarantula::error::Error;
 

@@ -2,11 +2,11 @@
 //! chessboards) seen by a [`Camera`] with distortion, area-sampled (anti-aliased), then
 //! blurred, exposed, and given sensor noise.
 
-use super::camera::Camera;
-use super::cv;
-use super::dictionary::Dictionary;
-use super::image::Gray;
-use super::map_format::MarkerMap;
+use crate::camera::Camera;
+use crate::cv;
+use crate::image::Gray;
+use crate::map::marker_map::MarkerMap;
+use crate::markers::dictionary::Dictionary;
 use nalgebra::{Isometry3, Matrix3, Point2, Point3, Vector2, Vector3};
 use rand::Rng;
 use rand_distr::{Distribution, Normal};
@@ -424,7 +424,7 @@ pub fn paper_camera() -> Camera {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::map_format::{MapMarker, MarkerMap};
+    use crate::map::marker_map::{MapMarker, MarkerMap};
     use rand::SeedableRng;
 
     #[test]

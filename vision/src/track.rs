@@ -3,42 +3,23 @@
 //! Levenberg–Marquardt), drop markers whose reprojection error stands out, and solve again.
 //! [`track_frames`] runs it over a frame source in parallel, keeping the frame order.
 
-use super::Pool;
-use super::camera::Camera;
-use super::corners::{self, EdgeOptions};
-use super::detect::{Detection, Detector, Refinement};
-use super::dictionary::Dictionary;
-use super::frame_source::{Frame, FrameSource};
-use super::frames;
-use super::image::Gray;
-use super::map_format::MarkerMap;
-use super::marker_code;
-use super::marker_corners::{self, Placed, Placement};
-use super::pnp::{self, Pair, Pinhole};
-use super::predict;
+use crate::Pool;
+use crate::camera::Camera;
+use crate::camera::pnp::{self, Pair, Pinhole};
+use crate::image::Gray;
+use crate::map::marker_map::MarkerMap;
+use crate::markers::code;
+use crate::markers::corners::{self, EdgeOptions};
+use crate::markers::detect::{Detection, Detector, Refinement};
+use crate::markers::dictionary::Dictionary;
+pub use crate::markers::placement::CornerMethod;
+use crate::markers::placement::{self, Placed, Placement};
+use crate::markers::predict;
+use crate::video::frames;
+use crate::video::source::{Frame, FrameSource};
 use nalgebra::{Isometry3, Point2, Translation3, UnitQuaternion, Vector2};
 use rayon::prelude::*;
 use tarantula::error::{Error, Result};
-
-/// How corners are placed before the PnP.
-#[derive(Debug, Clone, PartialEq)]
-pub enum CornerMethod {
-    /// The detector's `cornerSubPix` corners with this half-window, px (the plain loop).
-    Subpix(i32),
-    /// Sides fitted as sub-pixel edges, corners at their intersections ([`corners`]).
-    Edges(EdgeOptions),
-}
-
-impl CornerMethod {
-    /// The refinement the detector applies for this corner placement: cornerSubPix for the
-    /// plain loop, none when the sides are fitted afterwards.
-    pub fn refinement(&self) -> Refinement {
-        match self {
-            CornerMethod::Subpix(w) => Refinement::Subpix(*w),
-            CornerMethod::Edges(_) => Refinement::None,
-        }
-    }
-}
 
 /// Tracking settings.
 #[derive(Debug, Clone, PartialEq)]
@@ -410,14 +391,14 @@ impl<'a> Tracker<'a> {
     /// A marker's corners found without the detector, where a search region predicts it:
     /// its sides are edge-fitted from the predicted corners (as from a detector's), and the
     /// marker is taken when the fit succeeds and its cells show the region's marker at the
-    /// fitted corners ([`marker_code::shows_marker`]). `None` when either fails (then the
+    /// fitted corners ([`code::shows_marker`]). `None` when either fails (then the
     /// detector searches the region), and always for cornerSubPix corners.
     pub fn follow(&self, image: &Gray, region: &predict::Region) -> Option<Placed> {
         let CornerMethod::Edges(opts) = &self.opts.corners else {
             return None;
         };
         let r = corners::refine(image, self.camera, &region.corners, self.cells, opts)?;
-        marker_code::shows_marker(
+        code::shows_marker(
             image,
             self.camera,
             &r.ideal,
@@ -504,7 +485,7 @@ impl<'a> Tracker<'a> {
                 }
                 let p = match c {
                     Candidate::Detected(d) => {
-                        marker_corners::place(image, self.camera, d, self.cells, edges)?
+                        placement::place(image, self.camera, d, self.cells, edges)?
                     }
                     Candidate::Followed { placed, .. } => *placed,
                 };
@@ -808,7 +789,7 @@ pub fn read_poses(path: Option<&str>) -> Result<Vec<PoseRow>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::map_format::{self, MarkerMap};
+    use crate::map::marker_map::{self, MarkerMap};
     use crate::render;
     use nalgebra::{Point3, Vector3};
 
@@ -816,10 +797,10 @@ mod tests {
         let camera = render::paper_camera();
         let wall = Isometry3::from_parts(
             Translation3::new(0.0, 0.0, 1.0),
-            map_format::facing(-Vector3::y()),
+            marker_map::facing(-Vector3::y()),
         );
         let mut map = MarkerMap::new("ARUCO_MIP_36H12", 0.0992);
-        map.markers = map_format::grid(0, 3, 2, 0.0992, 0.5, &wall);
+        map.markers = marker_map::grid(0, 3, 2, 0.0992, 0.5, &wall);
         let pose = render::look_at(
             Point3::new(0.4, -4.5, 1.2),
             Point3::new(0.0, 0.0, 1.0),

@@ -187,7 +187,7 @@ fn calibrate_names_why_each_view_was_left_out() {
 fn a_video_with_no_frames_is_refused_in_one_line() {
     let dir = tempfile::tempdir().unwrap();
     let video = dir.path().join("zero.mkv");
-    tarantula_vision::frame_sink::FrameSink::create(s(&video), (1280, 1024), 25.0, "FFV1")
+    tarantula_vision::video::sink::FrameSink::create(s(&video), (1280, 1024), 25.0, "FFV1")
         .unwrap()
         .commit()
         .unwrap();

@@ -7,13 +7,13 @@
 
 use opencv::core::{Mat, Point2d, Point3d, Vector};
 use opencv::prelude::*;
-use tarantula_vision::calibrate::{self, Board, BoardDetector};
 use tarantula_vision::camera::Camera;
-use tarantula_vision::detect::{self, Detection, Detector, Refinement};
-use tarantula_vision::dictionary::Dictionary;
+use tarantula_vision::camera::calibrate::{self, Board, BoardDetector};
 use tarantula_vision::image::Gray;
-use tarantula_vision::marker_code;
-use tarantula_vision::marker_corners::{self, Placement};
+use tarantula_vision::markers::code;
+use tarantula_vision::markers::detect::{self, Detection, Detector, Refinement};
+use tarantula_vision::markers::dictionary::Dictionary;
+use tarantula_vision::markers::placement::{self, Placement};
 
 #[test]
 fn edge_corners_on_the_charuco_photos_against_the_board_model() {
@@ -84,8 +84,7 @@ fn edge_corners_on_the_charuco_photos_against_the_board_model() {
                     cam.project(&q).unwrap()
                 })
                 .collect();
-            let placed =
-                marker_corners::place(img, &cam, d, cells, Some(&Default::default())).unwrap();
+            let placed = placement::place(img, &cam, d, cells, Some(&Default::default())).unwrap();
             edge_fitted += usize::from(placed.placement == Placement::Edges);
             let edges = placed.pixels(&cam);
             let win = detect::subpix_window(&d.corners, cells, 5);
@@ -145,7 +144,7 @@ fn every_marker_on_the_tutorial_photos_is_edge_fitted() {
         let placements: Vec<Placement> = found
             .iter()
             .map(|d| {
-                marker_corners::place(&img, &cam, d, dict.bits() + 2, Some(&Default::default()))
+                placement::place(&img, &cam, d, dict.bits() + 2, Some(&Default::default()))
                     .unwrap()
                     .placement
             })
@@ -177,21 +176,21 @@ fn every_marker_on_the_real_photos_reads_back_its_code() {
         ("data/real/img_03.jpg", "DICT_6X6_250"),
     ] {
         let (dict, img, cam, found) = photo(file, dict);
-        let edges = tarantula_vision::corners::EdgeOptions::default();
+        let edges = tarantula_vision::markers::corners::EdgeOptions::default();
         let cells = dict.bits() + 2;
         for d in &found {
             let at = format!("{file}, marker {}", d.id);
-            let placed = marker_corners::place(&img, &cam, d, cells, Some(&edges)).unwrap();
+            let placed = placement::place(&img, &cam, d, cells, Some(&edges)).unwrap();
             assert_eq!(placed.placement, Placement::Edges, "{at}");
             let reads = |corners: &[nalgebra::Point2<f64>; 4], id: u32| {
-                marker_code::shows_marker(&img, &cam, corners, &dict, id, edges.min_contrast)
+                code::shows_marker(&img, &cam, corners, &dict, id, edges.min_contrast)
             };
             assert!(reads(&placed.ideal, d.id), "{at}");
             let other = (d.id + 1) % dict.len() as u32;
             assert!(!reads(&placed.ideal, other), "{at}: read as {other}");
             let off = d.corners.map(|c| c + nalgebra::Vector2::new(0.8, -0.4));
-            let again =
-                tarantula_vision::corners::refine(&img, &cam, &off, cells, &edges).expect(&at);
+            let again = tarantula_vision::markers::corners::refine(&img, &cam, &off, cells, &edges)
+                .expect(&at);
             let moved = again
                 .ideal
                 .iter()

@@ -4,7 +4,7 @@
 #[path = "map_support/scene.rs"]
 mod scene;
 use scene::*;
-use tarantula_vision::map::{self, Issue, Settings};
+use tarantula_vision::map::builder::{self, Issue, Settings};
 
 fn settings() -> Settings {
     Settings {
@@ -21,7 +21,7 @@ fn twenty_markers_sixty_views_within_a_millimetre() {
     assert_eq!(truth.len(), 20);
     let cams = views(&truth, 60, 1);
     let obs = observe(&truth, &cams, 0.3, 2);
-    let m = map::build(&obs, &settings()).unwrap();
+    let m = builder::build(&obs, &settings()).unwrap();
     let (rms, missing) = corner_rms(&truth, &m);
     assert!(
         missing.is_empty(),
@@ -71,7 +71,7 @@ fn unlinked_markers_and_bad_observations_are_reported() {
     for c in &mut obs[bad].corners {
         c.x += 15.0 / FOCAL;
     }
-    let m = map::build(&obs, &settings()).unwrap();
+    let m = builder::build(&obs, &settings()).unwrap();
     let unlinked: Vec<u32> = m
         .issues
         .iter()
@@ -106,14 +106,14 @@ fn repeated_ids_and_empty_input_are_refused() {
     let truth = three_boards();
     let cams = views(&truth, 5, 6);
     let mut obs = observe(&truth, &cams, 0.0, 7);
-    assert!(map::build(&[], &settings()).is_err());
+    assert!(builder::build(&[], &settings()).is_err());
     let copy = obs[0].clone();
     obs.push(copy);
-    let e = map::build(&obs, &settings()).unwrap_err().to_string();
+    let e = builder::build(&obs, &settings()).unwrap_err().to_string();
     assert!(e.contains("seen twice"), "{e}");
     let mut s = settings();
     s.origin = Some(1000);
-    let e = map::build(&obs[..obs.len() - 1], &s)
+    let e = builder::build(&obs[..obs.len() - 1], &s)
         .unwrap_err()
         .to_string();
     assert!(e.contains("origin marker 1000"), "{e}");
@@ -128,7 +128,7 @@ fn ippe_gives_both_solutions_with_the_truth_first() {
     );
     let marker = vec![(5, pose)];
     let obs = observe(&marker, &[nalgebra::Isometry3::identity()], 0.0, 0);
-    let sols = map::ippe(&obs[0].corners, SIZE).unwrap();
+    let sols = builder::ippe(&obs[0].corners, SIZE).unwrap();
     assert_eq!(sols.len(), 2);
     assert!(sols[0].0.rotation.angle_to(&pose.rotation) < 1e-6);
     assert!((sols[0].0.translation.vector - pose.translation.vector).norm() < 1e-6);

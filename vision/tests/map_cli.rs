@@ -10,7 +10,7 @@ use scene::*;
 use std::path::{Path, PathBuf};
 use tarantula::io::TableWriter;
 use tarantula_vision::camera::Camera;
-use tarantula_vision::map_format::{MapMarker, MarkerMap};
+use tarantula_vision::map::marker_map::{MapMarker, MarkerMap};
 
 /// `tarantula track`: this package's own `tarantula-track`, which `tarantula track` runs.
 fn track() -> Command {
@@ -68,7 +68,7 @@ fn rendered_scene(dir: &Path, n: usize) -> Vec<(u32, nalgebra::Isometry3<f64>)> 
     truth
 }
 
-fn corners_of(doc: &serde_json::Value) -> tarantula_vision::map::MarkerMap {
+fn corners_of(doc: &serde_json::Value) -> tarantula_vision::map::builder::MarkerMap {
     // Only what corner_rms reads: origin and corners.
     let markers = doc["markers"]
         .as_array()
@@ -83,7 +83,7 @@ fn corners_of(doc: &serde_json::Value) -> tarantula_vision::map::MarkerMap {
                     v[2].as_f64().unwrap(),
                 )
             };
-            tarantula_vision::map::MappedMarker {
+            tarantula_vision::map::builder::MappedMarker {
                 id: m["id"].as_u64().unwrap() as u32,
                 pose: nalgebra::Isometry3::identity(),
                 corners: [c(0), c(1), c(2), c(3)],
@@ -92,7 +92,7 @@ fn corners_of(doc: &serde_json::Value) -> tarantula_vision::map::MarkerMap {
             }
         })
         .collect();
-    tarantula_vision::map::MarkerMap {
+    tarantula_vision::map::builder::MarkerMap {
         marker_size: SIZE,
         origin: doc["origin_id"].as_u64().unwrap() as u32,
         markers,
@@ -269,7 +269,8 @@ fn two_markers_with_one_id_are_refused() {
         .save(d.join("cam.yml").to_str().unwrap(), &[])
         .unwrap();
     // Two printed copies of marker 3 side by side, 1.2 m in front of the camera.
-    let dictionary = tarantula_vision::dictionary::Dictionary::load("ARUCO_MIP_36H12").unwrap();
+    let dictionary =
+        tarantula_vision::markers::dictionary::Dictionary::load("ARUCO_MIP_36H12").unwrap();
     let face = nalgebra::UnitQuaternion::from_axis_angle(
         &nalgebra::Vector3::x_axis(),
         std::f64::consts::PI,

@@ -13,10 +13,10 @@ use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
-use tarantula_vision::dictionary::Dictionary;
-use tarantula_vision::marker_corners::{self, Placed, Placement};
-use tarantula_vision::pnp::Pinhole;
-use tarantula_vision::predict;
+use tarantula_vision::camera::pnp::Pinhole;
+use tarantula_vision::markers::dictionary::Dictionary;
+use tarantula_vision::markers::placement::{self, Placed, Placement};
+use tarantula_vision::markers::predict;
 use tarantula_vision::render;
 use tarantula_vision::track::{
     CornerMethod, FramePose, Motion, Rejections, Status, TrackOptions, Tracker, clear_of_border,
@@ -199,7 +199,7 @@ fn check_follow(r: Renderer, blur_px: f64) {
             if !clear_of_border(&d.corners, cells, image.width, image.height) {
                 continue;
             }
-            let want = marker_corners::place(image, &cam, d, cells, Some(&edges)).unwrap();
+            let want = placement::place(image, &cam, d, cells, Some(&edges)).unwrap();
             assert_eq!(want.placement, Placement::Edges, "{at}");
             let close = |p: &Placed| {
                 p.ideal

@@ -9,8 +9,8 @@ mod tracking;
 mod warp;
 
 use nalgebra::{Isometry3, Point3, Vector3};
-use tarantula_vision::dictionary::Dictionary;
-use tarantula_vision::map_format::local_corners;
+use tarantula_vision::map::marker_map::local_corners;
+use tarantula_vision::markers::dictionary::Dictionary;
 use tarantula_vision::render;
 use tarantula_vision::track::{Rejections, Tracker};
 use tracking::Renderer;

@@ -5,9 +5,9 @@
 
 use opencv::prelude::*;
 use opencv::{imgproc, videoio};
-use tarantula_vision::frame_sink::FrameSink;
-use tarantula_vision::frame_source::{Frame, FrameSource};
 use tarantula_vision::image::Gray;
+use tarantula_vision::video::sink::FrameSink;
+use tarantula_vision::video::source::{Frame, FrameSource};
 
 /// Frame `k`: a grey ramp with a dark square that moves 3 px a frame (sharp edges, every level).
 fn frame(k: usize) -> Gray {

@@ -5,9 +5,9 @@
 
 use opencv::prelude::*;
 use opencv::{imgproc, videoio};
-use tarantula_vision::frame_sink::FrameSink;
 use tarantula_vision::image::Gray;
-use tarantula_vision::video_encode::VideoEncoder;
+use tarantula_vision::video::encode::VideoEncoder;
+use tarantula_vision::video::sink::FrameSink;
 
 /// Frame `k` of a `w`×`h` video: the top half a ramp through every level from 0 to 255, the
 /// bottom half a bright square moving 2 px a frame over a dark ground.

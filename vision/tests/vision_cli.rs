@@ -11,9 +11,9 @@ use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
 use predicates::str::contains;
 use std::path::Path;
 use tarantula_vision::camera::Camera;
-use tarantula_vision::detect::{Detector, Refinement};
-use tarantula_vision::dictionary::Dictionary;
 use tarantula_vision::image::Gray;
+use tarantula_vision::markers::detect::{Detector, Refinement};
+use tarantula_vision::markers::dictionary::Dictionary;
 
 /// A file of the repository's data folder (not the `vision/data` link, not the current
 /// directory).
@@ -122,7 +122,7 @@ fn markers_sheet_prints_detectable_markers_and_its_map() {
     // The marker's side in pixels is 30 mm at 150 dpi.
     let side = (found[0].corners[1] - found[0].corners[0]).norm();
     assert!((side - 30.0 / 25.4 * 150.0).abs() < 1.5, "side {side} px");
-    let m = tarantula_vision::map_format::MarkerMap::load(s(&map)).unwrap();
+    let m = tarantula_vision::map::marker_map::MarkerMap::load(s(&map)).unwrap();
     assert_eq!(m.markers.len(), 4);
     assert!((m.marker_size_m - 0.03).abs() < 1e-12);
 
@@ -499,7 +499,7 @@ fn bad_input_is_refused_with_one_message_and_no_output() {
     std::fs::write(&empty, "").unwrap();
     run(&["poses", s(&empty), "-c", CAMERA, "-m", &map], "empty.avi");
     let zero = d.join("zero.mkv");
-    tarantula_vision::frame_sink::FrameSink::create(s(&zero), (64, 48), 40.0, "FFV1")
+    tarantula_vision::video::sink::FrameSink::create(s(&zero), (64, 48), 40.0, "FFV1")
         .unwrap()
         .commit()
         .unwrap();

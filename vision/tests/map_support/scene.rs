@@ -6,8 +6,8 @@ use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector2, Vector3
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
-use tarantula_vision::map::Observation;
-use tarantula_vision::map_format::local_corners as marker_corners;
+use tarantula_vision::map::builder::Observation;
+use tarantula_vision::map::marker_map::local_corners as marker_corners;
 
 /// Marker side (m), the paper's.
 pub const SIZE: f64 = 0.0992;
@@ -151,7 +151,7 @@ pub fn observe(
 /// origin marker's frame; and the ids missing from the map.
 pub fn corner_rms(
     truth: &[(u32, Isometry3<f64>)],
-    map: &tarantula_vision::map::MarkerMap,
+    map: &tarantula_vision::map::builder::MarkerMap,
 ) -> (f64, Vec<u32>) {
     let origin = truth.iter().find(|(id, _)| *id == map.origin).unwrap().1;
     let to_origin = origin.inverse();
@@ -174,7 +174,10 @@ pub fn corner_rms(
 
 /// RMS distance (m) of the mapped corners from the truth after the best rigid alignment of
 /// the whole map onto it (Kabsch): the map's shape error, free of the origin's own error.
-pub fn aligned_rms(truth: &[(u32, Isometry3<f64>)], map: &tarantula_vision::map::MarkerMap) -> f64 {
+pub fn aligned_rms(
+    truth: &[(u32, Isometry3<f64>)],
+    map: &tarantula_vision::map::builder::MarkerMap,
+) -> f64 {
     let mut pairs = Vec::new();
     for (id, pose) in truth {
         if let Some(m) = map.markers.iter().find(|m| m.id == *id) {

@@ -10,10 +10,10 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use tarantula_vision::camera::Camera;
-use tarantula_vision::dictionary::Dictionary;
+use tarantula_vision::camera::pnp::Pinhole;
 use tarantula_vision::image::Gray;
-use tarantula_vision::map_format::{self, MarkerMap};
-use tarantula_vision::pnp::Pinhole;
+use tarantula_vision::map::marker_map::{self, MarkerMap};
+use tarantula_vision::markers::dictionary::Dictionary;
 use tarantula_vision::render::{self, RayGrid, RenderOptions, Scene};
 use tarantula_vision::track::{Candidate, TrackOptions, Tracker};
 
@@ -30,10 +30,10 @@ pub enum Renderer {
 pub fn wall() -> MarkerMap {
     let wall = Isometry3::from_parts(
         nalgebra::Translation3::new(0.0, 0.0, 1.0),
-        map_format::facing(-Vector3::y()),
+        marker_map::facing(-Vector3::y()),
     );
     let mut map = MarkerMap::new("ARUCO_MIP_36H12", 0.0992);
-    map.markers = map_format::grid(0, 3, 2, 0.0992, 0.5, &wall);
+    map.markers = marker_map::grid(0, 3, 2, 0.0992, 0.5, &wall);
     map
 }
 

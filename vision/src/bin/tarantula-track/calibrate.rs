@@ -6,10 +6,12 @@ use clap::Parser;
 use rayon::prelude::*;
 use tarantula::io::{TableWriter, progress};
 use tarantula_vision::Pool;
-use tarantula_vision::calibrate::{self, Board, BoardDetector, CalibrateOptions, ViewStatus};
-use tarantula_vision::dictionary::Dictionary;
-use tarantula_vision::frame_source::FrameSource;
+use tarantula_vision::camera::calibrate::{
+    self, Board, BoardDetector, CalibrateOptions, ViewStatus,
+};
 use tarantula_vision::image::Gray;
+use tarantula_vision::markers::dictionary::Dictionary;
+use tarantula_vision::video::source::FrameSource;
 
 /// Calibrate a camera from images (a folder or files) or a video of a chessboard or a
 /// ChArUco board.
@@ -239,8 +241,10 @@ pub fn run(args: Args) -> Result<()> {
             .file_stem()
             .map_or("camera".into(), |s| s.to_string_lossy().to_string());
         let mut out = tarantula::io::Output::create(Some(path))?;
-        out.write_all(tarantula_vision::camera_info::to_yaml(&cal.camera, &name).as_bytes())
-            .map_err(|e| tarantula::error::Error::io(path.as_str(), e))?;
+        out.write_all(
+            tarantula_vision::camera::camera_info::to_yaml(&cal.camera, &name).as_bytes(),
+        )
+        .map_err(|e| tarantula::error::Error::io(path.as_str(), e))?;
         out.commit()?;
     }
     if let Some(t) = report {

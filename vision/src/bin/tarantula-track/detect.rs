@@ -6,13 +6,13 @@ use clap::Parser;
 use tarantula::io::{TableWriter, progress};
 use tarantula_vision::Pool;
 use tarantula_vision::camera::Camera;
-use tarantula_vision::detect::{Detector, mean_side};
-use tarantula_vision::dictionary::{self, Dictionary};
-use tarantula_vision::frame_source::FrameSource;
-use tarantula_vision::frames::process_frames;
-use tarantula_vision::image_file::write_mat;
-use tarantula_vision::marker_corners::{self, Placed};
+use tarantula_vision::markers::detect::{Detector, mean_side};
+use tarantula_vision::markers::dictionary::{self, Dictionary};
+use tarantula_vision::markers::placement::{self, Placed};
 use tarantula_vision::track::CornerMethod;
+use tarantula_vision::video::frames::process_frames;
+use tarantula_vision::video::image_file::write_mat;
+use tarantula_vision::video::source::FrameSource;
 
 /// Detect markers and place their corners in images, folders of images or a video.
 ///
@@ -69,7 +69,7 @@ pub fn run(args: Args) -> Result<()> {
     }
     let mut source = FrameSource::open(&args.input)?;
     let bar = progress(source.len_hint(), args.quiet, "detecting");
-    let work = |frame: &tarantula_vision::frame_source::Frame,
+    let work = |frame: &tarantula_vision::video::source::Frame,
                 name: &str|
      -> tarantula::Result<Found> {
         let image = &frame.image;
@@ -83,7 +83,7 @@ pub fn run(args: Args) -> Result<()> {
         let found = detectors.with(|d| d.detect(image))?;
         let mut markers = Vec::with_capacity(found.len());
         for d in &found {
-            let p = marker_corners::place(image, &cam, d, cells, edges.as_ref())?;
+            let p = placement::place(image, &cam, d, cells, edges.as_ref())?;
             markers.push((d.id, p, p.pixels(&cam)));
         }
         if let Some(dir) = &args.overlay {
@@ -116,7 +116,7 @@ pub fn run(args: Args) -> Result<()> {
     let n = process_frames(&mut source, &work, &mut |frame, _, found| {
         for (id, placed, pixels) in &found.markers {
             n_markers += 1;
-            n_subpix += usize::from(placed.placement == marker_corners::Placement::Subpix);
+            n_subpix += usize::from(placed.placement == placement::Placement::Subpix);
             let side = mean_side(pixels);
             for (k, p) in pixels.iter().enumerate() {
                 out.text(&found.source)?;

@@ -73,7 +73,7 @@ impl Corners {
 
 /// Warns of a video that decodes fewer frames than its container announces (every command
 /// that reads videos, once its frames are read).
-fn warn_shortfall(source: &tarantula_vision::frame_source::FrameSource) {
+fn warn_shortfall(source: &tarantula_vision::video::source::FrameSource) {
     if let Some(warning) = source.shortfall() {
         eprintln!("tarantula: warning: {warning}");
     }

@@ -10,11 +10,11 @@ use tarantula::error::{Error, Location};
 use tarantula::io::{self, Output, TableWriter};
 use tarantula_vision::Pool;
 use tarantula_vision::camera::Camera;
-use tarantula_vision::detect::Detector;
-use tarantula_vision::dictionary::{self, Dictionary};
-use tarantula_vision::frame_source::FrameSource;
 use tarantula_vision::image::Gray;
-use tarantula_vision::map::{self, Issue, Observation, Settings};
+use tarantula_vision::map::builder::{self, Issue, Observation, Settings};
+use tarantula_vision::markers::detect::Detector;
+use tarantula_vision::markers::dictionary::{self, Dictionary};
+use tarantula_vision::video::source::FrameSource;
 
 /// Build a map of markers (all of one size) from overlapping views.
 ///
@@ -96,7 +96,7 @@ pub fn run(args: Args) -> Result<()> {
         check_size(&camera, image, name)?;
         let detections = detector.detect(image)?;
         bar.inc(1);
-        map::observe(image, view, &detections, &camera, &method, cells)
+        builder::observe(image, view, &detections, &camera, &method, cells)
     };
     let mut sources = Vec::new();
     let mut seen: Vec<(Vec<Observation>, usize)> = Vec::new();
@@ -164,7 +164,7 @@ pub fn run(args: Args) -> Result<()> {
         )
         .into());
     }
-    if let Some((view, id)) = map::repeated_id(&observations) {
+    if let Some((view, id)) = builder::repeated_id(&observations) {
         return Err(Error::input(
             Location::file(sources[view].clone()),
             format!("marker id {id} is seen twice: every marker of a map needs its own id"),
@@ -177,7 +177,7 @@ pub fn run(args: Args) -> Result<()> {
         focal_px: 0.5 * (camera.fx + camera.fy),
         max_rms_px: args.max_rms_px,
     };
-    let mut built = map::build(&observations, &settings)?;
+    let mut built = builder::build(&observations, &settings)?;
     built.add_issues(unplaced);
     let doc = built.doc(&args.dictionary, &sources);
     for issue in &doc.issues {
@@ -194,7 +194,7 @@ pub fn run(args: Args) -> Result<()> {
     let mut points = match &args.points {
         Some(path) => {
             let mut out = TableWriter::create(Some(path))?;
-            map::write_points(&mut out, &built)?;
+            builder::write_points(&mut out, &built)?;
             Some(out)
         }
         None => None,

@@ -4,8 +4,8 @@ use super::calibrate::{non_negative, positive};
 use crate::common::usage;
 use anyhow::Result;
 use clap::Parser;
-use tarantula_vision::dictionary::{self, Dictionary};
-use tarantula_vision::markers::Sheet;
+use tarantula_vision::markers::dictionary::{self, Dictionary};
+use tarantula_vision::markers::sheet::Sheet;
 
 /// Write printable markers: one marker or a sheet of them in a grid, each with its
 /// dictionary, id and size printed beneath.

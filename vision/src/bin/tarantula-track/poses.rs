@@ -6,10 +6,10 @@ use anyhow::Result;
 use clap::Parser;
 use tarantula::io::{TableWriter, pose_headers, progress, read_json};
 use tarantula_vision::camera::Camera;
-use tarantula_vision::dictionary::Dictionary;
-use tarantula_vision::frame_source::FrameSource;
-use tarantula_vision::map_format::MarkerMap;
+use tarantula_vision::map::marker_map::MarkerMap;
+use tarantula_vision::markers::dictionary::Dictionary;
 use tarantula_vision::track::{self, TrackOptions, Tracker};
+use tarantula_vision::video::source::FrameSource;
 
 /// Camera pose in the map frame for every frame of a video or image sequence.
 ///

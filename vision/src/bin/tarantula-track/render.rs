@@ -8,11 +8,11 @@ use rand::SeedableRng;
 use rayon::prelude::*;
 use tarantula::io::{TableWriter, pose_headers, progress};
 use tarantula_vision::camera::Camera;
-use tarantula_vision::dictionary::Dictionary;
-use tarantula_vision::frame_sink::FrameSink;
-use tarantula_vision::map_format::MarkerMap;
+use tarantula_vision::map::marker_map::MarkerMap;
+use tarantula_vision::markers::dictionary::Dictionary;
 use tarantula_vision::render::{self, Pattern, RayGrid, RenderOptions, Scene, Target};
 use tarantula_vision::track::read_poses;
+use tarantula_vision::video::sink::FrameSink;
 
 /// Render what a camera sees of a marker map (or a chessboard) from every pose of a table.
 ///
@@ -116,7 +116,7 @@ pub fn run(args: Args) -> Result<()> {
                         square: args.square_mm / 1000.0,
                     },
                 }],
-                dictionary: Dictionary::load(tarantula_vision::dictionary::DEFAULT)?,
+                dictionary: Dictionary::load(tarantula_vision::markers::dictionary::DEFAULT)?,
             }
         }
         (None, None) => return Err(usage("give --map or --chessboard")),

@@ -14,12 +14,11 @@
 //! Observations are undistorted, normalised image coordinates (x/z, y/z); errors are reported
 //! in pixels by scaling with the focal length.
 
-use super::camera::Camera;
-use super::detect::Detection;
-use super::image::Gray;
-use super::map_format::local_corners;
-use super::marker_corners::{self, Placement};
-use super::track::CornerMethod;
+use super::marker_map::local_corners;
+use crate::camera::Camera;
+use crate::image::Gray;
+use crate::markers::detect::Detection;
+use crate::markers::placement::{self, CornerMethod, Placement};
 use nalgebra::{
     DMatrix, DVector, Isometry3, Matrix2x3, Matrix2x6, Matrix3, Matrix6, Point2, Point3,
     Translation3, UnitQuaternion, Vector2, Vector3, Vector6,
@@ -862,7 +861,7 @@ fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
 }
 
 /// The observations of one image: each detection's corners placed by `method` (edge-fitted
-/// where the sides can be fitted, else cornerSubPix: see [`marker_corners::place`]),
+/// where the sides can be fitted, else cornerSubPix: see [`placement::place`]),
 /// undistorted and normalised; and how many fell back to cornerSubPix. `cells`: cells across
 /// a marker (bits + 2).
 pub fn observe(
@@ -882,7 +881,7 @@ pub fn observe(
     let mut obs = Vec::with_capacity(detections.len());
     let mut fallback = 0;
     for d in detections {
-        let placed = marker_corners::place(image, camera, d, cells, edges)?;
+        let placed = placement::place(image, camera, d, cells, edges)?;
         if edges.is_some() && placed.placement == Placement::Subpix {
             fallback += 1;
         }
@@ -950,7 +949,7 @@ pub struct IssueDoc {
 /// The map document: `tarantula-marker-map/1` with the builder's extra keys.
 #[derive(Debug, Clone, Serialize)]
 pub struct MapDoc {
-    /// [`super::map_format::FORMAT`].
+    /// [`crate::map::marker_map::FORMAT`].
     pub format: &'static str,
     /// Dictionary name or file.
     pub dictionary: String,
@@ -1058,7 +1057,7 @@ impl MarkerMap {
     pub fn doc(&self, dictionary: &str, sources: &[String]) -> MapDoc {
         let arr = |p: &Point3<f64>| [p.x, p.y, p.z];
         MapDoc {
-            format: super::map_format::FORMAT,
+            format: crate::map::marker_map::FORMAT,
             dictionary: dictionary.to_string(),
             marker_size_m: self.marker_size,
             markers: self

@@ -2,17 +2,10 @@
 //! constant velocity from the last located frames, every marker's corners projected through
 //! it, and a search region around each marker that faces the camera and falls in the image.
 
-use super::camera::Camera;
-use super::detect::mean_side;
-use super::map_format::MarkerMap;
+pub use super::detect::{Region, SEARCH_MARGIN_PX, SEARCH_MARGIN_SIDES};
+use crate::camera::Camera;
+use crate::map::marker_map::MarkerMap;
 use nalgebra::{Isometry3, Point2};
-
-/// Margin of a search region around the predicted marker, in marker sides (each way): room
-/// for the prediction's error (the motion's change between frames) and for the detector's
-/// threshold window.
-pub const SEARCH_MARGIN_SIDES: f64 = 0.5;
-/// ... plus this many pixels.
-pub const SEARCH_MARGIN_PX: f64 = 6.0;
 
 /// The pose of the next frame (camera -> world) at constant velocity: the motion from
 /// `before` to `last` (consecutive frames) repeated; `last` itself without `before`.
@@ -20,64 +13,6 @@ pub fn extrapolate(last: &Isometry3<f64>, before: Option<&Isometry3<f64>>) -> Is
     match before {
         Some(b) => last * (b.inverse() * last),
         None => *last,
-    }
-}
-
-/// A rectangle of the image to search for one marker.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Region {
-    /// The marker's id.
-    pub id: u32,
-    /// Left column and top row, px.
-    pub x: i32,
-    /// Top row, px.
-    pub y: i32,
-    /// Width, px.
-    pub width: i32,
-    /// Height, px.
-    pub height: i32,
-    /// The predicted marker's mean side, px.
-    pub side_px: f64,
-    /// Its predicted corners (image pixels, OpenCV order).
-    pub corners: [Point2<f64>; 4],
-}
-
-impl Region {
-    /// The search region of marker `id` predicted at `corners` in a `width` x `height`
-    /// image: their bounding box grown by [`SEARCH_MARGIN_SIDES`] sides and
-    /// [`SEARCH_MARGIN_PX`], clipped to the image; `None` when that leaves no marker-sized
-    /// part of the image.
-    pub fn around(
-        id: u32,
-        corners: [Point2<f64>; 4],
-        width: usize,
-        height: usize,
-    ) -> Option<Region> {
-        let side = mean_side(&corners);
-        let grow = SEARCH_MARGIN_SIDES * side + SEARCH_MARGIN_PX;
-        let (lo, hi) = corners.iter().fold(
-            (
-                Point2::new(f64::INFINITY, f64::INFINITY),
-                Point2::new(f64::NEG_INFINITY, f64::NEG_INFINITY),
-            ),
-            |(lo, hi), c| (lo.inf(c), hi.sup(c)),
-        );
-        let x0 = (lo.x - grow).floor().max(0.0);
-        let y0 = (lo.y - grow).floor().max(0.0);
-        let x1 = (hi.x + grow).ceil().min(width as f64);
-        let y1 = (hi.y + grow).ceil().min(height as f64);
-        if !(x1 - x0 >= side && y1 - y0 >= side && side.is_finite()) {
-            return None;
-        }
-        Some(Region {
-            id,
-            x: x0 as i32,
-            y: y0 as i32,
-            width: (x1 - x0) as i32,
-            height: (y1 - y0) as i32,
-            side_px: side,
-            corners,
-        })
     }
 }
 
@@ -115,7 +50,7 @@ pub fn regions(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::map_format;
+    use crate::map::marker_map;
     use crate::render;
     use nalgebra::{Point3, Translation3, UnitQuaternion, Vector3};
 
@@ -142,10 +77,10 @@ mod tests {
         let camera = render::paper_camera();
         let wall = Isometry3::from_parts(
             Translation3::new(0.0, 0.0, 1.0),
-            map_format::facing(-Vector3::y()),
+            marker_map::facing(-Vector3::y()),
         );
-        let mut map = map_format::MarkerMap::new("ARUCO_MIP_36H12", 0.0992);
-        map.markers = map_format::grid(0, 3, 2, 0.0992, 0.5, &wall);
+        let mut map = marker_map::MarkerMap::new("ARUCO_MIP_36H12", 0.0992);
+        map.markers = marker_map::grid(0, 3, 2, 0.0992, 0.5, &wall);
         // looking at the wall's right column from 4.5 m: the left column is out of view
         let eye = render::look_at(
             Point3::new(1.2, -4.5, 1.0),

@@ -1,12 +1,32 @@
-//! One detected marker's corners as tracking uses them: edge-fitted ([`super::corners`]), or
+//! One detected marker's corners as tracking uses them: edge-fitted ([`crate::markers::corners`]), or
 //! where the edges cannot be fitted, OpenCV's cornerSubPix with the marker-scaled window.
 
-use super::camera::Camera;
 use super::corners::{self, EdgeOptions};
-use super::detect::{self, Detection};
-use super::image::Gray;
+use super::detect::{self, Detection, Refinement};
+use crate::camera::Camera;
+use crate::image::Gray;
 use nalgebra::Point2;
 use tarantula::error::Result;
+
+/// How corners are placed before the PnP.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CornerMethod {
+    /// The detector's `cornerSubPix` corners with this half-window, px (the plain loop).
+    Subpix(i32),
+    /// Sides fitted as sub-pixel edges, corners at their intersections ([`corners`]).
+    Edges(EdgeOptions),
+}
+
+impl CornerMethod {
+    /// The refinement the detector applies for this corner placement: cornerSubPix for the
+    /// plain loop, none when the sides are fitted afterwards.
+    pub fn refinement(&self) -> Refinement {
+        match self {
+            CornerMethod::Subpix(w) => Refinement::Subpix(*w),
+            CornerMethod::Edges(_) => Refinement::None,
+        }
+    }
+}
 
 /// How a marker's corners were placed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

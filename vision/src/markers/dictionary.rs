@@ -3,7 +3,7 @@
 //! OpenCV's `Dictionary::readDictionary` reads (`nmarkers`, `markersize`,
 //! `maxCorrectionBits`, `marker_<i>: "0101..."`, row-major bits, 1 = white).
 
-use super::cv;
+use crate::cv;
 use opencv::core::{Mat, Ptr, Vector};
 use opencv::prelude::*;
 use tarantula::error::{Error, Location, Result};

@@ -8,7 +8,7 @@
 //! The grey, the time stamps, the frame rate and the announced frame count are those
 //! OpenCV's `VideoCapture` gives for the same file.
 
-use super::image::{Gray, bgr_to_grey};
+use crate::image::{Gray, bgr_to_grey};
 use ff::format::Pixel;
 use ffmpeg_next as ff;
 use tarantula::error::{Error, Location, Result};
@@ -55,7 +55,7 @@ fn limited_to_full(y: u8) -> u8 {
 impl VideoReader {
     /// Opens `path`'s best video stream for decoding; `None` when FFmpeg cannot open it or it
     /// has no decodable video stream, an error when its frames are over
-    /// [`super::image::MAX_PIXELS`].
+    /// [`crate::image::MAX_PIXELS`].
     pub fn open(path: &str) -> Result<Option<VideoReader>> {
         let Ok(input) = ff::format::input(path) else {
             return Ok(None);
@@ -111,7 +111,7 @@ impl VideoReader {
         let Ok(decoder) = context.decoder().video() else {
             return Ok(None);
         };
-        super::image::check_pixels(path, decoder.width().into(), decoder.height().into())?;
+        crate::image::check_pixels(path, decoder.width().into(), decoder.height().into())?;
         Ok(Some(VideoReader {
             name: path.to_string(),
             input,
@@ -188,7 +188,7 @@ impl VideoReader {
         if !self.jpeg {
             return None;
         }
-        let image = super::image_file::read_jpeg(self.packet.data()?).ok()?;
+        let image = crate::video::image_file::read_jpeg(self.packet.data()?).ok()?;
         let size = (
             self.decoder.width() as usize,
             self.decoder.height() as usize,

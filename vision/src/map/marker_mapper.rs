@@ -3,7 +3,7 @@
 //! `aruco_bc_mInfoType` (1: corners in metres) and `aruco_bc_markers`, a list of
 //! `{ id, corners: [[x, y, z] x 4] }`.
 
-use super::map_format::{FORMAT, MapMarker, MarkerMap};
+use super::marker_map::{FORMAT, MapMarker, MarkerMap};
 use opencv::core::{FileNode, FileStorage};
 use opencv::prelude::*;
 use tarantula::error::{Error, Location, Result};

@@ -29,7 +29,7 @@ pub struct MapMarker {
 pub struct MarkerMap {
     /// Always [`FORMAT`].
     pub format: String,
-    /// Dictionary name or file (see [`super::dictionary::Dictionary::load`]).
+    /// Dictionary name or file (see [`crate::markers::dictionary::Dictionary::load`]).
     pub dictionary: String,
     /// Side of the black square of every marker, m.
     pub marker_size_m: f64,
@@ -94,18 +94,6 @@ impl MarkerMap {
         }
     }
 
-    /// Reads and checks a map file: format, finite corners, positive size, unique ids. The
-    /// file is this JSON, or the aruco / marker_mapper FileStorage YAML
-    /// ([`super::marker_mapper`]).
-    pub fn load(path: &str) -> Result<MarkerMap> {
-        if super::marker_mapper::is_yaml(path) {
-            return super::marker_mapper::read(path);
-        }
-        let map: MarkerMap = tarantula::io::read_json(Some(path))?;
-        map.check(path)?;
-        Ok(map)
-    }
-
     /// Checks the map; `name` names the file in messages.
     pub fn check(&self, name: &str) -> Result<()> {
         let at = |key: String| Location::file(name).at_field(key);
@@ -150,7 +138,11 @@ impl MarkerMap {
     }
 
     /// Checks every id against a dictionary.
-    pub fn check_ids(&self, name: &str, dict: &super::dictionary::Dictionary) -> Result<()> {
+    pub fn check_ids(
+        &self,
+        name: &str,
+        dict: &crate::markers::dictionary::Dictionary,
+    ) -> Result<()> {
         for (i, m) in self.markers.iter().enumerate() {
             dict.check_id(m.id).map_err(|e| match e {
                 Error::Input { message, .. } => Error::input(
@@ -181,11 +173,6 @@ impl MarkerMap {
             idx[m.id as usize] = Some(i);
         }
         idx
-    }
-
-    /// Writes the map atomically as pretty JSON.
-    pub fn save(&self, path: &str) -> Result<()> {
-        tarantula::io::write_json(Some(path), self)
     }
 }
 

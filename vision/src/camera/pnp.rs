@@ -2,7 +2,7 @@
 //! SQPnP (IPPE for the four corners of a single marker) for the start, then
 //! Levenberg–Marquardt on the weighted squared reprojection errors.
 
-use super::cv;
+use crate::cv;
 use nalgebra::{
     Isometry3, Matrix6, Point2, Point3, Translation3, UnitQuaternion, Vector3, Vector6,
 };
@@ -25,7 +25,7 @@ pub struct Pinhole {
 
 impl Pinhole {
     /// A camera's matrix alone: where its ideal pixels are.
-    pub fn of(camera: &super::camera::Camera) -> Pinhole {
+    pub fn of(camera: &super::model::Camera) -> Pinhole {
         Pinhole {
             fx: camera.fx,
             fy: camera.fy,

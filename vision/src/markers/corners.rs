@@ -4,9 +4,9 @@
 //! adjacent lines. Far more accurate than corner-window refinement on small markers, whose
 //! corners blur and shift outward under perspective.
 
-use super::camera::Camera;
-use super::edge_profile::{self, Free};
-use super::image::Gray;
+use crate::camera::Camera;
+use crate::image::Gray;
+use crate::markers::edge_profile::{self, Free};
 use nalgebra::{Point2, Vector2};
 
 /// Settings of the edge fit.

@@ -2,9 +2,9 @@
 //! they span show one given marker of a dictionary. Tracking uses it to accept corners fitted
 //! where a marker was predicted without running the detector there.
 
-use super::camera::Camera;
-use super::dictionary::Dictionary;
-use super::image::Gray;
+use crate::camera::Camera;
+use crate::image::Gray;
+use crate::markers::dictionary::Dictionary;
 use nalgebra::{Point2, Vector2};
 
 /// Where in a cell its grey level is read, as fractions of the cell from its middle (each
@@ -125,7 +125,7 @@ impl SquareToQuad {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::map_format::{MapMarker, MarkerMap};
+    use crate::map::marker_map::{MapMarker, MarkerMap};
     use crate::render;
     use nalgebra::{Isometry3, Translation3, UnitQuaternion};
     use rand::SeedableRng;
@@ -164,13 +164,13 @@ mod tests {
     /// camera.
     fn scene(id: u32, blur_px: f64) -> (Gray, [Point2<f64>; 4], crate::camera::Camera) {
         let camera = render::paper_camera();
-        let dict = Dictionary::load(crate::dictionary::DEFAULT).unwrap();
+        let dict = Dictionary::load(crate::markers::dictionary::DEFAULT).unwrap();
         let size = 0.0992;
         let pose = Isometry3::from_parts(
             Translation3::new(0.1, -0.05, 4.5),
             UnitQuaternion::from_euler_angles(std::f64::consts::PI + 0.3, 0.2, 0.4),
         );
-        let mut map = MarkerMap::new(crate::dictionary::DEFAULT, size);
+        let mut map = MarkerMap::new(crate::markers::dictionary::DEFAULT, size);
         map.markers.push(MapMarker::at_pose(id, size, &pose));
         let scene = render::Scene::from_map(&map, dict, 1.0).unwrap();
         let opts = render::RenderOptions {
@@ -188,14 +188,14 @@ mod tests {
             &mut rng,
         )
         .unwrap();
-        let pinhole = crate::pnp::Pinhole::of(&camera);
+        let pinhole = crate::camera::pnp::Pinhole::of(&camera);
         let ideal = map.markers[0].corners().map(|p| pinhole.project(&p));
         (image, ideal, camera)
     }
 
     #[test]
     fn reads_the_marker_at_its_corners_and_nothing_else() {
-        let dict = Dictionary::load(crate::dictionary::DEFAULT).unwrap();
+        let dict = Dictionary::load(crate::markers::dictionary::DEFAULT).unwrap();
         for blur in [0.0, 1.2, 2.0] {
             let (image, ideal, camera) = scene(3, blur);
             assert!(

@@ -1,10 +1,10 @@
 //! Printable markers: sheets of markers laid out in a grid with their ids printed beneath,
 //! as SVG sized in millimetres or PNG at a given dpi, and the sheet as a marker map.
 
-use super::cv;
-use super::dictionary::Dictionary;
-use super::image::Gray;
-use super::map_format::{MapMarker, MarkerMap};
+use crate::cv;
+use crate::image::Gray;
+use crate::map::marker_map::{MapMarker, MarkerMap};
+use crate::markers::dictionary::Dictionary;
 use nalgebra::Isometry3;
 use tarantula::error::{Error, Result};
 
@@ -193,7 +193,7 @@ impl Sheet {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::detect::{Detector, Refinement};
+    use crate::markers::detect::{Detector, Refinement};
 
     #[test]
     fn printed_sheet_is_detected_with_its_ids_and_geometry() {

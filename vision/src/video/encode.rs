@@ -4,7 +4,7 @@
 //! bit rate, group of pictures, time base, grey-to-YUV conversion), so that a video decodes to
 //! the frames a video written by OpenCV decoded to.
 
-use super::image::Gray;
+use crate::image::Gray;
 use ffmpeg_next::software::scaling;
 use ffmpeg_next::{Dictionary, Packet, Rational, codec, encoder, ffi, format, frame};
 use std::path::Path;

@@ -2,10 +2,10 @@
 //! view, then OpenCV's `calibrateCamera`; views whose error stands out are rejected (with the
 //! reason) and the calibration repeated.
 
-use super::camera::Camera;
-use super::cv;
-use super::dictionary::Dictionary;
-use super::image::Gray;
+use super::model::Camera;
+use crate::cv;
+use crate::image::Gray;
+use crate::markers::dictionary::Dictionary;
 use nalgebra::{Point2, Point3};
 use opencv::core::{Mat, Point2f, Point3f, Size, TermCriteria, Vector};
 use opencv::prelude::*;

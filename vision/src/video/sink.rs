@@ -1,7 +1,7 @@
 //! Where rendered frames go: a folder of PNG files or a video, written atomically.
 
-use super::image::Gray;
-use super::video_encode::VideoEncoder;
+use crate::image::Gray;
+use crate::video::encode::VideoEncoder;
 use tarantula::error::{Error, Location, Result};
 
 /// Video file extensions recognised as video outputs.

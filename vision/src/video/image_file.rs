@@ -2,7 +2,7 @@
 //! weights, so that the grey is the one `cv::imread(..., IMREAD_GRAYSCALE)` gives, to a
 //! level), and grey or colour images written by their file extension, atomically.
 
-use super::image::{Gray, bgr_to_grey, check_pixels};
+use crate::image::{Gray, bgr_to_grey, check_pixels};
 use image::{DynamicImage, ExtendedColorType, ImageFormat};
 use tarantula::error::{Error, Location, Result};
 
@@ -15,7 +15,7 @@ impl Gray {
     /// `track render` writes and mono cameras give, with no copy), a JPEG's luminance alone
     /// by `zune-jpeg` (as OpenCV's grey reading decodes it), any other format by the `image`
     /// crate; the format is told by the file's contents, not its name. An image over
-    /// [`super::image::MAX_PIXELS`] is refused from its header.
+    /// [`crate::image::MAX_PIXELS`] is refused from its header.
     pub fn read(path: &str) -> Result<Gray> {
         let p = std::path::Path::new(path);
         if !p.is_file() {

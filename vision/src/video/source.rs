@@ -1,8 +1,8 @@
 //! Frame sources: an image file, a folder or list of images, or a video in any container
 //! and codec FFmpeg reads, decoded to grey frames.
 
-use super::image::Gray;
-use super::video_decode::VideoReader;
+use crate::image::Gray;
+use crate::video::decode::VideoReader;
 use tarantula::error::{Error, Location, Result};
 
 /// Image file extensions taken from a folder.

@@ -1,11 +1,10 @@
 //! Marker detection: OpenCV's ArUco detector, its corners refined by `cornerSubPix` with a
 //! window scaled to the marker (as OpenCV 4.7 and later do), or left for the edge-fitted
-//! corners of [`super::corners`].
+//! corners of [`crate::markers::corners`].
 
-use super::cv;
-use super::dictionary::Dictionary;
-use super::image::Gray;
-use super::predict::Region;
+use crate::cv;
+use crate::image::Gray;
+use crate::markers::dictionary::Dictionary;
 use nalgebra::Point2;
 use opencv::core::{Point2f, Ptr, Vector};
 use opencv::prelude::*;
@@ -275,6 +274,71 @@ impl Detector {
             }
         }
         Ok(kept)
+    }
+}
+
+/// Margin of a search region around the predicted marker, in marker sides (each way): room
+/// for the prediction's error (the motion's change between frames) and for the detector's
+/// threshold window.
+pub const SEARCH_MARGIN_SIDES: f64 = 0.5;
+/// ... plus this many pixels.
+pub const SEARCH_MARGIN_PX: f64 = 6.0;
+
+/// A rectangle of the image to search for one marker.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Region {
+    /// The marker's id.
+    pub id: u32,
+    /// Left column and top row, px.
+    pub x: i32,
+    /// Top row, px.
+    pub y: i32,
+    /// Width, px.
+    pub width: i32,
+    /// Height, px.
+    pub height: i32,
+    /// The predicted marker's mean side, px.
+    pub side_px: f64,
+    /// Its predicted corners (image pixels, OpenCV order).
+    pub corners: [Point2<f64>; 4],
+}
+
+impl Region {
+    /// The search region of marker `id` predicted at `corners` in a `width` x `height`
+    /// image: their bounding box grown by [`SEARCH_MARGIN_SIDES`] sides and
+    /// [`SEARCH_MARGIN_PX`], clipped to the image; `None` when that leaves no marker-sized
+    /// part of the image.
+    pub fn around(
+        id: u32,
+        corners: [Point2<f64>; 4],
+        width: usize,
+        height: usize,
+    ) -> Option<Region> {
+        let side = mean_side(&corners);
+        let grow = SEARCH_MARGIN_SIDES * side + SEARCH_MARGIN_PX;
+        let (lo, hi) = corners.iter().fold(
+            (
+                Point2::new(f64::INFINITY, f64::INFINITY),
+                Point2::new(f64::NEG_INFINITY, f64::NEG_INFINITY),
+            ),
+            |(lo, hi), c| (lo.inf(c), hi.sup(c)),
+        );
+        let x0 = (lo.x - grow).floor().max(0.0);
+        let y0 = (lo.y - grow).floor().max(0.0);
+        let x1 = (hi.x + grow).ceil().min(width as f64);
+        let y1 = (hi.y + grow).ceil().min(height as f64);
+        if !(x1 - x0 >= side && y1 - y0 >= side && side.is_finite()) {
+            return None;
+        }
+        Some(Region {
+            id,
+            x: x0 as i32,
+            y: y0 as i32,
+            width: (x1 - x0) as i32,
+            height: (y1 - y0) as i32,
+            side_px: side,
+            corners,
+        })
     }
 }
 

@@ -4,8 +4,8 @@
 //! while the previous batch is processed (image files are decoded inside their chain, in
 //! parallel).
 
-use super::frame_source::{Frame, FrameSource};
-use super::image::Gray;
+use crate::image::Gray;
+use crate::video::source::{Frame, FrameSource};
 use rayon::prelude::*;
 use tarantula::error::{Error, Location, Result};
 

@@ -3,7 +3,8 @@
 //! `distortion_model` (`plumb_bob`: k1 k2 p1 p2 k3; `rational_polynomial`: 8 coefficients),
 //! `distortion_coefficients`, `rectification_matrix`, `projection_matrix`.
 
-use super::camera::{Camera, num};
+use super::file_storage::num;
+use super::model::Camera;
 use tarantula::error::{Error, Location, Result};
 
 /// Whether a camera file's text is camera_info YAML: no `%YAML` directive (OpenCV's
