@@ -6,10 +6,10 @@ use anyhow::Result;
 use clap::Parser;
 use tarantula::io::{TableWriter, pose_headers, progress, read_json};
 use tarantula_vision::camera::Camera;
-use tarantula_vision::dictionary::Dictionary;
-use tarantula_vision::frame_source::FrameSource;
-use tarantula_vision::map_format::MarkerMap;
+use tarantula_vision::map::marker_map::MarkerMap;
+use tarantula_vision::markers::dictionary::Dictionary;
 use tarantula_vision::track::{self, TrackOptions, Tracker};
+use tarantula_vision::video::source::FrameSource;
 
 /// Camera pose in the map frame for every frame of a video or image sequence.
 ///
@@ -230,13 +230,7 @@ pub fn run(args: Args) -> Result<()> {
     )?;
     bar.finish_and_clear();
     out.finish()?;
-    let announced = source.len_hint();
-    if source.image_files().is_none() && announced > n {
-        eprintln!(
-            "tarantula: warning: {}: the container announces {announced} frames but {n} decode (cut or damaged file?)",
-            source.name()
-        );
-    }
+    crate::warn_shortfall(&source);
     if !args.quiet {
         eprintln!(
             "tarantula: {n} frames, {} located, {lost} lost, {bad} rejected (RMS over {} px); \
