@@ -30,7 +30,9 @@ if "$t" man --help > /dev/null 2>&1; then
   "$t" man -o "$prefix/share/man/man1" > /dev/null
   extras+=("man pages in $prefix/share/man/man1")
 fi
-echo "install: tarantula and tarantula-track in $prefix/bin${extras[*]:+; ${extras[*]}}"
+summary="install: tarantula and tarantula-track in $prefix/bin"
+for e in "${extras[@]}"; do summary+="; $e"; done
+echo "$summary"
 case ":$PATH:" in
   *":$prefix/bin:"*) ;;
   *) echo "install: $prefix/bin is not on the PATH; add it, e.g. export PATH=\"$prefix/bin:\$PATH\"" ;;

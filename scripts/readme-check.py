@@ -13,8 +13,9 @@ The rules (the README's "Two commands" section states them for its writers):
   is not run.
 * The `#` lines directly beneath a command (no blank line between) are its output: they are
   compared with what the command printed, stdout and stderr together, line by line from the
-  first. Indentation counts, runs of blanks after it count as one; numbers agree within a
-  relative tolerance of 1e-6 (so a 0 shown must be printed 0). A line ending in `...` is
+  first. Indentation counts, runs of blanks after it count as one; a number shown is written
+  as printed (`135` is not `135.0`), or is the printed one rounded to fewer decimals in the
+  same form (`0.2861` for 0.28607; a 0 shown must be printed 0). A line ending in `...` is
   compared by its beginning (how warnings are shown), a number right before the `...` being
   the printed one rounded (`0.28608...` for 0.2860784); a line `...` (or `... comment`)
   stands for any number of lines; more printed lines than shown is a mismatch unless the last
@@ -39,7 +40,6 @@ import sys
 import tempfile
 import time
 
-RTOL = 1e-6
 BLOCK_TIMEOUT_S = 900
 SKIP = "<!-- readme-check: skip -->"
 PICTURE = re.compile(r"^\s*<!--\s*readme-check:\s*picture\s+(\S+)\s+from\s+(\S+)\s*-->\s*$")
@@ -156,8 +156,21 @@ def tokens(line):
     return out
 
 
-def same_number(a, b):
-    return a == b or abs(a - b) <= RTOL * max(abs(a), abs(b))
+def decimals(n):
+    return len(n.text.lower().partition("e")[0].partition(".")[2])
+
+
+def same_number(shown, printed):
+    """A number shown as printed, or the printed one rounded to fewer decimals in the same
+    form (a decimal point and an exponent where the printed one has them)."""
+    if shown.text == printed.text:
+        return True
+    form = lambda n: ("." in n.text, "e" in n.text.lower())
+    return (
+        form(shown) == form(printed)
+        and decimals(shown) < decimals(printed)
+        and abs(shown.value - printed.value) <= shown.half_unit() * (1 + 1e-9)
+    )
 
 
 def line_matches(expected, printed):
@@ -176,7 +189,7 @@ def line_matches(expected, printed):
             if last:
                 if abs(x.value - y.value) > x.half_unit() * (1 + 1e-9):
                     return False
-            elif not same_number(x.value, y.value):
+            elif not same_number(x, y):
                 return False
         elif isinstance(x, str) and isinstance(y, str):
             if x != y and not (last and y.startswith(x.rstrip())):

@@ -880,6 +880,10 @@ pub fn handle_interrupts() {
             .into_iter()
             .filter(|&s| !ignored(s))
             .collect();
+        for &s in &wanted {
+            // set in the signal handler itself, before the thread below wakes
+            let _ = signal_hook::flag::register(s, signalled().clone());
+        }
         let Ok(mut signals) = signal_hook::iterator::Signals::new(wanted) else {
             return;
         };
@@ -892,10 +896,68 @@ pub fn handle_interrupts() {
                 if std::io::stderr().is_terminal() {
                     eprint!("\r\x1b[2K");
                 }
-                std::process::exit(128 + signal);
+                // at once: an exit that flushes could wait on a full pipe while the main
+                // thread goes on drawing its progress bar over the cleared line
+                // SAFETY: _exit ends the process without running anything more of it.
+                unsafe { libc::_exit(128 + signal) }
             }
         });
     });
+}
+
+/// Set the moment a terminating signal arrives: from then on no progress bar draws (the main
+/// thread may go on a little while the process ends, and must not redraw the cleared line).
+fn signalled() -> &'static std::sync::Arc<std::sync::atomic::AtomicBool> {
+    static FLAG: std::sync::OnceLock<std::sync::Arc<std::sync::atomic::AtomicBool>> =
+        std::sync::OnceLock::new();
+    FLAG.get_or_init(Default::default)
+}
+
+/// The terminal a progress bar draws on, silent once a terminating signal has arrived.
+#[derive(Debug)]
+struct UntilSignalled(console::Term);
+
+impl UntilSignalled {
+    fn draw(&self, f: impl FnOnce(&console::Term) -> std::io::Result<()>) -> std::io::Result<()> {
+        if signalled().load(std::sync::atomic::Ordering::SeqCst) {
+            Ok(())
+        } else {
+            f(&self.0)
+        }
+    }
+}
+
+impl indicatif::TermLike for UntilSignalled {
+    fn width(&self) -> u16 {
+        self.0.size().1
+    }
+    fn height(&self) -> u16 {
+        self.0.size().0
+    }
+    fn move_cursor_up(&self, n: usize) -> std::io::Result<()> {
+        self.draw(|t| t.move_cursor_up(n))
+    }
+    fn move_cursor_down(&self, n: usize) -> std::io::Result<()> {
+        self.draw(|t| t.move_cursor_down(n))
+    }
+    fn move_cursor_right(&self, n: usize) -> std::io::Result<()> {
+        self.draw(|t| t.move_cursor_right(n))
+    }
+    fn move_cursor_left(&self, n: usize) -> std::io::Result<()> {
+        self.draw(|t| t.move_cursor_left(n))
+    }
+    fn write_line(&self, s: &str) -> std::io::Result<()> {
+        self.draw(|t| t.write_line(s))
+    }
+    fn write_str(&self, s: &str) -> std::io::Result<()> {
+        self.draw(|t| t.write_str(s))
+    }
+    fn clear_line(&self) -> std::io::Result<()> {
+        self.draw(|t| t.clear_line())
+    }
+    fn flush(&self) -> std::io::Result<()> {
+        self.draw(|t| t.flush())
+    }
 }
 
 /// True when `signal` is ignored (`SIG_IGN`), as `nohup` leaves SIGHUP for the program it runs.
@@ -1544,17 +1606,22 @@ pub fn progress(len: u64, quiet: bool, message: &str) -> indicatif::ProgressBar 
     } else {
         "{msg} [{wide_bar}] {human_pos}/{human_len} ({rate}, eta {eta})"
     };
-    progress_bar(len, quiet, message, template, "/s")
+    progress_bar(len, quiet, message, template, |v| {
+        format!("{}/s", three_digits(v))
+    })
 }
 
-/// A progress bar over the `len` bytes of an input (see [`progress`]).
+/// A progress bar over the `len` bytes of an input (see [`progress`]): sizes and the rate in
+/// the same binary units (`12.34 MiB/1.16 GiB (53.66 MiB/s, ...)`).
 pub fn byte_progress(len: u64, quiet: bool, message: &str) -> indicatif::ProgressBar {
     let template = if len == 0 {
         "{msg} {bytes} ({rate}) {elapsed}"
     } else {
         "{msg} [{wide_bar}] {bytes}/{total_bytes} ({rate}, eta {eta})"
     };
-    progress_bar(len, quiet, message, template, "B/s")
+    progress_bar(len, quiet, message, template, |v| {
+        format!("{}/s", three_digits_binary(v))
+    })
 }
 
 fn progress_bar(
@@ -1562,7 +1629,7 @@ fn progress_bar(
     quiet: bool,
     message: &str,
     template: &str,
-    per_second: &'static str,
+    rate: fn(f64) -> String,
 ) -> indicatif::ProgressBar {
     use std::io::IsTerminal;
     if quiet || !std::io::stderr().is_terminal() {
@@ -1574,11 +1641,15 @@ fn progress_bar(
     } else {
         indicatif::ProgressBar::new(len)
     };
+    bar.set_draw_target(indicatif::ProgressDrawTarget::term_like_with_hz(
+        Box::new(UntilSignalled(console::Term::stderr())),
+        20,
+    ));
     if let Ok(style) = indicatif::ProgressStyle::with_template(template) {
         let style = style.progress_chars("=> ").with_key(
             "rate",
             move |s: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
-                let _ = write!(w, "{}{per_second}", three_digits(s.per_sec()));
+                let _ = w.write_str(&rate(s.per_sec()));
             },
         );
         bar.set_style(style);
@@ -1589,28 +1660,53 @@ fn progress_bar(
 
 /// A non-negative rate with three significant digits and an SI prefix (`987`, `1.23k`, `45.6M`).
 pub fn three_digits(v: f64) -> String {
+    scaled(v, 1000.0, &["", "k", "M", "G", "T"])
+}
+
+/// A non-negative byte count or rate with three significant digits in the binary units the
+/// sizes beside it use (`987 B`, `16.2 MiB`, `0.977 GiB`).
+pub fn three_digits_binary(v: f64) -> String {
+    scaled(v, 1024.0, &[" B", " KiB", " MiB", " GiB", " TiB"])
+}
+
+/// `v` in the largest unit of `units` (each `base` times the one before) that keeps it
+/// below 999.5, with three significant digits.
+fn scaled(v: f64, base: f64, units: &[&str]) -> String {
     if !v.is_finite() || v <= 0.0 {
-        return "0".into();
+        return format!("0{}", units[0]);
     }
     let (mut v, mut k) = (v, 0);
-    while v >= 999.5 && k < 4 {
-        v /= 1000.0;
+    while v >= 999.5 && k + 1 < units.len() {
+        v /= base;
         k += 1;
     }
-    let prefix = ["", "k", "M", "G", "T"][k];
     let decimals = if v >= 99.95 {
         0
     } else if v >= 9.995 {
         1
-    } else {
+    } else if v >= 0.9995 {
         2
+    } else {
+        3
     };
-    format!("{v:.decimals$}{prefix}")
+    format!("{v:.decimals$}{}", units[k])
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn rates_have_three_significant_digits_in_their_units() {
+        assert_eq!(three_digits(0.0), "0");
+        assert_eq!(three_digits(0.5), "0.500");
+        assert_eq!(three_digits(12_345.0), "12.3k");
+        assert_eq!(three_digits(999_600.0), "1.00M");
+        assert_eq!(three_digits_binary(0.0), "0 B");
+        assert_eq!(three_digits_binary(987.0), "987 B");
+        assert_eq!(three_digits_binary(1000.0), "0.977 KiB");
+        assert_eq!(three_digits_binary(16.17 * 1048576.0), "16.2 MiB");
+    }
 
     /// Numbers in documents are read to the last bit, as `str::parse` reads them (serde_json's
     /// default parser is one ulp off on some, e.g. the first below).

@@ -39,6 +39,7 @@ const UNITLESS: &[&str] = &[
     "legs",
     "limits",
     "map",
+    "max-rows",
     "min-markers",
     "model",
     "model-out",

@@ -26,7 +26,8 @@ fn interrupted(dir: &Path, signal: &str) -> Option<i32> {
 /// `dir/big.csv`, waits until its temporary file exists and sends `signal`.
 fn started_and_signalled(mut cmd: Command, dir: &Path, signal: &str) -> std::process::Child {
     let mut child = cmd
-        .args(["workspace", "-m", MODEL, "--samples", "900000000", "-o"])
+        .args(["workspace", "-m", MODEL, "--samples", "900000000"])
+        .args(["--max-rows", "4000000000", "-o"])
         .arg(dir.join("big.csv"))
         .stderr(Stdio::null())
         .spawn()

@@ -68,7 +68,10 @@ fn check_lines(drawn: &[String]) {
             l.chars().count()
         );
         for rate in l.split('(').skip(1).filter_map(|r| r.split_once("/s")) {
-            let number = rate.0.trim_end_matches(|c: char| c.is_ascii_alphabetic());
+            let number = rate
+                .0
+                .trim_end_matches(|c: char| c.is_ascii_alphabetic())
+                .trim();
             let digits: String = number.chars().filter(char::is_ascii_digit).collect();
             let significant = digits.trim_start_matches('0');
             assert!(
@@ -135,6 +138,12 @@ fn plot_of_a_large_table_draws_the_bytes_read_of_the_whole_file() {
     assert!(!bar.is_empty(), "{drawn:?}");
     let total = format!("/{:.2} MiB (", size as f64 / f64::from(1u32 << 20));
     assert!(bar.iter().all(|l| l.contains(&total)), "{total} in {bar:?}");
+    // the rate in the sizes' binary units: MiB/s beside MiB, never MB/s
+    let binary = |l: &&str| {
+        let rate = l.split(" (").nth(1).unwrap_or("");
+        rate.contains(" B/s") || rate.contains("iB/s")
+    };
+    assert!(bar.iter().all(binary), "{bar:?}");
     check_lines(&drawn);
     assert!(std::fs::metadata(&png).unwrap().len() > 1000);
 }
