@@ -147,133 +147,227 @@ pub(super) fn construct(
     home: &[f64],
     fixed: Option<&[Decision]>,
 ) -> Result<(Leg, Vec<LinkReport>, Vec<Decision>)> {
-    let n = axes.len();
     let e = extent(axes, tool);
     let limits = Limits {
         axes,
         bound: EXTENT_FACTOR * e,
         floor: POSITION_FLOOR * e.max(1.0),
     };
-    let mut lines: Vec<Line> = axes
-        .iter()
-        .map(|a| Line {
-            p: a.point,
-            z: a.direction,
-        })
-        .collect();
-    // Whether the normal after joint k should be reversed to keep its theta offset small.
-    let flip_for = |k: usize, x_prev: &Vector3<f64>, x: &Vector3<f64>, z_prev: &Vector3<f64>| {
-        let q = match axes[k].kind {
-            JointKind::Revolute => home[k],
+    let mut chain = Chain::start(&limits, home, fixed);
+    for i in 1..axes.len() {
+        chain.link(i, e);
+    }
+    chain.last(tool);
+    chain.frame0_x();
+    let leg = chain.leg(name, joint_names, tool);
+    Ok((leg, chain.links, chain.decisions))
+}
+
+/// The frames of a construction as they are placed, frame 0 first.
+struct Chain<'a> {
+    limits: &'a Limits<'a>,
+    home: &'a [f64],
+    fixed: Option<&'a [Decision]>,
+    /// The axes as lines (frame 0's origin and prismatic axes placed by convention).
+    lines: Vec<Line>,
+    /// Frame origins, x axes (x[0] set last) and z axes.
+    o: Vec<Vector3<f64>>,
+    x: Vec<Vector3<f64>>,
+    z: Vec<Vector3<f64>>,
+    /// The normals the joint angles are measured to: the x axes but in Hayati's frames.
+    normals: Vec<Vector3<f64>>,
+    /// Per joint (a, alpha, beta, b) at home.
+    dh: Vec<[f64; 4]>,
+    links: Vec<LinkReport>,
+    decisions: Vec<Decision>,
+    /// The last frame's origin.
+    on: Vector3<f64>,
+}
+
+/// Where frame i goes: the foot of its normal on axis i-1, the normal, its origin on axis i,
+/// the signed length a and the note of the choice.
+struct Placement {
+    foot: Vector3<f64>,
+    normal: Vector3<f64>,
+    origin: Vector3<f64>,
+    a: f64,
+    note: String,
+}
+
+impl<'a> Chain<'a> {
+    /// The lines of the axes, frame 0's origin on axis 1: at the common normal with axis 2
+    /// when the rule takes it.
+    fn start(limits: &'a Limits<'a>, home: &'a [f64], fixed: Option<&'a [Decision]>) -> Self {
+        let axes = limits.axes;
+        let n = axes.len();
+        let mut lines: Vec<Line> = axes
+            .iter()
+            .map(|a| Line {
+                p: a.point,
+                z: a.direction,
+            })
+            .collect();
+        let mut chain = Chain {
+            limits,
+            home,
+            fixed,
+            lines: Vec::new(),
+            o: Vec::new(),
+            x: vec![Vector3::zeros()],
+            z: vec![lines[0].z],
+            normals: vec![Vector3::zeros()],
+            dh: vec![[0.0; 4]; n],
+            links: Vec::with_capacity(n),
+            decisions: Vec::with_capacity(n),
+            on: Vector3::zeros(),
+        };
+        let mut origin = lines[0].p;
+        if n > 1 && axes[1].kind == JointKind::Revolute {
+            let (l0, l1) = (lines[0], lines[1]);
+            if matches!(
+                chain.decide(1, &l0, &origin, &l1),
+                NormalCase::Skew | NormalCase::Intersecting
+            ) {
+                origin = common_normal(&l0, &l1).0;
+            }
+        }
+        lines[0].p = origin;
+        chain.lines = lines;
+        chain.o.push(origin);
+        chain
+    }
+
+    /// The case of the pair (axis i-1, axis i): the one fixed, or by the rule.
+    fn decide(&self, i: usize, prev: &Line, origin: &Vector3<f64>, next: &Line) -> NormalCase {
+        match self.fixed {
+            Some(d) => d[i - 1].case,
+            None => self.limits.classify(i, prev, origin, next),
+        }
+    }
+
+    /// Whether the normal after joint k should be reversed to keep its theta offset small.
+    fn flip_for(
+        &self,
+        k: usize,
+        x_prev: &Vector3<f64>,
+        x: &Vector3<f64>,
+        z_prev: &Vector3<f64>,
+    ) -> bool {
+        let q = match self.limits.axes[k].kind {
+            JointKind::Revolute => self.home[k],
             JointKind::Prismatic => 0.0,
         };
         wrap_pi(angle_about(x_prev, x, z_prev) - q).abs() > std::f64::consts::FRAC_PI_2
-    };
-    let decide = |i: usize, prev: &Line, origin: &Vector3<f64>, next: &Line| match fixed {
-        Some(d) => d[i - 1].case,
-        None => limits.classify(i, prev, origin, next),
-    };
-    let mut decisions = Vec::with_capacity(n);
-
-    // Frame 0 origin on axis 1: at the common normal with axis 2 when the rule takes it.
-    let mut origin = lines[0].p;
-    if n > 1 && axes[1].kind == JointKind::Revolute {
-        let (l0, l1) = (lines[0], lines[1]);
-        if matches!(
-            decide(1, &l0, &origin, &l1),
-            NormalCase::Skew | NormalCase::Intersecting
-        ) {
-            origin = common_normal(&l0, &l1).0;
-        }
     }
-    lines[0].p = origin;
 
-    // Frames 1..n-1: origins o[i], x axes x[i] (x[0] set at the end) and the normals the
-    // joint angles are measured to (the x axes themselves but in Hayati's frames).
-    let mut o = vec![origin];
-    let mut x: Vec<Vector3<f64>> = vec![Vector3::zeros()];
-    let mut normals: Vec<Vector3<f64>> = vec![Vector3::zeros()];
-    let mut z: Vec<Vector3<f64>> = vec![lines[0].z];
-    let mut dh = vec![[0.0; 4]; n]; // a, alpha, beta, b at home
-    let mut links = Vec::with_capacity(n);
-    for i in 1..n {
-        let prev = lines[i - 1];
-        let placed = axes[i].kind == JointKind::Prismatic;
-        if placed {
-            lines[i].p = o[i - 1];
-        }
-        let next = lines[i];
+    /// Hayati's frame i: its origin where axis i crosses the plane through the previous
+    /// origin normal to axis i-1 (`e` the extent, for the note).
+    fn hayati(&self, i: usize, case: NormalCase, prev: &Line, next: &Line, e: f64) -> Placement {
         let angle = line_angle(&prev.z, &next.z);
-        let case = decide(i, &prev, &o[i - 1], &next);
-        let (foot, normal, oi, a, note);
-        if is_hayati(case) {
-            foot = o[i - 1];
-            oi = plane_point(&foot, &prev.z, &next);
-            let w = oi - foot;
-            if case == NormalCase::Coincident {
-                normal = if i == 1 {
-                    any_perpendicular(&prev.z)
-                } else {
-                    x[i - 1]
-                };
-                a = w.dot(&normal);
-                note = format!(
+        let foot = self.o[i - 1];
+        let origin = plane_point(&foot, &prev.z, next);
+        let w = origin - foot;
+        if case == NormalCase::Coincident {
+            let normal = if i == 1 {
+                any_perpendicular(&prev.z)
+            } else {
+                self.x[i - 1]
+            };
+            return Placement {
+                foot,
+                normal,
+                origin,
+                a: w.dot(&normal),
+                note: format!(
                     "axis {} passes through the previous origin (angle {:.3e} deg): Hayati's frame with a = 0, x kept, b = 0",
                     i + 1,
                     to_deg(angle)
-                );
-            } else {
-                a = w.norm();
-                normal = w / a;
-                let why = if prev.z.cross(&next.z).norm() > SIN_FLOOR {
-                    format!(
-                        "would lie beyond {EXTENT_FACTOR} x the extent of the measured geometry ({e:.4} m)"
-                    )
-                } else {
-                    "is not unique".to_string()
-                };
-                note = format!(
-                    "axes {i} and {} are {} within {:.3e} deg: their common normal {why}, so Hayati's frame: origin where axis {} crosses the plane normal to axis {i} through the previous origin (b = 0), x toward it, the tilt in beta",
-                    i + 1,
-                    case.name(),
-                    to_deg(angle),
-                    i + 1
-                );
-            }
-        } else {
-            let (f0, f1) = common_normal(&prev, &next);
-            foot = f0;
-            oi = f1;
-            let gap = f1 - f0;
-            if case == NormalCase::Skew {
-                a = gap.norm();
-                normal = gap / a;
-                note = format!(
-                    "axes {i} and {} are skew (angle {:.6} deg): unique common normal, a = {a:.6} m",
-                    i + 1,
-                    to_deg(angle)
-                );
-            } else {
-                normal = prev.z.cross(&next.z).normalize();
-                a = gap.dot(&normal);
-                note = format!(
-                    "axes {i} and {} intersect (gap {:.3e} m, within {SIGMAS} sigma): x along z{} x z{i}",
-                    i + 1,
-                    gap.norm(),
-                    i - 1
-                );
-            }
+                ),
+            };
         }
-        let flip = match fixed {
+        let a = w.norm();
+        let why = if prev.z.cross(&next.z).norm() > SIN_FLOOR {
+            format!(
+                "would lie beyond {EXTENT_FACTOR} x the extent of the measured geometry ({e:.4} m)"
+            )
+        } else {
+            "is not unique".to_string()
+        };
+        Placement {
+            foot,
+            normal: w / a,
+            origin,
+            a,
+            note: format!(
+                "axes {i} and {} are {} within {:.3e} deg: their common normal {why}, so Hayati's frame: origin where axis {} crosses the plane normal to axis {i} through the previous origin (b = 0), x toward it, the tilt in beta",
+                i + 1,
+                case.name(),
+                to_deg(angle),
+                i + 1
+            ),
+        }
+    }
+
+    /// Frame i on the common normal of axes i-1 and i.
+    fn normal(i: usize, case: NormalCase, prev: &Line, next: &Line) -> Placement {
+        let angle = line_angle(&prev.z, &next.z);
+        let (f0, f1) = common_normal(prev, next);
+        let gap = f1 - f0;
+        let (normal, a, note) = if case == NormalCase::Skew {
+            let a = gap.norm();
+            let note = format!(
+                "axes {i} and {} are skew (angle {:.6} deg): unique common normal, a = {a:.6} m",
+                i + 1,
+                to_deg(angle)
+            );
+            (gap / a, a, note)
+        } else {
+            let normal = prev.z.cross(&next.z).normalize();
+            let note = format!(
+                "axes {i} and {} intersect (gap {:.3e} m, within {SIGMAS} sigma): x along z{} x z{i}",
+                i + 1,
+                gap.norm(),
+                i - 1
+            );
+            (normal, gap.dot(&normal), note)
+        };
+        Placement {
+            foot: f0,
+            normal,
+            origin: f1,
+            a,
+            note,
+        }
+    }
+
+    /// Places frame i (on axis i+1 in the paper's numbering) and its link's parameters.
+    fn link(&mut self, i: usize, e: f64) {
+        let prev = self.lines[i - 1];
+        let placed = self.limits.axes[i].kind == JointKind::Prismatic;
+        if placed {
+            self.lines[i].p = self.o[i - 1];
+        }
+        let next = self.lines[i];
+        let case = self.decide(i, &prev, &self.o[i - 1], &next);
+        let p = if is_hayati(case) {
+            self.hayati(i, case, &prev, &next, e)
+        } else {
+            Self::normal(i, case, &prev, &next)
+        };
+        let flip = match self.fixed {
             Some(d) => d[i - 1].flip,
             None => {
                 case != NormalCase::Coincident
                     && i >= 2
-                    && flip_for(i - 1, &x[i - 1], &normal, &prev.z)
+                    && self.flip_for(i - 1, &self.x[i - 1], &p.normal, &prev.z)
             }
         };
-        let (normal, a) = if flip { (-normal, -a) } else { (normal, a) };
-        decisions.push(Decision { case, flip });
+        let (normal, a) = if flip {
+            (-p.normal, -p.a)
+        } else {
+            (p.normal, p.a)
+        };
+        self.decisions.push(Decision { case, flip });
         // z_i in the frame (normal, z_{i-1} x normal, z_{i-1}) is
         // (sin beta, -sin alpha cos beta, cos alpha cos beta).
         let y = prev.z.cross(&normal);
@@ -289,130 +383,139 @@ pub(super) fn construct(
         };
         let note = if placed {
             format!(
-                "{note}; axis {} is prismatic: its line is placed through the previous origin",
+                "{}; axis {} is prismatic: its line is placed through the previous origin",
+                p.note,
                 i + 1
             )
         } else {
-            note
+            p.note
         };
-        links.push(LinkReport {
+        self.links.push(LinkReport {
             case,
-            angle,
+            angle: line_angle(&prev.z, &next.z),
             distance: a.abs(),
             placed,
             note,
         });
-        dh[i - 1] = [a, alpha, beta, (foot - o[i - 1]).dot(&prev.z)];
-        o.push(oi);
-        x.push(xi);
-        normals.push(normal);
-        z.push(next.z);
+        self.dh[i - 1] = [a, alpha, beta, (p.foot - self.o[i - 1]).dot(&prev.z)];
+        self.o.push(p.origin);
+        self.x.push(xi);
+        self.normals.push(normal);
+        self.z.push(next.z);
     }
 
-    // Last frame: toward the tool point.
-    let last = lines[n - 1];
-    let foot = o[n - 1] + (tool - o[n - 1]).dot(&last.z) * last.z;
-    let radial = tool - foot;
-    let r = radial.norm();
-    let on_axis = r <= limits.position(n - 1, n - 1);
-    let xn = if on_axis {
-        if n == 1 {
-            any_perpendicular(&last.z)
+    /// The last frame: z along the last axis, x toward the tool point.
+    fn last(&mut self, tool: &Vector3<f64>) {
+        let n = self.lines.len();
+        let last = self.lines[n - 1];
+        let foot = self.o[n - 1] + (tool - self.o[n - 1]).dot(&last.z) * last.z;
+        let radial = tool - foot;
+        let r = radial.norm();
+        let on_axis = r <= self.limits.position(n - 1, n - 1);
+        let xn = if on_axis {
+            if n == 1 {
+                any_perpendicular(&last.z)
+            } else {
+                self.x[n - 1]
+            }
         } else {
-            x[n - 1]
-        }
-    } else {
-        radial / r
-    };
-    let flip = match fixed {
-        Some(d) => d[n - 1].flip,
-        None => !on_axis && n >= 2 && flip_for(n - 1, &x[n - 1], &xn, &last.z),
-    };
-    decisions.push(Decision {
-        case: NormalCase::Tool,
-        flip,
-    });
-    let xn = if flip { -xn } else { xn };
-    let an = match (on_axis, flip) {
-        (true, _) => 0.0,
-        (false, false) => r,
-        (false, true) => -r,
-    };
-    dh[n - 1] = [an, 0.0, 0.0, (foot - o[n - 1]).dot(&last.z)];
-    let on = foot + an * xn;
-    links.push(LinkReport {
-        case: NormalCase::Tool,
-        angle: 0.0,
-        distance: r,
-        placed: false,
-        note: if on_axis {
-            format!(
-                "the tool point lies on axis {n} (distance {r:.3e} m): last frame origin at its foot, x kept"
-            )
-        } else {
-            format!("last frame: x toward the tool point, a = {r:.6} m from axis {n}")
-        },
-    });
-    x.push(xn);
-    normals.push(xn);
-    z.push(last.z);
-
-    // Frame 0's x axis: joint 1 gets zero offsets.
-    let z0 = z[0];
-    let x1 = normals[1];
-    x[0] = match axes[0].kind {
-        JointKind::Revolute => {
-            UnitQuaternion::from_axis_angle(&nalgebra::Unit::new_unchecked(z0), -home[0]) * x1
-        }
-        JointKind::Prismatic => x1,
-    };
-    if axes[0].kind == JointKind::Prismatic {
-        o[0] -= home[0] * z0;
-        dh[0][3] += home[0];
-    }
-
-    let mut joints = Vec::with_capacity(n);
-    for i in 0..n {
-        let theta_home = angle_about(&x[i], &normals[i + 1], &z[i]);
-        let [a, alpha, beta, b_home] = dh[i];
-        let (theta, b) = match axes[i].kind {
-            JointKind::Revolute => (wrap_pi(theta_home - home[i]), b_home),
-            JointKind::Prismatic => (theta_home, b_home - home[i]),
+            radial / r
         };
-        let link = Link::Standard(Dh {
-            a,
-            alpha,
-            b,
-            theta,
-            beta,
+        let flip = match self.fixed {
+            Some(d) => d[n - 1].flip,
+            None => !on_axis && n >= 2 && self.flip_for(n - 1, &self.x[n - 1], &xn, &last.z),
+        };
+        self.decisions.push(Decision {
+            case: NormalCase::Tool,
+            flip,
         });
-        joints.push(Joint::with_link(
-            joint_names[i].clone(),
-            axes[i].kind,
-            link,
-            f64::NEG_INFINITY,
-            f64::INFINITY,
-        ));
+        let xn = if flip { -xn } else { xn };
+        let an = match (on_axis, flip) {
+            (true, _) => 0.0,
+            (false, false) => r,
+            (false, true) => -r,
+        };
+        self.dh[n - 1] = [an, 0.0, 0.0, (foot - self.o[n - 1]).dot(&last.z)];
+        self.on = foot + an * xn;
+        self.links.push(LinkReport {
+            case: NormalCase::Tool,
+            angle: 0.0,
+            distance: r,
+            placed: false,
+            note: if on_axis {
+                format!(
+                    "the tool point lies on axis {n} (distance {r:.3e} m): last frame origin at its foot, x kept"
+                )
+            } else {
+                format!("last frame: x toward the tool point, a = {r:.6} m from axis {n}")
+            },
+        });
+        self.x.push(xn);
+        self.normals.push(xn);
+        self.z.push(last.z);
     }
-    let frame = |o: &Vector3<f64>, x: &Vector3<f64>, z: &Vector3<f64>| {
-        let y = z.cross(x);
-        let r = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[*x, y, *z]));
-        Isometry3::from_parts(
-            Translation3::from(*o),
-            UnitQuaternion::from_rotation_matrix(&r),
-        )
-    };
-    let base = frame(&o[0], &x[0], &z[0]);
-    let last_frame = frame(&on, &x[n], &z[n]);
-    let tool_local = last_frame.inverse_transform_vector(&(tool - on));
-    Ok((
+
+    /// Frame 0's x axis, such that joint 1 gets zero offsets.
+    fn frame0_x(&mut self) {
+        let (kind, home) = (self.limits.axes[0].kind, self.home[0]);
+        let z0 = self.z[0];
+        let x1 = self.normals[1];
+        self.x[0] = match kind {
+            JointKind::Revolute => {
+                UnitQuaternion::from_axis_angle(&nalgebra::Unit::new_unchecked(z0), -home) * x1
+            }
+            JointKind::Prismatic => x1,
+        };
+        if kind == JointKind::Prismatic {
+            self.o[0] -= home * z0;
+            self.dh[0][3] += home;
+        }
+    }
+
+    /// The leg of the placed frames: the DH rows at zero joint values, frame 0 as the base and
+    /// the tool point in the last frame.
+    fn leg(&self, name: &str, joint_names: &[String], tool: &Vector3<f64>) -> Leg {
+        let axes = self.limits.axes;
+        let n = axes.len();
+        let mut joints = Vec::with_capacity(n);
+        for i in 0..n {
+            let theta_home = angle_about(&self.x[i], &self.normals[i + 1], &self.z[i]);
+            let [a, alpha, beta, b_home] = self.dh[i];
+            let (theta, b) = match axes[i].kind {
+                JointKind::Revolute => (wrap_pi(theta_home - self.home[i]), b_home),
+                JointKind::Prismatic => (theta_home, b_home - self.home[i]),
+            };
+            let link = Link::Standard(Dh {
+                a,
+                alpha,
+                b,
+                theta,
+                beta,
+            });
+            joints.push(Joint::with_link(
+                joint_names[i].clone(),
+                axes[i].kind,
+                link,
+                f64::NEG_INFINITY,
+                f64::INFINITY,
+            ));
+        }
+        let frame = |o: &Vector3<f64>, x: &Vector3<f64>, z: &Vector3<f64>| {
+            let y = z.cross(x);
+            let r = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[*x, y, *z]));
+            Isometry3::from_parts(
+                Translation3::from(*o),
+                UnitQuaternion::from_rotation_matrix(&r),
+            )
+        };
+        let base = frame(&self.o[0], &self.x[0], &self.z[0]);
+        let last_frame = frame(&self.on, &self.x[n], &self.z[n]);
+        let tool_local = last_frame.inverse_transform_vector(&(tool - self.on));
         Leg::new(
             name,
             base,
             Isometry3::translation(tool_local.x, tool_local.y, tool_local.z),
             joints,
-        ),
-        links,
-        decisions,
-    ))
+        )
+    }
 }
