@@ -17,6 +17,7 @@ mod robust;
 mod stats;
 mod table;
 pub mod verdict;
+pub use crate::model::axes::any_perpendicular;
 pub use pose::nearest_rotation;
 pub use robust::REJECT_LEVEL;
 pub use stats::{chi2_lower, chi2_quantile_upper, chi2_upper};
@@ -326,19 +327,6 @@ impl NormalEquations<6> for CircleProblem<'_> {
             .reduce(|| [0.0; 28], |a, b| std::array::from_fn(|i| a[i] + b[i]));
         unpack(&m)
     }
-}
-
-/// A unit vector perpendicular to `v` (deterministic).
-pub fn any_perpendicular(v: &Vector3<f64>) -> Vector3<f64> {
-    let a = v.abs();
-    let e = if a.x <= a.y && a.x <= a.z {
-        Vector3::x()
-    } else if a.y <= a.z {
-        Vector3::y()
-    } else {
-        Vector3::z()
-    };
-    v.cross(&e).normalize()
 }
 
 /// A geometric (orthogonal-distance) circle fit with its covariance.

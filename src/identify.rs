@@ -5,7 +5,7 @@
 //! Standard DH: joint i moves about or along z_{i-1}; frame i has z_i on the axis of joint
 //! i+1 and x_i along the common normal from z_{i-1} to z_i, or, where successive axes are so
 //! nearly parallel that their common normal leaves the measured geometry, Hayati's frame
-//! (b = 0 and an extra rotation beta about y; the rule is in [`construct`](self)'s module
+//! (b = 0 and an extra rotation beta about y; the rule is in [`crate::model::axes`]'s module
 //! doc). Conventions where DH leaves a choice, all reported per link:
 //! - frame 0: origin on axis 1 at its common normal with axis 2 (or at the fitted point of
 //!   axis 1 when that normal is not taken), x_0 such that joint 1 has zero offsets;
@@ -21,7 +21,7 @@
 use crate::dh::{Joint, JointKind};
 use crate::document::Fields;
 use crate::error::{Error, Result};
-use crate::fit::{self, AxisFit, any_perpendicular};
+use crate::fit::{self, AxisFit};
 use crate::fk::{self, Frame};
 use crate::model::Leg;
 use crate::units::{Quantity, to_deg, wrap_pi};
@@ -29,12 +29,11 @@ use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vect
 use serde_json::Value;
 
 pub mod assemble;
-mod construct;
 mod refine;
 mod simulate;
 mod sweeps;
-use construct::{Decision, construct};
-pub use construct::{EXTENT_FACTOR, extent};
+pub use crate::model::axes::{Axis, EXTENT_FACTOR, LinkReport, NormalCase, SIGMAS, extent};
+use crate::model::axes::{Decision, any_perpendicular, construct, is_hayati};
 pub use refine::{
     CHI_SQUARE_P, CUT_P_MAX, Check, Combination, FALSE_REJECTIONS, NEARLY_PARALLEL_DEG, Parameter,
     RefineOptions, Refinement, SweepSamples, SweepSource, outlier_cut, refine, refine_with,
@@ -75,26 +74,6 @@ pub fn axis_rejected_lines(value: &Value) -> Vec<u64> {
         .and_then(Value::as_array)
         .map(|a| a.iter().filter_map(Value::as_u64).collect())
         .unwrap_or_default()
-}
-
-/// How many fitted sigmas make two axes "the same" in direction or position.
-pub const SIGMAS: f64 = 3.0;
-
-/// A joint axis as `extract-dh` uses it.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Axis {
-    /// Revolute or prismatic (then only the direction is meaningful).
-    pub kind: JointKind,
-    /// Unit direction, signed by the right-hand rule for increasing joint value.
-    pub direction: Vector3<f64>,
-    /// A point on the axis (circle centre or mean point) (m).
-    pub point: Vector3<f64>,
-    /// 1-sigma direction uncertainty (rad).
-    pub direction_sigma: f64,
-    /// 1-sigma position uncertainty across the axis (m).
-    pub position_sigma: f64,
-    /// 1-sigma uncertainty of the point along the axis (m).
-    pub along_sigma: f64,
 }
 
 impl From<&AxisFit> for Axis {
@@ -254,52 +233,6 @@ impl ToolPoint {
     }
 }
 
-/// How the common normal between two successive axes was found.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum NormalCase {
-    /// A unique common normal.
-    Skew,
-    /// The axes meet (distance within uncertainty): a = 0 up to the reported gap.
-    Intersecting,
-    /// Parallel (within uncertainty): normal through the previous origin.
-    Parallel,
-    /// Antiparallel (within uncertainty): normal through the previous origin.
-    Antiparallel,
-    /// The same line (within uncertainty): a = 0.
-    Coincident,
-    /// The last frame: normal toward the tool point.
-    Tool,
-}
-
-impl NormalCase {
-    /// Lower-case name for reports.
-    pub fn name(self) -> &'static str {
-        match self {
-            NormalCase::Skew => "skew",
-            NormalCase::Intersecting => "intersecting",
-            NormalCase::Parallel => "parallel",
-            NormalCase::Antiparallel => "antiparallel",
-            NormalCase::Coincident => "coincident",
-            NormalCase::Tool => "tool",
-        }
-    }
-}
-
-/// What was decided for one link.
-#[derive(Debug, Clone, PartialEq)]
-pub struct LinkReport {
-    /// The case of the common normal between the joint's axis and the next one.
-    pub case: NormalCase,
-    /// Angle between the two axes (rad, 0..pi/2 folded for parallel detection).
-    pub angle: f64,
-    /// Distance between the two axes (m) along their common normal (or between parallels).
-    pub distance: f64,
-    /// Whether the next axis is prismatic and its line was placed by convention.
-    pub placed: bool,
-    /// Plain-text explanation of the choice.
-    pub note: String,
-}
-
 /// An identified leg: DH chain with base (DH frame 0 in the measurement frame) and tool.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Identified {
@@ -343,7 +276,15 @@ pub fn identify_leg(
             )));
         }
     }
-    let (leg, links, decisions) = construct(name, joint_names, axes, &tool.point, home, None)?;
+    let (leg, links, decisions) = construct(
+        name,
+        joint_names,
+        axes,
+        &tool.point,
+        home,
+        None,
+        EXTENT_FACTOR,
+    );
     let sigmas = propagate(name, joint_names, axes, tool, home, &decisions)?;
     Ok(Identified {
         leg,
@@ -452,8 +393,15 @@ fn propagate(
                     ax.point += sign * amount * v;
                 }
             }
-            let (lp, _, _) =
-                construct(name, joint_names, &plus, &tool.point, home, Some(decisions))?;
+            let (lp, _, _) = construct(
+                name,
+                joint_names,
+                &plus,
+                &tool.point,
+                home,
+                Some(decisions),
+                EXTENT_FACTOR,
+            );
             let (lm, _, _) = construct(
                 name,
                 joint_names,
@@ -461,7 +409,8 @@ fn propagate(
                 &tool.point,
                 home,
                 Some(decisions),
-            )?;
+                EXTENT_FACTOR,
+            );
             add(&lp, &lm);
         }
     }
@@ -475,7 +424,8 @@ fn propagate(
             &(tool.point + e),
             home,
             Some(decisions),
-        )?;
+            EXTENT_FACTOR,
+        );
         let (lm, _, _) = construct(
             name,
             joint_names,
@@ -483,7 +433,8 @@ fn propagate(
             &(tool.point - e),
             home,
             Some(decisions),
-        )?;
+            EXTENT_FACTOR,
+        );
         add(&lp, &lm);
     }
     Ok(var.into_iter().map(|v| v.map(|x: f64| x.sqrt())).collect())
@@ -678,7 +629,7 @@ pub fn leg_document(
                 "b_sigma_m": s[2],
                 "theta_sigma_deg": to_deg(s[3]),
             });
-            if construct::is_hayati(l.case) {
+            if is_hayati(l.case) {
                 v["beta_sigma_deg"] = to_deg(s[4]).into();
             }
             v

@@ -196,7 +196,7 @@ fn assert_same_pose(got: &Isometry3<f64>, expected: &Matrix4<f64>, what: &str) {
 #[test]
 fn random_chains_give_the_same_poses_in_every_form_and_through_urdf() {
     let mut rng = ChaCha8Rng::seed_from_u64(12);
-    let mut refused_beta = 0;
+    let mut through_axes = 0;
     for chain in 0..200 {
         let (base, rows, tool) = random_chain(&mut rng);
         let standard = leg_of(&base, &rows, &tool);
@@ -211,18 +211,16 @@ fn random_chains_give_the_same_poses_in_every_form_and_through_urdf() {
         let text = tarantula::urdf::write(&model, 0.0).unwrap();
         let urdf = tarantula::urdf::read("r.urdf", &text, &[]).unwrap().model;
         assert_eq!(urdf.legs.len(), 1);
-        // beta on a joint before the last has no modified-DH form
+        // beta on a joint before the last: no modified form of its own frames, one through
+        // its axes (here never within 0.5 deg of parallel)
+        // its axes (0.57 deg from parallel where alpha is 0 or 180 deg: a long normal)
+        let mut with_beta = rows.clone();
+        let mut beta_modified = None;
         if rows.len() > 1 {
-            let mut with_beta = rows.clone();
             with_beta[0].1.beta = 0.01;
-            let e = leg_of(&base, &with_beta, &tool)
-                .to_modified(EXACT)
-                .unwrap_err();
-            assert!(
-                e.to_string().contains("'q0'") && e.to_string().contains("beta"),
-                "{e}"
-            );
-            refused_beta += 1;
+            let leg = leg_of(&base, &with_beta, &tool);
+            beta_modified = Some(leg.to_modified(EXACT).unwrap());
+            through_axes += 1;
         }
         for _ in 0..5 {
             let q: Vec<f64> = rows
@@ -244,9 +242,16 @@ fn random_chains_give_the_same_poses_in_every_form_and_through_urdf() {
                 let got = fk::tool_pose(leg, &q, Frame::Trunk);
                 assert_same_pose(&got, &expected, &format!("chain {chain}, {what}"));
             }
+            if let Some(m) = &beta_modified {
+                // through axes up to 0.57 deg apart, whose common normal runs 100 lengths out
+                let got = pose(&fk::tool_pose(m, &q, Frame::Trunk));
+                let expected = standard_product(&base, &with_beta, &tool, &q);
+                let d = (got - expected).abs().max();
+                assert!(d < 1e-9, "chain {chain}, beta -> modified: {d:.3e}");
+            }
         }
     }
-    assert!(refused_beta > 100);
+    assert!(through_axes > 100);
 }
 
 #[test]

@@ -413,25 +413,83 @@ fn model_dh_writes_the_modified_table_and_the_model_that_goes_with_it() {
 }
 
 #[test]
-fn model_dh_refuses_a_chain_with_no_exact_dh_form_naming_the_joint() {
-    // mini's a_mount turns the knee axis off any DH form
-    let out = bin()
-        .args(["model", "dh", "--convention", "modified", MINI])
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(1));
-    let e = String::from_utf8(out.stderr).unwrap();
-    assert!(
-        e.contains("leg 'a', joint 'knee' has no exact modified-DH form"),
-        "{e}"
-    );
-    assert_eq!(e.lines().count(), 1);
+fn model_dh_goes_through_the_axes_where_the_frames_have_no_dh_form() {
+    // mini's a_mount turns the knee axis off the DH form of its own frames
+    let dir = tempfile::tempdir().unwrap();
+    let model = Model::load(MINI).unwrap();
+    for convention in ["standard", "modified"] {
+        let out = dir.path().join(format!("{convention}.json"));
+        stdout_of(
+            bin()
+                .args([
+                    "model",
+                    "dh",
+                    "--convention",
+                    convention,
+                    MINI,
+                    "--model-out",
+                ])
+                .arg(&out),
+        );
+        let table = Model::load(out.to_str().unwrap()).unwrap();
+        for (a, b) in model.legs.iter().zip(&table.legs) {
+            for k in 0..50 {
+                let q: Vec<f64> = (0..a.joints.len())
+                    .map(|i| ((k * 7 + i * 3) % 11) as f64 * 0.3 - 1.5)
+                    .collect();
+                let pa = fk::tool_pose(a, &q, Frame::Trunk).to_homogeneous();
+                let pb = fk::tool_pose(b, &q, Frame::Trunk).to_homogeneous();
+                assert!(
+                    (pa - pb).abs().max() < 1e-12,
+                    "{convention}, leg {}: {pa} {pb}",
+                    a.name
+                );
+            }
+        }
+    }
     let out = bin()
         .args(["model", "check", TARANTULA, "--tool-links", "x"])
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("URDF"));
+}
+
+#[test]
+fn model_dh_refuses_modified_dh_only_for_nearly_parallel_axes_saying_why() {
+    // the second axis is the first's turned by 1e-5 rad toward their offset: Hayati's beta
+    let urdf = r#"<robot name="p">
+  <link name="l0"/><link name="l1"/><link name="l2"/>
+  <joint name="j1" type="continuous"><parent link="l0"/><child link="l1"/><axis xyz="0 1 0"/></joint>
+  <joint name="j2" type="continuous"><parent link="l1"/><child link="l2"/>
+    <origin xyz="0 0 0.3" rpy="1e-5 0 0"/><axis xyz="0 1 0"/></joint>
+</robot>"#;
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("p.urdf");
+    std::fs::write(&path, urdf).unwrap();
+    let out = bin()
+        .args(["model", "dh", "--convention", "modified"])
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let e = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        e.contains(
+            "joint 'j1' has no modified-DH form: axes 1 and 2 are parallel within 5.730e-4 deg"
+        ) && e.contains("modified DH has no beta"),
+        "{e}"
+    );
+    assert_eq!(e.lines().count(), 1);
+    let table = stdout_of(
+        bin()
+            .args(["model", "dh", "--convention", "standard"])
+            .arg(&path),
+    );
+    assert!(
+        table.starts_with("leg,joint,kind,a_m,alpha_deg,b_m,theta_deg,beta_deg\n"),
+        "{table}"
+    );
 }
 
 #[test]

@@ -1,20 +1,30 @@
 //! One leg written in another link form, with the same poses of the tool for every joint value.
 //!
-//! Any leg has an exact general form. A general joint has an exact modified-DH form when its
+//! Any leg has an exact general form, and an exact standard-DH form through its joint axes at
+//! zero joint values (common normals, Hayati's beta for nearly parallel axes, a base and a tool
+//! transform), the construction of [`super::axes`]; a leg's own frames are kept when they
+//! have the form asked for. A general joint has an exact modified-DH form when its
 //! axis, once the frame is turned so that it is z, is perpendicular to the previous frame's x
 //! axis and its origin lies in the plane of that x axis and its own axis (the first joint's
 //! origin may go into the base instead); a modified-DH chain
 //! always has a standard-DH form (its first `a`, `alpha` go into the base). Hayati's beta has
 //! no modified-DH form except on the last joint (where it goes into the tool).
 
+use super::axes::{self, EXTENT_FACTOR, LinkReport, construct};
 use super::{Leg, Model};
 use crate::dh::{Affine, Convention, Dh, Link, Mdh};
 use crate::error::{Error, Result};
 use crate::units::to_deg;
-use nalgebra::{Rotation3, Unit, Vector3};
+use nalgebra::{Isometry3, Rotation3, Unit, Vector3};
 
 /// A joint axis.
 type Axis = Unit<Vector3<f64>>;
+
+/// How many extents of a leg a common normal may reach in a modified-DH table built through
+/// the axes, which has no Hayati beta: far enough for axes a few 1e-4 rad from parallel,
+/// near enough that the long normal and its way back lose under 1e4 roundings of the leg's
+/// size.
+const MODIFIED_REACH: f64 = 1e4;
 
 /// The default tolerance of an exact form: 1e-9 rad for angles, 1e-9 of the leg's size in m.
 pub const EXACT: f64 = 1e-9;
@@ -57,12 +67,22 @@ impl Leg {
         Leg::new(self.name.clone(), *self.base(), tool.to_isometry(), joints)
     }
 
-    /// The leg in modified DH, or an error naming the first joint with no exact form.
+    /// The leg in modified DH: its own frames when they have that form, else the frames
+    /// through its joint axes ([`Leg::through_axes`]); an error naming the joint and why when
+    /// neither has one.
     pub fn to_modified(&self, tolerance: f64) -> Result<Leg> {
         if self.convention() == Some(Convention::Modified) {
             return Ok(self.clone());
         }
-        let (base, rows, tool) = self.modified_rows(tolerance)?;
+        let (base, rows, tool) = match self.modified_rows(tolerance) {
+            Ok(parts) => parts,
+            Err(_) => {
+                let (built, reports) = self.through_axes(tolerance, MODIFIED_REACH);
+                built
+                    .modified_rows(tolerance)
+                    .map_err(|_| no_modified_form(&built, &reports))?
+            }
+        };
         let joints = self
             .joints
             .iter()
@@ -77,12 +97,16 @@ impl Leg {
         ))
     }
 
-    /// The leg in standard DH, or an error naming the first joint with no exact form.
+    /// The leg in standard DH (with Hayati's beta where successive axes are nearly parallel):
+    /// its own frames when they have the modified form, else the frames through its joint axes
+    /// ([`Leg::through_axes`]), which always have one.
     pub fn to_standard(&self, tolerance: f64) -> Result<Leg> {
         if self.convention() == Some(Convention::Standard) {
             return Ok(self.clone());
         }
-        let (base, rows, tool) = self.modified_rows(tolerance)?;
+        let Ok((base, rows, tool)) = self.modified_rows(tolerance) else {
+            return Ok(self.through_axes(tolerance, EXTENT_FACTOR).0);
+        };
         // Frame 0 of standard DH is the modified frame 0 moved along the first a and alpha.
         let first = rows.first().map_or_else(Affine::identity, |r| {
             Affine::rot_x(r.alpha).compose(&Affine::translation(Vector3::new(r.a, 0.0, 0.0)))
@@ -109,6 +133,69 @@ impl Leg {
             tool.to_isometry(),
             joints,
         ))
+    }
+
+    /// The leg in standard DH through its joint axes at zero joint values, built as
+    /// `extract-dh` builds one through fitted axes ([`super::axes`]: common normals, each
+    /// origin free along its axis, Hayati's frame where successive axes are nearly parallel),
+    /// its base the pose of frame 0 in the trunk frame and its tool the rest of the way to the
+    /// tool pose; names, kinds and limits kept, a beta within `tolerance` of 0 taken as 0. A
+    /// common normal may reach `reach` times the leg's extent before Hayati's frame is taken.
+    /// With the construction's report per link.
+    pub fn through_axes(&self, tolerance: f64, reach: f64) -> (Leg, Vec<LinkReport>) {
+        if self.joints.is_empty() {
+            return (self.clone(), Vec::new());
+        }
+        let (links, tool) = self.general_links();
+        let mut at = *self.base_affine();
+        let located: Vec<axes::Axis> = self
+            .joints
+            .iter()
+            .zip(&links)
+            .map(|(j, (origin, axis))| {
+                at = at.compose(origin);
+                axes::Axis::exact(j.kind, (at.r * axis.into_inner()).normalize(), at.p)
+            })
+            .collect();
+        let tool_pose = at.compose(&tool);
+        let names: Vec<String> = self.joints.iter().map(|j| j.name.clone()).collect();
+        let home = vec![0.0; self.joints.len()];
+        let (built, reports, _) = construct(
+            &self.name,
+            &names,
+            &located,
+            &tool_pose.p,
+            &home,
+            None,
+            reach,
+        );
+        let joints = self
+            .joints
+            .iter()
+            .zip(&built.joints)
+            .map(|(j, b)| {
+                let mut d = *b.dh().expect("the construction writes standard DH");
+                if d.beta.abs() <= tolerance {
+                    d.beta = 0.0;
+                }
+                j.relinked(Link::Standard(d))
+            })
+            .collect();
+        let chain = Leg::new(
+            self.name.clone(),
+            *built.base(),
+            Isometry3::identity(),
+            joints,
+        );
+        // The last frame at zero joint values; the tool pose from it.
+        let (chain_links, tail) = chain.general_links();
+        let last = chain_links
+            .iter()
+            .fold(*chain.base_affine(), |t, (o, _)| t.compose(o))
+            .compose(&tail);
+        let tool = last.inverse().compose(&tool_pose).to_isometry();
+        let leg = Leg::new(self.name.clone(), *chain.base(), tool, chain.joints);
+        (leg, reports)
     }
 
     /// Each joint's origin and axis, and the tool transform after the last joint's frame.
@@ -206,6 +293,26 @@ impl Model {
             .map(|l| l.to_convention(convention, tolerance))
             .collect::<Result<_>>()?;
         Ok(m)
+    }
+}
+
+/// Why a leg built through its axes has no modified-DH form: the first joint before the last
+/// with Hayati's beta, and the construction's note on its pair of axes.
+fn no_modified_form(built: &Leg, reports: &[LinkReport]) -> Error {
+    let last = built.joints.len().saturating_sub(1);
+    let found = built.joints[..last]
+        .iter()
+        .zip(reports)
+        .find_map(|(j, r)| j.dh().filter(|d| d.beta != 0.0).map(|d| (j, d, r)));
+    match found {
+        Some((j, d, r)) => Error::geometry(format!(
+            "leg '{}', joint '{}' has no modified-DH form: {}; modified DH has no beta ({:.6e} deg here), standard DH takes it",
+            built.name,
+            j.name,
+            r.note,
+            to_deg(d.beta)
+        )),
+        None => Error::geometry(format!("leg '{}' has no modified-DH form", built.name)),
     }
 }
 

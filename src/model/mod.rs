@@ -6,6 +6,7 @@
 //! only read. A leg document (`"format": "tarantula-leg/1"`, what `extract-dh` writes) loads as
 //! a model of that one leg.
 
+pub mod axes;
 mod forms;
 mod json;
 mod leg;

@@ -429,6 +429,8 @@ fn read_joint<'a>(node: &Node<'a, '_>, at: &dyn Fn(String) -> Location) -> Resul
     };
     let axis = match child("axis") {
         None => Vector3::x_axis(),
+        // The specification ignores a fixed joint's axis; published files write "0 0 0".
+        Some(_) if kind.is_none() => Vector3::x_axis(),
         Some(a) => {
             let v = Vector3::from(numbers(&a, "xyz", [1.0, 0.0, 0.0], at, &what)?);
             let n = v.norm();

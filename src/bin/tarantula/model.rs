@@ -22,7 +22,9 @@ enum Sub {
     Check(CheckArgs),
     /// Write the model as URDF: a link per joint frame, a wheel link per leg, the trunk box.
     Urdf(UrdfArgs),
-    /// Write the model's DH table (CSV) in standard or modified DH.
+    /// Write the model's DH table (CSV) in standard or modified DH: its own frames when they
+    /// have that form, else frames through the joint axes at zero joint values (common
+    /// normals, Hayati's beta for nearly parallel axes, base and tool transforms).
     Dh(DhArgs),
 }
 
@@ -81,8 +83,9 @@ struct DhArgs {
     /// the table leaves out).
     #[arg(long, value_name = "FILE")]
     model_out: Option<String>,
-    /// How far from an exact DH form a joint may be: rad for angles, and relative to the leg's
-    /// size for lengths.
+    /// How far from an exact DH form a joint's own frame may be to be kept (rad for angles,
+    /// relative to the leg's size for lengths; else the frames go through the joint axes), and
+    /// the largest Hayati beta (rad) taken as 0.
     #[arg(long, default_value_t = model::EXACT)]
     tolerance: f64,
 }

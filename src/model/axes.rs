@@ -1,4 +1,5 @@
-//! The DH chain through located joint axes: per pair of successive axes either the common
+//! The DH chain through located joint axes, fitted ones (`extract-dh`, [`crate::identify`]) or
+//! a model's at zero joint values (`model dh`, [`Leg::through_axes`]): per pair of successive axes either the common
 //! normal (standard DH) or, where that normal would leave the measured geometry because the
 //! axes are nearly parallel, Hayati's frame (b = 0, the extra rotation beta about y), so that
 //! every identified offset stays bounded and the chain runs exactly along the given axes.
@@ -16,11 +17,8 @@
 //!
 //! No axis is moved or turned: the chain's forward kinematics is that of the given axes.
 
-use super::{Axis, LinkReport, NormalCase, SIGMAS};
+use super::Leg;
 use crate::dh::{Dh, Joint, JointKind, Link};
-use crate::error::Result;
-use crate::fit::any_perpendicular;
-use crate::model::Leg;
 use crate::units::{to_deg, wrap_pi};
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
@@ -31,23 +29,117 @@ pub const EXTENT_FACTOR: f64 = 2.0;
 /// Below this |sin| of the angle between two axes their common normal is not computed.
 const SIN_FLOOR: f64 = 1e-14;
 
+/// How many fitted sigmas make two axes "the same" in direction or position.
+pub const SIGMAS: f64 = 3.0;
+
+/// A located joint axis: what the construction takes, from fitted sweeps (`extract-dh`) or
+/// from a model at zero joint values (`model dh`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Axis {
+    /// Revolute or prismatic (then only the direction is meaningful).
+    pub kind: JointKind,
+    /// Unit direction, signed by the right-hand rule for increasing joint value.
+    pub direction: Vector3<f64>,
+    /// A point on the axis (circle centre or mean point) (m).
+    pub point: Vector3<f64>,
+    /// 1-sigma direction uncertainty (rad).
+    pub direction_sigma: f64,
+    /// 1-sigma position uncertainty across the axis (m).
+    pub position_sigma: f64,
+    /// 1-sigma uncertainty of the point along the axis (m).
+    pub along_sigma: f64,
+}
+
+impl Axis {
+    /// An axis known exactly (no uncertainty): a model's.
+    pub fn exact(kind: JointKind, direction: Vector3<f64>, point: Vector3<f64>) -> Self {
+        Axis {
+            kind,
+            direction,
+            point,
+            direction_sigma: 0.0,
+            position_sigma: 0.0,
+            along_sigma: 0.0,
+        }
+    }
+}
+
+/// How the common normal between two successive axes was found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NormalCase {
+    /// A unique common normal.
+    Skew,
+    /// The axes meet (distance within uncertainty): a = 0 up to the reported gap.
+    Intersecting,
+    /// Parallel (within uncertainty): normal through the previous origin.
+    Parallel,
+    /// Antiparallel (within uncertainty): normal through the previous origin.
+    Antiparallel,
+    /// The same line (within uncertainty): a = 0.
+    Coincident,
+    /// The last frame: normal toward the tool point.
+    Tool,
+}
+
+impl NormalCase {
+    /// Lower-case name for reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            NormalCase::Skew => "skew",
+            NormalCase::Intersecting => "intersecting",
+            NormalCase::Parallel => "parallel",
+            NormalCase::Antiparallel => "antiparallel",
+            NormalCase::Coincident => "coincident",
+            NormalCase::Tool => "tool",
+        }
+    }
+}
+
+/// What was decided for one link.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinkReport {
+    /// The case of the common normal between the joint's axis and the next one.
+    pub case: NormalCase,
+    /// Angle between the two axes (rad, 0..pi/2 folded for parallel detection).
+    pub angle: f64,
+    /// Distance between the two axes (m) along their common normal (or between parallels).
+    pub distance: f64,
+    /// Whether the next axis is prismatic and its line was placed by convention.
+    pub placed: bool,
+    /// Plain-text explanation of the choice.
+    pub note: String,
+}
+
+/// A unit vector perpendicular to `v` (deterministic).
+pub fn any_perpendicular(v: &Vector3<f64>) -> Vector3<f64> {
+    let a = v.abs();
+    let e = if a.x <= a.y && a.x <= a.z {
+        Vector3::x()
+    } else if a.y <= a.z {
+        Vector3::y()
+    } else {
+        Vector3::z()
+    };
+    v.cross(&e).normalize()
+}
+
 /// A located line in the construction.
 #[derive(Clone, Copy)]
-pub(super) struct Line {
-    pub(super) p: Vector3<f64>,
-    pub(super) z: Vector3<f64>,
+pub(crate) struct Line {
+    pub(crate) p: Vector3<f64>,
+    pub(crate) z: Vector3<f64>,
 }
 
 /// Per-link decisions, fixed while propagating uncertainty.
 #[derive(Clone, Copy)]
-pub(super) struct Decision {
+pub(crate) struct Decision {
     case: NormalCase,
     /// x reversed (a negated) to keep the joint's theta offset within +-90 deg.
     flip: bool,
 }
 
 /// Feet of the common normal of two non-parallel lines: points on `a` and on `b`.
-pub(super) fn common_normal(a: &Line, b: &Line) -> (Vector3<f64>, Vector3<f64>) {
+pub(crate) fn common_normal(a: &Line, b: &Line) -> (Vector3<f64>, Vector3<f64>) {
     let w = a.p - b.p;
     let ab = a.z.dot(&b.z);
     let (d, e) = (a.z.dot(&w), b.z.dot(&w));
@@ -87,6 +179,8 @@ pub fn extent(axes: &[Axis], tool: &Vector3<f64>) -> f64 {
 /// Tolerances and bounds of one construction.
 struct Limits<'a> {
     axes: &'a [Axis],
+    /// How many extents a common normal may reach.
+    reach: f64,
     /// The largest |a|, |b| a common normal may give (m).
     bound: f64,
     /// A distance below which two points are one (m).
@@ -130,7 +224,7 @@ impl Limits<'_> {
 }
 
 /// Whether a case uses Hayati's frame.
-pub(super) fn is_hayati(case: NormalCase) -> bool {
+pub(crate) fn is_hayati(case: NormalCase) -> bool {
     matches!(
         case,
         NormalCase::Parallel | NormalCase::Antiparallel | NormalCase::Coincident
@@ -138,19 +232,22 @@ pub(super) fn is_hayati(case: NormalCase) -> bool {
 }
 
 /// The leg through `axes` (in order) ending at `tool` with joint values `home`, one report per
-/// link, and the decisions taken (or reused from `fixed`).
-pub(super) fn construct(
+/// link, and the decisions taken (or reused from `fixed`); a common normal may reach `reach`
+/// extents ([`EXTENT_FACTOR`] for fitted axes).
+pub(crate) fn construct(
     name: &str,
     joint_names: &[String],
     axes: &[Axis],
     tool: &Vector3<f64>,
     home: &[f64],
     fixed: Option<&[Decision]>,
-) -> Result<(Leg, Vec<LinkReport>, Vec<Decision>)> {
+    reach: f64,
+) -> (Leg, Vec<LinkReport>, Vec<Decision>) {
     let e = extent(axes, tool);
     let limits = Limits {
         axes,
-        bound: EXTENT_FACTOR * e,
+        reach,
+        bound: reach * e,
         floor: POSITION_FLOOR * e.max(1.0),
     };
     let mut chain = Chain::start(&limits, home, fixed);
@@ -160,7 +257,7 @@ pub(super) fn construct(
     chain.last(tool);
     chain.frame0_x();
     let leg = chain.leg(name, joint_names, tool);
-    Ok((leg, chain.links, chain.decisions))
+    (leg, chain.links, chain.decisions)
 }
 
 /// The frames of a construction as they are placed, frame 0 first.
@@ -288,7 +385,8 @@ impl<'a> Chain<'a> {
         let a = w.norm();
         let why = if prev.z.cross(&next.z).norm() > SIN_FLOOR {
             format!(
-                "would lie beyond {EXTENT_FACTOR} x the extent of the measured geometry ({e:.4} m)"
+                "would lie beyond {} x the extent of the measured geometry ({e:.4} m)",
+                self.limits.reach
             )
         } else {
             "is not unique".to_string()
@@ -314,13 +412,17 @@ impl<'a> Chain<'a> {
         let (f0, f1) = common_normal(prev, next);
         let gap = f1 - f0;
         let (normal, a, note) = if case == NormalCase::Skew {
-            let a = gap.norm();
+            // along z_{i-1} x z_i, not gap / |gap|: a gap of roundings (axes that meet far
+            // out) has no direction
+            let c = prev.z.cross(&next.z).normalize();
+            let normal = if gap.dot(&c) < 0.0 { -c } else { c };
+            let a = gap.dot(&normal);
             let note = format!(
                 "axes {i} and {} are skew (angle {:.6} deg): unique common normal, a = {a:.6} m",
                 i + 1,
                 to_deg(angle)
             );
-            (gap / a, a, note)
+            (normal, a, note)
         } else {
             let normal = prev.z.cross(&next.z).normalize();
             let note = format!(
