@@ -292,6 +292,42 @@ fn dh_tables_of_published_chains_reproduce_their_poses() {
 }
 
 #[test]
+fn model_check_says_which_leaves_are_legs_and_which_hang_off_a_leg() {
+    let check = |file: &str, tools: Option<&str>| {
+        let mut cmd = bin();
+        cmd.args(["model", "check", &format!("{DIR}{file}")]);
+        if let Some(t) = tools {
+            cmd.args(["--tool-links", t]);
+        }
+        runs(cmd)
+    };
+    let text = check("quadruped-rotor-links.urdf", None);
+    assert!(
+        text.contains("note: legs end at every leaf link with a moving joint on its way from the root link 'base' (--tool-links names others): FL_foot (3 joints), FL_thigh_rotor (1 joint), FL_calf_rotor (2 joints),"),
+        "{text}"
+    );
+    assert!(text.contains("note: leaf link 'RR_thigh_rotor' is taken as a leg, but its 1 moving joint also moves leg 'RR_foot' (it hangs off link 'RR_hip')"), "{text}");
+    assert_eq!(text.matches("hangs off").count(), 8, "{text}");
+    assert!(text.contains("note: link 'FL_hip_rotor' is fixed to the root link: not a leg"));
+    let text = check(
+        "quadruped-rotor-links.urdf",
+        Some("FL_foot,FR_foot,RL_foot,RR_foot"),
+    );
+    assert!(text.contains("note: legs end at the links given by --tool-links: FL_foot (3 joints), FR_foot (3 joints), RL_foot (3 joints), RR_foot (3 joints)"), "{text}");
+    assert!(!text.contains("hangs off"));
+    // a protector fixed to each calf: a leaf on the wheel's chain
+    let text = check("wheeled-legged-continuous-wheels.urdf", None);
+    assert!(
+        text.contains("FL_foot (4 joints), FL_calf_protector (3 joints),"),
+        "{text}"
+    );
+    assert!(text.contains("leaf link 'FL_calf_protector' is taken as a leg, but its 3 moving joints also move leg 'FL_foot' (it hangs off link 'FL_calf')"), "{text}");
+    assert_eq!(text.matches("hangs off").count(), 4, "{text}");
+    let wheel = text.lines().find(|l| l.contains("FL_foot_joint")).unwrap();
+    assert_eq!(wheel.matches("none").count(), 2, "{wheel}");
+}
+
+#[test]
 fn model_dh_writes_the_table_and_the_model_of_a_published_arm() {
     let dir = tempfile::tempdir().unwrap();
     let file = "redundant-7dof-arm-mimic-fingers.urdf";

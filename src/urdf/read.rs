@@ -111,6 +111,8 @@ pub fn read(file: &str, text: &str, tool_links: &[String]) -> Result<Imported> {
 
     let mut notes = Vec::new();
     let mut legs: Vec<Leg> = Vec::new();
+    // The moving joints of each leg, to say which leaves branch off another leg.
+    let mut chains: Vec<(&str, Vec<usize>)> = Vec::new();
     let mut constraints: Vec<Constraint> = Vec::new();
     // URDF joint -> global index of its first appearance on a leg.
     let mut global: HashMap<usize, usize> = HashMap::new();
@@ -187,7 +189,9 @@ pub fn read(file: &str, text: &str, tool_links: &[String]) -> Result<Imported> {
             count += 1;
         }
         legs.push(Leg::new(tool, Isometry3::identity(), pending, leg_joints));
+        chains.push((tool, moving));
     }
+    notes.extend(leg_choice(&tree, &joints, &chains, !tool_links.is_empty()));
     if legs.is_empty() {
         return Err(Error::input(
             Location::file(file),
@@ -243,6 +247,58 @@ pub fn read(file: &str, text: &str, tool_links: &[String]) -> Result<Imported> {
     }
     model.notes = format!("read from URDF {file}. {}", notes.join(". "));
     Ok(Imported { model, notes })
+}
+
+/// Which links end the legs and why, and each leaf whose moving joints all lie on another
+/// leg's chain (a rotor, a sensor or a frame hung off a leg, taken as a leg of its own unless
+/// `--tool-links` names the legs).
+fn leg_choice(
+    tree: &Tree,
+    joints: &[UJoint],
+    chains: &[(&str, Vec<usize>)],
+    named: bool,
+) -> Vec<String> {
+    let list: Vec<String> = chains
+        .iter()
+        .map(|(t, m)| {
+            format!(
+                "{t} ({} joint{})",
+                m.len(),
+                if m.len() == 1 { "" } else { "s" }
+            )
+        })
+        .collect();
+    let mut notes = vec![if named {
+        format!(
+            "legs end at the links given by --tool-links: {}",
+            list.join(", ")
+        )
+    } else {
+        format!(
+            "legs end at every leaf link with a moving joint on its way from the root link '{}' (--tool-links names others): {}",
+            tree.root,
+            list.join(", ")
+        )
+    }];
+    if named {
+        return notes;
+    }
+    for (tool, moving) in chains {
+        let Some((other, _)) = chains
+            .iter()
+            .find(|(o, m)| o != tool && m.len() > moving.len() && m.starts_with(moving))
+        else {
+            continue;
+        };
+        let last = moving.last().map_or(tree.root, |&j| joints[j].child);
+        notes.push(format!(
+            "leaf link '{tool}' is taken as a leg, but its {} moving joint{} also move{} leg '{other}' (it hangs off link '{last}'): a rotor, sensor or frame rather than a leg? Name the legs' last links with --tool-links",
+            moving.len(),
+            if moving.len() == 1 { "" } else { "s" },
+            if moving.len() == 1 { "s" } else { "" },
+        ));
+    }
+    notes
 }
 
 /// The joint tree: the root link, each link's parent joint and child joints.
