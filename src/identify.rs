@@ -5,7 +5,7 @@
 //! Standard DH: joint i moves about or along z_{i-1}; frame i has z_i on the axis of joint
 //! i+1 and x_i along the common normal from z_{i-1} to z_i, or, where successive axes are so
 //! nearly parallel that their common normal leaves the measured geometry, Hayati's frame
-//! (b = 0 and an extra rotation beta about y; the rule is in [`construct`](self)'s module
+//! (b = 0 and an extra rotation beta about y; the rule is in [`crate::model::axes`]'s module
 //! doc). Conventions where DH leaves a choice, all reported per link:
 //! - frame 0: origin on axis 1 at its common normal with axis 2 (or at the fitted point of
 //!   axis 1 when that normal is not taken), x_0 such that joint 1 has zero offsets;
@@ -21,23 +21,26 @@
 use crate::dh::{Joint, JointKind};
 use crate::document::Fields;
 use crate::error::{Error, Result};
-use crate::fit::{self, AxisFit, FitOptions, KindChoice, any_perpendicular};
+use crate::fit::{self, AxisFit};
 use crate::fk::{self, Frame};
 use crate::model::Leg;
-use crate::synth::{self, Noise, Plan};
 use crate::units::{Quantity, to_deg, wrap_pi};
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
-use rand::{RngExt, SeedableRng};
 use serde_json::Value;
 
-mod construct;
+pub mod assemble;
 mod refine;
+mod simulate;
 mod sweeps;
-use construct::{Decision, construct};
-pub use construct::{EXTENT_FACTOR, extent};
+pub use crate::model::axes::{Axis, EXTENT_FACTOR, LinkReport, NormalCase, SIGMAS, extent};
+use crate::model::axes::{Decision, any_perpendicular, construct, is_hayati};
 pub use refine::{
     CHI_SQUARE_P, CUT_P_MAX, Check, Combination, FALSE_REJECTIONS, NEARLY_PARALLEL_DEG, Parameter,
     RefineOptions, Refinement, SweepSamples, SweepSource, outlier_cut, refine, refine_with,
+};
+pub use simulate::{
+    fitted_axes, noisy_leg_scores, round_trip_error, simulate_identification,
+    simulated_axes_and_tool, test_plan,
 };
 pub use sweeps::{SPAN_RATIO, SweepInput, refine_sweeps};
 
@@ -71,26 +74,6 @@ pub fn axis_rejected_lines(value: &Value) -> Vec<u64> {
         .and_then(Value::as_array)
         .map(|a| a.iter().filter_map(Value::as_u64).collect())
         .unwrap_or_default()
-}
-
-/// How many fitted sigmas make two axes "the same" in direction or position.
-pub const SIGMAS: f64 = 3.0;
-
-/// A joint axis as `extract-dh` uses it.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Axis {
-    /// Revolute or prismatic (then only the direction is meaningful).
-    pub kind: JointKind,
-    /// Unit direction, signed by the right-hand rule for increasing joint value.
-    pub direction: Vector3<f64>,
-    /// A point on the axis (circle centre or mean point) (m).
-    pub point: Vector3<f64>,
-    /// 1-sigma direction uncertainty (rad).
-    pub direction_sigma: f64,
-    /// 1-sigma position uncertainty across the axis (m).
-    pub position_sigma: f64,
-    /// 1-sigma uncertainty of the point along the axis (m).
-    pub along_sigma: f64,
 }
 
 impl From<&AxisFit> for Axis {
@@ -250,52 +233,6 @@ impl ToolPoint {
     }
 }
 
-/// How the common normal between two successive axes was found.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum NormalCase {
-    /// A unique common normal.
-    Skew,
-    /// The axes meet (distance within uncertainty): a = 0 up to the reported gap.
-    Intersecting,
-    /// Parallel (within uncertainty): normal through the previous origin.
-    Parallel,
-    /// Antiparallel (within uncertainty): normal through the previous origin.
-    Antiparallel,
-    /// The same line (within uncertainty): a = 0.
-    Coincident,
-    /// The last frame: normal toward the tool point.
-    Tool,
-}
-
-impl NormalCase {
-    /// Lower-case name for reports.
-    pub fn name(self) -> &'static str {
-        match self {
-            NormalCase::Skew => "skew",
-            NormalCase::Intersecting => "intersecting",
-            NormalCase::Parallel => "parallel",
-            NormalCase::Antiparallel => "antiparallel",
-            NormalCase::Coincident => "coincident",
-            NormalCase::Tool => "tool",
-        }
-    }
-}
-
-/// What was decided for one link.
-#[derive(Debug, Clone, PartialEq)]
-pub struct LinkReport {
-    /// The case of the common normal between the joint's axis and the next one.
-    pub case: NormalCase,
-    /// Angle between the two axes (rad, 0..pi/2 folded for parallel detection).
-    pub angle: f64,
-    /// Distance between the two axes (m) along their common normal (or between parallels).
-    pub distance: f64,
-    /// Whether the next axis is prismatic and its line was placed by convention.
-    pub placed: bool,
-    /// Plain-text explanation of the choice.
-    pub note: String,
-}
-
 /// An identified leg: DH chain with base (DH frame 0 in the measurement frame) and tool.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Identified {
@@ -339,7 +276,15 @@ pub fn identify_leg(
             )));
         }
     }
-    let (leg, links, decisions) = construct(name, joint_names, axes, &tool.point, home, None)?;
+    let (leg, links, decisions) = construct(
+        name,
+        joint_names,
+        axes,
+        &tool.point,
+        home,
+        None,
+        EXTENT_FACTOR,
+    );
     let sigmas = propagate(name, joint_names, axes, tool, home, &decisions)?;
     Ok(Identified {
         leg,
@@ -375,6 +320,22 @@ pub fn axes_of(leg: &Leg, home: &[f64], like: &[Axis]) -> (Vec<Axis>, Vector3<f6
         .last()
         .map_or(Vector3::zeros(), |f| f.translation.vector);
     (axes, tool)
+}
+
+/// [`identify_leg`] of a refined leg (base in the measurement frame), in the conventions of
+/// the geometric identification from `axes` (frame 0, x axes, offsets): its axes at `home`
+/// with the uncertainties of the fits, its tool point with the measured one's.
+pub fn identify_refined(
+    name: &str,
+    joint_names: &[String],
+    axes: &[Axis],
+    tool: &ToolPoint,
+    home: &[f64],
+    refined: &Leg,
+) -> Result<Identified> {
+    let (lines, point) = axes_of(refined, home, axes);
+    let tool = ToolPoint { point, ..*tool };
+    identify_leg(name, joint_names, &lines, &tool, home)
 }
 
 /// Linear propagation by central differences: each axis tilted, shifted across and along by
@@ -432,8 +393,15 @@ fn propagate(
                     ax.point += sign * amount * v;
                 }
             }
-            let (lp, _, _) =
-                construct(name, joint_names, &plus, &tool.point, home, Some(decisions))?;
+            let (lp, _, _) = construct(
+                name,
+                joint_names,
+                &plus,
+                &tool.point,
+                home,
+                Some(decisions),
+                EXTENT_FACTOR,
+            );
             let (lm, _, _) = construct(
                 name,
                 joint_names,
@@ -441,7 +409,8 @@ fn propagate(
                 &tool.point,
                 home,
                 Some(decisions),
-            )?;
+                EXTENT_FACTOR,
+            );
             add(&lp, &lm);
         }
     }
@@ -455,7 +424,8 @@ fn propagate(
             &(tool.point + e),
             home,
             Some(decisions),
-        )?;
+            EXTENT_FACTOR,
+        );
         let (lm, _, _) = construct(
             name,
             joint_names,
@@ -463,7 +433,8 @@ fn propagate(
             &(tool.point - e),
             home,
             Some(decisions),
-        )?;
+            EXTENT_FACTOR,
+        );
         add(&lp, &lm);
     }
     Ok(var.into_iter().map(|v| v.map(|x: f64| x.sqrt())).collect())
@@ -658,7 +629,7 @@ pub fn leg_document(
                 "b_sigma_m": s[2],
                 "theta_sigma_deg": to_deg(s[3]),
             });
-            if construct::is_hayati(l.case) {
+            if is_hayati(l.case) {
                 v["beta_sigma_deg"] = to_deg(s[4]).into();
             }
             v
@@ -773,130 +744,6 @@ pub fn limit_sweep(model: &crate::model::Model, steps: usize) -> Vec<Vec<f64>> {
             q
         })
         .collect()
-}
-
-/// The plan `extract-dh` round trips use: each joint swept over 90 deg or 0.2 m (within
-/// limits) from a home inside the limits, with a marker offset off every axis.
-pub fn test_plan(leg: &Leg, points: usize, seed: u64) -> Plan {
-    let home = leg
-        .joints
-        .iter()
-        .map(|j| 0.0f64.clamp(j.min, j.max))
-        .collect();
-    Plan {
-        home,
-        spans: leg
-            .joints
-            .iter()
-            .map(|j| synth::default_span(j.kind))
-            .collect(),
-        points,
-        marker: Vector3::new(0.05, 0.03, 0.02),
-        frame: Frame::Trunk,
-        tool_samples: 10,
-        seed,
-    }
-}
-
-/// Simulates the sweeps of `leg` with noise `sigma`, fits each axis, identifies the leg and
-/// returns the identification with the plan used.
-pub fn simulate_identification(
-    leg: &Leg,
-    sigma: f64,
-    points: usize,
-    seed: u64,
-) -> Result<(Identified, Plan)> {
-    let plan = test_plan(leg, points, seed);
-    let (axes, tool) = simulated_axes_and_tool(leg, &plan, sigma)?;
-    let names: Vec<String> = leg.joints.iter().map(|j| j.name.clone()).collect();
-    Ok((
-        identify_leg(&leg.name, &names, &axes, &tool, &plan.home)?,
-        plan,
-    ))
-}
-
-/// The fitted axes and the measured tool point of the simulated sweeps of `leg` under `plan`
-/// (noise `sigma`).
-pub fn simulated_axes_and_tool(
-    leg: &Leg,
-    plan: &Plan,
-    sigma: f64,
-) -> Result<(Vec<Axis>, ToolPoint)> {
-    let noise = Noise {
-        sigma,
-        ..Noise::NONE
-    };
-    let m = synth::measure(leg, plan, &noise)?;
-    let axes = fitted_axes(leg, &m)?;
-    Ok((axes, ToolPoint::from_samples(&m.tool)?))
-}
-
-/// The axes fitted to simulated sweeps of `leg`, each with its joint's kind.
-pub fn fitted_axes(leg: &Leg, m: &synth::Measurements) -> Result<Vec<Axis>> {
-    m.sweeps
-        .iter()
-        .zip(&leg.joints)
-        .map(|(s, j)| {
-            let kind = match j.kind {
-                JointKind::Revolute => KindChoice::Revolute,
-                JointKind::Prismatic => KindChoice::Prismatic,
-            };
-            let options = FitOptions {
-                kind,
-                robust: false,
-            };
-            fit::fit_axis(&s.points, Some(&s.values), options).map(|f| Axis::from(&f))
-        })
-        .collect()
-}
-
-/// Noise-free round trip: sweeps of `leg` -> fits -> DH -> forward kinematics; the largest
-/// tool-position difference (m) over `samples` random joint values within +-pi (or +-0.5 m),
-/// clamped to the limits.
-pub fn round_trip_error(leg: &Leg, sigma: f64, samples: usize, seed: u64) -> Result<f64> {
-    let (id, _) = simulate_identification(leg, sigma, 12, seed)?;
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x5eed);
-    let mut worst: f64 = 0.0;
-    let mut q = vec![0.0; leg.joints.len()];
-    for _ in 0..samples {
-        for (qi, j) in q.iter_mut().zip(&leg.joints) {
-            let r = match j.kind {
-                JointKind::Revolute => std::f64::consts::PI,
-                JointKind::Prismatic => 0.5,
-            };
-            *qi = rng.random_range(-r..r).clamp(j.min, j.max);
-        }
-        let a = fk::tool_pose(leg, &q, Frame::Trunk).translation.vector;
-        let b = fk::tool_pose(&id.leg, &q, Frame::Trunk).translation.vector;
-        worst = worst.max((a - b).norm());
-    }
-    Ok(worst)
-}
-
-/// Over `trials` noisy identifications of `leg` (noise `sigma`, 50 points per sweep): the RMS
-/// of (identified - true) / reported sigma for (a, alpha, b, theta) of each joint, the truth
-/// being the noise-free identification in the same conventions. Near 1 when the reported
-/// uncertainties are right; parameters fixed by convention (sigma 0, error 0) give 0.
-pub fn noisy_leg_scores(leg: &Leg, sigma: f64, trials: u64) -> Result<Vec<[f64; 4]>> {
-    let (truth, _) = simulate_identification(leg, 0.0, 50, 0)?;
-    let n = leg.joints.len();
-    let mut z2 = vec![[0.0; 4]; n];
-    for seed in 0..trials {
-        let (id, _) = simulate_identification(leg, sigma, 50, seed + 1)?;
-        let d = parameter_differences(&id.leg, &truth.leg)?;
-        for i in 0..n {
-            for k in 0..4 {
-                let s = id.sigmas[i][k];
-                if s > 0.0 {
-                    z2[i][k] += (d[i][k] / s).powi(2);
-                }
-            }
-        }
-    }
-    Ok(z2
-        .into_iter()
-        .map(|r| r.map(|x| (x / trials as f64).sqrt()))
-        .collect())
 }
 
 #[cfg(test)]
