@@ -52,6 +52,31 @@ best "maneuverability ik: 1,000,000-row twist CSV -> wheel commands" "$bin" mane
 "$bin" workspace -m data/tarantula.json --constrained --samples 1000000 --quiet -o "$work/cloud.csv"
 best "plot workspace: 1,000,000-point cloud -> PNG" "$bin" plot workspace "$work/cloud.csv" --out "$work/cloud.png"
 
+echo "== log export: 1,000,000 JointState messages of 16 joints, against the pure-Python rosbags library"
+# The peer: scripts/log_bench.py with rosbags from pip (in target/bench-venv) unless $PYTHON
+# names an interpreter that imports it. It also writes the bags (rosbags' writer).
+lpy=${PYTHON:-target/bench-venv/bin/python}
+if ! "$lpy" -c "import rosbags" 2>/dev/null; then
+  echo "bench: installing rosbags into target/bench-venv" >&2
+  { [ -x target/bench-venv/bin/python ] || python3 -m venv target/bench-venv; } >&2 \
+    && target/bench-venv/bin/python -m pip install -q rosbags numpy >&2 || true
+  lpy=target/bench-venv/bin/python
+fi
+if "$lpy" -c "import rosbags" 2>/dev/null; then
+  "$lpy" scripts/log_bench.py write "$work/bags" 1000000
+  for bag in joints-mcap joints-db3; do
+    export_cmd=("$bin" log export "$work/bags/$bag" -t /joint_states -m data/tarantula.json -q -o "$work/log.csv")
+    best "log export: $bag, 1,000,000 messages -> joint CSV" "${export_cmd[@]}"
+    rss=$( { /usr/bin/time -f %M "${export_cmd[@]}" >/dev/null; } 2>&1 | tail -1)
+    s=$(date +%s%N); "$lpy" scripts/log_bench.py export "$work/bags/$bag" "$work/peer.csv"; t=$(( $(date +%s%N) - s ))
+    same=differ; cmp -s "$work/log.csv" "$work/peer.csv" && same="the same table"
+    awk -v b="$bag" -v ns="$t" -v rss="$rss" -v same="$same" 'BEGIN {
+      printf "  peak memory of log export %.0f MiB; rosbags (one run) %.2f s, %s\n", rss / 1024, ns / 1e9, same }'
+  done
+else
+  echo "rosbags is not importable: no log export comparison"
+fi
+
 fi
 
 echo "== tracking: the 129-frame walk at 1280 x 1024 past a wall of 18, then 10, markers (all in view), whole process, decoding included"

@@ -14,6 +14,7 @@ pub mod identify;
 pub mod ik;
 pub mod io;
 pub mod joint_table;
+pub mod log;
 pub mod model;
 pub mod oom;
 pub mod path;

@@ -82,6 +82,18 @@ const EXAMPLES: &[(&[&str], &str)] = &[
   tarantula quintic -j leg1.theta1_deg=0:90 -j leg1.b2_m=0:0.3 --duration-s 2 | tarantula fk -m model.json --legs leg1",
     ),
     (
+        &["log"],
+        "tarantula log info run.mcap
+  tarantula log export run.mcap --topic /joint_states -m data/tarantula.json -o joints.csv",
+    ),
+    (&["log", "info"], "tarantula log info rosbag2_run/"),
+    (
+        &["log", "export"],
+        "tarantula log export run.mcap --topic /joint_states -m robot.urdf | tarantula fk -m robot.urdf
+  tarantula log export run.db3 --topic /tf --parent odom --child camera --chain -o camera.csv
+  tarantula log export run.mcap --topic /imu -o imu.csv",
+    ),
+    (
         &["workspace"],
         "tarantula workspace -m data/tarantula.json --legs leg1 --steps 20 --fix leg1.theta4_deg=0 -o leg1.csv
   tarantula workspace -m data/tarantula.json --constrained --psi-deg 10 --samples 200000 --drain-m 1.5,0.4,0.8 --summary s.json -o ws.csv",

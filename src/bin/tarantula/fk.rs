@@ -9,6 +9,7 @@ use tarantula::io::{
     Row, RowBuffer, RowKey, TableReader, TableWriter, pose_headers, stream_blocks,
 };
 use tarantula::joint_table::JointColumns;
+use tarantula::log::write::{CdrWriter, McapOut, TfFrames};
 use tarantula::model::Model;
 
 /// Forward kinematics of the selected legs for every row of a joint table.
@@ -46,6 +47,10 @@ pub struct Args {
     /// What to do with a row whose joint values are outside the limits.
     #[arg(long, value_enum, default_value_t = Limits::Error)]
     limits: Limits,
+    /// Also write an MCAP file: the model's URDF on /robot_description and every link's frame
+    /// on /tf for each row (needs a t_s column), to open in Foxglove beside the original log.
+    #[arg(long, value_name = "FILE")]
+    mcap: Option<String>,
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
@@ -98,6 +103,13 @@ pub fn run(args: Args) -> Result<()> {
         }
         header.extend(pose_headers(&format!("{}.", leg.name)));
     }
+    let (mut mcap, tf) = match &args.mcap {
+        Some(path) => {
+            let (out, frames) = mcap_output(path, &model, &legs, key.as_ref())?;
+            (Some(out), Some(frames))
+        }
+        None => (None, None),
+    };
     let mut out = TableWriter::create(args.output.as_deref())?;
     out.header(&header)?;
 
@@ -111,6 +123,7 @@ pub fn run(args: Args) -> Result<()> {
         psi,
         limits: args.limits,
         fields: header.len(),
+        tf: tf.as_ref(),
     };
     let mut out_of_limits = 0u64;
     stream_blocks(&mut table, &mut out, ROWS_PER_CHUNK, |rows| {
@@ -120,13 +133,21 @@ pub fn run(args: Args) -> Result<()> {
             .collect();
         let mut buffers = Vec::with_capacity(parts.len());
         for part in parts {
-            let (buffer, warned) = part?;
+            let (buffer, warned, tf) = part?;
             out_of_limits += warned;
             buffers.push(buffer);
+            if let Some(m) = mcap.as_mut() {
+                for (t, data) in tf {
+                    m.tf(t, &data)?;
+                }
+            }
         }
         Ok::<_, tarantula::Error>(buffers)
     })?;
     out.finish()?;
+    if let Some(m) = mcap {
+        m.finish()?;
+    }
     if out_of_limits > 0 {
         eprintln!("tarantula: warning: {out_of_limits} rows in all were outside the joint limits");
     }
@@ -149,17 +170,43 @@ struct Job<'a> {
     limits: Limits,
     /// Fields per output row.
     fields: usize,
+    /// The frames written to MCAP, if asked.
+    tf: Option<&'a TfFrames>,
 }
+
+/// The MCAP output of `--mcap` and the frames of the selected legs it gets.
+fn mcap_output(
+    path: &str,
+    model: &Model,
+    legs: &[usize],
+    key: Option<&RowKey>,
+) -> Result<(McapOut, TfFrames)> {
+    if !matches!(key, Some(RowKey::Time(_))) {
+        return Err(usage("--mcap needs a t_s column: the messages' times"));
+    }
+    let urdf = tarantula::urdf::write(model, 0.0)
+        .map_err(|e| eprintln!("tarantula: warning: no /robot_description in the MCAP file: {e}"))
+        .ok();
+    Ok((McapOut::create(path, urdf)?, TfFrames::new(model, legs)))
+}
+
+/// A row's `/tf` message: its time (ns) and its CDR.
+type TfMessage = (i64, Vec<u8>);
 
 impl Job<'_> {
     /// Formats the output rows of `rows`; returns them with the number of rows outside the
     /// limits (warned about on stderr, the first few of them).
-    fn compute(&self, rows: &[Row<'_>]) -> Result<(RowBuffer, u64), tarantula::Error> {
+    fn compute(
+        &self,
+        rows: &[Row<'_>],
+    ) -> Result<(RowBuffer, u64, Vec<TfMessage>), tarantula::Error> {
         let model = self.model;
         let mut q = vec![0.0; model.joint_count()];
         let mut frames = Vec::new();
         let mut buffer = RowBuffer::for_numbers(rows.len(), self.fields);
         let mut warned = 0;
+        let mut tf = Vec::new();
+        let mut cdr = CdrWriter::new();
         for row in rows {
             self.columns.read_row(row, model, self.psi, &mut q)?;
             if self.limits != Limits::Ignore {
@@ -189,8 +236,13 @@ impl Job<'_> {
                 }
             }
             buffer.end_row();
+            if let (Some(f), Some(RowKey::Time(c))) = (self.tf, self.key) {
+                let t = (row.value(c)? * 1e9).round() as i64;
+                f.encode(model, &q, t, &mut frames, &mut cdr);
+                tf.push((t, cdr.data.clone()));
+            }
         }
-        Ok((buffer, warned))
+        Ok((buffer, warned, tf))
     }
 }
 

@@ -9,6 +9,7 @@ mod fit_joint;
 mod fk;
 mod home;
 mod ik;
+mod log;
 mod maneuverability;
 mod model;
 mod plot;
@@ -82,6 +83,8 @@ enum Command {
     Plot(plot::Args),
     /// Robot models: check one, export it to URDF, write its DH table.
     Model(model::Args),
+    /// ROS 2 bags (MCAP, SQLite .db3): what they hold, a topic as a joint or pose table.
+    Log(log::Args),
     /// Shell completions for every subcommand (track's included), on stdout.
     Completions(docs::CompletionArgs),
     /// Manual pages (roff) of every subcommand (track's included).
@@ -113,6 +116,7 @@ fn main() -> ExitCode {
         Command::Track { args } => common::run_sibling("tarantula-track", &args),
         Command::Plot(a) => plot::run(a),
         Command::Model(a) => model::run(a),
+        Command::Log(a) => log::run(a),
         Command::Completions(a) => docs::completions(a, full_command()),
         Command::Man(a) => docs::man(a, full_command()),
     };
