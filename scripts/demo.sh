@@ -64,6 +64,17 @@ tarantula plot trajectory "$out/reconfigure-joints.csv" --out "$out/reconfigure-
 tarantula plot trajectory "$out/reconfigure-wheels.csv" --out "$out/reconfigure-wheels.png"
 tarantula plot pose "$out/reconfigure-frames.csv" --out "$out/reconfigure-pose.png"
 
+say "== A robot's log: ROS 2 bag -> joint table -> fk (and its frames back to MCAP) -> plots"
+# The bag stands for a robot's recording: a committed one that Foxglove's mcap-ros2-support
+# wrote (scripts/log_fixtures.py), copied as the log of this run.
+cp tests/fixtures/log/zstd.mcap "$out/robot-log.mcap"
+tarantula log info "$out/robot-log.mcap" --quiet > "$out/robot-log-info.txt"
+tarantula log export "$out/robot-log.mcap" --topic /joint_states -m "$model" -o "$out/robot-log-joints.csv" --quiet
+tarantula fk -m "$model" --frames all "$out/robot-log-joints.csv" -o "$out/robot-log-frames.csv" --mcap "$out/robot-log-fk.mcap"
+tarantula plot trajectory "$out/robot-log-joints.csv" --only leg1. --out "$out/robot-log-joints.png"
+tarantula plot pose "$out/robot-log-frames.csv" --out "$out/robot-log-pose.png"
+tarantula log export "$out/robot-log.mcap" --topic /tf --parent odom --child camera --chain -o "$out/robot-log-camera.csv" --quiet
+
 say "== Wheels: the trajectory test (4 m forward, steer 90 deg, 1 m) by odometry"
 awk 'BEGIN { print "t_s,vx_m_s,vy_m_s,omega_deg_s";
              for (i = 0; i <= 100; i++) { t = i / 10; if (t < 8) print t ",0,0.5,0"; else print t ",0.5,0,0" } }' \

@@ -63,7 +63,8 @@ def seconds(ns):
 
 def export(bag, out):
     index = {u: i for i, u in enumerate(URDF)}
-    scale = [180 / math.pi if r else 1.0 for r in REVOLUTE]
+    # SI -> deg as the toolkit divides, so that both write the same digits
+    scale = [math.pi / 180 if r else 1.0 for r in REVOLUTE]
     q = [0.0] * 16
     with AnyReader([Path(bag)], default_typestore=typestore) as reader, open(out, "w") as f:
         f.write("t_s," + ",".join(n + ("_deg" if r else "_m") for n, r in zip(NAMES, REVOLUTE)) + "\n")
@@ -73,7 +74,7 @@ def export(bag, out):
             for name, p in zip(m.name, m.position):
                 q[index[name]] = p
             t = m.header.stamp.sec * 10**9 + m.header.stamp.nanosec
-            f.write(seconds(t) + "," + ",".join(repr(float(v) * s) for v, s in zip(q, scale)) + "\n")
+            f.write(seconds(t) + "," + ",".join(repr(float(v) / s) for v, s in zip(q, scale)) + "\n")
 
 
 if __name__ == "__main__":

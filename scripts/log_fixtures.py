@@ -127,8 +127,13 @@ def fill_constraints(q, given):
     return q
 
 
-def random_q(rng):
-    return [rng.uniform(lo + 0.1 * (hi - lo), hi - 0.1 * (hi - lo)) for _, _, lo, hi in JOINTS]
+def random_q(rng, k=0):
+    """Joint values inside the limits that move smoothly with the message number `k` (the
+    random draws only keep the other topics' values as they were)."""
+    for _ in JOINTS:
+        rng.random()
+    return [lo + (hi - lo) * (0.5 + 0.4 * math.sin(0.15 * k + 0.7 * j))
+            for j, (_, _, lo, hi) in enumerate(JOINTS)]
 
 
 class JointTable:
@@ -227,7 +232,7 @@ def main_messages():
     table = JointTable()
     for k in range(30):
         ns = (T0 + 1) * NS + k * 100_000_000 + 123
-        q = random_q(rng)
+        q = random_q(rng, k)
         if k == 0:
             idx = list(range(0, 4))           # leg1 only: no row yet
         elif k == 1:
@@ -250,7 +255,7 @@ def main_messages():
     indep = [i for i, n in enumerate(NAMES) if n not in DEPENDENT]
     for k in range(5):
         ns = (T0 + 1) * NS + k * 200_000_000
-        q = random_q(rng)
+        q = random_q(rng, k)
         names = [NAMES[i] for i in indep]
         pos = [q[i] for i in indep]
         table.message(ns, names, pos, lambda n: n)
@@ -263,7 +268,7 @@ def main_messages():
     table = JointTable()
     for k in range(5):
         ns = (T0 + 2) * NS + k * 100_000_000
-        q = random_q(rng)
+        q = random_q(rng, k)
         names = list(vendor)
         rng.shuffle(names)
         pos = [q[NAMES.index(vendor[n])] for n in names]
@@ -415,7 +420,7 @@ def fault_messages():
     previous = None
     for k in range(24):
         ns = (T0 + 10) * NS + k * 100_000_000
-        q = random_q(rng)
+        q = random_q(rng, k)
         pos = list(q)
         n = list(names)
         if k == 5:

@@ -21,6 +21,9 @@ packages+=(libavcodec-dev libavformat-dev libavutil-dev libswscale-dev)
 missing=()
 # the scripts (demo, README and demo checks) use python3 and its standard library only
 packages+=(python3)
+# a C compiler and the C library's headers: the SQLite that rusqlite bundles, and zstd and lz4
+# for MCAP's compressed chunks, are compiled from source with the toolkit
+packages+=(gcc libc6-dev)
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
