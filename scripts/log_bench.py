@@ -61,6 +61,12 @@ def seconds(ns):
     return str(s) if f == 0 else f"{s}.{f:09d}".rstrip("0")
 
 
+def number(x):
+    """A number as the toolkit writes it: the shortest round trip, no `.0` on a whole one."""
+    r = repr(x)
+    return r[:-2] if r.endswith(".0") else r
+
+
 def export(bag, out):
     index = {u: i for i, u in enumerate(URDF)}
     # SI -> deg as the toolkit divides, so that both write the same digits
@@ -74,7 +80,7 @@ def export(bag, out):
             for name, p in zip(m.name, m.position):
                 q[index[name]] = p
             t = m.header.stamp.sec * 10**9 + m.header.stamp.nanosec
-            f.write(seconds(t) + "," + ",".join(repr(float(v) / s) for v, s in zip(q, scale)) + "\n")
+            f.write(seconds(t) + "," + ",".join(number(float(v) / s) for v, s in zip(q, scale)) + "\n")
 
 
 if __name__ == "__main__":

@@ -479,3 +479,58 @@ fn fk_writes_the_frames_to_mcap() {
     }
     assert!(Path::new(&mcap).exists());
 }
+
+/// A long export draws a progress bar on a terminal (util-linux's `script` gives it one),
+/// none with `--quiet` or on a pipe.
+#[cfg(unix)]
+#[test]
+fn a_long_export_shows_a_progress_bar_on_a_terminal() {
+    let dir = tempfile::tempdir().unwrap();
+    let joints = dir.path().join("joints.csv");
+    let mut text = String::from("t_s,leg1.theta1_deg,leg1.b2_m,leg1.theta3_deg,leg1.theta4_deg\n");
+    for k in 0..300_000 {
+        text += &format!("{},{},0.2,-30,{}\n", k as f64 * 1e-3, k % 180, k % 360);
+    }
+    std::fs::write(&joints, text).unwrap();
+    let bag = dir.path().join("fk.mcap");
+    let mut c = bin();
+    c.args([
+        "fk",
+        "-m",
+        MODEL,
+        "--legs",
+        "leg1",
+        "-o",
+        "/dev/null",
+        "--mcap",
+    ])
+    .arg(&bag)
+    .arg(&joints);
+    runs(c);
+    let bin = env!("CARGO_BIN_EXE_tarantula");
+    let args = format!(
+        "'{bin}' log export '{}' -t /tf --parent trunk --child leg1_link1 -o /dev/null",
+        bag.display()
+    );
+    let terminal = |extra: &str| {
+        let run = std::process::Command::new("script")
+            .args(["-qec", &format!("{args}{extra}"), "/dev/null"])
+            .env("TERM", "xterm")
+            .env("COLUMNS", "100")
+            .output()
+            .unwrap();
+        assert!(run.status.success());
+        String::from_utf8_lossy(&run.stdout).to_string()
+    };
+    let shown = terminal("");
+    assert!(
+        shown.contains("log export") && shown.contains('\u{1b}') && shown.contains('/'),
+        "{shown:?}"
+    );
+    assert_eq!(terminal(" -q"), "");
+    let piped = std::process::Command::new("sh")
+        .args(["-c", &args])
+        .output()
+        .unwrap();
+    assert!(piped.status.success() && piped.stderr.is_empty());
+}

@@ -142,18 +142,16 @@ impl Cursor<'_> {
                     continue;
                 }
                 Shape::Array(n) => n,
-                Shape::Seq => {
-                    let n = self.u32(f.node)? as usize;
-                    // every element takes at least a byte: a count past the end is damage
-                    if n > self.data.len() - self.pos {
-                        return Err(self.fail(
-                            f.node,
-                            &format!("a sequence of {n} elements is longer than the data"),
-                        ));
-                    }
-                    n
-                }
+                Shape::Seq => self.u32(f.node)? as usize,
             };
+            // every element takes at least a byte (a message without fields too): a count
+            // past the end is damage
+            if count > self.data.len() - self.pos {
+                return Err(self.fail(
+                    f.node,
+                    &format!("{count} elements do not fit in the data left"),
+                ));
+            }
             out.push(Item {
                 node: f.node,
                 value: Value::Len(count as u32),
@@ -264,5 +262,22 @@ mod tests {
         );
         assert!(decode(&tree, &d[..d.len() - 5], &mut items).is_err());
         assert!(decode(&tree, &[1, 2, 3], &mut items).is_err());
+    }
+
+    /// Counts that cannot fit the data are damage, found before any loop over them.
+    #[test]
+    fn counts_past_the_data_are_refused() {
+        let tree = expand("p/T", "E[1000000000000] e\n===\nMSG: p/E\n").unwrap();
+        let mut items = Vec::new();
+        let e = decode(&tree, &[0, 1, 0, 0, 1, 2], &mut items).unwrap_err();
+        assert!(e.contains("1000000000000 elements do not fit"), "{e}");
+        let tree = expand("p/S", "float64[] v\n").unwrap();
+        let mut d = vec![0u8, 1, 0, 0];
+        d.extend(u32::MAX.to_le_bytes());
+        assert!(decode(&tree, &d, &mut items).is_err());
+        // an empty message is one byte, as rosidl makes it
+        let tree = expand("p/U", "E a\nuint8 b\n===\nMSG: p/E\n").unwrap();
+        decode(&tree, &[0, 1, 0, 0, 0, 7], &mut items).unwrap();
+        assert_eq!(items[1].value, Value::UInt(7));
     }
 }

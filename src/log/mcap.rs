@@ -14,6 +14,9 @@ use std::path::Path;
 /// Bytes read from the file at a time.
 const READ_BYTES: usize = 1 << 20;
 
+/// The longest record (or chunk) read, 4 GiB: a longer length is damage, not a record.
+const RECORD_LIMIT: usize = 1 << 32;
+
 /// The schemas and channels of one file, by their ids in it.
 #[derive(Default)]
 struct Ids {
@@ -33,7 +36,8 @@ pub fn read(
     let mut file = std::fs::File::open(path).map_err(|e| Error::io(name, e))?;
     let options = LinearReaderOptions::default()
         .with_emit_chunks(chunks)
-        .with_validate_chunk_crcs(true);
+        .with_validate_chunk_crcs(true)
+        .with_record_length_limit(RECORD_LIMIT);
     let mut reader = LinearReader::new_with_options(options);
     let mut ids = Ids::default();
     let mut read = 0u64;

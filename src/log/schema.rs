@@ -246,7 +246,15 @@ fn expand_type(
             format!("no definition of '{name}' in the bag, and it is not a standard type")
         })?,
     };
-    let raw = parse_fields(name, text)?;
+    let mut raw = parse_fields(name, text)?;
+    if raw.is_empty() {
+        // rosidl gives a message without fields one byte (`std_msgs/msg/Empty`)
+        raw.push(RawField {
+            name: "structure_needs_at_least_one_member".into(),
+            ty: "uint8".into(),
+            shape: Shape::One,
+        });
+    }
     let package = name.split('/').next().unwrap_or("");
     stack.push(name.to_string());
     let mut fields = Vec::with_capacity(raw.len());

@@ -444,7 +444,24 @@ pub fn export(
         header_stamp: None,
         early: Vec::new(),
     };
-    let mut warnings = bag.read(&mut e, false)?;
+    // the mappers' messages name the topic: the bag's name goes before it
+    let mut warnings = bag.read(&mut e, false).map_err(|err| match err {
+        Error::Input { location, message } if location.file.is_none() => Error::Input {
+            location: Location {
+                file: Some(bag.name.clone()),
+                ..location
+            },
+            message,
+        },
+        Error::Usage { location, message } if location.file.is_none() => Error::Usage {
+            location: Location {
+                file: Some(bag.name.clone()),
+                ..location
+            },
+            message,
+        },
+        other => other,
+    })?;
     let at = || Location::file(bag.name.clone()).at_field(options.topic.clone());
     if e.tree.is_none() {
         let on_topic: Vec<&str> = e
