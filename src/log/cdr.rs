@@ -30,19 +30,6 @@ pub enum Value {
     Len(u32),
 }
 
-impl Value {
-    /// The value as a number (text, bytes and lengths are not).
-    pub fn number(&self) -> Option<f64> {
-        match *self {
-            Value::Float(v) => Some(v),
-            Value::Int(v) => Some(v as f64),
-            Value::UInt(v) => Some(v as f64),
-            Value::Time(s, ns) => Some(s as f64 + f64::from(ns) * 1e-9),
-            _ => None,
-        }
-    }
-}
-
 /// What went wrong in a message: where the data ran out or held something unexpected.
 pub type DecodeError = String;
 

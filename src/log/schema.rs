@@ -43,16 +43,6 @@ impl Prim {
             _ => return None,
         })
     }
-
-    /// The size of one value in CDR (its alignment too); 4 for a string's length.
-    pub fn size(self) -> usize {
-        match self {
-            Prim::Bool | Prim::I8 | Prim::U8 => 1,
-            Prim::I16 | Prim::U16 => 2,
-            Prim::I32 | Prim::U32 | Prim::F32 | Prim::String => 4,
-            Prim::I64 | Prim::U64 | Prim::F64 => 8,
-        }
-    }
 }
 
 /// How many values a field holds.
@@ -85,12 +75,10 @@ pub enum Ty {
 }
 
 /// A field's place in the tree: its dotted path from the root (`pose.position.x`; the fields
-/// of a sequence's elements under the sequence's name) and whether it is inside a sequence
-/// or array of messages.
+/// of a sequence's elements under the sequence's name).
 #[derive(Debug, Clone)]
 pub struct Node {
     pub path: String,
-    pub repeated: bool,
 }
 
 /// A message type expanded into its tree of fields.
@@ -224,7 +212,7 @@ pub fn expand(name: &str, text: &str) -> Result<Tree, String> {
         nodes: Vec::new(),
     };
     let mut stack = Vec::new();
-    tree.fields = expand_type(&root, "", false, &defs, &mut tree.nodes, &mut stack)?;
+    tree.fields = expand_type(&root, "", &defs, &mut tree.nodes, &mut stack)?;
     Ok(tree)
 }
 
@@ -232,7 +220,6 @@ pub fn expand(name: &str, text: &str) -> Result<Tree, String> {
 fn expand_type(
     name: &str,
     prefix: &str,
-    repeated: bool,
     defs: &HashMap<String, String>,
     nodes: &mut Vec<Node>,
     stack: &mut Vec<String>,
@@ -265,10 +252,7 @@ fn expand_type(
             format!("{prefix}.{}", f.name)
         };
         let node = nodes.len() as u32;
-        nodes.push(Node {
-            path: path.clone(),
-            repeated,
-        });
+        nodes.push(Node { path: path.clone() });
         let ty = if let Some(p) = Prim::parse(&f.ty) {
             Ty::Prim(p)
         } else if f.ty == "wstring" {
@@ -286,8 +270,7 @@ fn expand_type(
             if sub == "builtin_interfaces/msg/Time" || sub == "builtin_interfaces/msg/Duration" {
                 Ty::Time
             } else {
-                let inner = repeated || f.shape != Shape::One;
-                Ty::Msg(expand_type(&sub, &path, inner, defs, nodes, stack)?)
+                Ty::Msg(expand_type(&sub, &path, defs, nodes, stack)?)
             }
         };
         fields.push(Field {

@@ -156,9 +156,8 @@ fn export(args: ExportArgs) -> Result<()> {
     };
     let out = TableWriter::create(args.output.as_deref())?;
     let bar = byte_progress(bag.size(), args.quiet, "log export");
-    let report = table::export(&bag, &options, out, &mut |b| bar.set_position(b));
+    let warnings = table::export(&bag, &options, out, &mut |b| bar.set_position(b));
     bar.finish_and_clear();
-    let report = report?;
-    warn(&report.warnings);
+    warn(&warnings?);
     Ok(())
 }

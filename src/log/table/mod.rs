@@ -52,14 +52,6 @@ pub struct Options {
     pub chain: bool,
 }
 
-/// What an export did.
-#[derive(Debug, Default)]
-pub struct Report {
-    pub rows: u64,
-    pub messages: u64,
-    pub warnings: Vec<String>,
-}
-
 /// One decoded message, as the mappers see it.
 pub struct Message<'a> {
     pub items: &'a [Item],
@@ -76,7 +68,7 @@ pub struct Message<'a> {
 pub trait Mapper {
     /// The column names after `t_s`; `None` until the first message for a flattened type.
     fn header(&self) -> Option<Vec<String>>;
-    /// Appends the rows of `m` to `rows` (each its `t_s` included); returns how many.
+    /// Appends the rows of `m` to `rows` (each with its `t_s`).
     fn rows(&mut self, m: &Message<'_>, rows: &mut Rows) -> Result<()>;
     /// Warnings gathered, told at the end.
     fn warnings(&self) -> Vec<String>;
@@ -91,7 +83,7 @@ pub struct Rows {
     row: RowBuffer,
     previous: Vec<u8>,
     last: Option<i64>,
-    pub count: u64,
+    count: u64,
     older: u64,
     first_older: Option<u64>,
     same_stamp: u64,
@@ -418,13 +410,14 @@ fn tree_of(c: &Channel) -> Result<Tree> {
         .map_err(|e| Error::input(Location::default().at_field(c.topic.clone()), e))
 }
 
-/// Exports the topic `options.topic` of `bag` to `out`, telling `progress` the bytes read.
+/// Exports the topic `options.topic` of `bag` to `out`, telling `progress` the bytes read;
+/// returns the warnings (a file cut off, the rows and messages counted as faults).
 pub fn export(
     bag: &Bag,
     options: &Options,
     out: TableWriter,
     progress: &mut dyn FnMut(u64),
-) -> Result<Report> {
+) -> Result<Vec<String>> {
     let mut e = Export {
         options,
         topics: Vec::new(),
@@ -523,9 +516,5 @@ pub fn export(
         .take()
         .expect("the output once rows are written")
         .commit()?;
-    Ok(Report {
-        rows: e.rows.count,
-        messages: e.messages,
-        warnings,
-    })
+    Ok(warnings)
 }
