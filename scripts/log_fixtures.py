@@ -168,7 +168,7 @@ class JointTable:
         self.last = row
 
 
-# ---------------------------------------------------------------- pose helpers
+# ---------------------------------------------------------------- poses and quaternions
 
 def random_quaternion(rng):
     q = [rng.gauss(0, 1) for _ in range(4)]
