@@ -197,11 +197,51 @@ fn every_marker_on_the_real_photos_reads_back_its_code() {
                 .zip(&placed.ideal)
                 .map(|(a, b)| (a - b).norm())
                 .fold(0.0, f64::max);
-            assert!(moved < 0.05, "{at}: {moved} px");
+            // 0.05 px for all but img_02's id 0 (21 x 16 px, cells of 2.6 px): 0.068 px
+            assert!(moved < 0.07, "{at}: {moved} px");
             assert!(reads(&again.ideal, d.id), "{at}");
             checked += 1;
         }
     }
-    // 17 + 13 + 35 tutorial markers and 67 on the ChArUco photos: 132 when measured
-    assert!(checked >= 100, "{checked} markers");
+    // 17 + 13 + 35 tutorial markers and 68 on the ChArUco photos, as OpenCV 5.1 finds them
+    assert_eq!(checked, 133, "markers");
+}
+
+/// Every marker OpenCV 5.1's detector finds on the real photographs is found, and nothing
+/// else: the ids it gives (`scripts/vision_opencv_ids.py`, OpenCV 5.1.0, default parameters).
+/// `img_02.jpg`'s id 0, 21 x 16 px, whose contour OpenCV 4.6 finds but whose bits it misreads,
+/// is found by the second look at the candidates OpenCV 4.6 rejects.
+#[test]
+fn every_marker_opencv_5_finds_on_the_real_photos_is_found() {
+    let all = |n: u32| (0..n).collect::<Vec<u32>>();
+    for (file, dict, ids) in [
+        ("data/real/choriginal.jpg", "DICT_6X6_250", all(17)),
+        (
+            "data/real/chocclusion_original.jpg",
+            "DICT_6X6_250",
+            vec![0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 12, 15],
+        ),
+        (
+            "data/real/gboriginal.png",
+            "data/real/tutorial_dict.yml",
+            all(35),
+        ),
+        ("data/real/img_00.jpg", "DICT_6X6_250", all(17)),
+        ("data/real/img_01.jpg", "DICT_6X6_250", all(17)),
+        ("data/real/img_02.jpg", "DICT_6X6_250", all(17)),
+        ("data/real/img_03.jpg", "DICT_6X6_250", all(17)),
+    ] {
+        let (_, _, _, found) = photo(file, dict);
+        let got: Vec<u32> = found.iter().map(|d| d.id).collect();
+        assert_eq!(got, ids, "{file}");
+    }
+    // img_02's id 0 where OpenCV 5.1 puts it: (260, 83), (281, 84), (280, 100), (259, 99)
+    let (_, _, _, found) = photo("data/real/img_02.jpg", "DICT_6X6_250");
+    let expected = [(260.0, 83.0), (281.0, 84.0), (280.0, 100.0), (259.0, 99.0)];
+    for (c, e) in found[0].corners.iter().zip(expected) {
+        assert!(
+            (c.x - e.0).abs() < 1.5 && (c.y - e.1).abs() < 1.5,
+            "{c} vs {e:?}"
+        );
+    }
 }

@@ -29,10 +29,63 @@ pub fn shows_marker(
     if dict.check_id(id).is_err() {
         return false;
     }
-    let Some(to_image) = SquareToQuad::new(ideal) else {
-        return false;
-    };
+    cell_levels(image, camera, ideal, dict.bits() + 2)
+        .is_some_and(|levels| shows(&levels, dict, id, min_contrast))
+}
+
+/// The one marker of `dict` that the quadrilateral `ideal` (ideal px, any corner first, in
+/// the order of a marker's corners) shows in one of its four rotations, by
+/// [`shows_marker`]'s test, with its corners in OpenCV order; `None` when none or several do.
+pub fn identify(
+    image: &Gray,
+    camera: &Camera,
+    ideal: &[Point2<f64>; 4],
+    dict: &Dictionary,
+    min_contrast: f64,
+) -> Option<(u32, [Point2<f64>; 4])> {
     let n = dict.bits() + 2;
+    let mut hit = None;
+    for turn in 0..4 {
+        let corners = [0, 1, 2, 3].map(|k| ideal[(k + turn) % 4]);
+        let levels = cell_levels(image, camera, &corners, n)?;
+        // every cell of a marker's border is darker than its white cells: a quadrilateral
+        // whose border has a cell as bright as any inside shows none (a chessboard square)
+        let border = |k: usize| {
+            let (row, col) = (k / n, k % n);
+            row == 0 || col == 0 || row == n - 1 || col == n - 1
+        };
+        let (dark, bright) = (0..n * n).fold((f64::NEG_INFINITY, f64::NEG_INFINITY), |acc, k| {
+            if border(k) {
+                (acc.0.max(levels[k]), acc.1)
+            } else {
+                (acc.0, acc.1.max(levels[k]))
+            }
+        });
+        if dark >= bright {
+            continue;
+        }
+        for id in 0..dict.len() as u32 {
+            if shows(&levels, dict, id, min_contrast) {
+                if hit.is_some() {
+                    return None;
+                }
+                hit = Some((id, corners));
+            }
+        }
+    }
+    hit
+}
+
+/// The grey level of every cell of an `n` x `n` marker with these corners (ideal px, OpenCV
+/// order): the mean of four points around its middle (through the camera's distortion), row
+/// by row; `None` unless the corners span a strictly convex quadrilateral.
+fn cell_levels(
+    image: &Gray,
+    camera: &Camera,
+    ideal: &[Point2<f64>; 4],
+    n: usize,
+) -> Option<Vec<f64>> {
+    let to_image = SquareToQuad::new(ideal)?;
     let cell = 1.0 / n as f64;
     let read = |row: usize, col: usize| -> f64 {
         let (u0, v0) = ((col as f64 + 0.5) * cell, (row as f64 + 0.5) * cell);
@@ -44,24 +97,23 @@ pub fn shows_marker(
         }
         sum / 4.0
     };
-    // The cells' levels, and the mean level of the white and the black ones.
-    let mut levels = [0.0f64; 16 * 16];
-    if n * n > levels.len() {
-        return false;
-    }
+    Some((0..n * n).map(|k| read(k / n, k % n)).collect::<Vec<f64>>())
+}
+
+/// Whether cell levels (row by row) show marker `id`: the cells that should be white and
+/// those that should be black differ by at least `min_contrast` on average, and every cell
+/// lies on its own side of the level halfway between them.
+fn shows(levels: &[f64], dict: &Dictionary, id: u32, min_contrast: f64) -> bool {
+    let n = dict.bits() + 2;
     let (mut white, mut black) = ((0.0, 0usize), (0.0, 0usize));
-    for row in 0..n {
-        for col in 0..n {
-            let v = read(row, col);
-            levels[row * n + col] = v;
-            let class = if dict.white(id, row, col) {
-                &mut white
-            } else {
-                &mut black
-            };
-            class.0 += v;
-            class.1 += 1;
-        }
+    for (k, &v) in levels.iter().enumerate() {
+        let class = if dict.white(id, k / n, k % n) {
+            &mut white
+        } else {
+            &mut black
+        };
+        class.0 += v;
+        class.1 += 1;
     }
     if white.1 == 0 || black.1 == 0 {
         return false;
@@ -71,7 +123,10 @@ pub fn shows_marker(
         return false;
     }
     let middle = 0.5 * (white + black);
-    (0..n * n).all(|k| (levels[k] > middle) == dict.white(id, k / n, k % n))
+    levels
+        .iter()
+        .enumerate()
+        .all(|(k, &v)| (v > middle) == dict.white(id, k / n, k % n))
 }
 
 /// The projective map of the unit square onto a quadrilateral: (0, 0), (1, 0), (1, 1),

@@ -2,8 +2,10 @@
 //! window scaled to the marker (as OpenCV 4.7 and later do), or left for the edge-fitted
 //! corners of [`crate::markers::corners`].
 
+use crate::camera::Camera;
 use crate::cv;
 use crate::image::Gray;
+use crate::markers::code;
 use crate::markers::dictionary::Dictionary;
 use nalgebra::Point2;
 use opencv::core::{Point2f, Ptr, Vector};
@@ -18,6 +20,9 @@ pub struct Detection {
     /// Corners in pixels of the (distorted) image.
     pub corners: [Point2<f64>; 4],
 }
+
+/// A quadrilateral's four corners, px.
+type Quad = [Point2<f64>; 4];
 
 /// How the detector places corners.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -98,6 +103,10 @@ pub fn region_window(side_px: f64, cells: usize) -> i32 {
     w | 1
 }
 
+/// The contrast between a marker's white and black cells the second look asks for, grey
+/// levels (the edge fit's own, [`crate::markers::corners::EdgeOptions::min_contrast`]).
+const SECOND_LOOK_MIN_CONTRAST: f64 = 20.0;
+
 /// OpenCV 4.6's default `minMarkerDistanceRate`.
 const OPENCV_MIN_MARKER_DISTANCE_RATE: f64 = 0.05;
 
@@ -131,6 +140,8 @@ pub fn same_marker(a: &Detection, b: &Detection) -> bool {
 /// build one per thread (cheap).
 pub struct Detector {
     dictionary: Ptr<opencv::aruco::Dictionary>,
+    /// The dictionary, for the second look at the candidates OpenCV rejects.
+    codes: Dictionary,
     params: Ptr<opencv::aruco::DetectorParameters>,
     /// The same parameters with one threshold window, set for each search region.
     region_params: std::cell::RefCell<Ptr<opencv::aruco::DetectorParameters>>,
@@ -152,6 +163,7 @@ impl Detector {
         region_params.set_min_marker_distance_rate(min_marker_distance_rate(dict.bits() + 2));
         Ok(Detector {
             dictionary: dict.to_opencv()?,
+            codes: dict.clone(),
             params,
             region_params: std::cell::RefCell::new(region_params),
             n_markers: dict.len(),
@@ -175,7 +187,12 @@ impl Detector {
     /// [`same_marker`]; two markers sharing an id are both kept).
     pub fn detect(&self, image: &Gray) -> Result<Vec<Detection>> {
         let m = image.as_mat()?;
-        let mut found = self.detect_raw(&m, &self.params)?;
+        let (mut found, rejected) = self.detect_with_rejected(&m, &self.params)?;
+        let more = self.second_look(image, &m, &found, &rejected)?;
+        if !more.is_empty() {
+            found.extend(more);
+            found.sort_by_key(|d| d.id);
+        }
         if let Refinement::Subpix(max) = self.refinement {
             for d in &mut found {
                 d.corners = subpix(&m, &d.corners, subpix_window(&d.corners, self.cells, max))?;
@@ -241,6 +258,56 @@ impl Detector {
         image: &impl opencv::core::ToInputArray,
         params: &Ptr<opencv::aruco::DetectorParameters>,
     ) -> Result<Vec<Detection>> {
+        Ok(self.detect_with_rejected(image, params)?.0)
+    }
+
+    /// A second look at the quadrilaterals OpenCV 4.6 found but could not decode, away from
+    /// the markers it found: each is placed by cornerSubPix (the window of
+    /// [`Refinement::Subpix`], at least 2 px) and taken as the one marker whose code its cells show in every
+    /// cell ([`code::identify`]). OpenCV 4.6 reads a marker's bits from a warped copy of its
+    /// contour, which on cells of 2-3 px (`img_02`'s id 0: 21 x 16 px) misreads a few; OpenCV
+    /// 5.1 finds it.
+    fn second_look(
+        &self,
+        image: &Gray,
+        m: &impl opencv::core::ToInputArray,
+        found: &[Detection],
+        rejected: &[Quad],
+    ) -> Result<Vec<Detection>> {
+        let pixels = Camera::pinhole(image.width as u32, image.height as u32, 1.0, 1.0, 0.0, 0.0);
+        let centre = |c: &[Point2<f64>; 4]| {
+            Point2::from((c[0].coords + c[1].coords + c[2].coords + c[3].coords) / 4.0)
+        };
+        let mut more: Vec<Detection> = Vec::new();
+        for quad in rejected {
+            let (at, side) = (centre(quad), mean_side(quad));
+            let explained =
+                |d: &Detection| (centre(&d.corners) - at).norm() < mean_side(&d.corners).max(side);
+            if found.iter().chain(&more).any(explained) {
+                continue;
+            }
+            // at least 2 px each way: the contour's corners may be a pixel off
+            let placed = subpix(m, quad, subpix_window(quad, self.cells, 5).max(2))?;
+            if let Some((id, corners)) = code::identify(
+                image,
+                &pixels,
+                &placed,
+                &self.codes,
+                SECOND_LOOK_MIN_CONTRAST,
+            ) {
+                more.push(Detection { id, corners });
+            }
+        }
+        Ok(more)
+    }
+
+    /// The detector's unrefined corners with these parameters, and the quadrilaterals it
+    /// rejected.
+    fn detect_with_rejected(
+        &self,
+        image: &impl opencv::core::ToInputArray,
+        params: &Ptr<opencv::aruco::DetectorParameters>,
+    ) -> Result<(Vec<Detection>, Vec<Quad>)> {
         let what = "detecting markers";
         let mut corners = Vector::<Vector<Point2f>>::new();
         let mut ids = Vector::<i32>::new();
@@ -273,7 +340,17 @@ impl Detector {
                 kept.push(d);
             }
         }
-        Ok(kept)
+        let rejected = rejected
+            .iter()
+            .filter(|c| c.len() == 4)
+            .map(|c| {
+                [0, 1, 2, 3].map(|k| {
+                    let p = c.get(k).unwrap_or_default();
+                    Point2::new(f64::from(p.x), f64::from(p.y))
+                })
+            })
+            .collect();
+        Ok((kept, rejected))
     }
 }
 
