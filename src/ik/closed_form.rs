@@ -182,6 +182,14 @@ impl Rprr {
         Some((phi, miss))
     }
 
+    /// An upper bound of the contact's distance from the trunk origin (m) for slide values
+    /// within `[min, max]`: `|o| + |u + q2 v| + |w| + |along|`, the middle term largest at an
+    /// end of the stroke (infinite for an unbounded slide).
+    pub fn farthest(&self, min: f64, max: f64) -> f64 {
+        let arm = |q2: f64| (self.u + q2 * self.v).norm();
+        self.o.norm() + arm(min).max(arm(max)) + self.w.norm() + self.along.abs()
+    }
+
     /// The distal vector `w` turned by `phi` (in the plane), what [`Rprr::position`] needs.
     pub fn distal(&self, phi: f64) -> Vector2<f64> {
         rot(phi) * self.w

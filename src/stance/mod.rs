@@ -6,8 +6,8 @@
 //! The search runs over the independent proximal joint and the trunk's lateral position and
 //! height: for each, every leg's slide is solved in closed form ([`crate::ik::closed_form`]) so
 //! that its wheel lands on a pavement, and the candidate is scored or rejected with its
-//! reason. A coarse grid is refined around the best candidate until the steps are below 1e-6
-//! of the ranges.
+//! reason. A coarse grid is refined around the best candidate of each set of pavements the
+//! wheels stand on until the steps are below 1e-10 of the ranges; the best of those wins.
 
 pub mod profile;
 
@@ -181,6 +181,13 @@ impl<'a> Planner<'a> {
                     leg.name, a.x, a.y, a.z
                 )));
             }
+            let slide = &leg.joints[1];
+            if !(slide.min.is_finite() && slide.max.is_finite()) {
+                return Err(Error::geometry(format!(
+                    "leg '{}': '{}' needs finite limits to search between",
+                    leg.name, slide.name
+                )));
+            }
             let s0 = rprr.steering(0.0);
             axis_sign = if s0.z >= 0.0 { 1.0 } else { -1.0 };
             let offset = model.leg_offset(l);
@@ -237,10 +244,17 @@ impl<'a> Planner<'a> {
         options: &Options,
     ) -> std::result::Result<(Stance, Rejections), (Miss, Rejections)> {
         let (xmin, xmax, zmin, zmax) = profile.bounds();
+        // no wheel is farther below the trunk origin than this: the trunk is never higher
         let reach = self
             .legs
             .iter()
-            .map(|l| l.solver.scale())
+            .map(|l| {
+                let slide = &l.solver.leg().joints[1];
+                l.solver
+                    .rprr()
+                    .expect("closed form checked")
+                    .farthest(slide.min, slide.max)
+            })
             .fold(0.0, f64::max);
         let lo = [self.range.0, xmin, zmin];
         let hi = [self.range.1, xmax, zmax + reach];
@@ -260,13 +274,17 @@ impl<'a> Planner<'a> {
             searched: outcomes.len() as u64,
             ..Default::default()
         };
-        let mut best: Option<(Stance, [f64; 3])> = None;
+        // the best of each set of pavements the wheels stand on: each its own basin
+        let mut best: Vec<(Vec<usize>, Stance, [f64; 3])> = Vec::new();
         let mut closest: Option<(Miss, [f64; 3])> = None;
         for (c, o) in coarse.iter().zip(outcomes) {
             match o {
                 Outcome::Fits(s) => {
-                    if best.as_ref().is_none_or(|b| s.score > b.0.score) {
-                        best = Some((*s, *c));
+                    let on: Vec<usize> = s.legs.iter().map(|l| l.segment).collect();
+                    match best.iter_mut().find(|b| b.0 == on) {
+                        Some(b) if s.score > b.1.score => (b.1, b.2) = (*s, *c),
+                        Some(_) => {}
+                        None => best.push((on, *s, *c)),
                     }
                 }
                 Outcome::Rejected { reason, miss } => {
@@ -281,14 +299,17 @@ impl<'a> Planner<'a> {
             }
         }
         let step: [f64; 3] = std::array::from_fn(|k| (hi[k] - lo[k]) / (COARSE - 1) as f64);
-        match (best, closest) {
-            (Some((s, at)), _) => {
-                let s = self.refine(at, step, s, |c| match self.evaluate(profile, options, c) {
+        let refined = best
+            .into_iter()
+            .map(|(_, s, at)| {
+                self.refine(at, step, s, |c| match self.evaluate(profile, options, c) {
                     Outcome::Fits(s) => Some((s.score, *s)),
                     Outcome::Rejected { .. } => None,
-                });
-                Ok((s, rejections))
-            }
+                })
+            })
+            .max_by(|a, b| a.score.total_cmp(&b.score));
+        match (refined, closest) {
+            (Some(s), _) => Ok((s, rejections)),
             (None, Some((m, at))) => {
                 let m = self.refine(at, step, m, |c| match self.evaluate(profile, options, c) {
                     Outcome::Rejected { miss, .. } => Some((-miss.distance, miss)),
@@ -301,7 +322,7 @@ impl<'a> Planner<'a> {
     }
 
     /// Refines the best of a coarse grid (at `at`, grid steps `step`): a finer grid one step
-    /// either side of the best so far, until the steps are below 1e-6 of the coarse grid's span.
+    /// either side of the best so far, until the steps are below 1e-10 of the coarse grid's span.
     /// `eval` scores a candidate (higher is better) or drops it.
     fn refine<T: Send>(
         &self,
@@ -313,7 +334,7 @@ impl<'a> Planner<'a> {
         const FINE: usize = 9;
         let span = step.map(|s| s * 24.0);
         let mut score = eval(&at).map_or(f64::NEG_INFINITY, |e| e.0);
-        while (0..3).any(|k| step[k] > 1e-6 * span[k]) {
+        while (0..3).any(|k| step[k] > 1e-10 * span[k]) {
             let lo: [f64; 3] = std::array::from_fn(|k| at[k] - step[k]);
             let found = (0..FINE * FINE * FINE)
                 .into_par_iter()
