@@ -21,6 +21,8 @@ use crate::model::{Leg, Model};
 use closed_form::{Roll, Rprr};
 use nalgebra::Vector3;
 pub use numeric::{Bounds, Dependent, Goal, Miss};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 use std::f64::consts::{PI, TAU};
 
 /// Where the wheel contact must be.
@@ -62,6 +64,21 @@ pub struct Solution {
     pub status: Status,
     /// What remains between the answer and the target.
     pub miss: Miss,
+    /// Reached, but not from the reference (the previous row's answer): the numerical
+    /// solver found no answer on the reference's branch and took one from another start.
+    pub branch: bool,
+}
+
+impl Solution {
+    /// The status as the `ik` table writes it: [`Status::name`], or `branch` for an answer
+    /// on another branch than the reference's.
+    pub fn status_name(&self) -> &'static str {
+        if self.branch && self.status == Status::Ok {
+            "branch"
+        } else {
+            self.status.name()
+        }
+    }
 }
 
 /// Which solver to use.
@@ -111,8 +128,15 @@ impl Fixed {
     }
 }
 
-/// Restarts of the numerical solver from spread joint values when the reference fails.
-const RESTARTS: usize = 12;
+/// Starts of the numerical solver when the reference fails: spread over the limits by a
+/// Kronecker sequence, then drawn at random within them (seeded: the same every solve).
+const SPREAD_STARTS: usize = 12;
+const RANDOM_STARTS: usize = 200;
+const RANDOM_SEED: u64 = 0x7a72_616e_7475_6c61;
+/// Iterations from each start (as `ik_LM`'s 30 a search: a start that has not converged by
+/// then seldom does), and for refining the nearest miss when no start reaches the target.
+const START_ITERATIONS: usize = 30;
+const POLISH_ITERATIONS: usize = 500;
 /// Orientation tolerance (rad).
 const ANGLE_TOLERANCE: f64 = 1e-9;
 
@@ -123,6 +147,13 @@ impl<'a> LegSolver<'a> {
         let l = &model.legs[leg];
         let offset = model.leg_offset(leg);
         let n = l.joints.len();
+        if n > numeric::MAX_JOINTS {
+            return Err(Error::geometry(format!(
+                "leg '{}' has {n} joints; inverse kinematics handles up to {}",
+                l.name,
+                numeric::MAX_JOINTS
+            )));
+        }
         let local = |j: usize| (offset..offset + n).contains(&j).then(|| j - offset);
         let mut dependent: Vec<Dependent> = model
             .constraints
@@ -368,6 +399,7 @@ impl<'a> LegSolver<'a> {
                 distance: 0.0,
                 angle: 0.0,
             },
+            branch: false,
         })
     }
 
@@ -404,76 +436,105 @@ impl<'a> LegSolver<'a> {
         Some(())
     }
 
-    /// The numerical solver from the reference, then from spread starts: from each, first with
-    /// the revolute joints free (the answer then moved by whole turns into the limits, as
-    /// `ikine_LM` rejects answers outside them), then with every step held within the limits.
+    /// The numerical solver from the reference, then from further starts (spread over the
+    /// limits, then random within them): from each, first with every step held within the
+    /// limits, then with the revolute joints free (the answer then moved by whole turns into
+    /// the limits, as `ikine_LM` rejects answers outside them). Every answer's revolute joints
+    /// take the turn nearest the reference. `unreachable` or `limit` only when no start
+    /// reaches the target within the limits; the nearest miss found is then written.
     fn numeric(&self, target: &Target, reference: &[f64], q: &mut [f64]) -> Solution {
         let problem = self.problem(target);
+        let n = q.len();
         let goal = 0.1 * self.tolerance;
-        let mut best = q.to_vec();
+        let mut best = [0.0; numeric::MAX_JOINTS];
+        best[..n].copy_from_slice(q);
         let mut best_miss: Option<Miss> = None;
-        let mut start = reference.to_vec();
+        let mut start = [0.0; numeric::MAX_JOINTS];
+        let start = &mut start[..n];
+        let mut rng: Option<ChaCha8Rng> = None;
         let mut reachable = false;
-        for restart in 0..=RESTARTS {
-            if restart > 0 {
-                spread(&problem, restart, reference, self.scale, &mut start);
-            }
-            q.copy_from_slice(&start);
-            let m = problem.solve(q, Bounds::Slides, goal);
-            if self.reached(&m) {
-                reachable = true;
-                if self.wrap(&problem, q, reference) {
-                    return Solution {
-                        status: Status::Ok,
-                        miss: problem.miss(q),
-                    };
+        for restart in 0..=SPREAD_STARTS + RANDOM_STARTS {
+            match restart {
+                0 => start.copy_from_slice(reference),
+                k if k <= SPREAD_STARTS => spread(&problem, k, reference, self.scale, start),
+                _ => {
+                    let rng = rng.get_or_insert_with(|| ChaCha8Rng::seed_from_u64(RANDOM_SEED));
+                    random(&problem, rng, reference, self.scale, start);
                 }
             }
-            q.copy_from_slice(&start);
-            let m = problem.solve(q, Bounds::All, goal);
+            let found = |m: Miss, far: bool| Solution {
+                status: Status::Ok,
+                miss: m,
+                branch: restart > 0 || far,
+            };
+            q.copy_from_slice(start);
+            let m = problem.solve(q, Bounds::All, goal, START_ITERATIONS);
             if self.reached(&m) {
-                return Solution {
-                    status: Status::Ok,
-                    miss: m,
-                };
+                let far = matches!(self.wrap(&problem, q, reference), Wrapped::Turned);
+                return found(m, far);
             }
             if best_miss.is_none_or(|b| cost(&m, self.scale) < cost(&b, self.scale)) {
-                best.copy_from_slice(q);
+                best[..n].copy_from_slice(q);
                 best_miss = Some(m);
             }
+            q.copy_from_slice(start);
+            let m = problem.solve(q, Bounds::Slides, goal, START_ITERATIONS);
+            if self.reached(&m) {
+                reachable = true;
+                match self.wrap(&problem, q, reference) {
+                    Wrapped::Near => return found(problem.miss(q), false),
+                    // a joint past its limit, brought back by a turn: another branch
+                    Wrapped::Turned => return found(problem.miss(q), true),
+                    Wrapped::Outside => {}
+                }
+            }
         }
-        q.copy_from_slice(&best);
+        // the nearest miss within the limits, refined to the end (a descent: never farther)
+        q.copy_from_slice(&best[..n]);
+        let miss = problem.solve(q, Bounds::All, goal, POLISH_ITERATIONS);
+        let status = if self.reached(&miss) {
+            self.wrap(&problem, q, reference);
+            Status::Ok
+        } else if reachable {
+            Status::Limit
+        } else {
+            Status::Unreachable
+        };
         Solution {
-            status: if reachable {
-                Status::Limit
-            } else {
-                Status::Unreachable
-            },
-            miss: best_miss.unwrap_or(Miss {
-                distance: f64::INFINITY,
-                angle: f64::INFINITY,
-            }),
+            status,
+            miss,
+            branch: status == Status::Ok,
         }
     }
 
     /// Moves each free revolute joint by whole turns to the value within its limits nearest
     /// the reference and refills the dependent ones; whether every joint is then within its
-    /// limits.
-    fn wrap(&self, problem: &numeric::Problem<'_>, q: &mut [f64], reference: &[f64]) -> bool {
+    /// limits, and whether one is more than half a turn from the reference.
+    fn wrap(&self, problem: &numeric::Problem<'_>, q: &mut [f64], reference: &[f64]) -> Wrapped {
+        let mut far = false;
         for &j in problem.free {
             let joint = &self.leg.joints[j];
             if joint.kind == JointKind::Revolute {
                 if let Some(v) = turn_into(joint, q[j], reference[j]) {
                     q[j] = v;
                 }
+                far |= (q[j] - reference[j]).abs() > PI;
             }
         }
         problem.complete(q);
-        self.leg
+        if !self
+            .leg
             .joints
             .iter()
             .zip(q.iter())
             .all(|(j, &v)| j.within_limits(v))
+        {
+            Wrapped::Outside
+        } else if far {
+            Wrapped::Turned
+        } else {
+            Wrapped::Near
+        }
     }
 
     /// How far apart two sets of joint values are: the sum of squared changes, angles in rad
@@ -494,6 +555,16 @@ impl<'a> LegSolver<'a> {
             })
             .sum()
     }
+}
+
+/// Where [`LegSolver::wrap`] leaves an answer.
+enum Wrapped {
+    /// Within the limits, every revolute joint within half a turn of the reference.
+    Near,
+    /// Within the limits, a revolute joint more than half a turn from the reference.
+    Turned,
+    /// A joint outside its limits.
+    Outside,
 }
 
 /// A start spread over the limits (or around the reference where there are none).
@@ -518,6 +589,30 @@ fn spread(
                 _ => TAU,
             };
             (reference[j] + (f - 0.5) * span).clamp(lo, hi)
+        };
+    }
+    problem.complete(q);
+}
+
+/// A start drawn uniformly within the limits (a turn either side of the reference, or the
+/// reach, where there are none).
+fn random(
+    problem: &numeric::Problem<'_>,
+    rng: &mut ChaCha8Rng,
+    reference: &[f64],
+    scale: f64,
+    q: &mut [f64],
+) {
+    for (&j, &(lo, hi)) in problem.free.iter().zip(problem.bounds) {
+        let f: f64 = rng.random();
+        q[j] = if lo.is_finite() && hi.is_finite() {
+            lo + (hi - lo) * f
+        } else {
+            let span = match problem.leg.joints[j].kind {
+                JointKind::Prismatic => scale,
+                _ => TAU,
+            };
+            (reference[j] + (2.0 * f - 1.0) * span).clamp(lo, hi)
         };
     }
     problem.complete(q);

@@ -1,15 +1,17 @@
 //! The numerical solver for any chain: damped least squares (Levenberg–Marquardt, as Robotics
 //! Toolbox's `ikine_LM`) over the leg's free joints, the joint limits as bounds (each step is
-//! projected onto them), with a Jacobian by forward differences of the leg's forward
-//! kinematics — nothing else of the chain is used, so any joint convention works.
+//! projected onto them), with the analytic Jacobian of the residual: one pass of the leg's
+//! forward kinematics gives every joint's axis in the trunk frame and the tool's pose, so any
+//! joint convention works. Nothing is allocated: the work is on the stack.
 
 use crate::dh::JointKind;
-use crate::fk::{self, Frame};
 use crate::model::Leg;
-use nalgebra::{SMatrix, SVector, UnitQuaternion, Vector3};
+use nalgebra::{Matrix3, Rotation3, SMatrix, SVector, UnitQuaternion, Vector3};
 
 /// Most free joints a leg may have for this solver.
 pub const MAX_FREE: usize = 8;
+/// Most joints (free and dependent) a leg may have for this solver.
+pub const MAX_JOINTS: usize = 16;
 
 /// A joint of the leg set by the others: `q[joint] = sum gain * q[term] + constant`
 /// (local joint indices; the terms are free joints).
@@ -76,8 +78,6 @@ type Jacobian = SMatrix<f64, 6, MAX_FREE>;
 type Square = SMatrix<f64, MAX_FREE, MAX_FREE>;
 type Params = SVector<f64, MAX_FREE>;
 
-const MAX_ITERATIONS: usize = 200;
-
 impl Problem<'_> {
     /// Fills the dependent joints of `q` from its free ones.
     pub fn complete(&self, q: &mut [f64]) {
@@ -86,39 +86,88 @@ impl Problem<'_> {
         }
     }
 
-    /// The residual of the joint values `q` (all of the leg's, dependents filled).
-    fn residual(&self, q: &[f64]) -> Residual {
-        let t = fk::tool_pose(self.leg, q, Frame::Trunk);
-        let dp = t.translation.vector - self.position;
+    /// The residual of the joint values `q` (all of the leg's, dependents filled) and, when
+    /// asked, its Jacobian over the free joints.
+    fn residual(&self, q: &[f64], jacobian: Option<&mut Jacobian>) -> Residual {
+        let leg = self.leg;
+        let n = leg.joints.len();
+        let mut axes = [(Vector3::zeros(), Vector3::zeros()); MAX_JOINTS];
+        let mut t = *leg.base_affine();
+        for (i, (j, &qi)) in leg.joints.iter().zip(q).enumerate() {
+            if jacobian.is_some() {
+                axes[i] = j.axis_from(&t);
+            }
+            t.then_link(j, qi);
+        }
+        t.then(leg.tool_affine());
+        let (p, rot) = (t.p, t.r);
         let mut r = Residual::zeros();
-        r.fixed_rows_mut::<3>(0).copy_from(&dp);
+        r.fixed_rows_mut::<3>(0).copy_from(&(p - self.position));
+        let x = rot.column(0).into_owned();
         match self.goal {
             Goal::Position => {}
             Goal::Heading(h) => {
-                let x = t.rotation * Vector3::x();
                 r[3] = self.scale * crate::units::wrap_pi(x.y.atan2(x.x) - h);
             }
             Goal::Rotation(target) => {
-                let e = (t.rotation * target.inverse()).scaled_axis();
+                let target: Matrix3<f64> = *target.to_rotation_matrix().matrix();
+                let e = rotation_vector(&(rot * target.transpose()));
                 r.fixed_rows_mut::<3>(3).copy_from(&(e * self.scale));
             }
         }
+        let Some(jac) = jacobian else {
+            return r;
+        };
+        // each joint's column: linear velocity of the tool point, angular velocity (per unit
+        // joint rate); a free joint's column gathers those of the joints that follow it
+        let column = |i: usize| -> (Vector3<f64>, Vector3<f64>) {
+            let (o, z) = axes[i];
+            match leg.joints[i].kind {
+                JointKind::Revolute => (z.cross(&(p - o)), z),
+                JointKind::Prismatic => (z, Vector3::zeros()),
+            }
+        };
+        let heading_rate = x.x * x.x + x.y * x.y;
+        jac.fill(0.0);
+        for (k, &j) in self.free.iter().enumerate() {
+            let (mut v, mut w) = column(j);
+            for d in self.dependent {
+                for &(m, g) in &d.terms {
+                    if m == j {
+                        let (dv, dw) = column(d.joint);
+                        v += dv * g;
+                        w += dw * g;
+                    }
+                }
+            }
+            jac.fixed_view_mut::<3, 1>(0, k).copy_from(&v);
+            match self.goal {
+                Goal::Position => {}
+                Goal::Heading(_) => {
+                    // d atan2(x.y, x.x) with dx = w x x
+                    let dx = w.cross(&x);
+                    if heading_rate > 0.0 {
+                        jac[(3, k)] = self.scale * (x.x * dx.y - x.y * dx.x) / heading_rate;
+                    }
+                }
+                Goal::Rotation(_) => jac
+                    .fixed_view_mut::<3, 1>(3, k)
+                    .copy_from(&(w * self.scale)),
+            }
+        }
+        debug_assert!(n <= MAX_JOINTS);
         r
     }
 
     /// How far the joint values `q` leave the contact from the target.
     pub fn miss(&self, q: &[f64]) -> Miss {
-        let r = self.residual(q);
-        Miss {
-            distance: r.fixed_rows::<3>(0).norm(),
-            angle: r.fixed_rows::<3>(3).norm() / self.scale,
-        }
+        miss(&self.residual(q, None), self.scale)
     }
 
     /// Refines `q` (the leg's joint values: the start in, the result out) until the residual is
-    /// below `tolerance` (m), the steps stall or the iterations run out; every step is
+    /// below `tolerance` (m), the steps stall or `iterations` run out; every step is
     /// projected onto the `bounds` chosen.
-    pub fn solve(&self, q: &mut [f64], bounds: Bounds, tolerance: f64) -> Miss {
+    pub fn solve(&self, q: &mut [f64], bounds: Bounds, tolerance: f64, iterations: usize) -> Miss {
         let n = self.free.len();
         debug_assert!(n <= MAX_FREE);
         let mut lo = Params::repeat(f64::NEG_INFINITY);
@@ -138,23 +187,30 @@ impl Problem<'_> {
             self.complete(work);
         };
         set(&x, work);
-        let mut r = self.residual(work);
+        let mut jac = Jacobian::zeros();
+        let mut r = self.residual(work, Some(&mut jac));
         let mut cost = r.norm_squared();
         let mut lambda = 1e-3;
         let goal = tolerance * tolerance;
-        for _ in 0..MAX_ITERATIONS {
+        for _ in 0..iterations {
             if cost <= goal {
                 break;
             }
-            // forward-difference Jacobian
-            let mut jac = Jacobian::zeros();
+            // held still this step: a joint that moves the tool a 1e-12 as much as the others
+            // (it only moves by rounding, e.g. a wrist turning about the tool point), and a
+            // joint at a bound that the descent pushes beyond it (projected, its step would
+            // only shrink the others')
+            let largest = (0..n)
+                .map(|i| jac.column(i).norm_squared())
+                .fold(0.0, f64::max);
+            let g: Params = jac.transpose() * r;
             for i in 0..n {
-                let h = 1e-7 * (1.0 + x[i].abs());
-                let mut xi = x;
-                xi[i] += h;
-                set(&xi, work);
-                let ri = self.residual(work);
-                jac.set_column(i, &((ri - r) / h));
+                if jac.column(i).norm_squared() <= 1e-24 * largest
+                    || (x[i] <= lo[i] && g[i] > 0.0)
+                    || (x[i] >= hi[i] && g[i] < 0.0)
+                {
+                    jac.column_mut(i).fill(0.0);
+                }
             }
             let a: Square = jac.transpose() * jac;
             let g: Params = jac.transpose() * r;
@@ -172,7 +228,7 @@ impl Problem<'_> {
                 let step = chol.solve(&(-g));
                 let xn = (x + step).zip_zip_map(&lo, &hi, |v, l, h| v.clamp(l, h));
                 set(&xn, work);
-                let rn = self.residual(work);
+                let rn = self.residual(work, None);
                 let cn = rn.norm_squared();
                 if cn < cost {
                     let moved = (xn - x).norm();
@@ -188,11 +244,37 @@ impl Problem<'_> {
             if !accepted {
                 break;
             }
+            if cost > goal {
+                // the Jacobian at the new point
+                self.residual(work, Some(&mut jac));
+            }
         }
         set(&x, work);
-        Miss {
-            distance: r.fixed_rows::<3>(0).norm(),
-            angle: r.fixed_rows::<3>(3).norm() / self.scale,
-        }
+        miss(&r, self.scale)
+    }
+}
+
+/// The rotation vector (axis times angle) of a rotation matrix, accurate for small angles
+/// (the angle from both its sine and its cosine, not from the trace alone).
+fn rotation_vector(m: &Matrix3<f64>) -> Vector3<f64> {
+    let v = 0.5
+        * Vector3::new(
+            m[(2, 1)] - m[(1, 2)],
+            m[(0, 2)] - m[(2, 0)],
+            m[(1, 0)] - m[(0, 1)],
+        );
+    let (s, c) = (v.norm(), 0.5 * (m.trace() - 1.0));
+    if c > 0.0 || s > 1e-6 {
+        if s == 0.0 { v } else { v * (s.atan2(c) / s) }
+    } else {
+        // near half a turn the skew part vanishes: the axis from the quaternion
+        Rotation3::from_matrix_unchecked(*m).scaled_axis()
+    }
+}
+
+fn miss(r: &Residual, scale: f64) -> Miss {
+    Miss {
+        distance: r.fixed_rows::<3>(0).norm(),
+        angle: r.fixed_rows::<3>(3).norm() / scale,
     }
 }

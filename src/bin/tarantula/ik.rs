@@ -19,8 +19,9 @@ use tarantula::units;
 /// unit), optionally a heading `<leg>.heading_deg` (the wheel's rolling direction in the
 /// trunk's x-y plane) or an orientation `<leg>.qw,..,<leg>.qz` (what `fk` writes); an optional
 /// `t_s` or `frame` column is passed through. Output: per leg its joint columns, which `fk`
-/// reads back, then `<leg>.status` (`ok`, `limit`, `unreachable`), `<leg>.error_m` (the
-/// distance left) and, with a heading or orientation, `<leg>.error_deg`.
+/// reads back, then `<leg>.status` (`ok`; `branch`, reached on another branch than the previous
+/// row's, which no longer reaches it; `limit`, `unreachable`), `<leg>.error_m` (the distance
+/// left) and, with a heading or orientation, `<leg>.error_deg`.
 #[derive(Parser)]
 pub struct Args {
     #[command(flatten)]
@@ -226,7 +227,7 @@ impl Format<'_> {
                     buffer.number(joint_to_default_unit(self.model, o + j, v));
                 }
                 let s = &sol[i];
-                buffer.text(s.status.name());
+                buffer.text(s.status_name());
                 buffer.number(s.miss.distance);
                 if self.columns.has_orientation(k) {
                     buffer.number(units::to_deg(s.miss.angle));
@@ -272,6 +273,7 @@ impl Listing<'_> {
                         distance: 0.0,
                         angle: 0.0,
                     },
+                    branch: false,
                 }
             };
             reference.copy_from_slice(&q);
@@ -288,7 +290,7 @@ impl Listing<'_> {
                 for (j, &v) in a.iter().enumerate() {
                     buffer.number(joint_to_default_unit(self.model, o + j, v));
                 }
-                buffer.text(outcome.status.name());
+                buffer.text(outcome.status_name());
                 buffer.number(outcome.miss.distance);
                 if self.columns.has_orientation(0) {
                     buffer.number(units::to_deg(outcome.miss.angle));
