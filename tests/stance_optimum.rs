@@ -174,7 +174,7 @@ fn brute_force(model: &Model, half_breadth: f64, profile: &Profile) -> (f64, f64
             let c = line.contact0 + (line.contact1 - line.contact0) * b2 + t;
             let along = (c - a).dot(&(b - a)) / (b - a).norm_squared();
             let len = (b - a).norm();
-            if point_segment(c, *a, *b) > 1e-9 || along < -1e-12 || along > 1.0 + 1e-12 {
+            if point_segment(c, *a, *b) > 1e-9 || !(-1e-12..=1.0 + 1e-12).contains(&along) {
                 return None;
             }
             let knee = line.knee0 + (line.knee1 - line.knee0) * b2 + t;
