@@ -1,8 +1,10 @@
 //! Inverse-kinematics throughput on one core: single-leg solves per second, closed form
 //! (position, position + heading) and the numerical solver (position + heading), targets from
 //! `fk` of joint values spread within the limits, each solve starting from the previous answer;
-//! and the numerical solver on full-pose targets from a fixed start, the problem
-//! `scripts/ik_rtb_compare.py` gives Robotics Toolbox's `ikine_LM`.
+//! the numerical solver on full-pose targets from a fixed start, the problem
+//! `scripts/ik_rtb_compare.py` gives Robotics Toolbox's `ikine_LM`; and a UR5's full pose, from
+//! random targets and a fixed start (the problem `scripts/ik_rtb_speed.py` gives `ik_LM`) and
+//! along a path, each row from the answer before.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use nalgebra::Vector3;
@@ -87,6 +89,67 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             for t in &poses {
                 black_box(solver.solve(black_box(t), &start, &mut q));
+            }
+        })
+    });
+    // a UR5 (the URDF of tests/data/ik), full-pose targets: random ones from a fixed start
+    // (what scripts/ik_rtb_speed.py gives ik_LM), and along a smooth path from the answer before
+    let ur5 = Model::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/ik/ur5.urdf"
+    ))
+    .unwrap();
+    let arm = &ur5.legs[0];
+    let full = |q: &[f64]| {
+        let p = fk::tool_pose(arm, q, Frame::Trunk);
+        Target {
+            position: p.translation.vector,
+            goal: Goal::Rotation(p.rotation),
+        }
+    };
+    let random: Vec<Target> = (0..200)
+        .map(|_| {
+            let q: Vec<f64> = arm
+                .joints
+                .iter()
+                .map(|j| j.min + (j.max - j.min) * rng.random::<f64>())
+                .collect();
+            full(&q)
+        })
+        .collect();
+    let path: Vec<Target> = (0..1000)
+        .map(|i| {
+            let s = std::f64::consts::TAU * i as f64 / 1000.0;
+            full(&[
+                0.3 + 2.0 * s.sin(),
+                -1.2 + 0.6 * (1.5 * s).sin(),
+                1.4 + 0.8 * s.sin(),
+                -1.0 + 1.5 * (2.0 * s).sin(),
+                1.2 + 0.9 * s.sin(),
+                0.5 + 5.0 * (0.5 * s).sin(),
+            ])
+        })
+        .collect();
+    let solver = LegSolver::new(&ur5, 0, 0.0, Method::Numeric).unwrap();
+    let start = solver.default_seed();
+    let mut q = start.clone();
+    g.throughput(Throughput::Elements(random.len() as u64));
+    g.bench_function("numeric: UR5 full pose from a fixed start", |b| {
+        b.iter(|| {
+            for t in &random {
+                black_box(solver.solve(black_box(t), &start, &mut q));
+            }
+        })
+    });
+    let first = [0.3, -1.2, 1.4, -1.0, 1.2, 0.5];
+    let mut reference = first.to_vec();
+    g.throughput(Throughput::Elements(path.len() as u64));
+    g.bench_function("numeric: UR5 full pose along a path", |b| {
+        b.iter(|| {
+            reference.copy_from_slice(&first);
+            for t in &path {
+                black_box(solver.solve(black_box(t), &reference, &mut q));
+                reference.copy_from_slice(&q);
             }
         })
     });

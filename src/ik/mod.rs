@@ -133,7 +133,7 @@ impl Fixed {
 const SPREAD_STARTS: usize = 12;
 const RANDOM_STARTS: usize = 200;
 const RANDOM_SEED: u64 = 0x7a72_616e_7475_6c61;
-/// Iterations from each start (as `ik_LM`'s 30 a search: a start that has not converged by
+/// Iterations from each start (`ik_LM` gives a search 30: a start that has not converged by
 /// then seldom does), and for refining the nearest miss when no start reaches the target.
 const START_ITERATIONS: usize = 30;
 const POLISH_ITERATIONS: usize = 500;
@@ -437,10 +437,10 @@ impl<'a> LegSolver<'a> {
     }
 
     /// The numerical solver from the reference, then from further starts (spread over the
-    /// limits, then random within them): from each, first with every step held within the
-    /// limits, then with the revolute joints free (the answer then moved by whole turns into
-    /// the limits, as `ikine_LM` rejects answers outside them). Every answer's revolute joints
-    /// take the turn nearest the reference. `unreachable` or `limit` only when no start
+    /// limits, then random within them): from each, first with the revolute joints free (the
+    /// answer then moved by whole turns into the limits, as `ikine_LM` rejects answers outside
+    /// them), then with every step held within the limits (preferred to an answer a turn
+    /// away). Every answer's revolute joints take the turn nearest the reference. `unreachable` or `limit` only when no start
     /// reaches the target within the limits; the nearest miss found is then written.
     fn numeric(&self, target: &Target, reference: &[f64], q: &mut [f64]) -> Solution {
         let problem = self.problem(target);
@@ -451,6 +451,7 @@ impl<'a> LegSolver<'a> {
         let mut best_miss: Option<Miss> = None;
         let mut start = [0.0; numeric::MAX_JOINTS];
         let start = &mut start[..n];
+        let mut turned_answer = [0.0; numeric::MAX_JOINTS];
         let mut rng: Option<ChaCha8Rng> = None;
         let mut reachable = false;
         for restart in 0..=SPREAD_STARTS + RANDOM_STARTS {
@@ -468,25 +469,34 @@ impl<'a> LegSolver<'a> {
                 branch: restart > 0 || far,
             };
             q.copy_from_slice(start);
+            let m = problem.solve(q, Bounds::Slides, goal, START_ITERATIONS);
+            let mut turned = false;
+            if self.reached(&m) {
+                reachable = true;
+                match self.wrap(&problem, q, reference) {
+                    Wrapped::Near => return found(problem.miss(q), false),
+                    // a joint past its limit brought back by a turn: another branch, kept
+                    // unless the solve held within the limits reaches the target
+                    Wrapped::Turned => {
+                        turned_answer[..n].copy_from_slice(q);
+                        turned = true;
+                    }
+                    Wrapped::Outside => {}
+                }
+            }
+            q.copy_from_slice(start);
             let m = problem.solve(q, Bounds::All, goal, START_ITERATIONS);
             if self.reached(&m) {
                 let far = matches!(self.wrap(&problem, q, reference), Wrapped::Turned);
                 return found(m, far);
             }
+            if turned {
+                q.copy_from_slice(&turned_answer[..n]);
+                return found(problem.miss(q), true);
+            }
             if best_miss.is_none_or(|b| cost(&m, self.scale) < cost(&b, self.scale)) {
                 best[..n].copy_from_slice(q);
                 best_miss = Some(m);
-            }
-            q.copy_from_slice(start);
-            let m = problem.solve(q, Bounds::Slides, goal, START_ITERATIONS);
-            if self.reached(&m) {
-                reachable = true;
-                match self.wrap(&problem, q, reference) {
-                    Wrapped::Near => return found(problem.miss(q), false),
-                    // a joint past its limit, brought back by a turn: another branch
-                    Wrapped::Turned => return found(problem.miss(q), true),
-                    Wrapped::Outside => {}
-                }
             }
         }
         // the nearest miss within the limits, refined to the end (a descent: never farther)
