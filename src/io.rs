@@ -592,6 +592,11 @@ impl Chunk {
     }
 }
 
+/// Rows the streaming commands (`fk`, `ik`) read and compute at once: a block.
+pub const ROWS_PER_BLOCK: usize = 1 << 15;
+/// Rows of a block per parallel task.
+pub const ROWS_PER_TASK: usize = 1 << 11;
+
 /// Streams the rows of `table` through `compute` block by block (`rows_per_block` rows at a
 /// time) into `out`, in order: while `compute` works on one block (in parallel, if it likes),
 /// the previous block's output is written and the next block read. `compute` returns the

@@ -32,10 +32,16 @@ fn started_and_signalled(mut cmd: Command, dir: &Path, signal: &str) -> std::pro
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
-    // the run takes minutes: its temporary file shows up well before it could end
+    // the run takes minutes: its temporary file shows up well before it could end (and within
+    // a deadline far beyond any machine's start-up)
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(120);
     while entries(dir).is_empty() {
         if let Some(status) = child.try_wait().unwrap() {
             panic!("the run ended before it was interrupted: {status}");
+        }
+        if std::time::Instant::now() > deadline {
+            let _ = child.kill();
+            panic!("no temporary output after 120 s");
         }
         std::thread::sleep(std::time::Duration::from_millis(20));
     }

@@ -20,7 +20,7 @@ use tarantula::wheels::{Base, Pose};
 const MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/tarantula.json");
 const ROWS: usize = 100_000;
 /// Rows per block of the streaming commands.
-const BLOCK: usize = 32_768;
+const BLOCK: usize = tarantula::io::ROWS_PER_BLOCK;
 /// A line in the third block (line 1 is the header), and later ones in the same block (in
 /// another parallel task) and in the fourth.
 const BAD_LINE: usize = 2 * BLOCK + 1 + 1234;

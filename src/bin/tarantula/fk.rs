@@ -6,7 +6,8 @@ use clap::{Parser, ValueEnum};
 use rayon::prelude::*;
 use tarantula::fk::{self, Frame};
 use tarantula::io::{
-    Row, RowBuffer, RowKey, TableReader, TableWriter, pose_headers, stream_blocks,
+    ROWS_PER_BLOCK, ROWS_PER_TASK, Row, RowBuffer, RowKey, TableReader, TableWriter, pose_headers,
+    stream_blocks,
 };
 use tarantula::joint_table::JointColumns;
 use tarantula::log::write::{CdrWriter, McapOut, TfFrames};
@@ -126,7 +127,7 @@ pub fn run(args: Args) -> Result<()> {
         tf: tf.as_ref(),
     };
     let mut out_of_limits = 0u64;
-    stream_blocks(&mut table, &mut out, ROWS_PER_CHUNK, |rows| {
+    stream_blocks(&mut table, &mut out, ROWS_PER_BLOCK, |rows| {
         let parts: Vec<_> = rows
             .par_chunks(ROWS_PER_TASK)
             .map(|rows| job.compute(rows))
@@ -153,10 +154,6 @@ pub fn run(args: Args) -> Result<()> {
     }
     Ok(())
 }
-
-/// Rows read at once, and rows per parallel task.
-const ROWS_PER_CHUNK: usize = 1 << 15;
-const ROWS_PER_TASK: usize = 1 << 11;
 
 /// What every row of the table goes through.
 struct Job<'a> {

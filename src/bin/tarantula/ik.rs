@@ -8,7 +8,9 @@ use rayon::prelude::*;
 use tarantula::fk::Frame;
 use tarantula::ik::table::TargetColumns;
 use tarantula::ik::{Goal, LegSolver, Method, Solution, Status, Target};
-use tarantula::io::{Row, RowBuffer, TableReader, TableWriter, stream_blocks};
+use tarantula::io::{
+    ROWS_PER_BLOCK, ROWS_PER_TASK, Row, RowBuffer, TableReader, TableWriter, stream_blocks,
+};
 use tarantula::joint_table::{assignment, joint_header, joint_to_default_unit};
 use tarantula::model::Model;
 use tarantula::units;
@@ -62,10 +64,6 @@ enum SolverArg {
     Closed,
     Numeric,
 }
-
-/// Rows read at once, and rows per parallel task.
-const ROWS_PER_CHUNK: usize = 1 << 15;
-const ROWS_PER_TASK: usize = 1 << 11;
 
 pub fn run(args: Args) -> Result<()> {
     let model = args.model.load()?;
@@ -135,7 +133,7 @@ pub fn run(args: Args) -> Result<()> {
             key: key.map(|k| k.0),
         };
         let mut reference = references.swap_remove(0);
-        stream_blocks(&mut table, &mut out, ROWS_PER_CHUNK, |rows| {
+        stream_blocks(&mut table, &mut out, ROWS_PER_BLOCK, |rows| {
             Ok::<_, tarantula::Error>(vec![job.rows(rows, &mut reference)?])
         })?;
         return Ok(out.finish()?);
@@ -148,7 +146,7 @@ pub fn run(args: Args) -> Result<()> {
     // per leg: the joint values and outcome of every row of the block
     let mut answers: Vec<(Vec<f64>, Vec<Solution>)> = vec![(Vec::new(), Vec::new()); n_legs];
     let mut missed = Missed::default();
-    stream_blocks(&mut table, &mut out, ROWS_PER_CHUNK, |rows| {
+    stream_blocks(&mut table, &mut out, ROWS_PER_BLOCK, |rows| {
         let blank = Target {
             position: nalgebra::Vector3::zeros(),
             goal: Goal::Position,
