@@ -382,3 +382,79 @@ impl MaxRowsArg {
         Ok(())
     }
 }
+
+/// The frame poses are expressed in.
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum FrameArg {
+    Trunk,
+    Leg,
+}
+
+impl From<FrameArg> for tarantula::fk::Frame {
+    fn from(f: FrameArg) -> Self {
+        match f {
+            FrameArg::Trunk => tarantula::fk::Frame::Trunk,
+            FrameArg::Leg => tarantula::fk::Frame::Leg,
+        }
+    }
+}
+
+/// The model, the legs named by `--legs`, and the check that `--psi-deg` comes with
+/// `--constrained` (the ground constraint is the only user of psi).
+pub fn load_legs(
+    model: &ModelArg,
+    legs: Option<&str>,
+    constrained: bool,
+    psi_deg: f64,
+) -> anyhow::Result<(tarantula::model::Model, Vec<usize>)> {
+    let model = model.load()?;
+    let legs = select_legs(&model, legs)?;
+    if !constrained && psi_deg != 0.0 {
+        return Err(usage(
+            "--psi-deg applies to the ground constraint: use it with --constrained",
+        ));
+    }
+    Ok((model, legs))
+}
+
+/// The leg indices named by `--legs` (all legs when `None`); unknown names are an error.
+pub fn select_legs(
+    model: &tarantula::model::Model,
+    legs: Option<&str>,
+) -> anyhow::Result<Vec<usize>> {
+    let Some(list) = legs else {
+        return Ok((0..model.legs.len()).collect());
+    };
+    let names = name_list(list);
+    if names.is_empty() {
+        return Err(usage("--legs needs at least one leg name"));
+    }
+    names
+        .iter()
+        .map(|n| {
+            model.leg_index(n).ok_or_else(|| {
+                let all: Vec<&str> = model.legs.iter().map(|l| l.name.as_str()).collect();
+                usage(format!(
+                    "unknown leg '{n}' (the model's legs are: {})",
+                    all.join(", ")
+                ))
+            })
+        })
+        .collect()
+}
+
+/// A `--drain-m W,w,h` value; a bad one is a usage error.
+pub fn parse_drain(s: &str) -> anyhow::Result<tarantula::workspace::Drain> {
+    match number_list(s).unwrap_or_default().as_slice() {
+        [w, c, h] if *w > 0.0 && *c >= 0.0 && *h > 0.0 && c < w => {
+            Ok(tarantula::workspace::Drain {
+                width: *w,
+                channel: *c,
+                depth: *h,
+            })
+        }
+        _ => Err(usage(format!(
+            "--drain-m '{s}': expected W,w,h in m with W > w >= 0 and h > 0"
+        ))),
+    }
+}

@@ -1,6 +1,6 @@
 //! `tarantula fk`: joint table -> pose table, streaming.
 
-use crate::common::{ModelArg, constraints_apply, name_list, usage};
+use crate::common::{FrameArg, ModelArg, constraints_apply, load_legs, usage};
 use anyhow::Result;
 use clap::{Parser, ValueEnum};
 use rayon::prelude::*;
@@ -57,13 +57,6 @@ pub struct Args {
     quiet: bool,
 }
 
-/// The frame poses are expressed in.
-#[derive(Clone, Copy, ValueEnum)]
-pub enum FrameArg {
-    Trunk,
-    Leg,
-}
-
 #[derive(Clone, Copy, PartialEq, ValueEnum)]
 enum Frames {
     Tool,
@@ -85,10 +78,7 @@ pub fn run(args: Args) -> Result<()> {
     let constrained = constraints_apply(args.constrained, args.unconstrained, false);
     let (model, legs) = load_legs(&args.model, args.legs.as_deref(), constrained, args.psi_deg)?;
     let psi = tarantula::units::deg(args.psi_deg);
-    let frame = match args.frame {
-        FrameArg::Trunk => Frame::Trunk,
-        FrameArg::Leg => Frame::Leg,
-    };
+    let frame = Frame::from(args.frame);
     let mut table = TableReader::open(args.input.as_deref())?;
     table.show_progress(args.quiet, "fk");
     let columns = JointColumns::bind(&table, &model, &legs, constrained)?;
@@ -241,45 +231,4 @@ impl Job<'_> {
         }
         Ok((buffer, warned, tf))
     }
-}
-
-/// The model, the legs named by `--legs`, and the check that `--psi-deg` comes with
-/// `--constrained` (the ground constraint is the only user of psi).
-pub fn load_legs(
-    model: &ModelArg,
-    legs: Option<&str>,
-    constrained: bool,
-    psi_deg: f64,
-) -> Result<(Model, Vec<usize>)> {
-    let model = model.load()?;
-    let legs = select_legs(&model, legs)?;
-    if !constrained && psi_deg != 0.0 {
-        return Err(usage(
-            "--psi-deg applies to the ground constraint: use it with --constrained",
-        ));
-    }
-    Ok((model, legs))
-}
-
-/// The leg indices named by `--legs` (all legs when `None`); unknown names are an error.
-pub fn select_legs(model: &Model, legs: Option<&str>) -> Result<Vec<usize>> {
-    let Some(list) = legs else {
-        return Ok((0..model.legs.len()).collect());
-    };
-    let names = name_list(list);
-    if names.is_empty() {
-        return Err(usage("--legs needs at least one leg name"));
-    }
-    names
-        .iter()
-        .map(|n| {
-            model.leg_index(n).ok_or_else(|| {
-                let all: Vec<&str> = model.legs.iter().map(|l| l.name.as_str()).collect();
-                usage(format!(
-                    "unknown leg '{n}' (the model's legs are: {})",
-                    all.join(", ")
-                ))
-            })
-        })
-        .collect()
 }

@@ -1,7 +1,6 @@
 //! `tarantula ik`: pose table -> joint table, streaming (the inverse of `fk`).
 
-use crate::common::{ModelArg, usage};
-use crate::fk::{FrameArg, select_legs};
+use crate::common::{FrameArg, ModelArg, select_legs, usage};
 use anyhow::Result;
 use clap::{Parser, ValueEnum};
 use rayon::prelude::*;
@@ -93,10 +92,7 @@ pub fn run(args: Args) -> Result<()> {
         };
         references[k][j - model.leg_offset(legs[k])] = v;
     }
-    let frame = match args.frame {
-        FrameArg::Trunk => Frame::Trunk,
-        FrameArg::Leg => Frame::Leg,
-    };
+    let frame = Frame::from(args.frame);
     let mut table = TableReader::open(args.input.as_deref())?;
     let columns = TargetColumns::bind(&table, &model, &legs, frame, args.position_only)?;
     let key = ["t_s", "frame"]

@@ -1,7 +1,6 @@
 //! `tarantula stance`: the best stance of the robot on a drain or terrain cross-section.
 
-use crate::common::{ModelArg, positive, usage};
-use crate::workspace::parse_drain;
+use crate::common::{ModelArg, parse_drain, positive, usage};
 use anyhow::Result;
 use clap::{Parser, ValueEnum};
 use serde_json::{Value, json};

@@ -1,7 +1,8 @@
 //! `tarantula workspace`: sample the joint space, write the reached contact points and a summary.
 
-use crate::common::{MaxRowsArg, ModelArg, constraints_apply, non_negative, number_list, usage};
-use crate::fk::load_legs;
+use crate::common::{
+    MaxRowsArg, ModelArg, constraints_apply, load_legs, non_negative, parse_drain, usage,
+};
 use anyhow::Result;
 use rayon::prelude::*;
 use serde_json::json;
@@ -9,7 +10,7 @@ use tarantula::io::{Outputs, RowBuffer, TableWriter, json_output, progress};
 use tarantula::joint_table::{assignment, joint_default_unit, joint_header, outside_limits};
 use tarantula::model::Model;
 use tarantula::units;
-use tarantula::workspace::{Drain, DrainCheck, Plan, Range, Sampling, Summary, sweep};
+use tarantula::workspace::{DrainCheck, Plan, Range, Sampling, Summary, sweep};
 
 /// Sample joint values within the limits (grid or seeded random) and write the wheel-contact
 /// point cloud: one row per sample and leg, `leg,x_m,y_m,z_m` then that leg's joint values.
@@ -292,18 +293,4 @@ fn parse_fix(model: &Model, spec: &str, constrained: bool) -> Result<(usize, f64
         anyhow::bail!("--fix {spec}: {}", outside_limits(model, j, v));
     }
     Ok((j, v))
-}
-
-/// A `--drain-m W,w,h` value; a bad one is a usage error.
-pub fn parse_drain(s: &str) -> Result<Drain> {
-    match number_list(s).unwrap_or_default().as_slice() {
-        [w, c, h] if *w > 0.0 && *c >= 0.0 && *h > 0.0 && c < w => Ok(Drain {
-            width: *w,
-            channel: *c,
-            depth: *h,
-        }),
-        _ => Err(usage(format!(
-            "--drain-m '{s}': expected W,w,h in m with W > w >= 0 and h > 0"
-        ))),
-    }
 }
