@@ -382,6 +382,7 @@ fn every_subcommand_takes_quiet_and_plot_takes_output() {
         env!("CARGO_MANIFEST_DIR"),
         "/tests/fixtures/plot_workspace.csv"
     );
+    let mut drawn = Vec::new();
     for flag in ["-o", "--output", "--out"] {
         let png = dir.path().join(format!("w{flag}.png"));
         runs(bin().args([
@@ -392,8 +393,11 @@ fn every_subcommand_takes_quiet_and_plot_takes_output() {
             flag,
             png.to_str().unwrap(),
         ]));
-        assert!(std::fs::metadata(&png).unwrap().len() > 1000);
+        drawn.push(std::fs::read(&png).unwrap());
     }
+    // the three spellings are one option: the same picture, a PNG
+    assert!(drawn[0].starts_with(b"\x89PNG\r\n\x1a\n"));
+    assert!(drawn.iter().all(|d| *d == drawn[0]));
 }
 
 #[test]
