@@ -145,7 +145,18 @@ fn plot_of_a_large_table_draws_the_bytes_read_of_the_whole_file() {
     };
     assert!(bar.iter().all(binary), "{bar:?}");
     check_lines(&drawn);
-    assert!(std::fs::metadata(&png).unwrap().len() > 1000);
+    // the bar changes nothing of the picture: the same PNG as drawn with stderr on a pipe
+    let quiet = dir.path().join("quiet.png");
+    let out = Command::cargo_bin("tarantula")
+        .unwrap()
+        .args(["plot", "workspace"])
+        .arg(&cloud)
+        .arg("-o")
+        .arg(&quiet)
+        .output()
+        .unwrap();
+    assert!(out.status.success() && out.stderr.is_empty());
+    assert!(std::fs::read(&png).unwrap() == std::fs::read(&quiet).unwrap());
 }
 
 #[test]
