@@ -591,17 +591,31 @@ fn spread(
             0.618_034, 0.414_214, 0.732_051, 0.236_068, 0.645_751, 0.316_625, 0.123_106, 0.358_899,
         ];
         let f = (0.5 + restart as f64 * STEPS[i]).fract();
-        q[j] = if lo.is_finite() && hi.is_finite() {
-            lo + (hi - lo) * f
-        } else {
-            let span = match problem.leg.joints[j].kind {
-                JointKind::Prismatic => scale,
-                _ => TAU,
-            };
-            (reference[j] + (f - 0.5) * span).clamp(lo, hi)
-        };
+        q[j] = start_value(problem, j, (lo, hi), reference[j], scale, f, 1.0);
     }
     problem.complete(q);
+}
+
+/// The value of free joint `j` at the fraction `f` (0..1) of its limits, or, where it has
+/// none, of `widths` turns (or reaches, for a prismatic joint) centred on `reference`.
+fn start_value(
+    problem: &numeric::Problem<'_>,
+    j: usize,
+    (lo, hi): (f64, f64),
+    reference: f64,
+    scale: f64,
+    f: f64,
+    widths: f64,
+) -> f64 {
+    if lo.is_finite() && hi.is_finite() {
+        lo + (hi - lo) * f
+    } else {
+        let span = match problem.leg.joints[j].kind {
+            JointKind::Prismatic => scale,
+            _ => TAU,
+        };
+        (reference + (f - 0.5) * (widths * span)).clamp(lo, hi)
+    }
 }
 
 /// A start drawn uniformly within the limits (a turn either side of the reference, or the
@@ -615,15 +629,7 @@ fn random(
 ) {
     for (&j, &(lo, hi)) in problem.free.iter().zip(problem.bounds) {
         let f: f64 = rng.random();
-        q[j] = if lo.is_finite() && hi.is_finite() {
-            lo + (hi - lo) * f
-        } else {
-            let span = match problem.leg.joints[j].kind {
-                JointKind::Prismatic => scale,
-                _ => TAU,
-            };
-            (reference[j] + (2.0 * f - 1.0) * span).clamp(lo, hi)
-        };
+        q[j] = start_value(problem, j, (lo, hi), reference[j], scale, f, 2.0);
     }
     problem.complete(q);
 }
