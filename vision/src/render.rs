@@ -98,6 +98,16 @@ pub struct RenderOptions {
     pub noise: f64,
     /// Samples per pixel side in pixels an edge crosses (others are uniform).
     pub supersample: usize,
+    /// Standard deviation of a texture on what lies behind the targets, grey levels (0:
+    /// uniform): a smooth random field over the viewing directions, as a distant wall or
+    /// clutter, fixed to the world so that it turns with the camera.
+    pub texture: f64,
+    /// The texture's grain: the spacing of its random levels, px at the image's middle.
+    pub texture_px: f64,
+    /// Length of a straight motion blur (a line of uniform exposure), px (0: none).
+    pub motion_px: f64,
+    /// Its direction in the image, deg from the x axis towards y.
+    pub motion_deg: f64,
 }
 
 impl Default for RenderOptions {
@@ -110,6 +120,10 @@ impl Default for RenderOptions {
             blur_px: 0.8,
             noise: 2.0,
             supersample: 8,
+            texture: 0.0,
+            texture_px: 3.0,
+            motion_px: 0.0,
+            motion_deg: 0.0,
         }
     }
 }
@@ -215,6 +229,9 @@ pub fn render(
 ) -> Result<Gray> {
     let (w, h) = (rays.width, rays.height);
     let mut acc = vec![opts.background as f32; w * h];
+    if opts.texture > 0.0 {
+        backdrop_texture(camera, rays, world_from_camera, opts, &mut acc)?;
+    }
     let camera_from_world = world_from_camera.inverse();
     // Far targets first so that nearer ones cover them.
     let mut order: Vec<(f64, &Target)> = scene
@@ -340,6 +357,78 @@ pub fn render(
     finish(acc, w, h, opts, rng)
 }
 
+/// Adds the backdrop's texture to `acc`: standard normal levels at the nodes of a grid over
+/// the world's directions (azimuth and elevation, spaced `texture_px` at the image's middle),
+/// each a hash of its node so that the texture stays fixed to the world from frame to
+/// frame, interpolated bilinearly at each pixel's middle ray and scaled by 1.5 `texture`
+/// (bilinear interpolation leaves two thirds of the nodes' spread on average).
+fn backdrop_texture(
+    camera: &Camera,
+    rays: &RayGrid,
+    world_from_camera: &Isometry3<f64>,
+    opts: &RenderOptions,
+    acc: &mut [f32],
+) -> Result<()> {
+    if !(opts.texture_px >= 0.5) {
+        return Err(Error::geometry(
+            "the texture's grain must be at least 0.5 px",
+        ));
+    }
+    let step = opts.texture_px / (0.5 * (camera.fx + camera.fy));
+    let scale = 1.5 * opts.texture;
+    for y in 0..rays.height {
+        for x in 0..rays.width {
+            let r = (rays.at(x, y) + rays.at(x + 1, y + 1)) * 0.5;
+            let d = world_from_camera.rotation * Vector3::new(r.x, r.y, 1.0);
+            let (u, v) = (d.x.atan2(d.y) / step, d.z.atan2(d.x.hypot(d.y)) / step);
+            let (i, j) = (u.floor(), v.floor());
+            let (fu, fv) = (u - i, v - j);
+            let (i, j) = (i as i64, j as i64);
+            let level = (node_level(i, j) * (1.0 - fu) + node_level(i + 1, j) * fu) * (1.0 - fv)
+                + (node_level(i, j + 1) * (1.0 - fu) + node_level(i + 1, j + 1) * fu) * fv;
+            acc[y * rays.width + x] += (scale * level) as f32;
+        }
+    }
+    Ok(())
+}
+
+/// A standard normal level for a grid node: Box-Muller on two uniforms from a SplitMix64
+/// hash of the node.
+fn node_level(i: i64, j: i64) -> f64 {
+    let mix = |mut z: u64| {
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    };
+    let h = mix((i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ mix(j as u64));
+    let unit = |z: u64| ((z >> 11) as f64 + 0.5) / (1u64 << 53) as f64;
+    let (a, b) = (unit(h), unit(mix(h)));
+    (-2.0 * a.ln()).sqrt() * (2.0 * std::f64::consts::PI * b).cos()
+}
+
+/// The kernel of a straight motion blur of `length` px at `deg` from the x axis: the line
+/// of uniform exposure, each of many points along it shared bilinearly among its four
+/// nearest pixels.
+fn motion_kernel(length: f64, deg: f64) -> (Vec<f32>, usize) {
+    let r = (0.5 * length).ceil() as usize + 1;
+    let side = 2 * r + 1;
+    let mut k = vec![0.0f64; side * side];
+    let (dx, dy) = (deg.to_radians().cos(), deg.to_radians().sin());
+    let points = (length * 64.0).ceil().max(1.0) as usize;
+    for i in 0..points {
+        let t = length * ((i as f64 + 0.5) / points as f64 - 0.5);
+        let (x, y) = (r as f64 + t * dx, r as f64 + t * dy);
+        let (i0, j0) = (x.floor() as usize, y.floor() as usize);
+        let (fx, fy) = (x - i0 as f64, y - j0 as f64);
+        k[j0 * side + i0] += (1.0 - fx) * (1.0 - fy);
+        k[j0 * side + i0 + 1] += fx * (1.0 - fy);
+        k[(j0 + 1) * side + i0] += (1.0 - fx) * fy;
+        k[(j0 + 1) * side + i0 + 1] += fx * fy;
+    }
+    let sum: f64 = k.iter().sum();
+    (k.iter().map(|v| (v / sum) as f32).collect(), side)
+}
+
 /// Blur, exposure, noise and quantisation of a rendered irradiance image.
 fn finish(
     mut acc: Vec<f32>,
@@ -360,6 +449,27 @@ fn finish(
             opencv::core::Size::new(0, 0),
             opts.blur_px,
             opts.blur_px,
+            opencv::core::BORDER_REPLICATE,
+        )
+        .map_err(cv(what))?;
+        acc = dst.data_typed::<f32>().map_err(cv(what))?.to_vec();
+    }
+    if opts.motion_px > 0.0 {
+        use opencv::prelude::*;
+        let what = "blurring the image by motion";
+        let (kernel, side) = motion_kernel(opts.motion_px, opts.motion_deg);
+        let k = opencv::core::Mat::new_rows_cols_with_data(side as i32, side as i32, &kernel)
+            .map_err(cv(what))?;
+        let src = opencv::core::Mat::new_rows_cols_with_data(h as i32, w as i32, &acc)
+            .map_err(cv(what))?;
+        let mut dst = opencv::core::Mat::default();
+        opencv::imgproc::filter_2d(
+            &src,
+            &mut dst,
+            -1,
+            &k,
+            opencv::core::Point::new(-1, -1),
+            0.0,
             opencv::core::BORDER_REPLICATE,
         )
         .map_err(cv(what))?;

@@ -91,6 +91,8 @@ const MAX_PROFILE: usize = 65;
 const RISE_REACH_CELLS: f64 = 1.2;
 /// Most samples of a side's mean profile (40 px).
 const MAX_SURVEY: usize = 161;
+/// How far past the card's outer edge a side's survey reaches, in blur sigmas.
+const CARD_BEYOND_SIGMAS: f64 = 2.0;
 /// Samples added at each end of an area profile, for recentring (see [`recentred`]).
 const RECENTRE_SAMPLES: usize = 2;
 
@@ -198,11 +200,7 @@ pub fn refine(
         }
         let width = median4(sides.each_ref().map(|s| s.width_px));
         if locate[0] == Locate::Area && width >= FIT_MIN_WIDTH_PX {
-            for k in 0..4 {
-                let ends = [current[k], current[(k + 1) % 4]];
-                let cell = border_width(&current, k, cells)?;
-                locate[k] = Locate::Step(survey(image, ends, width, cell, opts)?);
-            }
+            locate = surveys(image, &current, cells, width, opts)?.map(Locate::Step);
             continue;
         }
         if pass > 1 && (moved < opts.tolerance_px || !refitted) {
@@ -335,18 +333,62 @@ fn frame(a: Point2<f64>, b: Point2<f64>) -> Option<(Vector2<f64>, Vector2<f64>, 
     Some((dir, Vector2::new(dir.y, -dir.x), len))
 }
 
+/// The four sides' surveys. A side whose survey fails, or finds a blur or a card edge no
+/// marker can have (the profile took clutter for an edge), is surveyed again with the blur
+/// known: its opposite side's (a motion blurs opposite sides alike), else the middle of the
+/// other sides'.
+fn surveys(
+    image: &Gray,
+    corners: &[Point2<f64>; 4],
+    cells: usize,
+    width: f64,
+    opts: &EdgeOptions,
+) -> Option<[Survey; 4]> {
+    let ends = |k: usize| [corners[k], corners[(k + 1) % 4]];
+    let mut cell = [0.0; 4];
+    for (k, c) in cell.iter_mut().enumerate() {
+        *c = border_width(corners, k, cells)?;
+    }
+    let found: [Option<Survey>; 4] =
+        std::array::from_fn(|k| survey(image, ends(k), width, cell[k], None, opts));
+    let mut blurs: Vec<f64> = found.iter().flatten().map(|s| s.sigma_px).collect();
+    let middle = median(&mut blurs);
+    let mut out = [found[0].unwrap_or(EMPTY_SURVEY); 4];
+    for k in 0..4 {
+        out[k] = match found[k] {
+            Some(s) => s,
+            None => {
+                let known = found[(k + 2) % 4].map(|s| s.sigma_px).or(middle)?;
+                survey(image, ends(k), width, cell[k], Some(known), opts)?
+            }
+        };
+    }
+    Some(out)
+}
+
+/// A placeholder survey, overwritten before use.
+const EMPTY_SURVEY: Survey = Survey {
+    sigma_px: 0.0,
+    cell_px: 0.0,
+    outer_px: None,
+};
+
 /// Surveys the side between `ends`: its mean profile across the edge, from just past the
-/// border's inner edge (`cell` px in) to two cells and a half out, fitted with the blur free
-/// and the card's outer edge where the profile falls again. `width`: the area's first
-/// measure of the edge width, px.
+/// border's inner edge (`cell` px in) to two cells and a half out, fitted with the blur
+/// (free, or `known`, px) and the card's outer edge where the profile falls again, the
+/// profile cut just past that edge. `width`: the area's first measure of the edge width,
+/// px. `None` when the fit fails or finds what no marker has: a blur over half a cell, or a
+/// card edge within the blur or a quarter cell of the marker.
 fn survey(
     image: &Gray,
     [a, b]: [Point2<f64>; 2],
     width: f64,
     cell: f64,
+    known: Option<f64>,
     opts: &EdgeOptions,
 ) -> Option<Survey> {
     let (_, outward, len) = frame(a, b)?;
+    let width = known.unwrap_or(width);
     let inside = cell + 1.5 * width;
     let n = (((inside + 2.5 * cell) / STEP) as usize + 1).min(MAX_SURVEY);
     let mut mean = [0.0f64; MAX_SURVEY];
@@ -367,7 +409,7 @@ fn survey(
     let at = |s: f64| mean[((edge + s / STEP).round() as usize).min(n - 1)];
     let dark = at(-0.5 * cell);
     let outer = edge_profile::outer_edge(mean, edge, sigma, opts.min_contrast);
-    let start = edge_profile::Step {
+    let mut fit = edge_profile::Step {
         dark,
         contrast: at(0.5 * cell.min(3.0 * width)) - dark,
         position: edge,
@@ -377,19 +419,29 @@ fn survey(
         outer: outer.map(|o| o.0),
         outer_level: outer.map_or(0.0, |o| -o.1),
     };
-    let fit = edge_profile::fit_step(
-        mean,
-        start,
-        Free {
-            sigma: true,
+    // The profile up to just past the card's edge: what lies beyond it (a textured wall,
+    // clutter) is no step of the model and would be taken for one.
+    for _ in 0..2 {
+        let end = match fit.outer {
+            Some(o) => {
+                ((fit.position + o + CARD_BEYOND_SIGMAS * fit.sigma).ceil() as usize + 1).min(n)
+            }
+            None => n,
+        };
+        let free = Free {
+            sigma: known.is_none(),
             outer: true,
-        },
-    );
-    let fit = fit?;
-    Some(Survey {
-        sigma_px: fit.sigma * STEP,
+        };
+        fit = edge_profile::fit_step(&mean[..end], fit, free)?;
+    }
+    let sigma_px = fit.sigma * STEP;
+    let outer_px = fit.outer.map(|o| o * STEP);
+    let plausible = sigma_px <= 0.5 * cell
+        && outer_px.is_none_or(|o| o >= sigma_px.max(0.25 * cell) && o <= 2.5 * cell);
+    plausible.then_some(Survey {
+        sigma_px,
         cell_px: cell,
-        outer_px: fit.outer.map(|o| o * STEP),
+        outer_px,
     })
 }
 

@@ -70,7 +70,20 @@ pub fn camera(r: Renderer) -> Camera {
     }
 }
 
-/// Frames of the wall from `poses`, blur and noise as given.
+/// What the frames show besides the markers, and how they are blurred.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Scenery {
+    pub blur_px: f64,
+    pub noise: f64,
+    /// Texture behind the cards, grey levels (the library's renderer: a distant backdrop
+    /// over the world's directions, grain 3 px; the warp: on the wall itself, grain 4 mm).
+    pub texture: f64,
+    /// Straight motion blur, px, and its direction, deg.
+    pub motion_px: f64,
+    pub motion_deg: f64,
+}
+
+/// Frames of the wall from `poses`, blur and noise as given, on a uniform background.
 pub fn frames(
     r: Renderer,
     poses: &[Isometry3<f64>],
@@ -78,6 +91,23 @@ pub fn frames(
     noise: f64,
     seed: u64,
 ) -> Vec<Gray> {
+    let scenery = Scenery {
+        blur_px,
+        noise,
+        ..Default::default()
+    };
+    frames_in(r, poses, &scenery, seed)
+}
+
+/// Frames of the wall from `poses` in `scenery`.
+pub fn frames_in(r: Renderer, poses: &[Isometry3<f64>], scenery: &Scenery, seed: u64) -> Vec<Gray> {
+    let Scenery {
+        blur_px,
+        noise,
+        texture,
+        motion_px,
+        motion_deg,
+    } = *scenery;
     let map = wall();
     match r {
         Renderer::Library => {
@@ -88,6 +118,9 @@ pub fn frames(
             let opts = RenderOptions {
                 blur_px,
                 noise,
+                texture,
+                motion_px,
+                motion_deg,
                 ..Default::default()
             };
             poses
@@ -118,6 +151,9 @@ pub fn frames(
                         blur_px,
                         noise,
                         seed: seed + i as u64,
+                        texture,
+                        motion_px,
+                        motion_deg,
                         ..Default::default()
                     };
                     warp::render(&warp::PAPER, &codes, &markers, p, &look)
@@ -141,6 +177,10 @@ pub struct Score {
     /// Their mean offset from the true corners along the marker's diagonal, outward
     /// positive, px.
     pub corner_bias_px: f64,
+    /// Markers used over all frames, and of them those whose corners are cornerSubPix's
+    /// (the edges could not be fitted).
+    pub used: usize,
+    pub fallbacks: usize,
 }
 
 /// Tracks `frames` (seen from `truth`) with `opts` and scores them against the truth.
@@ -153,6 +193,7 @@ pub fn score(r: Renderer, truth: &[Isometry3<f64>], frames: &[Gray], opts: Track
     let pinhole = Pinhole::of(&cam);
     let (mut sp, mut so, mut sr, mut n, mut lost, mut markers) = (0.0, 0.0, 0.0, 0, 0, 0);
     let (mut corner_sq, mut bias, mut corners) = (0.0, 0.0, 0usize);
+    let (mut used, mut fallbacks) = (0, 0);
     for (t, img) in truth.iter().zip(frames) {
         let candidates: Vec<Candidate> = detector
             .detect(img)
@@ -174,6 +215,8 @@ pub fn score(r: Renderer, truth: &[Isometry3<f64>], frames: &[Gray], opts: Track
         markers += fp.markers;
         n += 1;
         for o in &obs {
+            used += 1;
+            fallbacks += usize::from(o.sigma_px.is_none());
             let ideal = map.markers[o.marker]
                 .corners()
                 .map(|w| pinhole.project(&t.inverse_transform_point(&w)));
@@ -197,5 +240,7 @@ pub fn score(r: Renderer, truth: &[Isometry3<f64>], frames: &[Gray], opts: Track
         reprojection_px: (sr / k).sqrt(),
         corner_rms_px: (corner_sq / c).sqrt(),
         corner_bias_px: bias / c,
+        used,
+        fallbacks,
     }
 }

@@ -53,6 +53,14 @@ pub struct Look {
     pub blur_px: f64,
     pub noise: f64,
     pub seed: u64,
+    /// Standard deviation of a texture on the wall the markers hang on (the plane of the
+    /// first marker), grey levels about `background` (0: uniform).
+    pub texture: f64,
+    /// The texture's grain on the wall, m.
+    pub texture_m: f64,
+    /// Length of a straight motion blur, px (0: none), and its direction (deg from x to y).
+    pub motion_px: f64,
+    pub motion_deg: f64,
 }
 
 impl Default for Look {
@@ -66,6 +74,10 @@ impl Default for Look {
             blur_px: 0.8,
             noise: 2.0,
             seed: 1,
+            texture: 0.0,
+            texture_m: 0.004,
+            motion_px: 0.0,
+            motion_deg: 0.0,
         }
     }
 }
@@ -179,7 +191,28 @@ pub fn render(
             row >= 1 && col >= 1 && row <= c.n && col <= c.n && c.bits[(row - 1) * c.n + (col - 1)];
         Some(if white { look.white } else { look.black })
     };
-    let mut img = vec![look.background; w * h];
+    let wall = Wall::new(
+        look,
+        markers.first().map(|m| {
+            let cm = camera_from_world * m.pose;
+            let r = cm.rotation.to_rotation_matrix();
+            k * Matrix3::from_columns(&[r * Vector3::x(), r * Vector3::y(), cm.translation.vector])
+        }),
+    );
+    let background = |x: f64, y: f64| wall.level(x, y);
+    // What lies behind the cards: the wall, 3 x 3 samples per pixel.
+    let mut img: Vec<f64> = (0..w * h)
+        .map(|i| {
+            let (x, y) = ((i % w) as f64, (i / w) as f64);
+            let mut sum = 0.0;
+            for j in 0..3 {
+                for i in 0..3 {
+                    sum += background(x + (i as f64 - 1.0) / 3.0, y + (j as f64 - 1.0) / 3.0);
+                }
+            }
+            sum / 9.0
+        })
+        .collect();
     let s = look.supersample.max(1);
     for (ci, c) in cards.iter().enumerate() {
         let (x0, y0, x1, y1) = c.bbox;
@@ -205,7 +238,7 @@ pub fn render(
                                 hit = true;
                                 sum += v;
                             }
-                            None => sum += look.background,
+                            None => sum += background(px, py),
                         }
                     }
                 }
@@ -217,6 +250,9 @@ pub fn render(
     }
     if look.blur_px > 0.0 {
         img = gaussian_blur(&img, w, h, look.blur_px);
+    }
+    if look.motion_px > 0.0 {
+        img = motion_blur(&img, w, h, look.motion_px, look.motion_deg);
     }
     let mut rng = ChaCha8Rng::seed_from_u64(look.seed);
     let noise = Normal::new(0.0, look.noise.max(1e-12)).unwrap();
@@ -236,6 +272,105 @@ pub fn render(
         height: h,
         data,
     }
+}
+
+/// The wall behind the cards: a grey level about `background` with a texture of standard
+/// normal levels on a square grid of `texture_m` on the wall's plane (a table of 1024 x 1024
+/// drawn from the seed, repeating), interpolated with smoothstep weights and scaled to a
+/// standard deviation of `texture`.
+struct Wall {
+    background: f64,
+    /// Pixel -> wall plane (inverse homography), none without a texture.
+    inv: Option<Matrix3<f64>>,
+    grain: f64,
+    scale: f64,
+    table: Vec<f64>,
+}
+
+const WALL_TABLE: usize = 1024;
+
+impl Wall {
+    fn new(look: &Look, homography: Option<Matrix3<f64>>) -> Wall {
+        let inv = homography
+            .filter(|_| look.texture > 0.0)
+            .and_then(|h| h.try_inverse());
+        let mut rng = ChaCha8Rng::seed_from_u64(0x5EED_0F_3A11);
+        let normal = Normal::new(0.0, 1.0).unwrap();
+        let table = match inv {
+            Some(_) => (0..WALL_TABLE * WALL_TABLE)
+                .map(|_| normal.sample(&mut rng))
+                .collect(),
+            None => Vec::new(),
+        };
+        // The spread that smoothstep interpolation keeps: on each axis the mean over a cell
+        // of the squared weights (the variance's factor), on both its square (the variance),
+        // so the standard deviation's factor is the one-axis mean.
+        let n = 4096;
+        let kept = (0..n)
+            .map(|i| {
+                let f = (i as f64 + 0.5) / n as f64;
+                let s = f * f * (3.0 - 2.0 * f);
+                (1.0 - s).powi(2) + s * s
+            })
+            .sum::<f64>()
+            / n as f64;
+        Wall {
+            background: look.background,
+            inv,
+            grain: look.texture_m,
+            scale: look.texture / kept,
+            table,
+        }
+    }
+
+    fn level(&self, x: f64, y: f64) -> f64 {
+        let Some(inv) = self.inv else {
+            return self.background;
+        };
+        let p = inv * Vector3::new(x, y, 1.0);
+        if p.z <= 0.0 {
+            return self.background;
+        }
+        let (u, v) = (p.x / p.z / self.grain, p.y / p.z / self.grain);
+        let (i, j) = (u.floor(), v.floor());
+        let smooth = |f: f64| f * f * (3.0 - 2.0 * f);
+        let (fu, fv) = (smooth(u - i), smooth(v - j));
+        let at = |a: f64, b: f64| {
+            let m = WALL_TABLE as i64;
+            let (a, b) = ((a as i64).rem_euclid(m), (b as i64).rem_euclid(m));
+            self.table[(b * m + a) as usize]
+        };
+        let t = (at(i, j) * (1.0 - fu) + at(i + 1.0, j) * fu) * (1.0 - fv)
+            + (at(i, j + 1.0) * (1.0 - fu) + at(i + 1.0, j + 1.0) * fu) * fv;
+        self.background + t * self.scale
+    }
+}
+
+/// A straight motion blur: the mean of the image shifted to 8 points per px along a line of
+/// `length` px at `deg`, each shift interpolated bilinearly (edges replicated).
+fn motion_blur(img: &[f64], w: usize, h: usize, length: f64, deg: f64) -> Vec<f64> {
+    let (dx, dy) = (deg.to_radians().cos(), deg.to_radians().sin());
+    let n = (length * 8.0).ceil().max(1.0) as usize;
+    let at = |x: isize, y: isize| {
+        img[(y.clamp(0, h as isize - 1) as usize) * w + x.clamp(0, w as isize - 1) as usize]
+    };
+    let mut out = vec![0.0; w * h];
+    for k in 0..n {
+        let t = length * ((k as f64 + 0.5) / n as f64 - 0.5);
+        let (sx, sy) = (t * dx, t * dy);
+        let (ix, iy) = (sx.floor(), sy.floor());
+        let (fx, fy) = (sx - ix, sy - iy);
+        let (ix, iy) = (ix as isize, iy as isize);
+        for y in 0..h as isize {
+            for x in 0..w as isize {
+                let v = (at(x + ix, y + iy) * (1.0 - fx) + at(x + ix + 1, y + iy) * fx)
+                    * (1.0 - fy)
+                    + (at(x + ix, y + iy + 1) * (1.0 - fx) + at(x + ix + 1, y + iy + 1) * fx) * fy;
+                out[(y as usize) * w + x as usize] += v / n as f64;
+            }
+        }
+    }
+    out
 }
 
 /// Separable Gaussian blur (kernel to 4 sigma, edges replicated).

@@ -66,6 +66,19 @@ pub struct Args {
     /// Grey level behind the markers (at exposure 1).
     #[arg(long, default_value_t = 110.0)]
     background: f64,
+    /// Texture on what lies behind the markers: its standard deviation, grey levels (0:
+    /// uniform). A random field over the world's directions, as a distant wall or clutter.
+    #[arg(long, default_value_t = 0.0)]
+    texture: f64,
+    /// The texture's grain: the spacing of its random levels, px.
+    #[arg(long, default_value_t = 3.0)]
+    texture_px: f64,
+    /// Length of a straight motion blur, px (0: none).
+    #[arg(long, default_value_t = 0.0)]
+    motion_px: f64,
+    /// Direction of the motion blur in the image, deg from the x axis towards y.
+    #[arg(long, default_value_t = 0.0)]
+    motion_deg: f64,
     /// White card margin around each marker, in marker cells.
     #[arg(long, default_value_t = 1.0)]
     margin_cells: f64,
@@ -86,9 +99,14 @@ pub fn run(args: Args) -> Result<()> {
         || !non_negative(args.blur_px)
         || !non_negative(args.noise)
         || !positive(args.exposure)
+        || !non_negative(args.texture)
+        || !non_negative(args.motion_px)
+        || !args.motion_deg.is_finite()
+        || !(args.texture_px >= 0.5 && args.texture_px.is_finite())
     {
         return Err(usage(
-            "--fps and --exposure must be positive, --blur-px and --noise not negative",
+            "--fps and --exposure must be positive, --blur-px, --noise, --texture and \
+             --motion-px not negative, --texture-px at least 0.5, --motion-deg finite",
         ));
     }
     let camera = Camera::load(&args.camera)?;
@@ -139,6 +157,10 @@ pub fn run(args: Args) -> Result<()> {
         blur_px: args.blur_px,
         noise: args.noise,
         background: args.background,
+        texture: args.texture,
+        texture_px: args.texture_px,
+        motion_px: args.motion_px,
+        motion_deg: args.motion_deg,
         ..Default::default()
     };
     let rays = RayGrid::new(&camera)?;
