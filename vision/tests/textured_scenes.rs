@@ -1,0 +1,71 @@
+//! Tracking on markers whose cards stand on a textured surface, as walls, floors and
+//! workshops are, imaged two independent ways that differ in where the texture lies: the
+//! library's renderer (a distant backdrop over the world's directions, grain 3 px, with the
+//! camera's distortion) and the tests' homography warp (the wall the cards hang on, grain
+//! 4 mm, pinhole); and under a straight motion blur.
+
+#[path = "support/tracking.rs"]
+mod tracking;
+#[path = "support/warp.rs"]
+mod warp;
+
+use tracking::{Renderer, Scenery};
+
+/// The views of the README's accuracy table on a texture of 30 grey levels: position RMS
+/// (mm) and the corners' RMS distance from their true projections (px) within the bounds
+/// below, the corners unbiased, every marker used and no more than one in a hundred left
+/// with cornerSubPix corners. The survey of each side's blur and card edge took the texture
+/// beyond the card for an edge: at 1.6 px half the markers fell back to cornerSubPix and
+/// the poses were 30 mm off.
+#[test]
+fn textured_surroundings_leave_the_edge_fit_as_accurate() {
+    let poses = tracking::views(12, 5);
+    for r in [Renderer::Library, Renderer::Warp] {
+        for (blur_px, mm, px, bias) in [
+            (0.8, 1.0, 0.04, 0.005),
+            (1.2, 1.3, 0.05, 0.005),
+            (1.6, 2.0, 0.07, 0.005),
+            (2.0, 5.0, 0.13, 0.02),
+        ] {
+            let scenery = Scenery {
+                blur_px,
+                noise: 2.0,
+                texture: 30.0,
+                ..Default::default()
+            };
+            let frames = tracking::frames_in(r, &poses, &scenery, 11);
+            let s = tracking::score(r, &poses, &frames, Default::default());
+            let at = format!("{r:?}, blur {blur_px} px on texture: {s:?}");
+            assert_eq!(s.lost, 0, "{at}");
+            assert_eq!(s.markers, 6.0, "{at}");
+            assert!(s.fallbacks * 100 <= s.used, "{at}");
+            assert!(s.position_mm <= mm, "{at}");
+            assert!(s.corner_rms_px <= px, "{at}");
+            assert!(s.corner_bias_px.abs() <= bias, "{at}");
+        }
+    }
+}
+
+/// A straight motion blur of 3 px (at 30 deg, over a blur of 0.8 px, on the texture) keeps
+/// the corners within 0.04 px and the poses within 1.2 mm on both image formations.
+#[test]
+fn a_short_motion_blur_keeps_the_poses() {
+    let poses = tracking::views(12, 5);
+    for r in [Renderer::Library, Renderer::Warp] {
+        let scenery = Scenery {
+            blur_px: 0.8,
+            noise: 2.0,
+            texture: 30.0,
+            motion_px: 3.0,
+            motion_deg: 30.0,
+        };
+        let frames = tracking::frames_in(r, &poses, &scenery, 11);
+        let s = tracking::score(r, &poses, &frames, Default::default());
+        let at = format!("{r:?}, motion blur 3 px: {s:?}");
+        assert_eq!(s.lost, 0, "{at}");
+        assert_eq!(s.markers, 6.0, "{at}");
+        assert_eq!(s.fallbacks, 0, "{at}");
+        assert!(s.position_mm <= 1.2, "{at}");
+        assert!(s.corner_rms_px <= 0.04, "{at}");
+    }
+}
