@@ -10,7 +10,8 @@ Gaussian texture (standard deviation --texture grey levels about 110, correlated
 the plane, so that it is a property of the surface and moves with it); every pixel is
 area-sampled on a 4 x 4 grid of points, each traced through the exact inverse of the lens
 distortion (OpenCV's undistortPoints iterated to 1e-12) onto the markers' plane, and every
-pixel an edge crosses again on a 16 x 16 grid (area to 1/256 of a pixel); the blur is
+pixel an edge crosses or lies next to again with 16 x 16 samples jittered at random
+within their cells (area to 1/256 of a pixel, unbiased for edges along the pixel grid); the blur is
 OpenCV's GaussianBlur of the area-sampled image, the noise Gaussian, rounding to 8 bits.
 Markers are read from the dictionary file (`data/aruco_mip_36h12.yml`: 1 = white), on white
 cards one cell wide; all markers of the map must lie in one plane. Writes frame_NNNNNN.png
@@ -158,19 +159,30 @@ def main():
     truth = open(os.path.join(args.out, "truth.csv"), "w")
     truth.write("frame,t_s,x_m,y_m,z_m,qw,qx,qy,qz\n")
     fine = 16
-    fine_offsets = (np.arange(fine) + 0.5) / fine - 0.5
     for n, row in enumerate(rows[:: args.every]):
         r = quaternion_matrix(*(float(row[q]) for q in ("qw", "qx", "qy", "qz")))
         t = np.array([float(row[c]) for c in ("x_m", "y_m", "z_m")])
         level, kind = shade(rays, r, t, origin, normal, ex, ey, lo, step, grid, corners, codes, bits)
         level = level.reshape(h * w, s * s)
         kind = kind.reshape(h * w, s * s)
-        # pixels that an edge crosses (samples of more than one kind of surface) again with
-        # 16 x 16 samples: area sampling to 1/256 of a pixel where it matters
-        edge = np.nonzero(kind.min(1) != kind.max(1))[0]
+        # pixels that an edge crosses, or may cross between their samples: those where the
+        # kinds of surface among the samples of the pixel and of its eight neighbours differ
+        # (an edge within an eighth of a pixel of a pixel's border can pass between all its
+        # samples, all along a side that lies along the pixel grid), again with 16 x 16
+        # samples, each jittered at random within its sixteenth of the pixel: area sampling
+        # to 1/256 of a pixel where it matters, with no quantisation an edge along the pixel
+        # grid would keep
+        square = np.ones((3, 3), np.uint8)
+        kmax = cv2.dilate(kind.max(1).reshape(h, w).astype(np.float32), square)
+        kmin = cv2.erode(kind.min(1).reshape(h, w).astype(np.float32), square)
+        near = (kmax != kmin).reshape(-1)
+        edge = np.nonzero(near)[0]
         ex_, ey_ = (edge % w).astype(float), (edge // w).astype(float)
-        fx_ = (ex_[:, None, None] + fine_offsets[None, None, :]).repeat(fine, 1)
-        fy_ = (ey_[:, None, None] + fine_offsets[None, :, None]).repeat(fine, 2)
+        base = (np.arange(fine) / fine - 0.5)
+        jx = rng.random((len(edge), fine, fine)) / fine
+        jy = rng.random((len(edge), fine, fine)) / fine
+        fx_ = ex_[:, None, None] + base[None, None, :] + jx
+        fy_ = ey_[:, None, None] + base[None, :, None] + jy
         fpts = np.stack([fx_.reshape(-1), fy_.reshape(-1)], 1).reshape(-1, 1, 2)
         frays = cv2.undistortPoints(fpts, k, d, None, None, None, crit).reshape(-1, 2)
         frays = np.concatenate([frays, np.ones((len(frays), 1))], 1)
