@@ -15,7 +15,11 @@
 //!    along the limit sweep against the true robot, geometric and refined, and the refined
 //!    leg's predicted error.
 //!
-//! Run: `cargo run --release --example accuracy_identify`.
+//! Run: `cargo run --release --example accuracy_identify`. The trials of sections 1 and 7 are
+//! the tests' own (tests/support/trials.rs), run here with more seeds.
+
+#[path = "../tests/support/trials.rs"]
+mod trials;
 
 use nalgebra::{Unit, UnitQuaternion, Vector3};
 use rand::{RngExt, SeedableRng};
@@ -23,10 +27,9 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 use tarantula::dh::JointKind;
 use tarantula::fit::{self, Algebraic, FitOptions, KindChoice};
-use tarantula::fk::{self, Frame};
-use tarantula::identify::{self, SweepSamples, ToolPoint};
-use tarantula::model::{Leg, Model};
-use tarantula::synth::{self, Noise};
+use tarantula::identify;
+use tarantula::model::Model;
+use tarantula::synth;
 
 const TRIALS: u64 = 300;
 
@@ -98,28 +101,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let centre = Vector3::new(0.5, -1.0, 2.0);
     let mut ok = true;
     for c in &cases {
-        let (mut e_dir, mut e_pos, mut s_dir, mut s_pos) = (0.0, 0.0, 0.0, 0.0);
-        for seed in 0..TRIALS {
-            let mut rng = ChaCha8Rng::seed_from_u64(seed);
-            let pts = synth::arc(
-                &centre,
-                &axis,
-                0.1,
-                c.span_deg.to_radians(),
-                c.points,
-                c.sigma,
-                &mut rng,
-            );
-            let f = fit::fit_axis(&pts, None, options)?;
-            e_dir += f.direction.angle(&axis).powi(2);
-            let d = centre - f.point;
-            e_pos += (d - d.dot(&f.direction) * f.direction).norm_squared();
-            s_dir += f.direction_sigma.powi(2);
-            s_pos += f.position_sigma.powi(2);
-        }
-        let rms = |x: f64| (x / TRIALS as f64).sqrt();
-        let (e_dir, s_dir) = (rms(e_dir).to_degrees(), rms(s_dir).to_degrees());
-        let (e_pos, s_pos) = (rms(e_pos), rms(s_pos));
+        let [e_dir, e_pos, s_dir, s_pos] =
+            trials::arc_trials(&centre, &axis, c.sigma, c.points, c.span_deg, 0..TRIALS)?;
+        let (e_dir, s_dir) = (e_dir.to_degrees(), s_dir.to_degrees());
         ok &= e_dir <= c.max_dir_deg && e_pos <= c.max_pos_m;
         ok &=
             (e_dir / s_dir).max(s_dir / e_dir) <= 1.5 && (e_pos / s_pos).max(s_pos / e_pos) <= 1.5;
@@ -422,7 +406,7 @@ fn refinement(model: &Model) -> Result<bool, Box<dyn std::error::Error>> {
             let mut acc = [0.0; 3];
             let trials = 30;
             for seed in 1..=trials {
-                let t = refine_trial(leg, sigma, sigma_deg, seed)?;
+                let t = trials::refine_trial(leg, sigma, sigma_deg, seed)?;
                 for k in 0..3 {
                     acc[k] += t[k];
                 }
@@ -443,73 +427,4 @@ fn refinement(model: &Model) -> Result<bool, Box<dyn std::error::Error>> {
         }
     }
     Ok(ok)
-}
-
-/// Squared wheel errors (geometric, refined) and the refined predicted variance, summed over
-/// the limit sweep (51 rows).
-fn refine_trial(
-    truth: &Leg,
-    sigma: f64,
-    sigma_deg: Option<f64>,
-    seed: u64,
-) -> Result<[f64; 3], Box<dyn std::error::Error>> {
-    let plan = identify::test_plan(truth, 50, seed);
-    let noise = Noise {
-        sigma,
-        rotation_sigma: sigma_deg.unwrap_or(0.0).to_radians(),
-        ..Noise::NONE
-    };
-    let m = synth::measure(truth, &plan, &noise)?;
-    let mut axes = Vec::new();
-    for (s, j) in m.sweeps.iter().zip(&truth.joints) {
-        let kind = match j.kind {
-            JointKind::Revolute => KindChoice::Revolute,
-            JointKind::Prismatic => KindChoice::Prismatic,
-        };
-        let rotations = sigma_deg.map(|_| s.rotations.as_slice());
-        let f = fit::fit_poses(
-            &s.points,
-            rotations,
-            Some(&s.values),
-            FitOptions {
-                kind,
-                robust: false,
-            },
-        )?;
-        axes.push(identify::Axis::from(&f));
-    }
-    let names: Vec<String> = truth.joints.iter().map(|j| j.name.clone()).collect();
-    let geo = identify::identify_leg(
-        "leg",
-        &names,
-        &axes,
-        &ToolPoint::from_samples(&m.tool)?,
-        &plan.home,
-    )?;
-    let sweeps: Vec<SweepSamples> = m
-        .sweeps
-        .iter()
-        .map(|s| SweepSamples {
-            joint: s.joint,
-            values: s.values.clone(),
-            points: s.points.clone(),
-            rotations: sigma_deg.map(|_| s.rotations.clone()),
-        })
-        .collect();
-    let refined = identify::refine(&geo.leg, &plan.home, &sweeps, &m.tool)?;
-    let mut acc = [0.0; 3];
-    for k in 0..=50 {
-        let s = k as f64 / 50.0;
-        let q: Vec<f64> = truth
-            .joints
-            .iter()
-            .map(|j| j.min + s * (j.max - j.min))
-            .collect();
-        let wheel = |l: &Leg| fk::tool_pose(l, &q, Frame::Trunk).translation.vector;
-        let t = wheel(truth);
-        acc[0] += (wheel(&geo.leg) - t).norm_squared();
-        acc[1] += (wheel(&refined.leg) - t).norm_squared();
-        acc[2] += refined.tool_covariance(&q).trace();
-    }
-    Ok(acc)
 }

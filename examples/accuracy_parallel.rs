@@ -1,5 +1,5 @@
 //! Nearly parallel successive axes, simulated by the library's `synth::measure` (the tests in
-//! `tests/identify_parallel.rs` make their data with a simulator of their own): PRPR chains
+//! `tests/identify/parallel.rs` make their data with a simulator of their own): PRPR chains
 //! whose second prismatic axis is 0.25-8 deg from the revolute axis after it (its line placed
 //! through the previous origin) and RRRR chains with two revolute pairs 0.05-2 deg from
 //! parallel, 20 random chains per row, swept one joint at a time (90 deg, 0.2 m, 50 points).
@@ -12,7 +12,7 @@
 //!
 //! Run: `cargo run --release --example accuracy_parallel`.
 
-#[path = "../tests/identify_support/poe.rs"]
+#[path = "../tests/support/poe.rs"]
 mod poe;
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};

@@ -3,7 +3,7 @@
 //! the standard deviation expected from the noise. Then Table 3: a path with the paper's
 //! measured values against its ideal ones.
 
-#[path = "../tests/path_support/sim.rs"]
+#[path = "../tests/support/sim.rs"]
 mod sim;
 
 use nalgebra::Vector3;

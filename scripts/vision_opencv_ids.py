@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The marker ids OpenCV's ArUco detector (default parameters) finds in images, one line per
 image: `FILE COUNT [IDS]`. With OpenCV 5.1 from pip (opencv-contrib-python-headless), this
-gives the ids `vision/tests/corners_real.rs` expects on the real photographs:
+gives the ids `vision/tests/vision/markers_corners.rs` expects on the real photographs:
 
     python3 scripts/vision_opencv_ids.py DICT_6X6_250 data/real/img_0*.jpg
     python3 scripts/vision_opencv_ids.py data/real/tutorial_dict.yml data/real/gboriginal.png

@@ -1,10 +1,7 @@
 //! One command line for every subcommand: time columns in any unit, values the model refuses,
 //! duplicate JSON keys, 1-based rows, negative list values, exit codes, quoted cells.
 
-#[path = "cli_support/mod.rs"]
-mod cli_support;
-
-use cli_support::{MODEL, STANCE, bin, config, drain_stance, fails, runs, write};
+use crate::support::{MODEL, STANCE, bin, config, drain_stance, fails, runs, write};
 use std::path::Path;
 
 fn column(table: &str, name: &str) -> Vec<String> {

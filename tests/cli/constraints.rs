@@ -3,10 +3,7 @@
 //! each meaning the same everywhere, the two together a usage error, and neither the
 //! command's stated default.
 
-#[path = "cli_support/mod.rs"]
-mod cli_support;
-
-use cli_support::{MODEL, STANCE, bin, config, fails, runs, write};
+use crate::support::{MODEL, STANCE, bin, config, fails, runs, write};
 
 /// Leg 1 with every joint given (theta3 is one the constraints set).
 const LEG1_ALL: &str =

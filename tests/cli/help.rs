@@ -1,13 +1,9 @@
 //! Help and discoverability: track's subcommands in `tarantula help track`, `--version`
 //! everywhere, completions and man pages of the whole tree (track's subcommands included),
 //! which end quietly on a closed pipe. (The examples ending every `--help` page are checked by
-//! tests/cli_help_options.rs.)
+//! tests/cli/help_options.rs.)
 
-use assert_cmd::Command;
-
-fn bin() -> Command {
-    Command::cargo_bin("tarantula").unwrap()
-}
+use crate::support::bin;
 
 fn stdout(args: &[&str]) -> String {
     let out = bin().args(args).output().unwrap();

@@ -5,7 +5,7 @@
 //! default unless it is required: `[default: X]`, "default" in its text, an extra output
 //! ("Also write ..."), a repeatable option (none by default), or what happens "without it".
 
-use assert_cmd::Command;
+use crate::support::bin;
 
 /// Options whose values carry no unit: files, folders, names, choices, counts, seeds, ratios.
 const UNITLESS: &[&str] = &[
@@ -94,12 +94,7 @@ const UNITS: &[&str] = &[
 ];
 
 fn help(path: &[String]) -> String {
-    let out = Command::cargo_bin("tarantula")
-        .unwrap()
-        .args(path)
-        .arg("--help")
-        .output()
-        .unwrap();
+    let out = bin().args(path).arg("--help").output().unwrap();
     assert!(
         out.status.success(),
         "{path:?}: {}",

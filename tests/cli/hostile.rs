@@ -2,9 +2,7 @@
 //! non-finite ones, mistakes on the command line exit 2, and every message is one line that
 //! quotes at most about 100 characters of any value, however long the value or path.
 
-mod cli_support;
-
-use cli_support::{MODEL, STANCE, bin};
+use crate::support::{MODEL, STANCE, bin, fails, write};
 use serde_json::Value;
 
 /// Runs `args`, expects exit `code`, returns stderr after checking it is one line.
@@ -258,7 +256,7 @@ fn out_of_memory_is_one_line_and_leaves_no_temporary_file() {
     assert_eq!(out.status.code(), Some(1), "{err}");
     assert_eq!(err.lines().count(), 1, "{err}");
     assert!(err.starts_with("tarantula: out of memory"), "{err}");
-    assert_eq!(cli_support::entries(dir.path()), ["in.csv"]);
+    assert_eq!(crate::support::entries(dir.path()), ["in.csv"]);
 }
 
 /// Generators refuse an output over `--max-rows` before writing anything, and write exactly
@@ -457,7 +455,7 @@ fn wide_tables_and_large_models_cost_what_their_size_does() {
     // every leg is the nominal leg1 at the same joints: the same pose as fk on the nominal
     // model's leg1
     let big = String::from_utf8(out.stdout).unwrap();
-    let one = cli_support::runs(
+    let one = crate::support::runs(
         bin()
             .args(["fk", "-m", MODEL, "--legs", "leg1", "--unconstrained"])
             .write_stdin(format!(
@@ -486,4 +484,52 @@ fn wide_tables_and_large_models_cost_what_their_size_does() {
             .unwrap();
         assert_eq!(pose(&big, at), reference, "leg{i}");
     }
+}
+
+#[test]
+fn bad_usage_and_names() {
+    let err = fails(
+        bin()
+            .args(["fk", "-m", MODEL, "--legs", "leg7"])
+            .write_stdin("x\n1\n"),
+        2,
+    );
+    assert!(
+        err.contains("unknown leg 'leg7'") && err.contains("leg1, leg2"),
+        "{err}"
+    );
+    fails(bin().args(["fk", "--bogus"]), 2);
+    fails(bin().args(["workspace", "-m", MODEL]), 2);
+    fails(bin().args(["quintic", "-j", "a_deg=0:1"]), 2);
+    let err = fails(
+        bin().args(["quintic", "-j", "a_furlong=0:1", "--duration-s", "1"]),
+        2,
+    );
+    assert!(err.contains("a_furlong"), "{err}");
+    fails(
+        bin().args(["quintic", "-j", "a_deg=0:x", "--duration-s", "1"]),
+        2,
+    );
+    let err = fails(
+        bin().args([
+            "workspace",
+            "-m",
+            MODEL,
+            "--legs",
+            "leg1",
+            "--steps",
+            "3",
+            "--fix",
+            "leg1.nope_deg=0",
+        ]),
+        2,
+    );
+    assert!(err.contains("unknown joint"), "{err}");
+    let dir = tempfile::tempdir().unwrap();
+    let via = write(dir.path(), "via.csv", "t_s,q_deg\n0,0\n0,10\n");
+    let err = fails(bin().args(["quintic", "--via"]).arg(&via), 1);
+    assert!(
+        err.contains("line 3") && err.contains("times must increase"),
+        "{err}"
+    );
 }

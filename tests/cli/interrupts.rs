@@ -4,10 +4,7 @@
 //! read-only file, an input or a loop of links is refused as an output.
 #![cfg(unix)]
 
-#[path = "cli_support/mod.rs"]
-mod cli_support;
-
-use cli_support::{MODEL, STANCE, entries};
+use crate::support::{MODEL, STANCE, entries};
 use std::os::unix::fs::PermissionsExt;
 use std::path::Path;
 use std::process::{Command, Stdio};

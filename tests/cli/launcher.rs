@@ -3,30 +3,27 @@
 //! into folders of its own and `tarantula-track` is a shell script that names itself.
 #![cfg(unix)]
 
-use std::os::unix::fs::PermissionsExt;
+use crate::support::script;
+use assert_cmd::assert::OutputAssertExt;
+use predicates::prelude::PredicateBooleanExt;
+use predicates::str::contains;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-use std::sync::Mutex;
-
-/// One test at a time: a script written while another test forks could be held open for
-/// writing in the child ("text file busy" when it is run).
-static SERIAL: Mutex<()> = Mutex::new(());
-
-fn serial() -> std::sync::MutexGuard<'static, ()> {
-    SERIAL.lock().unwrap_or_else(|e| e.into_inner())
-}
 
 /// A folder under the target directory (so that `tarantula` can be hard-linked into it).
 fn folder() -> tempfile::TempDir {
     tempfile::tempdir_in(env!("CARGO_TARGET_TMPDIR")).unwrap()
 }
 
-/// `tarantula`, alone in `dir`.
+/// `tarantula`, alone in `dir`: hard-linked, else copied by `cp` (a copy written in this
+/// process could be held open for writing by a child another test forks meanwhile, and fail
+/// to run with "text file busy").
 fn tarantula_in(dir: &Path) -> PathBuf {
     let exe = dir.join("tarantula");
     let built = env!("CARGO_BIN_EXE_tarantula");
     if std::fs::hard_link(built, &exe).is_err() {
-        std::fs::copy(built, &exe).unwrap();
+        let copied = Command::new("cp").arg(built).arg(&exe).status().unwrap();
+        assert!(copied.success());
     }
     exe
 }
@@ -34,10 +31,12 @@ fn tarantula_in(dir: &Path) -> PathBuf {
 /// A `tarantula-track` in `dir` that prints `label: ARGS` and exits 3; `executable` false
 /// leaves it without execute permission.
 fn stub_in(dir: &Path, label: &str, executable: bool) {
-    let p = dir.join("tarantula-track");
-    std::fs::write(&p, format!("#!/bin/sh\necho \"{label}: $*\"\nexit 3\n")).unwrap();
-    let mode = if executable { 0o755 } else { 0o644 };
-    std::fs::set_permissions(&p, std::fs::Permissions::from_mode(mode)).unwrap();
+    let text = format!("#!/bin/sh\necho \"{label}: $*\"\nexit 3\n");
+    script(
+        &dir.join("tarantula-track"),
+        &text,
+        if executable { 0o755 } else { 0o644 },
+    );
 }
 
 fn track(exe: &Path, path: &[&Path]) -> Output {
@@ -50,7 +49,6 @@ fn track(exe: &Path, path: &[&Path]) -> Output {
 
 #[test]
 fn runs_the_one_beside_it_first() {
-    let _one = serial();
     let (a, b) = (folder(), folder());
     let exe = tarantula_in(a.path());
     stub_in(a.path(), "beside", true);
@@ -65,7 +63,6 @@ fn runs_the_one_beside_it_first() {
 
 #[test]
 fn runs_the_one_on_the_path_when_none_is_beside_it() {
-    let _one = serial();
     let (a, b, empty) = (folder(), folder(), folder());
     let exe = tarantula_in(a.path());
     stub_in(b.path(), "on the path", true);
@@ -79,7 +76,6 @@ fn runs_the_one_on_the_path_when_none_is_beside_it() {
 
 #[test]
 fn skips_a_file_it_may_not_execute() {
-    let _one = serial();
     let (a, b) = (folder(), folder());
     let exe = tarantula_in(a.path());
     stub_in(a.path(), "not executable", false);
@@ -93,7 +89,6 @@ fn skips_a_file_it_may_not_execute() {
 
 #[test]
 fn says_what_is_missing_and_how_to_get_it() {
-    let _one = serial();
     let (a, empty) = (folder(), folder());
     let exe = tarantula_in(a.path());
     let out = track(&exe, &[empty.path()]);
@@ -109,4 +104,29 @@ fn says_what_is_missing_and_how_to_get_it() {
     ] {
         assert!(err.contains(part), "{part:?} in: {err}");
     }
+}
+
+#[test]
+fn track_runs_the_program_beside_it_with_every_argument() {
+    let dir = folder();
+    let bin = tarantula_in(dir.path());
+    // Without tarantula-track beside it: one message that says where it was looked for.
+    Command::new(&bin)
+        .args(["track", "poses"])
+        .env("PATH", "/usr/bin:/bin")
+        .assert()
+        .failure()
+        .stderr(contains("tarantula-track").and(contains("neither beside")));
+    // With a stand-in that prints its arguments.
+    script(
+        &dir.path().join("tarantula-track"),
+        "#!/bin/sh\nprintf '%s|' \"$@\"\nexit 3\n",
+        0o755,
+    );
+    Command::new(&bin)
+        .args(["track", "poses", "a b.avi", "--fps", "-1"])
+        .assert()
+        .code(3)
+        // a negative value is joined to its option, as `tarantula-track` reads it
+        .stdout("poses|a b.avi|--fps=-1|");
 }

@@ -1,14 +1,13 @@
 //! Numbers as every subcommand writes them: the shortest text that reads back to the same
 //! float, `1` rather than `1.0`, `0` for `-0`, canonical quaternions, exact closed forms.
 
-use assert_cmd::Command;
+use crate::support::bin;
 
 const MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/tarantula.json");
 const STANCE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/stance.csv");
 
 fn run(args: &[&str], stdin: &str) -> String {
-    let out = Command::cargo_bin("tarantula")
-        .unwrap()
+    let out = bin()
         .args(args)
         .write_stdin(stdin.to_string())
         .output()

@@ -3,7 +3,7 @@
 //! right total, rates with three significant digits, no line past 80 columns; nothing with
 //! `-q` or when stderr is not a terminal.
 
-use assert_cmd::Command;
+use crate::support::bin;
 use std::path::Path;
 
 const MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/tarantula.json");
@@ -104,8 +104,7 @@ fn synth_draws_one_bar_over_the_rows_it_writes() {
     check_lines(&drawn);
     // quiet, or stderr not a terminal: nothing
     assert!(synth(dir.path(), "250000", &["-q"]).is_empty());
-    let out = Command::cargo_bin("tarantula")
-        .unwrap()
+    let out = bin()
         .args(["synth", "-m", MODEL, "--points", "50000", "-o"])
         .arg(dir.path().join("piped"))
         .output()
@@ -117,8 +116,7 @@ fn synth_draws_one_bar_over_the_rows_it_writes() {
 fn plot_of_a_large_table_draws_the_bytes_read_of_the_whole_file() {
     let dir = tempfile::tempdir().unwrap();
     let cloud = dir.path().join("cloud.csv");
-    let out = Command::cargo_bin("tarantula")
-        .unwrap()
+    let out = bin()
         .args(["workspace", "-m", MODEL, "--samples", "40000", "-o"])
         .arg(&cloud)
         .output()
@@ -147,8 +145,7 @@ fn plot_of_a_large_table_draws_the_bytes_read_of_the_whole_file() {
     check_lines(&drawn);
     // the bar changes nothing of the picture: the same PNG as drawn with stderr on a pipe
     let quiet = dir.path().join("quiet.png");
-    let out = Command::cargo_bin("tarantula")
-        .unwrap()
+    let out = bin()
         .args(["plot", "workspace"])
         .arg(&cloud)
         .arg("-o")
@@ -163,8 +160,7 @@ fn plot_of_a_large_table_draws_the_bytes_read_of_the_whole_file() {
 fn fit_joint_counts_points_without_a_total_it_cannot_know() {
     let dir = tempfile::tempdir().unwrap();
     let sweeps = dir.path().join("sweeps");
-    Command::cargo_bin("tarantula")
-        .unwrap()
+    bin()
         .args([
             "synth", "-m", MODEL, "--leg", "leg1", "--points", "400000", "-q", "-o",
         ])

@@ -4,7 +4,7 @@
 //! block is the one reported (by line) even when a later block has one too, with no output file
 //! left behind.
 
-use assert_cmd::Command;
+use crate::support::bin;
 use nalgebra::{Quaternion, UnitQuaternion};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -25,10 +25,6 @@ const BLOCK: usize = tarantula::io::ROWS_PER_BLOCK;
 /// another parallel task) and in the fourth.
 const BAD_LINE: usize = 2 * BLOCK + 1 + 1234;
 const LATER_BAD_LINES: [usize; 2] = [2 * BLOCK + 1 + 20_000, 3 * BLOCK + 1 + 7];
-
-fn tarantula() -> Command {
-    Command::cargo_bin("tarantula").unwrap()
-}
 
 /// Writes `header` and `rows` (one line each) to `path`.
 fn write_table(path: &Path, header: &str, rows: &[String]) {
@@ -70,7 +66,7 @@ fn spoil(rows: &mut [String], line: usize, column: usize, text: &str) {
 /// later bad line), and the output `out` of the previous, good run left as it was.
 fn fails_at_bad_line(args: &[&str], file: &Path, column: &str, out: &Path) {
     let before = std::fs::read(out).unwrap();
-    let assert = tarantula().args(args).assert().code(1);
+    let assert = bin().args(args).assert().code(1);
     let err = String::from_utf8_lossy(&assert.get_output().stderr).into_owned();
     assert_eq!(err.trim().lines().count(), 1, "{err}");
     let name = file.file_name().unwrap().to_string_lossy();
@@ -143,7 +139,7 @@ fn fk_of_100k_constrained_rows_matches_the_library_row_by_row() {
         .collect();
     write_table(&input, header, &rows);
     let (i, o) = (input.to_str().unwrap(), out.to_str().unwrap());
-    tarantula()
+    bin()
         .args(["fk", "--model", MODEL, "--constrained", i, "-o", o])
         .assert()
         .success();
@@ -237,7 +233,7 @@ fn ik_of_100k_twists_carries_the_steering_across_blocks() {
     write_table(&input, header, &rows);
     let (i, o) = (input.to_str().unwrap(), out.to_str().unwrap());
     let config = ["-m", MODEL, "--theta1-deg", "30", "--b2-m", "0.2"];
-    tarantula()
+    bin()
         .args(["maneuverability", "ik"])
         .args(config)
         .args([i, "-o", o])
@@ -300,7 +296,7 @@ fn odometry_of_100k_twists_is_the_chain_of_exact_steps() {
     let (i, o) = (input.to_str().unwrap(), out.to_str().unwrap());
     let config = ["-m", MODEL, "--theta1-deg", "30", "--b2-m", "0.2"];
     let start = "--start=0.5,-2,30";
-    tarantula()
+    bin()
         .args(["maneuverability", "odometry"])
         .args(config)
         .args([start, i, "-o", o])
@@ -362,7 +358,7 @@ fn quintic_of_100k_rows_follows_the_closed_form() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("q.csv");
     let duration = 1000.0;
-    tarantula()
+    bin()
         .args([
             "quintic",
             "-j",
@@ -428,7 +424,7 @@ fn quintic_through_100k_via_points_passes_each_with_the_heuristic_velocity() {
     write_table(&input, header, &rows);
     let (i, o) = (input.to_str().unwrap(), out.to_str().unwrap());
     // Each segment is sampled at its start and its middle.
-    tarantula()
+    bin()
         .args(["quintic", "--via", i, "--rate-hz", "128", "-o", o])
         .assert()
         .success();

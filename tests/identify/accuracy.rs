@@ -1,6 +1,7 @@
 //! Accuracy of the axis fit and of the identification on simulated ground truth (fewer trials
 //! than examples/accuracy_identify.rs, same bounds).
 
+use crate::support::trials::arc_trials;
 use nalgebra::Vector3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -14,35 +15,11 @@ const REVOLUTE: FitOptions = FitOptions {
     robust: false,
 };
 
-/// RMS over trials of (direction error rad, position error m, reported direction sigma,
-/// reported position sigma).
-fn arc_trials(sigma: f64, points: usize, span_deg: f64, trials: u64) -> [f64; 4] {
+fn check(sigma: f64, span_deg: f64, max_dir_deg: f64, max_pos: f64) {
     let axis = Vector3::new(-0.4, 0.1, 0.9).normalize();
     let centre = Vector3::new(0.2, 0.3, -1.0);
-    let mut acc = [0.0; 4];
-    for seed in 0..trials {
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let pts = synth::arc(
-            &centre,
-            &axis,
-            0.1,
-            span_deg.to_radians(),
-            points,
-            sigma,
-            &mut rng,
-        );
-        let f = fit::fit_axis(&pts, None, REVOLUTE).unwrap();
-        let d = centre - f.point;
-        acc[0] += f.direction.angle(&axis).powi(2);
-        acc[1] += (d - d.dot(&f.direction) * f.direction).norm_squared();
-        acc[2] += f.direction_sigma.powi(2);
-        acc[3] += f.position_sigma.powi(2);
-    }
-    acc.map(|x| (x / trials as f64).sqrt())
-}
-
-fn check(sigma: f64, span_deg: f64, max_dir_deg: f64, max_pos: f64) {
-    let [e_dir, e_pos, s_dir, s_pos] = arc_trials(sigma, 10, span_deg, 300);
+    let [e_dir, e_pos, s_dir, s_pos] =
+        arc_trials(&centre, &axis, sigma, 10, span_deg, 0..300).unwrap();
     assert!(
         e_dir.to_degrees() <= max_dir_deg,
         "direction {} deg",

@@ -2,10 +2,7 @@
 //! the ones it may not), fully duplicated rows, and `--home` tables matched to the joints by
 //! name.
 
-#[path = "cli_support/mod.rs"]
-mod cli_support;
-
-use cli_support::{MODEL, bin, fails, runs};
+use crate::support::{MODEL, bin, fails, runs};
 use std::path::{Path, PathBuf};
 
 const JOINTS: [&str; 4] = ["theta1", "b2", "theta3", "theta4"];

@@ -1,15 +1,11 @@
-//! Command tests of `synth`, `fit-joint` and `extract-dh`.
+//! Command tests of `synth`, `fit-joint` (among them `--joint-column`) and `extract-dh`.
 
-use assert_cmd::Command;
+use crate::support::{bin, runs};
 use predicates::prelude::*;
 use std::path::{Path, PathBuf};
 
 const MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/tarantula.json");
 const JOINTS: [&str; 4] = ["theta1", "b2", "theta3", "theta4"];
-
-fn tarantula() -> Command {
-    Command::cargo_bin("tarantula").unwrap()
-}
 
 fn json(path: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
@@ -26,7 +22,7 @@ fn fit_sweeps(dir: &Path, leg: &str) -> Vec<PathBuf> {
         .iter()
         .map(|j| {
             let out = dir.join(format!("{leg}.{j}.json"));
-            tarantula()
+            bin()
                 .arg("fit-joint")
                 .arg(dir.join(format!("{leg}.{j}.csv")))
                 .arg("-o")
@@ -49,7 +45,7 @@ fn extract_with_nominal(
 ) -> serde_json::Value {
     let file = |j: &str, ext: &str| dir.join(format!("leg1.{j}.{ext}"));
     let out = dir.join("leg.json");
-    let mut cmd = tarantula();
+    let mut cmd = bin();
     cmd.arg("extract-dh")
         .args(JOINTS.map(|j| file(j, "json")))
         .arg("--tool")
@@ -71,7 +67,7 @@ fn extract_with_nominal(
 
 /// [`identify_leg`] with more `synth` options.
 fn identify_leg_with(dir: &Path, leg: &str, sigma: &str, seed: &str, synth: &[&str]) -> PathBuf {
-    tarantula()
+    bin()
         .args([
             "synth",
             "--model",
@@ -90,7 +86,7 @@ fn identify_leg_with(dir: &Path, leg: &str, sigma: &str, seed: &str, synth: &[&s
         .success();
     let axes = fit_sweeps(dir, leg);
     let out = dir.join(format!("{leg}.json"));
-    tarantula()
+    bin()
         .arg("extract-dh")
         .args(&axes)
         .arg("--tool")
@@ -120,7 +116,7 @@ fn noise_free_pipeline_recovers_the_nominal_leg_and_fk_runs_on_it() {
     }
     // fk on the identified leg equals fk on the nominal leg 2 in its leg frame.
     let q = "theta1_deg,b2_m,theta3_deg,theta4_deg\n-40,0.3,40,25\n";
-    let out = tarantula()
+    let out = bin()
         .args(["fk", "--frame", "leg", "--model"])
         .arg(&leg)
         .write_stdin(q)
@@ -128,7 +124,7 @@ fn noise_free_pipeline_recovers_the_nominal_leg_and_fk_runs_on_it() {
         .success();
     let got = String::from_utf8(out.get_output().stdout.clone()).unwrap();
     let q2 = "leg2.theta1_deg,leg2.b2_m,leg2.theta3_deg,leg2.theta4_deg\n-40,0.3,40,25\n";
-    let out = tarantula()
+    let out = bin()
         .args(["fk", "--frame", "leg", "--legs", "leg2", "--model", MODEL])
         .write_stdin(q2)
         .assert()
@@ -159,7 +155,7 @@ fn model_mode_assembles_four_legs_and_writes_the_wheel_difference_table() {
     let model = dir.path().join("model.json");
     let diff = dir.path().join("diff.csv");
     let report = dir.path().join("report.json");
-    tarantula()
+    bin()
         .args(["extract-dh", "--model"])
         .args(&legs)
         .args(["--nominal", MODEL, "--wheel-diff"])
@@ -192,7 +188,7 @@ fn model_mode_assembles_four_legs_and_writes_the_wheel_difference_table() {
     assert!(header.contains("leg4.dx_m,leg4.dy_m,leg4.dz_m,leg4.d_m"));
     assert_eq!(text.lines().count(), 102);
     // The identified model runs through fk with the constraints.
-    tarantula()
+    bin()
         .args(["fk", "--constrained", "--model"])
         .arg(&model)
         .write_stdin("leg1.theta1_deg,leg1.b2_m,leg2.b2_m,leg3.b2_m,leg4.b2_m,leg1.theta4_deg,leg2.theta4_deg,leg3.theta4_deg,leg4.theta4_deg\n30,0.1,0.1,0.1,0.1,0,0,0,0\n")
@@ -209,7 +205,7 @@ fn trunk_of_the_paper() {
         "x_m,y_m,z_m\n-0.7038,-1.8386,0.1208\n-0.8728,-1.8400,0.1219\n-0.8693,-2.1265,0.1205\n-0.6994,-2.1242,0.1205\n",
     )
     .unwrap();
-    let out = tarantula()
+    let out = bin()
         .args(["extract-dh", "--trunk"])
         .arg(&pts)
         .assert()
@@ -219,7 +215,7 @@ fn trunk_of_the_paper() {
     assert!((v["length_m"].as_f64().unwrap() - 0.28608).abs() < 5e-6);
     assert!((v["breadth_m"].as_f64().unwrap() - 0.16946).abs() < 5e-6);
     std::fs::write(&pts, "x_m,y_m,z_m\n0,0,0\n1,0,0\n").unwrap();
-    tarantula()
+    bin()
         .args(["extract-dh", "--trunk"])
         .arg(&pts)
         .assert()
@@ -250,7 +246,7 @@ fn arc_csv(n: usize, span_deg: f64, unit_mm: bool) -> String {
 
 #[test]
 fn fit_joint_reads_mm_explains_the_kind_and_signs_by_the_right_hand_rule() {
-    let out = tarantula()
+    let out = bin()
         .arg("fit-joint")
         .write_stdin(arc_csv(20, 120.0, true))
         .assert()
@@ -277,7 +273,7 @@ fn fit_joint_reads_mm_explains_the_kind_and_signs_by_the_right_hand_rule() {
 fn fit_joint_robust_lists_rejected_lines() {
     let mut text = arc_csv(30, 90.0, false);
     text += "0.9,0.9,0.9\n";
-    let out = tarantula()
+    let out = bin()
         .args(["fit-joint", "--robust", "--kind", "revolute", "-q"])
         .write_stdin(text)
         .assert()
@@ -307,7 +303,7 @@ fn fit_joint_bad_inputs() {
         ("x_furlong,y_m,z_m\n1,2,3\n", &[], "unknown unit 'furlong'"),
     ];
     for (input, flags, message) in cases {
-        tarantula()
+        bin()
             .arg("fit-joint")
             .args(flags)
             .write_stdin(input)
@@ -317,7 +313,7 @@ fn fit_joint_bad_inputs() {
                 predicate::str::starts_with("tarantula: ").and(predicate::str::contains(message)),
             );
     }
-    tarantula()
+    bin()
         .args(["fit-joint", "--kind", "spiral"])
         .write_stdin("x_m,y_m,z_m\n")
         .assert()
@@ -365,7 +361,7 @@ fn extract_dh_bad_inputs_leave_no_output() {
     ];
     for (doc, message) in cases {
         std::fs::write(&axis, doc.to_string()).unwrap();
-        tarantula()
+        bin()
             .arg("extract-dh")
             .arg(&axis)
             .arg("-o")
@@ -379,7 +375,7 @@ fn extract_dh_bad_inputs_leave_no_output() {
     std::fs::write(&axis, good.to_string()).unwrap();
     let home = dir.path().join("home.csv");
     std::fs::write(&home, "q1_m\n0\n").unwrap();
-    tarantula()
+    bin()
         .arg("extract-dh")
         .arg(&axis)
         .arg("--home")
@@ -387,8 +383,8 @@ fn extract_dh_bad_inputs_leave_no_output() {
         .assert()
         .code(1)
         .stderr(predicate::str::contains("'q1_m'").and(predicate::str::contains("angle")));
-    tarantula().arg("extract-dh").assert().code(2);
-    tarantula()
+    bin().arg("extract-dh").assert().code(2);
+    bin()
         .args(["extract-dh", "--model"])
         .arg(&axis)
         .assert()
@@ -399,19 +395,19 @@ fn extract_dh_bad_inputs_leave_no_output() {
 #[test]
 fn synth_bad_usage() {
     let dir = tempfile::tempdir().unwrap();
-    tarantula()
+    bin()
         .args(["synth", "--model", MODEL, "--leg", "leg9", "--out-dir"])
         .arg(dir.path())
         .assert()
         .code(2)
         .stderr(predicate::str::contains("unknown leg 'leg9'"));
-    tarantula()
+    bin()
         .args(["synth", "--model", MODEL, "--home", "0,0,0", "--out-dir"])
         .arg(dir.path())
         .assert()
         .code(2)
         .stderr(predicate::str::contains("3 values"));
-    tarantula()
+    bin()
         .args([
             "synth",
             "--model",
@@ -429,7 +425,7 @@ fn synth_bad_usage() {
 #[test]
 fn robust_fit_rejects_the_simulated_outliers() {
     let dir = tempfile::tempdir().unwrap();
-    tarantula()
+    bin()
         .args([
             "synth",
             "--model",
@@ -461,7 +457,7 @@ fn robust_fit_rejects_the_simulated_outliers() {
             .map(|(i, _)| i as u64 + 1)
             .collect();
         assert!(!outliers.is_empty());
-        let out = tarantula()
+        let out = bin()
             .args(["fit-joint", "--robust", "-q"])
             .arg(&csv)
             .assert()
@@ -487,7 +483,7 @@ fn base_frame_and_trunk_from_axis_files() {
         .iter()
         .map(|j| dir.path().join(format!("leg1.{j}.json")))
         .collect();
-    let out = tarantula()
+    let out = bin()
         .arg("extract-dh")
         .args(&axes)
         .arg("--tool")
@@ -512,7 +508,7 @@ fn base_frame_and_trunk_from_axis_files() {
         identify_leg(dir.path(), l, "0", "2");
         firsts.push(dir.path().join(format!("{l}.theta1.json")));
     }
-    let out = tarantula()
+    let out = bin()
         .args(["extract-dh", "--trunk"])
         .args(&firsts)
         .assert()
@@ -530,11 +526,7 @@ fn base_frame_and_trunk_from_axis_files() {
 
 /// Runs `tarantula args` on `stdin`, expects exit `code` and a message containing every `parts`.
 fn fails(args: &[&str], stdin: &str, code: i32, parts: &[&str]) {
-    let out = tarantula()
-        .args(args)
-        .write_stdin(stdin)
-        .assert()
-        .code(code);
+    let out = bin().args(args).write_stdin(stdin).assert().code(code);
     let err = String::from_utf8_lossy(&out.get_output().stderr).to_string();
     for p in parts {
         assert!(err.contains(p), "{args:?}: '{p}' not in {err}");
@@ -564,11 +556,7 @@ fn no_silent_fallbacks_in_fit_joint() {
     for line in arc_csv(20, 120.0, false).lines().skip(1) {
         flat += &format!("5,{line}\n");
     }
-    let out = tarantula()
-        .arg("fit-joint")
-        .write_stdin(flat)
-        .assert()
-        .success();
+    let out = bin().arg("fit-joint").write_stdin(flat).assert().success();
     let v: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
     let sign = v["sign_from"].as_str().unwrap();
     assert!(
@@ -697,7 +685,7 @@ fn extract_dh_refine_brings_the_wheels_closer_to_the_as_built_robot() {
     ];
     for (seed, sigma, poses) in cases {
         let poses: Vec<&str> = poses.map_or(vec![], |p| vec!["--sigma-deg", p]);
-        tarantula()
+        bin()
             .args([
                 "synth",
                 "--model",
@@ -736,7 +724,7 @@ fn extract_dh_refine_brings_the_wheels_closer_to_the_as_built_robot() {
         .iter()
         .map(|j| d.join(format!("leg1.{j}.json")))
         .collect();
-    tarantula()
+    bin()
         .arg("extract-dh")
         .args(&axes)
         .arg("--refine")
@@ -745,7 +733,7 @@ fn extract_dh_refine_brings_the_wheels_closer_to_the_as_built_robot() {
         .code(2)
         .stderr(predicate::str::contains("one sweep table per axis"));
     let tool = d.join("leg1.tool.csv");
-    tarantula()
+    bin()
         .arg("extract-dh")
         .args(&axes)
         .arg("--refine")
@@ -760,7 +748,7 @@ fn home_is_a_list_or_a_table_in_synth_and_extract_dh() {
     let root = tempfile::tempdir().unwrap();
     let run_synth = |name: &str, home: &str| -> PathBuf {
         let d = root.path().join(name);
-        tarantula()
+        bin()
             .args([
                 "synth",
                 "--model",
@@ -819,7 +807,7 @@ fn home_is_a_list_or_a_table_in_synth_and_extract_dh() {
     // extract-dh gives the same leg from the list (with --names) as from the table.
     let axes = fit_sweeps(&list, "leg1");
     let extract = |home: &str, extra: &[&str]| -> serde_json::Value {
-        let out = tarantula()
+        let out = bin()
             .arg("extract-dh")
             .args(&axes)
             .arg("--tool")
@@ -902,4 +890,30 @@ fn extract_dh_refine_finishes_on_the_sweeps_whose_mean_marker_turn_never_settled
     };
     let (geometric, refined) = (rms(false), rms(true));
     assert!(refined < geometric, "{refined} vs {geometric}");
+}
+
+#[test]
+fn joint_column_chooses_the_values_that_sign_the_axis() {
+    // a quarter arc counter-clockwise about +z, in increasing `a_deg`; `q_deg` decreases along it
+    let mut text = String::from("q_deg,a_deg,x_m,y_m,z_m\n");
+    for i in 0..20 {
+        let a = 90.0 * i as f64 / 19.0;
+        let (s, c) = a.to_radians().sin_cos();
+        text += &format!(
+            "{},{a},{},{},0.3\n",
+            100.0 - a,
+            0.1 + 0.2 * c,
+            -0.2 + 0.2 * s
+        );
+    }
+    let direction = |extra: &[&str]| -> Vec<f64> {
+        let out = runs(bin().arg("fit-joint").args(extra).write_stdin(text.clone()));
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        serde_json::from_value(v["direction"].clone()).unwrap()
+    };
+    // right-hand rule about the increasing joint value
+    let by_a = direction(&["--joint-column", "a"]);
+    assert!((by_a[2] - 1.0).abs() < 1e-12, "{by_a:?}");
+    let by_q = direction(&[]);
+    assert!((by_q[2] + 1.0).abs() < 1e-12, "{by_q:?}");
 }

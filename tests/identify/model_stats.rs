@@ -5,15 +5,14 @@
 //! the mean and standard deviation of every figure, and a figure must lie within K = 3
 //! standard deviations of that mean.
 
-#[path = "identify_support/truth.rs"]
-mod support;
+use crate::support::truth;
 
 use std::path::Path;
 use std::process::Command;
 
 const MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/tarantula.json");
 const STANCE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/stance.csv");
-const README: &str = include_str!("../README.md");
+const README: &str = include_str!("../../README.md");
 const BIN: &str = env!("CARGO_BIN_EXE_tarantula");
 /// Standard deviations of the Monte Carlo spread a figure may lie from its mean.
 const K: f64 = 3.0;
@@ -55,9 +54,9 @@ struct Figures {
 fn pipeline(dir: &Path, sigma: f64, seed: impl Fn(usize) -> u64, truth: &[Vec<f64>]) -> Figures {
     let p = |f: &str| dir.join(f).to_string_lossy().to_string();
     let model: serde_json::Value =
-        serde_json::from_str(include_str!("../data/tarantula.json")).unwrap();
+        serde_json::from_str(include_str!("../../data/tarantula.json")).unwrap();
     for (l, leg) in model["legs"].as_array().unwrap().iter().enumerate() {
-        support::identify(dir, MODEL, leg, sigma, seed(l));
+        truth::identify(dir, MODEL, leg, sigma, seed(l));
     }
     let legs: Vec<String> = LEGS.iter().map(|l| p(&format!("{l}.json"))).collect();
     let mut args: Vec<&str> = vec!["extract-dh", "--model"];

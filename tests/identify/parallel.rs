@@ -7,11 +7,9 @@
 //!   1.05x of its error), inside the swept range and over the whole joint range;
 //! - noise-free, the round trip reproduces the truth to 1e-9 m for pairs down to 0.001 deg.
 
-#[path = "identify_support/poe.rs"]
-mod poe;
+use crate::support::poe;
+use crate::support::truth;
 use poe::{diameter, poe};
-#[path = "identify_support/truth.rs"]
-mod truth;
 
 use nalgebra::{Matrix4, Vector3, Vector4};
 use rand::{RngExt, SeedableRng};
@@ -337,7 +335,7 @@ fn extract_dh_writes_hayatis_beta_that_fk_runs() {
     for q in &qs {
         table += &format!("{},{},{}\n", q[0], q[1], q[2]);
     }
-    let out = truth::tarantula()
+    let out = crate::support::bin()
         .args(["fk", "--model"])
         .arg(&out_path)
         .write_stdin(table)

@@ -2,7 +2,7 @@
 //! about a known axis, made here: the orientations fix the direction far better than the
 //! points alone when the marker is close to the axis, with calibrated uncertainties.
 
-use assert_cmd::Command;
+use crate::support::bin;
 use nalgebra::{Unit, UnitQuaternion, Vector3};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -111,8 +111,7 @@ fn fit_joint_reads_a_pose_table_and_skips_lost_rows() {
         );
     }
     let run = |extra: &[&str]| {
-        let out = Command::cargo_bin("tarantula")
-            .unwrap()
+        let out = bin()
             .args(["fit-joint", "--kind", "revolute", "-q"])
             .args(extra)
             .write_stdin(csv.clone())

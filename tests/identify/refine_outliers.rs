@@ -3,8 +3,7 @@
 //! normal inside the measured geometry): rotation noise as rotation vectors, gross outliers
 //! in position and in rotation; the wrong sweeps given to `--refine` refused.
 
-#[path = "identify_support/truth.rs"]
-mod truth;
+use crate::support::truth;
 
 use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
 use rand::{RngExt, SeedableRng};
@@ -196,7 +195,7 @@ fn fit_joints(dir: &Path, tables: &[PathBuf], robust: bool) -> Vec<PathBuf> {
         .iter()
         .map(|f| {
             let out = f.with_extension("json");
-            let mut cmd = truth::tarantula();
+            let mut cmd = crate::support::bin();
             cmd.arg("fit-joint").arg(f).arg("-o").arg(&out);
             if robust {
                 cmd.arg("--robust");
@@ -221,7 +220,7 @@ fn extract_with(
 ) -> (i32, Option<Value>, String) {
     let out = dir.join("leg.json");
     let _ = std::fs::remove_file(&out);
-    let o = truth::tarantula()
+    let o = crate::support::bin()
         .arg("extract-dh")
         .args(axes)
         .arg("--tool")
@@ -462,7 +461,7 @@ fn swapped_sweeps_and_degrees_labelled_radians_are_refused() {
     }
     std::fs::write(&files[0], out).unwrap();
     // fit-joint refuses that table itself: its joint column spans 57 times the turn
-    let refused = truth::tarantula()
+    let refused = crate::support::bin()
         .arg("fit-joint")
         .arg(&files[0])
         .current_dir(d)
@@ -768,7 +767,7 @@ fn bad_refinement_options_and_tables_are_one_line_errors() {
         assert_eq!(err.trim().lines().count(), 1, "{err}");
     }
     // --keep-outliers without --refine.
-    let o = truth::tarantula()
+    let o = crate::support::bin()
         .arg("extract-dh")
         .args(&axes)
         .arg("--keep-outliers")

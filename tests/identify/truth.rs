@@ -4,13 +4,11 @@
 //! kinematics written here from the DH definition (matrix products over the JSON), not the
 //! library's.
 
-#[path = "identify_support/truth.rs"]
-mod truth;
-
+use crate::support::truth::{identify, si, tool_point};
+use crate::support::{MODEL as NOMINAL, bin};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde_json::{Value, json};
-use truth::{NOMINAL, identify, si, tarantula, tool_point};
 
 /// Largest tool-point distance (m) between the true and the identified leg over `n` random
 /// joint vectors within `span` (rad or m) of the home values 0.
@@ -218,7 +216,7 @@ fn assembled_model_its_wheel_differences_and_fk_follow_the_independent_kinematic
     }
     csv.push('\n');
     std::fs::write(d("trajectory.csv"), csv).unwrap();
-    tarantula()
+    bin()
         .args(["extract-dh", "--model"])
         .args(&legs)
         .args(["--nominal", NOMINAL, "--trajectory", &d("trajectory.csv")])
@@ -281,7 +279,7 @@ fn assembled_model_its_wheel_differences_and_fk_follow_the_independent_kinematic
         }
     }
     // fk on the assembled model gives the wheels of the independent kinematics.
-    let out = tarantula()
+    let out = bin()
         .args(["fk", "--model", &d("model.json"), &d("trajectory.csv")])
         .assert()
         .success()

@@ -4,7 +4,8 @@
 //! The checks must stay quiet on good data with the true noise stated, and warn (or refuse with
 //! --strict) when the residuals contradict the stated noise or an outlier is left in.
 
-use assert_cmd::Command;
+use crate::support::bin;
+use crate::support::svg::{Axes, inked, png_has, png_of, svg_of};
 use nalgebra::{Unit, UnitQuaternion, Vector3};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -54,8 +55,7 @@ fn fit(dir: &Path, csv: &str, args: &[&str]) -> (i32, String, Option<serde_json:
     let output = dir.join("axis.json");
     let _ = std::fs::remove_file(&output);
     std::fs::write(&input, csv).unwrap();
-    let o = Command::cargo_bin("tarantula")
-        .unwrap()
+    let o = bin()
         .arg("fit-joint")
         .arg(&input)
         .arg("-o")
@@ -170,14 +170,7 @@ fn extract_dh_carries_each_axis_verdict_into_the_leg_report() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let model = concat!(env!("CARGO_MANIFEST_DIR"), "/data/tarantula.json");
-    let run = |args: &[&str]| {
-        Command::cargo_bin("tarantula")
-            .unwrap()
-            .current_dir(d)
-            .args(args)
-            .output()
-            .unwrap()
-    };
+    let run = |args: &[&str]| bin().current_dir(d).args(args).output().unwrap();
     let o = run(&[
         "synth",
         "--model",
@@ -259,16 +252,19 @@ fn the_fit_report_marks_the_rejected_row_and_names_the_outlier_left_in() {
         "{}",
         kept.sweeps[0].verdict
     );
-    // and the command draws it
-    let png = dir.path().join("report.png");
-    let o = Command::cargo_bin("tarantula")
-        .unwrap()
-        .args(["plot", "fit-report"])
-        .arg(&path)
-        .arg("-o")
-        .arg(&png)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert!(std::fs::metadata(&png).unwrap().len() > 1000);
+    // and the command draws it: the rejected row as a red cross at its input line (9: the
+    // header, then rows 0 to 7), at the top edge of the chart (4 cuts: a gross outlier is drawn
+    // there), where the picture's own axes (the tick labels of its SVG) place that point
+    let args = ["fit-report", &paths[0], "--size", "700x450"];
+    let axes = Axes::of(&svg_of(&args, ""));
+    let cross = [axes.pixel(9.0, 4.0 * s.cut)];
+    png_has(&args, "", &[(&cross, [214, 39, 40])], "plot fit-report");
+    // no cross where a kept row is drawn
+    let kept_row = [axes.pixel(10.0, s.position[8])];
+    let img = png_of(&args, "");
+    assert_eq!(img.dimensions(), (700, 450));
+    assert!(
+        !inked(&img, kept_row[0], [214, 39, 40], 2),
+        "row 8 drawn as rejected"
+    );
 }

@@ -4,15 +4,12 @@
 //! in any unit, the reconfiguration starts and ends where it should; bad input gets one
 //! message naming the place (exit 1) or is a usage error (exit 2).
 
-use assert_cmd::Command;
+use crate::support::bin;
+use crate::support::svg::{Axes, png_has, svg_of};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 
 const MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/tarantula.json");
-
-fn bin() -> Command {
-    Command::cargo_bin("tarantula").unwrap()
-}
 
 fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
     let p = dir.join(name);
@@ -297,21 +294,17 @@ fn the_stance_row_puts_every_wheel_on_the_profile_by_fk() {
         }
         assert!(doc["check"]["contact_error_m"].as_f64().unwrap() <= 1e-9);
         assert!(doc["trunk"]["clearance_m"].as_f64().unwrap() > 0.0);
-        // and its picture
-        let png = dir.path().join("stance.png");
-        let out = bin()
-            .args(["plot", "stance", "-m", MODEL])
-            .arg(&json)
-            .arg("-o")
-            .arg(&png)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        assert!(std::fs::metadata(&png).unwrap().len() > 1000);
+        // and its picture: every wheel drawn at its contact, where the picture's own axes
+        // (read from the tick labels of its SVG) place it
+        let args = ["stance", json.to_str().unwrap(), "-m", MODEL];
+        let axes = Axes::of(&svg_of(&args, ""));
+        let contacts: Vec<(f64, f64)> = (0..4)
+            .map(|k| {
+                let c = &doc["legs"][k]["contact_m"];
+                axes.pixel(c[0].as_f64().unwrap(), c[1].as_f64().unwrap())
+            })
+            .collect();
+        png_has(&args, "", &[(&contacts, [200, 30, 30])], "plot stance");
     }
     // from the last stance to the drain's, within the limits all the way
     let out = bin()

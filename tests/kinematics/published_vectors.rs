@@ -9,7 +9,7 @@
 //! `revolute(a, alpha, b = d, theta = offset)`, its `PrismaticDH(theta, a, alpha, offset)` our
 //! `prismatic(a, alpha, b = offset, theta)`.
 
-use assert_cmd::Command;
+use crate::support::bin;
 use nalgebra::{Matrix3, Matrix4, Quaternion, UnitQuaternion, Vector3};
 use std::f64::consts::FRAC_PI_2;
 use tarantula::dh::{Joint, chain};
@@ -197,8 +197,7 @@ fn fk_command_positions_and_quaternions_match_the_toolbox() {
         0.9f64.to_degrees(),
         (-2.5f64).to_degrees()
     );
-    let out = Command::cargo_bin("tarantula")
-        .unwrap()
+    let out = bin()
         .args(["fk", "--model", model.to_str().unwrap()])
         .write_stdin(joints)
         .assert()

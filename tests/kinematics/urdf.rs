@@ -2,6 +2,7 @@
 //! every refused element named with its line, the Tarantula exported and checked by
 //! `check_urdf`, and `tarantula model` on the command line.
 
+use crate::support::bin;
 use assert_cmd::Command;
 use nalgebra::{Isometry3, Matrix4, Translation3, Unit, UnitQuaternion, Vector3};
 use std::path::Path;
@@ -10,10 +11,6 @@ use tarantula::model::Model;
 
 const MINI: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/mini.urdf");
 const TARANTULA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/tarantula.json");
-
-fn bin() -> Command {
-    Command::cargo_bin("tarantula").unwrap()
-}
 
 /// Runs a command that must succeed; its standard output.
 fn stdout_of(cmd: &mut Command) -> String {

@@ -4,9 +4,7 @@
 //! a forward kinematics written here from each file's `<origin xyz rpy>` and `<axis>` with
 //! homogeneous transforms by hand.
 
-mod cli_support;
-
-use cli_support::{bin, runs};
+use crate::support::{bin, runs};
 use nalgebra::{Matrix3, Matrix4, Vector3};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;

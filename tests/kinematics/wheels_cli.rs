@@ -1,5 +1,7 @@
-//! Command tests of `tarantula maneuverability`.
+//! Command tests of `tarantula maneuverability`, among them `odometry --start` and
+//! `ik --centre-m` against closed forms.
 
+use crate::support::{bin, column, runs};
 use assert_cmd::Command;
 use predicates::prelude::*;
 use serde_json::Value;
@@ -8,7 +10,7 @@ use std::path::Path;
 const MODEL: &str = "data/tarantula.json";
 
 fn tarantula() -> Command {
-    let mut c = Command::cargo_bin("tarantula").unwrap();
+    let mut c = bin();
     c.current_dir(env!("CARGO_MANIFEST_DIR"));
     c
 }
@@ -442,4 +444,72 @@ fn configuration_from_a_joint_table_row_or_full_joint_values() {
         "3",
     ]);
     fails(&mut c, &["fewer data rows"]);
+}
+
+#[test]
+fn odometry_start_pose_places_and_turns_the_path() {
+    // 0.1 m/s forward (base y) for 2 s, and a quarter turn in place over the next 2 s
+    let twists = "t_s,vx_m_s,vy_m_s,omega_deg_s\n0,0,0.1,0\n2,0,0,45\n4,0,0,0\n";
+    let run = |start: &str| {
+        runs(
+            bin()
+                .args(["maneuverability", "odometry", "-m", MODEL])
+                .args(["--theta1-deg", "30", "--b2-m", "0.2"])
+                .arg(format!("--start={start}"))
+                .write_stdin(twists),
+        )
+    };
+    let out = run("-1,2,90");
+    let (x, y, h) = (
+        column(&out, "x_m"),
+        column(&out, "y_m"),
+        column(&out, "heading_deg"),
+    );
+    // heading 90 deg turns the base's forward y axis to the inertial -x
+    let want = [(-1.0, 2.0, 90.0), (-1.2, 2.0, 90.0), (-1.2, 2.0, 180.0)];
+    for (k, (wx, wy, wh)) in want.iter().enumerate() {
+        assert!(
+            (x[k] - wx).abs() < 1e-12 && (y[k] - wy).abs() < 1e-12,
+            "row {k}: {} {} vs {wx} {wy}",
+            x[k],
+            y[k]
+        );
+        let dh = (h[k] - wh + 180.0).rem_euclid(360.0) - 180.0;
+        assert!(dh.abs() < 1e-9, "row {k}: heading {} vs {wh}", h[k]);
+    }
+}
+
+#[test]
+fn centre_m_turns_the_wheels_about_the_given_point() {
+    let config = ["--theta1-deg", "30", "--b2-m", "0.2"];
+    let report = runs(
+        bin()
+            .args(["maneuverability", "analyze", "-m", MODEL])
+            .args(config),
+    );
+    let report: serde_json::Value = serde_json::from_str(&report).unwrap();
+    let (c, omega) = ([1.0, 0.5], 30f64.to_radians());
+    let out = runs(
+        bin()
+            .args(["maneuverability", "ik", "-m", MODEL])
+            .args(config)
+            .arg("--centre-m=1,0.5")
+            .write_stdin("vx_m_s,vy_m_s,omega_deg_s\n0,0,30\n"),
+    );
+    for w in report["wheels"].as_array().unwrap() {
+        let name = w["name"].as_str().unwrap();
+        let p = [w["x_m"].as_f64().unwrap(), w["y_m"].as_f64().unwrap()];
+        // a rotation about c: the wheel moves at omega z x (p - c)
+        let want = [-omega * (p[1] - c[1]), omega * (p[0] - c[0])];
+        let speed = column(&out, &format!("{name}.speed_m_s"))[0];
+        // the rolling direction: heading = 180 deg - theta4 for this model
+        let heading = (180.0 - column(&out, &format!("{name}.theta4_deg"))[0]).to_radians();
+        let got = [speed * heading.cos(), speed * heading.sin()];
+        for k in 0..2 {
+            assert!(
+                (got[k] - want[k]).abs() < 1e-12,
+                "{name}: {got:?} vs {want:?}"
+            );
+        }
+    }
 }

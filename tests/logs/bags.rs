@@ -2,9 +2,7 @@
 //! MCAP, rosbags for SQLite; `scripts/log_fixtures.py`), exported and compared with the tables
 //! that script computed from the same messages; the field's faults; `fk --mcap` read back.
 
-mod cli_support;
-
-use cli_support::{MODEL, bin, fails, runs};
+use crate::support::{MODEL, bin, fails, runs};
 use std::path::Path;
 
 const FX: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/log");

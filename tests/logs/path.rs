@@ -1,8 +1,7 @@
 //! Path analysis against simulated ground truth: a noisy L path (the paper's Fig. 16 run:
 //! 4 m forward, a 90 deg turn, 1 m) and the paper's Table 3 numbers.
 
-#[path = "path_support/sim.rs"]
-mod sim;
+use crate::support::sim;
 
 use nalgebra::Vector3;
 use sim::{direction_sigma, directions, sampled};

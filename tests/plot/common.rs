@@ -1,19 +1,15 @@
 //! `tarantula plot`: every kind renders PNG and SVG of the requested size with its title and
 //! axis labels; bad input exits 1 with one message and leaves no file.
 
-use assert_cmd::Command;
+use crate::support::{bin, runs, svg};
 use std::path::{Path, PathBuf};
 
 const FIX: &str = "tests/fixtures";
 
-fn tarantula() -> Command {
-    Command::cargo_bin("tarantula").unwrap()
-}
-
 /// Runs `plot <args> --out <dir>/<name> --size WxH` and returns the output path.
 fn plot(dir: &Path, name: &str, size: (u32, u32), args: &[&str]) -> PathBuf {
     let out = dir.join(name);
-    let mut cmd = tarantula();
+    let mut cmd = bin();
     cmd.arg("plot")
         .args(args)
         .arg("--out")
@@ -24,16 +20,124 @@ fn plot(dir: &Path, name: &str, size: (u32, u32), args: &[&str]) -> PathBuf {
     out
 }
 
-/// The PNG decodes, has `size`, and at least `fraction` of its pixels are not white.
-fn check_png(path: &Path, size: (u32, u32), fraction: f64) {
+/// The marks of an SVG picture that the PNG of the same plot at the same size must show in
+/// their colour: the centre of every filled circle and rectangle and every vertex of every
+/// polyline at least 2 px wide, in a colour that is not a grey (grids, axes and text are drawn apart in
+/// each format, thin lines smoothed in the PNG), and not within 8 px of an element drawn
+/// later in another colour (which may cover it).
+fn marks(svg: &str) -> Vec<((f64, f64), [u8; 3])> {
+    let colour = |tag: &str, key: &str| -> Option<[u8; 3]> {
+        let c = svg::text_attr(tag, key)?.strip_prefix('#')?;
+        let byte = |k: usize| u8::from_str_radix(c.get(k..k + 2)?, 16).ok();
+        Some([byte(0)?, byte(2)?, byte(4)?])
+    };
+    // Every element in document order: its marks, the segments it covers, its colour.
+    type Segment = ((f64, f64), (f64, f64));
+    type Element = (Vec<(f64, f64)>, Vec<Segment>, Option<[u8; 3]>);
+    let mut drawn: Vec<Element> = Vec::new();
+    for (at, _) in svg.match_indices('<') {
+        let tag = &svg[at + 1..];
+        let tag = &tag[..tag.find('>').unwrap_or(tag.len())];
+        let name = tag.split([' ', '/']).next().unwrap_or("");
+        let opaque = svg::attr(tag, "opacity").is_none_or(|o| o == 1.0);
+        match name {
+            "circle" => {
+                let (Some(x), Some(y)) = (svg::attr(tag, "cx"), svg::attr(tag, "cy")) else {
+                    continue;
+                };
+                let mark = if opaque { vec![(x, y)] } else { vec![] };
+                drawn.push((mark, vec![((x, y), (x, y))], colour(tag, "fill")));
+            }
+            "polyline" | "polygon" => {
+                let p = svg::points(tag);
+                let mut segments: Vec<Segment> = p.windows(2).map(|w| (w[0], w[1])).collect();
+                if name == "polygon" && p.len() > 2 {
+                    segments.push((p[p.len() - 1], p[0]));
+                }
+                let wide = svg::attr(tag, "stroke-width").is_some_and(|w| w >= 2.0);
+                let (mark, key) = match name {
+                    "polyline" if wide && opaque => (p, "stroke"),
+                    "polyline" => (vec![], "stroke"),
+                    _ => (vec![], "fill"),
+                };
+                drawn.push((mark, segments, colour(tag, key)));
+            }
+            "rect" => {
+                let [x, y, w, h] = ["x", "y", "width", "height"].map(|k| svg::attr(tag, k));
+                let (Some(x), Some(y), Some(w), Some(h)) = (x, y, w, h) else {
+                    continue;
+                };
+                let mark = if opaque {
+                    vec![(x + w / 2.0, y + h / 2.0)]
+                } else {
+                    vec![]
+                };
+                let c = [(x, y), (x + w, y), (x + w, y + h), (x, y + h)];
+                let edges = (0..4).map(|k| (c[k], c[(k + 1) % 4])).collect();
+                drawn.push((mark, edges, colour(tag, "fill")));
+            }
+            "line" => {
+                let v = ["x1", "y1", "x2", "y2"].map(|k| svg::attr(tag, k).unwrap_or(f64::NAN));
+                drawn.push((
+                    vec![],
+                    vec![((v[0], v[1]), (v[2], v[3]))],
+                    colour(tag, "stroke"),
+                ));
+            }
+            _ => {}
+        }
+    }
+    let near = |p: (f64, f64), (a, b): Segment| {
+        let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+        let l = dx * dx + dy * dy;
+        let t = if l == 0.0 {
+            0.0
+        } else {
+            (((p.0 - a.0) * dx + (p.1 - a.1) * dy) / l).clamp(0.0, 1.0)
+        };
+        (p.0 - a.0 - t * dx).hypot(p.1 - a.1 - t * dy) < 8.0
+    };
+    let mut marks = Vec::new();
+    for (k, (points, _, c)) in drawn.iter().enumerate() {
+        let Some(c) = *c else { continue };
+        if c[0] == c[1] && c[1] == c[2] {
+            continue;
+        }
+        for &p in points {
+            let covered = drawn[k + 1..]
+                .iter()
+                .any(|(_, s, other)| *other != Some(c) && s.iter().any(|&s| near(p, s)));
+            if !covered {
+                marks.push((p, c));
+            }
+        }
+    }
+    marks
+}
+
+/// The PNG decodes, has `size`, and draws what the SVG of the same plot at that size draws:
+/// each of the SVG's marks (at least 3, see [`marks`]) has its colour within 2 px in the PNG.
+fn check_png(path: &Path, size: (u32, u32), svg: &str) {
     let img = image::open(path).expect("PNG decodes").to_rgb8();
     assert_eq!(img.dimensions(), size, "{}", path.display());
-    let inked = img.pixels().filter(|p| p.0 != [255, 255, 255]).count();
-    let total = (size.0 * size.1) as f64;
+    let marks = marks(svg);
     assert!(
-        inked as f64 > fraction * total,
-        "{}: only {inked} of {total} pixels drawn",
-        path.display()
+        marks.len() >= 3,
+        "{}: {} marks",
+        path.display(),
+        marks.len()
+    );
+    let missing: Vec<_> = marks
+        .iter()
+        .filter(|(at, c)| !svg::inked(&img, *at, *c, 2))
+        .collect();
+    assert!(
+        missing.is_empty(),
+        "{}: {} of {} marks not drawn, as {:?}",
+        path.display(),
+        missing.len(),
+        marks.len(),
+        &missing[..missing.len().min(5)]
     );
 }
 
@@ -49,11 +153,12 @@ fn check_svg(path: &Path, size: (u32, u32), texts: &[&str]) {
     assert!(svg.matches("<").count() > 50, "too few elements");
 }
 
-/// Both formats of one plot: PNG inked, SVG with the texts.
+/// Both formats of one plot: the PNG drawing the SVG's marks, the SVG with the texts.
 fn both(args: &[&str], texts: &[&str]) -> String {
     let dir = tempfile::tempdir().unwrap();
     let png = plot(dir.path(), "a.png", (640, 480), args);
-    check_png(&png, (640, 480), 0.03);
+    let same = plot(dir.path(), "same.svg", (640, 480), args);
+    check_png(&png, (640, 480), &std::fs::read_to_string(same).unwrap());
     let svg = plot(dir.path(), "a.svg", (800, 500), args);
     check_svg(&svg, (800, 500), texts);
     std::fs::read_to_string(&svg).unwrap()
@@ -67,7 +172,7 @@ fn fixture(name: &str) -> String {
 fn workspace_planes_and_3d() {
     let ws = fixture("plot_workspace.csv");
     // Each plane labels its own two axes and not the third (where the points land is
-    // tests/plot_geometry.rs's).
+    // tests/plot/geometry.rs's).
     for (plane, shown, hidden) in [
         ("xz", ["x (m)", "z (m)"], "y (m)"),
         ("xy", ["x (m)", "y (m)"], "z (m)"),
@@ -141,9 +246,9 @@ fn workspace_million_points_are_binned() {
     std::fs::write(&csv, text).unwrap();
     let csv = csv.to_str().unwrap();
     let png = plot(dir.path(), "big.png", (600, 600), &["workspace", csv]);
-    check_png(&png, (600, 600), 0.02);
     let svg = plot(dir.path(), "big.svg", (600, 600), &["workspace", csv]);
     let body = std::fs::read_to_string(&svg).unwrap();
+    check_png(&png, (600, 600), &body);
     // One element per occupied 4 px cell at most, far fewer than the points.
     let rects = body.matches("<rect").count();
     assert!(rects > 100 && rects < 600 * 600 / 16, "{rects} rects");
@@ -195,7 +300,7 @@ fn trajectory_joints_and_wheels() {
 fn fails(args: &[&str], needle: &str) {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("x.png");
-    let assert = tarantula()
+    let assert = bin()
         .arg("plot")
         .args(args)
         .arg("--out")
@@ -272,7 +377,7 @@ fn bad_inputs_exit_1_without_output() {
 fn bad_output_paths_exit_1() {
     let ws = fixture("plot_workspace.csv");
     for out in ["/nonexistent-dir/x.png", "out.jpg"] {
-        let assert = tarantula()
+        let assert = bin()
             .args(["plot", "workspace", &ws, "--out", out])
             .assert()
             .code(1);
@@ -284,7 +389,7 @@ fn bad_output_paths_exit_1() {
 
 #[test]
 fn bad_size_is_usage() {
-    tarantula()
+    bin()
         .args([
             "plot",
             "workspace",
@@ -572,5 +677,83 @@ fn geometry_has_equal_scale_on_both_axes() {
         // Dots of radius 2 px widen both sides alike.
         let (w, h) = ((x1 - x0) as f64 - 4.0, (y1 - y0) as f64 - 4.0);
         assert!((w / h - 2.0).abs() < 0.04, "{size:?}: {w} x {h} px");
+    }
+}
+
+#[test]
+fn drain_floor_z_m_places_the_drain_floor() {
+    let dir = tempfile::tempdir().unwrap();
+    let points = dir.path().join("points.csv");
+    // three points; the lowest at z = -0.3 m
+    let xz = [(-0.5, -0.3), (0.5, 0.2), (0.0, -0.1)];
+    let mut text = String::from("x_m,y_m,z_m\n");
+    for (x, z) in xz {
+        text += &format!("{x},0,{z}\n");
+    }
+    std::fs::write(&points, text).unwrap();
+    let floor = |extra: &[&str]| -> (f64, f64) {
+        let svg = dir.path().join("drain.svg");
+        runs(
+            bin()
+                .args(["plot", "workspace"])
+                .arg(&points)
+                .args(["--drain-m", "1.5,0.4,0.8", "--psi-deg", "10", "-o"])
+                .arg(&svg)
+                .args(extra),
+        );
+        let svg = std::fs::read_to_string(&svg).unwrap();
+        // the pixel positions of the points give the picture's (x, z) -> pixel map
+        let c: Vec<(f64, f64)> = svg::elements(&svg, "circle")
+            .iter()
+            .filter(|e| e.contains("r="))
+            .filter_map(|e| Some((svg::attr(e, "cx")?, svg::attr(e, "cy")?)))
+            .collect();
+        assert_eq!(c.len(), 3, "{svg}");
+        let to_x = |px: f64| xz[0].0 + (px - c[0].0) / (c[1].0 - c[0].0) * (xz[1].0 - xz[0].0);
+        let to_z = |py: f64| xz[0].1 + (py - c[0].1) / (c[1].1 - c[0].1) * (xz[1].1 - xz[0].1);
+        // the drain: one black line of 8 points, walls, pavements and the channel's notch
+        let drain: Vec<Vec<(f64, f64)>> = svg::elements(&svg, "polyline")
+            .into_iter()
+            .filter(|e| e.contains("stroke-width=\"2\""))
+            .map(svg::points)
+            .collect();
+        assert_eq!(drain.len(), 1, "{svg}");
+        let p = &drain[0];
+        assert_eq!(p.len(), 8);
+        // the inner end of the left pavement, (-w/2, floor)
+        (to_x(p[2].0), to_z(p[2].1))
+    };
+    // 2 px at the picture's scale (about 640 px/m)
+    let tol = 3e-3;
+    let (x, z) = floor(&[]);
+    assert!(
+        (x + 0.2).abs() < tol && (z + 0.3).abs() < tol,
+        "{x} {z}: at the lowest point"
+    );
+    let (x, z) = floor(&["--drain-floor-z-m", "-0.5"]);
+    assert!((x + 0.2).abs() < tol && (z + 0.5).abs() < tol, "{x} {z}");
+}
+
+#[test]
+fn an_unknown_plot_kind_lists_the_kinds() {
+    let out = bin()
+        .args(["plot", "histogram", "x.csv", "-o", "x.png"])
+        .assert()
+        .failure()
+        .get_output()
+        .stderr
+        .clone();
+    let err = String::from_utf8(out).unwrap();
+    for kind in [
+        "workspace",
+        "pose",
+        "trajectory",
+        "comparison",
+        "path",
+        "wheels",
+        "map",
+        "joint-fit",
+    ] {
+        assert!(err.contains(kind), "'{kind}' not listed: {err}");
     }
 }

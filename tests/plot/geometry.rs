@@ -4,10 +4,9 @@
 //! the PNG of the same size, in each plane and at more than one aspect ratio, with one unit
 //! the same length on both axes and the cloud filling the plot area up to the padding.
 
-#[path = "plot_support/svg.rs"]
-mod svg;
+use crate::support::bin;
+use crate::support::svg;
 
-use assert_cmd::Command;
 use std::path::Path;
 use svg::{Axes, attr, elements, shown, svg_of};
 
@@ -32,8 +31,7 @@ const POINTS: [[f64; 3]; 9] = [
 
 fn plot(dir: &Path, input: &Path, plane: &str, size: (u32, u32), ext: &str) -> std::path::PathBuf {
     let out = dir.join(format!("{plane}-{}x{}.{ext}", size.0, size.1));
-    Command::cargo_bin("tarantula")
-        .unwrap()
+    bin()
         .args(["plot", "workspace"])
         .arg(input)
         .args([

@@ -3,10 +3,10 @@
 //! the kind offers and at more than one aspect ratio. Each picture's scale is read from its
 //! tick labels, never from the code under test.
 
-#[path = "plot_support/svg.rs"]
-mod svg;
+use crate::support::bin;
+use crate::support::svg;
 
-use svg::{Axes, attr, elements, hex, png_of, points, shown, svg_of, texts};
+use svg::{Axes, attr, elements, hex, png_has, points, shown, svg_of, texts};
 
 const SIZES: [&str; 2] = ["900x600", "600x900"];
 /// Sizes for pictures of two charts side by side, each wide enough for three ticks an axis.
@@ -53,38 +53,6 @@ fn same(what: &str, found: &[(f64, f64)], expected: &[(f64, f64)], tol: f64) {
             (f.0 - e.0).abs() <= tol && (f.1 - e.1).abs() <= tol,
             "{what}: at {f:?}, expected {e:?}"
         );
-    }
-}
-
-/// Whether the PNG has a pixel of `colour` within `r` px of `at`.
-fn inked(img: &image::RgbImage, at: (f64, f64), colour: [u8; 3], r: i64) -> bool {
-    let (x0, y0) = (at.0.round() as i64, at.1.round() as i64);
-    (-r..=r).any(|dx| {
-        (-r..=r).any(|dy| {
-            let (x, y) = (x0 + dx, y0 + dy);
-            x >= 0
-                && y >= 0
-                && (x as u32) < img.width()
-                && (y as u32) < img.height()
-                && img.get_pixel(x as u32, y as u32).0 == colour
-        })
-    })
-}
-
-/// Points of a picture (px) that must be inked in a colour.
-type InkCheck<'a> = (&'a [(f64, f64)], [u8; 3]);
-
-/// Asserts the PNG of `args` (rendered once) has each check's colour near every one of the
-/// check's points.
-fn png_has(args: &[&str], stdin: &str, checks: &[InkCheck], what: &str) {
-    let img = png_of(args, stdin);
-    for (at, colour) in checks {
-        for p in *at {
-            assert!(
-                inked(&img, *p, *colour, 2),
-                "{what}: PNG has no {colour:?} near {p:?}"
-            );
-        }
     }
 }
 
@@ -516,8 +484,7 @@ fn stance_contacts_profile_and_trunk() {
     let model = concat!(env!("CARGO_MANIFEST_DIR"), "/data/tarantula.json");
     let dir = tempfile::tempdir().unwrap();
     let doc = dir.path().join("stance.json");
-    assert_cmd::Command::cargo_bin("tarantula")
-        .unwrap()
+    bin()
         .args([
             "stance",
             "-m",

@@ -1,8 +1,7 @@
 //! Plots read right: every series its own colour, legends off the data, categories as
 //! categories, labels apart, no seams in vector pictures, standard input named as such.
 
-#[path = "plot_support/svg.rs"]
-mod svg;
+use crate::support::svg;
 
 use std::collections::BTreeSet;
 use svg::{attr, elements, svg_of, text_attr, texts};
@@ -306,7 +305,7 @@ fn an_integer_column_colours_by_category() {
 /// bottom (the text is anchored at its left end, vertically centred).
 fn text_box(x: f64, y: f64, text: &str, font_size: f64) -> [f64; 4] {
     use ab_glyph::{Font, FontRef, ScaleFont};
-    let face = FontRef::try_from_slice(include_bytes!("../data/fonts/DejaVuSans.ttf")).unwrap();
+    let face = FontRef::try_from_slice(include_bytes!("../../data/fonts/DejaVuSans.ttf")).unwrap();
     let em = face.units_per_em().unwrap();
     let scaled = face.as_scaled((font_size as f32) * face.height_unscaled() / em);
     let width: f32 = text

@@ -1,13 +1,10 @@
 //! Reading the plots' SVG and PNG back: elements, texts, colours, the axes a chart's tick
 //! labels describe, and runs of `tarantula plot` on files or standard input.
-#![allow(dead_code)]
-
-use assert_cmd::Command;
+use super::bin;
 
 /// Runs `tarantula plot ARGS -o - --format FORMAT` with `stdin`, and returns its output.
 pub fn plot_bytes(args: &[&str], format: &str, stdin: &str) -> Vec<u8> {
-    let out = Command::cargo_bin("tarantula")
-        .unwrap()
+    let out = bin()
         .arg("plot")
         .args(args)
         .args(["-o", "-", "--format", format])
@@ -274,4 +271,36 @@ pub fn covered(svg: &str) -> Vec<(f64, f64)> {
         );
     }
     out
+}
+
+/// Whether the PNG has a pixel of `colour` within `r` px of `at`.
+pub fn inked(img: &image::RgbImage, at: (f64, f64), colour: [u8; 3], r: i64) -> bool {
+    let (x0, y0) = (at.0.round() as i64, at.1.round() as i64);
+    (-r..=r).any(|dx| {
+        (-r..=r).any(|dy| {
+            let (x, y) = (x0 + dx, y0 + dy);
+            x >= 0
+                && y >= 0
+                && (x as u32) < img.width()
+                && (y as u32) < img.height()
+                && img.get_pixel(x as u32, y as u32).0 == colour
+        })
+    })
+}
+
+/// Points of a picture (px) that must be inked in a colour.
+pub type InkCheck<'a> = (&'a [(f64, f64)], [u8; 3]);
+
+/// Asserts the PNG of `args` (rendered once) has each check's colour near every one of the
+/// check's points.
+pub fn png_has(args: &[&str], stdin: &str, checks: &[InkCheck], what: &str) {
+    let img = png_of(args, stdin);
+    for (at, colour) in checks {
+        for p in *at {
+            assert!(
+                inked(&img, *p, *colour, 2),
+                "{what}: PNG has no {colour:?} near {p:?}"
+            );
+        }
+    }
 }

@@ -1,20 +1,11 @@
 //! The simulated identification pipeline through the commands, and forward kinematics written
 //! from the DH definition over the JSON documents (independent of the library's), shared by the
 //! identification tests.
-#![allow(dead_code)]
 
-use assert_cmd::Command;
+use super::bin;
 use nalgebra::{Matrix4, Vector3, Vector4};
 use serde_json::Value;
 use std::path::Path;
-
-/// The nominal model.
-pub const NOMINAL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/tarantula.json");
-
-/// The `tarantula` binary of this package.
-pub fn tarantula() -> Command {
-    Command::cargo_bin("tarantula").unwrap()
-}
 
 /// The value of `key_<unit>` of a JSON object in SI (m, rad), for the units these files use.
 pub fn si(v: &Value, key: &str) -> f64 {
@@ -99,7 +90,7 @@ pub fn tool_point(leg: &Value, q: &[f64]) -> Vector3<f64> {
 pub fn identify(dir: &Path, model: &str, leg: &Value, sigma: f64, seed: u64) -> Value {
     let name = leg["name"].as_str().unwrap();
     let d = |f: String| dir.join(f).to_str().unwrap().to_string();
-    tarantula()
+    bin()
         .args(["synth", "--model", model, "--leg", name, "--out-dir"])
         .arg(dir)
         .args(["--sigma-m", &sigma.to_string(), "--seed", &seed.to_string()])
@@ -109,14 +100,14 @@ pub fn identify(dir: &Path, model: &str, leg: &Value, sigma: f64, seed: u64) -> 
     for j in leg["joints"].as_array().unwrap() {
         let joint = j["name"].as_str().unwrap();
         let axis = d(format!("{name}.{joint}.json"));
-        tarantula()
+        bin()
             .args(["fit-joint", &d(format!("{name}.{joint}.csv")), "-o", &axis])
             .assert()
             .success();
         axes.push(axis);
     }
     let out = d(format!("{name}.json"));
-    tarantula()
+    bin()
         .arg("extract-dh")
         .args(&axes)
         .args(["--tool", &d(format!("{name}.tool.csv"))])

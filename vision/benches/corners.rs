@@ -3,9 +3,9 @@
 //! its distortion), blur 0.8 and 1.6 px, noise 2; the detector's corners refined, cornerSubPix
 //! (the plain loop's refinement) beside them.
 
-#[path = "../tests/support/tracking.rs"]
+#[path = "../tests/vision/support/tracking.rs"]
 mod tracking;
-#[path = "../tests/support/warp.rs"]
+#[path = "../tests/vision/support/warp.rs"]
 mod warp;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};

@@ -2,7 +2,7 @@
 //! with Gaussian pixel noise; RMS distance of every mapped corner from the truth (in the
 //! origin marker's frame), over several random scenes.
 
-#[path = "../tests/map_support/scene.rs"]
+#[path = "../tests/vision/support/scene.rs"]
 mod scene;
 
 use rand::SeedableRng;

@@ -6,9 +6,9 @@
 //! beside edge-fitted corners, and the corners themselves against their true projections.
 //! `-- FRAMES` sets the frames per condition (30).
 
-#[path = "../tests/support/tracking.rs"]
+#[path = "../tests/vision/support/tracking.rs"]
 mod tracking;
-#[path = "../tests/support/warp.rs"]
+#[path = "../tests/vision/support/warp.rs"]
 mod warp;
 
 use tarantula_vision::track::{CornerMethod, TrackOptions};

@@ -2,14 +2,10 @@
 //! calibration of them, and the rendered chessboard views against the camera they were
 //! rendered with, distortion included.
 
-use assert_cmd::Command;
+use crate::support::track;
 use tarantula_vision::camera::Camera;
 
 const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../data");
-
-fn track() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_tarantula-track"))
-}
 
 /// Pixel displacement (u, v) that the 5-coefficient Brown-Conrady model (k1, k2, p1, p2, k3)
 /// of focal lengths `f` applies at the normalised image point (x, y).
@@ -71,7 +67,7 @@ fn real_charuco_photos_agree_with_opencvs_own_calibration() {
     let sigma = [0.041, 0.56, 0.0015, 0.0011, 2.08];
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("real.yml");
-    track()
+    track(&[])
         .args([
             "calibrate",
             "--charuco",
@@ -123,7 +119,7 @@ fn rendered_chessboard_views_give_back_the_distortion() {
     let truth_file = format!("{DATA}/paper_camera.yml");
     let dir = tempfile::tempdir().unwrap();
     let views = dir.path().join("views");
-    track()
+    track(&[])
         .args([
             "render",
             "-c",
@@ -143,7 +139,7 @@ fn rendered_chessboard_views_give_back_the_distortion() {
         .assert()
         .success();
     let out = dir.path().join("cam.yml");
-    track()
+    track(&[])
         .arg("calibrate")
         .arg(&views)
         .args(["--chessboard", "9x6", "--square-mm", "7.8", "-q", "-o"])

@@ -2,24 +2,8 @@
 //! the decoders under it (libpng, FFmpeg); and `track map` keeps the markers whose edges it
 //! cannot fit, with their cornerSubPix corners.
 
-use assert_cmd::Command;
+use crate::support::{data, s, track};
 use std::path::Path;
-
-macro_rules! data {
-    ($file:literal) => {
-        concat!(env!("CARGO_MANIFEST_DIR"), "/../data/", $file)
-    };
-}
-
-fn track(args: &[&str]) -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_tarantula-track"));
-    c.args(args);
-    c
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
 
 /// A 10-frame MJPG video of a rendered six-marker wall in `dir`, and the wall's map.
 fn video(dir: &Path) -> (String, String) {

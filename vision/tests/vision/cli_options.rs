@@ -2,29 +2,14 @@
 //! map, a camera mounting (`--extrinsic`) that must state all of itself, focal lengths that
 //! overflow, keys given twice, and a folder among several inputs.
 
+use crate::support::{data, s, track};
 use assert_cmd::Command;
 use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion};
 use std::borrow::BorrowMut;
 use std::path::Path;
 
-macro_rules! data {
-    ($file:literal) => {
-        concat!(env!("CARGO_MANIFEST_DIR"), "/../data/", $file)
-    };
-}
-
 const PHOTO: &str = data!("real/singlemarkersoriginal.jpg");
 const CAMERA: &str = data!("real/tutorial_camera_params.yml");
-
-fn track(args: &[&str]) -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_tarantula-track"));
-    c.args(args);
-    c
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
 
 /// Runs, expects success, returns stdout.
 fn runs(mut cmd: impl BorrowMut<Command>) -> String {

@@ -1,13 +1,8 @@
 //! `tarantula track path` on files: happy paths and bad input.
 
-use assert_cmd::Command;
+use crate::support::track;
 use predicates::prelude::*;
 use std::path::Path;
-
-/// `tarantula track`: this package's own `tarantula-track`, which `tarantula track` runs.
-fn track() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_tarantula-track"))
-}
 
 /// An L path, 4 m forward then 1 m to the right, sampled every 0.1 m, with `status` rows.
 fn l_table(dir: &Path) -> std::path::PathBuf {
@@ -37,7 +32,7 @@ fn reports_segments_turn_and_evaluation() {
     let input = l_table(dir.path());
     let segments = dir.path().join("seg.csv");
     let samples = dir.path().join("smp.csv");
-    let out = track()
+    let out = track(&[])
         .args(["path"])
         .arg(&input)
         .arg("--segments")
@@ -84,7 +79,7 @@ fn splits_at_times_and_reads_a_reference_document() {
         r#"{"format": "tarantula-path-reference/1", "lengths_mm": [4000, 1000], "angles_deg": [90]}"#,
     )
     .unwrap();
-    let out = track()
+    let out = track(&[])
         .args(["path", "--split-at-s", "2.025", "--reference"])
         .arg(&reference)
         .arg(&input)
@@ -108,7 +103,7 @@ fn accepts_an_odometry_table_from_stdin() {
     for i in 0..=20 {
         text += &format!("{},{},0\n", 0.1 * i as f64, 50 * i);
     }
-    let out = track()
+    let out = track(&[])
         .args(["path", "-"])
         .write_stdin(text)
         .output()
@@ -124,7 +119,7 @@ fn accepts_an_odometry_table_from_stdin() {
 }
 
 fn fails(args: &[&str], stdin: &str, message: &str) {
-    track()
+    track(&[])
         .args(["path"])
         .args(args)
         .write_stdin(stdin.to_string())
@@ -180,7 +175,7 @@ fn failed_runs_leave_no_output_file() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("report.json");
     let seg = dir.path().join("seg.csv");
-    track()
+    track(&[])
         .args(["path", "--reference-m", "1,2,3", "-o"])
         .arg(&out)
         .arg("--segments")
@@ -193,7 +188,7 @@ fn failed_runs_leave_no_output_file() {
 
 #[test]
 fn bad_usage_exits_2() {
-    track()
+    track(&[])
         .args(["path", "--tolerance-m", "0"])
         .write_stdin("t_s,x_m,y_m\n0,0,0\n1,1,0\n")
         .assert()

@@ -3,29 +3,13 @@
 //! with no frames, and `track poses` with `--corners subpix`, `--outlier-px`,
 //! `--threshold-px` and a closed pipe, against the truth of rendered frames.
 
+use crate::support::{TRACK, data, s, track};
 use assert_cmd::Command;
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use std::path::Path;
 
 /// A file of the repository's data folder.
-macro_rules! data {
-    ($file:literal) => {
-        concat!(env!("CARGO_MANIFEST_DIR"), "/../data/", $file)
-    };
-}
-
 const CAMERA: &str = data!("paper_camera.yml");
-const TRACK: &str = env!("CARGO_BIN_EXE_tarantula-track");
-
-fn track(args: &[&str]) -> Command {
-    let mut c = Command::new(TRACK);
-    c.args(args);
-    c
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
 
 /// Runs a command that must succeed; its stderr.
 fn run(cmd: &mut Command) -> String {
@@ -95,7 +79,7 @@ fn calibrate_names_why_each_view_was_left_out() {
         &[],
     );
     // one view by a camera whose focal length is 20 % longer: it cannot fit the others' camera
-    let first: Vec<&str> = include_str!("../../data/synthetic/chessboard_views.csv")
+    let first: Vec<&str> = include_str!("../../../data/synthetic/chessboard_views.csv")
         .lines()
         .take(2)
         .collect();
@@ -230,7 +214,7 @@ fn wall(dir: &Path) -> String {
 /// (video, map, truth).
 fn walk(dir: &Path) -> (String, String, String) {
     let map = wall(dir);
-    let path: Vec<&str> = include_str!("../../data/synthetic/path.csv")
+    let path: Vec<&str> = include_str!("../../../data/synthetic/path.csv")
         .lines()
         .take(13)
         .collect();

@@ -1,6 +1,7 @@
 //! The one-line summaries `track poses --truth` and `track path` print on stderr, against
 //! figures computed here from the files (poses) and against closed-form geometry (path).
 
+use crate::support::s;
 use assert_cmd::Command;
 use nalgebra::Isometry3;
 use std::path::Path;
@@ -10,10 +11,6 @@ fn track(args: &[&str]) -> Command {
     let mut c = Command::cargo_bin("tarantula").unwrap();
     c.arg("track").args(args);
     c
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
 }
 
 /// Runs, expects success, returns stderr.

@@ -1,12 +1,9 @@
 //! `tarantula track markers | calibrate | poses | render` on real photographs and on
 //! synthetic frames with known truth, and every bad-input case.
 
-#[path = "support/tracking.rs"]
-mod tracking;
-#[path = "support/warp.rs"]
-mod warp;
+use crate::support::tracking;
+use crate::support::{data, s, track};
 
-use assert_cmd::Command;
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
 use predicates::str::contains;
 use std::path::Path;
@@ -17,24 +14,7 @@ use tarantula_vision::markers::dictionary::Dictionary;
 
 /// A file of the repository's data folder (not the `vision/data` link, not the current
 /// directory).
-macro_rules! data {
-    ($file:literal) => {
-        concat!(env!("CARGO_MANIFEST_DIR"), "/../data/", $file)
-    };
-}
-
 const CAMERA: &str = data!("paper_camera.yml");
-
-/// `tarantula track <args>`: this package's own `tarantula-track`, which `tarantula track` runs.
-fn track(args: &[&str]) -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_tarantula-track"));
-    c.args(args);
-    c
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
 
 /// Poses (frame, pose) of a pose table with the columns `track poses` writes.
 fn poses(path: &Path) -> Vec<(u64, Option<Isometry3<f64>>, String)> {

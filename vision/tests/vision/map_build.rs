@@ -1,8 +1,7 @@
 //! Map building on projected corners with noise: accuracy, ambiguity, unlinked markers and
 //! disagreeing views.
 
-#[path = "map_support/scene.rs"]
-mod scene;
+use crate::support::scene;
 use scene::*;
 use tarantula_vision::map::builder::{self, Issue, Settings};
 

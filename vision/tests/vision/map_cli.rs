@@ -1,21 +1,15 @@
 //! `tarantula track map` on rendered images of the three-board scene (the vision renderer:
 //! blur, sensor noise, distortion), and its bad-input cases.
 
-#[path = "map_support/scene.rs"]
-mod scene;
+use crate::support::scene;
+use crate::support::track;
 
-use assert_cmd::Command;
 use predicates::prelude::*;
 use scene::*;
 use std::path::{Path, PathBuf};
 use tarantula::io::TableWriter;
 use tarantula_vision::camera::Camera;
 use tarantula_vision::map::marker_map::{MapMarker, MarkerMap};
-
-/// `tarantula track`: this package's own `tarantula-track`, which `tarantula track` runs.
-fn track() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_tarantula-track"))
-}
 
 /// The simulated camera: the scene's intrinsics with mild barrel distortion.
 fn camera() -> Camera {
@@ -54,7 +48,7 @@ fn rendered_scene(dir: &Path, n: usize) -> Vec<(u32, nalgebra::Isometry3<f64>)> 
         poses.end_row().unwrap();
     }
     poses.finish().unwrap();
-    let out = track()
+    let out = track(&[])
         .current_dir(dir)
         .args(["render", "--camera", "cam.yml", "--map", "truth.json"])
         .args(["--poses", "views.csv", "--output", "frames", "--quiet"])
@@ -108,7 +102,7 @@ fn sixty_rendered_views_map_every_corner_within_a_millimetre() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let truth = rendered_scene(d, 60);
-    let out = track()
+    let out = track(&[])
         .current_dir(d)
         .args(["map", "frames", "--camera", "cam.yml", "-o", "map.json"])
         .args(["--yaml", "map.yml", "--points", "corners.csv"])
@@ -176,7 +170,7 @@ fn sixty_rendered_views_map_every_corner_within_a_millimetre() {
 }
 
 fn fails(dir: &Path, args: &[&str], message: &str) {
-    track()
+    track(&[])
         .current_dir(dir)
         .args(["map"])
         .args(args)
@@ -237,7 +231,7 @@ fn bad_input_is_refused_without_output() {
     );
     // GStreamer prints its own lines while probing a bad video: check the last line only.
     std::fs::write(d.join("junk.avi"), "not a video").unwrap();
-    let out = track()
+    let out = track(&[])
         .current_dir(d)
         .args(["map", "junk.avi", "--camera", "cam.yml", "-o", "out.json"])
         .output()
@@ -334,13 +328,13 @@ fn maps_from_a_video_taking_every_other_frame() {
         poses.end_row().unwrap();
     }
     poses.finish().unwrap();
-    track()
+    track(&[])
         .current_dir(d)
         .args(["render", "--camera", "cam.yml", "--map", "truth.json"])
         .args(["--poses", "views.csv", "--output", "views.avi", "--quiet"])
         .assert()
         .success();
-    let out = track()
+    let out = track(&[])
         .current_dir(d)
         .args(["map", "views.avi", "--camera", "cam.yml", "--step", "2"])
         .output()

@@ -68,7 +68,8 @@ fn edge_corners_on_the_charuco_photos_against_the_board_model() {
             nalgebra::Vector3::new(rv[0], rv[1], rv[2]),
         );
         let found = detector.detect(img).unwrap();
-        assert!(found.len() >= 10, "{} markers", found.len());
+        // every marker of the board, on each of the four photographs
+        assert_eq!(found.len(), ids.len(), "markers found");
         for d in &found {
             let k = ids
                 .iter()

@@ -4,10 +4,7 @@
 //! entering the view, smooth and with the camera shaken every frame, imaged by two
 //! independent image formations.
 
-#[path = "support/tracking.rs"]
-mod tracking;
-#[path = "support/warp.rs"]
-mod warp;
+use crate::support::tracking;
 
 use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
 use rand::SeedableRng;

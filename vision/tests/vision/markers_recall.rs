@@ -3,10 +3,7 @@
 //! for a stated reason (its card reaches the image border). The truth is the projection of
 //! each card's corners through the true camera pose.
 
-#[path = "support/tracking.rs"]
-mod tracking;
-#[path = "support/warp.rs"]
-mod warp;
+use crate::support::tracking;
 
 use nalgebra::{Isometry3, Point3, Vector3};
 use tarantula_vision::map::marker_map::local_corners;

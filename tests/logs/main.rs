@@ -1,0 +1,8 @@
+//! What a run leaves: ROS 2 bags read by `tarantula log`, and the tracked path analysed against
+//! simulated ground truth.
+
+#[path = "../support/mod.rs"]
+mod support;
+
+mod bags;
+mod path;
