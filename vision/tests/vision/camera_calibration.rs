@@ -1,11 +1,14 @@
 //! Calibration parameters, not only the RMS: the real ChArUco photos against OpenCV's own
 //! calibration of them, and the rendered chessboard views against the camera they were
-//! rendered with, distortion included.
+//! rendered with, distortion included; `track calibrate`'s reasons for each view it leaves
+//! out, and `--reject-px`.
 
-use crate::support::track;
+use crate::support::{data, rows, run, s, track};
+use std::path::Path;
 use tarantula_vision::camera::Camera;
 
 const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../data");
+const CAMERA: &str = data!("paper_camera.yml");
 
 /// Pixel displacement (u, v) that the 5-coefficient Brown-Conrady model (k1, k2, p1, p2, k3)
 /// of focal lengths `f` applies at the normalised image point (x, y).
@@ -172,4 +175,133 @@ fn rendered_chessboard_views_give_back_the_distortion() {
         0.3,
     );
     assert!(d < 0.1, "distortion fields differ by {d} px");
+}
+
+/// A camera file like the paper's with another focal length.
+fn camera_with_focal(dir: &Path, f: f64) -> String {
+    let text = std::fs::read_to_string(CAMERA).unwrap();
+    let changed = text
+        .replace("[ 2083., 0.,", &format!("[ {f}, 0.,"))
+        .replace("0., 2083.,", &format!("0., {f},"));
+    assert_ne!(changed, text);
+    let path = dir.join(format!("camera-{f}.yml"));
+    std::fs::write(&path, changed).unwrap();
+    s(&path).to_string()
+}
+
+#[test]
+fn calibrate_names_why_each_view_was_left_out() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let render = |camera: &str, poses: &Path, out: &Path, extra: &[&str]| {
+        run(track(&[
+            "render",
+            "-c",
+            camera,
+            "--chessboard",
+            "9x6",
+            "--square-mm",
+            "7.8",
+            "-p",
+            s(poses),
+            "-o",
+            s(out),
+            "-q",
+        ])
+        .args(extra))
+    };
+    let views = d.join("views");
+    render(
+        CAMERA,
+        Path::new(data!("synthetic/chessboard_views.csv")),
+        &views,
+        &[],
+    );
+    // one view by a camera whose focal length is 20 % longer: it cannot fit the others' camera
+    let first: Vec<&str> = include_str!("../../../data/synthetic/chessboard_views.csv")
+        .lines()
+        .take(2)
+        .collect();
+    let one = d.join("one.csv");
+    std::fs::write(&one, first.join("\n") + "\n").unwrap();
+    render(&camera_with_focal(d, 2500.0), &one, &d.join("odd"), &[]);
+    std::fs::copy(d.join("odd/frame_000000.png"), views.join("odd.png")).unwrap();
+    // one with the board behind the camera, and a photograph of another size
+    let away = d.join("away.csv");
+    std::fs::write(&away, "frame,x_m,y_m,z_m,qw,qx,qy,qz\n0,0,0,1,1,0,0,0\n").unwrap();
+    // (without noise: OpenCV's chessboard search takes minutes on a noisy empty image)
+    render(CAMERA, &away, &d.join("away"), &["--noise", "0"]);
+    std::fs::copy(d.join("away/frame_000000.png"), views.join("empty.png")).unwrap();
+    std::fs::copy(data!("real/img_00.jpg"), views.join("small.jpg")).unwrap();
+    let calibrate = |extra: &[&str]| {
+        let report = d.join("views.csv");
+        let said = run(track(&[
+            "calibrate",
+            s(&views),
+            "--chessboard",
+            "9x6",
+            "--square-mm",
+            "7.8",
+            "-o",
+            s(&d.join("cam.yml")),
+            "--report",
+            s(&report),
+        ])
+        .args(extra));
+        let by_name = rows(&report)
+            .into_iter()
+            .map(|r| {
+                let name = Path::new(&r["view"])
+                    .file_name()
+                    .unwrap()
+                    .to_string_lossy()
+                    .to_string();
+                (name, r)
+            })
+            .collect::<std::collections::HashMap<_, _>>();
+        (said, by_name)
+    };
+    let (said, report) = calibrate(&[]);
+    assert_eq!(report.len(), 18);
+    assert!(said.contains("15 of 18 views used"), "{said}");
+    let reason = |name: &str| {
+        (
+            report[name]["status"].as_str(),
+            report[name]["reason"].clone(),
+        )
+    };
+    assert_eq!(reason("empty.png").0, "rejected");
+    assert!(
+        reason("empty.png").1.contains("no 9x6 chessboard found"),
+        "{:?}",
+        reason("empty.png")
+    );
+    assert_eq!(reason("small.jpg").0, "rejected");
+    assert!(
+        reason("small.jpg")
+            .1
+            .contains("640x480 differs from 1280x1024"),
+        "{:?}",
+        reason("small.jpg")
+    );
+    // a 20 % focal error moves the corners of a view by pixels where the others fit to hundredths
+    let (status, why) = reason("odd.png");
+    assert_eq!(status, "rejected");
+    assert!(
+        why.contains("reprojection error") && why.contains("3x the median"),
+        "{why}"
+    );
+    for (name, r) in &report {
+        if name.starts_with("frame_") {
+            assert_eq!(r["status"], "used", "{name}");
+            let e: f64 = r["error_px"].parse().unwrap();
+            assert!(e < 0.1, "{name}: {e} px");
+        }
+    }
+    // --reject-px above that view's error keeps it, and the fit then misses by more
+    let (said, report) = calibrate(&["--reject-px", "200"]);
+    assert!(said.contains("16 of 18 views used"), "{said}");
+    assert_eq!(report["odd.png"]["status"], "used");
+    let e: f64 = report["odd.png"]["error_px"].parse().unwrap();
+    assert!(e > 1.0, "{e} px");
 }
