@@ -2,7 +2,7 @@
 //! via points off the sample grid, `--via-velocity zero` and via velocity columns (the
 //! quintic's six coefficients solved here).
 
-use crate::support::{bin, column, csv_rows, fails, runs, write};
+use crate::support::{bin, column, csv_rows, runs, write};
 
 /// The quintic from `start` to `end` (each position, velocity, acceleration) over `t` s, at
 /// `s` (0..t): its six coefficients solved here in closed form.
