@@ -8,8 +8,10 @@
 //! - [`mcap`] and [`sqlite`]: the two storage formats.
 //! - [`schema`] and [`cdr`]: the messages, decoded from the definitions the bag carries.
 //! - [`table`]: messages -> joint, pose and flattened tables; [`info`]: what a bag holds.
-//! - [`write`]: MCAP out (the robot's description and its frames on `/tf`).
+//! - [`camera`]: the camera topics (images, camera info), one message after another.
+//! - [`write`]: MCAP out (the robot's description and its frames on `/tf`, tracked poses).
 
+pub mod camera;
 pub mod cdr;
 pub mod info;
 pub mod mcap;
@@ -123,6 +125,16 @@ fn split_number(path: &Path) -> u64 {
 }
 
 impl Bag {
+    /// Whether `path` is a bag: an MCAP or SQLite file by its first bytes, or a rosbag2 folder
+    /// (its `metadata.yaml` beside the bag files), so that a folder of images is not one.
+    pub fn is_bag(path: &str) -> bool {
+        let p = Path::new(path);
+        if p.is_dir() {
+            return p.join("metadata.yaml").is_file();
+        }
+        p.is_file() && matches!(storage_of(p, path), Ok(Some(_)))
+    }
+
     /// Opens `path`: an MCAP file, a `.db3` file, or a rosbag2 folder of either.
     pub fn open(path: &str) -> Result<Bag> {
         let p = Path::new(path);
@@ -175,6 +187,28 @@ impl Bag {
             files,
             storage,
         })
+    }
+
+    /// `err` with the bag named in it, when it names no file (the messages of the decoders
+    /// and mappers name the topic only).
+    pub fn named(&self, err: Error) -> Error {
+        match err {
+            Error::Input { location, message } if location.file.is_none() => Error::Input {
+                location: Location {
+                    file: Some(self.name.clone()),
+                    ..location
+                },
+                message,
+            },
+            Error::Usage { location, message } if location.file.is_none() => Error::Usage {
+                location: Location {
+                    file: Some(self.name.clone()),
+                    ..location
+                },
+                message,
+            },
+            other => other,
+        }
     }
 
     /// The total size of the bag's files in bytes.
@@ -278,9 +312,42 @@ pub fn seconds_text(ns: i64) -> String {
     format!("{sign}{s}.{}", frac.trim_end_matches('0'))
 }
 
+/// The nanoseconds of a time in seconds, read from its shortest decimal form (the one the
+/// tables write), so that `1700000000.633334` is `1700000000633334000` exactly, not the
+/// float's nearest multiple of 1e-9 s; `None` for a time that is not finite or too far.
+pub fn nanoseconds(t_s: f64) -> Option<i64> {
+    if !t_s.is_finite() || t_s.abs() >= 9.2e9 {
+        return None;
+    }
+    let text = format!("{}", t_s.abs());
+    let (whole, frac) = text.split_once('.').unwrap_or((&text, ""));
+    let mut digits: String = frac.chars().take(9).collect();
+    while digits.len() < 9 {
+        digits.push('0');
+    }
+    let round_up = frac.as_bytes().get(9).is_some_and(|&d| d >= b'5');
+    let ns = whole.parse::<i64>().ok()? * 1_000_000_000
+        + digits.parse::<i64>().ok()?
+        + i64::from(round_up);
+    Some(if t_s < 0.0 { -ns } else { ns })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn nanoseconds_are_those_of_the_decimal_written() {
+        assert_eq!(nanoseconds(1700000000.633334), Some(1_700_000_000_633_334_000));
+        assert_eq!(nanoseconds(-1.5), Some(-1_500_000_000));
+        assert_eq!(nanoseconds(1e-10), Some(0));
+        assert_eq!(nanoseconds(6e-10), Some(1));
+        assert_eq!(nanoseconds(f64::NAN), None);
+        for ns in [0i64, 1, 999_999_999, 1_700_000_000_500_000_000] {
+            let t: f64 = seconds_text(ns).parse().unwrap();
+            assert_eq!(nanoseconds(t), Some(ns));
+        }
+    }
 
     #[test]
     fn seconds_are_exact() {

@@ -1,6 +1,7 @@
 //! MCAP out, to look at beside the original log (Foxglove, PlotJuggler): the robot's URDF on
 //! `/robot_description` (`std_msgs/msg/String`) and its frames on `/tf`
-//! (`tf2_msgs/msg/TFMessage`), written with the `mcap` crate, zstd-compressed chunks, the
+//! (`tf2_msgs/msg/TFMessage`), or a tracked pose on a topic of its own
+//! (`geometry_msgs/msg/PoseStamped`) and on `/tf`, written with the `mcap` crate, zstd-compressed chunks, the
 //! ROS 2 profile, `ros2msg` schemas and CDR messages, as rosbag2 writes them.
 //!
 //! The frames are the links of the URDF that `model urdf` writes: per leg `<leg>_link<i>`
@@ -120,26 +121,36 @@ impl TfFrames {
                 } else {
                     (names[i - 1].as_str(), poses[i].inverse() * poses[i + 1])
                 };
-                out.time(t_ns);
-                out.string(parent);
-                out.string(name);
-                let p = relative.translation.vector;
-                let r = relative.rotation;
-                for v in [p.x, p.y, p.z, r.i, r.j, r.k, r.w] {
-                    out.f64(v);
-                }
+                transform(out, t_ns, parent, name, &relative);
             }
         }
     }
 }
 
-/// An MCAP file being written: `/tf` messages, with `/robot_description` before the first.
+/// Writes one transform of a `TFMessage` (or a `TransformStamped`): the frame `child` in
+/// `parent` at `t_ns`.
+fn transform(out: &mut CdrWriter, t_ns: i64, parent: &str, child: &str, pose: &Isometry3<f64>) {
+    out.time(t_ns);
+    out.string(parent);
+    out.string(child);
+    let p = pose.translation.vector;
+    let r = pose.rotation;
+    for v in [p.x, p.y, p.z, r.i, r.j, r.k, r.w] {
+        out.f64(v);
+    }
+}
+
+/// An MCAP file being written: `/tf` messages, with `/robot_description` before the first,
+/// or poses (on their topic and on `/tf`).
 pub struct McapOut {
     writer: ::mcap::Writer<NoSeek<Output>>,
     tf: u16,
     description: Option<(u16, String)>,
+    /// The channel of [`McapOut::pose`]'s `PoseStamped` messages.
+    poses: Option<u16>,
     name: String,
     sequence: u32,
+    message: CdrWriter,
 }
 
 fn failed(name: &str, e: ::mcap::McapError) -> Error {
@@ -150,6 +161,16 @@ impl McapOut {
     /// Creates `path` (atomically, as every output), with the URDF `urdf` to write on
     /// `/robot_description` when given.
     pub fn create(path: &str, urdf: Option<String>) -> Result<McapOut> {
+        McapOut::open(path, urdf, None)
+    }
+
+    /// Creates `path` for poses: `PoseStamped` messages on `topic`, the same transforms on
+    /// `/tf` ([`McapOut::pose`]).
+    pub fn for_poses(path: &str, topic: &str) -> Result<McapOut> {
+        McapOut::open(path, None, Some(topic))
+    }
+
+    fn open(path: &str, urdf: Option<String>, poses: Option<&str>) -> Result<McapOut> {
         let output = Output::create(Some(path))?;
         let name = output.name().to_string();
         let options = ::mcap::WriteOptions::new()
@@ -173,13 +194,19 @@ impl McapOut {
             Some(u) => Some((channel("/robot_description", "std_msgs/msg/String")?, u)),
             None => None,
         };
+        let poses = match poses {
+            Some(topic) => Some(channel(topic, "geometry_msgs/msg/PoseStamped")?),
+            None => None,
+        };
         let tf = channel("/tf", "tf2_msgs/msg/TFMessage")?;
         Ok(McapOut {
             writer,
             tf,
             description,
+            poses,
             name,
             sequence: 0,
+            message: CdrWriter::new(),
         })
     }
 
@@ -205,6 +232,34 @@ impl McapOut {
             self.put(channel, t_ns, &m.data)?;
         }
         self.put(self.tf, t_ns, data)
+    }
+
+    /// Writes the pose of the frame `child` in `parent` at `t_ns`: a `PoseStamped` on the
+    /// poses' topic, a one-transform `TFMessage` on `/tf`. Only for [`McapOut::for_poses`].
+    pub fn pose(
+        &mut self,
+        t_ns: i64,
+        parent: &str,
+        child: &str,
+        pose: &Isometry3<f64>,
+    ) -> Result<()> {
+        let channel = self.poses.expect("an MCAP file for poses");
+        let mut m = std::mem::take(&mut self.message);
+        m.clear();
+        m.time(t_ns);
+        m.string(parent);
+        let (p, r) = (pose.translation.vector, pose.rotation);
+        for v in [p.x, p.y, p.z, r.i, r.j, r.k, r.w] {
+            m.f64(v);
+        }
+        self.put(channel, t_ns, &m.data)?;
+        m.clear();
+        m.u32(1);
+        transform(&mut m, t_ns, parent, child, pose);
+        let tf = self.tf;
+        let done = self.put(tf, t_ns, &m.data);
+        self.message = m;
+        done
     }
 
     /// Ends the file (summary, footer) and moves it into place.

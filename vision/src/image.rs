@@ -14,10 +14,15 @@ pub const MAX_PIXELS: u64 = 1 << 27;
 
 /// An error naming `name` when an image of `width x height` pixels is over [`MAX_PIXELS`].
 pub fn check_pixels(name: &str, width: u64, height: u64) -> Result<()> {
+    check_pixels_at(Location::file(name), width, height)
+}
+
+/// An error at `at` when an image of `width x height` pixels is over [`MAX_PIXELS`].
+pub fn check_pixels_at(at: Location, width: u64, height: u64) -> Result<()> {
     let pixels = width.saturating_mul(height);
     if pixels > MAX_PIXELS {
         return Err(Error::input(
-            Location::file(name),
+            at,
             format!(
                 "the image is {width} x {height} px ({pixels} pixels), over the limit of \
                  {MAX_PIXELS} (2^27)"

@@ -208,7 +208,8 @@ struct Export<'a> {
     early: Vec<(usize, u64, Vec<u8>)>,
 }
 
-fn check_encoding(c: &Channel) -> Result<()> {
+/// An error unless the channel's messages are CDR and its definition `ros2msg` (or none).
+pub(crate) fn check_encoding(c: &Channel) -> Result<()> {
     let at = || Location::default().at_field(c.topic.clone());
     if c.message_encoding != "cdr" {
         return Err(Error::input(
@@ -405,9 +406,25 @@ impl Visit for Export<'_> {
 }
 
 /// The expanded type of a channel, from its own definition or the standard ones.
-fn tree_of(c: &Channel) -> Result<Tree> {
+pub(crate) fn tree_of(c: &Channel) -> Result<Tree> {
     schema::expand(&c.type_name, &c.schema)
         .map_err(|e| Error::input(Location::default().at_field(c.topic.clone()), e))
+}
+
+/// The error of a topic the bag lacks at `at`, listing the `topics` (with their types) it has.
+pub(crate) fn no_such_topic(at: Location, topics: &[(String, String)]) -> Error {
+    let list: Vec<String> = topics.iter().map(|(t, ty)| format!("{t} ({ty})")).collect();
+    Error::input(
+        at,
+        format!(
+            "no such topic; the bag's topics are: {}",
+            if list.is_empty() {
+                "none".to_string()
+            } else {
+                list.join(", ")
+            }
+        ),
+    )
 }
 
 /// Exports the topic `options.topic` of `bag` to `out`, telling `progress` the bytes read;
@@ -438,23 +455,7 @@ pub fn export(
         early: Vec::new(),
     };
     // the mappers' messages name the topic: the bag's name goes before it
-    let mut warnings = bag.read(&mut e, false).map_err(|err| match err {
-        Error::Input { location, message } if location.file.is_none() => Error::Input {
-            location: Location {
-                file: Some(bag.name.clone()),
-                ..location
-            },
-            message,
-        },
-        Error::Usage { location, message } if location.file.is_none() => Error::Usage {
-            location: Location {
-                file: Some(bag.name.clone()),
-                ..location
-            },
-            message,
-        },
-        other => other,
-    })?;
+    let mut warnings = bag.read(&mut e, false).map_err(|err| bag.named(err))?;
     let at = || Location::file(bag.name.clone()).at_field(options.topic.clone());
     if e.tree.is_none() {
         let on_topic: Vec<&str> = e
@@ -473,22 +474,7 @@ pub fn export(
                 ),
             ));
         }
-        let list: Vec<String> = e
-            .topics
-            .iter()
-            .map(|(t, ty)| format!("{t} ({ty})"))
-            .collect();
-        return Err(Error::input(
-            at(),
-            format!(
-                "no such topic; the bag's topics are: {}",
-                if list.is_empty() {
-                    "none".to_string()
-                } else {
-                    list.join(", ")
-                }
-            ),
-        ));
+        return Err(no_such_topic(at(), &e.topics));
     }
     let mapper = e.mapper.as_ref().expect("a mapper with the tree");
     warnings.extend(mapper.warnings());

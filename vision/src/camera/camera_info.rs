@@ -106,7 +106,37 @@ pub fn parse(path: &str, text: &str) -> Result<Camera> {
         .map(|b| b.2.trim().trim_matches('"').to_string())
         .unwrap_or_default();
     let (_, _, d) = matrix("distortion_coefficients")?;
-    let expected = match model.as_str() {
+    let size = match (integer("image_width")?, integer("image_height")?) {
+        (Some(w), Some(h)) => Some((w, h)),
+        (None, None) => None,
+        _ => {
+            return Err(Error::input(
+                at("image_height"),
+                "give both image_width and image_height or neither",
+            ));
+        }
+    };
+    from_parts(path, &model, &k, &d, size)
+}
+
+/// The camera of a camera_info's parts (as YAML or a `sensor_msgs/msg/CameraInfo` message
+/// gives them): its distortion model, camera matrix (row-major), coefficients and image size;
+/// `path` names where they come from. An all-zero matrix (an uncalibrated camera's) is refused.
+pub fn from_parts(
+    path: &str,
+    model: &str,
+    k: &[f64],
+    d: &[f64],
+    size: Option<(u32, u32)>,
+) -> Result<Camera> {
+    let at = |key: &str| Location::file(path).at_field(key);
+    if !k.is_empty() && k.iter().all(|&v| v == 0.0) {
+        return Err(Error::input(
+            at("camera_matrix"),
+            "all zeros: the camera is not calibrated",
+        ));
+    }
+    let expected = match model {
         "plumb_bob" => 5,
         "rational_polynomial" => 8,
         other => {
@@ -122,17 +152,7 @@ pub fn parse(path: &str, text: &str) -> Result<Camera> {
             format!("{} coefficients: {model} has {expected}", d.len()),
         ));
     }
-    let size = match (integer("image_width")?, integer("image_height")?) {
-        (Some(w), Some(h)) => Some((w, h)),
-        (None, None) => None,
-        _ => {
-            return Err(Error::input(
-                at("image_height"),
-                "give both image_width and image_height or neither",
-            ));
-        }
-    };
-    let mut cam = Camera::from_matrix(path, &k, &d)?;
+    let mut cam = Camera::from_matrix(path, k, d)?;
     cam.size = size;
     Ok(cam)
 }

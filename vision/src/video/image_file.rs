@@ -2,7 +2,7 @@
 //! weights, so that the grey is the one `cv::imread(..., IMREAD_GRAYSCALE)` gives, to a
 //! level), and grey or colour images written by their file extension, atomically.
 
-use crate::image::{Gray, bgr_to_grey, check_pixels};
+use crate::image::{Gray, bgr_to_grey, check_pixels_at};
 use image::{DynamicImage, ExtendedColorType, ImageFormat};
 use tarantula::error::{Error, Location, Result};
 
@@ -26,26 +26,32 @@ impl Gray {
             };
             return Err(Error::input(Location::file(path), what));
         }
-        let unreadable = |e: &dyn std::fmt::Display| {
-            Error::input(Location::file(path), format!("cannot read the image: {e}"))
-        };
         let mut bytes = Vec::new();
         // through the toolkit's input: a gzip-compressed file is named as such
         std::io::Read::read_to_end(&mut tarantula::io::open_input(Some(path))?, &mut bytes)
             .map_err(|e| Error::io(path, e))?;
+        Gray::decode(&bytes, Location::file(path))
+    }
+
+    /// Decodes an image file's bytes (as [`Gray::read`] does) as grey; `at` names them in
+    /// messages.
+    pub fn decode(bytes: &[u8], at: Location) -> Result<Gray> {
+        let unreadable = |e: &dyn std::fmt::Display| {
+            Error::input(at.clone(), format!("cannot read the image: {e}"))
+        };
         let (width, height) = image::ImageReader::new(std::io::Cursor::new(&bytes))
             .with_guessed_format()
             .map_err(|e| unreadable(&e))?
             .into_dimensions()
             .map_err(|e| unreadable(&e))?;
-        check_pixels(path, width.into(), height.into())?;
+        check_pixels_at(at.clone(), width.into(), height.into())?;
         if bytes.starts_with(b"\x89PNG\r\n\x1a\n") {
-            return read_png(&bytes).map_err(|e| unreadable(&e));
+            return read_png(bytes).map_err(|e| unreadable(&e));
         }
         if bytes.starts_with(&[0xff, 0xd8, 0xff]) {
-            return read_jpeg(&bytes).map_err(|e| unreadable(&e));
+            return read_jpeg(bytes).map_err(|e| unreadable(&e));
         }
-        let image = image::load_from_memory(&bytes).map_err(|e| unreadable(&e))?;
+        let image = image::load_from_memory(bytes).map_err(|e| unreadable(&e))?;
         Ok(grey_of(image))
     }
 
@@ -227,7 +233,7 @@ fn grey_of(image: DynamicImage) -> Gray {
 
 /// Interleaved 8-bit pixels with `channels` samples each (grey, grey + alpha, RGB, RGBA) as
 /// grey: alpha ignored, colour weighted as OpenCV weighs it.
-fn interleaved_to_grey(pixels: &[u8], channels: usize) -> Vec<u8> {
+pub(crate) fn interleaved_to_grey(pixels: &[u8], channels: usize) -> Vec<u8> {
     match channels {
         1 | 2 => pixels.iter().step_by(channels).copied().collect(),
         _ => pixels

@@ -1,9 +1,29 @@
-//! Frame sources: an image file, a folder or list of images, or a video in any container
-//! and codec FFmpeg reads, decoded to grey frames.
+//! Frame sources: an image file, a folder or list of images, a video in any container
+//! and codec FFmpeg reads, or a camera topic of a ROS 2 bag, decoded to grey frames.
 
 use crate::image::Gray;
+use crate::video::bag::{BagFrames, Delivery};
 use crate::video::decode::VideoReader;
 use tarantula::error::{Error, Location, Result};
+use tarantula::log::Bag;
+use tarantula::log::table::TimeSource;
+
+/// Which camera topic of a bag is read, and where its frames' times come from.
+#[derive(Debug, Clone)]
+pub struct BagTopic {
+    /// The topic; `None`: the bag's only image topic.
+    pub topic: Option<String>,
+    pub time: TimeSource,
+}
+
+impl Default for BagTopic {
+    fn default() -> Self {
+        BagTopic {
+            topic: None,
+            time: TimeSource::Header,
+        }
+    }
+}
 
 /// Image file extensions taken from a folder.
 const IMAGE_EXTENSIONS: [&str; 8] = ["png", "jpg", "jpeg", "bmp", "tif", "tiff", "pgm", "ppm"];
@@ -23,6 +43,13 @@ pub enum FrameSource {
         /// Frames decoded so far.
         decoded: u64,
     },
+    /// A camera topic of a bag being read; `name` is the bag's path.
+    Bag {
+        name: String,
+        frames: BagFrames,
+        /// The warnings of a bag cut off, once read to its end.
+        warnings: Vec<String>,
+    },
 }
 
 /// One decoded frame.
@@ -37,8 +64,29 @@ pub struct Frame {
 
 impl FrameSource {
     /// Opens a folder of images (sorted by name), a list of image files, or one video file
-    /// (decoded to grey by [`VideoReader`]).
+    /// (decoded to grey by [`VideoReader`]); a bag's only image topic.
     pub fn open(inputs: &[String]) -> Result<FrameSource> {
+        FrameSource::open_with(inputs, &BagTopic::default())
+    }
+
+    /// [`FrameSource::open`], with a bag's camera topic read as `bag` says (a bag: an MCAP
+    /// or SQLite file, or a rosbag2 folder).
+    pub fn open_with(inputs: &[String], bag: &BagTopic) -> Result<FrameSource> {
+        if let [single] = inputs {
+            if Bag::is_bag(single) {
+                return Ok(FrameSource::Bag {
+                    name: single.clone(),
+                    frames: BagFrames::open(Bag::open(single)?, bag.topic.clone(), bag.time),
+                    warnings: Vec::new(),
+                });
+            }
+        }
+        if bag.topic.is_some() {
+            return Err(Error::usage(
+                Location::default().at_field("--topic"),
+                "is for a bag (an MCAP or .db3 file, or a rosbag2 folder) as the input",
+            ));
+        }
         let [single] = inputs else {
             if inputs.is_empty() {
                 return Err(Error::input(
@@ -105,6 +153,7 @@ impl FrameSource {
         match self {
             FrameSource::Images(f) => f.len() as u64,
             FrameSource::Video { reader, .. } => reader.announced(),
+            FrameSource::Bag { .. } => 0,
         }
     }
 
@@ -112,13 +161,35 @@ impl FrameSource {
     pub fn image_files(&self) -> Option<&[String]> {
         match self {
             FrameSource::Images(f) => Some(f),
-            FrameSource::Video { .. } => None,
+            FrameSource::Video { .. } | FrameSource::Bag { .. } => None,
         }
     }
 
-    /// Decodes the next video frame into `batch` (up to `max` frames); the first index is
-    /// `next`. Returns how many were read. Only for videos.
+    /// Decodes the next video (or bag) frame into `batch` (up to `max` frames); the first
+    /// index is `next`. Returns how many were read. Not for image files.
     pub fn read_video(&mut self, next: u64, max: usize, batch: &mut Vec<Frame>) -> Result<usize> {
+        if let FrameSource::Bag {
+            frames, warnings, ..
+        } = self
+        {
+            let mut n = 0;
+            while n < max {
+                match frames.frames.recv() {
+                    Ok(Delivery::Frame(mut f)) => {
+                        f.index = next + n as u64;
+                        batch.push(f);
+                        n += 1;
+                    }
+                    Ok(Delivery::Failed(e)) => return Err(e),
+                    Ok(Delivery::End(w)) => {
+                        *warnings = w;
+                        break;
+                    }
+                    Err(_) => break, // read to its end before
+                }
+            }
+            return Ok(n);
+        }
         let FrameSource::Video {
             reader,
             last_ms,
@@ -166,6 +237,7 @@ impl FrameSource {
                 "{name}: the container announces {} frames but {decoded} decode (cut or damaged file?)",
                 reader.announced()
             )),
+            FrameSource::Bag { warnings, .. } if !warnings.is_empty() => Some(warnings.join("; ")),
             _ => None,
         }
     }
@@ -175,7 +247,7 @@ impl FrameSource {
         match self {
             FrameSource::Images(f) if f.len() == 1 => f[0].clone(),
             FrameSource::Images(f) => format!("{} images", f.len()),
-            FrameSource::Video { name, .. } => name.clone(),
+            FrameSource::Video { name, .. } | FrameSource::Bag { name, .. } => name.clone(),
         }
     }
 }

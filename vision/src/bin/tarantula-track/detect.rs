@@ -23,7 +23,7 @@ use tarantula_vision::video::source::FrameSource;
 /// points from the fitted sides; empty for subpix).
 #[derive(Parser)]
 pub struct Args {
-    /// A video file, a folder of images (sorted by name), or image files.
+    /// A video file, a folder of images (sorted by name), image files, or a bag (--topic).
     #[arg(required = true)]
     input: Vec<String>,
     /// Marker dictionary: a predefined name or a dictionary file.
@@ -33,6 +33,8 @@ pub struct Args {
     /// image taken as distortion-free).
     #[arg(long, short)]
     camera: Option<String>,
+    #[command(flatten)]
+    bag: crate::BagArgs,
     /// Corner placement: edge-fitted lines, or OpenCV's cornerSubPix (the plain loop).
     #[arg(long, value_enum, default_value_t = Corners::Edges)]
     corners: Corners,
@@ -55,7 +57,11 @@ struct Found {
 
 pub fn run(args: Args) -> Result<()> {
     let dict = Dictionary::load(&args.dictionary)?;
-    let camera = args.camera.as_deref().map(Camera::load).transpose()?;
+    let camera = args
+        .camera
+        .as_deref()
+        .map(|c| args.bag.camera(c))
+        .transpose()?;
     let method = args.corners.method();
     let edges = match &method {
         CornerMethod::Edges(e) => Some(e.clone()),
@@ -67,7 +73,7 @@ pub fn run(args: Args) -> Result<()> {
     if let Some(dir) = &args.overlay {
         std::fs::create_dir_all(dir).map_err(|e| tarantula::error::Error::io(dir.as_str(), e))?;
     }
-    let mut source = FrameSource::open(&args.input)?;
+    let mut source = FrameSource::open_with(&args.input, &args.bag.topic())?;
     let bar = progress(source.len_hint(), args.quiet, "detecting");
     let work = |frame: &tarantula_vision::video::source::Frame,
                 name: &str|

@@ -71,6 +71,52 @@ impl Corners {
     }
 }
 
+/// A bag as the input or the camera (shared by `detect`, `map` and `poses`).
+#[derive(clap::Args)]
+struct BagArgs {
+    /// A bag as the input (an MCAP or .db3 file, a rosbag2 folder): its camera topic,
+    /// sensor_msgs/msg/Image (mono8, rgb8, bgr8, mono16: its high byte) or CompressedImage
+    /// (JPEG, PNG) (default: the bag's only image topic).
+    #[arg(long)]
+    topic: Option<String>,
+    /// A bag as the input: frame times from the messages' header stamps, or the times the
+    /// recorder logged them.
+    #[arg(long, value_enum, default_value_t = FrameTime::Header)]
+    time: FrameTime,
+    /// A bag as the camera file: its sensor_msgs/msg/CameraInfo topic, first message (default:
+    /// the bag's only CameraInfo topic).
+    #[arg(long)]
+    camera_topic: Option<String>,
+}
+
+/// `--time`: where a bag's frame times come from.
+#[derive(Clone, Copy, ValueEnum)]
+enum FrameTime {
+    /// The message's header stamp.
+    Header,
+    /// The time the recorder logged the message.
+    Log,
+}
+
+impl BagArgs {
+    /// The camera topic read from a bag input.
+    fn topic(&self) -> tarantula_vision::video::source::BagTopic {
+        use tarantula::log::table::TimeSource;
+        tarantula_vision::video::source::BagTopic {
+            topic: self.topic.clone(),
+            time: match self.time {
+                FrameTime::Header => TimeSource::Header,
+                FrameTime::Log => TimeSource::Log,
+            },
+        }
+    }
+
+    /// The camera file (or bag) `path`, read with `--camera-topic`.
+    fn camera(&self, path: &str) -> tarantula::Result<tarantula_vision::camera::Camera> {
+        tarantula_vision::camera::Camera::load_with(path, self.camera_topic.as_deref())
+    }
+}
+
 /// Warns of a video that decodes fewer frames than its container announces (every command
 /// that reads videos, once its frames are read).
 fn warn_shortfall(source: &tarantula_vision::video::source::FrameSource) {

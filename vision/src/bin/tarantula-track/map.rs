@@ -26,12 +26,15 @@ use tarantula_vision::video::source::FrameSource;
 /// (`id,corner,x_m,y_m,z_m`). Markers and views left out are listed on stderr and in the map.
 #[derive(Parser)]
 pub struct Args {
-    /// A folder of images, image files, or one video.
+    /// A folder of images, image files, one video, or a bag (--topic).
     #[arg(required = true)]
     inputs: Vec<String>,
-    /// Camera intrinsics and distortion (OpenCV FileStorage YAML, as `track calibrate` writes).
+    /// Camera intrinsics and distortion (OpenCV FileStorage YAML, as `track calibrate` writes;
+    /// ROS camera_info YAML; a bag with a CameraInfo topic).
     #[arg(long, short)]
     camera: String,
+    #[command(flatten)]
+    bag: crate::BagArgs,
     /// Marker dictionary: a predefined name or a dictionary file.
     #[arg(long, short, default_value = dictionary::DEFAULT)]
     dictionary: String,
@@ -84,10 +87,10 @@ pub fn run(args: Args) -> Result<()> {
     if let Some(id) = args.origin {
         dict.check_id(id)?;
     }
-    let camera = Camera::load(&args.camera)?;
+    let camera = args.bag.camera(&args.camera)?;
     let method = args.corners.method();
     let refinement = method.refinement();
-    let mut source = FrameSource::open(&args.inputs)?;
+    let mut source = FrameSource::open_with(&args.inputs, &args.bag.topic())?;
     // the views searched: every step-th frame or image
     let views = source.len_hint().div_ceil(args.step);
     let bar = io::progress(views, args.quiet, "detecting markers");

@@ -5,7 +5,7 @@ use crate::common::usage;
 use anyhow::Result;
 use clap::Parser;
 use tarantula::io::{TableWriter, pose_headers, progress, read_json};
-use tarantula_vision::camera::Camera;
+use tarantula::log::{nanoseconds, write::McapOut};
 use tarantula_vision::map::marker_map::MarkerMap;
 use tarantula_vision::markers::dictionary::Dictionary;
 use tarantula_vision::track::{self, TrackOptions, Tracker};
@@ -22,18 +22,25 @@ use tarantula_vision::video::source::FrameSource;
 /// --max-rms-px, empty pose cells).
 #[derive(Parser)]
 pub struct Args {
-    /// A video file, a folder of images (sorted by name), or image files.
+    /// A video file, a folder of images (sorted by name), image files, or a bag (--topic).
     #[arg(required = true)]
     input: Vec<String>,
-    /// Camera file (OpenCV FileStorage YAML from `track calibrate`).
+    /// Camera file (OpenCV FileStorage YAML from `track calibrate`, ROS camera_info YAML), or
+    /// a bag with a CameraInfo topic.
     #[arg(long, short)]
     camera: String,
+    #[command(flatten)]
+    bag: crate::BagArgs,
     /// Marker map (tarantula-marker-map/1 JSON); its dictionary is used.
     #[arg(long, short_alias = 'm')]
     map: String,
     /// Output pose table; stdout by default.
     #[arg(long, short)]
     output: Option<String>,
+    /// Also write the poses to this MCAP file, to look at in Foxglove: PoseStamped on
+    /// /track/pose and /tf (map -> camera, or base_link with --extrinsic), stamped t_s.
+    #[arg(long, value_name = "PATH")]
+    mcap: Option<String>,
     /// Frame rate (Hz) for the t_s column (default: the video's time stamps; images need it).
     #[arg(long)]
     fps: Option<f64>,
@@ -134,7 +141,7 @@ pub fn run(args: Args) -> Result<()> {
             ));
         }
     };
-    let camera = Camera::load(&args.camera)?;
+    let camera = args.bag.camera(&args.camera)?;
     let map = MarkerMap::load(&args.map)?;
     let dictionary = Dictionary::load(&map.dictionary)?;
     map.check_ids(&args.map, &dictionary)?;
@@ -156,7 +163,7 @@ pub fn run(args: Args) -> Result<()> {
         None => None,
     };
     let mut errors = TruthErrors::default();
-    let mut source = FrameSource::open(&args.input)?;
+    let mut source = FrameSource::open_with(&args.input, &args.bag.topic())?;
     if source.image_files().is_some() && args.fps.is_none() {
         return Err(usage("images carry no time stamps: give --fps"));
     }
@@ -170,6 +177,15 @@ pub fn run(args: Args) -> Result<()> {
     };
     let tracker = Tracker::new(&camera, &map, opts)?;
 
+    let child = if camera_from_robot.is_some() {
+        "base_link"
+    } else {
+        "camera"
+    };
+    let mut mcap = match &args.mcap {
+        Some(path) => Some(McapOut::for_poses(path, "/track/pose")?),
+        None => None,
+    };
     let mut out = TableWriter::create(args.output.as_deref())?;
     let mut header = vec!["frame".to_string(), "t_s".to_string()];
     header.extend(pose_headers(""));
@@ -200,6 +216,9 @@ pub fn run(args: Args) -> Result<()> {
                         None => p,
                     };
                     out.pose(&pose)?;
+                    if let (Some(m), Some(t)) = (mcap.as_mut(), nanoseconds(f.t_s)) {
+                        m.pose(t, "map", child, &pose)?;
+                    }
                 }
                 None => {
                     for _ in 0..7 {
@@ -230,6 +249,9 @@ pub fn run(args: Args) -> Result<()> {
     )?;
     bar.finish_and_clear();
     out.finish()?;
+    if let Some(m) = mcap {
+        m.finish()?;
+    }
     crate::warn_shortfall(&source);
     if !args.quiet {
         eprintln!(
