@@ -285,7 +285,7 @@ fn read_topic(
 }
 
 /// The text of a [`Value::Text`] of the message.
-fn text<'d>(data: &'d [u8], v: Option<Value>) -> &'d str {
+fn text(data: &[u8], v: Option<Value>) -> &str {
     match v {
         Some(Value::Text(a, b)) => cdr::text(data, a, b).unwrap_or(""),
         _ => "",
