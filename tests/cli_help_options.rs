@@ -12,6 +12,7 @@ const UNITLESS: &[&str] = &[
     "base",
     "camera",
     "camera-info",
+    "camera-topic",
     "child",
     "charuco",
     "chessboard",

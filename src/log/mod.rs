@@ -338,7 +338,10 @@ mod tests {
 
     #[test]
     fn nanoseconds_are_those_of_the_decimal_written() {
-        assert_eq!(nanoseconds(1700000000.633334), Some(1_700_000_000_633_334_000));
+        assert_eq!(
+            nanoseconds(1700000000.633334),
+            Some(1_700_000_000_633_334_000)
+        );
         assert_eq!(nanoseconds(-1.5), Some(-1_500_000_000));
         assert_eq!(nanoseconds(1e-10), Some(0));
         assert_eq!(nanoseconds(6e-10), Some(1));

@@ -79,8 +79,8 @@ struct BagArgs {
     /// (JPEG, PNG) (default: the bag's only image topic).
     #[arg(long)]
     topic: Option<String>,
-    /// A bag as the input: frame times from the messages' header stamps, or the times the
-    /// recorder logged them.
+    /// A bag as the input: where t_s comes from, the messages' header stamps or the times
+    /// the recorder logged them.
     #[arg(long, value_enum, default_value_t = FrameTime::Header)]
     time: FrameTime,
     /// A bag as the camera file: its sensor_msgs/msg/CameraInfo topic, first message (default:
