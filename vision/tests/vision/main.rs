@@ -17,5 +17,6 @@ mod map_cli;
 mod markers_corners;
 mod markers_prediction;
 mod markers_recall;
+mod markers_textured;
 mod video_decoding;
 mod video_encoding;

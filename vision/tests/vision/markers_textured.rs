@@ -4,12 +4,7 @@
 //! camera's distortion) and the tests' homography warp (the wall the cards hang on, grain
 //! 4 mm, pinhole); and under a straight motion blur.
 
-#[path = "support/tracking.rs"]
-mod tracking;
-#[path = "support/warp.rs"]
-mod warp;
-
-use tracking::{Renderer, Scenery};
+use crate::support::tracking::{self, Renderer, Scenery};
 
 /// The views of the README's accuracy table on a texture of 30 grey levels: position RMS
 /// (mm) and the corners' RMS distance from their true projections (px) within the bounds
