@@ -18,5 +18,6 @@ mod markers_corners;
 mod markers_prediction;
 mod markers_recall;
 mod markers_textured;
+mod video_bags;
 mod video_decoding;
 mod video_encoding;

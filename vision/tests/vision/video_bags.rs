@@ -6,6 +6,7 @@
 //! same grey frames: mono8, rgb8, padded bgr8 and mono16 hold the PNGs' levels, PNG and
 //! JPEG messages the files' own bytes), its t_s the messages' header stamps (or log times).
 
+use crate::support::track;
 use assert_cmd::Command;
 use std::path::Path;
 
@@ -26,12 +27,6 @@ const CAMERA: &str = fixture!("camera.yml");
 const MAP: &str = fixture!("map.json");
 const FRAMES: &str = fixture!("frames");
 const JPEG_FRAMES: &str = fixture!("frames_jpeg");
-
-fn track(args: &[&str]) -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_tarantula-track"));
-    c.args(args);
-    c
-}
 
 /// Runs, expects success, returns stdout.
 fn runs(args: &[&str]) -> String {
