@@ -631,6 +631,19 @@ pub fn stream_blocks<E: From<Error> + Send>(
     Ok(())
 }
 
+/// Runs `task` over the rows of a block in parallel, [`ROWS_PER_TASK`] rows per task, each
+/// told the index of its first row in the block: the results in row order, or the first error.
+pub fn par_tasks<T: Send, E: Send>(
+    rows: &[Row<'_>],
+    task: impl Fn(usize, &[Row<'_>]) -> std::result::Result<T, E> + Sync,
+) -> std::result::Result<Vec<T>, E> {
+    use rayon::prelude::*;
+    rows.par_chunks(ROWS_PER_TASK)
+        .enumerate()
+        .map(|(c, rows)| task(c * ROWS_PER_TASK, rows))
+        .collect()
+}
+
 /// One record of a table, with what is needed to name it in messages.
 #[derive(Clone, Copy)]
 pub struct Row<'a> {

@@ -85,6 +85,32 @@ fn assignment(model: &Model, text: &str, constrained: bool) -> Result<(usize, f6
     Ok((j, v))
 }
 
+/// The joint vector of data row `row` (1 = the first after the header) of the joint table at
+/// `path` (every independent joint as a column), within the joint limits.
+pub fn from_table(
+    model: &Model,
+    path: &str,
+    row: u64,
+    constrained: bool,
+    psi: f64,
+) -> Result<Vec<f64>> {
+    let mut table = crate::io::TableReader::open(Some(path))?;
+    let legs: Vec<usize> = (0..model.legs.len()).collect();
+    let columns = crate::joint_table::JointColumns::bind(&table, model, &legs, constrained)?;
+    let mut q = vec![0.0; model.joint_count()];
+    for _ in 0..row {
+        if !table.next_record()? {
+            return Err(Error::input(
+                Location::file(table.name()),
+                format!("--row {row}: the table has fewer data rows"),
+            ));
+        }
+    }
+    columns.read(&table, model, psi, &mut q)?;
+    columns.check_limits(&table.row(), model, &q)?;
+    Ok(q)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -3,7 +3,8 @@
 //! The wheel contact points come from the legs' forward kinematics ([`base`]); the rolling and
 //! no-sliding constraints, their ranks and the degree of maneuverability from the steering
 //! angles ([`constraints`]); body twist <-> wheel commands as a swerve drive does it
-//! ([`swerve`]); and pose integration over time ([`odometry`]).
+//! ([`swerve`]); pose integration over time ([`odometry`]); and the tables of all these,
+//! streamed ([`table`]).
 //!
 //! Planar conventions: the base frame is parallel to the trunk frame (x right, y forward),
 //! centred on the mean of the contact points; a wheel's *heading* is the direction it rolls
@@ -16,6 +17,7 @@ pub mod constraints;
 pub mod odometry;
 pub mod report;
 pub mod swerve;
+pub mod table;
 
 pub use base::{Base, Steering, Wheel};
 pub use constraints::{Analysis, Icr};

@@ -25,6 +25,25 @@ pub fn number_list(text: &str) -> std::result::Result<Vec<f64>, &str> {
         .collect()
 }
 
+/// Comma-separated finite numbers given to `flag` ([`number_list`]): a usage error naming the
+/// first item that is not one.
+pub fn numbers(text: &str, flag: &str) -> anyhow::Result<Vec<f64>> {
+    number_list(text).map_err(|x| usage(format!("{flag}: '{}' is not a finite number", x.trim())))
+}
+
+/// Exactly `N` comma-separated finite numbers given to `flag` (a point, a pose), which `what`
+/// names (`x,y`): a usage error otherwise.
+pub fn numbers_exactly<const N: usize>(
+    text: &str,
+    flag: &str,
+    what: &str,
+) -> anyhow::Result<[f64; N]> {
+    let v = numbers(text, flag)?;
+    let found = v.len();
+    v.try_into()
+        .map_err(|_| usage(format!("{flag}: expected {what}, found {found} numbers")))
+}
+
 /// A usage error unless `value`, given to `flag`, is a finite number above zero.
 pub fn positive(flag: &str, value: f64) -> anyhow::Result<f64> {
     if value > 0.0 && value.is_finite() {
