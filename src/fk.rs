@@ -1,5 +1,7 @@
 //! Forward kinematics of a leg: trunk -> base -> DH chain -> tool (the paper's Eq. 1-3).
 
+pub mod table;
+
 use crate::dh::Affine;
 use crate::model::Leg;
 use nalgebra::{Isometry3, Vector3};

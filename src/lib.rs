@@ -5,6 +5,8 @@
 //! calibration, tracking) is the `tarantula-vision` package beside it. SI units inside (m, rad, s); files carry
 //! their units in column names and keys (see [`units`]).
 
+#[cfg(feature = "cli")]
+pub mod cli;
 pub mod dh;
 pub mod document;
 pub mod error;

@@ -2,6 +2,8 @@
 //! contact points they reach, and the figures that say which drain cross-sections the robot
 //! fits (trunk height above the ground, lateral wheel track).
 
+pub mod report;
+
 use crate::error::{Error, Result};
 use crate::fk::{self, Frame};
 use crate::model::Model;

@@ -12,6 +12,7 @@
 
 pub mod closed_form;
 pub mod numeric;
+pub mod stream;
 pub mod table;
 
 use crate::dh::JointKind;

@@ -1,9 +1,9 @@
 //! `tarantula completions` and `tarantula man`: shell completions and manual pages of the
 //! whole command tree, `tarantula-track`'s subcommands included.
 
-use crate::common::{cli_spec, usage};
 use anyhow::{Context, Result};
 use std::io::Write;
+use tarantula::cli::{spec as cli_spec, usage};
 use tarantula::io::Output;
 
 /// Shell completions on stdout.

@@ -1,10 +1,10 @@
 //! `tarantula extract-dh`: fitted joint axes -> DH leg document; identified legs + trunk ->
 //! model; proximal joint centres -> trunk rectangle.
 
-use crate::common::{constraints_apply, name_list, usage};
 use anyhow::Result;
 use clap::Parser;
 use serde_json::Value;
+use tarantula::cli::{constraints_apply, name_list, usage};
 use tarantula::error::{Error, Location};
 use tarantula::fk::Frame;
 use tarantula::identify::{self, Axis, ToolPoint, assemble};

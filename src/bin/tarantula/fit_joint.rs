@@ -1,8 +1,8 @@
 //! `tarantula fit-joint`: point table of a one-joint sweep -> joint axis JSON.
 
-use crate::common::StatedNoiseArgs;
 use anyhow::Result;
 use clap::{Parser, ValueEnum};
+use tarantula::cli::StatedNoiseArgs;
 use tarantula::error::{Error, Location};
 use tarantula::fit::verdict;
 use tarantula::fit::{self, FitOptions, KindChoice};

@@ -1,15 +1,11 @@
 //! `tarantula fk`: joint table -> pose table, streaming.
 
-use crate::common::{FrameArg, ModelArg, constraints_apply, load_legs, usage};
 use anyhow::Result;
 use clap::{Parser, ValueEnum};
-use rayon::prelude::*;
-use tarantula::fk::{self, Frame};
-use tarantula::io::{
-    ROWS_PER_BLOCK, ROWS_PER_TASK, Row, RowBuffer, RowKey, TableReader, TableWriter, pose_headers,
-    stream_blocks,
-};
-use tarantula::joint_table::JointColumns;
+use tarantula::cli::{ConstraintArgs, FrameArg, ModelArg, load_legs, usage};
+use tarantula::fk::Frame;
+use tarantula::fk::table::{Limits, PoseTable};
+use tarantula::io::{ROWS_PER_BLOCK, RowKey, TableReader, TableWriter, par_tasks, stream_blocks};
 use tarantula::log::write::{CdrWriter, McapOut, TfFrames};
 use tarantula::model::Model;
 
@@ -36,18 +32,11 @@ pub struct Args {
     /// `tool`: the wheel contact only; `all`: also every DH frame (`<leg>.f0.x_m`, ...).
     #[arg(long, value_enum, default_value_t = Frames::Tool)]
     frames: Frames,
-    /// Read only the independent joints; the model's constraints fill the coupled ones.
-    #[arg(long, conflicts_with = "unconstrained")]
-    constrained: bool,
-    /// Read every joint as given, the model's constraints not applied (the default).
-    #[arg(long)]
-    unconstrained: bool,
-    /// Pavement inclination psi (deg) for the ground constraint (with --constrained).
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-    psi_deg: f64,
+    #[command(flatten)]
+    constraints: ConstraintArgs,
     /// What to do with a row whose joint values are outside the limits.
-    #[arg(long, value_enum, default_value_t = Limits::Error)]
-    limits: Limits,
+    #[arg(long, value_enum, default_value_t = LimitsArg::Error)]
+    limits: LimitsArg,
     /// Also write an MCAP file: the model's URDF on /robot_description and every link's frame
     /// on /tf for each row (needs a t_s column), to open in Foxglove beside the original log.
     #[arg(long, value_name = "FILE")]
@@ -65,7 +54,7 @@ enum Frames {
 
 /// Handling of joint values outside the model's limits.
 #[derive(Clone, Copy, PartialEq, ValueEnum)]
-pub enum Limits {
+pub enum LimitsArg {
     /// Stop with an error naming the row and joint.
     Error,
     /// Compute anyway; report the first rows and a count on stderr.
@@ -74,61 +63,67 @@ pub enum Limits {
     Ignore,
 }
 
+impl From<LimitsArg> for Limits {
+    fn from(l: LimitsArg) -> Self {
+        match l {
+            LimitsArg::Error => Limits::Error,
+            LimitsArg::Warn => Limits::Warn,
+            LimitsArg::Ignore => Limits::Ignore,
+        }
+    }
+}
+
 pub fn run(args: Args) -> Result<()> {
-    let constrained = constraints_apply(args.constrained, args.unconstrained, false);
-    let (model, legs) = load_legs(&args.model, args.legs.as_deref(), constrained, args.psi_deg)?;
-    let psi = tarantula::units::deg(args.psi_deg);
+    let constrained = args.constraints.apply(false);
+    let (model, legs) = load_legs(
+        &args.model,
+        args.legs.as_deref(),
+        constrained,
+        args.constraints.psi_deg,
+    )?;
+    let psi = tarantula::units::deg(args.constraints.psi_deg);
     let frame = Frame::from(args.frame);
     let mut table = TableReader::open(args.input.as_deref())?;
     table.show_progress(args.quiet, "fk");
-    let columns = JointColumns::bind(&table, &model, &legs, constrained)?;
-    let key = RowKey::find(&table)?;
-
-    let mut header: Vec<String> = key.iter().map(|k| k.header().to_string()).collect();
-    for &l in &legs {
-        let leg = &model.legs[l];
-        if args.frames == Frames::All {
-            for f in 0..=leg.joints.len() {
-                header.extend(pose_headers(&format!("{}.f{f}.", leg.name)));
-            }
-        }
-        header.extend(pose_headers(&format!("{}.", leg.name)));
-    }
+    let job = PoseTable::bind(
+        &table,
+        &model,
+        &legs,
+        constrained,
+        psi,
+        frame,
+        args.frames == Frames::All,
+        args.limits.into(),
+    )?;
     let (mut mcap, tf) = match &args.mcap {
         Some(path) => {
-            let (out, frames) = mcap_output(path, &model, &legs, key.as_ref())?;
+            let (out, frames) = mcap_output(path, &model, &legs, job.key())?;
             (Some(out), Some(frames))
         }
         None => (None, None),
     };
     let mut out = TableWriter::create(args.output.as_deref())?;
-    out.header(&header)?;
-
-    let job = Job {
-        model: &model,
-        legs: &legs,
-        columns: &columns,
-        key: key.as_ref(),
-        all: args.frames == Frames::All,
-        frame,
-        psi,
-        limits: args.limits,
-        fields: header.len(),
-        tf: tf.as_ref(),
-    };
+    out.header(&job.header())?;
     let mut out_of_limits = 0u64;
     stream_blocks(&mut table, &mut out, ROWS_PER_BLOCK, |rows| {
-        let parts: Vec<_> = rows
-            .par_chunks(ROWS_PER_TASK)
-            .map(|rows| job.compute(rows))
-            .collect();
+        let parts = par_tasks(rows, |_, rows| {
+            let (mut messages, mut frames, mut cdr) = (Vec::new(), Vec::new(), CdrWriter::new());
+            let (buffer, warned) = job.rows(rows, |row, q| {
+                if let (Some(f), Some(RowKey::Time(c))) = (tf.as_ref(), job.key()) {
+                    let t = (row.value(c)? * 1e9).round() as i64;
+                    f.encode(&model, q, t, &mut frames, &mut cdr);
+                    messages.push((t, cdr.data.clone()));
+                }
+                Ok(())
+            })?;
+            Ok::<_, tarantula::Error>((buffer, warned, messages))
+        })?;
         let mut buffers = Vec::with_capacity(parts.len());
-        for part in parts {
-            let (buffer, warned, tf) = part?;
+        for (buffer, warned, messages) in parts {
             out_of_limits += warned;
             buffers.push(buffer);
             if let Some(m) = mcap.as_mut() {
-                for (t, data) in tf {
+                for (t, data) in messages {
                     m.tf(t, &data)?;
                 }
             }
@@ -145,22 +140,6 @@ pub fn run(args: Args) -> Result<()> {
     Ok(())
 }
 
-/// What every row of the table goes through.
-struct Job<'a> {
-    model: &'a Model,
-    legs: &'a [usize],
-    columns: &'a JointColumns,
-    key: Option<&'a RowKey>,
-    all: bool,
-    frame: Frame,
-    psi: f64,
-    limits: Limits,
-    /// Fields per output row.
-    fields: usize,
-    /// The frames written to MCAP, if asked.
-    tf: Option<&'a TfFrames>,
-}
-
 /// The MCAP output of `--mcap` and the frames of the selected legs it gets.
 fn mcap_output(
     path: &str,
@@ -175,60 +154,4 @@ fn mcap_output(
         .map_err(|e| eprintln!("tarantula: warning: no /robot_description in the MCAP file: {e}"))
         .ok();
     Ok((McapOut::create(path, urdf)?, TfFrames::new(model, legs)))
-}
-
-/// A row's `/tf` message: its time (ns) and its CDR.
-type TfMessage = (i64, Vec<u8>);
-
-impl Job<'_> {
-    /// Formats the output rows of `rows`; returns them with the number of rows outside the
-    /// limits (warned about on stderr, the first few of them).
-    fn compute(
-        &self,
-        rows: &[Row<'_>],
-    ) -> Result<(RowBuffer, u64, Vec<TfMessage>), tarantula::Error> {
-        let model = self.model;
-        let mut q = vec![0.0; model.joint_count()];
-        let mut frames = Vec::new();
-        let mut buffer = RowBuffer::for_numbers(rows.len(), self.fields);
-        let mut warned = 0;
-        let mut tf = Vec::new();
-        let mut cdr = CdrWriter::new();
-        for row in rows {
-            self.columns.read_row(row, model, self.psi, &mut q)?;
-            if self.limits != Limits::Ignore {
-                if let Err(e) = self.columns.check_limits(row, model, &q) {
-                    if self.limits == Limits::Error {
-                        return Err(e);
-                    }
-                    if warned < 3 {
-                        eprintln!("tarantula: warning: {e}");
-                    }
-                    warned += 1;
-                }
-            }
-            if let Some(k) = self.key {
-                k.write(row, &mut buffer)?;
-            }
-            for &l in self.legs {
-                let leg = &model.legs[l];
-                let ql = &q[model.leg_offset(l)..];
-                if self.all {
-                    fk::frames(leg, ql, self.frame, &mut frames);
-                    for f in &frames {
-                        buffer.pose(f);
-                    }
-                } else {
-                    buffer.pose(&fk::tool_pose(leg, ql, self.frame));
-                }
-            }
-            buffer.end_row();
-            if let (Some(f), Some(RowKey::Time(c))) = (self.tf, self.key) {
-                let t = (row.value(c)? * 1e9).round() as i64;
-                f.encode(model, &q, t, &mut frames, &mut cdr);
-                tf.push((t, cdr.data.clone()));
-            }
-        }
-        Ok((buffer, warned, tf))
-    }
 }

@@ -4,8 +4,8 @@
 //! ([`tarantula::joint_table::home`]: its columns matched to the joints by name when their
 //! names are known, else taken in order).
 
-use crate::common::{number_list, usage};
 use anyhow::Result;
+use tarantula::cli::{number_list, usage};
 use tarantula::joint_table::home::{self, Home, HomeJoints};
 
 /// Parses `--home` for `joints`: a list when every item is a number, else a table file (`-`

@@ -1,9 +1,9 @@
 //! `tarantula log`: ROS 2 bags (MCAP, SQLite `.db3`, or a rosbag2 folder) in: what they hold,
 //! and a topic as one of the toolkit's tables.
 
-use crate::common::{load_model, usage};
 use anyhow::Result;
 use clap::{Parser, Subcommand, ValueEnum};
+use tarantula::cli::{load_model, usage};
 use tarantula::io::{TableWriter, byte_progress};
 use tarantula::log::Bag;
 use tarantula::log::table::{self, JointNames, Options, TimeSource};

@@ -1,9 +1,7 @@
 //! `tarantula`: the command-line toolkit. Each subcommand lives in its own file as thin glue
 //! over the library: parse arguments, read input, call the library, write output.
 
-mod common;
 mod docs;
-mod examples;
 mod extract_dh;
 mod fit_joint;
 mod fk;
@@ -22,7 +20,7 @@ use clap::{Parser, Subcommand};
 
 /// The whole command tree, `tarantula-track`'s subcommands in place of `track`'s pass-through.
 fn full_command() -> clap::Command {
-    let cmd = examples::add(common::command::<Cli>());
+    let cmd = tarantula::cli::examples::add(tarantula::cli::command::<Cli>());
     match docs::track_command() {
         Ok(track) => cmd.mut_subcommand("track", |t| {
             let about = t.get_about().cloned().unwrap_or_default();
@@ -97,9 +95,11 @@ fn main() -> ExitCode {
     if args.len() >= 3 && args[1] == "help" && args[2] == "track" {
         let mut rest = vec![std::ffi::OsString::from("help")];
         rest.extend(args[3..].iter().cloned());
-        return common::exit_code(common::run_sibling("tarantula-track", &rest));
+        return tarantula::cli::exit_code(tarantula::cli::run_sibling("tarantula-track", &rest));
     }
-    let cli = match common::parse_command::<Cli>(examples::add(common::command::<Cli>())) {
+    let cli = match tarantula::cli::parse_command::<Cli>(tarantula::cli::examples::add(
+        tarantula::cli::command::<Cli>(),
+    )) {
         Ok(v) => v,
         Err(code) => return code,
     };
@@ -113,12 +113,12 @@ fn main() -> ExitCode {
         Command::ExtractDh(a) => extract_dh::run(a),
         Command::Synth(a) => synth::run(a),
         Command::Maneuverability(a) => maneuverability::run(a),
-        Command::Track { args } => common::run_sibling("tarantula-track", &args),
+        Command::Track { args } => tarantula::cli::run_sibling("tarantula-track", &args),
         Command::Plot(a) => plot::run(a),
         Command::Model(a) => model::run(a),
         Command::Log(a) => log::run(a),
         Command::Completions(a) => docs::completions(a, full_command()),
         Command::Man(a) => docs::man(a, full_command()),
     };
-    common::exit_code(result)
+    tarantula::cli::exit_code(result)
 }

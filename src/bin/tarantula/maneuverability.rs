@@ -2,9 +2,9 @@
 //! ICR (`analyze`, `sweep`), body twist <-> wheel commands (`ik`, `fk`), dead reckoning
 //! (`odometry`).
 
-use crate::common::{ModelArg, constraints_apply, numbers, numbers_exactly, usage};
 use anyhow::Result;
 use clap::{Parser, Subcommand};
+use tarantula::cli::{ConstraintArgs, ModelArg, numbers, numbers_exactly, usage};
 use tarantula::io::{TableReader, TableWriter, write_json};
 use tarantula::model::Model;
 use tarantula::units::deg;
@@ -45,18 +45,11 @@ struct ConfigArgs {
     /// Prismatic stroke b2 (m) of every leg (default 0).
     #[arg(long, allow_negative_numbers = true)]
     b2_m: Option<f64>,
-    /// Pavement inclination psi (deg) for the ground constraint (Eq. 5).
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-    psi_deg: f64,
     /// Any joint by name and unit, e.g. `leg2.b2_mm=300` (repeatable).
     #[arg(long = "joint", value_name = "LEG.JOINT_UNIT=VALUE")]
     joints: Vec<String>,
-    /// Apply the model's constraints: they set the coupled joints (the default).
-    #[arg(long, conflicts_with = "unconstrained")]
-    constrained: bool,
-    /// Do not apply the model's constraints: every joint as given (default 0).
-    #[arg(long)]
-    unconstrained: bool,
+    #[command(flatten)]
+    constraints: ConstraintArgs,
     /// Take the configuration from a joint table instead (every independent joint as a column;
     /// default: the flags above).
     #[arg(long, conflicts_with_all = ["theta1_deg", "b2_m", "joints"])]
@@ -147,15 +140,8 @@ struct SweepArgs {
     /// Output table; stdout by default.
     #[arg(long, short)]
     output: Option<String>,
-    /// Read only the independent joints; the model's constraints set the rest (the default).
-    #[arg(long, conflicts_with = "unconstrained")]
-    constrained: bool,
-    /// Read every joint; do not apply the model's constraints.
-    #[arg(long)]
-    unconstrained: bool,
-    /// Pavement inclination psi (deg) for the ground constraint.
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-    psi_deg: f64,
+    #[command(flatten)]
+    constraints: ConstraintArgs,
     /// Rank tolerance, relative to the largest singular value.
     #[arg(long, default_value_t = 1e-9)]
     rank_tol: f64,
@@ -184,10 +170,10 @@ struct Setup {
 
 impl Setup {
     fn load(c: &ConfigArgs) -> Result<Setup> {
-        let constrained = constraints_apply(c.constrained, c.unconstrained, true);
-        check_psi(c.psi_deg, constrained)?;
+        let constrained = c.constraints.apply(true);
+        check_psi(c.constraints.psi_deg, constrained)?;
         let model = c.model.load()?;
-        let psi = deg(c.psi_deg);
+        let psi = deg(c.constraints.psi_deg);
         let q = match &c.config {
             Some(path) => config::from_table(&model, path, c.row, constrained, psi)?,
             None => config::resolve(
@@ -331,13 +317,13 @@ fn odometry(a: OdometryArgs) -> Result<()> {
 
 fn sweep(a: SweepArgs) -> Result<()> {
     check_rank_tol(a.rank_tol)?;
-    let constrained = constraints_apply(a.constrained, a.unconstrained, true);
-    check_psi(a.psi_deg, constrained)?;
+    let constrained = a.constraints.apply(true);
+    check_psi(a.constraints.psi_deg, constrained)?;
     let model = a.model.load()?;
     let mut table = TableReader::open(a.input.as_deref())?;
     table.show_progress(a.quiet, "sweep");
     let mut out = TableWriter::create(a.output.as_deref())?;
-    let (file, psi) = (&a.model.model, deg(a.psi_deg));
+    let (file, psi) = (&a.model.model, deg(a.constraints.psi_deg));
     tables::sweep(
         &mut table,
         &mut out,

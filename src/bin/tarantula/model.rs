@@ -1,9 +1,9 @@
 //! `tarantula model`: check a model, export it to URDF, write its DH table.
 
-use crate::common::{load_model, usage};
 use anyhow::Result;
 use clap::{Parser, Subcommand, ValueEnum};
 use std::io::Write;
+use tarantula::cli::{load_model, usage};
 use tarantula::dh::Convention;
 use tarantula::io::{Output, TableWriter, write_json};
 use tarantula::model::{self, Model};

@@ -1,8 +1,8 @@
 //! `tarantula plot <kind>`: pictures of the files the other subcommands write.
 
-use crate::common::{name_list, number_list, usage};
 use anyhow::Result;
 use clap::{Parser, Subcommand};
+use tarantula::cli::{name_list, number_list, usage};
 use tarantula::plot::axes::View;
 use tarantula::plot::comparison::Comparison;
 use tarantula::plot::fit_report::FitReport;
@@ -512,7 +512,7 @@ struct FitReportArgs {
     #[arg(long)]
     no_robust: bool,
     #[command(flatten)]
-    noise: crate::common::StatedNoiseArgs,
+    noise: tarantula::cli::StatedNoiseArgs,
 }
 
 fn fit_report(a: FitReportArgs) -> Result<()> {
@@ -529,7 +529,7 @@ struct StanceArgs {
     input: String,
     /// The robot model the stance was planned for.
     #[command(flatten)]
-    model: crate::common::ModelArg,
+    model: tarantula::cli::ModelArg,
     #[command(flatten)]
     common: Common,
 }

@@ -1,8 +1,8 @@
 //! `tarantula quintic`: quintic (3-4-5) joint trajectories, sampled at a rate.
 
-use crate::common::{MaxRowsArg, positive};
 use anyhow::Result;
 use clap::Parser;
+use tarantula::cli::{MaxRowsArg, positive};
 use tarantula::io::{TableReader, TableWriter, progress};
 use tarantula::trajectory::{from_joint_specs, from_via_table, plan};
 

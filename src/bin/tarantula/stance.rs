@@ -1,9 +1,9 @@
 //! `tarantula stance`: the best stance of the robot on a drain or terrain cross-section.
 
-use crate::common::{ModelArg, parse_drain, positive, usage};
 use anyhow::Result;
 use clap::{Parser, ValueEnum};
 use serde_json::{Value, json};
+use tarantula::cli::{ModelArg, parse_drain, positive, usage};
 use tarantula::io::{TableReader, TableWriter, write_json};
 use tarantula::joint_table::{JointColumns, joint_header, joint_to_default_unit};
 use tarantula::model::Model;

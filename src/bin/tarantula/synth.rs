@@ -1,9 +1,9 @@
 //! `tarantula synth`: simulated one-joint-at-a-time sweeps of a model's leg (Algorithm 1).
 
-use crate::common::{MaxRowsArg, ModelArg, number_list, usage};
 use anyhow::{Context, Result};
 use clap::Parser;
 use nalgebra::Vector3;
+use tarantula::cli::{MaxRowsArg, ModelArg, number_list, usage};
 use tarantula::dh::JointKind;
 use tarantula::fk::Frame;
 use tarantula::io::{Outputs, TableWriter, canonical_quaternion, progress};

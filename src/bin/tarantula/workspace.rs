@@ -1,16 +1,16 @@
 //! `tarantula workspace`: sample the joint space, write the reached contact points and a summary.
 
-use crate::common::{
-    MaxRowsArg, ModelArg, constraints_apply, load_legs, non_negative, parse_drain, usage,
-};
 use anyhow::Result;
 use rayon::prelude::*;
-use serde_json::json;
+use tarantula::cli::{
+    ConstraintArgs, MaxRowsArg, ModelArg, load_legs, non_negative, parse_drain, usage,
+};
 use tarantula::io::{Outputs, RowBuffer, TableWriter, json_output, progress};
 use tarantula::joint_table::{assignment, joint_default_unit, joint_header, outside_limits};
 use tarantula::model::Model;
 use tarantula::units;
-use tarantula::workspace::{DrainCheck, Plan, Range, Sampling, Summary, sweep};
+use tarantula::workspace::report::summary_json;
+use tarantula::workspace::{DrainCheck, Plan, Sampling, Summary, sweep};
 
 /// Sample joint values within the limits (grid or seeded random) and write the wheel-contact
 /// point cloud: one row per sample and leg, `leg,x_m,y_m,z_m` then that leg's joint values.
@@ -34,15 +34,8 @@ pub struct Args {
     /// Hold a joint at a value instead of sampling it, e.g. `leg1.theta4_deg=0` (repeatable).
     #[arg(long, value_name = "JOINT_UNIT=VALUE")]
     fix: Vec<String>,
-    /// Sample only the independent joints; the model's constraints (Eq. 4, 5) set the rest.
-    #[arg(long, conflicts_with = "unconstrained")]
-    constrained: bool,
-    /// Sample every joint, the model's constraints not applied (the default).
-    #[arg(long)]
-    unconstrained: bool,
-    /// Pavement inclination psi (deg) for the ground constraint.
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-    psi_deg: f64,
+    #[command(flatten)]
+    constraints: ConstraintArgs,
     /// Drain cross-section `W,w,h` in m (walls, channel, depth): the summary says how many
     /// samples stand on it (default: no drain).
     #[arg(long, value_name = "W,w,h")]
@@ -71,8 +64,13 @@ pub struct Args {
 const CHUNK: u64 = 1 << 14;
 
 pub fn run(args: Args) -> Result<()> {
-    let constrained = constraints_apply(args.constrained, args.unconstrained, false);
-    let (model, legs) = load_legs(&args.model, args.legs.as_deref(), constrained, args.psi_deg)?;
+    let constrained = args.constraints.apply(false);
+    let (model, legs) = load_legs(
+        &args.model,
+        args.legs.as_deref(),
+        constrained,
+        args.constraints.psi_deg,
+    )?;
     let sampling = match (args.steps, args.samples) {
         (Some(steps), None) => Sampling::Grid { steps },
         (None, Some(samples)) => Sampling::Random {
@@ -98,7 +96,7 @@ pub fn run(args: Args) -> Result<()> {
         legs,
         fixed,
         constrained,
-        units::deg(args.psi_deg),
+        units::deg(args.constraints.psi_deg),
         sampling,
     )?;
     let total = plan.count().filter(|&n| n <= 1_000_000_000).ok_or_else(|| {
@@ -195,89 +193,17 @@ pub fn run(args: Args) -> Result<()> {
     if let Some(path) = &args.summary {
         outputs.add(json_output(
             Some(path),
-            &summary_json(&model, &plan, &summary, drain.as_ref(), args.psi_deg),
+            &summary_json(
+                &model,
+                &plan,
+                &summary,
+                drain.as_ref(),
+                args.constraints.psi_deg,
+            ),
         )?);
     }
     outputs.commit()?;
     Ok(())
-}
-
-fn range_json(r: &Range) -> serde_json::Value {
-    if r.is_empty() {
-        serde_json::Value::Null
-    } else {
-        json!([r.min, r.max])
-    }
-}
-
-fn summary_json(
-    model: &Model,
-    plan: &Plan,
-    s: &Summary,
-    drain: Option<&DrainCheck>,
-    psi_deg: f64,
-) -> serde_json::Value {
-    let names = model.joint_names();
-    let extent = |e: &tarantula::workspace::Extent| json!({"x_m": range_json(&e.x), "y_m": range_json(&e.y), "z_m": range_json(&e.z)});
-    let mut doc = json!({
-        "format": "tarantula-workspace-summary/1",
-        "model": model.name,
-        "samples": s.samples,
-        "rejected_samples": s.rejected,
-        "constrained": plan.constrained,
-        "psi_deg": psi_deg,
-        "sampled_joints": plan.sampled.iter().map(|&(j, _, _)| names[j].clone()).collect::<Vec<_>>(),
-        "extent": extent(&s.all),
-        "legs": plan.legs.iter().zip(&s.per_leg).map(|(&l, e)| (model.legs[l].name.clone(), extent(e))).collect::<serde_json::Map<_, _>>(),
-        "trunk_height_m": range_json(&s.height),
-        "track_m": range_json(&s.track),
-        "wheelbase_m": range_json(&s.wheelbase),
-    });
-    if let Some(check) = drain {
-        let d = &check.drain;
-        let fits = s.fitting > 0;
-        let rule = format!(
-            "every wheel contact within {} m of its pavement line (the lines from the channel lips at |x| = {} m to the walls at |x| = {} m, rising at psi = {} deg, under a level trunk centred over the channel) and the trunk origin above the lips, at most the {} m depth",
-            check.tolerance,
-            0.5 * d.channel,
-            0.5 * d.width,
-            psi_deg,
-            d.depth
-        );
-        let verdict = if s.height.is_empty() {
-            "no stance: sample legs on both sides and both ends of the trunk to judge a drain"
-                .to_string()
-        } else if fits {
-            format!(
-                "fits: {} of {} samples stand on the drain, {rule}: track {:.3}..{:.3} m, trunk {:.3}..{:.3} m above the lips",
-                s.fitting,
-                s.samples,
-                s.fitting_track.min,
-                s.fitting_track.max,
-                s.fitting_height.min,
-                s.fitting_height.max,
-            )
-        } else if s.pavement_distance.is_empty() {
-            format!(
-                "does not fit: no sample has every wheel contact between the channel lips and the walls; checked: {rule} (track reached {:.3}..{:.3} m)",
-                s.track.min, s.track.max
-            )
-        } else {
-            format!(
-                "does not fit: no sample stands on the drain; checked: {rule}; of the samples with every wheel laterally on a pavement, the closest has a contact {:.4} m from its line (independent legs rarely put four wheels on two lines: `stance` plans one that does)",
-                s.pavement_distance.min
-            )
-        };
-        doc["drain"] = json!({
-            "width_m": d.width, "channel_m": d.channel, "depth_m": d.depth, "psi_deg": psi_deg,
-            "tolerance_m": check.tolerance,
-            "fits": fits, "fitting_samples": s.fitting,
-            "closest_m": if s.pavement_distance.is_empty() { serde_json::Value::Null } else { json!(s.pavement_distance.min) },
-            "trunk_height_m": range_json(&s.fitting_height), "track_m": range_json(&s.fitting_track),
-            "verdict": verdict,
-        });
-    }
-    doc
 }
 
 /// A `--fix` joint assignment: a malformed one, or one on a joint the constraints set, is a

@@ -1,9 +1,9 @@
 //! `tarantula track calibrate`: camera intrinsics and distortion from board views.
 
-use crate::common::usage;
 use anyhow::Result;
 use clap::Parser;
 use rayon::prelude::*;
+use tarantula::cli::usage;
 use tarantula::io::{TableWriter, progress};
 use tarantula_vision::Pool;
 use tarantula_vision::camera::calibrate::{

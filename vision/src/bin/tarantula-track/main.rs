@@ -4,13 +4,7 @@
 //! subcommands start without loading OpenCV's few hundred shared libraries.
 
 mod calibrate;
-// Shared with the main program, which uses all of it.
-#[allow(dead_code)]
-#[path = "../../../../src/bin/tarantula/common.rs"]
-mod common;
 mod detect;
-#[path = "../../../../src/bin/tarantula/examples.rs"]
-mod examples;
 mod map;
 mod markers;
 mod path;
@@ -87,11 +81,13 @@ fn main() -> ExitCode {
     // The frames and markers are processed in parallel on the library's threads: OpenCV's own
     // threads inside each call would only compete with them.
     let _ = opencv::core::set_num_threads(1);
-    let args = match common::parse_command::<Args>(examples::add_track(common::command::<Args>())) {
+    let args = match tarantula::cli::parse_command::<Args>(tarantula::cli::examples::add_track(
+        tarantula::cli::command::<Args>(),
+    )) {
         Ok(v) => v,
         Err(code) => return code,
     };
-    common::exit_code(run(args))
+    tarantula::cli::exit_code(run(args))
 }
 
 fn run(args: Args) -> Result<()> {

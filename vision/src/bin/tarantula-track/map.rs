@@ -1,11 +1,11 @@
 //! `tarantula track map`: overlapping images or a video of markers -> marker map.
 
 use crate::Corners;
-use crate::common::usage;
 use anyhow::Result;
 use clap::Parser;
 use rayon::prelude::*;
 use std::io::Write;
+use tarantula::cli::usage;
 use tarantula::error::{Error, Location};
 use tarantula::io::{self, Output, TableWriter};
 use tarantula_vision::Pool;

@@ -1,9 +1,9 @@
 //! `tarantula track markers`: printable markers and marker sheets.
 
 use super::calibrate::{non_negative, positive};
-use crate::common::usage;
 use anyhow::Result;
 use clap::Parser;
+use tarantula::cli::usage;
 use tarantula_vision::markers::dictionary::{self, Dictionary};
 use tarantula_vision::markers::sheet::Sheet;
 

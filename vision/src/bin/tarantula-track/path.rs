@@ -1,8 +1,8 @@
 //! `tarantula track path`: pose table -> straight segments, turn angles, Table 3 evaluation.
 
-use crate::common::usage;
 use anyhow::Result;
 use clap::Parser;
+use tarantula::cli::usage;
 use tarantula::io::{self, TableReader, TableWriter};
 use tarantula::path::{self, Reference, Split};
 use tarantula::units::{deg, to_deg};

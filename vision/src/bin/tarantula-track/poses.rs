@@ -1,9 +1,9 @@
 //! `tarantula track poses`: camera (or robot) pose in the map frame for every frame.
 
 use crate::Corners;
-use crate::common::usage;
 use anyhow::Result;
 use clap::Parser;
+use tarantula::cli::usage;
 use tarantula::io::{TableWriter, pose_headers, progress, read_json};
 use tarantula_vision::camera::Camera;
 use tarantula_vision::map::marker_map::MarkerMap;

@@ -1,11 +1,11 @@
 //! `tarantula track render`: synthetic camera frames of a marker map or a chessboard.
 
 use super::calibrate::{non_negative, positive};
-use crate::common::usage;
 use anyhow::Result;
 use clap::Parser;
 use rand::SeedableRng;
 use rayon::prelude::*;
+use tarantula::cli::usage;
 use tarantula::io::{TableWriter, pose_headers, progress};
 use tarantula_vision::camera::Camera;
 use tarantula_vision::map::marker_map::MarkerMap;

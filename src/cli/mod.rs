@@ -1,9 +1,12 @@
-//! What every subcommand shares: exit codes, usage errors, and small argument parsers.
+//! The command-line glue both programs (`tarantula`, `tarantula-track`) share: parsing with
+//! clap, exit codes, usage errors, the options several subcommands take and small argument
+//! parsers. Behind the `cli` feature (on by default), so that a library user who only
+//! computes can leave clap out.
 
 use std::process::ExitCode;
 
-#[path = "cli_spec.rs"]
-pub mod cli_spec;
+pub mod examples;
+pub mod spec;
 
 /// A usage error (bad flags or a bad combination of them): exit status 2.
 #[derive(Debug)]
@@ -21,7 +24,7 @@ impl std::error::Error for Usage {}
 /// that is not one, as written.
 pub fn number_list(text: &str) -> std::result::Result<Vec<f64>, &str> {
     text.split(',')
-        .map(|x| tarantula::io::parse_number(x.trim()).ok_or(x))
+        .map(|x| crate::io::parse_number(x.trim()).ok_or(x))
         .collect()
 }
 
@@ -78,12 +81,36 @@ pub fn constraints_apply(constrained: bool, unconstrained: bool, default: bool) 
     }
 }
 
+/// `--constrained`, `--unconstrained` and `--psi-deg`: whether the model's constraints set the
+/// coupled joints, and the pavement inclination of its ground constraint.
+#[derive(clap::Args)]
+pub struct ConstraintArgs {
+    /// Only the independent joints are read or sampled; the model's constraints (Eq. 4, 5) set
+    /// the coupled ones (the default of `maneuverability`; `fk` and `workspace` default to
+    /// --unconstrained).
+    #[arg(long, conflicts_with = "unconstrained")]
+    pub constrained: bool,
+    /// Every joint as given, the model's constraints not applied.
+    #[arg(long)]
+    pub unconstrained: bool,
+    /// Pavement inclination psi (deg) for the ground constraint (Eq. 5; with --constrained).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub psi_deg: f64,
+}
+
+impl ConstraintArgs {
+    /// Whether the constraints apply ([`constraints_apply`] with the command's `default`).
+    pub fn apply(&self, default: bool) -> bool {
+        constraints_apply(self.constrained, self.unconstrained, default)
+    }
+}
+
 /// Parses the command line with the command `cmd` of `T` (e.g. [`command`] with examples):
 /// help and version exit 0, bad usage exits 2 (clap's message). Every subcommand answers
 /// `--version` and takes `-q/--quiet`, and an option's value may start with a minus sign
 /// (`--icr-m -1.5,0`) without `=` (see [`join_negative_values`]).
 pub fn parse_command<T: clap::FromArgMatches>(cmd: clap::Command) -> Result<T, ExitCode> {
-    cli_spec::print_if_asked(&cmd);
+    spec::print_if_asked(&cmd);
     let args = join_negative_values(std::env::args_os().collect());
     let path = command_path(&cmd, &args);
     cmd.try_get_matches_from(args)
@@ -121,7 +148,7 @@ fn command_path(cmd: &clap::Command, args: &[std::ffi::OsString]) -> String {
 
 /// A clap usage error on one line, as the toolkit's other messages: its lines joined, the
 /// usage synopsis left out and the `--help` of the `command` named, every value cut as
-/// [`tarantula::error::one_line`] cuts it.
+/// [`crate::error::one_line`] cuts it.
 fn clap_message(e: &clap::Error, command: &str) -> String {
     let text = e.render().to_string();
     let mut message = String::new();
@@ -138,7 +165,7 @@ fn clap_message(e: &clap::Error, command: &str) -> String {
         message.push_str(line);
     }
     let name = command.split(' ').next().unwrap_or(command);
-    tarantula::error::one_line(&format!("{name}: {message} (see '{command} --help')"))
+    crate::error::one_line(&format!("{name}: {message} (see '{command} --help')"))
 }
 
 /// A finite number: clap's value parser of every option that takes one (`nan`, `inf` and
@@ -216,13 +243,13 @@ pub fn join_negative_values(args: Vec<std::ffi::OsString>) -> Vec<std::ffi::OsSt
 
 /// Maps a subcommand's result to the process exit status: 0 ok (or a closed output pipe),
 /// 1 bad input or failure, 2 bad usage. Prints the error on one line, every value in it cut
-/// to about 100 characters ([`tarantula::error::one_line`]).
+/// to about 100 characters ([`crate::error::one_line`]).
 pub fn exit_code(result: anyhow::Result<()>) -> ExitCode {
     let Err(e) = result else {
         return ExitCode::SUCCESS;
     };
     let broken_pipe = e.chain().any(|c| {
-        c.downcast_ref::<tarantula::Error>()
+        c.downcast_ref::<crate::Error>()
             .is_some_and(|e| e.is_broken_pipe())
             || c.downcast_ref::<std::io::Error>()
                 .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe)
@@ -235,12 +262,12 @@ pub fn exit_code(result: anyhow::Result<()>) -> ExitCode {
         .map(|c| c.to_string())
         .collect::<Vec<_>>()
         .join(": ");
-    eprintln!("tarantula: {}", tarantula::error::one_line(&message));
+    eprintln!("tarantula: {}", crate::error::one_line(&message));
     let usage = e.downcast_ref::<Usage>().is_some()
         || e.chain().any(|c| {
             matches!(
-                c.downcast_ref::<tarantula::Error>(),
-                Some(tarantula::Error::Usage { .. })
+                c.downcast_ref::<crate::Error>(),
+                Some(crate::Error::Usage { .. })
             )
         });
     if usage {
@@ -329,12 +356,12 @@ pub struct StatedNoiseArgs {
 
 impl StatedNoiseArgs {
     /// The stated noise (a usage error unless each given value is positive).
-    pub fn stated(&self) -> anyhow::Result<tarantula::fit::verdict::StatedNoise> {
-        Ok(tarantula::fit::verdict::StatedNoise {
+    pub fn stated(&self) -> anyhow::Result<crate::fit::verdict::StatedNoise> {
+        Ok(crate::fit::verdict::StatedNoise {
             position_m: self.sigma_m.map(|s| positive("--sigma-m", s)).transpose()?,
             orientation_rad: self
                 .sigma_deg
-                .map(|s| positive("--sigma-deg", s).map(tarantula::units::deg))
+                .map(|s| positive("--sigma-deg", s).map(crate::units::deg))
                 .transpose()?,
         })
     }
@@ -354,7 +381,7 @@ pub struct ModelArg {
 
 impl ModelArg {
     /// Loads the model.
-    pub fn load(&self) -> anyhow::Result<tarantula::model::Model> {
+    pub fn load(&self) -> anyhow::Result<crate::model::Model> {
         Ok(load_model(&self.model, self.tool_links.as_deref())?.0)
     }
 }
@@ -364,12 +391,12 @@ impl ModelArg {
 pub fn load_model(
     path: &str,
     tool_links: Option<&str>,
-) -> anyhow::Result<(tarantula::model::Model, Vec<String>)> {
+) -> anyhow::Result<(crate::model::Model, Vec<String>)> {
     let tools = tool_links.map(name_list).unwrap_or_default();
     if tool_links.is_some() && tools.is_empty() {
         return Err(usage("--tool-links needs at least one link name"));
     }
-    Ok(tarantula::model::Model::load_with_notes(path, &tools)?)
+    Ok(crate::model::Model::load_with_notes(path, &tools)?)
 }
 
 /// The most rows a generator (quintic, synth, workspace) writes unless `--max-rows` allows
@@ -409,11 +436,11 @@ pub enum FrameArg {
     Leg,
 }
 
-impl From<FrameArg> for tarantula::fk::Frame {
+impl From<FrameArg> for crate::fk::Frame {
     fn from(f: FrameArg) -> Self {
         match f {
-            FrameArg::Trunk => tarantula::fk::Frame::Trunk,
-            FrameArg::Leg => tarantula::fk::Frame::Leg,
+            FrameArg::Trunk => crate::fk::Frame::Trunk,
+            FrameArg::Leg => crate::fk::Frame::Leg,
         }
     }
 }
@@ -425,7 +452,7 @@ pub fn load_legs(
     legs: Option<&str>,
     constrained: bool,
     psi_deg: f64,
-) -> anyhow::Result<(tarantula::model::Model, Vec<usize>)> {
+) -> anyhow::Result<(crate::model::Model, Vec<usize>)> {
     let model = model.load()?;
     let legs = select_legs(&model, legs)?;
     if !constrained && psi_deg != 0.0 {
@@ -437,10 +464,7 @@ pub fn load_legs(
 }
 
 /// The leg indices named by `--legs` (all legs when `None`); unknown names are an error.
-pub fn select_legs(
-    model: &tarantula::model::Model,
-    legs: Option<&str>,
-) -> anyhow::Result<Vec<usize>> {
+pub fn select_legs(model: &crate::model::Model, legs: Option<&str>) -> anyhow::Result<Vec<usize>> {
     let Some(list) = legs else {
         return Ok((0..model.legs.len()).collect());
     };
@@ -463,15 +487,13 @@ pub fn select_legs(
 }
 
 /// A `--drain-m W,w,h` value; a bad one is a usage error.
-pub fn parse_drain(s: &str) -> anyhow::Result<tarantula::workspace::Drain> {
+pub fn parse_drain(s: &str) -> anyhow::Result<crate::workspace::Drain> {
     match number_list(s).unwrap_or_default().as_slice() {
-        [w, c, h] if *w > 0.0 && *c >= 0.0 && *h > 0.0 && c < w => {
-            Ok(tarantula::workspace::Drain {
-                width: *w,
-                channel: *c,
-                depth: *h,
-            })
-        }
+        [w, c, h] if *w > 0.0 && *c >= 0.0 && *h > 0.0 && c < w => Ok(crate::workspace::Drain {
+            width: *w,
+            channel: *c,
+            depth: *h,
+        }),
         _ => Err(usage(format!(
             "--drain-m '{s}': expected W,w,h in m with W > w >= 0 and h > 0"
         ))),
