@@ -369,7 +369,7 @@ fn backdrop_texture(
     opts: &RenderOptions,
     acc: &mut [f32],
 ) -> Result<()> {
-    if !(opts.texture_px >= 0.5) {
+    if opts.texture_px.is_nan() || opts.texture_px < 0.5 {
         return Err(Error::geometry(
             "the texture's grain must be at least 0.5 px",
         ));
