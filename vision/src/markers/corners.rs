@@ -93,6 +93,8 @@ const RISE_REACH_CELLS: f64 = 1.2;
 const MAX_SURVEY: usize = 161;
 /// How far past the card's outer edge a side's survey reaches, in blur sigmas.
 const CARD_BEYOND_SIGMAS: f64 = 2.0;
+/// ... and at least this far, px: the level beyond a sharp card edge needs a few samples.
+const CARD_BEYOND_PX: f64 = 4.5;
 /// Samples added at each end of an area profile, for recentring (see [`recentred`]).
 const RECENTRE_SAMPLES: usize = 2;
 
@@ -424,7 +426,8 @@ fn survey(
     for _ in 0..2 {
         let end = match fit.outer {
             Some(o) => {
-                ((fit.position + o + CARD_BEYOND_SIGMAS * fit.sigma).ceil() as usize + 1).min(n)
+                let beyond = (CARD_BEYOND_SIGMAS * fit.sigma).max(CARD_BEYOND_PX / STEP);
+                ((fit.position + o + beyond).ceil() as usize + 1).min(n)
             }
             None => n,
         };

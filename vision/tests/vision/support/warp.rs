@@ -294,7 +294,7 @@ impl Wall {
         let inv = homography
             .filter(|_| look.texture > 0.0)
             .and_then(|h| h.try_inverse());
-        let mut rng = ChaCha8Rng::seed_from_u64(0x5EED_0F_3A11);
+        let mut rng = ChaCha8Rng::seed_from_u64(0x005E_ED0F_3A11);
         let normal = Normal::new(0.0, 1.0).unwrap();
         let table = match inv {
             Some(_) => (0..WALL_TABLE * WALL_TABLE)
