@@ -103,6 +103,17 @@ impl ConstraintArgs {
     pub fn apply(&self, default: bool) -> bool {
         constraints_apply(self.constrained, self.unconstrained, default)
     }
+
+    /// [`apply`](Self::apply), refusing `--psi-deg` where the constraints do not apply.
+    pub fn checked(&self, default: bool) -> anyhow::Result<bool> {
+        let constrained = self.apply(default);
+        if !constrained && self.psi_deg != 0.0 {
+            return Err(usage(
+                "--psi-deg applies to the ground constraint: use it with --constrained",
+            ));
+        }
+        Ok(constrained)
+    }
 }
 
 /// Parses the command line with the command `cmd` of `T` (e.g. [`command`] with examples):
@@ -445,21 +456,13 @@ impl From<FrameArg> for crate::fk::Frame {
     }
 }
 
-/// The model, the legs named by `--legs`, and the check that `--psi-deg` comes with
-/// `--constrained` (the ground constraint is the only user of psi).
+/// The model and the legs named by `--legs`.
 pub fn load_legs(
     model: &ModelArg,
     legs: Option<&str>,
-    constrained: bool,
-    psi_deg: f64,
 ) -> anyhow::Result<(crate::model::Model, Vec<usize>)> {
     let model = model.load()?;
     let legs = select_legs(&model, legs)?;
-    if !constrained && psi_deg != 0.0 {
-        return Err(usage(
-            "--psi-deg applies to the ground constraint: use it with --constrained",
-        ));
-    }
     Ok((model, legs))
 }
 

@@ -429,6 +429,25 @@ fn motion_kernel(length: f64, deg: f64) -> (Vec<f32>, usize) {
     (k.iter().map(|v| (v / sum) as f32).collect(), side)
 }
 
+/// The `w` x `h` image `acc` through an OpenCV filter (`what` names it in errors).
+fn filtered(
+    acc: &[f32],
+    w: usize,
+    h: usize,
+    what: &str,
+    filter: impl FnOnce(
+        &opencv::boxed_ref::BoxedRef<opencv::core::Mat>,
+        &mut opencv::core::Mat,
+    ) -> opencv::Result<()>,
+) -> Result<Vec<f32>> {
+    use opencv::prelude::*;
+    let src =
+        opencv::core::Mat::new_rows_cols_with_data(h as i32, w as i32, acc).map_err(cv(what))?;
+    let mut dst = opencv::core::Mat::default();
+    filter(&src, &mut dst).map_err(cv(what))?;
+    Ok(dst.data_typed::<f32>().map_err(cv(what))?.to_vec())
+}
+
 /// Blur, exposure, noise and quantisation of a rendered irradiance image.
 fn finish(
     mut acc: Vec<f32>,
@@ -438,42 +457,33 @@ fn finish(
     rng: &mut impl Rng,
 ) -> Result<Gray> {
     if opts.blur_px > 0.0 {
-        use opencv::prelude::*;
-        let what = "blurring the image";
-        let src = opencv::core::Mat::new_rows_cols_with_data(h as i32, w as i32, &acc)
-            .map_err(cv(what))?;
-        let mut dst = opencv::core::Mat::default();
-        opencv::imgproc::gaussian_blur(
-            &src,
-            &mut dst,
-            opencv::core::Size::new(0, 0),
-            opts.blur_px,
-            opts.blur_px,
-            opencv::core::BORDER_REPLICATE,
-        )
-        .map_err(cv(what))?;
-        acc = dst.data_typed::<f32>().map_err(cv(what))?.to_vec();
+        acc = filtered(&acc, w, h, "blurring the image", |src, dst| {
+            opencv::imgproc::gaussian_blur(
+                src,
+                dst,
+                opencv::core::Size::new(0, 0),
+                opts.blur_px,
+                opts.blur_px,
+                opencv::core::BORDER_REPLICATE,
+            )
+        })?;
     }
     if opts.motion_px > 0.0 {
-        use opencv::prelude::*;
         let what = "blurring the image by motion";
         let (kernel, side) = motion_kernel(opts.motion_px, opts.motion_deg);
         let k = opencv::core::Mat::new_rows_cols_with_data(side as i32, side as i32, &kernel)
             .map_err(cv(what))?;
-        let src = opencv::core::Mat::new_rows_cols_with_data(h as i32, w as i32, &acc)
-            .map_err(cv(what))?;
-        let mut dst = opencv::core::Mat::default();
-        opencv::imgproc::filter_2d(
-            &src,
-            &mut dst,
-            -1,
-            &k,
-            opencv::core::Point::new(-1, -1),
-            0.0,
-            opencv::core::BORDER_REPLICATE,
-        )
-        .map_err(cv(what))?;
-        acc = dst.data_typed::<f32>().map_err(cv(what))?.to_vec();
+        acc = filtered(&acc, w, h, what, |src, dst| {
+            opencv::imgproc::filter_2d(
+                src,
+                dst,
+                -1,
+                &k,
+                opencv::core::Point::new(-1, -1),
+                0.0,
+                opencv::core::BORDER_REPLICATE,
+            )
+        })?;
     }
     let noise = if opts.noise > 0.0 {
         Some(Normal::new(0.0, opts.noise).map_err(|e| Error::geometry(format!("noise: {e}")))?)

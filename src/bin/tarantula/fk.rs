@@ -74,13 +74,8 @@ impl From<LimitsArg> for Limits {
 }
 
 pub fn run(args: Args) -> Result<()> {
-    let constrained = args.constraints.apply(false);
-    let (model, legs) = load_legs(
-        &args.model,
-        args.legs.as_deref(),
-        constrained,
-        args.constraints.psi_deg,
-    )?;
+    let (model, legs) = load_legs(&args.model, args.legs.as_deref())?;
+    let constrained = args.constraints.checked(false)?;
     let psi = tarantula::units::deg(args.constraints.psi_deg);
     let frame = Frame::from(args.frame);
     let mut table = TableReader::open(args.input.as_deref())?;

@@ -64,13 +64,8 @@ pub struct Args {
 const CHUNK: u64 = 1 << 14;
 
 pub fn run(args: Args) -> Result<()> {
-    let constrained = args.constraints.apply(false);
-    let (model, legs) = load_legs(
-        &args.model,
-        args.legs.as_deref(),
-        constrained,
-        args.constraints.psi_deg,
-    )?;
+    let (model, legs) = load_legs(&args.model, args.legs.as_deref())?;
+    let constrained = args.constraints.checked(false)?;
     let sampling = match (args.steps, args.samples) {
         (Some(steps), None) => Sampling::Grid { steps },
         (None, Some(samples)) => Sampling::Random {

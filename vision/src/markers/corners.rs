@@ -355,25 +355,16 @@ fn surveys(
         std::array::from_fn(|k| survey(image, ends(k), width, cell[k], None, opts));
     let mut blurs: Vec<f64> = found.iter().flatten().map(|s| s.sigma_px).collect();
     let middle = median(&mut blurs);
-    let mut out = [found[0].unwrap_or(EMPTY_SURVEY); 4];
+    let mut out = found;
     for k in 0..4 {
-        out[k] = match found[k] {
-            Some(s) => s,
-            None => {
-                let known = found[(k + 2) % 4].map(|s| s.sigma_px).or(middle)?;
-                survey(image, ends(k), width, cell[k], Some(known), opts)?
-            }
-        };
+        if found[k].is_none() {
+            let known = found[(k + 2) % 4].map(|s| s.sigma_px).or(middle)?;
+            out[k] = survey(image, ends(k), width, cell[k], Some(known), opts);
+        }
     }
-    Some(out)
+    let [a, b, c, d] = out;
+    Some([a?, b?, c?, d?])
 }
-
-/// A placeholder survey, overwritten before use.
-const EMPTY_SURVEY: Survey = Survey {
-    sigma_px: 0.0,
-    cell_px: 0.0,
-    outer_px: None,
-};
 
 /// Surveys the side between `ends`: its mean profile across the edge, from just past the
 /// border's inner edge (`cell` px in) to two cells and a half out, fitted with the blur
