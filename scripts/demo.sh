@@ -94,6 +94,13 @@ tarantula track map "$out/map-views" --camera data/map/camera.yml -o "$out/marke
   --yaml "$out/marker-map.yml" --points "$out/marker-map-corners.csv" --quiet 2> "$out/marker-map.log" || { cat "$out/marker-map.log" >&2; exit 1; }
 tarantula plot map "$out/marker-map.json" --title "Marker map built from 60 views, with the camera poses" --out "$out/marker-map.png"
 
+say "== A camera's log: ROS 2 bag -> track poses (the camera from its CameraInfo) -> MCAP for Foxglove"
+# A committed bag (scripts/camera_bag_fixtures.py: frames track render drew, written by
+# mcap-ros2-support), copied as the recording of this run.
+cp tests/fixtures/log/camera/cam.mcap "$out/camera-log.mcap"
+tarantula track poses "$out/camera-log.mcap" --topic /camera/image_raw -c "$out/camera-log.mcap" \
+  --map tests/fixtures/log/camera/map.json -o "$out/camera-log-poses.csv" --mcap "$out/camera-log-poses.mcap" --quiet
+
 say "== Trajectory test tracked by the camera (Fig. 16): render, track, measure"
 # The camera sits in the trunk 0.3 m above the ground looking forward at a wall of 24
 # ARUCO_MIP_36H12 markers 6 m ahead; its poses follow the odometry path.

@@ -363,6 +363,18 @@ pub fn read_images(
     Ok(warnings)
 }
 
+/// The number of image messages [`read_images`] would read from `bag` (its topic `topic`,
+/// or its only image topic), as the bag's indexes count them; `None` when they do not.
+pub fn image_count(bag: &Bag, topic: Option<&str>) -> Option<u64> {
+    let counts = bag.counts()?;
+    let images = counts.iter().filter(|(t, ty, _)| {
+        [IMAGE, COMPRESSED_IMAGE].contains(&ty.as_str()) && topic.is_none_or(|n| n == t)
+    });
+    let mut topics = images.clone().map(|(t, _, _)| t).collect::<Vec<_>>();
+    topics.dedup();
+    (topics.len() == 1).then(|| images.map(|e| e.2).sum())
+}
+
 /// The first `CameraInfo` message of `topic` in `bag` (or of its only `CameraInfo` topic).
 pub fn read_camera_info(bag: &Bag, topic: Option<&str>) -> Result<CameraInfo> {
     let mut info = None;

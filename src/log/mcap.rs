@@ -153,3 +153,50 @@ fn on_record(
     }
     Ok(())
 }
+
+/// The messages per topic (with its type) that the summary section of the MCAP file `path`
+/// counts, without reading the messages: `None` for a file without a summary or its
+/// statistics (a file cut off, or a writer that wrote none), or one that cannot be read.
+pub fn counts(path: &Path) -> Option<Vec<(String, String, u64)>> {
+    use ::mcap::sans_io::summary_reader::{SummaryReadEvent, SummaryReader, SummaryReaderOptions};
+    use std::io::Seek;
+    let mut file = std::fs::File::open(path).ok()?;
+    let size = file.metadata().ok()?.len();
+    let options = SummaryReaderOptions::default()
+        .with_file_size(size)
+        .with_record_length_limit(RECORD_LIMIT);
+    let mut reader = SummaryReader::new_with_options(options);
+    while let Some(event) = reader.next_event() {
+        match event.ok()? {
+            SummaryReadEvent::ReadRequest(need) => {
+                let n = file.read(reader.insert(need)).ok()?;
+                reader.notify_read(n);
+            }
+            SummaryReadEvent::SeekRequest(to) => {
+                let at = file.seek(to).ok()?;
+                reader.notify_seeked(at);
+            }
+        }
+    }
+    let summary = reader.finish()?;
+    let stats = summary.stats?;
+    Some(
+        summary
+            .channels
+            .values()
+            .map(|c| {
+                let ty = c
+                    .schema
+                    .as_ref()
+                    .map(|s| s.name.clone())
+                    .unwrap_or_default();
+                let n = stats
+                    .channel_message_counts
+                    .get(&c.id)
+                    .copied()
+                    .unwrap_or(0);
+                (c.topic.clone(), ty, n)
+            })
+            .collect(),
+    )
+}

@@ -220,6 +220,28 @@ impl Bag {
             .sum()
     }
 
+    /// The messages per topic as the bag's own indexes count them (an MCAP file's summary,
+    /// SQLite's count), summed over its files, without reading the messages: topic, type
+    /// (`pkg/msg/Type`) and count. `None` when a file has no such count (an MCAP file cut off
+    /// or written without statistics): for progress bars, never for results.
+    pub fn counts(&self) -> Option<Vec<(String, String, u64)>> {
+        let mut all: Vec<(String, String, u64)> = Vec::new();
+        for f in &self.files {
+            let counts = match self.storage {
+                Storage::Mcap => mcap::counts(f)?,
+                Storage::Sqlite => sqlite::counts(f)?,
+            };
+            for (topic, ty, n) in counts {
+                let ty = schema::full_name(&ty).unwrap_or(ty);
+                match all.iter_mut().find(|(t, y, _)| *t == topic && *y == ty) {
+                    Some(e) => e.2 += n,
+                    None => all.push((topic, ty, n)),
+                }
+            }
+        }
+        Some(all)
+    }
+
     /// Reads every file of the bag into `visit`, chunks reported when `chunks`. Returns the
     /// warnings of a file cut off before its end (the messages before the cut were read).
     pub fn read(&self, visit: &mut dyn Visit, chunks: bool) -> Result<Vec<String>> {
@@ -316,20 +338,40 @@ pub fn seconds_text(ns: i64) -> String {
 /// tables write), so that `1700000000.633334` is `1700000000633334000` exactly, not the
 /// float's nearest multiple of 1e-9 s; `None` for a time that is not finite or too far.
 pub fn nanoseconds(t_s: f64) -> Option<i64> {
-    if !t_s.is_finite() || t_s.abs() >= 9.2e9 {
+    if !t_s.is_finite() {
         return None;
     }
-    let text = format!("{}", t_s.abs());
-    let (whole, frac) = text.split_once('.').unwrap_or((&text, ""));
+    // Display never writes an exponent
+    nanoseconds_text(&format!("{t_s}"))
+}
+
+/// The nanoseconds of a decimal time in seconds as written (`1700000001.100000123`, which no
+/// float holds), rounded half up past the ninth decimal; `None` for any other form (an
+/// exponent, text) or a time more than about 292 years from the epoch.
+pub fn nanoseconds_text(text: &str) -> Option<i64> {
+    let (negative, unsigned) = match text.strip_prefix('-') {
+        Some(rest) => (true, rest),
+        None => (false, text.strip_prefix('+').unwrap_or(text)),
+    };
+    let (whole, frac) = unsigned.split_once('.').unwrap_or((unsigned, ""));
+    let decimal = |d: &str| d.bytes().all(|b| b.is_ascii_digit());
+    if !(decimal(whole) && decimal(frac)) || (whole.is_empty() && frac.is_empty()) {
+        return None;
+    }
     let mut digits: String = frac.chars().take(9).collect();
     while digits.len() < 9 {
         digits.push('0');
     }
     let round_up = frac.as_bytes().get(9).is_some_and(|&d| d >= b'5');
-    let ns = whole.parse::<i64>().ok()? * 1_000_000_000
-        + digits.parse::<i64>().ok()?
-        + i64::from(round_up);
-    Some(if t_s < 0.0 { -ns } else { ns })
+    let seconds = if whole.is_empty() {
+        0
+    } else {
+        whole.parse::<i64>().ok()?
+    };
+    let ns = seconds
+        .checked_mul(1_000_000_000)?
+        .checked_add(digits.parse::<i64>().ok()? + i64::from(round_up))?;
+    Some(if negative { -ns } else { ns })
 }
 
 #[cfg(test)]
@@ -346,6 +388,17 @@ mod tests {
         assert_eq!(nanoseconds(1e-10), Some(0));
         assert_eq!(nanoseconds(6e-10), Some(1));
         assert_eq!(nanoseconds(f64::NAN), None);
+        assert_eq!(nanoseconds(9.2e9), Some(9_200_000_000_000_000_000));
+        assert_eq!(nanoseconds(9.3e9), None);
+        assert_eq!(
+            nanoseconds_text("1700000001.100000123"),
+            Some(1_700_000_001_100_000_123)
+        );
+        assert_eq!(nanoseconds_text("-.5"), Some(-500_000_000));
+        assert_eq!(nanoseconds_text("2.0000000005"), Some(2_000_000_001));
+        for bad in ["", ".", "1e9", "1.2.3", "nan", "1 2", "--1"] {
+            assert_eq!(nanoseconds_text(bad), None, "{bad}");
+        }
         for ns in [0i64, 1, 999_999_999, 1_700_000_000_500_000_000] {
             let t: f64 = seconds_text(ns).parse().unwrap();
             assert_eq!(nanoseconds(t), Some(ns));

@@ -129,3 +129,30 @@ pub fn read(path: &Path, name: &str, channels: &mut Channels, visit: &mut dyn Vi
     visit.progress(size);
     Ok(())
 }
+
+/// The messages per topic (with its type) of the `.db3` file `path`, counted by SQLite without
+/// decoding them; `None` for a file that cannot be read as a rosbag2 database.
+pub fn counts(path: &Path) -> Option<Vec<(String, String, u64)>> {
+    let db = Connection::open_with_flags(
+        path,
+        OpenFlags::SQLITE_OPEN_READ_ONLY | OpenFlags::SQLITE_OPEN_NO_MUTEX,
+    )
+    .ok()?;
+    let mut q = db
+        .prepare(
+            "SELECT t.name, t.type, (SELECT count(*) FROM messages m WHERE m.topic_id = t.id) \
+             FROM topics t ORDER BY t.id",
+        )
+        .ok()?;
+    let rows = q
+        .query_map([], |r| {
+            Ok((
+                r.get::<_, String>(0)?,
+                r.get::<_, String>(1)?,
+                r.get::<_, i64>(2)?,
+            ))
+        })
+        .ok()?;
+    rows.map(|r| r.ok().map(|(t, ty, n)| (t, ty, n.max(0) as u64)))
+        .collect()
+}

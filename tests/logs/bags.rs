@@ -364,11 +364,13 @@ fn fk_writes_the_frames_to_mcap() {
     use tarantula::log::cdr::{self, Value};
     let dir = tempfile::tempdir().unwrap();
     let joints = dir.path().join("joints.csv");
-    std::fs::write(
-        &joints,
-        export(&fx("zstd.mcap"), "/joint_states", &["-m", MODEL]),
-    )
-    .unwrap();
+    let joint_table = export(&fx("zstd.mcap"), "/joint_states", &["-m", MODEL]);
+    std::fs::write(&joints, &joint_table).unwrap();
+    let stamps: Vec<&str> = joint_table
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap())
+        .collect();
     let mcap = dir.path().join("fk.mcap");
     let mut c = bin();
     c.args([
@@ -423,10 +425,13 @@ fn fk_writes_the_frames_to_mcap() {
     let tf_messages: Vec<_> = g.messages.iter().filter(|m| m.0 == 1).collect();
     assert_eq!(tf_messages.len(), poses.len() - 1);
     let col = |name: &str| poses[0].iter().position(|h| h == name).unwrap();
-    for (row, m) in poses.iter().skip(1).zip(&tf_messages) {
-        // log time = t_s
+    assert_eq!(stamps.len(), tf_messages.len());
+    for ((row, m), stamp) in poses.iter().skip(1).zip(&tf_messages).zip(&stamps) {
+        // log time = the input's t_s as written, to the nanosecond (1700000001.100000123,
+        // which no float holds: the table's t_s is the float nearest it)
+        assert_eq!(tarantula::log::seconds_text(m.1 as i64), *stamp);
         let t: f64 = row[0].parse().unwrap();
-        assert!((m.1 as f64 * 1e-9 - t).abs() < 1e-6);
+        assert_eq!(t, stamp.parse::<f64>().unwrap());
         cdr::decode(&tf, &m.2, &mut items).unwrap();
         let mut frames: std::collections::HashMap<String, (String, Isometry3<f64>)> =
             Default::default();
@@ -531,4 +536,48 @@ fn a_long_export_shows_a_progress_bar_on_a_terminal() {
         .output()
         .unwrap();
     assert!(piped.status.success() && piped.stderr.is_empty());
+}
+
+/// The counts a bag's indexes give without reading the messages (an MCAP summary's
+/// statistics, as the independent writers wrote them; SQLite's count) are the counts of a
+/// full read, topic by topic; a file cut off before its summary has none.
+#[test]
+fn counts_from_the_indexes_are_the_counts_of_a_full_read() {
+    use tarantula::log::{Bag, info};
+    for name in BAGS
+        .iter()
+        .copied()
+        .chain(["camera/cam.mcap", "camera/db3"])
+    {
+        let bag = Bag::open(&fx(name)).unwrap();
+        let read = info::gather(&bag, &mut |_| {}).unwrap();
+        let mut full: Vec<(String, u64)> = read
+            .channels
+            .iter()
+            .zip(&read.counts)
+            .map(|(c, n)| (c.topic.clone(), *n))
+            .collect();
+        let mut indexed: Vec<(String, u64)> = bag
+            .counts()
+            .unwrap_or_else(|| panic!("{name}: no counts"))
+            .into_iter()
+            .map(|(t, _, n)| (t, n))
+            .collect();
+        full.sort();
+        indexed.sort();
+        assert_eq!(indexed, full, "{name}");
+        assert!(full.iter().any(|(_, n)| *n > 0), "{name}");
+    }
+    assert!(Bag::open(&fx("cut.mcap")).unwrap().counts().is_none());
+    let camera = Bag::open(&fx("camera/cam.mcap")).unwrap();
+    let frames = std::fs::read_to_string(fx("camera/stamps.csv"))
+        .unwrap()
+        .lines()
+        .count() as u64
+        - 1;
+    let count = |t| tarantula::log::camera::image_count(&camera, t);
+    assert_eq!(count(Some("/camera/image_raw")), Some(frames));
+    assert_eq!(count(Some("/no/such/topic")), None);
+    // several image topics and none named: which one is read is not known
+    assert_eq!(count(None), None);
 }

@@ -21,6 +21,8 @@ use nalgebra::{Isometry3, Point2, Translation3, UnitQuaternion, Vector2};
 use rayon::prelude::*;
 use tarantula::error::{Error, Result};
 
+pub mod summary;
+
 /// Tracking settings.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrackOptions {

@@ -2,11 +2,13 @@
 
 use anyhow::Result;
 use clap::{Parser, ValueEnum};
+use tarantula::Error;
 use tarantula::cli::{ConstraintArgs, FrameArg, ModelArg, load_legs, usage};
 use tarantula::fk::Frame;
 use tarantula::fk::table::{Limits, PoseTable};
 use tarantula::io::{ROWS_PER_BLOCK, RowKey, TableReader, TableWriter, par_tasks, stream_blocks};
 use tarantula::log::write::{CdrWriter, McapOut, TfFrames};
+use tarantula::log::{nanoseconds, nanoseconds_text};
 use tarantula::model::Model;
 
 /// Forward kinematics of the selected legs for every row of a joint table.
@@ -105,7 +107,19 @@ pub fn run(args: Args) -> Result<()> {
             let (mut messages, mut frames, mut cdr) = (Vec::new(), Vec::new(), CdrWriter::new());
             let (buffer, warned) = job.rows(rows, |row, q| {
                 if let (Some(f), Some(RowKey::Time(c))) = (tf.as_ref(), job.key()) {
-                    let t = (row.value(c)? * 1e9).round() as i64;
+                    // the time as written, to the nanosecond (no float holds epoch ns)
+                    let seconds = c.unit.is_none_or(|u| u.to_si == 1.0);
+                    let exact = seconds.then(|| row.text(c.index).ok().and_then(nanoseconds_text));
+                    let t = match exact.flatten() {
+                        Some(t) => Some(t),
+                        None => nanoseconds(row.value(c)?),
+                    };
+                    let t = t.ok_or_else(|| {
+                        Error::input(
+                            row.location().at_field(c.header.clone()),
+                            "is too far from the epoch for an MCAP time (about +-292 years)",
+                        )
+                    })?;
                     f.encode(&model, q, t, &mut frames, &mut cdr);
                     messages.push((t, cdr.data.clone()));
                 }

@@ -6,6 +6,7 @@ use crate::video::bag::{BagFrames, Delivery};
 use crate::video::decode::VideoReader;
 use tarantula::error::{Error, Location, Result};
 use tarantula::log::Bag;
+use tarantula::log::camera::image_count;
 use tarantula::log::table::TimeSource;
 
 /// Which camera topic of a bag is read, and where its frames' times come from.
@@ -47,6 +48,8 @@ pub enum FrameSource {
     Bag {
         name: String,
         frames: BagFrames,
+        /// The frames the bag's indexes count on the topic (0: not counted).
+        announced: u64,
         /// The warnings of a bag cut off, once read to its end.
         warnings: Vec<String>,
     },
@@ -74,9 +77,12 @@ impl FrameSource {
     pub fn open_with(inputs: &[String], bag: &BagTopic) -> Result<FrameSource> {
         if let [single] = inputs {
             if Bag::is_bag(single) {
+                let opened = Bag::open(single)?;
+                let announced = image_count(&opened, bag.topic.as_deref()).unwrap_or(0);
                 return Ok(FrameSource::Bag {
                     name: single.clone(),
-                    frames: BagFrames::open(Bag::open(single)?, bag.topic.clone(), bag.time),
+                    announced,
+                    frames: BagFrames::open(opened, bag.topic.clone(), bag.time),
                     warnings: Vec::new(),
                 });
             }
@@ -148,12 +154,13 @@ impl FrameSource {
         })
     }
 
-    /// Number of frames, exact for images, as announced for a video.
+    /// Number of frames, exact for images, as announced for a video, as counted by a bag's
+    /// indexes (0 when it has none).
     pub fn len_hint(&self) -> u64 {
         match self {
             FrameSource::Images(f) => f.len() as u64,
             FrameSource::Video { reader, .. } => reader.announced(),
-            FrameSource::Bag { .. } => 0,
+            FrameSource::Bag { announced, .. } => *announced,
         }
     }
 

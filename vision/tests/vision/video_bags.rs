@@ -146,6 +146,40 @@ fn log_times_by_option_and_the_camera_from_the_bag() {
     assert_eq!(corners(&detect).len(), 3 * 4 * 4);
 }
 
+/// `track map` from a bag's camera topic is the map from the same frames as files, every
+/// number of it; a bag's frames are counted from its indexes before they are read (the
+/// progress bar's total).
+#[test]
+fn map_of_a_bag_is_the_map_of_its_frames_as_files() {
+    let of = |inputs: &[&str]| {
+        let mut args = vec!["map"];
+        args.extend_from_slice(inputs);
+        args.extend(["-c", CAMERA, "--dictionary", "ARUCO_MIP_36H12", "-q"]);
+        let v: serde_json::Value = serde_json::from_str(&runs(&args)).unwrap();
+        v
+    };
+    let files = of(&[FRAMES]);
+    for (bag, topic) in [
+        (BAG, "/camera/image_raw"),
+        (BAG, "/camera/image/compressed"),
+        (DB3, "/camera/image_raw"),
+    ] {
+        let map = of(&[bag, "--topic", topic]);
+        assert_eq!(map["markers"], files["markers"], "{bag} {topic}");
+        assert!(map["markers"].as_array().unwrap().len() >= 4, "{map}");
+        assert_eq!(map["views"].as_array().map(Vec::len), Some(3), "{map}");
+        let source = tarantula_vision::video::source::FrameSource::open_with(
+            &[bag.to_string()],
+            &tarantula_vision::video::source::BagTopic {
+                topic: Some(topic.to_string()),
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        assert_eq!(source.len_hint(), 3, "{bag} {topic}");
+    }
+}
+
 #[test]
 fn poses_to_mcap_read_back_by_log_export_equal_the_table() {
     let dir = tempfile::tempdir().unwrap();

@@ -8,7 +8,7 @@ use tarantula::io::{TableWriter, pose_headers, progress, read_json};
 use tarantula::log::{nanoseconds, write::McapOut};
 use tarantula_vision::map::marker_map::MarkerMap;
 use tarantula_vision::markers::dictionary::Dictionary;
-use tarantula_vision::track::{self, TrackOptions, Tracker};
+use tarantula_vision::track::{self, TrackOptions, Tracker, summary};
 use tarantula_vision::video::source::FrameSource;
 
 /// Camera pose in the map frame for every frame of a video or image sequence.
@@ -84,36 +84,6 @@ pub struct Args {
     quiet: bool,
 }
 
-/// Sums of the squared position and orientation errors of the located frames against the truth.
-#[derive(Default)]
-struct TruthErrors {
-    frames: u64,
-    position_m2: f64,
-    angle_rad2: f64,
-}
-
-impl TruthErrors {
-    fn add(&mut self, estimate: &nalgebra::Isometry3<f64>, truth: &nalgebra::Isometry3<f64>) {
-        self.frames += 1;
-        self.position_m2 += (estimate.translation.vector - truth.translation.vector).norm_squared();
-        self.angle_rad2 += estimate.rotation.angle_to(&truth.rotation).powi(2);
-    }
-
-    /// `against NAME: N frames, position RMS 1.6 mm, orientation RMS 0.021 deg`.
-    fn summary(&self, name: &str) -> String {
-        if self.frames == 0 {
-            return format!("against {name}: no located frame is in it");
-        }
-        let n = self.frames as f64;
-        format!(
-            "against {name}: {} frames, position RMS {:.1} mm, orientation RMS {:.3} deg",
-            self.frames,
-            1e3 * (self.position_m2 / n).sqrt(),
-            (self.angle_rad2 / n).sqrt().to_degrees()
-        )
-    }
-}
-
 pub fn run(args: Args) -> Result<()> {
     if args.full_frame_every == 0 {
         return Err(usage("--full-frame-every must be at least 1"));
@@ -128,19 +98,9 @@ pub fn run(args: Args) -> Result<()> {
     {
         return Err(usage("--outlier-px and --max-rms-px must be positive"));
     }
-    let windows = match args
-        .threshold_px
-        .split(',')
-        .map(|v| v.trim().parse::<i32>())
-        .collect::<Vec<_>>()[..]
-    {
-        [Ok(a), Ok(b), Ok(c)] if a >= 3 && b >= a && c >= 1 => (a, b, c),
-        _ => {
-            return Err(usage(
-                "--threshold-px: expected MIN,MAX,STEP with 3 <= MIN <= MAX, STEP >= 1",
-            ));
-        }
-    };
+    let windows = summary::threshold_windows(&args.threshold_px).ok_or_else(|| {
+        usage("--threshold-px: expected MIN,MAX,STEP with 3 <= MIN <= MAX, STEP >= 1")
+    })?;
     let camera = args.bag.camera(&args.camera)?;
     let map = MarkerMap::load(&args.map)?;
     let dictionary = Dictionary::load(&map.dictionary)?;
@@ -162,7 +122,7 @@ pub fn run(args: Args) -> Result<()> {
         ),
         None => None,
     };
-    let mut errors = TruthErrors::default();
+    let mut errors = summary::TruthErrors::default();
     let mut source = FrameSource::open_with(&args.input, &args.bag.topic())?;
     if source.image_files().is_some() && args.fps.is_none() {
         return Err(usage("images carry no time stamps: give --fps"));
@@ -193,10 +153,8 @@ pub fn run(args: Args) -> Result<()> {
     out.header(&header)?;
     let bar = progress(source.len_hint(), args.quiet, "tracking");
     let tick = || bar.inc(1);
-    let (mut lost, mut bad) = (0u64, 0u64);
-    let (mut detected, mut used, mut fallback) = (0usize, 0usize, 0usize);
-    let mut rejected = track::Rejections::default();
-    let n = track::track_frames(
+    let mut tally = summary::Tally::default();
+    track::track_frames(
         &mut source,
         &dictionary,
         &tracker,
@@ -226,15 +184,7 @@ pub fn run(args: Args) -> Result<()> {
                     }
                 }
             }
-            match fp.status {
-                track::Status::Lost => lost += 1,
-                track::Status::Rejected => bad += 1,
-                track::Status::Ok => {}
-            }
-            detected += fp.detected;
-            used += fp.markers;
-            fallback += fp.fallback;
-            rejected.add(&fp.rejected);
+            tally.add(fp);
             out.integer(fp.markers as i64)?;
             out.integer(fp.detected as i64)?;
             out.integer(fp.rejected.total() as i64)?;
@@ -254,17 +204,7 @@ pub fn run(args: Args) -> Result<()> {
     }
     crate::warn_shortfall(&source);
     if !args.quiet {
-        eprintln!(
-            "tarantula: {n} frames, {} located, {lost} lost, {bad} rejected (RMS over {} px); \
-             markers: {detected} detected, {used} used ({fallback} with cornerSubPix corners), \
-             left out: {} unmapped, {} duplicate id, {} at the image border, {} outliers",
-            n - lost - bad,
-            args.max_rms_px,
-            rejected.unmapped,
-            rejected.duplicate,
-            rejected.border,
-            rejected.outlier
-        );
+        eprintln!("tarantula: {}", tally.summary(args.max_rms_px));
     }
     if let (Some(name), false) = (&args.truth, args.quiet) {
         eprintln!("tarantula: {}", errors.summary(name));
