@@ -91,6 +91,9 @@ const MAX_PROFILE: usize = 65;
 const RISE_REACH_CELLS: f64 = 1.2;
 /// Most samples of a side's mean profile (40 px).
 const MAX_SURVEY: usize = 161;
+/// A side blurred more than this many times its marker's sharpest side is fitted with that
+/// side's levels.
+const HELD_BLUR_RATIO: f64 = 1.3;
 /// How far past the card's outer edge a side's survey reaches, in blur sigmas.
 const CARD_BEYOND_SIGMAS: f64 = 2.0;
 /// ... and at least this far, px: the level beyond a sharp card edge needs a few samples.
@@ -118,6 +121,13 @@ struct Survey {
     cell_px: f64,
     /// Distance of the card's outer edge, px (none near).
     outer_px: Option<f64>,
+    /// The border's dark level and the contrast to the card, as the survey fitted them.
+    dark: f64,
+    contrast: f64,
+    /// Whether each profile's fit holds the levels at those of the marker's sharpest side
+    /// (a side blurred far more than another: a motion across it, which leaves no plateau
+    /// of black for its own levels).
+    held: Option<(f64, f64)>,
 }
 
 /// Refines the corners of one marker (pixel corners from the detector, OpenCV order;
@@ -363,7 +373,16 @@ fn surveys(
         }
     }
     let [a, b, c, d] = out;
-    Some([a?, b?, c?, d?])
+    let mut all = [a?, b?, c?, d?];
+    let sharpest = *all
+        .iter()
+        .min_by(|x, y| x.sigma_px.total_cmp(&y.sigma_px))?;
+    for s in &mut all {
+        if s.sigma_px > HELD_BLUR_RATIO * sharpest.sigma_px {
+            s.held = Some((sharpest.dark, sharpest.contrast));
+        }
+    }
+    Some(all)
 }
 
 /// Surveys the side between `ends`: its mean profile across the edge, from just past the
@@ -425,6 +444,7 @@ fn survey(
         let free = Free {
             sigma: known.is_none(),
             outer: true,
+            levels: true,
         };
         fit = edge_profile::fit_step(&mean[..end], fit, free)?;
     }
@@ -436,6 +456,9 @@ fn survey(
         sigma_px,
         cell_px: cell,
         outer_px,
+        dark: fit.dark,
+        contrast: fit.contrast,
+        held: None,
     })
 }
 
@@ -520,11 +543,16 @@ fn fit_side(
                     start.inner = (s.cell_px < near).then_some(s.cell_px / STEP);
                     start.outer = s.outer_px.filter(|&o| o < near).map(|o| o / STEP);
                     start.position -= lo as f64;
+                    if let Some((dark, contrast)) = s.held {
+                        start.dark = dark;
+                        start.contrast = contrast;
+                    }
                     start
                 });
                 let free = Free {
                     sigma: false,
                     outer: false,
+                    levels: s.held.is_none(),
                 };
                 side.fits[i] = edge_profile::fit_step(&profile[lo..=hi], start, free);
                 match side.fits[i] {

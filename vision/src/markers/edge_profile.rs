@@ -151,6 +151,8 @@ impl Step {
 pub(crate) struct Free {
     pub sigma: bool,
     pub outer: bool,
+    /// The dark level and the contrast (else held at the start's).
+    pub levels: bool,
 }
 
 /// Parameters: dark, contrast, inner level, outer level, position, sigma, outer distance.
@@ -166,7 +168,7 @@ pub(crate) fn fit_step(profile: &[f64], start: Step, free: Free) -> Option<Step>
         return None;
     }
     let mut active = [false; N];
-    active[..2].fill(true);
+    active[..2].fill(free.levels);
     active[2] = start.inner.is_some();
     active[3] = start.outer.is_some();
     active[4] = true;
@@ -343,6 +345,7 @@ mod tests {
         let free = Free {
             sigma: false,
             outer: false,
+            levels: true,
         };
         let plain = Step::from_edge(&area, sigma / 0.5);
         let alone = fit_step(&v, plain, free).unwrap();
@@ -388,6 +391,7 @@ mod tests {
         let all = Free {
             sigma: true,
             outer: true,
+            levels: true,
         };
         let fit = fit_step(&v, start, all).unwrap();
         assert!((fit.position * 0.5 - edge).abs() < 1e-4, "{fit:?}");

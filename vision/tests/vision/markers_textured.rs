@@ -65,3 +65,40 @@ fn a_short_motion_blur_keeps_the_poses() {
         assert!(s.corner_rms_px <= 0.04, "{at}");
     }
 }
+
+/// A straight motion blur of 6 px (over a blur of 0.8 px, on the texture), across and along
+/// the sides and between: the poses within 2 mm on both image formations. A box that long is
+/// longer than a cell (5.75 px) across the sides it crosses: no plateau of black is left
+/// there for their levels, which are held at the marker's sharpest side's; fitted free, they
+/// traded off against the edge's position and the poses were 7-12 mm off, with markers
+/// dropped as outliers. Diagonal motion, which crosses all four sides alike (4.2 px each),
+/// leaves no side sharper to take the levels from: 3.4-3.9 mm, short of the 2 mm aimed at.
+#[test]
+fn a_long_motion_blur_keeps_the_poses() {
+    let poses = tracking::views(12, 5);
+    for r in [Renderer::Library, Renderer::Warp] {
+        for (motion_deg, mm, px) in [
+            (0.0, 2.0, 0.08),
+            (30.0, 2.0, 0.08),
+            (60.0, 2.0, 0.08),
+            (90.0, 2.0, 0.1),
+            (135.0, 5.0, 0.2),
+        ] {
+            let scenery = Scenery {
+                blur_px: 0.8,
+                noise: 2.0,
+                texture: 30.0,
+                motion_px: 6.0,
+                motion_deg,
+            };
+            let frames = tracking::frames_in(r, &poses, &scenery, 11);
+            let s = tracking::score(r, &poses, &frames, Default::default());
+            let at = format!("{r:?}, motion blur 6 px at {motion_deg} deg: {s:?}");
+            assert_eq!(s.lost, 0, "{at}");
+            assert_eq!(s.fallbacks, 0, "{at}");
+            assert!(s.markers >= 5.75, "{at}");
+            assert!(s.position_mm <= mm, "{at}");
+            assert!(s.corner_rms_px <= px, "{at}");
+        }
+    }
+}
