@@ -137,7 +137,9 @@ struct Survey {
 /// which also measures the edge width; where it is wider than the pixels make it, each
 /// side's mean profile is surveyed once for the blur and the card's outer edge, and later
 /// passes fit each profile with a blurred step plus the inner edge of the border and the
-/// card's edge, so that their blur does not pull it. A side both of whose corners stood still
+/// card's edge, so that their blur does not pull it (a side blurred far more than the
+/// marker's sharpest, which a motion across it leaves without a plateau of black, with that
+/// side's levels held). A side both of whose corners stood still
 /// since its last fit (located the same way) is not fitted again. The passes fit lines to the edge points in the
 /// image's pixels; the last pass's points are then undistorted and fitted again, and the
 /// corners are those lines' intersections. `None` when the edges cannot be fitted (too little
