@@ -164,6 +164,32 @@ PY
   done
 done
 
+echo "== tracking a photo set: 120 independent random views at 1280 x 1024 of a wall of 18, then 10, markers at 4-5 m (any roll, up to 20 deg off the wall's normal), textured surroundings (30 grey levels), grey PNG files"
+for wall in "18 0-17 6" "10 0-9 5"; do
+  read -r markers ids cols <<< "$wall"
+  "$bin" track markers --ids "$ids" --cols "$cols" --gap-mm 200 -o "$work/wall.svg" --map "$work/wall.json"
+  python3 scripts/vision_random_views.py data/paper_camera.yml "$work/wall.json" 120 "$work/views.csv" --seed "$markers"
+  rm -rf "$work/views-png"
+  "$bin" track render -c data/paper_camera.yml --map "$work/wall.json" -p "$work/views.csv" \
+    -o "$work/views-png" --texture 30 -q
+  track=("$bin" track poses "$work/views-png" -c data/paper_camera.yml --map "$work/wall.json" --fps 30 -q -o "$work/poses.csv")
+  loop=("$py" scripts/vision_opencv_loop.py "$work/views-png/frame_%06d.png" "$work/wall.json" data/paper_camera.yml)
+  echo "$markers markers, random views:"
+  for cores in 2 1; do
+    pin=(); [ "$cores" = 1 ] && pin=(taskset -c 0)
+    best_e=0; best_l=0
+    for _ in 1 2 3 4 5; do
+      e=$(seconds "${pin[@]}" "${track[@]}")
+      l=0; $have_py && l=$(seconds "${pin[@]}" "${loop[@]}")
+      best_e=$(least "$best_e" "$e"); best_l=$(least "$best_l" "$l")
+    done
+    awk -v c="$cores" -v e="$best_e" -v l="$best_l" -v load="$(cut -d' ' -f1 /proc/loadavg)" 'BEGIN {
+      printf "  %d core(s), load %s: track poses %.2f s (%.1f frames/s)", c, load, e, 120 / e
+      if (l > 0) printf "; OpenCV-Python loop %.2f s: track poses %.2fx its throughput", l, l / e
+      printf "\n" }'
+  done
+done
+
 echo "== inverse kinematics: Robotics Toolbox for Python's ikine_LM on the chain of benches/ik.rs"
 py=${PYTHON:-python3}
 if "$py" -c "import roboticstoolbox" 2>/dev/null; then

@@ -1,6 +1,6 @@
 //! Tracking speed: 1280 x 1024 frames with 6 markers in view at 4-5 m, decoded from an MJPG
-//! video (decoding included), every frame detected and located in parallel; and one frame's
-//! detection + pose alone.
+//! video (decoding included), every frame detected and located in parallel; one frame's
+//! detection + pose alone; and the detector alone, at full and at half resolution.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use nalgebra::{Isometry3, Point3, Vector3};
@@ -79,6 +79,14 @@ fn bench(c: &mut Criterion) {
     let detector = tracker.detector(&dict).unwrap();
     g.bench_function("one_frame_detect_and_pose", |b| {
         b.iter(|| tracker.locate(&detector, &frames[7]).unwrap())
+    });
+    // the detector alone: on the whole image, and at half resolution (the full-image
+    // search's first pass, corners placed again at full resolution)
+    g.bench_function("one_frame_detect_full_resolution", |b| {
+        b.iter(|| assert_eq!(detector.detect(&frames[7]).unwrap().len(), 6))
+    });
+    g.bench_function("one_frame_detect_half_resolution", |b| {
+        b.iter(|| assert_eq!(detector.detect_decimated(&frames[7]).unwrap().len(), 6))
     });
     g.finish();
 }

@@ -201,6 +201,10 @@ pub struct Motion {
     pub last: Option<Isometry3<f64>>,
     /// The one before it, when it has one.
     pub before: Option<Isometry3<f64>>,
+    /// Whether the last frame was searched in full and lay outside the regions its
+    /// prediction would have searched: the next frame is searched in full without predicting
+    /// it (see [`Tracker::locate_next`]).
+    pub unpredictable: bool,
 }
 
 /// Camera, map and settings: everything to locate a frame.
@@ -253,10 +257,66 @@ impl<'a> Tracker<'a> {
             .check_image_size(image.width, image.height, name)
     }
 
-    /// Detects and locates one image.
+    /// Detects and locates one image. With edge-fitted corners the markers are searched for
+    /// first at half resolution ([`Detector::detect_decimated`], a quarter of the detector's
+    /// work) and their corners edge-fitted at full resolution; the pose they give predicts
+    /// where the map's other markers lie, and each of those not found is followed from its
+    /// predicted corners or searched for at full resolution in its region (markers too small
+    /// for the half-resolution image). When that gives no pose, or leaves a marker out as an
+    /// outlier or with cornerSubPix corners, the whole image is searched at full resolution,
+    /// as it is for cornerSubPix corners.
     pub fn locate(&self, detector: &Detector, image: &Gray) -> Result<FramePose> {
+        if self.refinement() == Refinement::None {
+            if let Some(fp) = self.locate_decimated(detector, image)? {
+                return Ok(fp);
+            }
+        }
         let detections = detector.detect(image)?;
         self.solve(image, &detections)
+    }
+
+    /// [`Tracker::locate`]'s half-resolution search; `None` when the full image must be
+    /// searched.
+    fn locate_decimated(&self, detector: &Detector, image: &Gray) -> Result<Option<FramePose>> {
+        let good = |fp: &FramePose| {
+            fp.status == Status::Ok && fp.fallback == 0 && fp.rejected.outlier == 0
+        };
+        let mut candidates: Vec<Candidate> = detector
+            .detect_decimated(image)?
+            .into_iter()
+            .map(Candidate::Detected)
+            .collect();
+        let (mut obs, mut rejected) = self.observations(image, &candidates)?;
+        let first = self.solve_observations(obs.clone(), rejected, candidates.len())?;
+        let Some(world_from_camera) = first.world_from_camera.filter(|_| good(&first)) else {
+            return Ok(None);
+        };
+        let missing: Vec<predict::Region> = predict::regions(
+            self.camera,
+            self.map,
+            &world_from_camera,
+            image.width,
+            image.height,
+        )
+        .into_iter()
+        .filter(|r| !candidates.iter().any(|c| c.id() == r.id))
+        .collect();
+        let mut more = Vec::new();
+        for r in &missing {
+            match self.follow(image, r) {
+                Some(placed) => more.push(Candidate::Followed { id: r.id, placed }),
+                None => more.extend(detector.detect_in(image, r)?.map(Candidate::Detected)),
+            }
+        }
+        if more.is_empty() {
+            return Ok(Some(first));
+        }
+        let (obs_more, rejected_more) = self.observations(image, &more)?;
+        obs.extend(obs_more);
+        rejected.add(&rejected_more);
+        candidates.extend(more);
+        let fp = self.solve_observations(obs, rejected, candidates.len())?;
+        Ok(good(&fp).then_some(fp))
     }
 
     /// Locates one image searching only the regions where the map's markers appear seen from
@@ -412,7 +472,11 @@ impl<'a> Tracker<'a> {
     /// Locates the next frame of a sequence: in the regions predicted by constant velocity
     /// from the last located frames (`motion`), or in full on the first frame, after a frame
     /// without pose, and when the prediction finds no pose, or leaves a marker out as an
-    /// outlier or with cornerSubPix corners; then records the frame in `motion`.
+    /// outlier or with cornerSubPix corners; then records the frame in `motion`. A frame
+    /// searched in full whose markers lie outside the regions its prediction would have
+    /// searched ([`Tracker::prediction_holds`]) marks the frames as
+    /// [`Motion::unpredictable`]: the next frame is searched in full without predicting it
+    /// (a photo set, a camera that jumps), until a frame's prediction would have held again.
     pub fn locate_next(
         &self,
         detectors: &Pool<Detector>,
@@ -423,27 +487,63 @@ impl<'a> Tracker<'a> {
             .last
             .map(|last| predict::extrapolate(&last, motion.before.as_ref()));
         let predicted_pose = match &predicted {
-            Some(p) => Some(self.locate_predicted(detectors, image, p)?),
-            None => None,
+            Some(p) if !motion.unpredictable => Some(self.locate_predicted(detectors, image, p)?),
+            _ => None,
         };
-        let fp = match predicted_pose {
+        let (fp, full) = match predicted_pose {
             // a marker whose edges could not be fitted where a region's detection put its
             // corners, or that misfits the others, may have been found off there (a region
             // is thresholded near its edge otherwise than the full image): the full image is
             // searched then
             Some(fp) if fp.status == Status::Ok && fp.fallback == 0 && fp.rejected.outlier == 0 => {
-                fp
+                (fp, false)
             }
-            _ => detectors.with(|d| self.locate(d, image))?,
+            _ => (detectors.with(|d| self.locate(d, image))?, true),
         };
         *motion = match fp.world_from_camera {
             Some(p) => Motion {
                 last: Some(p),
                 before: motion.last,
+                unpredictable: full
+                    && predicted.is_some_and(|q| !self.prediction_holds(&q, &p, image)),
             },
             None => Motion::default(),
         };
         Ok(fp)
+    }
+
+    /// Whether the regions predicted from `predicted` (camera -> world) would have held the
+    /// markers where the frame's pose `found` puts them: every mapped marker predicted in a
+    /// `image`-sized frame from both lies within its region's margin ([`SEARCH_MARGIN_SIDES`]
+    /// of its side and [`SEARCH_MARGIN_PX`]) of where it was predicted, and one at least does.
+    ///
+    /// [`SEARCH_MARGIN_SIDES`]: predict::SEARCH_MARGIN_SIDES
+    /// [`SEARCH_MARGIN_PX`]: predict::SEARCH_MARGIN_PX
+    pub fn prediction_holds(
+        &self,
+        predicted: &Isometry3<f64>,
+        found: &Isometry3<f64>,
+        image: &Gray,
+    ) -> bool {
+        let regions =
+            |pose| predict::regions(self.camera, self.map, pose, image.width, image.height);
+        let (before, now) = (regions(predicted), regions(found));
+        let mut common = 0;
+        for r in &now {
+            let Some(q) = before.iter().find(|q| q.id == r.id) else {
+                continue;
+            };
+            let margin = predict::SEARCH_MARGIN_SIDES * q.side_px + predict::SEARCH_MARGIN_PX;
+            if q.corners
+                .iter()
+                .zip(&r.corners)
+                .any(|(a, b)| (a - b).amax() > margin)
+            {
+                return false;
+            }
+            common += 1;
+        }
+        common > 0
     }
 
     /// The mapped candidates' corners (a detection's edge-fitted, or cornerSubPix where the

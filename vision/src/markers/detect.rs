@@ -145,6 +145,9 @@ pub struct Detector {
     params: Ptr<opencv::aruco::DetectorParameters>,
     /// The same parameters with one threshold window, set for each search region.
     region_params: std::cell::RefCell<Ptr<opencv::aruco::DetectorParameters>>,
+    /// The same parameters with the threshold windows halved, for the half-resolution image
+    /// ([`Detector::detect_decimated`]).
+    half_params: Ptr<opencv::aruco::DetectorParameters>,
     n_markers: usize,
     cells: usize,
     refinement: Refinement,
@@ -161,11 +164,15 @@ impl Detector {
         let mut region_params = opencv::aruco::DetectorParameters::create().map_err(cv(what))?;
         region_params.set_corner_refinement_method(opencv::aruco::CORNER_REFINE_NONE);
         region_params.set_min_marker_distance_rate(min_marker_distance_rate(dict.bits() + 2));
+        let mut half_params = opencv::aruco::DetectorParameters::create().map_err(cv(what))?;
+        half_params.set_corner_refinement_method(opencv::aruco::CORNER_REFINE_NONE);
+        half_params.set_min_marker_distance_rate(min_marker_distance_rate(dict.bits() + 2));
         Ok(Detector {
             dictionary: dict.to_opencv()?,
             codes: dict.clone(),
             params,
             region_params: std::cell::RefCell::new(region_params),
+            half_params,
             n_markers: dict.len(),
             cells: dict.bits() + 2,
             refinement,
@@ -180,7 +187,63 @@ impl Detector {
         self.params
             .set_adaptive_thresh_win_size_max(max.max(min.max(3)));
         self.params.set_adaptive_thresh_win_size_step(step.max(1));
+        let (min, max) = (min.max(3), max.max(min.max(3)));
+        self.half_params
+            .set_adaptive_thresh_win_size_min((min / 2).max(3));
+        self.half_params
+            .set_adaptive_thresh_win_size_max((max / 2).max(3));
+        self.half_params
+            .set_adaptive_thresh_win_size_step((step / 2).max(1));
         self
+    }
+
+    /// Detects markers on the image decimated to half its resolution (the mean of each 2 x 2
+    /// pixels, as AprilTag's `quad_decimate`: a quarter of the pixels to threshold and trace
+    /// contours in), with the threshold windows halved. Every quadrilateral found there is
+    /// placed again at full resolution by cornerSubPix from its corners scaled back (the
+    /// window of [`Refinement::Subpix`], at least 2 px: the half-resolution contour's
+    /// corners are a pixel or two off); those decoded keep their id, and those not decoded
+    /// get the second look of [`Detector::detect`] at full resolution, where their cells are
+    /// twice as wide. Markers too small to be outlined at half resolution (cells under about
+    /// 1.5 px there) are missed: the caller searches for them at full resolution. Corners
+    /// are not refined further (for the edge fit), sorted by id as [`Detector::detect`]'s.
+    pub fn detect_decimated(&self, image: &Gray) -> Result<Vec<Detection>> {
+        let what = "decimating the image";
+        let m = image.as_mat()?;
+        let (width, height) = ((image.width / 2) as i32, (image.height / 2) as i32);
+        if width < 8 || height < 8 {
+            return Ok(Vec::new());
+        }
+        // an even number of rows and columns, so that each half-resolution pixel is 2 x 2
+        let even = m
+            .roi(opencv::core::Rect::new(0, 0, 2 * width, 2 * height))
+            .map_err(cv(what))?;
+        let mut half = Mat::default();
+        opencv::imgproc::resize(
+            &even,
+            &mut half,
+            opencv::core::Size::new(width, height),
+            0.0,
+            0.0,
+            opencv::imgproc::INTER_AREA,
+        )
+        .map_err(cv(what))?;
+        let (found, rejected) = self.detect_with_rejected(&half, &self.half_params)?;
+        // a half-resolution pixel's centre i is the full image's 2 i + 0.5
+        let full = |q: &Quad| q.map(|p| Point2::new(2.0 * p.x + 0.5, 2.0 * p.y + 0.5));
+        let place = |q: &Quad| subpix(&m, q, subpix_window(q, self.cells, 5).max(2));
+        let mut out = Vec::with_capacity(found.len());
+        for d in found {
+            out.push(Detection {
+                id: d.id,
+                corners: place(&full(&d.corners))?,
+            });
+        }
+        let rejected: Vec<Quad> = rejected.iter().map(full).collect();
+        let more = self.second_look(image, &m, &out, &rejected)?;
+        out.extend(more);
+        out.sort_by_key(|d| d.id);
+        Ok(out)
     }
 
     /// Detects markers in an image, sorted by id (a marker found twice is kept once, see

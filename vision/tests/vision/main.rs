@@ -1,5 +1,5 @@
 //! The vision package: the camera (calibration on real photographs), markers (corners on real
-//! photographs, prediction, recall), marker maps, video decoding and encoding, and the
+//! photographs, prediction, recall, the half-resolution search), marker maps, video decoding and encoding, and the
 //! `tarantula track` commands, against rendered frames with known truth, OpenCV's own
 //! results and published images.
 
@@ -15,6 +15,7 @@ mod cli_track;
 mod map_build;
 mod map_cli;
 mod markers_corners;
+mod markers_decimated;
 mod markers_prediction;
 mod markers_recall;
 mod markers_textured;
