@@ -1,7 +1,7 @@
 //! The vision package: the camera (calibration on real photographs), markers (corners on real
-//! photographs, prediction, recall, the half-resolution search), marker maps, video decoding and encoding, and the
-//! `tarantula track` commands, against rendered frames with known truth, OpenCV's own
-//! results and published images.
+//! photographs, prediction, recall, the half-resolution search), marker maps, video decoding
+//! and encoding, and the `tarantula track` commands, against rendered frames with known
+//! truth, OpenCV's own results and published images.
 
 mod support;
 
