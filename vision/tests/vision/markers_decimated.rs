@@ -37,8 +37,10 @@ fn error_m(fp: &FramePose, truth: &Isometry3<f64>) -> f64 {
 
 /// `locate` (half resolution first) against the full-resolution detector's markers, on views
 /// from `near`..`far` m: the same markers used, none with cornerSubPix corners, the poses as
-/// close to the truth (within `same_m` of each other).
-fn check(near: f64, far: f64, same_m: f64) {
+/// close to the truth (within `same_m` of each other); with `all_at_half`, the
+/// half-resolution detector alone finds the full one's markers, corners within 2.5 px of its
+/// contour corners (a pixel or two off either way; the edge fit starts from either).
+fn check(near: f64, far: f64, same_m: f64, all_at_half: bool) {
     let map = tracking::wall();
     let dict = Dictionary::load(&map.dictionary).unwrap();
     let poses = random_views(6, near, far, 31);
@@ -54,9 +56,20 @@ fn check(near: f64, far: f64, same_m: f64) {
         let detector = tracker.detector(&dict).unwrap();
         let frames = tracking::frames_in(r, &poses, &scenery, 5);
         for (k, (image, truth)) in frames.iter().zip(&poses).enumerate() {
-            let full = tracker
-                .solve(image, &detector.detect(image).unwrap())
-                .unwrap();
+            let detections = detector.detect(image).unwrap();
+            if all_at_half {
+                let half = detector.detect_decimated(image).unwrap();
+                let ids = |d: &[tarantula_vision::markers::detect::Detection]| {
+                    d.iter().map(|d| d.id).collect::<Vec<u32>>()
+                };
+                assert_eq!(ids(&half), ids(&detections), "{r:?}, view {k}");
+                for (a, b) in half.iter().zip(&detections) {
+                    for (p, q) in a.corners.iter().zip(&b.corners) {
+                        assert!((p - q).norm() < 2.5, "{r:?}, view {k}: {a:?} {b:?}");
+                    }
+                }
+            }
+            let full = tracker.solve(image, &detections).unwrap();
             let half = tracker.locate(&detector, image).unwrap();
             let at = format!("{r:?}, {near}-{far} m, view {k}: full {full:?}, half {half:?}");
             assert_eq!((full.status, full.markers), (Status::Ok, 6), "{at}");
@@ -78,13 +91,13 @@ fn check(near: f64, far: f64, same_m: f64) {
 #[test]
 fn the_half_resolution_search_finds_what_the_full_image_gives() {
     // markers of 40-50 px; the corners' start differs, their end by hundredths of a pixel
-    check(4.0, 5.0, 2e-4);
+    check(4.0, 5.0, 2e-4, true);
 }
 
 #[test]
 fn small_markers_are_found_at_full_resolution() {
     // markers of about 30 px (cells of 1.9 px at half resolution)
-    check(6.8, 7.2, 1e-3);
+    check(6.8, 7.2, 1e-3, false);
 }
 
 #[test]
