@@ -21,7 +21,7 @@ pub use crate::model::axes::any_perpendicular;
 pub use pose::nearest_rotation;
 pub use robust::REJECT_LEVEL;
 pub use stats::{chi2_lower, chi2_quantile_upper, chi2_upper};
-pub use table::{SweepTable, read_sweep};
+pub use table::{SweepRows, SweepTable, read_sweep, write_sweep};
 
 /// Above this direction uncertainty the axis is reported unidentifiable.
 pub const MAX_DIRECTION_SIGMA_DEG: f64 = 10.0;

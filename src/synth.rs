@@ -4,9 +4,11 @@
 
 use crate::dh::JointKind;
 use crate::error::{Error, Result};
-use crate::fit::any_perpendicular;
+use crate::fit::{SweepRows, any_perpendicular, write_sweep};
 use crate::fk::{self, Frame};
+use crate::io::{Outputs, TableWriter};
 use crate::model::Leg;
+use crate::units;
 use nalgebra::{Point3, UnitQuaternion, Vector3};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -181,7 +183,7 @@ pub fn measure(leg: &Leg, plan: &Plan, noise: &Noise) -> Result<Measurements> {
     for (j, (joint, &h)) in leg.joints.iter().zip(&plan.home).enumerate() {
         if !joint.within_limits(h) {
             let (scale, unit) = match joint.kind {
-                JointKind::Revolute => (crate::units::to_deg(1.0), "deg"),
+                JointKind::Revolute => (units::to_deg(1.0), "deg"),
                 JointKind::Prismatic => (1.0, "m"),
             };
             return Err(Error::geometry(format!(
@@ -247,6 +249,62 @@ pub fn measure(leg: &Leg, plan: &Plan, noise: &Noise) -> Result<Measurements> {
         })
         .collect();
     Ok(Measurements { sweeps, tool })
+}
+
+/// Writes the measurements of `leg` into the folder `dir` as the identification reads them:
+/// `<leg>.<joint>.csv` per sweep ([`crate::fit::write_sweep`], with orientations when `poses`),
+/// `<leg>.tool.csv` (the tool samples, `x_m,y_m,z_m`) and `<leg>.home.csv` (the locked values
+/// as a one-row joint table). Every file or none: all are moved into place once the last is
+/// complete.
+pub fn write(
+    dir: &str,
+    leg: &Leg,
+    home: &[f64],
+    m: &Measurements,
+    poses: bool,
+    bar: &indicatif::ProgressBar,
+) -> Result<()> {
+    let path = |what: &str| format!("{dir}/{}.{what}.csv", leg.name);
+    let mut outputs = Outputs::new();
+    for (s, j) in m.sweeps.iter().zip(&leg.joints) {
+        let rows = SweepRows {
+            kind: j.kind,
+            values: &s.values,
+            points: &s.points,
+            rotations: poses.then_some(s.rotations.as_slice()),
+            outlier: &s.outlier,
+        };
+        outputs.add(write_sweep(&path(&j.name), rows, bar)?);
+    }
+    let mut w = TableWriter::create(Some(&path("tool")))?;
+    w.header(&["x_m", "y_m", "z_m"])?;
+    for p in &m.tool {
+        for c in p.iter() {
+            w.number(*c)?;
+        }
+        w.end_row()?;
+        bar.inc(1);
+    }
+    outputs.add(w.close()?);
+    let mut w = TableWriter::create(Some(&path("home")))?;
+    let header: Vec<String> = leg
+        .joints
+        .iter()
+        .map(|j| match j.kind {
+            JointKind::Revolute => format!("{}_deg", j.name),
+            JointKind::Prismatic => format!("{}_m", j.name),
+        })
+        .collect();
+    w.header(&header)?;
+    for (h, j) in home.iter().zip(&leg.joints) {
+        w.number(match j.kind {
+            JointKind::Revolute => units::to_deg(*h),
+            JointKind::Prismatic => *h,
+        })?;
+    }
+    w.end_row()?;
+    outputs.add(w.close()?);
+    outputs.commit()
 }
 
 #[cfg(test)]

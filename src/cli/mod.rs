@@ -114,6 +114,27 @@ impl ConstraintArgs {
         }
         Ok(constrained)
     }
+
+    /// [`apply`](Self::apply) for the planar wheel model, which refuses any pavement
+    /// inclination: at psi != 0 the legs tilt the steering axes away from the trunk's vertical,
+    /// and a model steering about vertical axes, its wheels rolling in the trunk plane, would
+    /// give headings and cross-slope speeds off by up to a degree or so and a factor cos psi,
+    /// without a word.
+    pub fn planar(&self, default: bool) -> anyhow::Result<bool> {
+        let constrained = self.apply(default);
+        let psi_deg = self.psi_deg;
+        if !constrained && psi_deg != 0.0 {
+            return Err(usage(
+                "--psi-deg applies to the ground constraint: drop --unconstrained",
+            ));
+        }
+        if psi_deg != 0.0 {
+            return Err(usage(format!(
+                "--psi-deg {psi_deg}: the wheel model is planar (vertical steering axes), which they are only at psi 0; on sloped pavements it would misstate headings and speeds"
+            )));
+        }
+        Ok(constrained)
+    }
 }
 
 /// Parses the command line with the command `cmd` of `T` (e.g. [`command`] with examples):

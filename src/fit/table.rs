@@ -8,6 +8,9 @@ use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 use rayon::prelude::*;
 
 mod duplicates;
+mod write;
+
+pub use write::{SweepRows, write_sweep};
 
 /// The default base name of the joint value column.
 pub const DEFAULT_JOINT_COLUMN: &str = "q";

@@ -4,8 +4,8 @@
 //! differences identified - nominal along a trajectory (the paper's Fig. 15).
 
 use super::{
-    Axis, Identified, Rectangle, Refinement, SweepInput, axis_rejected_lines, differences_json,
-    fit_rectangle, limit_sweep,
+    Axis, Identified, Rectangle, Refinement, SweepInput, ToolPoint, axis_rejected_lines,
+    differences_json, fit_rectangle, limit_sweep,
 };
 use crate::error::{Error, Location, Result};
 use crate::fit::{SweepTable, read_sweep};
@@ -364,4 +364,76 @@ pub fn leg_extras(
         extra.insert("refinement".into(), r.to_json());
     }
     extra
+}
+
+/// The axis files of a leg: each file's document (for its checks) and its axis.
+pub fn read_axes(files: &[String]) -> Result<(Vec<Value>, Vec<Axis>)> {
+    let documents = files
+        .iter()
+        .map(|f| read_json::<Value>(Some(f)))
+        .collect::<Result<Vec<_>>>()?;
+    let axes = files
+        .iter()
+        .zip(&documents)
+        .map(|(f, d)| axis_of(f, d.clone()))
+        .collect::<Result<Vec<_>>>()?;
+    Ok((documents, axes))
+}
+
+/// The leg's name and its joint names where they are known: `names` as given, else the
+/// nominal leg's when it has `n` joints (its name too); `None` leaves the joints to be named
+/// by a home table or as q1, q2, ...
+pub fn known_names<'a>(
+    name: &'a str,
+    names: Option<Vec<String>>,
+    nominal: Option<&'a Leg>,
+    n: usize,
+) -> (&'a str, Option<Vec<String>>) {
+    match (names, nominal) {
+        (Some(names), _) => (name, Some(names)),
+        (None, Some(l)) if l.joints.len() == n => (
+            l.name.as_str(),
+            Some(l.joints.iter().map(|j| j.name.clone()).collect()),
+        ),
+        _ => (name, None),
+    }
+}
+
+/// The tool point: the mean of the samples of the point table at `path`, else the fitted
+/// point of the last axis with its sigma.
+pub fn tool_point(path: Option<&str>, axes: &[Axis]) -> Result<ToolPoint> {
+    match path {
+        Some(path) => ToolPoint::from_samples(&read_point_table(path)?.points)
+            .map_err(|e| Error::input(Location::file(path), e.to_string())),
+        None => {
+            let last = axes
+                .last()
+                .ok_or_else(|| Error::geometry("a leg needs at least one axis"))?;
+            Ok(ToolPoint {
+                point: last.point,
+                sigma: last.position_sigma,
+            })
+        }
+    }
+}
+
+/// Expresses the leg's base in the trunk frame that the transform document at `base` gives
+/// (the trunk in the measurement frame); without one the leg stays in the measurement frame.
+/// Returns the frame the leg is in.
+pub fn rebase(leg: &mut Leg, base: Option<&str>) -> Result<Frame> {
+    let Some(path) = base else {
+        return Ok(Frame::Leg);
+    };
+    let name = display_name(Some(path), "<stdin>");
+    let t = crate::model::parse_pose(&name, "", read_json(Some(path))?)?;
+    leg.set_base(t.inverse() * leg.base());
+    Ok(Frame::Trunk)
+}
+
+/// The leg or model documents at `paths`, each with the name its messages give it.
+pub fn read_documents(paths: &[String]) -> Result<Vec<(String, Value)>> {
+    paths
+        .iter()
+        .map(|p| Ok((display_name(Some(p), "<stdin>"), read_json(Some(p))?)))
+        .collect()
 }

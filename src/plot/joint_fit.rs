@@ -168,6 +168,15 @@ pub struct JointFits {
     pub projection: Projection,
 }
 
+/// The trunk corners of a joint-fit picture: the fitted points of the axis documents of the
+/// proximal joints J1..J4.
+pub fn read_trunk(files: &[String]) -> Result<Vec<P3>> {
+    files
+        .iter()
+        .map(|f| data::read_document::<AxisDoc>(f, FORMAT).map(|d| d.point_m))
+        .collect()
+}
+
 impl Figure for JointFits {
     fn draw<DB: Backend>(&self, root: &DrawingArea<DB, Shift>, format: Format) -> DrawResult {
         let area = axes::titled(root, &self.title)?;

@@ -71,6 +71,30 @@ pub fn headings_from_joints(base: &Base, q: &[f64]) -> Vec<f64> {
         .collect()
 }
 
+/// How the wheels are steered, one value per wheel where there are values.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Steering {
+    /// Wheel headings (rad, base frame, counter-clockwise from x).
+    Headings(Vec<f64>),
+    /// Steering angles beta (rad, Siegwart's convention).
+    Betas(Vec<f64>),
+    /// Steering joint values (rad).
+    Joints(Vec<f64>),
+    /// Coordinated steering about this ICR (m, base frame).
+    Icr([f64; 2]),
+}
+
+/// The wheel headings of a steering; `current` holds the steering joint values of the
+/// configuration (for the wheels on an ICR).
+pub fn headings(base: &Base, steering: &Steering, current: &[f64]) -> Vec<f64> {
+    match steering {
+        Steering::Headings(h) => h.clone(),
+        Steering::Betas(beta) => headings_from_betas(base, beta),
+        Steering::Joints(q) => headings_from_joints(base, q),
+        Steering::Icr(icr) => headings_from_icr(base, *icr, current),
+    }
+}
+
 /// Each wheel's steering joint value for its heading, nearest its `current` one (`None` where
 /// the limits reach neither the heading nor its reverse).
 pub fn joints_for_headings(base: &Base, headings: &[f64], current: &[f64]) -> Vec<Option<f64>> {

@@ -3,10 +3,10 @@
 use anyhow::{Context, Result};
 use clap::Parser;
 use nalgebra::Vector3;
-use tarantula::cli::{MaxRowsArg, ModelArg, number_list, usage};
+use tarantula::cli::{MaxRowsArg, ModelArg, numbers, usage};
 use tarantula::dh::JointKind;
 use tarantula::fk::Frame;
-use tarantula::io::{Outputs, TableWriter, canonical_quaternion, progress};
+use tarantula::io::progress;
 use tarantula::synth::{self, Noise, Plan};
 use tarantula::units;
 
@@ -132,7 +132,7 @@ pub fn run(args: Args) -> Result<()> {
             .saturating_add(args.tool_samples as u64),
         "synth",
     )?;
-    let marker = parse_list(&args.marker_m, "--marker-m")?;
+    let marker = numbers(&args.marker_m, "--marker-m")?;
     if marker.len() != 3 {
         return Err(usage("--marker-m takes three numbers x,y,z"));
     }
@@ -183,77 +183,10 @@ pub fn run(args: Args) -> Result<()> {
     let m = synth::measure(leg, &plan, &noise)?;
     std::fs::create_dir_all(&args.out_dir)
         .with_context(|| format!("cannot create the folder '{}'", args.out_dir))?;
-    let path = |what: &str| format!("{}/{}.{what}.csv", args.out_dir, leg.name);
     let rows = m.sweeps.iter().map(|s| s.values.len()).sum::<usize>() + m.tool.len();
     let bar = progress(rows as u64, args.quiet, "synth");
-    // every file or none: all are moved into place once the last is complete
-    let mut outputs = Outputs::new();
-    for (s, j) in m.sweeps.iter().zip(&leg.joints) {
-        let mut w = TableWriter::create(Some(&path(&j.name)))?;
-        let (q, scale) = match j.kind {
-            JointKind::Revolute => ("q_deg", units::to_deg(1.0)),
-            JointKind::Prismatic => ("q_m", 1.0),
-        };
-        let poses = args.sigma_deg.is_some();
-        let mut header = vec![q, "x_m", "y_m", "z_m"];
-        if poses {
-            header.extend(["qw", "qx", "qy", "qz"]);
-        }
-        header.push("outlier");
-        w.header(&header)?;
-        for (k, v) in s.values.iter().enumerate() {
-            w.number(v * scale)?;
-            for c in s.points[k].iter() {
-                w.number(*c)?;
-            }
-            if poses {
-                for c in canonical_quaternion(&s.rotations[k]) {
-                    w.number(c)?;
-                }
-            }
-            w.integer(i64::from(s.outlier[k]))?;
-            w.end_row()?;
-            // the bar advances by blocks of rows, not by reading the clock at every row
-            if (k + 1) % 4096 == 0 {
-                bar.inc(4096);
-            }
-        }
-        bar.inc((s.values.len() % 4096) as u64);
-        outputs.add(w.close()?);
-    }
-    let mut w = TableWriter::create(Some(&path("tool")))?;
-    w.header(&["x_m", "y_m", "z_m"])?;
-    for p in &m.tool {
-        for c in p.iter() {
-            w.number(*c)?;
-        }
-        w.end_row()?;
-        bar.inc(1);
-    }
-    outputs.add(w.close()?);
+    let poses = args.sigma_deg.is_some();
+    synth::write(&args.out_dir, leg, &plan.home, &m, poses, &bar)?;
     bar.finish_and_clear();
-    let mut w = TableWriter::create(Some(&path("home")))?;
-    let header: Vec<String> = leg
-        .joints
-        .iter()
-        .map(|j| match j.kind {
-            JointKind::Revolute => format!("{}_deg", j.name),
-            JointKind::Prismatic => format!("{}_m", j.name),
-        })
-        .collect();
-    w.header(&header)?;
-    for (h, j) in plan.home.iter().zip(&leg.joints) {
-        w.number(match j.kind {
-            JointKind::Revolute => units::to_deg(*h),
-            JointKind::Prismatic => *h,
-        })?;
-    }
-    w.end_row()?;
-    outputs.add(w.close()?);
-    outputs.commit()?;
     Ok(())
-}
-
-fn parse_list(s: &str, flag: &str) -> Result<Vec<f64>> {
-    number_list(s).map_err(|x| usage(format!("{flag}: '{x}' is not a finite number")))
 }

@@ -5,12 +5,14 @@ use anyhow::Result;
 use clap::Parser;
 use serde_json::Value;
 use tarantula::cli::{constraints_apply, name_list, usage};
-use tarantula::error::{Error, Location};
 use tarantula::fk::Frame;
-use tarantula::identify::{self, Axis, ToolPoint, assemble};
-use tarantula::io::{Outputs, json_output, read_json, write_json};
+use tarantula::identify::{self, assemble};
+use tarantula::io::{Outputs, json_output, write_json};
 use tarantula::joint_table::home::HomeJoints;
-use tarantula::model::{self, Leg, Model};
+use tarantula::model::Model;
+
+mod refine;
+use refine::{refine_leg, refine_options};
 
 /// DH parameters from the fitted axes of one leg (files from `fit-joint`, in joint order),
 /// written as a `tarantula-leg/1` document that `fk --model` loads.
@@ -130,31 +132,15 @@ fn run_leg(args: &Args, nominal: Option<&Model>) -> Result<()> {
     if args.report.is_some() || !args.trunk.is_empty() {
         return Err(usage("--report and --trunk apply with --model"));
     }
-    let documents = args
-        .inputs
-        .iter()
-        .map(|f| read_json::<Value>(Some(f)).map_err(anyhow::Error::from))
-        .collect::<Result<Vec<_>>>()?;
-    let axes = args
-        .inputs
-        .iter()
-        .zip(&documents)
-        .map(|(f, d)| assemble::axis_of(f, d.clone()))
-        .collect::<tarantula::Result<Vec<_>>>()?;
+    let (documents, axes) = assemble::read_axes(&args.inputs)?;
     let n = axes.len();
     let kinds: Vec<_> = axes.iter().map(|a| a.kind).collect();
     // The joint names: --names, else the nominal leg's, else a home table's columns in order.
     let nominal_leg = nominal
         .map(|nom| assemble::nominal_leg(nom, args.nominal_leg.as_deref(), &args.name))
         .transpose()?;
-    let (leg_name, known) = match (&args.names, nominal_leg) {
-        (Some(s), _) => (args.name.as_str(), Some(name_list(s))),
-        (None, Some(l)) if l.joints.len() == n => (
-            l.name.as_str(),
-            Some(l.joints.iter().map(|j| j.name.clone()).collect()),
-        ),
-        _ => (args.name.as_str(), None),
-    };
+    let names = args.names.as_deref().map(name_list);
+    let (leg_name, known) = assemble::known_names(&args.name, names, nominal_leg, n);
     if let Some(names) = known.as_ref().filter(|k| k.len() != n) {
         return Err(usage(format!(
             "{} joint names for {n} axis files",
@@ -176,14 +162,7 @@ fn run_leg(args: &Args, nominal: Option<&Model>) -> Result<()> {
     let names = known
         .or(home_names)
         .unwrap_or_else(|| (1..=n).map(|i| format!("q{i}")).collect());
-    let tool = match &args.tool {
-        Some(path) => ToolPoint::from_samples(&assemble::read_point_table(path)?.points)
-            .map_err(|e| Error::input(Location::file(path), e.to_string()))?,
-        None => ToolPoint {
-            point: axes[n - 1].point,
-            sigma: axes[n - 1].position_sigma,
-        },
-    };
+    let tool = assemble::tool_point(args.tool.as_deref(), &axes)?;
     let options = refine_options(args)?;
     let mut id = identify::identify_leg(&args.name, &names, &axes, &tool, &home)?;
     let refinement = if args.refine.is_empty() {
@@ -193,15 +172,7 @@ fn run_leg(args: &Args, nominal: Option<&Model>) -> Result<()> {
         id = identify::identify_refined(&args.name, &names, &axes, &tool, &home, &r.leg)?;
         Some(r)
     };
-    let frame = match &args.base {
-        Some(path) => {
-            let name = tarantula::io::display_name(Some(path), "<stdin>");
-            let t = model::parse_pose(&name, "", read_json(Some(path))?)?;
-            id.leg.set_base(t.inverse() * id.leg.base());
-            Frame::Trunk
-        }
-        None => Frame::Leg,
-    };
+    let frame = assemble::rebase(&mut id.leg, args.base.as_deref())?;
     let checks: Vec<Value> = (args.inputs.iter().zip(&names).zip(&documents))
         .map(|((f, j), d)| identify::axis_checks(f, j, d))
         .collect();
@@ -235,11 +206,7 @@ fn run_model(args: &Args, nominal: Option<&Model>) -> Result<()> {
             args.inputs.len()
         )));
     }
-    let mut documents = Vec::new();
-    for path in &args.inputs {
-        let name = tarantula::io::display_name(Some(path), "<stdin>");
-        documents.push((name, read_json(Some(path))?));
-    }
+    let documents = assemble::read_documents(&args.inputs)?;
     let trunk = (!args.trunk.is_empty())
         .then(|| assemble::trunk_from_files(&args.trunk))
         .transpose()?;
@@ -272,65 +239,4 @@ fn wheel_diff(
     Ok(assemble::wheel_diff(
         nominal, identified, frame, &rows, out,
     )?)
-}
-
-/// Reads the sweep tables of --refine, the rows fit-joint rejected (from the axis files) and
-/// the tool samples, and refines the geometric leg on them; prints the outliers and the
-/// failed checks.
-fn refine_leg(
-    args: &Args,
-    axes: &[Axis],
-    leg: &Leg,
-    home: &[f64],
-    options: &identify::RefineOptions,
-) -> Result<identify::Refinement> {
-    if args.refine.len() != axes.len() {
-        return Err(usage(format!(
-            "--refine takes one sweep table per axis file: {} for {} axes",
-            args.refine.len(),
-            axes.len()
-        )));
-    }
-    let inputs = assemble::read_sweep_inputs(&args.refine, &args.inputs)?;
-    let tool = match &args.tool {
-        Some(path) => assemble::read_point_table(path)?,
-        None => Default::default(),
-    };
-    let r = identify::refine_sweeps(leg, axes, home, &inputs, &tool, options)?;
-    if let Some(line) = r.outlier_summary() {
-        eprintln!("tarantula: {line}");
-    }
-    for w in r.warnings() {
-        eprintln!("tarantula: warning: {w}");
-    }
-    Ok(r)
-}
-
-/// The refinement's options from --keep-outliers and the stated noise levels (which apply
-/// with --refine only).
-fn refine_options(args: &Args) -> Result<identify::RefineOptions> {
-    if args.refine.is_empty()
-        && (args.keep_outliers
-            || args.noise_sigma_m.is_some()
-            || args.orientation_noise_sigma_deg.is_some())
-    {
-        return Err(usage(
-            "--keep-outliers, --noise-sigma-m and --orientation-noise-sigma-deg apply with --refine",
-        ));
-    }
-    let positive = |v: Option<f64>, flag: &str| match v {
-        Some(x) if !(x.is_finite() && x > 0.0) => Err(usage(format!(
-            "--{flag} must be a positive number, found {x}"
-        ))),
-        _ => Ok(v),
-    };
-    Ok(identify::RefineOptions {
-        reject: !args.keep_outliers,
-        noise_m: positive(args.noise_sigma_m, "noise-sigma-m")?,
-        rotation_noise_rad: positive(
-            args.orientation_noise_sigma_deg,
-            "orientation-noise-sigma-deg",
-        )?
-        .map(f64::to_radians),
-    })
 }

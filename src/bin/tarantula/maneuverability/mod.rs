@@ -4,13 +4,14 @@
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
-use tarantula::cli::{ConstraintArgs, ModelArg, numbers, numbers_exactly, usage};
+use tarantula::cli::{ConstraintArgs, ModelArg, numbers_exactly, usage};
 use tarantula::io::{TableReader, TableWriter, write_json};
-use tarantula::model::Model;
 use tarantula::units::deg;
-use tarantula::wheels::config::{self, Settings};
-use tarantula::wheels::table::{self as tables, Steer};
-use tarantula::wheels::{Base, Pose, constraints, report};
+use tarantula::wheels::table::{self as tables, Steer, Steering};
+use tarantula::wheels::{Pose, constraints, report};
+
+mod config;
+use config::{ConfigArgs, Setup, per_wheel};
 
 /// Wheel kinematics of the four-wheel-steer base of a leg configuration.
 #[derive(Parser)]
@@ -31,35 +32,6 @@ enum Sub {
     Odometry(OdometryArgs),
     /// Joint table -> per row: wheel polar positions, steering angles, ranks and ICR.
     Sweep(SweepArgs),
-}
-
-/// The leg configuration: flags (with the model's constraints), or one row of a joint table.
-#[derive(clap::Args)]
-struct ConfigArgs {
-    #[command(flatten)]
-    model: ModelArg,
-    /// Proximal joint angle theta1 (deg) of every leg it is independent for (Eq. 4 sets the
-    /// rest; default 0).
-    #[arg(long, allow_negative_numbers = true)]
-    theta1_deg: Option<f64>,
-    /// Prismatic stroke b2 (m) of every leg (default 0).
-    #[arg(long, allow_negative_numbers = true)]
-    b2_m: Option<f64>,
-    /// Any joint by name and unit, e.g. `leg2.b2_mm=300` (repeatable).
-    #[arg(long = "joint", value_name = "LEG.JOINT_UNIT=VALUE")]
-    joints: Vec<String>,
-    #[command(flatten)]
-    constraints: ConstraintArgs,
-    /// Take the configuration from a joint table instead (every independent joint as a column;
-    /// default: the flags above).
-    #[arg(long, conflicts_with_all = ["theta1_deg", "b2_m", "joints"])]
-    config: Option<String>,
-    /// Data row of --config to use (1 = first row after the header).
-    #[arg(long, default_value_t = 1, requires = "config", value_parser = clap::value_parser!(u64).range(1..))]
-    row: u64,
-    /// No progress bar.
-    #[arg(long, short)]
-    quiet: bool,
 }
 
 #[derive(clap::Args)]
@@ -160,74 +132,6 @@ pub fn run(args: Args) -> Result<()> {
     }
 }
 
-/// A loaded model, its configuration and base.
-struct Setup {
-    model: Model,
-    q: Vec<f64>,
-    psi: f64,
-    base: Base,
-}
-
-impl Setup {
-    fn load(c: &ConfigArgs) -> Result<Setup> {
-        let constrained = c.constraints.apply(true);
-        check_psi(c.constraints.psi_deg, constrained)?;
-        let model = c.model.load()?;
-        let psi = deg(c.constraints.psi_deg);
-        let q = match &c.config {
-            Some(path) => config::from_table(&model, path, c.row, constrained, psi)?,
-            None => config::resolve(
-                &model,
-                &Settings {
-                    theta1: c.theta1_deg.map(deg),
-                    b2: c.b2_m,
-                    psi,
-                    joints: c.joints.clone(),
-                    constrained,
-                },
-            )?,
-        };
-        let base =
-            Base::from_model(&model, &q).map_err(|e| tables::name_model(e, &c.model.model))?;
-        Ok(Setup {
-            model,
-            q,
-            psi,
-            base,
-        })
-    }
-}
-
-/// Refuses a pavement inclination: at psi != 0 the legs tilt the steering axes away from the
-/// trunk's vertical, and the planar wheel model (steering about vertical axes, wheels rolling
-/// in the trunk plane) would give headings and cross-slope speeds off by up to a degree or so
-/// and a factor cos psi, without a word.
-fn check_psi(psi_deg: f64, constrained: bool) -> Result<()> {
-    if !constrained && psi_deg != 0.0 {
-        return Err(usage(
-            "--psi-deg applies to the ground constraint: drop --unconstrained",
-        ));
-    }
-    if psi_deg != 0.0 {
-        return Err(usage(format!(
-            "--psi-deg {psi_deg}: the wheel model is planar (vertical steering axes), which they are only at psi 0; on sloped pavements it would misstate headings and speeds"
-        )));
-    }
-    Ok(())
-}
-
-/// A value per wheel: one value for all `n` wheels, or `n` comma-separated ones.
-fn per_wheel(text: &str, n: usize, flag: &str) -> Result<Vec<f64>> {
-    let v = numbers(text, flag)?;
-    match v.len() {
-        1 => Ok(vec![v[0]; n]),
-        k if k == n => Ok(v),
-        k => Err(usage(format!(
-            "{flag}: {k} values for {n} wheels: give one value for all or one per wheel"
-        ))),
-    }
-}
-
 fn check_rank_tol(rank_tol: f64) -> Result<()> {
     if rank_tol > 0.0 && rank_tol < 1.0 {
         Ok(())
@@ -244,20 +148,19 @@ fn analyze(a: AnalyzeArgs) -> Result<()> {
     let per_wheel_deg = |t: &str, flag: &str| -> Result<Vec<f64>> {
         Ok(per_wheel(t, n, flag)?.into_iter().map(deg).collect())
     };
-    let headings = if let Some(t) = &a.heading_deg {
-        per_wheel_deg(t, "--heading-deg")?
+    let steering = if let Some(t) = &a.heading_deg {
+        Steering::Headings(per_wheel_deg(t, "--heading-deg")?)
     } else if let Some(t) = &a.beta_deg {
-        tables::headings_from_betas(&s.base, &per_wheel_deg(t, "--beta-deg")?)
+        Steering::Betas(per_wheel_deg(t, "--beta-deg")?)
     } else if let Some(t) = &a.icr_m {
-        let icr = numbers_exactly::<2>(t, "--icr-m", "x,y")?;
-        tables::headings_from_icr(&s.base, icr, &current)
+        Steering::Icr(numbers_exactly::<2>(t, "--icr-m", "x,y")?)
     } else {
-        let q = match &a.steer_deg {
-            Some(t) => per_wheel_deg(t, "--steer-deg")?,
-            None => current.clone(),
-        };
-        tables::headings_from_joints(&s.base, &q)
+        match &a.steer_deg {
+            Some(t) => Steering::Joints(per_wheel_deg(t, "--steer-deg")?),
+            None => Steering::Joints(current.clone()),
+        }
     };
+    let headings = tables::headings(&s.base, &steering, &current);
     let beta = constraints::betas_from_headings(&s.base, &headings);
     let analysis = constraints::analyze(&s.base, &beta, a.rank_tol);
     let joints = tables::joints_for_headings(&s.base, &headings, &current);
@@ -317,8 +220,7 @@ fn odometry(a: OdometryArgs) -> Result<()> {
 
 fn sweep(a: SweepArgs) -> Result<()> {
     check_rank_tol(a.rank_tol)?;
-    let constrained = a.constraints.apply(true);
-    check_psi(a.constraints.psi_deg, constrained)?;
+    let constrained = a.constraints.planar(true)?;
     let model = a.model.load()?;
     let mut table = TableReader::open(a.input.as_deref())?;
     table.show_progress(a.quiet, "sweep");
