@@ -5,7 +5,7 @@
 
 use super::{
     Axis, Identified, Rectangle, Refinement, SweepInput, ToolPoint, axis_rejected_lines,
-    differences_json, fit_rectangle, limit_sweep,
+    differences_json, fit_rectangle,
 };
 use crate::error::{Error, Location, Result};
 use crate::fit::{SweepTable, read_sweep};
@@ -435,5 +435,29 @@ pub fn read_documents(paths: &[String]) -> Result<Vec<(String, Value)>> {
     paths
         .iter()
         .map(|p| Ok((display_name(Some(p), "<stdin>"), read_json(Some(p))?)))
+        .collect()
+}
+
+/// A trajectory through a model's joint space: `steps + 1` rows (global joint order) moving
+/// every independent joint linearly from its lower to its upper limit (0 when unbounded),
+/// the constraints filling the coupled ones (psi = 0).
+pub fn limit_sweep(model: &crate::model::Model, steps: usize) -> Vec<Vec<f64>> {
+    let n = model.joint_count();
+    (0..=steps)
+        .map(|k| {
+            let s = k as f64 / steps.max(1) as f64;
+            let mut q: Vec<f64> = (0..n)
+                .map(|j| {
+                    let jt = model.joint(j);
+                    if jt.min.is_finite() && jt.max.is_finite() {
+                        jt.min + s * (jt.max - jt.min)
+                    } else {
+                        0.0
+                    }
+                })
+                .collect();
+            model.apply_constraints(&mut q, 0.0);
+            q
+        })
         .collect()
 }
