@@ -195,30 +195,6 @@ pub(super) fn fit_poses_with(
     Ok(fit)
 }
 
-/// The sample indices in the order of `values` (input order without them).
-pub(super) fn order_of(n: usize, values: Option<&[f64]>) -> Vec<usize> {
-    let mut order: Vec<usize> = (0..n).collect();
-    if let Some(v) = values {
-        order.sort_by(|&a, &b| v[a].total_cmp(&v[b]));
-    }
-    order
-}
-
-/// Angles unwrapped along `order` (each within half a turn of the one before), in sample order.
-pub(crate) fn unwrap_in_order(angles: &[f64], order: &[usize]) -> Vec<f64> {
-    let mut out = angles.to_vec();
-    let mut prev: Option<f64> = None;
-    for &i in order {
-        let a = match prev {
-            None => angles[i],
-            Some(p) => p + crate::units::wrap_pi(angles[i] - p),
-        };
-        out[i] = a;
-        prev = Some(a);
-    }
-    out
-}
-
 /// The revolute pose fit of every sample, or with `robust` of the samples whose position and
 /// orientation both agree with the fit (see [`robust::pose_inliers`]); the used indices.
 pub(super) fn fit_revolute_poses(
@@ -332,17 +308,4 @@ pub(super) fn span_of(x: &[f64]) -> f64 {
             (l.min(a), h.max(a))
         });
     (hi - lo).max(0.0)
-}
-
-/// Each point's angle about the fitted axis (right-handed about its direction), not unwrapped.
-pub(super) fn position_angles(fit: &AxisFit, points: &[Vector3<f64>]) -> Vec<f64> {
-    let u = any_perpendicular(&fit.direction);
-    let w = fit.direction.cross(&u);
-    points
-        .iter()
-        .map(|p| {
-            let d = p - fit.point;
-            d.dot(&w).atan2(d.dot(&u))
-        })
-        .collect()
 }

@@ -1,5 +1,6 @@
 //! The axis of points alone: a circle's (revolute) or a line's (prismatic), its residuals,
-//! uncertainties and sign (the right-hand rule for increasing joint values).
+//! uncertainties and sign (the right-hand rule for increasing joint values), and the points'
+//! order and angles about it.
 
 use super::*;
 
@@ -175,4 +176,41 @@ pub(super) fn orient(fit: &mut AxisFit, points: &[Vector3<f64>], values: Option<
         JointKind::Revolute => (hi - lo).min(std::f64::consts::TAU),
         JointKind::Prismatic => hi - lo,
     };
+}
+
+/// The sample indices in the order of `values` (input order without them).
+pub(super) fn order_of(n: usize, values: Option<&[f64]>) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..n).collect();
+    if let Some(v) = values {
+        order.sort_by(|&a, &b| v[a].total_cmp(&v[b]));
+    }
+    order
+}
+
+/// Angles unwrapped along `order` (each within half a turn of the one before), in sample order.
+pub(crate) fn unwrap_in_order(angles: &[f64], order: &[usize]) -> Vec<f64> {
+    let mut out = angles.to_vec();
+    let mut prev: Option<f64> = None;
+    for &i in order {
+        let a = match prev {
+            None => angles[i],
+            Some(p) => p + crate::units::wrap_pi(angles[i] - p),
+        };
+        out[i] = a;
+        prev = Some(a);
+    }
+    out
+}
+
+/// Each point's angle about the fitted axis (right-handed about its direction), not unwrapped.
+pub(super) fn position_angles(fit: &AxisFit, points: &[Vector3<f64>]) -> Vec<f64> {
+    let u = any_perpendicular(&fit.direction);
+    let w = fit.direction.cross(&u);
+    points
+        .iter()
+        .map(|p| {
+            let d = p - fit.point;
+            d.dot(&w).atan2(d.dot(&u))
+        })
+        .collect()
 }
