@@ -26,8 +26,9 @@ pub mod stance;
 pub mod synth;
 pub mod trajectory;
 pub mod units;
-pub mod urdf;
 pub mod wheels;
 pub mod workspace;
 
 pub use error::{Error, Result};
+/// URDF in and out, a form of the model: [`model::urdf`].
+pub use model::urdf;

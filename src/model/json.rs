@@ -10,34 +10,6 @@ use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
 use serde_json::{Value, json};
 
 impl Model {
-    /// Loads and validates a model (or leg) document, or a URDF robot, from a file (`-` =
-    /// stdin).
-    pub fn load(path: &str) -> Result<Self> {
-        Ok(Self::load_with_notes(path, &[])?.0)
-    }
-
-    /// [`Model::load`], the legs of a URDF robot ending at `tool_links` (every leaf link when
-    /// empty; a JSON model takes none), with what the URDF reader left out (nothing for JSON).
-    /// A file is URDF when its name ends in `.urdf` or its text starts with `<`.
-    pub fn load_with_notes(path: &str, tool_links: &[String]) -> Result<(Self, Vec<String>)> {
-        let name = crate::io::display_name(Some(path), "<stdin>");
-        let mut text = String::new();
-        std::io::Read::read_to_string(&mut crate::io::open_input(Some(path))?, &mut text)
-            .map_err(|e| Error::io(name.clone(), e))?;
-        if path.to_ascii_lowercase().ends_with(".urdf") || text.trim_start().starts_with('<') {
-            let urdf = crate::urdf::read(&name, &text, tool_links)?;
-            return Ok((urdf.model, urdf.notes));
-        }
-        if !tool_links.is_empty() {
-            return Err(Error::input(
-                Location::file(name),
-                "tool links end the legs of a URDF robot: this model is JSON",
-            ));
-        }
-        let value: Value = crate::io::parse_json(&name, &text)?;
-        Ok((Self::from_json(&name, value)?, vec![]))
-    }
-
     /// Reads a model from a parsed JSON document; `file` names it in messages.
     pub fn from_json(file: &str, value: Value) -> Result<Self> {
         let mut f = Fields::new(file, "", value)?;
