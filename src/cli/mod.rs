@@ -7,6 +7,7 @@ use std::process::ExitCode;
 
 pub mod examples;
 pub mod spec;
+pub mod track_path;
 
 /// A usage error (bad flags or a bad combination of them): exit status 2.
 #[derive(Debug)]
@@ -143,7 +144,15 @@ impl ConstraintArgs {
 /// (`--icr-m -1.5,0`) without `=` (see [`join_negative_values`]).
 pub fn parse_command<T: clap::FromArgMatches>(cmd: clap::Command) -> Result<T, ExitCode> {
     spec::print_if_asked(&cmd);
-    let args = join_negative_values(std::env::args_os().collect());
+    parse_args(cmd, std::env::args_os().collect())
+}
+
+/// [`parse_command`] of the words `args` (the program's name first) instead of the process's.
+pub fn parse_args<T: clap::FromArgMatches>(
+    cmd: clap::Command,
+    args: Vec<std::ffi::OsString>,
+) -> Result<T, ExitCode> {
+    let args = join_negative_values(args);
     let path = command_path(&cmd, &args);
     cmd.try_get_matches_from(args)
         .and_then(|m| T::from_arg_matches(&m))

@@ -19,7 +19,7 @@ pub use evaluate::{Compared, Evaluation, REFERENCE_FORMAT, Reference, evaluate};
 pub use read::read_table;
 pub use report::{
     AngleReport, EvaluationReport, LengthReport, Report, SEGMENT_COLUMNS, SegmentReport,
-    TurnReport, report, write_samples, write_segments,
+    TurnReport, report, summary, write_samples, write_segments,
 };
 pub use segment::analyse;
 

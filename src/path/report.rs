@@ -323,3 +323,53 @@ fn rms(errors: impl Iterator<Item = f64>) -> Option<f64> {
     let (n, s) = errors.fold((0usize, 0.0), |(n, s), e| (n + 1, s + e * e));
     (n > 0).then(|| (s / n as f64).sqrt())
 }
+
+/// The report's figures on one line: `2 segments, 4.0000 and 0.9996 m (errors +0.02 and
+/// -0.38 mm), turn 90.014 deg (error +0.014 deg), RMS from the lines 2.6 and 2.4 mm`.
+pub fn summary(analysis: &Analysis, evaluation: Option<&Evaluation>) -> String {
+    let segments = &analysis.segments;
+    let mut s = format!(
+        "{} segment{}, {} m",
+        segments.len(),
+        plural(segments.len()),
+        and_list(segments.iter().map(|g| format!("{:.4}", g.length())))
+    );
+    if let Some(e) = evaluation.filter(|e| !e.lengths.is_empty()) {
+        let errors = and_list(e.lengths.iter().map(|c| signed(1e3 * c.error(), 2)));
+        s += &format!(" (error{} {errors} mm)", plural(e.lengths.len()));
+    }
+    let turns: Vec<_> = analysis.turns.iter().chain(&analysis.closing).collect();
+    if !turns.is_empty() {
+        let angles = and_list(turns.iter().map(|t| format!("{:.3}", to_deg(t.angle))));
+        s += &format!(", turn{} {angles} deg", plural(turns.len()));
+        if let Some(e) = evaluation.filter(|e| !e.angles.is_empty()) {
+            let errors = and_list(e.angles.iter().map(|(_, c)| signed(to_deg(c.error()), 3)));
+            s += &format!(" (error{} {errors} deg)", plural(e.angles.len()));
+        }
+    }
+    let rms = and_list(segments.iter().map(|g| format!("{:.1}", 1e3 * g.rms)));
+    s += &format!(", RMS from the line{} {rms} mm", plural(segments.len()));
+    if analysis.unassigned > 0 {
+        s += &format!(", {} samples in no segment", analysis.unassigned);
+    }
+    s
+}
+
+/// `v` with its sign and `decimals` digits; one that rounds to zero is `+0.00`, never `-0.00`.
+fn signed(v: f64, decimals: usize) -> String {
+    let scale = 10f64.powi(decimals as i32);
+    format!("{:+.decimals$}", (v * scale).round() / scale + 0.0)
+}
+
+fn plural(n: usize) -> &'static str {
+    if n == 1 { "" } else { "s" }
+}
+
+/// `a`, `a and b`, `a, b and c`.
+fn and_list(items: impl Iterator<Item = String>) -> String {
+    let items: Vec<String> = items.collect();
+    match items.split_last() {
+        Some((last, rest)) if !rest.is_empty() => format!("{} and {last}", rest.join(", ")),
+        _ => items.concat(),
+    }
+}

@@ -130,3 +130,42 @@ fn track_runs_the_program_beside_it_with_every_argument() {
         // a negative value is joined to its option, as `tarantula-track` reads it
         .stdout("poses|a b.avi|--fps=-1|");
 }
+
+#[test]
+fn track_path_runs_without_the_opencv_program() {
+    // `track path` needs only the library: neither beside nor on the PATH, and a stand-in
+    // that would answer for it beside the one it forwards to, is not run.
+    let (a, empty) = (folder(), folder());
+    let exe = tarantula_in(a.path());
+    let table = a.path().join("line.csv");
+    std::fs::write(&table, "t_s,x_m,y_m\n0,0,0\n1,1,0\n2,2,0\n").unwrap();
+    let out = Command::new(&exe)
+        .args(["track", "path", "-q"])
+        .arg(&table)
+        .env("PATH", std::env::join_paths([empty.path()]).unwrap())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(report["format"], "tarantula-path-report/1");
+    assert!((report["total_distance_m"].as_f64().unwrap() - 2.0).abs() < 1e-9);
+    stub_in(a.path(), "beside", true);
+    let out = Command::new(&exe)
+        .args(["track", "path", "--help"])
+        .output()
+        .unwrap();
+    let help = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success() && help.contains("--reference-angles-deg"),
+        "{help}"
+    );
+    // the other subcommands still go to it
+    assert_eq!(
+        String::from_utf8_lossy(&track(&exe, &[empty.path()]).stdout),
+        "beside: poses --help\n"
+    );
+}

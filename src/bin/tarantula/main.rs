@@ -92,6 +92,10 @@ enum Command {
 fn main() -> ExitCode {
     // `tarantula help track [SUBCOMMAND]` is `tarantula-track`'s help
     let args: Vec<std::ffi::OsString> = std::env::args_os().collect();
+    // `tarantula track path` needs no OpenCV: run here, not by `tarantula-track`
+    if args.len() >= 3 && args[1] == "track" && args[2] == "path" {
+        return tarantula::cli::track_path::run_track(args[1..].to_vec());
+    }
     if args.len() >= 3 && args[1] == "help" && args[2] == "track" {
         let mut rest = vec![std::ffi::OsString::from("help")];
         rest.extend(args[3..].iter().cloned());

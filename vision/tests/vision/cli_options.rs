@@ -194,7 +194,7 @@ projection_matrix:\n  rows: 3\n  cols: 4\n  data: [628.158, 0, 324.099, 0, 0, 62
 }
 
 #[test]
-fn a_map_or_reference_with_a_key_twice_is_refused() {
+fn a_map_with_a_key_twice_is_refused() {
     let dir = tempfile::tempdir().unwrap();
     let map = photo_map(dir.path());
     let text = std::fs::read_to_string(&map).unwrap();
@@ -206,18 +206,6 @@ fn a_map_or_reference_with_a_key_twice_is_refused() {
         1,
     );
     assert!(err.contains("duplicate key 'dictionary'"), "{err}");
-    let reference = dir.path().join("reference.json");
-    std::fs::write(
-        &reference,
-        r#"{"format": "tarantula-path-reference/1", "lengths_m": [1], "lengths_m": [2]}"#,
-    )
-    .unwrap();
-    let err = fails(
-        track(&["path", "--reference", s(&reference)])
-            .write_stdin("t_s,x_m,y_m\n0,0,0\n1,1,0\n2,2,0\n"),
-        1,
-    );
-    assert!(err.contains("duplicate key 'lengths_m'"), "{err}");
 }
 
 #[test]

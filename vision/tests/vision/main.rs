@@ -8,7 +8,6 @@ mod support;
 mod camera_calibration;
 mod cli_messages;
 mod cli_options;
-mod cli_path;
 mod cli_poses;
 mod cli_summary;
 mod cli_track;

@@ -7,7 +7,6 @@ mod calibrate;
 mod detect;
 mod map;
 mod markers;
-mod path;
 mod poses;
 mod render;
 
@@ -41,7 +40,7 @@ enum Command {
     /// Camera pose in the map frame for every frame of a video or image sequence.
     Poses(poses::Args),
     /// Split a tracked path into straight segments: lengths, turn angles, straightness.
-    Path(path::Args),
+    Path(tarantula::cli::track_path::Args),
     /// Render synthetic camera images of a marker map from a pose table (with the truth).
     Render(render::Args),
 }
@@ -143,7 +142,7 @@ fn run(args: Args) -> Result<()> {
         Command::Detect(a) => detect::run(a),
         Command::Map(a) => map::run(a),
         Command::Poses(a) => poses::run(a),
-        Command::Path(a) => path::run(a),
+        Command::Path(a) => tarantula::cli::track_path::run(a),
         Command::Render(a) => render::run(a),
     }
 }

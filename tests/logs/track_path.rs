@@ -1,8 +1,18 @@
-//! `tarantula track path` on files: happy paths and bad input.
+//! `tarantula track path`, which the `tarantula` program runs itself: reports, segment and
+//! sample tables on an L path, a reference document, odometry from stdin, the summary line
+//! against closed-form geometry, and bad input and usage.
 
-use crate::support::track;
+use crate::support::bin;
+use assert_cmd::Command;
 use predicates::prelude::*;
 use std::path::Path;
+
+/// `tarantula track ARGS`.
+fn track(args: &[&str]) -> Command {
+    let mut c = bin();
+    c.arg("track").args(args);
+    c
+}
 
 /// An L path, 4 m forward then 1 m to the right, sampled every 0.1 m, with `status` rows.
 fn l_table(dir: &Path) -> std::path::PathBuf {
@@ -193,4 +203,110 @@ fn bad_usage_exits_2() {
         .write_stdin("t_s,x_m,y_m\n0,0,0\n1,1,0\n")
         .assert()
         .code(2);
+}
+
+/// Runs, expects success, returns stderr.
+fn stderr_of(cmd: &mut Command) -> String {
+    let out = cmd.output().unwrap();
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(out.status.success(), "{err}");
+    err
+}
+
+/// A path through `corners` sampled every 0.1 m, as `t_s,x_m,y_m`.
+fn polyline(dir: &Path, corners: &[(f64, f64)]) -> std::path::PathBuf {
+    let mut text = String::from("t_s,x_m,y_m\n");
+    let mut k = 0;
+    for w in corners.windows(2) {
+        let ((x0, y0), (x1, y1)) = (w[0], w[1]);
+        let n = (10.0 * ((x1 - x0).hypot(y1 - y0))).round() as usize;
+        let start = if k == 0 { 0 } else { 1 };
+        for i in start..=n {
+            let a = i as f64 / n as f64;
+            text += &format!(
+                "{},{},{}\n",
+                0.1 * k as f64,
+                x0 + a * (x1 - x0),
+                y0 + a * (y1 - y0)
+            );
+            k += 1;
+        }
+    }
+    let f = dir.join("path.csv");
+    std::fs::write(&f, text).unwrap();
+    f
+}
+
+#[test]
+fn path_summary_gives_lengths_turns_and_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    // the Fig. 16 run: 4 m forward, a right-angle turn, 1 m
+    let l = polyline(dir.path(), &[(0.0, 0.0), (0.0, 4.0), (1.0, 4.0)]);
+    let err = stderr_of(
+        track(&[
+            "path",
+            l.to_str().unwrap(),
+            "-o",
+            dir.path().join("l.json").to_str().unwrap(),
+        ])
+        .args(["--reference-m", "4,1", "--reference-angles-deg", "90"]),
+    );
+    assert_eq!(
+        err,
+        "tarantula: 2 segments, 4.0000 and 1.0000 m (errors +0.00 and +0.00 mm), turn 90.000 deg \
+         (error +0.000 deg), RMS from the lines 0.0 and 0.0 mm\n"
+    );
+    // a U: 2 m up, 1 m right, 1.5 m down; the closing turn is 180 deg; references off by
+    // +10 mm, -20 mm, +0 mm and -1, +2 deg
+    let u = polyline(
+        dir.path(),
+        &[(0.0, 0.0), (0.0, 2.0), (1.0, 2.0), (1.0, 0.5)],
+    );
+    let err = stderr_of(
+        track(&[
+            "path",
+            u.to_str().unwrap(),
+            "-o",
+            dir.path().join("u.json").to_str().unwrap(),
+        ])
+        .args([
+            "--reference-m",
+            "1.99,1.02,1.5",
+            "--reference-angles-deg",
+            "91,88",
+        ]),
+    );
+    assert_eq!(
+        err,
+        "tarantula: 3 segments, 2.0000, 1.0000 and 1.5000 m (errors +10.00, -20.00 and +0.00 mm), \
+         turns 90.000, 90.000 and 180.000 deg (errors -1.000 and +2.000 deg), RMS from the lines \
+         0.0, 0.0 and 0.0 mm\n"
+    );
+    // --quiet: nothing
+    let out = track(&[
+        "path",
+        l.to_str().unwrap(),
+        "-q",
+        "-o",
+        dir.path().join("q.json").to_str().unwrap(),
+    ])
+    .output()
+    .unwrap();
+    assert!(out.status.success() && out.stderr.is_empty());
+}
+
+#[test]
+fn a_reference_document_with_a_key_twice_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let reference = dir.path().join("reference.json");
+    std::fs::write(
+        &reference,
+        r#"{"format": "tarantula-path-reference/1", "lengths_m": [1], "lengths_m": [2]}"#,
+    )
+    .unwrap();
+    fails(
+        &["--reference", reference.to_str().unwrap()],
+        "t_s,x_m,y_m\n0,0,0\n1,1,0\n2,2,0\n",
+        "duplicate key 'lengths_m'",
+    );
 }

@@ -1,11 +1,13 @@
 //! `tarantula track path`: pose table -> straight segments, turn angles, Table 3 evaluation.
+//! Both programs run it: `tarantula` itself (it needs no OpenCV), and `tarantula-track`, whose
+//! command tree holds it with the other `track` subcommands.
 
+use super::usage;
+use crate::io::{self, TableReader, TableWriter};
+use crate::path::{self, Reference, Split};
+use crate::units::deg;
 use anyhow::Result;
-use clap::Parser;
-use tarantula::cli::usage;
-use tarantula::io::{self, TableReader, TableWriter};
-use tarantula::path::{self, Reference, Split};
-use tarantula::units::{deg, to_deg};
+use clap::{Parser, Subcommand};
 
 /// Split a tracked path into straight segments and measure it.
 ///
@@ -72,7 +74,7 @@ pub fn run(args: Args) -> Result<()> {
     let reference = match &args.reference {
         Some(file) => {
             let text =
-                std::fs::read_to_string(file).map_err(|e| tarantula::Error::io(file.clone(), e))?;
+                std::fs::read_to_string(file).map_err(|e| crate::Error::io(file.clone(), e))?;
             Some(Reference::parse(file, &text)?)
         }
         None if args.reference_m.is_empty() && args.reference_angles_deg.is_empty() => None,
@@ -104,57 +106,36 @@ pub fn run(args: Args) -> Result<()> {
     let report = path::report(&table, &analysis, evaluation.as_ref());
     io::write_json(args.output.as_deref(), &report)?;
     if !args.quiet {
-        eprintln!("tarantula: {}", summary(&analysis, evaluation.as_ref()));
+        eprintln!(
+            "tarantula: {}",
+            path::summary(&analysis, evaluation.as_ref())
+        );
     }
     Ok(())
 }
 
-/// The report's figures on one line: `2 segments, 4.0000 and 0.9996 m (errors +0.02 and
-/// -0.38 mm), turn 90.014 deg (error +0.014 deg), RMS from the lines 2.6 and 2.4 mm`.
-fn summary(analysis: &path::Analysis, evaluation: Option<&path::Evaluation>) -> String {
-    let segments = &analysis.segments;
-    let mut s = format!(
-        "{} segment{}, {} m",
-        segments.len(),
-        plural(segments.len()),
-        and_list(segments.iter().map(|g| format!("{:.4}", g.length())))
-    );
-    if let Some(e) = evaluation.filter(|e| !e.lengths.is_empty()) {
-        let errors = and_list(e.lengths.iter().map(|c| signed(1e3 * c.error(), 2)));
-        s += &format!(" (error{} {errors} mm)", plural(e.lengths.len()));
-    }
-    let turns: Vec<_> = analysis.turns.iter().chain(&analysis.closing).collect();
-    if !turns.is_empty() {
-        let angles = and_list(turns.iter().map(|t| format!("{:.3}", to_deg(t.angle))));
-        s += &format!(", turn{} {angles} deg", plural(turns.len()));
-        if let Some(e) = evaluation.filter(|e| !e.angles.is_empty()) {
-            let errors = and_list(e.angles.iter().map(|(_, c)| signed(to_deg(c.error()), 3)));
-            s += &format!(" (error{} {errors} deg)", plural(e.angles.len()));
-        }
-    }
-    let rms = and_list(segments.iter().map(|g| format!("{:.1}", 1e3 * g.rms)));
-    s += &format!(", RMS from the line{} {rms} mm", plural(segments.len()));
-    if analysis.unassigned > 0 {
-        s += &format!(", {} samples in no segment", analysis.unassigned);
-    }
-    s
+/// `tarantula track` with `path` alone: the command line of `tarantula track path` when
+/// `tarantula` runs it itself, named and parsed as `tarantula-track` parses it.
+#[derive(Parser)]
+#[command(name = "tarantula track", bin_name = "tarantula track", version)]
+pub struct Track {
+    #[command(subcommand)]
+    command: Only,
 }
 
-/// `v` with its sign and `decimals` digits; one that rounds to zero is `+0.00`, never `-0.00`.
-fn signed(v: f64, decimals: usize) -> String {
-    let scale = 10f64.powi(decimals as i32);
-    format!("{:+.decimals$}", (v * scale).round() / scale + 0.0)
+#[derive(Subcommand)]
+enum Only {
+    /// Split a tracked path into straight segments: lengths, turn angles, straightness.
+    Path(Args),
 }
 
-fn plural(n: usize) -> &'static str {
-    if n == 1 { "" } else { "s" }
-}
-
-/// `a`, `a and b`, `a, b and c`.
-fn and_list(items: impl Iterator<Item = String>) -> String {
-    let items: Vec<String> = items.collect();
-    match items.split_last() {
-        Some((last, rest)) if !rest.is_empty() => format!("{} and {last}", rest.join(", ")),
-        _ => items.concat(),
+/// Runs `tarantula track path ...`: `args` from `track` on.
+pub fn run_track(args: Vec<std::ffi::OsString>) -> std::process::ExitCode {
+    let cmd = super::examples::add_track(super::command::<Track>());
+    match super::parse_args::<Track>(cmd, args) {
+        Ok(Track {
+            command: Only::Path(a),
+        }) => super::exit_code(run(a)),
+        Err(code) => code,
     }
 }
