@@ -3,7 +3,7 @@
 //! into folders of its own and `tarantula-track` is a shell script that names itself.
 #![cfg(unix)]
 
-use crate::support::script;
+use crate::support::{runs, script};
 use assert_cmd::assert::OutputAssertExt;
 use predicates::prelude::PredicateBooleanExt;
 use predicates::str::contains;
@@ -139,18 +139,13 @@ fn track_path_runs_without_the_opencv_program() {
     let exe = tarantula_in(a.path());
     let table = a.path().join("line.csv");
     std::fs::write(&table, "t_s,x_m,y_m\n0,0,0\n1,1,0\n2,2,0\n").unwrap();
-    let out = Command::new(&exe)
-        .args(["track", "path", "-q"])
-        .arg(&table)
-        .env("PATH", std::env::join_paths([empty.path()]).unwrap())
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = runs(
+        assert_cmd::Command::new(&exe)
+            .args(["track", "path", "-q"])
+            .arg(&table)
+            .env("PATH", std::env::join_paths([empty.path()]).unwrap()),
     );
-    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let report: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(report["format"], "tarantula-path-report/1");
     assert!((report["total_distance_m"].as_f64().unwrap() - 2.0).abs() < 1e-9);
     stub_in(a.path(), "beside", true);

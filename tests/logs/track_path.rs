@@ -2,7 +2,7 @@
 //! sample tables on an L path, a reference document, odometry from stdin, the summary line
 //! against closed-form geometry, and bad input and usage.
 
-use crate::support::bin;
+use crate::support::{bin, runs};
 use assert_cmd::Command;
 use predicates::prelude::*;
 use std::path::Path;
@@ -32,8 +32,8 @@ fn l_table(dir: &Path) -> std::path::PathBuf {
     f
 }
 
-fn json(bytes: &[u8]) -> serde_json::Value {
-    serde_json::from_slice(bytes).unwrap()
+fn json(text: &str) -> serde_json::Value {
+    serde_json::from_str(text).unwrap()
 }
 
 #[test]
@@ -42,22 +42,16 @@ fn reports_segments_turn_and_evaluation() {
     let input = l_table(dir.path());
     let segments = dir.path().join("seg.csv");
     let samples = dir.path().join("smp.csv");
-    let out = track(&[])
-        .args(["path"])
-        .arg(&input)
-        .arg("--segments")
-        .arg(&segments)
-        .arg("--samples")
-        .arg(&samples)
-        .args(["--reference-m", "4,1", "--reference-angles-deg", "90"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let r = json(&out.stdout);
+    let r = json(&runs(
+        track(&[])
+            .args(["path"])
+            .arg(&input)
+            .arg("--segments")
+            .arg(&segments)
+            .arg("--samples")
+            .arg(&samples)
+            .args(["--reference-m", "4,1", "--reference-angles-deg", "90"]),
+    ));
     assert_eq!(r["format"], "tarantula-path-report/1");
     assert_eq!(r["skipped_rows"], 1);
     assert_eq!(r["segments"].as_array().unwrap().len(), 2);
@@ -89,18 +83,12 @@ fn splits_at_times_and_reads_a_reference_document() {
         r#"{"format": "tarantula-path-reference/1", "lengths_mm": [4000, 1000], "angles_deg": [90]}"#,
     )
     .unwrap();
-    let out = track(&[])
-        .args(["path", "--split-at-s", "2.025", "--reference"])
-        .arg(&reference)
-        .arg(&input)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let r = json(&out.stdout);
+    let r = json(&runs(
+        track(&[])
+            .args(["path", "--split-at-s", "2.025", "--reference"])
+            .arg(&reference)
+            .arg(&input),
+    ));
     let start = r["segments"][1]["start_t_s"].as_f64().unwrap();
     assert!((start - 2.05).abs() < 1e-12, "{start}");
     let e = r["evaluation"]["angles"][0]["error_deg"].as_f64().unwrap();
@@ -113,17 +101,7 @@ fn accepts_an_odometry_table_from_stdin() {
     for i in 0..=20 {
         text += &format!("{},{},0\n", 0.1 * i as f64, 50 * i);
     }
-    let out = track(&[])
-        .args(["path", "-"])
-        .write_stdin(text)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let r = json(&out.stdout);
+    let r = json(&runs(track(&[]).args(["path", "-"]).write_stdin(text)));
     assert!((r["total_distance_m"].as_f64().unwrap() - 1.0).abs() < 1e-9);
     assert_eq!(r["turns"].as_array().unwrap().len(), 0);
 }
