@@ -7,6 +7,7 @@ use std::process::ExitCode;
 
 pub mod examples;
 pub mod spec;
+pub mod track_path;
 
 /// A usage error (bad flags or a bad combination of them): exit status 2.
 #[derive(Debug)]
@@ -114,6 +115,27 @@ impl ConstraintArgs {
         }
         Ok(constrained)
     }
+
+    /// [`apply`](Self::apply) for the planar wheel model, which refuses any pavement
+    /// inclination: at psi != 0 the legs tilt the steering axes away from the trunk's vertical,
+    /// and a model steering about vertical axes, its wheels rolling in the trunk plane, would
+    /// give headings and cross-slope speeds off by up to a degree or so and a factor cos psi,
+    /// without a word.
+    pub fn planar(&self, default: bool) -> anyhow::Result<bool> {
+        let constrained = self.apply(default);
+        let psi_deg = self.psi_deg;
+        if !constrained && psi_deg != 0.0 {
+            return Err(usage(
+                "--psi-deg applies to the ground constraint: drop --unconstrained",
+            ));
+        }
+        if psi_deg != 0.0 {
+            return Err(usage(format!(
+                "--psi-deg {psi_deg}: the wheel model is planar (vertical steering axes), which they are only at psi 0; on sloped pavements it would misstate headings and speeds"
+            )));
+        }
+        Ok(constrained)
+    }
 }
 
 /// Parses the command line with the command `cmd` of `T` (e.g. [`command`] with examples):
@@ -122,7 +144,15 @@ impl ConstraintArgs {
 /// (`--icr-m -1.5,0`) without `=` (see [`join_negative_values`]).
 pub fn parse_command<T: clap::FromArgMatches>(cmd: clap::Command) -> Result<T, ExitCode> {
     spec::print_if_asked(&cmd);
-    let args = join_negative_values(std::env::args_os().collect());
+    parse_args(cmd, std::env::args_os().collect())
+}
+
+/// [`parse_command`] of the words `args` (the program's name first) instead of the process's.
+pub fn parse_args<T: clap::FromArgMatches>(
+    cmd: clap::Command,
+    args: Vec<std::ffi::OsString>,
+) -> Result<T, ExitCode> {
+    let args = join_negative_values(args);
     let path = command_path(&cmd, &args);
     cmd.try_get_matches_from(args)
         .and_then(|m| T::from_arg_matches(&m))
