@@ -66,6 +66,29 @@ pub fn non_negative(flag: &str, value: f64) -> anyhow::Result<f64> {
     }
 }
 
+/// Whether `x` is a finite number above zero.
+pub fn is_positive(x: f64) -> bool {
+    x > 0.0 && x.is_finite()
+}
+
+/// Whether `x` is a finite number not below zero.
+pub fn is_non_negative(x: f64) -> bool {
+    x >= 0.0 && x.is_finite()
+}
+
+/// `COLSxROWS` (two integers, both at least 2), given to `flag`; a usage error otherwise.
+pub fn grid(spec: &str, flag: &str) -> anyhow::Result<(u32, u32)> {
+    let parsed = spec
+        .split_once(['x', 'X'])
+        .and_then(|(a, b)| Some((a.trim().parse::<u32>().ok()?, b.trim().parse::<u32>().ok()?)))
+        .filter(|&(a, b)| a >= 2 && b >= 2);
+    parsed.ok_or_else(|| {
+        usage(format!(
+            "{flag} '{spec}': expected COLSxROWS, both at least 2"
+        ))
+    })
+}
+
 /// A usage error as an `anyhow::Error`.
 pub fn usage(message: impl Into<String>) -> anyhow::Error {
     anyhow::Error::new(Usage(message.into()))

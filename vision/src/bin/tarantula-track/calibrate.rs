@@ -3,7 +3,7 @@
 use anyhow::Result;
 use clap::Parser;
 use rayon::prelude::*;
-use tarantula::cli::usage;
+use tarantula::cli::{grid, is_positive, usage};
 use tarantula::io::{TableWriter, progress};
 use tarantula_vision::Pool;
 use tarantula_vision::camera::calibrate::{
@@ -60,31 +60,8 @@ pub struct Args {
     quiet: bool,
 }
 
-/// A finite number above zero.
-pub fn positive(x: f64) -> bool {
-    x > 0.0 && x.is_finite()
-}
-
-/// A finite number not below zero.
-pub fn non_negative(x: f64) -> bool {
-    x >= 0.0 && x.is_finite()
-}
-
-/// Parses `AxB` (two positive integers).
-pub fn parse_grid(spec: &str, flag: &str) -> Result<(u32, u32)> {
-    let parsed = spec
-        .split_once(['x', 'X'])
-        .and_then(|(a, b)| Some((a.trim().parse::<u32>().ok()?, b.trim().parse::<u32>().ok()?)))
-        .filter(|&(a, b)| a >= 2 && b >= 2);
-    parsed.ok_or_else(|| {
-        usage(format!(
-            "{flag} '{spec}': expected COLSxROWS, both at least 2"
-        ))
-    })
-}
-
 pub fn run(args: Args) -> Result<()> {
-    if !positive(args.square_mm) || args.step == 0 || !positive(args.reject_px) {
+    if !is_positive(args.square_mm) || args.step == 0 || !is_positive(args.reject_px) {
         return Err(usage(
             "--square-mm, --step and --reject-px must be positive",
         ));
@@ -92,11 +69,11 @@ pub fn run(args: Args) -> Result<()> {
     let square = args.square_mm / 1000.0;
     let board = match (&args.chessboard, &args.charuco) {
         (Some(c), _) => {
-            let (cols, rows) = parse_grid(c, "--chessboard")?;
+            let (cols, rows) = grid(c, "--chessboard")?;
             Board::Chessboard { cols, rows, square }
         }
         (None, Some(c)) => {
-            let (squares_x, squares_y) = parse_grid(c, "--charuco")?;
+            let (squares_x, squares_y) = grid(c, "--charuco")?;
             let marker = args
                 .marker_mm
                 .filter(|&m| m > 0.0 && m < args.square_mm)

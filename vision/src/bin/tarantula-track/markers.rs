@@ -1,9 +1,9 @@
 //! `tarantula track markers`: printable markers and marker sheets.
 
-use super::calibrate::{non_negative, positive};
 use anyhow::Result;
 use clap::Parser;
 use tarantula::cli::usage;
+use tarantula::cli::{is_non_negative, is_positive};
 use tarantula_vision::markers::dictionary::{self, Dictionary};
 use tarantula_vision::markers::sheet::Sheet;
 
@@ -80,10 +80,10 @@ fn parse_ids(spec: &str) -> Result<Vec<u32>> {
 
 pub fn run(args: Args) -> Result<()> {
     let ids = parse_ids(&args.ids)?;
-    if !positive(args.marker_mm)
-        || !non_negative(args.gap_mm)
+    if !is_positive(args.marker_mm)
+        || !is_non_negative(args.gap_mm)
         || args.cols == 0
-        || !positive(args.dpi)
+        || !is_positive(args.dpi)
     {
         return Err(usage(
             "--marker-mm, --cols and --dpi must be positive, --gap-mm not negative",

@@ -3,7 +3,7 @@
 use crate::Corners;
 use anyhow::Result;
 use clap::Parser;
-use tarantula::cli::usage;
+use tarantula::cli::{is_positive, usage};
 use tarantula::io::{TableWriter, pose_headers, progress, read_json};
 use tarantula::log::{nanoseconds, write::McapOut};
 use tarantula_vision::map::marker_map::MarkerMap;
@@ -88,14 +88,10 @@ pub fn run(args: Args) -> Result<()> {
     if args.full_frame_every == 0 {
         return Err(usage("--full-frame-every must be at least 1"));
     }
-    if args.fps.is_some_and(|f| !super::calibrate::positive(f)) {
+    if args.fps.is_some_and(|f| !is_positive(f)) {
         return Err(usage("--fps must be a positive number"));
     }
-    if args
-        .outlier_px
-        .is_some_and(|v| !super::calibrate::positive(v))
-        || !super::calibrate::positive(args.max_rms_px)
-    {
+    if args.outlier_px.is_some_and(|v| !is_positive(v)) || !is_positive(args.max_rms_px) {
         return Err(usage("--outlier-px and --max-rms-px must be positive"));
     }
     let windows = summary::threshold_windows(&args.threshold_px).ok_or_else(|| {

@@ -1,11 +1,11 @@
 //! `tarantula track render`: synthetic camera frames of a marker map or a chessboard.
 
-use super::calibrate::{non_negative, positive};
 use anyhow::Result;
 use clap::Parser;
 use rand::SeedableRng;
 use rayon::prelude::*;
 use tarantula::cli::usage;
+use tarantula::cli::{is_non_negative, is_positive};
 use tarantula::io::{TableWriter, pose_headers, progress};
 use tarantula_vision::camera::Camera;
 use tarantula_vision::map::marker_map::MarkerMap;
@@ -95,12 +95,12 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<()> {
-    if !positive(args.fps)
-        || !non_negative(args.blur_px)
-        || !non_negative(args.noise)
-        || !positive(args.exposure)
-        || !non_negative(args.texture)
-        || !non_negative(args.motion_px)
+    if !is_positive(args.fps)
+        || !is_non_negative(args.blur_px)
+        || !is_non_negative(args.noise)
+        || !is_positive(args.exposure)
+        || !is_non_negative(args.texture)
+        || !is_non_negative(args.motion_px)
         || !args.motion_deg.is_finite()
         || !(args.texture_px >= 0.5 && args.texture_px.is_finite())
     {
@@ -121,8 +121,8 @@ pub fn run(args: Args) -> Result<()> {
             Scene::from_map(&map, dict, args.margin_cells)?
         }
         (None, Some(spec)) => {
-            let (cols, rows) = crate::calibrate::parse_grid(spec, "--chessboard")?;
-            if !positive(args.square_mm) {
+            let (cols, rows) = tarantula::cli::grid(spec, "--chessboard")?;
+            if !is_positive(args.square_mm) {
                 return Err(usage("--square-mm must be positive"));
             }
             Scene {
