@@ -6,8 +6,9 @@ tarantula model (RTB's DHRobot, as scripts/ik_rtb_compare.py builds it).
 For each chain: joint values drawn uniformly within the limits (seeded), their tool poses as
 targets; ik_LM (joint limits on, its defaults: 30 iterations a search, up to 100 searches,
 tolerance 1e-6) from each joint's 0 moved into its limits; then the same poses as a CSV through
-`tarantula ik --solver numeric` pinned to one core (`taskset -c 0` where there is one), the
-whole command timed (reading, solving, writing). The command starts each row from the answer
+`tarantula ik --solver numeric`, the whole command timed (reading, solving, writing). Both on
+one core: this process is pinned to core 0 (where the system allows it), and the command it
+starts with it. The command starts each row from the answer
 of the row before, which for unrelated targets is as far off as any other start. Prints the
 time per solve of each, the successes (RTB) and statuses (tarantula), and the ratio.
 
@@ -17,7 +18,6 @@ import csv
 import io
 import json
 import os
-import shutil
 import subprocess
 import sys
 import tempfile
@@ -56,11 +56,10 @@ def time_tarantula(exe, model, leg, poses):
     for t in poses:
         q = t.UnitQuaternion().vec  # s, v
         w.writerow([*t.t, *q])
-    pin = ["taskset", "-c", "0"] if shutil.which("taskset") else []
     with tempfile.NamedTemporaryFile("w", suffix=".csv", delete=False) as f:
         f.write(out.getvalue())
         path = f.name
-    cmd = pin + [exe, "ik", "-m", model, "--solver", "numeric", "--legs", leg, path]
+    cmd = [exe, "ik", "-m", model, "--solver", "numeric", "--legs", leg, path]
     subprocess.run(cmd + ["-o", os.devnull], check=True, capture_output=True)  # warm the cache
     t0 = time.perf_counter()
     run = subprocess.run(cmd, check=True, capture_output=True, text=True)
@@ -77,6 +76,8 @@ def main():
     exe = sys.argv[1] if len(sys.argv) > 1 else "tarantula"
     solves = int(sys.argv[2]) if len(sys.argv) > 2 else 2000
     warnings.simplefilter("ignore")
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, {0})  # both solvers on one core (inherited by the command)
     ur5_path = os.path.join(ROOT, "tests/data/ik/ur5.urdf")
     ur5 = rtb.Robot.URDF(ur5_path)
     model_path = os.path.join(ROOT, "data/tarantula.json")

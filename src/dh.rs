@@ -482,6 +482,25 @@ impl Affine {
         }
     }
 
+    /// `self = self * T_link(q)` as [`Affine::then_link`], returning the joint's axis as
+    /// [`Joint::axis_from`] gives it from the frame before (the link's origin composed once).
+    #[inline]
+    pub fn then_link_axis(&mut self, joint: &Joint, q: f64) -> (Vector3<f64>, Vector3<f64>) {
+        match &joint.prepared {
+            Prepared::Standard { .. } => {
+                let axis = (self.p, self.r.column(2).into_owned());
+                self.then_link(joint, q);
+                axis
+            }
+            Prepared::Origin { origin, axis } => {
+                self.then(origin);
+                let along = (self.p, self.r * axis.unwrap_or_else(Vector3::z));
+                self.then_motion(joint.kind, axis.as_ref(), q);
+                along
+            }
+        }
+    }
+
     /// `self = self * Trans_z(b) Rot_z(theta) Trans_x(a) Rot_x(alpha)`, theta as (sin, cos).
     #[inline]
     fn then_standard(&mut self, twist: LinkTwist, st: f64, ct: f64, b: f64, a: f64) {

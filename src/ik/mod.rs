@@ -21,7 +21,7 @@ use crate::fk::{self, Frame};
 use crate::model::{Leg, Model};
 use closed_form::{Roll, Rprr};
 use nalgebra::Vector3;
-pub use numeric::{Bounds, Dependent, Goal, Miss};
+pub use numeric::{Bounds, Dependent, Descent, Goal, Miss};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::f64::consts::{PI, TAU};
@@ -441,7 +441,7 @@ impl<'a> LegSolver<'a> {
     /// limits, then random within them): from each, first with the revolute joints free (the
     /// answer then moved by whole turns into the limits, as `ikine_LM` rejects answers outside
     /// them), then with every step held within the limits (preferred to an answer a turn
-    /// away). Every answer's revolute joints take the turn nearest the reference. `unreachable` or `limit` only when no start
+    /// away; the first solve stands for it when it tried only points strictly within them). Every answer's revolute joints take the turn nearest the reference. `unreachable` or `limit` only when no start
     /// reaches the target within the limits; the nearest miss found is then written.
     fn numeric(&self, target: &Target, reference: &[f64], q: &mut [f64]) -> Solution {
         let problem = self.problem(target);
@@ -453,6 +453,7 @@ impl<'a> LegSolver<'a> {
         let mut start = [0.0; numeric::MAX_JOINTS];
         let start = &mut start[..n];
         let mut turned_answer = [0.0; numeric::MAX_JOINTS];
+        let mut solved = [0.0; numeric::MAX_JOINTS];
         let mut rng: Option<ChaCha8Rng> = None;
         let mut reachable = false;
         for restart in 0..=SPREAD_STARTS + RANDOM_STARTS {
@@ -470,7 +471,11 @@ impl<'a> LegSolver<'a> {
                 branch: restart > 0 || far,
             };
             q.copy_from_slice(start);
-            let m = problem.solve(q, Bounds::Slides, goal, START_ITERATIONS);
+            let slides = problem.solve(q, Bounds::Slides, goal, START_ITERATIONS);
+            // a solve that tried only points strictly within the limits is the one held
+            // within them: its answer, before any turn, stands for both
+            solved[..n].copy_from_slice(q);
+            let m = slides.miss;
             let mut turned = false;
             if self.reached(&m) {
                 reachable = true;
@@ -485,8 +490,13 @@ impl<'a> LegSolver<'a> {
                     Wrapped::Outside => {}
                 }
             }
-            q.copy_from_slice(start);
-            let m = problem.solve(q, Bounds::All, goal, START_ITERATIONS);
+            let m = if slides.inside {
+                q.copy_from_slice(&solved[..n]);
+                m
+            } else {
+                q.copy_from_slice(start);
+                problem.solve(q, Bounds::All, goal, START_ITERATIONS).miss
+            };
             if self.reached(&m) {
                 let far = matches!(self.wrap(&problem, q, reference), Wrapped::Turned);
                 return found(m, far);
@@ -502,7 +512,7 @@ impl<'a> LegSolver<'a> {
         }
         // the nearest miss within the limits, refined to the end (a descent: never farther)
         q.copy_from_slice(&best[..n]);
-        let miss = problem.solve(q, Bounds::All, goal, POLISH_ITERATIONS);
+        let miss = problem.solve(q, Bounds::All, goal, POLISH_ITERATIONS).miss;
         let status = if self.reached(&miss) {
             self.wrap(&problem, q, reference);
             Status::Ok

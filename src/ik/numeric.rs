@@ -2,7 +2,9 @@
 //! Toolbox's `ikine_LM`) over the leg's free joints, the joint limits as bounds (each step is
 //! projected onto them), with the analytic Jacobian of the residual: one pass of the leg's
 //! forward kinematics gives every joint's axis in the trunk frame and the tool's pose, so any
-//! joint convention works. Nothing is allocated: the work is on the stack.
+//! joint convention works; each trial step's pass gives the Jacobian of the point it reaches.
+//! Nothing is allocated: the matrices are sized to the number of free joints at compile time
+//! (one instance per size up to [`MAX_FREE`]) and live on the stack.
 
 use crate::dh::JointKind;
 use crate::model::Leg;
@@ -64,6 +66,16 @@ pub struct Miss {
     pub angle: f64,
 }
 
+/// The outcome of [`Problem::solve`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Descent {
+    /// How close it came.
+    pub miss: Miss,
+    /// Every point tried lay strictly within every free joint's limits: held within them
+    /// ([`Bounds::All`]), the solve would have taken the same steps to the same answer.
+    pub inside: bool,
+}
+
 /// Which joint limits bound the solve.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Bounds {
@@ -74,9 +86,15 @@ pub enum Bounds {
 }
 
 type Residual = SVector<f64, 6>;
-type Jacobian = SMatrix<f64, 6, MAX_FREE>;
-type Square = SMatrix<f64, MAX_FREE, MAX_FREE>;
-type Params = SVector<f64, MAX_FREE>;
+/// Each joint's axis in the trunk frame: a point on it and its direction.
+type Axes = [(Vector3<f64>, Vector3<f64>); MAX_JOINTS];
+
+/// The tool's pose at some joint values: its residual, its point and its x axis.
+struct Pose {
+    r: Residual,
+    p: Vector3<f64>,
+    x: Vector3<f64>,
+}
 
 impl Problem<'_> {
     /// Fills the dependent joints of `q` from its free ones.
@@ -86,18 +104,14 @@ impl Problem<'_> {
         }
     }
 
-    /// The residual of the joint values `q` (all of the leg's, dependents filled) and, when
-    /// asked, its Jacobian over the free joints.
-    fn residual(&self, q: &[f64], jacobian: Option<&mut Jacobian>) -> Residual {
+    /// The residual of the joint values `q` (all of the leg's, dependents filled), with every
+    /// joint's axis (what the Jacobian is made of) written to `axes`.
+    fn pose(&self, q: &[f64], axes: &mut Axes, target: &Matrix3<f64>) -> Pose {
         let leg = self.leg;
-        let n = leg.joints.len();
-        let mut axes = [(Vector3::zeros(), Vector3::zeros()); MAX_JOINTS];
+        debug_assert!(leg.joints.len() <= MAX_JOINTS);
         let mut t = *leg.base_affine();
-        for (i, (j, &qi)) in leg.joints.iter().zip(q).enumerate() {
-            if jacobian.is_some() {
-                axes[i] = j.axis_from(&t);
-            }
-            t.then_link(j, qi);
+        for ((j, &qi), axis) in leg.joints.iter().zip(q).zip(axes.iter_mut()) {
+            *axis = t.then_link_axis(j, qi);
         }
         t.then(leg.tool_affine());
         let (p, rot) = (t.p, t.r);
@@ -109,15 +123,26 @@ impl Problem<'_> {
             Goal::Heading(h) => {
                 r[3] = self.scale * crate::units::wrap_pi(x.y.atan2(x.x) - h);
             }
-            Goal::Rotation(target) => {
-                let target: Matrix3<f64> = *target.to_rotation_matrix().matrix();
+            Goal::Rotation(_) => {
                 let e = rotation_vector(&(rot * target.transpose()));
                 r.fixed_rows_mut::<3>(3).copy_from(&(e * self.scale));
             }
         }
-        let Some(jac) = jacobian else {
-            return r;
-        };
+        Pose { r, p, x }
+    }
+
+    /// The target rotation as a matrix (the identity when there is none).
+    fn target_matrix(&self) -> Matrix3<f64> {
+        match self.goal {
+            Goal::Rotation(target) => *target.to_rotation_matrix().matrix(),
+            _ => Matrix3::identity(),
+        }
+    }
+
+    /// The Jacobian of the residual over the `N` free joints at `pose`, from the joints' `axes`.
+    fn jacobian<const N: usize>(&self, axes: &Axes, pose: &Pose, jac: &mut SMatrix<f64, 6, N>) {
+        let leg = self.leg;
+        let (p, x) = (pose.p, pose.x);
         // each joint's column: linear velocity of the tool point, angular velocity (per unit
         // joint rate); a free joint's column gathers those of the joints that follow it
         let column = |i: usize| -> (Vector3<f64>, Vector3<f64>) {
@@ -155,42 +180,86 @@ impl Problem<'_> {
                     .copy_from(&(w * self.scale)),
             }
         }
-        debug_assert!(n <= MAX_JOINTS);
-        r
     }
 
     /// How far the joint values `q` leave the contact from the target.
     pub fn miss(&self, q: &[f64]) -> Miss {
-        miss(&self.residual(q, None), self.scale)
+        let mut axes = [(Vector3::zeros(), Vector3::zeros()); MAX_JOINTS];
+        miss(
+            &self.pose(q, &mut axes, &self.target_matrix()).r,
+            self.scale,
+        )
     }
 
     /// Refines `q` (the leg's joint values: the start in, the result out) until the residual is
     /// below `tolerance` (m), the steps stall or `iterations` run out; every step is
     /// projected onto the `bounds` chosen.
-    pub fn solve(&self, q: &mut [f64], bounds: Bounds, tolerance: f64, iterations: usize) -> Miss {
-        let n = self.free.len();
-        debug_assert!(n <= MAX_FREE);
-        let mut lo = Params::repeat(f64::NEG_INFINITY);
-        let mut hi = Params::repeat(f64::INFINITY);
-        let mut x = Params::zeros();
+    pub fn solve(
+        &self,
+        q: &mut [f64],
+        bounds: Bounds,
+        tolerance: f64,
+        iterations: usize,
+    ) -> Descent {
+        let args = (q, bounds, tolerance, iterations);
+        // the matrices sized to the free joints, on the stack
+        match self.free.len() {
+            0 => {
+                self.complete(args.0);
+                Descent {
+                    miss: self.miss(args.0),
+                    inside: true,
+                }
+            }
+            1 => self.solve_n::<1>(args),
+            2 => self.solve_n::<2>(args),
+            3 => self.solve_n::<3>(args),
+            4 => self.solve_n::<4>(args),
+            5 => self.solve_n::<5>(args),
+            6 => self.solve_n::<6>(args),
+            7 => self.solve_n::<7>(args),
+            _ => self.solve_n::<MAX_FREE>(args),
+        }
+    }
+
+    /// [`Problem::solve`] over `N` free joints: Levenberg–Marquardt with the damping scaled by
+    /// the diagonal of `J^T J` and updated from the gain ratio (Nielsen's rule: cut by up to 3
+    /// after a step that gains what the model predicted, raised twice as fast after each step
+    /// refused in a row).
+    fn solve_n<const N: usize>(
+        &self,
+        (q, bounds, tolerance, iterations): (&mut [f64], Bounds, f64, usize),
+    ) -> Descent {
+        debug_assert_eq!(self.free.len(), N);
+        let mut lo = SVector::<f64, N>::repeat(f64::NEG_INFINITY);
+        let mut hi = SVector::<f64, N>::repeat(f64::INFINITY);
+        let mut x = SVector::<f64, N>::zeros();
         for (i, &j) in self.free.iter().enumerate() {
             if bounds == Bounds::All || self.leg.joints[j].kind == JointKind::Prismatic {
                 (lo[i], hi[i]) = self.bounds[i];
             }
             x[i] = q[j].clamp(lo[i], hi[i]);
         }
+        let strictly_within = |x: &SVector<f64, N>| {
+            (0..N).all(|i| x[i] > self.bounds[i].0 && x[i] < self.bounds[i].1)
+        };
+        let mut inside = strictly_within(&x);
         let work = q;
-        let set = |x: &Params, work: &mut [f64]| {
+        let set = |x: &SVector<f64, N>, work: &mut [f64]| {
             for (i, &j) in self.free.iter().enumerate() {
                 work[j] = x[i];
             }
             self.complete(work);
         };
         set(&x, work);
-        let mut jac = Jacobian::zeros();
-        let mut r = self.residual(work, Some(&mut jac));
-        let mut cost = r.norm_squared();
-        let mut lambda = 1e-3;
+        let target = self.target_matrix();
+        let mut axes: Axes = [(Vector3::zeros(), Vector3::zeros()); MAX_JOINTS];
+        let mut trial_axes = axes;
+        let mut jac = SMatrix::<f64, 6, N>::zeros();
+        let mut pose = self.pose(work, &mut axes, &target);
+        self.jacobian(&axes, &pose, &mut jac);
+        let mut cost = pose.r.norm_squared();
+        let (mut lambda, mut raise) = (1e-3, 2.0);
         let goal = tolerance * tolerance;
         for _ in 0..iterations {
             if cost <= goal {
@@ -200,11 +269,11 @@ impl Problem<'_> {
             // (it only moves by rounding, e.g. a wrist turning about the tool point), and a
             // joint at a bound that the descent pushes beyond it (projected, its step would
             // only shrink the others')
-            let largest = (0..n)
+            let largest = (0..N)
                 .map(|i| jac.column(i).norm_squared())
                 .fold(0.0, f64::max);
-            let g: Params = jac.transpose() * r;
-            for i in 0..n {
+            let g = jac.tr_mul(&pose.r);
+            for i in 0..N {
                 if jac.column(i).norm_squared() <= 1e-24 * largest
                     || (x[i] <= lo[i] && g[i] > 0.0)
                     || (x[i] >= hi[i] && g[i] < 0.0)
@@ -212,45 +281,62 @@ impl Problem<'_> {
                     jac.column_mut(i).fill(0.0);
                 }
             }
-            let a: Square = jac.transpose() * jac;
-            let g: Params = jac.transpose() * r;
-            let floor = 1e-12 * (0..n).map(|i| a[(i, i)]).fold(1e-300, f64::max);
+            let a = jac.tr_mul(&jac);
+            let g = jac.tr_mul(&pose.r);
+            let floor = 1e-12 * (0..N).map(|i| a[(i, i)]).fold(1e-300, f64::max);
             let mut accepted = false;
             while lambda < 1e12 {
                 let mut h = a;
-                for i in 0..MAX_FREE {
-                    h[(i, i)] += lambda * (a[(i, i)] + floor) + if i < n { 0.0 } else { 1.0 };
+                for i in 0..N {
+                    h[(i, i)] += lambda * (a[(i, i)] + floor);
                 }
                 let Some(chol) = h.cholesky() else {
-                    lambda *= 4.0;
+                    lambda *= raise;
+                    raise *= 2.0;
                     continue;
                 };
                 let step = chol.solve(&(-g));
+                inside &= strictly_within(&(x + step));
                 let xn = (x + step).zip_zip_map(&lo, &hi, |v, l, h| v.clamp(l, h));
                 set(&xn, work);
-                let rn = self.residual(work, None);
-                let cn = rn.norm_squared();
+                let trial = self.pose(work, &mut trial_axes, &target);
+                let cn = trial.r.norm_squared();
                 if cn < cost {
-                    let moved = (xn - x).norm();
+                    // the gain against the linear model's, for the step taken (projected)
+                    let s = xn - x;
+                    let predicted = -(2.0 * g.dot(&s) + s.dot(&(a * s)));
+                    let rho = if predicted > 0.0 {
+                        (cost - cn) / predicted
+                    } else {
+                        0.0
+                    };
+                    let moved = s.norm();
                     x = xn;
-                    r = rn;
+                    pose = trial;
+                    std::mem::swap(&mut axes, &mut trial_axes);
                     cost = cn;
-                    lambda = (lambda / 3.0).max(1e-12);
+                    lambda =
+                        (lambda * (1.0 / 3.0f64).max(1.0 - (2.0 * rho - 1.0).powi(3))).max(1e-12);
+                    raise = 2.0;
                     accepted = moved > 1e-15 * (1.0 + x.norm());
                     break;
                 }
-                lambda *= 4.0;
+                lambda *= raise;
+                raise *= 2.0;
             }
             if !accepted {
                 break;
             }
             if cost > goal {
                 // the Jacobian at the new point
-                self.residual(work, Some(&mut jac));
+                self.jacobian(&axes, &pose, &mut jac);
             }
         }
         set(&x, work);
-        miss(&r, self.scale)
+        Descent {
+            miss: miss(&pose.r, self.scale),
+            inside,
+        }
     }
 }
 
