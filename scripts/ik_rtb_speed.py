@@ -10,7 +10,9 @@ tolerance 1e-6) from each joint's 0 moved into its limits; then the same poses a
 one core: this process is pinned to core 0 (where the system allows it), and the command it
 starts with it. The command starts each row from the answer
 of the row before, which for unrelated targets is as far off as any other start. Prints the
-time per solve of each, the successes (RTB) and statuses (tarantula), and the ratio.
+time per solve of each, wall and CPU (the process's own for ik_LM, the command's user and
+system time for tarantula: on a shared machine the wall time of a short command is mostly
+waiting for the core), the successes (RTB) and statuses (tarantula), and the ratios.
 
 usage: scripts/ik_rtb_speed.py [TARANTULA] [SOLVES]
 """
@@ -18,6 +20,7 @@ import csv
 import io
 import json
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -43,10 +46,11 @@ def time_rtb(robot, poses):
     lo, hi = robot.qlim
     start = np.clip(np.zeros(robot.n), lo, hi)
     robot.ik_LM(poses[0], q0=start, joint_limits=True)  # first-call set-up
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     answers = [robot.ik_LM(t, q0=start, joint_limits=True) for t in poses]
-    elapsed = time.perf_counter() - t0
-    return 1e6 * elapsed / len(poses), sum(bool(a.success) for a in answers)
+    elapsed, cpu = time.perf_counter() - t0, time.process_time() - c0
+    per = 1e6 / len(poses)
+    return per * elapsed, per * cpu, sum(bool(a.success) for a in answers)
 
 
 def time_tarantula(exe, model, leg, poses):
@@ -61,15 +65,20 @@ def time_tarantula(exe, model, leg, poses):
         path = f.name
     cmd = [exe, "ik", "-m", model, "--solver", "numeric", "--legs", leg, path]
     subprocess.run(cmd + ["-o", os.devnull], check=True, capture_output=True)  # warm the cache
-    t0 = time.perf_counter()
+    def children_cpu():
+        r = resource.getrusage(resource.RUSAGE_CHILDREN)
+        return r.ru_utime + r.ru_stime
+
+    t0, c0 = time.perf_counter(), children_cpu()
     run = subprocess.run(cmd, check=True, capture_output=True, text=True)
-    elapsed = time.perf_counter() - t0
+    elapsed, cpu = time.perf_counter() - t0, children_cpu() - c0
     os.unlink(path)
     rows = list(csv.DictReader(io.StringIO(run.stdout)))
     statuses = {}
     for r in rows:
         statuses[r[f"{leg}.status"]] = statuses.get(r[f"{leg}.status"], 0) + 1
-    return 1e6 * elapsed / len(poses), statuses
+    per = 1e6 / len(poses)
+    return per * elapsed, per * cpu, statuses
 
 
 def main():
@@ -88,13 +97,13 @@ def main():
         ("tarantula leg1 (data/tarantula.json)", leg, model_path, "leg1"),
     ):
         poses = targets(robot, solves, 3)
-        rtb_us, ok = time_rtb(robot, poses)
-        ours_us, statuses = time_tarantula(exe, model, leg_name, poses)
+        rtb_us, rtb_cpu, ok = time_rtb(robot, poses)
+        ours_us, ours_cpu, statuses = time_tarantula(exe, model, leg_name, poses)
         print(
-            f"{name}: {solves} random full-pose targets, one core\n"
-            f"  roboticstoolbox {rtb.__version__} ik_LM (C++, joint limits): {rtb_us:.1f} us a solve, {ok} solved\n"
-            f"  tarantula ik --solver numeric: {ours_us:.2f} us a row (the whole command), statuses {statuses}\n"
-            f"  ratio {rtb_us / ours_us:.1f}x"
+            f"{name}: {solves} random full-pose targets, one core (wall time; CPU time)\n"
+            f"  roboticstoolbox {rtb.__version__} ik_LM (C++, joint limits): {rtb_us:.1f} us a solve ({rtb_cpu:.1f} CPU), {ok} solved\n"
+            f"  tarantula ik --solver numeric: {ours_us:.2f} us a row, the whole command ({ours_cpu:.2f} CPU), statuses {statuses}\n"
+            f"  ratio {rtb_us / ours_us:.1f}x wall, {rtb_cpu / ours_cpu:.1f}x CPU"
         )
 
 

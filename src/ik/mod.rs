@@ -135,7 +135,8 @@ const SPREAD_STARTS: usize = 12;
 const RANDOM_STARTS: usize = 200;
 const RANDOM_SEED: u64 = 0x7a72_616e_7475_6c61;
 /// Iterations from each start (`ik_LM` gives a search 30: a start that has not converged by
-/// then seldom does), and for refining the nearest miss when no start reaches the target.
+/// then seldom does; one that stalls is given up sooner), and for refining the nearest miss
+/// when no start reaches the target (to the end).
 const START_ITERATIONS: usize = 30;
 const POLISH_ITERATIONS: usize = 500;
 /// Orientation tolerance (rad).
@@ -471,7 +472,7 @@ impl<'a> LegSolver<'a> {
                 branch: restart > 0 || far,
             };
             q.copy_from_slice(start);
-            let slides = problem.solve(q, Bounds::Slides, goal, START_ITERATIONS);
+            let slides = problem.solve(q, Bounds::Slides, goal, (START_ITERATIONS, true));
             // a solve that tried only points strictly within the limits is the one held
             // within them: its answer, before any turn, stands for both
             solved[..n].copy_from_slice(q);
@@ -495,7 +496,9 @@ impl<'a> LegSolver<'a> {
                 m
             } else {
                 q.copy_from_slice(start);
-                problem.solve(q, Bounds::All, goal, START_ITERATIONS).miss
+                problem
+                    .solve(q, Bounds::All, goal, (START_ITERATIONS, true))
+                    .miss
             };
             if self.reached(&m) {
                 let far = matches!(self.wrap(&problem, q, reference), Wrapped::Turned);
@@ -512,7 +515,9 @@ impl<'a> LegSolver<'a> {
         }
         // the nearest miss within the limits, refined to the end (a descent: never farther)
         q.copy_from_slice(&best[..n]);
-        let miss = problem.solve(q, Bounds::All, goal, POLISH_ITERATIONS).miss;
+        let miss = problem
+            .solve(q, Bounds::All, goal, (POLISH_ITERATIONS, false))
+            .miss;
         let status = if self.reached(&miss) {
             self.wrap(&problem, q, reference);
             Status::Ok

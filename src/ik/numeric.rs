@@ -193,15 +193,17 @@ impl Problem<'_> {
 
     /// Refines `q` (the leg's joint values: the start in, the result out) until the residual is
     /// below `tolerance` (m), the steps stall or `iterations` run out; every step is
-    /// projected onto the `bounds` chosen.
+    /// projected onto the `bounds` chosen. With `give_up`, also once the cost has fallen by
+    /// less than a tenth over the last five iterations, from the tenth on (a start caught in a
+    /// local minimum, or crawling towards one: another start is cheaper).
     pub fn solve(
         &self,
         q: &mut [f64],
         bounds: Bounds,
         tolerance: f64,
-        iterations: usize,
+        (iterations, give_up): (usize, bool),
     ) -> Descent {
-        let args = (q, bounds, tolerance, iterations);
+        let args = (q, bounds, tolerance, iterations, give_up);
         // the matrices sized to the free joints, on the stack
         match self.free.len() {
             0 => {
@@ -228,7 +230,7 @@ impl Problem<'_> {
     /// refused in a row).
     fn solve_n<const N: usize>(
         &self,
-        (q, bounds, tolerance, iterations): (&mut [f64], Bounds, f64, usize),
+        (q, bounds, tolerance, iterations, give_up): (&mut [f64], Bounds, f64, usize, bool),
     ) -> Descent {
         debug_assert_eq!(self.free.len(), N);
         let mut lo = SVector::<f64, N>::repeat(f64::NEG_INFINITY);
@@ -261,10 +263,13 @@ impl Problem<'_> {
         let mut cost = pose.r.norm_squared();
         let (mut lambda, mut raise) = (1e-3, 2.0);
         let goal = tolerance * tolerance;
-        for _ in 0..iterations {
-            if cost <= goal {
+        // the cost of the last five iterations
+        let mut costs = [f64::INFINITY; 5];
+        for i in 0..iterations {
+            if cost <= goal || (give_up && i >= 10 && cost > 0.9 * costs[i % 5]) {
                 break;
             }
+            costs[i % 5] = cost;
             // held still this step: a joint that moves the tool a 1e-12 as much as the others
             // (it only moves by rounding, e.g. a wrist turning about the tool point), and a
             // joint at a bound that the descent pushes beyond it (projected, its step would
