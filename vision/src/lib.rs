@@ -9,6 +9,7 @@
 //! the right, y up and z out of the printed face; a pose `world_from_camera` maps camera
 //! coordinates (x right, y down, z forward) into the map frame.
 
+pub mod calibrate;
 pub mod camera;
 pub mod image;
 pub mod map;

@@ -14,13 +14,13 @@ use crate::markers::detect::{Detection, Detector, Refinement};
 use crate::markers::dictionary::Dictionary;
 pub use crate::markers::placement::CornerMethod;
 use crate::markers::placement::{self, Placed, Placement};
-use crate::markers::predict;
 use crate::video::frames;
 use crate::video::source::{Frame, FrameSource};
 use nalgebra::{Isometry3, Point2, Translation3, UnitQuaternion, Vector2};
 use rayon::prelude::*;
 use tarantula::error::{Error, Result};
 
+pub mod predict;
 pub mod summary;
 
 /// Tracking settings.

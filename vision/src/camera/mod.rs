@@ -1,7 +1,7 @@
 //! The camera: its model (pinhole with OpenCV's distortion), its files (OpenCV FileStorage,
-//! ROS camera_info), calibration from board views, and pose from points (PnP).
+//! ROS camera_info) and pose from points (PnP); calibration from board views is
+//! [`crate::calibrate`].
 
-pub mod calibrate;
 pub mod camera_info;
 pub mod file_storage;
 mod model;

@@ -1,11 +1,12 @@
 //! Marker maps: the map document (markers of one dictionary and size, corners in the map
-//! frame), its JSON and aruco / marker_mapper YAML forms, and the map builder (from
-//! overlapping views).
+//! frame), its JSON and aruco / marker_mapper YAML forms, the map builder (from overlapping
+//! views) and printable sheets of markers with their map.
 
 pub mod builder;
 pub mod json;
 pub mod marker_map;
 pub mod marker_mapper;
+pub mod sheet;
 
 pub use marker_map::{FORMAT, MapMarker, MarkerMap};
 use tarantula::error::Result;

@@ -1,6 +1,5 @@
-//! ArUco markers: dictionaries, detection, where mapped markers should appear next
-//! (prediction), edge-fitted corners and their edge profiles, reading a marker's code back,
-//! and printable sheets.
+//! ArUco markers: dictionaries, detection, edge-fitted corners and their edge profiles, and
+//! reading a marker's code back.
 
 pub mod code;
 pub mod corners;
@@ -8,5 +7,3 @@ pub mod detect;
 pub mod dictionary;
 mod edge_profile;
 pub mod placement;
-pub mod predict;
-pub mod sheet;

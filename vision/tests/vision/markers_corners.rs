@@ -7,8 +7,8 @@
 
 use opencv::core::{Mat, Point2d, Point3d, Vector};
 use opencv::prelude::*;
+use tarantula_vision::calibrate::{self, Board, BoardDetector};
 use tarantula_vision::camera::Camera;
-use tarantula_vision::camera::calibrate::{self, Board, BoardDetector};
 use tarantula_vision::image::Gray;
 use tarantula_vision::markers::code;
 use tarantula_vision::markers::detect::{self, Detection, Detector, Refinement};

@@ -13,8 +13,8 @@ use rand_distr::{Distribution, Normal};
 use tarantula_vision::camera::pnp::Pinhole;
 use tarantula_vision::markers::dictionary::Dictionary;
 use tarantula_vision::markers::placement::{self, Placed, Placement};
-use tarantula_vision::markers::predict;
 use tarantula_vision::render;
+use tarantula_vision::track::predict;
 use tarantula_vision::track::{
     CornerMethod, FramePose, Motion, Rejections, Status, TrackOptions, Tracker, clear_of_border,
 };

@@ -6,9 +6,7 @@ use rayon::prelude::*;
 use tarantula::cli::{grid, is_positive, usage};
 use tarantula::io::{TableWriter, progress};
 use tarantula_vision::Pool;
-use tarantula_vision::camera::calibrate::{
-    self, Board, BoardDetector, CalibrateOptions, ViewStatus,
-};
+use tarantula_vision::calibrate::{self, Board, BoardDetector, CalibrateOptions, ViewStatus};
 use tarantula_vision::image::Gray;
 use tarantula_vision::markers::dictionary::Dictionary;
 use tarantula_vision::video::source::FrameSource;

@@ -4,8 +4,8 @@ use anyhow::Result;
 use clap::Parser;
 use tarantula::cli::usage;
 use tarantula::cli::{is_non_negative, is_positive};
+use tarantula_vision::map::sheet::Sheet;
 use tarantula_vision::markers::dictionary::{self, Dictionary};
-use tarantula_vision::markers::sheet::Sheet;
 
 /// Write printable markers: one marker or a sheet of them in a grid, each with its
 /// dictionary, id and size printed beneath.

@@ -2,7 +2,7 @@
 //! view, then OpenCV's `calibrateCamera`; views whose error stands out are rejected (with the
 //! reason) and the calibration repeated.
 
-use super::model::Camera;
+use crate::camera::Camera;
 use crate::cv;
 use crate::image::Gray;
 use crate::markers::dictionary::Dictionary;

@@ -2,9 +2,9 @@
 //! constant velocity from the last located frames, every marker's corners projected through
 //! it, and a search region around each marker that faces the camera and falls in the image.
 
-pub use super::detect::{Region, SEARCH_MARGIN_PX, SEARCH_MARGIN_SIDES};
 use crate::camera::Camera;
 use crate::map::marker_map::MarkerMap;
+pub use crate::markers::detect::{Region, SEARCH_MARGIN_PX, SEARCH_MARGIN_SIDES};
 use nalgebra::{Isometry3, Point2};
 
 /// The pose of the next frame (camera -> world) at constant velocity: the motion from
