@@ -277,17 +277,18 @@ impl Problem<'_> {
             let largest = (0..N)
                 .map(|i| jac.column(i).norm_squared())
                 .fold(0.0, f64::max);
-            let g = jac.tr_mul(&pose.r);
+            let mut g = jac.tr_mul(&pose.r);
             for i in 0..N {
                 if jac.column(i).norm_squared() <= 1e-24 * largest
                     || (x[i] <= lo[i] && g[i] > 0.0)
                     || (x[i] >= hi[i] && g[i] < 0.0)
                 {
+                    // a held joint's column and its gradient (the column's product) are zero
                     jac.column_mut(i).fill(0.0);
+                    g[i] = 0.0;
                 }
             }
             let a = jac.tr_mul(&jac);
-            let g = jac.tr_mul(&pose.r);
             let floor = 1e-12 * (0..N).map(|i| a[(i, i)]).fold(1e-300, f64::max);
             let mut accepted = false;
             while lambda < 1e12 {

@@ -206,7 +206,7 @@ impl Visit for Topic<'_> {
         let mut time = log_time.min(i64::MAX as u64) as i64;
         if let (TimeSource::Header, Some(node)) = (self.time, self.stamp) {
             if let Some(Value::Time(s, ns)) = value(&self.items, node) {
-                time = s * 1_000_000_000 + i64::from(ns);
+                time = cdr::time_ns(s, ns);
             }
         }
         let m = Decoded {

@@ -185,6 +185,13 @@ impl Cursor<'_> {
     }
 }
 
+/// The nanoseconds of a `builtin_interfaces/Time` (since the epoch) or `Duration`
+/// ([`Value::Time`]: seconds and nanoseconds; its seconds are an `int32`, so this never
+/// overflows).
+pub fn time_ns(seconds: i64, nanoseconds: u32) -> i64 {
+    seconds * 1_000_000_000 + i64::from(nanoseconds)
+}
+
 /// Decodes `data`, a CDR message of type `tree`, into `out` (cleared first).
 pub fn decode(tree: &Tree, data: &[u8], out: &mut Vec<Item>) -> Result<(), DecodeError> {
     out.clear();

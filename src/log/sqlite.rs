@@ -12,14 +12,18 @@ use std::path::Path;
 /// Messages between two progress reports.
 const PROGRESS_EVERY: u64 = 4096;
 
-/// Reads the `.db3` file `path` (`name` in messages) into `visit`.
-pub fn read(path: &Path, name: &str, channels: &mut Channels, visit: &mut dyn Visit) -> Result<()> {
-    let bad = |e: rusqlite::Error| Error::input(Location::file(name), format!("SQLite: {e}"));
-    let db = Connection::open_with_flags(
+/// The `.db3` file `path`, opened read-only.
+fn open(path: &Path) -> rusqlite::Result<Connection> {
+    Connection::open_with_flags(
         path,
         OpenFlags::SQLITE_OPEN_READ_ONLY | OpenFlags::SQLITE_OPEN_NO_MUTEX,
     )
-    .map_err(bad)?;
+}
+
+/// Reads the `.db3` file `path` (`name` in messages) into `visit`.
+pub fn read(path: &Path, name: &str, channels: &mut Channels, visit: &mut dyn Visit) -> Result<()> {
+    let bad = |e: rusqlite::Error| Error::input(Location::file(name), format!("SQLite: {e}"));
+    let db = open(path).map_err(bad)?;
     let has_table = |table: &str| -> Result<bool> {
         db.query_row(
             "SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name = ?1",
@@ -133,11 +137,7 @@ pub fn read(path: &Path, name: &str, channels: &mut Channels, visit: &mut dyn Vi
 /// The messages per topic (with its type) of the `.db3` file `path`, counted by SQLite without
 /// decoding them; `None` for a file that cannot be read as a rosbag2 database.
 pub fn counts(path: &Path) -> Option<Vec<(String, String, u64)>> {
-    let db = Connection::open_with_flags(
-        path,
-        OpenFlags::SQLITE_OPEN_READ_ONLY | OpenFlags::SQLITE_OPEN_NO_MUTEX,
-    )
-    .ok()?;
+    let db = open(path).ok()?;
     let mut q = db
         .prepare(
             "SELECT t.name, t.type, (SELECT count(*) FROM messages m WHERE m.topic_id = t.id) \

@@ -7,7 +7,7 @@
 
 use super::{Mapper, Message, Rows};
 use crate::error::{Error, Location, Result};
-use crate::log::cdr::{Item, Value};
+use crate::log::cdr::{self, Item, Value};
 use crate::log::schema::{Field, Prim, Shape, Tree, Ty};
 use crate::log::seconds_text;
 
@@ -132,7 +132,7 @@ impl Mapper for Flat {
                     Ok(v) => row.integer(v),
                     Err(_) => row.text(&v.to_string()),
                 },
-                Value::Time(s, ns) => row.text(&seconds_text(s * 1_000_000_000 + i64::from(ns))),
+                Value::Time(s, ns) => row.text(&seconds_text(cdr::time_ns(s, ns))),
                 Value::Text(..) | Value::Bytes(..) | Value::Len(_) => {}
             }
         }

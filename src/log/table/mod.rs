@@ -351,7 +351,7 @@ impl Visit for Export<'_> {
                     ..
                 }) = self.items.iter().find(|i| i.node == node)
                 {
-                    time = s * 1_000_000_000 + i64::from(*ns);
+                    time = cdr::time_ns(*s, *ns);
                     if time == 0 {
                         self.zero_stamps += 1;
                     }

@@ -196,7 +196,7 @@ impl Poses {
             };
             match item.value {
                 Value::Time(s, ns) if item.node == stamp => {
-                    t.stamp = s * 1_000_000_000 + i64::from(ns);
+                    t.stamp = cdr::time_ns(s, ns);
                 }
                 Value::Text(a, b) if item.node == parent => t.parent = text(a, b),
                 Value::Text(a, b) if item.node == child => t.child = text(a, b),

@@ -124,9 +124,9 @@ struct Survey {
     /// The border's dark level and the contrast to the card, as the survey fitted them.
     dark: f64,
     contrast: f64,
-    /// Whether each profile's fit holds the levels at those of the marker's sharpest side
-    /// (a side blurred far more than another: a motion across it, which leaves no plateau
-    /// of black for its own levels).
+    /// The levels each profile's fit holds, when it holds them: the marker's sharpest
+    /// side's, for a side blurred far more (a motion across it, which leaves no plateau of
+    /// black for its own levels).
     held: Option<(f64, f64)>,
 }
 

@@ -156,23 +156,20 @@ pub struct Detector {
 impl Detector {
     /// A detector for `dict` with OpenCV's parameters except the corner refinement.
     pub fn new(dict: &Dictionary, refinement: Refinement) -> Result<Detector> {
-        let what = "detector parameters";
-        let mut params = opencv::aruco::DetectorParameters::create().map_err(cv(what))?;
         // OpenCV 4.6 refines with one fixed window: the scaled one is applied afterwards.
-        params.set_corner_refinement_method(opencv::aruco::CORNER_REFINE_NONE);
-        params.set_min_marker_distance_rate(min_marker_distance_rate(dict.bits() + 2));
-        let mut region_params = opencv::aruco::DetectorParameters::create().map_err(cv(what))?;
-        region_params.set_corner_refinement_method(opencv::aruco::CORNER_REFINE_NONE);
-        region_params.set_min_marker_distance_rate(min_marker_distance_rate(dict.bits() + 2));
-        let mut half_params = opencv::aruco::DetectorParameters::create().map_err(cv(what))?;
-        half_params.set_corner_refinement_method(opencv::aruco::CORNER_REFINE_NONE);
-        half_params.set_min_marker_distance_rate(min_marker_distance_rate(dict.bits() + 2));
+        let unrefined = || -> Result<Ptr<opencv::aruco::DetectorParameters>> {
+            let mut p =
+                opencv::aruco::DetectorParameters::create().map_err(cv("detector parameters"))?;
+            p.set_corner_refinement_method(opencv::aruco::CORNER_REFINE_NONE);
+            p.set_min_marker_distance_rate(min_marker_distance_rate(dict.bits() + 2));
+            Ok(p)
+        };
         Ok(Detector {
             dictionary: dict.to_opencv()?,
             codes: dict.clone(),
-            params,
-            region_params: std::cell::RefCell::new(region_params),
-            half_params,
+            params: unrefined()?,
+            region_params: std::cell::RefCell::new(unrefined()?),
+            half_params: unrefined()?,
             n_markers: dict.len(),
             cells: dict.bits() + 2,
             refinement,
@@ -231,12 +228,11 @@ impl Detector {
         let (found, rejected) = self.detect_with_rejected(&half, &self.half_params)?;
         // a half-resolution pixel's centre i is the full image's 2 i + 0.5
         let full = |q: &Quad| q.map(|p| Point2::new(2.0 * p.x + 0.5, 2.0 * p.y + 0.5));
-        let place = |q: &Quad| subpix(&m, q, subpix_window(q, self.cells, 5).max(2));
         let mut out = Vec::with_capacity(found.len());
         for d in found {
             out.push(Detection {
                 id: d.id,
-                corners: place(&full(&d.corners))?,
+                corners: self.place_contour(&m, &full(&d.corners))?,
             });
         }
         let rejected: Vec<Quad> = rejected.iter().map(full).collect();
@@ -349,8 +345,7 @@ impl Detector {
             if found.iter().chain(&more).any(explained) {
                 continue;
             }
-            // at least 2 px each way: the contour's corners may be a pixel off
-            let placed = subpix(m, quad, subpix_window(quad, self.cells, 5).max(2))?;
+            let placed = self.place_contour(m, quad)?;
             if let Some((id, corners)) = code::identify(
                 image,
                 &pixels,
@@ -362,6 +357,12 @@ impl Detector {
             }
         }
         Ok(more)
+    }
+
+    /// A contour's corners placed by cornerSubPix (the window of [`Refinement::Subpix`], at
+    /// least 2 px each way: the contour's corners may be a pixel or two off).
+    fn place_contour(&self, m: &impl opencv::core::ToInputArray, quad: &Quad) -> Result<Quad> {
+        subpix(m, quad, subpix_window(quad, self.cells, 5).max(2))
     }
 
     /// The detector's unrefined corners with these parameters, and the quadrilaterals it
