@@ -190,14 +190,57 @@ enum Prepared {
         ct: f64,
         beta: Option<(f64, f64)>,
     },
-    /// Origin then motion: the origin as a matrix and the axis (`None` = z).
+    /// Origin then motion: the origin as a matrix (and whether it rotates), and the axis.
     Origin {
         origin: Affine,
-        axis: Option<Vector3<f64>>,
+        rotates: bool,
+        axis: Axis,
     },
 }
 
+/// A joint axis in its joint frame: a coordinate axis (either sign), whose motion turns two
+/// columns (or moves along one) with no matrix product, or any other unit vector.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Axis {
+    /// `sign` times the x (0), y (1) or z (2) axis.
+    Coordinate { index: usize, sign: f64 },
+    /// Any other unit vector.
+    General(Vector3<f64>),
+}
+
+impl Axis {
+    fn new(u: Vector3<f64>) -> Self {
+        let index = (0..3).find(|&i| u[i].abs() == 1.0);
+        match index {
+            Some(index) if (0..3).all(|k| k == index || u[k] == 0.0) => Axis::Coordinate {
+                index,
+                sign: u[index],
+            },
+            _ => Axis::General(u),
+        }
+    }
+
+    fn vector(&self) -> Vector3<f64> {
+        match *self {
+            Axis::Coordinate { index, sign } => {
+                let mut u = Vector3::zeros();
+                u[index] = sign;
+                u
+            }
+            Axis::General(u) => u,
+        }
+    }
+}
+
 impl Prepared {
+    fn origin(origin: Affine, axis: Vector3<f64>) -> Self {
+        Prepared::Origin {
+            origin,
+            rotates: origin.r != Matrix3::identity(),
+            axis: Axis::new(axis),
+        }
+    }
+
     fn new(link: &Link) -> Self {
         match *link {
             Link::Standard(d) => {
@@ -213,16 +256,9 @@ impl Prepared {
                     beta,
                 }
             }
-            Link::Modified(m) => Prepared::Origin {
-                origin: m.origin(),
-                axis: None,
-            },
+            Link::Modified(m) => Prepared::origin(m.origin(), Vector3::z()),
             Link::General { origin, axis } => {
-                let z = Vector3::z();
-                Prepared::Origin {
-                    origin: Affine::from_isometry(&origin),
-                    axis: (axis.into_inner() != z).then_some(axis.into_inner()),
-                }
+                Prepared::origin(Affine::from_isometry(&origin), axis.into_inner())
             }
         }
     }
@@ -335,9 +371,9 @@ impl Joint {
     pub fn axis_from(&self, start: &Affine) -> (Vector3<f64>, Vector3<f64>) {
         match &self.prepared {
             Prepared::Standard { .. } => (start.p, start.r.column(2).into_owned()),
-            Prepared::Origin { origin, axis } => {
+            Prepared::Origin { origin, axis, .. } => {
                 let t = start.compose(origin);
-                (t.p, t.r * axis.unwrap_or_else(Vector3::z))
+                (t.p, t.r * axis.vector())
             }
         }
     }
@@ -475,9 +511,13 @@ impl Affine {
                     self.r.set_column(2, &(x * *sb + z * *cb));
                 }
             }
-            Prepared::Origin { origin, axis } => {
-                self.then(origin);
-                self.then_motion(joint.kind, axis.as_ref(), q);
+            Prepared::Origin {
+                origin,
+                rotates,
+                axis,
+            } => {
+                self.then_origin(origin, *rotates);
+                self.then_motion(joint.kind, axis, q);
             }
         }
     }
@@ -492,10 +532,18 @@ impl Affine {
                 self.then_link(joint, q);
                 axis
             }
-            Prepared::Origin { origin, axis } => {
-                self.then(origin);
-                let along = (self.p, self.r * axis.unwrap_or_else(Vector3::z));
-                self.then_motion(joint.kind, axis.as_ref(), q);
+            Prepared::Origin {
+                origin,
+                rotates,
+                axis,
+            } => {
+                self.then_origin(origin, *rotates);
+                let direction = match *axis {
+                    Axis::Coordinate { index, sign } => self.r.column(index) * sign,
+                    Axis::General(u) => self.r * u,
+                };
+                let along = (self.p, direction);
+                self.then_motion(joint.kind, axis, q);
                 along
             }
         }
@@ -524,20 +572,34 @@ impl Affine {
         self.r = Matrix3::from_columns(&[x, y, z]);
     }
 
-    /// `self = self * motion(q)`: rotation about / translation along `axis` (`None` = z).
+    /// `self = self * origin`, the rotation's product skipped when it is the identity.
     #[inline]
-    fn then_motion(&mut self, kind: JointKind, axis: Option<&Vector3<f64>>, q: f64) {
-        match (kind, axis) {
-            (JointKind::Prismatic, None) => self.p += self.r.column(2) * q,
-            (JointKind::Prismatic, Some(u)) => self.p += self.r * u * q,
-            (JointKind::Revolute, None) => {
-                let (s, c) = libm::sincos(q);
-                let (x, y) = (self.r.column(0).into_owned(), self.r.column(1).into_owned());
-                self.r.set_column(0, &(x * c + y * s));
-                self.r.set_column(1, &(y * c - x * s));
+    fn then_origin(&mut self, origin: &Affine, rotates: bool) {
+        if rotates {
+            self.then(origin);
+        } else {
+            self.p += self.r * origin.p;
+        }
+    }
+
+    /// `self = self * motion(q)`: rotation about / translation along `axis`.
+    #[inline]
+    fn then_motion(&mut self, kind: JointKind, axis: &Axis, q: f64) {
+        match (kind, *axis) {
+            (JointKind::Prismatic, Axis::Coordinate { index, sign }) => {
+                self.p += self.r.column(index) * (sign * q)
             }
-            (JointKind::Revolute, Some(u)) => {
-                let rot = Rotation3::from_axis_angle(&Unit::new_unchecked(*u), q);
+            (JointKind::Prismatic, Axis::General(u)) => self.p += self.r * u * q,
+            (JointKind::Revolute, Axis::Coordinate { index, sign }) => {
+                // about axis k the columns k+1 and k+2 (cyclically) turn as x and y about z
+                let (s, c) = libm::sincos(sign * q);
+                let (i, k) = ((index + 1) % 3, (index + 2) % 3);
+                let (x, y) = (self.r.column(i).into_owned(), self.r.column(k).into_owned());
+                self.r.set_column(i, &(x * c + y * s));
+                self.r.set_column(k, &(y * c - x * s));
+            }
+            (JointKind::Revolute, Axis::General(u)) => {
+                let rot = Rotation3::from_axis_angle(&Unit::new_unchecked(u), q);
                 self.r *= rot.matrix();
             }
         }
@@ -695,11 +757,26 @@ mod tests {
             let expected = rot(x, alpha) * trans(x * a) * rot(z, tq) * trans(z * dq);
             assert_relative_eq!(j.transform(q).to_homogeneous(), expected, epsilon = 1e-15);
         }
-        let origin = Isometry3::from_parts(
+        // a rotated origin and one that only translates; a general axis and the six
+        // coordinate axes (turned as two columns)
+        let rotated = Isometry3::from_parts(
             Translation3::new(0.1, -0.2, 0.3),
             UnitQuaternion::from_euler_angles(0.3, -0.2, 1.1),
         );
-        for axis in [Vector3::new(0.2, -0.5, 0.8), Vector3::z(), Vector3::y()] {
+        let shifted = Isometry3::translation(0.1, -0.2, 0.3);
+        let axes = [
+            Vector3::new(0.2, -0.5, 0.8),
+            Vector3::x(),
+            Vector3::y(),
+            Vector3::z(),
+            -Vector3::x(),
+            -Vector3::y(),
+            -Vector3::z(),
+        ];
+        for (origin, axis) in [rotated, shifted]
+            .into_iter()
+            .flat_map(|o| axes.map(|a| (o, a)))
+        {
             let u = Unit::new_normalize(axis);
             let link = Link::General { origin, axis: u };
             let inf = f64::INFINITY;
@@ -716,6 +793,13 @@ mod tests {
                 o * trans(u.into_inner() * 0.6),
                 epsilon = 1e-15
             );
+            // the axis in the frame the link starts from
+            let start = Affine::from_isometry(&rotated);
+            let (point, direction) = { start }.then_link_axis(&r, 0.6);
+            let frame = rotated * origin;
+            assert_relative_eq!(point, frame.translation.vector, epsilon = 1e-15);
+            assert_relative_eq!(direction, frame.rotation * u.into_inner(), epsilon = 1e-15);
+            assert_eq!(r.axis_from(&start), (point, direction));
         }
     }
 
