@@ -10,7 +10,7 @@ use crate::image::Gray;
 use crate::map::marker_map::MarkerMap;
 use crate::markers::code;
 use crate::markers::corners::{self, EdgeOptions};
-use crate::markers::detect::{Detection, Detector, Refinement};
+use crate::markers::detect::{self, Detection, Detector, Refinement, Resolution};
 use crate::markers::dictionary::Dictionary;
 pub use crate::markers::placement::CornerMethod;
 use crate::markers::placement::{self, Placed, Placement};
@@ -138,6 +138,10 @@ pub struct FramePose {
     pub detected: usize,
     /// Detected markers left out, by reason (`detected = markers + rejected.total()`).
     pub rejected: Rejections,
+    /// Quadrilaterals that look like markers but show none of the map's dictionary (or
+    /// several): a marker of another dictionary, or one whose code is misread
+    /// ([`detect::Found::undecoded`]). Counted on frames searched in full.
+    pub undecoded: usize,
     /// Weighted RMS reprojection error of the used corners, px (NaN when lost).
     pub rms_px: f64,
     /// Ok, lost or rejected.
@@ -152,6 +156,7 @@ impl FramePose {
             fallback: 0,
             detected,
             rejected,
+            undecoded: 0,
             rms_px: f64::NAN,
             status: Status::Lost,
         }
@@ -260,34 +265,40 @@ impl<'a> Tracker<'a> {
     }
 
     /// Detects and locates one image. With edge-fitted corners the markers are searched for
-    /// first at half resolution ([`Detector::detect_decimated`], a quarter of the detector's
-    /// work) and their corners edge-fitted at full resolution; the pose they give predicts
+    /// first at half resolution ([`Detector::search`] at [`Resolution::Half`], a quarter of
+    /// the detector's work) and their corners edge-fitted at full resolution; the pose they give predicts
     /// where the map's other markers lie, and each of those not found is followed from its
-    /// predicted corners or searched for at full resolution in its region (markers too small
-    /// for the half-resolution image). When that gives no pose, or leaves a marker out as an
-    /// outlier or with cornerSubPix corners, the whole image is searched at full resolution,
-    /// as it is for cornerSubPix corners.
+    /// predicted corners or searched for at full resolution in its region. When that gives no
+    /// pose, or leaves a marker out as an outlier or with cornerSubPix corners, the whole
+    /// image is searched at full resolution, as it is for cornerSubPix corners.
     pub fn locate(&self, detector: &Detector, image: &Gray) -> Result<FramePose> {
         if self.refinement() == Refinement::None {
-            if let Some(fp) = self.locate_decimated(detector, image)? {
+            let found = detector.search(image, Resolution::Half)?;
+            if let Some(fp) = self.locate_decimated(image, detector, found)? {
                 return Ok(fp);
             }
         }
-        let detections = detector.detect(image)?;
-        self.solve(image, &detections)
+        let found = detector.search(image, Resolution::Full)?;
+        let fp = self.solve(image, &found.markers)?;
+        Ok(FramePose {
+            undecoded: found.undecoded.len(),
+            ..fp
+        })
     }
 
     /// [`Tracker::locate`]'s half-resolution search; `None` when the full image must be
     /// searched.
-    fn locate_decimated(&self, detector: &Detector, image: &Gray) -> Result<Option<FramePose>> {
+    fn locate_decimated(
+        &self,
+        image: &Gray,
+        detector: &Detector,
+        found: detect::Found,
+    ) -> Result<Option<FramePose>> {
         let good = |fp: &FramePose| {
             fp.status == Status::Ok && fp.fallback == 0 && fp.rejected.outlier == 0
         };
-        let mut candidates: Vec<Candidate> = detector
-            .detect_decimated(image)?
-            .into_iter()
-            .map(Candidate::Detected)
-            .collect();
+        let mut candidates: Vec<Candidate> =
+            found.markers.into_iter().map(Candidate::Detected).collect();
         let (mut obs, mut rejected) = self.observations(image, &candidates)?;
         let first = self.solve_observations(obs.clone(), rejected, candidates.len())?;
         let Some(world_from_camera) = first.world_from_camera.filter(|_| good(&first)) else {
@@ -304,21 +315,34 @@ impl<'a> Tracker<'a> {
         .filter(|r| !candidates.iter().any(|c| c.id() == r.id))
         .collect();
         let mut more = Vec::new();
+        // where the markers found at full resolution lie, as predicted
+        let mut placed_at: Vec<detect::Quad> = Vec::new();
         for r in &missing {
+            let n = more.len();
             match self.follow(image, r) {
                 Some(placed) => more.push(Candidate::Followed { id: r.id, placed }),
                 None => more.extend(detector.detect_in(image, r)?.map(Candidate::Detected)),
             }
+            if more.len() > n {
+                placed_at.push(r.corners);
+            }
         }
+        // a quadrilateral the half-resolution search could not decode may be a marker found
+        // here at full resolution
+        let undecoded = found
+            .undecoded
+            .iter()
+            .filter(|u| !placed_at.iter().any(|p| detect::overlap(p, u)))
+            .count();
         if more.is_empty() {
-            return Ok(Some(first));
+            return Ok(Some(FramePose { undecoded, ..first }));
         }
         let (obs_more, rejected_more) = self.observations(image, &more)?;
         obs.extend(obs_more);
         rejected.add(&rejected_more);
         candidates.extend(more);
         let fp = self.solve_observations(obs, rejected, candidates.len())?;
-        Ok(good(&fp).then_some(fp))
+        Ok(good(&fp).then_some(FramePose { undecoded, ..fp }))
     }
 
     /// Locates one image searching only the regions where the map's markers appear seen from
@@ -689,6 +713,7 @@ impl<'a> Tracker<'a> {
                 .count(),
             detected,
             rejected,
+            undecoded: 0,
             rms_px,
             status: if ok { Status::Ok } else { Status::Rejected },
         })

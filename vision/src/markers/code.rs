@@ -76,6 +76,78 @@ pub fn identify(
     hit
 }
 
+/// The fewest pixels a cell must span for [`looks_like_marker`] to read it: below that its
+/// four read points blur into their neighbours.
+const LOOK_MIN_CELL_PX: f64 = 2.0;
+
+/// Whether the quadrilateral `ideal` (ideal px, in the order of a marker's corners) looks
+/// like an `n` x `n` marker, whatever its code: its cells (read as [`shows_marker`] reads
+/// them) split into two clear classes, white and black, at least `min_contrast` grey levels
+/// apart (every cell at least a quarter of that from the level halfway between), every cell
+/// of the border black, and the inside holding cells of both classes; and its cells span
+/// [`LOOK_MIN_CELL_PX`] or more. A chessboard square is uniform inside (or its border is
+/// white), and a card's outline has a white border: neither looks like a marker.
+pub fn looks_like_marker(
+    image: &Gray,
+    camera: &Camera,
+    ideal: &[Point2<f64>; 4],
+    n: usize,
+    min_contrast: f64,
+) -> bool {
+    let side = (0..4)
+        .map(|k| (ideal[(k + 1) % 4] - ideal[k]).norm())
+        .sum::<f64>()
+        / 4.0;
+    if n < 3 || side < LOOK_MIN_CELL_PX * n as f64 {
+        return false;
+    }
+    let Some(levels) = cell_levels(image, camera, ideal, n) else {
+        return false;
+    };
+    let border = |k: usize| {
+        let (row, col) = (k / n, k % n);
+        row == 0 || col == 0 || row == n - 1 || col == n - 1
+    };
+    let mean = |f: &dyn Fn(usize, f64) -> bool| -> Option<f64> {
+        let (sum, count) = levels
+            .iter()
+            .enumerate()
+            .filter(|&(k, &v)| f(k, v))
+            .fold((0.0, 0usize), |(s, c), (_, &v)| (s + v, c + 1));
+        (count > 0).then(|| sum / count as f64)
+    };
+    let Some(mut black) = mean(&|k, _| border(k)) else {
+        return false;
+    };
+    let brightest = levels.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let mut white = brightest;
+    // two classes: the level halfway between them, moved until they hold still (k-means)
+    for _ in 0..8 {
+        let middle = 0.5 * (white + black);
+        let (Some(w), Some(b)) = (mean(&|_, v| v > middle), mean(&|_, v| v <= middle)) else {
+            return false;
+        };
+        if (w, b) == (white, black) {
+            break;
+        }
+        (white, black) = (w, b);
+    }
+    let contrast = white - black;
+    if contrast < min_contrast {
+        return false;
+    }
+    let middle = 0.5 * (white + black);
+    let clear = levels
+        .iter()
+        .all(|&v| (v - middle).abs() >= 0.25 * contrast);
+    let border_black = (0..n * n)
+        .filter(|&k| border(k))
+        .all(|k| levels[k] < middle);
+    let inside_white = (0..n * n).any(|k| !border(k) && levels[k] > middle);
+    let inside_black = (0..n * n).any(|k| !border(k) && levels[k] < middle);
+    clear && border_black && inside_white && inside_black
+}
+
 /// The grey level of every cell of an `n` x `n` marker with these corners (ideal px, OpenCV
 /// order): the mean of four points around its middle (through the camera's distortion), row
 /// by row; `None` unless the corners span a strictly convex quadrilateral.

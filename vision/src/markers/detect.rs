@@ -22,7 +22,34 @@ pub struct Detection {
 }
 
 /// A quadrilateral's four corners, px.
-type Quad = [Point2<f64>; 4];
+pub type Quad = [Point2<f64>; 4];
+
+/// The resolution [`Detector::search`] looks for quadrilaterals at.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Resolution {
+    /// The image as it is.
+    Full,
+    /// The image decimated to half its resolution.
+    Half,
+}
+
+/// What a search of a whole image found.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Found {
+    /// The markers, sorted by id.
+    pub markers: Vec<Detection>,
+    /// Quadrilaterals that look like markers but show none of the dictionary (or several),
+    /// corners in pixels, away from the markers and each other: undecoded.
+    pub undecoded: Vec<Quad>,
+}
+
+/// Whether two quadrilaterals lie on one another: their centres closer than the larger one's
+/// mean side.
+pub fn overlap(a: &Quad, b: &Quad) -> bool {
+    let centre =
+        |c: &Quad| Point2::from((c[0].coords + c[1].coords + c[2].coords + c[3].coords) / 4.0);
+    (centre(a) - centre(b)).norm() < mean_side(a).max(mean_side(b))
+}
 
 /// How the detector places corners.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -196,20 +223,65 @@ impl Detector {
 
     /// Detects markers on the image decimated to half its resolution (the mean of each 2 x 2
     /// pixels, as AprilTag's `quad_decimate`: a quarter of the pixels to threshold and trace
-    /// contours in), with the threshold windows halved. Every quadrilateral found there is
-    /// placed again at full resolution by cornerSubPix from its corners scaled back (the
-    /// window of [`Refinement::Subpix`], at least 2 px: the half-resolution contour's
-    /// corners are a pixel or two off); those decoded keep their id, and those not decoded
-    /// get the second look of [`Detector::detect`] at full resolution, where their cells are
-    /// twice as wide. Markers too small to be outlined at half resolution (cells under about
-    /// 1.5 px there) are missed: the caller searches for them at full resolution. Corners
-    /// are not refined further (for the edge fit), sorted by id as [`Detector::detect`]'s.
+    /// contours in), with the threshold windows halved: [`Detector::search`] at
+    /// [`Resolution::Half`]'s markers.
     pub fn detect_decimated(&self, image: &Gray) -> Result<Vec<Detection>> {
-        let what = "decimating the image";
+        Ok(self.search(image, Resolution::Half)?.markers)
+    }
+
+    /// Detects markers in an image, sorted by id (a marker found twice is kept once, see
+    /// [`same_marker`]; two markers sharing an id are both kept): [`Detector::search`] at
+    /// [`Resolution::Full`]'s markers.
+    pub fn detect(&self, image: &Gray) -> Result<Vec<Detection>> {
+        Ok(self.search(image, Resolution::Full)?.markers)
+    }
+
+    /// Searches the whole image for markers, sorted by id, and for quadrilaterals that look
+    /// like markers but show none of the dictionary's.
+    ///
+    /// At [`Resolution::Full`] OpenCV's detector searches the image, then the quadrilaterals
+    /// it rejected get a second look ([`Detector::second_look`]); the corners are refined as
+    /// the detector's [`Refinement`] says. At [`Resolution::Half`] it searches the image
+    /// decimated to half its resolution, with the threshold windows halved; every
+    /// quadrilateral found there is placed again at full resolution by cornerSubPix from its
+    /// corners scaled back (the window of [`Refinement::Subpix`], at least 2 px: the
+    /// half-resolution contour's corners are a pixel or two off); those decoded keep their
+    /// id, and those not decoded get the second look at full resolution, where their cells
+    /// are twice as wide. Markers too small to be outlined at half resolution (cells under
+    /// about 1.5 px there) are missed: the caller searches for them at full resolution. Its
+    /// corners are not refined further (for the edge fit).
+    pub fn search(&self, image: &Gray, resolution: Resolution) -> Result<Found> {
         let m = image.as_mat()?;
+        let (mut markers, rejected) = match resolution {
+            Resolution::Full => self.detect_with_rejected(&m, &self.params)?,
+            Resolution::Half => match self.detect_half(&m, image)? {
+                Some(found) => found,
+                None => return Ok(Found::default()),
+            },
+        };
+        let (more, undecoded) = self.second_look(image, &m, &markers, &rejected)?;
+        markers.extend(more);
+        markers.sort_by_key(|d| d.id);
+        if let (Resolution::Full, Refinement::Subpix(max)) = (resolution, self.refinement) {
+            for d in &mut markers {
+                d.corners = subpix(&m, &d.corners, subpix_window(&d.corners, self.cells, max))?;
+            }
+        }
+        Ok(Found { markers, undecoded })
+    }
+
+    /// The markers found on the image at half resolution, their corners placed at full
+    /// resolution, and the quadrilaterals rejected there, scaled back; `None` for an image
+    /// too small to decimate.
+    fn detect_half(
+        &self,
+        m: &(impl MatTraitConst + opencv::core::ToInputArray),
+        image: &Gray,
+    ) -> Result<Option<(Vec<Detection>, Vec<Quad>)>> {
+        let what = "decimating the image";
         let (width, height) = ((image.width / 2) as i32, (image.height / 2) as i32);
         if width < 8 || height < 8 {
-            return Ok(Vec::new());
+            return Ok(None);
         }
         // an even number of rows and columns, so that each half-resolution pixel is 2 x 2
         let even = m
@@ -232,32 +304,10 @@ impl Detector {
         for d in found {
             out.push(Detection {
                 id: d.id,
-                corners: self.place_contour(&m, &full(&d.corners))?,
+                corners: self.place_contour(m, &full(&d.corners))?,
             });
         }
-        let rejected: Vec<Quad> = rejected.iter().map(full).collect();
-        let more = self.second_look(image, &m, &out, &rejected)?;
-        out.extend(more);
-        out.sort_by_key(|d| d.id);
-        Ok(out)
-    }
-
-    /// Detects markers in an image, sorted by id (a marker found twice is kept once, see
-    /// [`same_marker`]; two markers sharing an id are both kept).
-    pub fn detect(&self, image: &Gray) -> Result<Vec<Detection>> {
-        let m = image.as_mat()?;
-        let (mut found, rejected) = self.detect_with_rejected(&m, &self.params)?;
-        let more = self.second_look(image, &m, &found, &rejected)?;
-        if !more.is_empty() {
-            found.extend(more);
-            found.sort_by_key(|d| d.id);
-        }
-        if let Refinement::Subpix(max) = self.refinement {
-            for d in &mut found {
-                d.corners = subpix(&m, &d.corners, subpix_window(&d.corners, self.cells, max))?;
-            }
-        }
-        Ok(found)
+        Ok(Some((out, rejected.iter().map(full).collect())))
     }
 
     /// Searches one region of an image for its marker. Corners left unrefined (for the edge
@@ -322,41 +372,53 @@ impl Detector {
 
     /// A second look at the quadrilaterals OpenCV 4.6 found but could not decode, away from
     /// the markers it found: each is placed by cornerSubPix (the window of
-    /// [`Refinement::Subpix`], at least 2 px) and taken as the one marker whose code its cells show in every
-    /// cell ([`code::identify`]). OpenCV 4.6 reads a marker's bits from a warped copy of its
-    /// contour, which on cells of 2-3 px (`img_02`'s id 0: 21 x 16 px) misreads a few; OpenCV
-    /// 5.1 finds it.
+    /// [`Refinement::Subpix`], at least 2 px) and taken as the one marker whose code its
+    /// cells show in every cell ([`code::identify`]). OpenCV 4.6 reads a marker's bits from a
+    /// warped copy of its contour, which on cells of 2-3 px (`img_02`'s id 0: 21 x 16 px)
+    /// misreads a few; OpenCV 5.1 finds it. Those that show no marker (or several) but look
+    /// like one ([`code::looks_like_marker`]) are returned too, as placed, away from the
+    /// markers and each other: a marker of another dictionary, or one whose code is misread.
     fn second_look(
         &self,
         image: &Gray,
         m: &impl opencv::core::ToInputArray,
         found: &[Detection],
         rejected: &[Quad],
-    ) -> Result<Vec<Detection>> {
+    ) -> Result<(Vec<Detection>, Vec<Quad>)> {
         let pixels = Camera::pinhole(image.width as u32, image.height as u32, 1.0, 1.0, 0.0, 0.0);
-        let centre = |c: &[Point2<f64>; 4]| {
-            Point2::from((c[0].coords + c[1].coords + c[2].coords + c[3].coords) / 4.0)
-        };
         let mut more: Vec<Detection> = Vec::new();
+        let mut undecoded: Vec<Quad> = Vec::new();
         for quad in rejected {
-            let (at, side) = (centre(quad), mean_side(quad));
-            let explained =
-                |d: &Detection| (centre(&d.corners) - at).norm() < mean_side(&d.corners).max(side);
-            if found.iter().chain(&more).any(explained) {
+            if found.iter().chain(&more).any(|d| overlap(&d.corners, quad)) {
                 continue;
             }
             let placed = self.place_contour(m, quad)?;
-            if let Some((id, corners)) = code::identify(
+            match code::identify(
                 image,
                 &pixels,
                 &placed,
                 &self.codes,
                 SECOND_LOOK_MIN_CONTRAST,
             ) {
-                more.push(Detection { id, corners });
+                Some((id, corners)) => more.push(Detection { id, corners }),
+                None => {
+                    if !undecoded.iter().any(|u| overlap(u, &placed))
+                        && code::looks_like_marker(
+                            image,
+                            &pixels,
+                            &placed,
+                            self.cells,
+                            SECOND_LOOK_MIN_CONTRAST,
+                        )
+                    {
+                        undecoded.push(placed);
+                    }
+                }
             }
         }
-        Ok(more)
+        // (a card's outline may come before its marker)
+        undecoded.retain(|u| !more.iter().any(|d| overlap(&d.corners, u)));
+        Ok((more, undecoded))
     }
 
     /// A contour's corners placed by cornerSubPix (the window of [`Refinement::Subpix`], at

@@ -15,6 +15,8 @@ pub struct Tally {
     /// Used markers whose corners are cornerSubPix's.
     pub fallback: usize,
     pub left_out: Rejections,
+    /// Marker-like quadrilaterals whose code is no marker of the dictionary.
+    pub undecoded: usize,
 }
 
 impl Tally {
@@ -30,16 +32,18 @@ impl Tally {
         self.used += pose.markers;
         self.fallback += pose.fallback;
         self.left_out.add(&pose.rejected);
+        self.undecoded += pose.undecoded;
     }
 
-    /// `N frames, L located, ...; markers: ... left out: ...` (`max_rms_px`: the RMS over
+    /// `N frames, L located, ...; markers: ... left out: ...; U undecoded` (`max_rms_px`: the RMS over
     /// which a frame is rejected).
     pub fn summary(&self, max_rms_px: f64) -> String {
         let r = &self.left_out;
         format!(
             "{} frames, {} located, {} lost, {} rejected (RMS over {max_rms_px} px); \
              markers: {} detected, {} used ({} with cornerSubPix corners), \
-             left out: {} unmapped, {} duplicate id, {} at the image border, {} outliers",
+             left out: {} unmapped, {} duplicate id, {} at the image border, {} outliers; \
+             {} undecoded",
             self.frames,
             self.frames - self.lost - self.rejected_frames,
             self.lost,
@@ -50,7 +54,8 @@ impl Tally {
             r.unmapped,
             r.duplicate,
             r.border,
-            r.outlier
+            r.outlier,
+            self.undecoded
         )
     }
 }

@@ -342,14 +342,14 @@ fn tracks_rendered_video_against_the_truth_and_keeps_lost_frames() {
     assert!(got[6].1.is_none());
     let text = std::fs::read_to_string(&out).unwrap();
     assert!(text.starts_with(
-        "frame,t_s,x_m,y_m,z_m,qw,qx,qy,qz,markers,detected,rejected,rms_px,status\n0,0,"
+        "frame,t_s,x_m,y_m,z_m,qw,qx,qy,qz,markers,detected,rejected,undecoded,rms_px,status\n0,0,"
     ));
     assert!(
         text.lines().nth(2).unwrap().starts_with("1,0.025,"),
         "{text}"
     );
     assert!(
-        text.lines().nth(7).unwrap().ends_with(",,,,,,,0,0,0,,lost"),
+        text.lines().nth(7).unwrap().ends_with(",,,,,,,0,0,0,0,,lost"),
         "{text}"
     );
 }

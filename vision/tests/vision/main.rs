@@ -18,6 +18,7 @@ mod markers_decimated;
 mod markers_prediction;
 mod markers_recall;
 mod markers_textured;
+mod markers_undecoded;
 mod video_bags;
 mod video_decoding;
 mod video_encoding;

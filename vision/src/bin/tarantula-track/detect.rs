@@ -6,7 +6,7 @@ use clap::Parser;
 use tarantula::io::{TableWriter, progress};
 use tarantula_vision::Pool;
 use tarantula_vision::camera::Camera;
-use tarantula_vision::markers::detect::{Detector, mean_side};
+use tarantula_vision::markers::detect::{Detector, Resolution, mean_side};
 use tarantula_vision::markers::dictionary::{self, Dictionary};
 use tarantula_vision::markers::placement::{self, Placed};
 use tarantula_vision::track::CornerMethod;
@@ -20,7 +20,9 @@ use tarantula_vision::video::source::FrameSource;
 /// order: top-left, top-right, bottom-right, bottom-left), x_px, y_px (in the image as it is,
 /// distortion included), side_px (the marker's mean side), method (`edges`, or `subpix` where
 /// the edges cannot be fitted or with --corners subpix), residual_px (RMS distance of the edge
-/// points from the fitted sides; empty for subpix).
+/// points from the fitted sides; empty for subpix). The closing line counts the frames, the
+/// markers and the quadrilaterals that look like markers but show none of the dictionary
+/// (undecoded).
 #[derive(Parser)]
 pub struct Args {
     /// A video file, a folder of images (sorted by name), image files, or a bag (--topic).
@@ -53,6 +55,8 @@ pub struct Args {
 struct Found {
     source: String,
     markers: Vec<(u32, Placed, [nalgebra::Point2<f64>; 4])>,
+    /// Quadrilaterals that look like markers but show none of the dictionary.
+    undecoded: usize,
 }
 
 pub fn run(args: Args) -> Result<()> {
@@ -86,9 +90,9 @@ pub fn run(args: Args) -> Result<()> {
             }
             None => Camera::pinhole(image.width as u32, image.height as u32, 1.0, 1.0, 0.0, 0.0),
         };
-        let found = detectors.with(|d| d.detect(image))?;
-        let mut markers = Vec::with_capacity(found.len());
-        for d in &found {
+        let found = detectors.with(|d| d.search(image, Resolution::Full))?;
+        let mut markers = Vec::with_capacity(found.markers.len());
+        for d in &found.markers {
             let p = placement::place(image, &cam, d, cells, edges.as_ref())?;
             markers.push((d.id, p, p.pixels(&cam)));
         }
@@ -104,6 +108,7 @@ pub fn run(args: Args) -> Result<()> {
         Ok(Found {
             source: name.to_string(),
             markers,
+            undecoded: found.undecoded.len(),
         })
     };
     let mut out = TableWriter::create(args.output.as_deref())?;
@@ -118,8 +123,9 @@ pub fn run(args: Args) -> Result<()> {
         "method",
         "residual_px",
     ])?;
-    let (mut n_markers, mut n_subpix) = (0usize, 0usize);
+    let (mut n_markers, mut n_subpix, mut n_undecoded) = (0usize, 0usize, 0usize);
     let n = process_frames(&mut source, &work, &mut |frame, _, found| {
+        n_undecoded += found.undecoded;
         for (id, placed, pixels) in &found.markers {
             n_markers += 1;
             n_subpix += usize::from(placed.placement == placement::Placement::Subpix);
@@ -147,7 +153,8 @@ pub fn run(args: Args) -> Result<()> {
     crate::warn_shortfall(&source);
     if !args.quiet {
         eprintln!(
-            "tarantula: {n} frames, {n_markers} markers ({n_subpix} with cornerSubPix corners)"
+            "tarantula: {n} frames, {n_markers} markers ({n_subpix} with cornerSubPix corners), \
+             {n_undecoded} undecoded"
         );
     }
     Ok(())

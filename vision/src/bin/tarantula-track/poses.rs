@@ -17,8 +17,9 @@ use tarantula_vision::video::source::FrameSource;
 /// marker, then Levenberg-Marquardt); a marker whose card reaches the image border is left
 /// out, one whose reprojection error stands out and that does not fit the other markers'
 /// pose is dropped. Output columns: frame, t_s, x_m, y_m, z_m, qw, qx, qy, qz (camera, or
-/// robot with --extrinsic, in the map frame), markers (used), detected, rejected, rms_px,
-/// status (`ok`; `lost`: no usable marker, empty pose and rms cells; `rejected`: RMS over
+/// robot with --extrinsic, in the map frame), markers (used), detected, rejected,
+/// undecoded (quadrilaterals that look like markers but show none of the map's dictionary,
+/// counted on the frames searched in full), rms_px, status (`ok`; `lost`: no usable marker, empty pose and rms cells; `rejected`: RMS over
 /// --max-rms-px, empty pose cells).
 #[derive(Parser)]
 pub struct Args {
@@ -145,7 +146,17 @@ pub fn run(args: Args) -> Result<()> {
     let mut out = TableWriter::create(args.output.as_deref())?;
     let mut header = vec!["frame".to_string(), "t_s".to_string()];
     header.extend(pose_headers(""));
-    header.extend(["markers", "detected", "rejected", "rms_px", "status"].map(String::from));
+    header.extend(
+        [
+            "markers",
+            "detected",
+            "rejected",
+            "undecoded",
+            "rms_px",
+            "status",
+        ]
+        .map(String::from),
+    );
     out.header(&header)?;
     let bar = progress(source.len_hint(), args.quiet, "tracking");
     let tick = || bar.inc(1);
@@ -184,6 +195,7 @@ pub fn run(args: Args) -> Result<()> {
             out.integer(fp.markers as i64)?;
             out.integer(fp.detected as i64)?;
             out.integer(fp.rejected.total() as i64)?;
+            out.integer(fp.undecoded as i64)?;
             if fp.rms_px.is_finite() {
                 out.number(fp.rms_px)?;
             } else {
