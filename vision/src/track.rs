@@ -266,19 +266,26 @@ impl<'a> Tracker<'a> {
 
     /// Detects and locates one image. With edge-fitted corners the markers are searched for
     /// first at half resolution ([`Detector::search`] at [`Resolution::Half`], a quarter of
-    /// the detector's work) and their corners edge-fitted at full resolution; the pose they give predicts
+    /// the detector's work, which gives way to the full image's search where its markers are
+    /// small) and their corners edge-fitted at full resolution; the pose they give predicts
     /// where the map's other markers lie, and each of those not found is followed from its
     /// predicted corners or searched for at full resolution in its region. When that gives no
     /// pose, or leaves a marker out as an outlier or with cornerSubPix corners, the whole
     /// image is searched at full resolution, as it is for cornerSubPix corners.
     pub fn locate(&self, detector: &Detector, image: &Gray) -> Result<FramePose> {
+        let mut full = None;
         if self.refinement() == Refinement::None {
             let found = detector.search(image, Resolution::Half)?;
-            if let Some(fp) = self.locate_decimated(image, detector, found)? {
+            if found.at == Resolution::Full {
+                full = Some(found);
+            } else if let Some(fp) = self.locate_decimated(image, detector, found)? {
                 return Ok(fp);
             }
         }
-        let found = detector.search(image, Resolution::Full)?;
+        let found = match full {
+            Some(found) => found,
+            None => detector.search(image, Resolution::Full)?,
+        };
         let fp = self.solve(image, &found.markers)?;
         Ok(FramePose {
             undecoded: found.undecoded.len(),

@@ -25,19 +25,23 @@ pub struct Detection {
 pub type Quad = [Point2<f64>; 4];
 
 /// The resolution [`Detector::search`] looks for quadrilaterals at.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Resolution {
     /// The image as it is.
+    #[default]
     Full,
     /// The image decimated to half its resolution.
     Half,
 }
 
 /// What a search of a whole image found.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Found {
     /// The markers, sorted by id.
     pub markers: Vec<Detection>,
+    /// The resolution they were found at: [`Resolution::Half`]'s search gives way to the
+    /// full one where its markers are small.
+    pub at: Resolution,
     /// Quadrilaterals that look like markers but show none of the dictionary (or several),
     /// corners in pixels, away from the markers and each other: undecoded.
     pub undecoded: Vec<Quad>,
@@ -129,6 +133,13 @@ pub fn region_window(side_px: f64, cells: usize) -> i32 {
     };
     w | 1
 }
+
+/// The smallest cell (px of the full image) of the markers the half-resolution search takes
+/// as all there are: markers of cells under about 3 px (1.5 px at half resolution) are not
+/// outlined there, and markers near that size are missed on real photographs (the ChArUco
+/// photos' of 2.5-3.8 px, `gboriginal.png`'s); where the smallest found is under this, the
+/// image is searched at full resolution.
+pub const HALF_MIN_CELL_PX: f64 = 4.5;
 
 /// The contrast between a marker's white and black cells the second look asks for, grey
 /// levels (the edge fit's own, [`crate::markers::corners::EdgeOptions::min_contrast`]).
@@ -247,17 +258,32 @@ impl Detector {
     /// corners scaled back (the window of [`Refinement::Subpix`], at least 2 px: the
     /// half-resolution contour's corners are a pixel or two off); those decoded keep their
     /// id, and those not decoded get the second look at full resolution, where their cells
-    /// are twice as wide. Markers too small to be outlined at half resolution (cells under
-    /// about 1.5 px there) are missed: the caller searches for them at full resolution. Its
-    /// corners are not refined further (for the edge fit).
+    /// are twice as wide. Its corners are not refined further (for the edge fit).
+    ///
+    /// The half-resolution search gives way to the full one (whose result it returns) where
+    /// it finds no marker, or a marker or undecoded quadrilateral whose cells span under
+    /// [`HALF_MIN_CELL_PX`]: smaller markers than those, missed at half resolution, may be
+    /// in the image too.
     pub fn search(&self, image: &Gray, resolution: Resolution) -> Result<Found> {
+        if resolution == Resolution::Half {
+            let half = self.search_at(image, Resolution::Half)?;
+            let small = |q: &Quad| mean_side(q) < HALF_MIN_CELL_PX * self.cells as f64;
+            let enough = !half.markers.is_empty()
+                && !half.markers.iter().any(|d| small(&d.corners))
+                && !half.undecoded.iter().any(small);
+            if enough {
+                return Ok(half);
+            }
+        }
+        self.search_at(image, Resolution::Full)
+    }
+
+    /// [`Detector::search`] at one resolution.
+    fn search_at(&self, image: &Gray, resolution: Resolution) -> Result<Found> {
         let m = image.as_mat()?;
         let (mut markers, rejected) = match resolution {
             Resolution::Full => self.detect_with_rejected(&m, &self.params)?,
-            Resolution::Half => match self.detect_half(&m, image)? {
-                Some(found) => found,
-                None => return Ok(Found::default()),
-            },
+            Resolution::Half => self.detect_half(&m, image)?.unwrap_or_default(),
         };
         let (more, undecoded) = self.second_look(image, &m, &markers, &rejected)?;
         markers.extend(more);
@@ -267,7 +293,11 @@ impl Detector {
                 d.corners = subpix(&m, &d.corners, subpix_window(&d.corners, self.cells, max))?;
             }
         }
-        Ok(Found { markers, undecoded })
+        Ok(Found {
+            markers,
+            at: resolution,
+            undecoded,
+        })
     }
 
     /// The markers found on the image at half resolution, their corners placed at full

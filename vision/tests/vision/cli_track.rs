@@ -349,7 +349,10 @@ fn tracks_rendered_video_against_the_truth_and_keeps_lost_frames() {
         "{text}"
     );
     assert!(
-        text.lines().nth(7).unwrap().ends_with(",,,,,,,0,0,0,0,,lost"),
+        text.lines()
+            .nth(7)
+            .unwrap()
+            .ends_with(",,,,,,,0,0,0,0,,lost"),
         "{text}"
     );
 }

@@ -212,10 +212,11 @@ fn every_marker_on_the_real_photos_reads_back_its_code() {
 /// else: the ids it gives (`scripts/vision_opencv_ids.py`, OpenCV 5.1.0, default parameters).
 /// `img_02.jpg`'s id 0, 21 x 16 px, whose contour OpenCV 4.6 finds but whose bits it misreads,
 /// is found by the second look at the candidates OpenCV 4.6 rejects.
-#[test]
-fn every_marker_opencv_5_finds_on_the_real_photos_is_found() {
+/// The real photographs, their dictionaries and the ids OpenCV 5.1 finds on them
+/// (`scripts/vision_opencv_ids.py`).
+fn opencv_5_ids() -> [(&'static str, &'static str, Vec<u32>); 7] {
     let all = |n: u32| (0..n).collect::<Vec<u32>>();
-    for (file, dict, ids) in [
+    [
         ("data/real/choriginal.jpg", "DICT_6X6_250", all(17)),
         (
             "data/real/chocclusion_original.jpg",
@@ -231,7 +232,43 @@ fn every_marker_opencv_5_finds_on_the_real_photos_is_found() {
         ("data/real/img_01.jpg", "DICT_6X6_250", all(17)),
         ("data/real/img_02.jpg", "DICT_6X6_250", all(17)),
         ("data/real/img_03.jpg", "DICT_6X6_250", all(17)),
-    ] {
+    ]
+}
+
+/// The half-resolution search on the real photographs: exactly the markers of the full
+/// image's search and OpenCV 5.1's ids, corners within 2.5 px of the full search's (the edge
+/// fit starts from either). Markers of cells under 4.5 px (all the photos' markers but
+/// `singlemarkersoriginal.jpg`'s) send it to the full image: at half resolution it missed one
+/// of each ChArUco photo's 17, two of `chocclusion_original.jpg`'s 13 and five of
+/// `gboriginal.png`'s 35.
+#[test]
+fn the_half_resolution_search_finds_every_marker_on_the_real_photos() {
+    let mut all = opencv_5_ids().to_vec();
+    all.push((
+        "data/real/singlemarkersoriginal.jpg",
+        "DICT_6X6_250",
+        vec![23, 40, 62, 98, 124, 203],
+    ));
+    for (file, dict, ids) in all {
+        let (dict, img, _, full) = photo(file, dict);
+        let half = Detector::new(&dict, Refinement::None)
+            .unwrap()
+            .detect_decimated(&img)
+            .unwrap();
+        let got = |d: &[Detection]| d.iter().map(|d| d.id).collect::<Vec<u32>>();
+        assert_eq!(got(&half), ids, "{file}");
+        assert_eq!(got(&full), ids, "{file}");
+        for (a, b) in half.iter().zip(&full) {
+            for (p, q) in a.corners.iter().zip(&b.corners) {
+                assert!((p - q).norm() < 2.5, "{file}: {a:?} {b:?}");
+            }
+        }
+    }
+}
+
+#[test]
+fn every_marker_opencv_5_finds_on_the_real_photos_is_found() {
+    for (file, dict, ids) in opencv_5_ids() {
         let (_, _, _, found) = photo(file, dict);
         let got: Vec<u32> = found.iter().map(|d| d.id).collect();
         assert_eq!(got, ids, "{file}");
