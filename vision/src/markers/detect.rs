@@ -247,6 +247,17 @@ impl Detector {
         Ok(self.search(image, Resolution::Full)?.markers)
     }
 
+    /// [`Detector::search`] at the resolution that suits its corners: at half resolution for
+    /// unrefined ones (the edge fit places them at full resolution, as from the full search's
+    /// contour), in full for cornerSubPix's (whose result depends on where it starts).
+    pub fn search_suited(&self, image: &Gray) -> Result<Found> {
+        let resolution = match self.refinement {
+            Refinement::None => Resolution::Half,
+            Refinement::Subpix(_) => Resolution::Full,
+        };
+        self.search(image, resolution)
+    }
+
     /// Searches the whole image for markers, sorted by id, and for quadrilaterals that look
     /// like markers but show none of the dictionary's.
     ///

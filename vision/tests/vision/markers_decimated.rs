@@ -9,7 +9,9 @@ use crate::support::tracking;
 use nalgebra::{Isometry3, Point3, Vector3};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use tarantula_vision::markers::detect::{Detector, Found, Refinement, Resolution};
 use tarantula_vision::markers::dictionary::Dictionary;
+use tarantula_vision::markers::placement::{self, Placement};
 use tarantula_vision::render;
 use tarantula_vision::track::{FramePose, Motion, Status, TrackOptions, Tracker};
 use tracking::{Renderer, Scenery};
@@ -129,4 +131,62 @@ fn unrelated_frames_are_not_predicted() {
         .locate_next(&detectors, &frames[4], &mut still)
         .unwrap();
     assert!(!still.unpredictable, "the same view again, still");
+}
+
+/// `track detect` and `track map` search a photo set as [`Detector::search_suited`] does:
+/// with edge-fitted corners at half resolution, where that finds the markers. On views at
+/// `near`..`far` m, both image formations, textured surroundings, its markers are the full
+/// search's and their edge-fitted corners within `same_px` of the full search's; with
+/// `at_half`, every view's search stayed at half resolution.
+///
+/// [`Detector::search_suited`]: tarantula_vision::markers::detect::Detector::search_suited
+fn photo_set(near: f64, far: f64, same_px: f64, at_half: bool) {
+    let map = tracking::wall();
+    let dict = Dictionary::load(&map.dictionary).unwrap();
+    let cells = dict.bits() + 2;
+    let poses = random_views(6, near, far, 43);
+    let scenery = Scenery {
+        blur_px: 0.8,
+        noise: 2.0,
+        texture: 30.0,
+        ..Default::default()
+    };
+    let edges = tarantula_vision::markers::corners::EdgeOptions::default();
+    for r in [Renderer::Library, Renderer::Warp] {
+        let cam = tracking::camera(r);
+        let detector = Detector::new(&dict, Refinement::None).unwrap();
+        for (k, image) in tracking::frames_in(r, &poses, &scenery, 11)
+            .iter()
+            .enumerate()
+        {
+            let at = format!("{r:?}, {near}-{far} m, view {k}");
+            let full = detector.search(image, Resolution::Full).unwrap();
+            let suited = detector.search_suited(image).unwrap();
+            assert_eq!(full.markers.len(), 6, "{at}");
+            assert_eq!(suited.at == Resolution::Half, at_half, "{at}");
+            let ids = |f: &Found| f.markers.iter().map(|d| d.id).collect::<Vec<u32>>();
+            assert_eq!(ids(&suited), ids(&full), "{at}");
+            for (a, b) in suited.markers.iter().zip(&full.markers) {
+                let place = |d| {
+                    let p = placement::place(image, &cam, d, cells, Some(&edges)).unwrap();
+                    assert_eq!(p.placement, Placement::Edges, "{at}");
+                    p.pixels(&cam)
+                };
+                for (p, q) in place(a).iter().zip(&place(b)) {
+                    assert!((p - q).norm() < same_px, "{at}: {p} vs {q}");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn a_photo_set_at_half_resolution_has_the_full_resolution_corners() {
+    photo_set(4.0, 5.0, 0.02, true);
+}
+
+#[test]
+fn a_photo_set_of_small_markers_is_searched_in_full() {
+    // markers of about 30 px, cells of 3.7 px: the full search's markers and corners
+    photo_set(6.8, 7.2, 1e-9, false);
 }

@@ -6,7 +6,7 @@ use clap::Parser;
 use tarantula::io::{TableWriter, progress};
 use tarantula_vision::Pool;
 use tarantula_vision::camera::Camera;
-use tarantula_vision::markers::detect::{Detector, Resolution, mean_side};
+use tarantula_vision::markers::detect::{Detector, mean_side};
 use tarantula_vision::markers::dictionary::{self, Dictionary};
 use tarantula_vision::markers::placement::{self, Placed};
 use tarantula_vision::track::CornerMethod;
@@ -90,7 +90,7 @@ pub fn run(args: Args) -> Result<()> {
             }
             None => Camera::pinhole(image.width as u32, image.height as u32, 1.0, 1.0, 0.0, 0.0),
         };
-        let found = detectors.with(|d| d.search(image, Resolution::Full))?;
+        let found = detectors.with(|d| d.search_suited(image))?;
         let mut markers = Vec::with_capacity(found.markers.len());
         for d in &found.markers {
             let p = placement::place(image, &cam, d, cells, edges.as_ref())?;

@@ -97,7 +97,7 @@ pub fn run(args: Args) -> Result<()> {
     let cells = dict.bits() + 2;
     let see = |detector: &Detector, view: usize, image: &Gray, name: &str| {
         check_size(&camera, image, name)?;
-        let detections = detector.detect(image)?;
+        let detections = detector.search_suited(image)?.markers;
         bar.inc(1);
         builder::observe(image, view, &detections, &camera, &method, cells)
     };
