@@ -137,8 +137,8 @@ pub fn region_window(side_px: f64, cells: usize) -> i32 {
 /// The smallest cell (px of the full image) of the markers the half-resolution search takes
 /// as all there are: markers of cells under about 3 px (1.5 px at half resolution) are not
 /// outlined there, and markers near that size are missed on real photographs (the ChArUco
-/// photos' of 2.5-3.8 px, `gboriginal.png`'s); where the smallest found is under this, the
-/// image is searched at full resolution.
+/// photos' of 2.5-3.8 px, `gboriginal.png`'s); where a marker's shortest side spans cells
+/// under this, the image is searched at full resolution.
 pub const HALF_MIN_CELL_PX: f64 = 4.5;
 
 /// The contrast between a marker's white and black cells the second look asks for, grey
@@ -160,6 +160,13 @@ const OPENCV_MIN_MARKER_DISTANCE_RATE: f64 = 0.05;
 pub fn min_marker_distance_rate(cells: usize) -> f64 {
     let card_outline = std::f64::consts::SQRT_2 / (4.0 * cells.max(1) as f64);
     (0.75 * card_outline).min(OPENCV_MIN_MARKER_DISTANCE_RATE)
+}
+
+/// Shortest side of a quadrilateral, px.
+fn shortest_side(q: &Quad) -> f64 {
+    (0..4)
+        .map(|k| (q[(k + 1) % 4] - q[k]).norm())
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// Two detections of one id whose corners lie within a fifth of the marker's side of each
@@ -273,12 +280,13 @@ impl Detector {
     ///
     /// The half-resolution search gives way to the full one (whose result it returns) where
     /// it finds no marker, or a marker or undecoded quadrilateral whose cells span under
-    /// [`HALF_MIN_CELL_PX`]: smaller markers than those, missed at half resolution, may be
+    /// [`HALF_MIN_CELL_PX`] along its shortest side (an oblique marker's short side counts:
+    /// on oblique views at 1-2.5 m the mean side missed markers): smaller markers than those, missed at half resolution, may be
     /// in the image too.
     pub fn search(&self, image: &Gray, resolution: Resolution) -> Result<Found> {
         if resolution == Resolution::Half {
             let half = self.search_at(image, Resolution::Half)?;
-            let small = |q: &Quad| mean_side(q) < HALF_MIN_CELL_PX * self.cells as f64;
+            let small = |q: &Quad| shortest_side(q) < HALF_MIN_CELL_PX * self.cells as f64;
             let enough = !half.markers.is_empty()
                 && !half.markers.iter().any(|d| small(&d.corners))
                 && !half.undecoded.iter().any(small);

@@ -2,7 +2,7 @@
 //! where the edges cannot be fitted, OpenCV's cornerSubPix with the marker-scaled window.
 
 use super::corners::{self, EdgeOptions};
-use super::detect::{self, Detection, Refinement};
+use super::detect::{self, Detection, Detector, Found, Refinement, Resolution};
 use crate::camera::Camera;
 use crate::image::Gray;
 use nalgebra::Point2;
@@ -105,4 +105,34 @@ pub fn place(
             subpix(detect::subpix(&image.as_mat()?, &d.corners, win)?)
         }
     })
+}
+
+/// The markers of a whole image and their placed corners ([`place`]), searched as
+/// [`Detector::search_suited`] searches; where a marker found at half resolution cannot be
+/// edge-fitted (its start, placed from the half-resolution contour, may be a few pixels
+/// off), the image is searched and its markers placed again at full resolution, as
+/// `track poses` searches a frame again where a marker falls back to cornerSubPix.
+pub fn search_and_place(
+    image: &Gray,
+    camera: &Camera,
+    detector: &Detector,
+    cells: usize,
+    edges: Option<&EdgeOptions>,
+) -> Result<(Found, Vec<Placed>)> {
+    let place_all = |found: &Found| -> Result<Vec<Placed>> {
+        found
+            .markers
+            .iter()
+            .map(|d| place(image, camera, d, cells, edges))
+            .collect()
+    };
+    let found = detector.search_suited(image)?;
+    let placed = place_all(&found)?;
+    let fell_back = placed.iter().any(|p| p.placement == Placement::Subpix);
+    if found.at == Resolution::Half && edges.is_some() && fell_back {
+        let found = detector.search(image, Resolution::Full)?;
+        let placed = place_all(&found)?;
+        return Ok((found, placed));
+    }
+    Ok((found, placed))
 }

@@ -133,13 +133,11 @@ fn unrelated_frames_are_not_predicted() {
     assert!(!still.unpredictable, "the same view again, still");
 }
 
-/// `track detect` and `track map` search a photo set as [`Detector::search_suited`] does:
-/// with edge-fitted corners at half resolution, where that finds the markers. On views at
+/// `track detect` and `track map` search a photo set as [`placement::search_and_place`]
+/// does: with edge-fitted corners at half resolution, where that finds the markers. On views at
 /// `near`..`far` m, both image formations, textured surroundings, its markers are the full
 /// search's and their edge-fitted corners within `same_px` of the full search's; with
 /// `at_half`, every view's search stayed at half resolution.
-///
-/// [`Detector::search_suited`]: tarantula_vision::markers::detect::Detector::search_suited
 fn photo_set(near: f64, far: f64, same_px: f64, at_half: bool) {
     let map = tracking::wall();
     let dict = Dictionary::load(&map.dictionary).unwrap();
@@ -161,18 +159,16 @@ fn photo_set(near: f64, far: f64, same_px: f64, at_half: bool) {
         {
             let at = format!("{r:?}, {near}-{far} m, view {k}");
             let full = detector.search(image, Resolution::Full).unwrap();
-            let suited = detector.search_suited(image).unwrap();
+            let (suited, placed) =
+                placement::search_and_place(image, &cam, &detector, cells, Some(&edges)).unwrap();
             assert_eq!(full.markers.len(), 6, "{at}");
             assert_eq!(suited.at == Resolution::Half, at_half, "{at}");
             let ids = |f: &Found| f.markers.iter().map(|d| d.id).collect::<Vec<u32>>();
             assert_eq!(ids(&suited), ids(&full), "{at}");
-            for (a, b) in suited.markers.iter().zip(&full.markers) {
-                let place = |d| {
-                    let p = placement::place(image, &cam, d, cells, Some(&edges)).unwrap();
-                    assert_eq!(p.placement, Placement::Edges, "{at}");
-                    p.pixels(&cam)
-                };
-                for (p, q) in place(a).iter().zip(&place(b)) {
+            for (a, b) in placed.iter().zip(&full.markers) {
+                assert_eq!(a.placement, Placement::Edges, "{at}");
+                let b = placement::place(image, &cam, b, cells, Some(&edges)).unwrap();
+                for (p, q) in a.pixels(&cam).iter().zip(&b.pixels(&cam)) {
                     assert!((p - q).norm() < same_px, "{at}: {p} vs {q}");
                 }
             }

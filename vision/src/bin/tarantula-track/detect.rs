@@ -90,12 +90,14 @@ pub fn run(args: Args) -> Result<()> {
             }
             None => Camera::pinhole(image.width as u32, image.height as u32, 1.0, 1.0, 0.0, 0.0),
         };
-        let found = detectors.with(|d| d.search_suited(image))?;
-        let mut markers = Vec::with_capacity(found.markers.len());
-        for d in &found.markers {
-            let p = placement::place(image, &cam, d, cells, edges.as_ref())?;
-            markers.push((d.id, p, p.pixels(&cam)));
-        }
+        let (found, placed) = detectors
+            .with(|d| placement::search_and_place(image, &cam, d, cells, edges.as_ref()))?;
+        let markers: Vec<_> = found
+            .markers
+            .iter()
+            .zip(placed)
+            .map(|(d, p)| (d.id, p, p.pixels(&cam)))
+            .collect();
         if let Some(dir) = &args.overlay {
             let stem = std::path::Path::new(name)
                 .file_stem()

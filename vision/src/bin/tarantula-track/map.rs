@@ -14,6 +14,7 @@ use tarantula_vision::image::Gray;
 use tarantula_vision::map::builder::{self, Issue, Observation, Settings};
 use tarantula_vision::markers::detect::Detector;
 use tarantula_vision::markers::dictionary::{self, Dictionary};
+use tarantula_vision::markers::placement::{self, CornerMethod};
 use tarantula_vision::video::source::FrameSource;
 
 /// Build a map of markers (all of one size) from overlapping views.
@@ -97,7 +98,12 @@ pub fn run(args: Args) -> Result<()> {
     let cells = dict.bits() + 2;
     let see = |detector: &Detector, view: usize, image: &Gray, name: &str| {
         check_size(&camera, image, name)?;
-        let detections = detector.search_suited(image)?.markers;
+        let edges = match &method {
+            CornerMethod::Edges(e) => Some(e),
+            CornerMethod::Subpix(_) => None,
+        };
+        let (found, _) = placement::search_and_place(image, &camera, detector, cells, edges)?;
+        let detections = found.markers;
         bar.inc(1);
         builder::observe(image, view, &detections, &camera, &method, cells)
     };
