@@ -22,7 +22,38 @@ pub struct Detection {
 }
 
 /// A quadrilateral's four corners, px.
-type Quad = [Point2<f64>; 4];
+pub type Quad = [Point2<f64>; 4];
+
+/// The resolution [`Detector::search`] looks for quadrilaterals at.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Resolution {
+    /// The image as it is.
+    #[default]
+    Full,
+    /// The image decimated to half its resolution.
+    Half,
+}
+
+/// What a search of a whole image found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Found {
+    /// The markers, sorted by id.
+    pub markers: Vec<Detection>,
+    /// The resolution they were found at: [`Resolution::Half`]'s search gives way to the
+    /// full one where its markers are small.
+    pub at: Resolution,
+    /// Quadrilaterals that look like markers but show none of the dictionary (or several),
+    /// corners in pixels, away from the markers and each other: undecoded.
+    pub undecoded: Vec<Quad>,
+}
+
+/// Whether two quadrilaterals lie on one another: their centres closer than the larger one's
+/// mean side.
+pub fn overlap(a: &Quad, b: &Quad) -> bool {
+    let centre =
+        |c: &Quad| Point2::from((c[0].coords + c[1].coords + c[2].coords + c[3].coords) / 4.0);
+    (centre(a) - centre(b)).norm() < mean_side(a).max(mean_side(b))
+}
 
 /// How the detector places corners.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -103,6 +134,13 @@ pub fn region_window(side_px: f64, cells: usize) -> i32 {
     w | 1
 }
 
+/// The smallest cell (px of the full image) of the markers the half-resolution search takes
+/// as all there are: markers of cells under about 3 px (1.5 px at half resolution) are not
+/// outlined there, and markers near that size are missed on real photographs (the ChArUco
+/// photos' of 2.5-3.8 px, `gboriginal.png`'s); where a marker's shortest side spans cells
+/// under this, the image is searched at full resolution.
+pub const HALF_MIN_CELL_PX: f64 = 4.5;
+
 /// The contrast between a marker's white and black cells the second look asks for, grey
 /// levels (the edge fit's own, [`crate::markers::corners::EdgeOptions::min_contrast`]).
 const SECOND_LOOK_MIN_CONTRAST: f64 = 20.0;
@@ -122,6 +160,13 @@ const OPENCV_MIN_MARKER_DISTANCE_RATE: f64 = 0.05;
 pub fn min_marker_distance_rate(cells: usize) -> f64 {
     let card_outline = std::f64::consts::SQRT_2 / (4.0 * cells.max(1) as f64);
     (0.75 * card_outline).min(OPENCV_MIN_MARKER_DISTANCE_RATE)
+}
+
+/// Shortest side of a quadrilateral, px.
+fn shortest_side(q: &Quad) -> f64 {
+    (0..4)
+        .map(|k| (q[(k + 1) % 4] - q[k]).norm())
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// Two detections of one id whose corners lie within a fifth of the marker's side of each
@@ -196,20 +241,96 @@ impl Detector {
 
     /// Detects markers on the image decimated to half its resolution (the mean of each 2 x 2
     /// pixels, as AprilTag's `quad_decimate`: a quarter of the pixels to threshold and trace
-    /// contours in), with the threshold windows halved. Every quadrilateral found there is
-    /// placed again at full resolution by cornerSubPix from its corners scaled back (the
-    /// window of [`Refinement::Subpix`], at least 2 px: the half-resolution contour's
-    /// corners are a pixel or two off); those decoded keep their id, and those not decoded
-    /// get the second look of [`Detector::detect`] at full resolution, where their cells are
-    /// twice as wide. Markers too small to be outlined at half resolution (cells under about
-    /// 1.5 px there) are missed: the caller searches for them at full resolution. Corners
-    /// are not refined further (for the edge fit), sorted by id as [`Detector::detect`]'s.
+    /// contours in), with the threshold windows halved: [`Detector::search`] at
+    /// [`Resolution::Half`]'s markers.
     pub fn detect_decimated(&self, image: &Gray) -> Result<Vec<Detection>> {
-        let what = "decimating the image";
+        Ok(self.search(image, Resolution::Half)?.markers)
+    }
+
+    /// Detects markers in an image, sorted by id (a marker found twice is kept once, see
+    /// [`same_marker`]; two markers sharing an id are both kept): [`Detector::search`] at
+    /// [`Resolution::Full`]'s markers.
+    pub fn detect(&self, image: &Gray) -> Result<Vec<Detection>> {
+        Ok(self.search(image, Resolution::Full)?.markers)
+    }
+
+    /// [`Detector::search`] at the resolution that suits its corners: at half resolution for
+    /// unrefined ones (the edge fit places them at full resolution, as from the full search's
+    /// contour), in full for cornerSubPix's (whose result depends on where it starts).
+    pub fn search_suited(&self, image: &Gray) -> Result<Found> {
+        let resolution = match self.refinement {
+            Refinement::None => Resolution::Half,
+            Refinement::Subpix(_) => Resolution::Full,
+        };
+        self.search(image, resolution)
+    }
+
+    /// Searches the whole image for markers, sorted by id, and for quadrilaterals that look
+    /// like markers but show none of the dictionary's.
+    ///
+    /// At [`Resolution::Full`] OpenCV's detector searches the image, then the quadrilaterals
+    /// it rejected get a second look ([`Detector::second_look`]); the corners are refined as
+    /// the detector's [`Refinement`] says. At [`Resolution::Half`] it searches the image
+    /// decimated to half its resolution, with the threshold windows halved; every
+    /// quadrilateral found there is placed again at full resolution by cornerSubPix from its
+    /// corners scaled back (the window of [`Refinement::Subpix`], at least 2 px: the
+    /// half-resolution contour's corners are a pixel or two off); those decoded keep their
+    /// id, and those not decoded get the second look at full resolution, where their cells
+    /// are twice as wide. Its corners are not refined further (for the edge fit).
+    ///
+    /// The half-resolution search gives way to the full one (whose result it returns) where
+    /// it finds no marker, or a marker or undecoded quadrilateral whose cells span under
+    /// [`HALF_MIN_CELL_PX`] along its shortest side (an oblique marker's short side counts:
+    /// on oblique views at 1-2.5 m the mean side missed markers): smaller markers than those, missed at half resolution, may be
+    /// in the image too.
+    pub fn search(&self, image: &Gray, resolution: Resolution) -> Result<Found> {
+        if resolution == Resolution::Half {
+            let half = self.search_at(image, Resolution::Half)?;
+            let small = |q: &Quad| shortest_side(q) < HALF_MIN_CELL_PX * self.cells as f64;
+            let enough = !half.markers.is_empty()
+                && !half.markers.iter().any(|d| small(&d.corners))
+                && !half.undecoded.iter().any(small);
+            if enough {
+                return Ok(half);
+            }
+        }
+        self.search_at(image, Resolution::Full)
+    }
+
+    /// [`Detector::search`] at one resolution.
+    fn search_at(&self, image: &Gray, resolution: Resolution) -> Result<Found> {
         let m = image.as_mat()?;
+        let (mut markers, rejected) = match resolution {
+            Resolution::Full => self.detect_with_rejected(&m, &self.params)?,
+            Resolution::Half => self.detect_half(&m, image)?.unwrap_or_default(),
+        };
+        let (more, undecoded) = self.second_look(image, &m, &markers, &rejected)?;
+        markers.extend(more);
+        markers.sort_by_key(|d| d.id);
+        if let (Resolution::Full, Refinement::Subpix(max)) = (resolution, self.refinement) {
+            for d in &mut markers {
+                d.corners = subpix(&m, &d.corners, subpix_window(&d.corners, self.cells, max))?;
+            }
+        }
+        Ok(Found {
+            markers,
+            at: resolution,
+            undecoded,
+        })
+    }
+
+    /// The markers found on the image at half resolution, their corners placed at full
+    /// resolution, and the quadrilaterals rejected there, scaled back; `None` for an image
+    /// too small to decimate.
+    fn detect_half(
+        &self,
+        m: &(impl MatTraitConst + opencv::core::ToInputArray),
+        image: &Gray,
+    ) -> Result<Option<(Vec<Detection>, Vec<Quad>)>> {
+        let what = "decimating the image";
         let (width, height) = ((image.width / 2) as i32, (image.height / 2) as i32);
         if width < 8 || height < 8 {
-            return Ok(Vec::new());
+            return Ok(None);
         }
         // an even number of rows and columns, so that each half-resolution pixel is 2 x 2
         let even = m
@@ -232,32 +353,10 @@ impl Detector {
         for d in found {
             out.push(Detection {
                 id: d.id,
-                corners: self.place_contour(&m, &full(&d.corners))?,
+                corners: self.place_contour(m, &full(&d.corners))?,
             });
         }
-        let rejected: Vec<Quad> = rejected.iter().map(full).collect();
-        let more = self.second_look(image, &m, &out, &rejected)?;
-        out.extend(more);
-        out.sort_by_key(|d| d.id);
-        Ok(out)
-    }
-
-    /// Detects markers in an image, sorted by id (a marker found twice is kept once, see
-    /// [`same_marker`]; two markers sharing an id are both kept).
-    pub fn detect(&self, image: &Gray) -> Result<Vec<Detection>> {
-        let m = image.as_mat()?;
-        let (mut found, rejected) = self.detect_with_rejected(&m, &self.params)?;
-        let more = self.second_look(image, &m, &found, &rejected)?;
-        if !more.is_empty() {
-            found.extend(more);
-            found.sort_by_key(|d| d.id);
-        }
-        if let Refinement::Subpix(max) = self.refinement {
-            for d in &mut found {
-                d.corners = subpix(&m, &d.corners, subpix_window(&d.corners, self.cells, max))?;
-            }
-        }
-        Ok(found)
+        Ok(Some((out, rejected.iter().map(full).collect())))
     }
 
     /// Searches one region of an image for its marker. Corners left unrefined (for the edge
@@ -322,41 +421,53 @@ impl Detector {
 
     /// A second look at the quadrilaterals OpenCV 4.6 found but could not decode, away from
     /// the markers it found: each is placed by cornerSubPix (the window of
-    /// [`Refinement::Subpix`], at least 2 px) and taken as the one marker whose code its cells show in every
-    /// cell ([`code::identify`]). OpenCV 4.6 reads a marker's bits from a warped copy of its
-    /// contour, which on cells of 2-3 px (`img_02`'s id 0: 21 x 16 px) misreads a few; OpenCV
-    /// 5.1 finds it.
+    /// [`Refinement::Subpix`], at least 2 px) and taken as the one marker whose code its
+    /// cells show in every cell ([`code::identify`]). OpenCV 4.6 reads a marker's bits from a
+    /// warped copy of its contour, which on cells of 2-3 px (`img_02`'s id 0: 21 x 16 px)
+    /// misreads a few; OpenCV 5.1 finds it. Those that show no marker (or several) but look
+    /// like one ([`code::looks_like_marker`]) are returned too, as placed, away from the
+    /// markers and each other: a marker of another dictionary, or one whose code is misread.
     fn second_look(
         &self,
         image: &Gray,
         m: &impl opencv::core::ToInputArray,
         found: &[Detection],
         rejected: &[Quad],
-    ) -> Result<Vec<Detection>> {
+    ) -> Result<(Vec<Detection>, Vec<Quad>)> {
         let pixels = Camera::pinhole(image.width as u32, image.height as u32, 1.0, 1.0, 0.0, 0.0);
-        let centre = |c: &[Point2<f64>; 4]| {
-            Point2::from((c[0].coords + c[1].coords + c[2].coords + c[3].coords) / 4.0)
-        };
         let mut more: Vec<Detection> = Vec::new();
+        let mut undecoded: Vec<Quad> = Vec::new();
         for quad in rejected {
-            let (at, side) = (centre(quad), mean_side(quad));
-            let explained =
-                |d: &Detection| (centre(&d.corners) - at).norm() < mean_side(&d.corners).max(side);
-            if found.iter().chain(&more).any(explained) {
+            if found.iter().chain(&more).any(|d| overlap(&d.corners, quad)) {
                 continue;
             }
             let placed = self.place_contour(m, quad)?;
-            if let Some((id, corners)) = code::identify(
+            match code::identify(
                 image,
                 &pixels,
                 &placed,
                 &self.codes,
                 SECOND_LOOK_MIN_CONTRAST,
             ) {
-                more.push(Detection { id, corners });
+                Some((id, corners)) => more.push(Detection { id, corners }),
+                None => {
+                    if !undecoded.iter().any(|u| overlap(u, &placed))
+                        && code::looks_like_marker(
+                            image,
+                            &pixels,
+                            &placed,
+                            self.cells,
+                            SECOND_LOOK_MIN_CONTRAST,
+                        )
+                    {
+                        undecoded.push(placed);
+                    }
+                }
             }
         }
-        Ok(more)
+        // (a card's outline may come before its marker)
+        undecoded.retain(|u| !more.iter().any(|d| overlap(&d.corners, u)));
+        Ok((more, undecoded))
     }
 
     /// A contour's corners placed by cornerSubPix (the window of [`Refinement::Subpix`], at

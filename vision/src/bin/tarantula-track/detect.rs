@@ -20,7 +20,9 @@ use tarantula_vision::video::source::FrameSource;
 /// order: top-left, top-right, bottom-right, bottom-left), x_px, y_px (in the image as it is,
 /// distortion included), side_px (the marker's mean side), method (`edges`, or `subpix` where
 /// the edges cannot be fitted or with --corners subpix), residual_px (RMS distance of the edge
-/// points from the fitted sides; empty for subpix).
+/// points from the fitted sides; empty for subpix). The closing line counts the frames, the
+/// markers and the quadrilaterals that look like markers but show none of the dictionary
+/// (undecoded).
 #[derive(Parser)]
 pub struct Args {
     /// A video file, a folder of images (sorted by name), image files, or a bag (--topic).
@@ -53,6 +55,8 @@ pub struct Args {
 struct Found {
     source: String,
     markers: Vec<(u32, Placed, [nalgebra::Point2<f64>; 4])>,
+    /// Quadrilaterals that look like markers but show none of the dictionary.
+    undecoded: usize,
 }
 
 pub fn run(args: Args) -> Result<()> {
@@ -86,12 +90,14 @@ pub fn run(args: Args) -> Result<()> {
             }
             None => Camera::pinhole(image.width as u32, image.height as u32, 1.0, 1.0, 0.0, 0.0),
         };
-        let found = detectors.with(|d| d.detect(image))?;
-        let mut markers = Vec::with_capacity(found.len());
-        for d in &found {
-            let p = placement::place(image, &cam, d, cells, edges.as_ref())?;
-            markers.push((d.id, p, p.pixels(&cam)));
-        }
+        let (found, placed) = detectors
+            .with(|d| placement::search_and_place(image, &cam, d, cells, edges.as_ref()))?;
+        let markers: Vec<_> = found
+            .markers
+            .iter()
+            .zip(placed)
+            .map(|(d, p)| (d.id, p, p.pixels(&cam)))
+            .collect();
         if let Some(dir) = &args.overlay {
             let stem = std::path::Path::new(name)
                 .file_stem()
@@ -104,6 +110,7 @@ pub fn run(args: Args) -> Result<()> {
         Ok(Found {
             source: name.to_string(),
             markers,
+            undecoded: found.undecoded.len(),
         })
     };
     let mut out = TableWriter::create(args.output.as_deref())?;
@@ -118,8 +125,9 @@ pub fn run(args: Args) -> Result<()> {
         "method",
         "residual_px",
     ])?;
-    let (mut n_markers, mut n_subpix) = (0usize, 0usize);
+    let (mut n_markers, mut n_subpix, mut n_undecoded) = (0usize, 0usize, 0usize);
     let n = process_frames(&mut source, &work, &mut |frame, _, found| {
+        n_undecoded += found.undecoded;
         for (id, placed, pixels) in &found.markers {
             n_markers += 1;
             n_subpix += usize::from(placed.placement == placement::Placement::Subpix);
@@ -147,7 +155,8 @@ pub fn run(args: Args) -> Result<()> {
     crate::warn_shortfall(&source);
     if !args.quiet {
         eprintln!(
-            "tarantula: {n} frames, {n_markers} markers ({n_subpix} with cornerSubPix corners)"
+            "tarantula: {n} frames, {n_markers} markers ({n_subpix} with cornerSubPix corners), \
+             {n_undecoded} undecoded"
         );
     }
     Ok(())
