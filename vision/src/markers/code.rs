@@ -131,14 +131,14 @@ fn shows(levels: &[f64], dict: &Dictionary, id: u32, min_contrast: f64) -> bool 
 
 /// The projective map of the unit square onto a quadrilateral: (0, 0), (1, 0), (1, 1),
 /// (0, 1) to its corners in order.
-struct SquareToQuad {
+pub(crate) struct SquareToQuad {
     /// x = (a u + b v + c) / w, y = (d u + e v + f) / w, w = g u + h v + 1.
     m: [f64; 8],
 }
 
 impl SquareToQuad {
     /// The map onto `q`; `None` unless `q` is strictly convex (as any view of a square is).
-    fn new(q: &[Point2<f64>; 4]) -> Option<SquareToQuad> {
+    pub(crate) fn new(q: &[Point2<f64>; 4]) -> Option<SquareToQuad> {
         let cross = |a: Vector2<f64>, b: Vector2<f64>| a.x * b.y - a.y * b.x;
         let scale = (q[2] - q[0])
             .norm_squared()
@@ -170,7 +170,7 @@ impl SquareToQuad {
     }
 
     /// The image of (u, v).
-    fn map(&self, u: f64, v: f64) -> Point2<f64> {
+    pub(crate) fn map(&self, u: f64, v: f64) -> Point2<f64> {
         let [a, b, c, d, e, f, g, h] = self.m;
         let w = g * u + h * v + 1.0;
         Point2::new((a * u + b * v + c) / w, (d * u + e * v + f) / w)

@@ -6,6 +6,7 @@
 
 use crate::camera::Camera;
 use crate::image::Gray;
+use crate::markers::code;
 use crate::markers::edge_profile::{self, Free};
 use nalgebra::{Point2, Vector2};
 
@@ -101,6 +102,16 @@ const CARD_BEYOND_PX: f64 = 4.5;
 /// Samples added at each end of an area profile, for recentring (see [`recentred`]).
 const RECENTRE_SAMPLES: usize = 2;
 
+/// A Gaussian edge fitted to the mean profile of an edge blurred by a box (a motion across
+/// it) overshoots both levels, the box's shoulders being sharper than a Gaussian's: a marker
+/// whose sides' fitted contrasts exceed its own plateaus' by more than this fraction on
+/// average, and every one of them by more than [`BOX_OVERSHOOT_LEAST`], is blurred by a
+/// motion. Under 6 px of diagonal motion 112 of 116 markers (12 views, both image
+/// formations) are; under a Gaussian blur of 1.2 / 1.6 / 2.0 px 0 of 124, 5 of 120 and 6 of
+/// 111, whose poses the marker's levels leave as close or closer.
+const BOX_OVERSHOOT_MEAN: f64 = 0.05;
+/// The least side's overshoot for [`BOX_OVERSHOOT_MEAN`].
+const BOX_OVERSHOOT_LEAST: f64 = 0.01;
 /// How the edges of a side are located on a pass.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Locate {
@@ -126,7 +137,8 @@ struct Survey {
     contrast: f64,
     /// The levels each profile's fit holds, when it holds them: the marker's sharpest
     /// side's, for a side blurred far more (a motion across it, which leaves no plateau of
-    /// black for its own levels).
+    /// black for its own levels); the marker's own plateaus', when a motion blurs every
+    /// side alike.
     held: Option<(f64, f64)>,
 }
 
@@ -139,7 +151,8 @@ struct Survey {
 /// passes fit each profile with a blurred step plus the inner edge of the border and the
 /// card's edge, so that their blur does not pull it (a side blurred far more than the
 /// marker's sharpest, which a motion across it leaves without a plateau of black, with that
-/// side's levels held). A side both of whose corners stood still
+/// side's levels held; where a motion blurs every side alike, with the levels of the
+/// marker's own cells where the blur leaves plateaus of black and white). A side both of whose corners stood still
 /// since its last fit (located the same way) is not fitted again. The passes fit lines to the edge points in the
 /// image's pixels; the last pass's points are then undistorted and fitted again, and the
 /// corners are those lines' intersections. `None` when the edges cannot be fitted (too little
@@ -384,7 +397,95 @@ fn surveys(
             s.held = Some((sharpest.dark, sharpest.contrast));
         }
     }
+    // No side sharper to take the levels from: the marker's own, where the sides' fits
+    // overshoot them as a Gaussian edge fitted to a motion's box does.
+    if all.iter().all(|s| s.held.is_none()) {
+        let reach = |k: usize| PLATEAU_REACH_SIGMAS * all[k].sigma_px.max(all[k + 2].sigma_px);
+        if let Some((dark, contrast)) = plateau_levels(image, corners, cells, [reach(0), reach(1)])
+        {
+            let excess = all.map(|s| s.contrast / contrast - 1.0);
+            let mean = excess.iter().sum::<f64>() / 4.0;
+            let least = excess.iter().copied().fold(f64::INFINITY, f64::min);
+            if mean > BOX_OVERSHOOT_MEAN && least > BOX_OVERSHOOT_LEAST {
+                for s in &mut all {
+                    s.held = Some((dark, contrast));
+                }
+            }
+        }
+    }
     Some(all)
+}
+
+/// Points read in every cell each way for the marker's own levels.
+const PLATEAU_SAMPLES: usize = 8;
+/// How far the blur reaches from a point, in its sides' blur sigmas.
+const PLATEAU_REACH_SIGMAS: f64 = 2.0;
+/// Fewest points of each colour for the marker's own levels.
+const PLATEAU_POINTS: usize = 8;
+
+/// The marker's own dark level and contrast, where its blur leaves them: the mean grey level
+/// of its points (8 x 8 in every cell) whose every cell within the blur's reach (`reach` px
+/// across sides 0 and 2, and across sides 1 and 3) is of one colour, black or white, the
+/// cells' colours as the image shows them at their middles (the border black). `None`
+/// without enough points of both colours.
+fn plateau_levels(
+    image: &Gray,
+    corners: &[Point2<f64>; 4],
+    cells: usize,
+    reach: [f64; 2],
+) -> Option<(f64, f64)> {
+    let to_image = code::SquareToQuad::new(corners)?;
+    let n = cells as f64;
+    let at = |u: f64, v: f64| {
+        let p = to_image.map(u / n, v / n);
+        image.sample(p.x, p.y)
+    };
+    // the cells' colours: the border black, the others by their middles' level against the
+    // level halfway between the border's and the brightest cell's
+    let middle: Vec<f64> = (0..cells * cells)
+        .map(|k| at((k % cells) as f64 + 0.5, (k / cells) as f64 + 0.5))
+        .collect();
+    let border =
+        |row: usize, col: usize| row == 0 || col == 0 || row + 1 == cells || col + 1 == cells;
+    let (sum, count) = middle
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| border(k / cells, k % cells))
+        .fold((0.0, 0usize), |(sum, count), (_, v)| (sum + v, count + 1));
+    let threshold = 0.5 * (sum / count as f64 + middle.iter().copied().fold(f64::MIN, f64::max));
+    let white = |row: usize, col: usize| !border(row, col) && middle[row * cells + col] > threshold;
+    // the reach in cells along the marker's rows (across sides 1 and 3) and columns
+    let cell_px = |a: usize, b: usize| {
+        0.5 * ((corners[(a + 1) % 4] - corners[a]).norm()
+            + (corners[(b + 1) % 4] - corners[b]).norm())
+            / n
+    };
+    let (reach_u, reach_v) = (reach[1] / cell_px(0, 2), reach[0] / cell_px(1, 3));
+    let mut levels = [(0.0, 0usize); 2];
+    for i in 0..cells * PLATEAU_SAMPLES {
+        for j in 0..cells * PLATEAU_SAMPLES {
+            let u = (j as f64 + 0.5) / PLATEAU_SAMPLES as f64;
+            let v = (i as f64 + 0.5) / PLATEAU_SAMPLES as f64;
+            let (c0, c1) = ((u - reach_u).floor(), (u + reach_u).floor());
+            let (r0, r1) = ((v - reach_v).floor(), (v + reach_v).floor());
+            if c0 < 0.0 || r0 < 0.0 || c1 >= n || r1 >= n {
+                continue;
+            }
+            let colour = white(r0 as usize, c0 as usize);
+            let one = (r0 as usize..=r1 as usize)
+                .all(|r| (c0 as usize..=c1 as usize).all(|c| white(r, c) == colour));
+            if one {
+                let l = &mut levels[usize::from(colour)];
+                l.0 += at(u, v);
+                l.1 += 1;
+            }
+        }
+    }
+    let [(dark, blacks), (bright, whites)] = levels;
+    (blacks >= PLATEAU_POINTS && whites >= PLATEAU_POINTS).then(|| {
+        let dark = dark / blacks as f64;
+        (dark, bright / whites as f64 - dark)
+    })
 }
 
 /// Surveys the side between `ends`: its mean profile across the edge, from just past the

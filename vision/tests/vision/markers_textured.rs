@@ -72,7 +72,9 @@ fn a_short_motion_blur_keeps_the_poses() {
 /// there for their levels, which are held at the marker's sharpest side's; fitted free, they
 /// traded off against the edge's position and the poses were 7-12 mm off, with markers
 /// dropped as outliers. Diagonal motion, which crosses all four sides alike (4.2 px each),
-/// leaves no side sharper to take the levels from: 3.4-3.9 mm, short of the 2 mm aimed at.
+/// leaves no side sharper to take the levels from: they are the marker's own, read where
+/// its cells leave plateaus of black and white within the blur (with the sides' fitted
+/// levels, 3.4 / 3.9 mm and corners 0.12 / 0.14 px).
 #[test]
 fn a_long_motion_blur_keeps_the_poses() {
     let poses = tracking::views(12, 5);
@@ -82,7 +84,7 @@ fn a_long_motion_blur_keeps_the_poses() {
             (30.0, 2.0, 0.08),
             (60.0, 2.0, 0.08),
             (90.0, 2.0, 0.1),
-            (135.0, 5.0, 0.2),
+            (135.0, 2.0, 0.08),
         ] {
             let scenery = Scenery {
                 blur_px: 0.8,
