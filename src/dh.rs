@@ -220,14 +220,11 @@ impl Axis {
         }
     }
 
-    fn vector(&self) -> Vector3<f64> {
+    /// The axis in the frame whose rotation is `r`.
+    fn in_frame(&self, r: &Matrix3<f64>) -> Vector3<f64> {
         match *self {
-            Axis::Coordinate { index, sign } => {
-                let mut u = Vector3::zeros();
-                u[index] = sign;
-                u
-            }
-            Axis::General(u) => u,
+            Axis::Coordinate { index, sign } => r.column(index) * sign,
+            Axis::General(u) => r * u,
         }
     }
 }
@@ -373,7 +370,7 @@ impl Joint {
             Prepared::Standard { .. } => (start.p, start.r.column(2).into_owned()),
             Prepared::Origin { origin, axis, .. } => {
                 let t = start.compose(origin);
-                (t.p, t.r * axis.vector())
+                (t.p, axis.in_frame(&t.r))
             }
         }
     }
@@ -538,11 +535,7 @@ impl Affine {
                 axis,
             } => {
                 self.then_origin(origin, *rotates);
-                let direction = match *axis {
-                    Axis::Coordinate { index, sign } => self.r.column(index) * sign,
-                    Axis::General(u) => self.r * u,
-                };
-                let along = (self.p, direction);
+                let along = (self.p, axis.in_frame(&self.r));
                 self.then_motion(joint.kind, axis, q);
                 along
             }

@@ -93,15 +93,7 @@ fn frames(r: Renderer, poses: &[Isometry3<f64>], with_foreign: bool) -> Vec<(Gra
         Renderer::Warp => {
             let mut codes = mip.clone();
             codes.push(code);
-            let markers: Vec<warp::Marker> = map
-                .markers
-                .iter()
-                .map(|m| warp::Marker {
-                    id: m.id,
-                    size: map.marker_size_m,
-                    pose: m.pose(),
-                })
-                .collect();
+            let markers = tracking::warp_markers(&map);
             poses
                 .par_iter()
                 .enumerate()

@@ -38,6 +38,18 @@ pub fn wall() -> MarkerMap {
 }
 
 /// `n` camera poses (camera -> world) at 4-5 m from the wall.
+/// The map's markers as the warp draws them.
+pub fn warp_markers(map: &MarkerMap) -> Vec<warp::Marker> {
+    map.markers
+        .iter()
+        .map(|m| warp::Marker {
+            id: m.id,
+            size: map.marker_size_m,
+            pose: m.pose(),
+        })
+        .collect()
+}
+
 pub fn views(n: usize, seed: u64) -> Vec<Isometry3<f64>> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     (0..n)
@@ -134,15 +146,7 @@ pub fn frames_in(r: Renderer, poses: &[Isometry3<f64>], scenery: &Scenery, seed:
         }
         Renderer::Warp => {
             let codes = warp::mip_36h12_bits();
-            let markers: Vec<warp::Marker> = map
-                .markers
-                .iter()
-                .map(|m| warp::Marker {
-                    id: m.id,
-                    size: map.marker_size_m,
-                    pose: m.pose(),
-                })
-                .collect();
+            let markers = warp_markers(&map);
             poses
                 .par_iter()
                 .enumerate()
