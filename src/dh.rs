@@ -368,8 +368,13 @@ impl Joint {
     pub fn axis_from(&self, start: &Affine) -> (Vector3<f64>, Vector3<f64>) {
         match &self.prepared {
             Prepared::Standard { .. } => (start.p, start.r.column(2).into_owned()),
-            Prepared::Origin { origin, axis, .. } => {
-                let t = start.compose(origin);
+            Prepared::Origin {
+                origin,
+                rotates,
+                axis,
+            } => {
+                let mut t = *start;
+                t.then_origin(origin, *rotates);
                 (t.p, axis.in_frame(&t.r))
             }
         }

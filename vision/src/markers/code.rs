@@ -33,6 +33,11 @@ pub fn shows_marker(
         .is_some_and(|levels| shows(&levels, dict, id, min_contrast))
 }
 
+/// Whether the cell at `row`, `col` of an `n` x `n` marker lies on its black border.
+pub fn on_border(row: usize, col: usize, n: usize) -> bool {
+    row == 0 || col == 0 || row + 1 == n || col + 1 == n
+}
+
 /// The one marker of `dict` that the quadrilateral `ideal` (ideal px, any corner first, in
 /// the order of a marker's corners) shows in one of its four rotations, by
 /// [`shows_marker`]'s test, with its corners in OpenCV order; `None` when none or several do.
@@ -50,10 +55,7 @@ pub fn identify(
         let levels = cell_levels(image, camera, &corners, n)?;
         // every cell of a marker's border is darker than its white cells: a quadrilateral
         // whose border has a cell as bright as any inside shows none (a chessboard square)
-        let border = |k: usize| {
-            let (row, col) = (k / n, k % n);
-            row == 0 || col == 0 || row == n - 1 || col == n - 1
-        };
+        let border = |k: usize| on_border(k / n, k % n, n);
         let (dark, bright) = (0..n * n).fold((f64::NEG_INFINITY, f64::NEG_INFINITY), |acc, k| {
             if border(k) {
                 (acc.0.max(levels[k]), acc.1)
@@ -104,10 +106,7 @@ pub fn looks_like_marker(
     let Some(levels) = cell_levels(image, camera, ideal, n) else {
         return false;
     };
-    let border = |k: usize| {
-        let (row, col) = (k / n, k % n);
-        row == 0 || col == 0 || row == n - 1 || col == n - 1
-    };
+    let border = |k: usize| on_border(k / n, k % n, n);
     let mean = |f: &dyn Fn(usize, f64) -> bool| -> Option<f64> {
         let (sum, count) = levels
             .iter()

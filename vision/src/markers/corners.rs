@@ -445,8 +445,7 @@ fn plateau_levels(
     let middle: Vec<f64> = (0..cells * cells)
         .map(|k| at((k % cells) as f64 + 0.5, (k / cells) as f64 + 0.5))
         .collect();
-    let border =
-        |row: usize, col: usize| row == 0 || col == 0 || row + 1 == cells || col + 1 == cells;
+    let border = |row: usize, col: usize| code::on_border(row, col, cells);
     let (sum, count) = middle
         .iter()
         .enumerate()
