@@ -83,15 +83,19 @@ impl<'a> IkTable<'a> {
         let mut missed = Missed::default();
         stream_blocks(table, out, ROWS_PER_BLOCK, |rows| {
             targets.resize(rows.len() * n_legs, BLANK);
-            targets
+            // every task's outcome, so that the first bad row in file order is the one
+            // reported (rayon's try_for_each stops at whichever error a thread meets first)
+            let read: Vec<Result<()>> = targets
                 .par_chunks_mut(crate::io::ROWS_PER_TASK * n_legs)
                 .zip(rows.par_chunks(crate::io::ROWS_PER_TASK))
-                .try_for_each(|(t, rows)| {
+                .map(|(t, rows)| {
                     for (row, t) in rows.iter().zip(t.chunks_mut(n_legs)) {
                         self.columns.read_row(row, t)?;
                     }
-                    Ok::<_, crate::Error>(())
-                })?;
+                    Ok(())
+                })
+                .collect();
+            read.into_iter().collect::<Result<()>>()?;
             // each leg in order along the rows (each answer starts from the one before), the
             // legs in parallel
             answers

@@ -43,14 +43,18 @@ pub fn stream_blocks<E: From<Error> + Send>(
 }
 
 /// Runs `task` over the rows of a block in parallel, [`ROWS_PER_TASK`] rows per task, each
-/// told the index of its first row in the block: the results in row order, or the first error.
+/// told the index of its first row in the block: the results in row order, or the error of
+/// the first task in row order that failed (rayon's own collection into a `Result` returns
+/// whichever error a thread met first, which need not be the earliest row's).
 pub fn par_tasks<T: Send, E: Send>(
     rows: &[Row<'_>],
     task: impl Fn(usize, &[Row<'_>]) -> std::result::Result<T, E> + Sync,
 ) -> std::result::Result<Vec<T>, E> {
     use rayon::prelude::*;
-    rows.par_chunks(ROWS_PER_TASK)
+    let results: Vec<std::result::Result<T, E>> = rows
+        .par_chunks(ROWS_PER_TASK)
         .enumerate()
         .map(|(c, rows)| task(c * ROWS_PER_TASK, rows))
-        .collect()
+        .collect();
+    results.into_iter().collect()
 }
